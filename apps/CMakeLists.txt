@@ -1,0 +1,1 @@
+# Command-line program; filled in by sim work.

@@ -1,0 +1,36 @@
+# Every third-party dependency, found once. All come from Debian packages
+# installed by scripts/setup.sh.
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(assimp REQUIRED)
+
+# Bullet: the double-precision build, whose pkg-config file also defines
+# BT_USE_DOUBLE_PRECISION. Never mix it with the single-precision libraries.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+
+# OpenCV: Debian's component -dev packages ship no CMake config, so find the
+# modules we use directly.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+set(STOWSIM_OPENCV_LIBS)
+foreach(module core imgproc imgcodecs videoio)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+  list(APPEND STOWSIM_OPENCV_LIBS ${OPENCV_${module}_LIBRARY})
+endforeach()
+add_library(stowsim_opencv INTERFACE)
+target_include_directories(stowsim_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(stowsim_opencv INTERFACE ${STOWSIM_OPENCV_LIBS})
+add_library(stowsim::opencv ALIAS stowsim_opencv)
+
+if(STOWSIM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(STOWSIM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,1 @@
+# Asset generators (not run by the build; their outputs are committed).
