@@ -1,1 +1,3 @@
-# Command-line program; filled in by sim work.
+add_executable(stowsim stowsim_main.cc)
+target_link_libraries(stowsim PRIVATE stowsim::sim CLI11::CLI11)
+stowsim_target_options(stowsim)

@@ -5,3 +5,4 @@ stowsim_module(sim
   SOURCES ${STOWSIM_SIM_SOURCES}
   DEPS stowsim::core PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp stowsim::opencv
        Threads::Threads)
+target_compile_definitions(stowsim_sim PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")

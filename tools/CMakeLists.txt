@@ -1,1 +1,5 @@
-# Asset generators (not run by the build; their outputs are committed).
+# Asset generators are Python (tools/make_assets.py); their outputs are committed.
+# settle_probe: a development aid that settles scenes and prints timings.
+add_executable(settle_probe settle_probe.cc)
+target_link_libraries(settle_probe PRIVATE stowsim::sim)
+stowsim_target_options(settle_probe)

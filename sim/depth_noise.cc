@@ -1,0 +1,341 @@
+#include "sim/depth_noise.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/rng.h"
+
+namespace stowsim::sim {
+namespace {
+
+// One Rng stream per term (Rng::DeriveSeed), so that turning one term off
+// leaves the draws of the others as they were.
+constexpr uint64_t kAxialStream = 1;
+constexpr uint64_t kGrazingStream = 2;
+constexpr uint64_t kEdgeStream = 3;
+// Rows per block of Rng streams (and per unit of parallel work).
+constexpr int kRowsPerStream = 8;
+
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+std::string SizeString(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
+template <typename T>
+std::string FieldMessage(const char* field, T value, const std::string& rule) {
+  std::ostringstream out;
+  out << field << " = " << value << ", " << rule;
+  return out.str();
+}
+
+bool IsReturn(float z) { return std::isfinite(z) && z > 0.0f; }
+
+// 1 where a pixel with a return has a 4-neighbour (inside the image) with no
+// return or with a depth differing by more than jump_m, dilated by width_px.
+cv::Mat EdgeMask(const cv::Mat& depth, double jump_m, int width_px) {
+  const int rows = depth.rows, cols = depth.cols;
+  cv::Mat mask(rows, cols, CV_8UC1, cv::Scalar(0));
+  const auto is_jump = [jump_m](float z, float zn) {
+    return !IsReturn(zn) || std::abs(static_cast<double>(zn) - z) > jump_m;
+  };
+  for (int v = 0; v < rows; ++v) {
+    const float* row = depth.ptr<float>(v);
+    const float* up = v > 0 ? depth.ptr<float>(v - 1) : nullptr;
+    const float* down = v + 1 < rows ? depth.ptr<float>(v + 1) : nullptr;
+    uint8_t* out = mask.ptr<uint8_t>(v);
+    for (int u = 0; u < cols; ++u) {
+      const float z = row[u];
+      if (!IsReturn(z)) continue;
+      const bool edge =
+          (u > 0 && is_jump(z, row[u - 1])) || (u + 1 < cols && is_jump(z, row[u + 1])) ||
+          (up != nullptr && is_jump(z, up[u])) || (down != nullptr && is_jump(z, down[u]));
+      out[u] = edge ? 1 : 0;
+    }
+  }
+  if (width_px > 0) {
+    const cv::Mat kernel =
+        cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * width_px + 1, 2 * width_px + 1));
+    cv::dilate(mask, mask, kernel);
+  }
+  return mask;
+}
+
+// The two samples along one image axis whose back-projected points p = z * ray
+// span the surface tangent t = p_b - p_a.
+struct TangentSamples {
+  double z_a, z_b;         // depths of the two samples [m]
+  int offset_a, offset_b;  // their offsets from the centre pixel (-1, 0 or +1)
+};
+
+// Central difference (prev, next) unless the second difference exceeds jump_m
+// (a depth discontinuity); then the one-sided difference with the smaller depth
+// change, so that a pixel beside a step takes the normal of its own surface.
+// Returns false when no neighbour along the axis has a return.
+inline bool ChooseTangent(float z, float z_prev, bool has_prev, float z_next, bool has_next,
+                          double jump_m, TangentSamples* samples) {
+  has_prev = has_prev && IsReturn(z_prev);
+  has_next = has_next && IsReturn(z_next);
+  if (!has_prev && !has_next) return false;
+  if (has_prev && has_next) {
+    const double second = static_cast<double>(z_next) - 2.0 * z + z_prev;
+    if (std::abs(second) <= jump_m) {
+      *samples = {z_prev, z_next, -1, 1};
+      return true;
+    }
+    if (std::abs(static_cast<double>(z_next) - z) < std::abs(static_cast<double>(z) - z_prev)) {
+      has_prev = false;
+    } else {
+      has_next = false;
+    }
+  }
+  if (has_next) {
+    *samples = {z, z_next, 0, 1};
+  } else {
+    *samples = {z_prev, z, -1, 0};
+  }
+  return true;
+}
+
+// What every row of ApplyDepthNoise reads.
+struct NoiseContext {
+  const cv::Mat& depth;
+  const DepthNoiseConfig& config;
+  std::vector<double> ray_x;  // x/z of the ray through each column
+  std::vector<double> ray_y;  // y/z of the ray through each row
+  cv::Mat edge_mask;          // CV_8UC1, empty when edge dropout is off
+  double cos2_start;          // cos^2(grazing_start_deg)
+  double grazing_slope;       // drop probability per degree beyond the start
+  // QuantisedDepth(config, k) for k in [quant_k_min, quant_k_min + size); a k
+  // outside the table gives 0 (out of range) unless the table is empty.
+  int64_t quant_k_min;
+  std::vector<float> quant_levels;
+};
+
+// The output depth for disparity step count k: quant_bf / (k * quant_subpixel)
+// if that lies in the working range, else 0.
+float QuantisedDepth(const DepthNoiseConfig& c, int64_t k) {
+  if (k <= 0) return 0.0f;
+  const double z = c.quant_bf / (static_cast<double>(k) * c.quant_subpixel);
+  return z >= c.min_range_m && z <= c.max_range_m ? static_cast<float>(z) : 0.0f;
+}
+
+// Most quantised depths are looked up in a table of the levels in range.
+constexpr int64_t kMaxQuantLevels = 1 << 16;
+
+// Probability of a grazing-angle dropout at pixel (u, v), which has a return.
+double GrazingDropProbability(const NoiseContext& ctx, int u, int v) {
+  const cv::Mat& depth = ctx.depth;
+  const float* row = depth.ptr<float>(v);
+  const float z = row[u];
+  const int cols = depth.cols, rows = depth.rows;
+  TangentSamples su, sv;
+  if (!ChooseTangent(z, u > 0 ? row[u - 1] : 0.0f, u > 0, u + 1 < cols ? row[u + 1] : 0.0f,
+                     u + 1 < cols, ctx.config.edge_jump_m, &su) ||
+      !ChooseTangent(z, v > 0 ? depth.ptr<float>(v - 1)[u] : 0.0f, v > 0,
+                     v + 1 < rows ? depth.ptr<float>(v + 1)[u] : 0.0f, v + 1 < rows,
+                     ctx.config.edge_jump_m, &sv)) {
+    return 0.0;
+  }
+  // Tangents t = p_b - p_a of back-projected points p = z * (x, y, 1) in C,
+  // the normal n = t_u x t_v and the viewing ray r = (x, y, 1).
+  const double r_x = ctx.ray_x[u], r_y = ctx.ray_y[v];
+  const double tu_x = su.z_b * ctx.ray_x[u + su.offset_b] - su.z_a * ctx.ray_x[u + su.offset_a];
+  const double tu_y = (su.z_b - su.z_a) * r_y;
+  const double tu_z = su.z_b - su.z_a;
+  const double tv_x = (sv.z_b - sv.z_a) * r_x;
+  const double tv_y = sv.z_b * ctx.ray_y[v + sv.offset_b] - sv.z_a * ctx.ray_y[v + sv.offset_a];
+  const double tv_z = sv.z_b - sv.z_a;
+  const double n_x = tu_y * tv_z - tu_z * tv_y;
+  const double n_y = tu_z * tv_x - tu_x * tv_z;
+  const double n_z = tu_x * tv_y - tu_y * tv_x;
+  const double n_dot_r = n_x * r_x + n_y * r_y + n_z;
+  const double n2_r2 = (n_x * n_x + n_y * n_y + n_z * n_z) * (r_x * r_x + r_y * r_y + 1.0);
+  // cos^2(theta) = (n.r)^2 / (|n|^2 |r|^2); most pixels stop at this test.
+  if (!(n2_r2 > 0.0) || n_dot_r * n_dot_r >= ctx.cos2_start * n2_r2) return 0.0;
+  const double cos_theta = std::min(std::abs(n_dot_r) / std::sqrt(n2_r2), 1.0);
+  const double theta_deg = std::acos(cos_theta) * kDegPerRad;
+  return std::clamp((theta_deg - ctx.config.grazing_start_deg) * ctx.grazing_slope, 0.0,
+                    ctx.config.grazing_dropout_max);
+}
+
+// Applies the model to row v, drawing from the given streams in column order.
+void NoiseRow(const NoiseContext& ctx, int v, Rng* axial_rng, Rng* grazing_rng, Rng* edge_rng,
+              float* out_row) {
+  const DepthNoiseConfig& c = ctx.config;
+  const bool axial = c.sigma_base > 0.0 || c.sigma_quadratic > 0.0;
+  const bool grazing = c.grazing_dropout_max > 0.0;
+  const float* row = ctx.depth.ptr<float>(v);
+  const uint8_t* edge_row = ctx.edge_mask.empty() ? nullptr : ctx.edge_mask.ptr<uint8_t>(v);
+  const double bf_over_step = c.quant_bf / c.quant_subpixel;
+  for (int u = 0; u < ctx.depth.cols; ++u) {
+    const float z = row[u];
+    if (!IsReturn(z)) {
+      out_row[u] = 0.0f;
+      continue;
+    }
+    // Dropout decisions come from the clean geometry, so the draws of each
+    // stream do not depend on the other terms.
+    bool drop = false;
+    if (grazing) {
+      const double p = GrazingDropProbability(ctx, u, v);
+      if (p > 0.0 && grazing_rng->Bernoulli(p)) drop = true;
+    }
+    if (edge_row != nullptr && edge_row[u] != 0 && edge_rng->Bernoulli(c.edge_dropout)) {
+      drop = true;
+    }
+
+    double z_out = z;
+    if (axial) {
+      const double dz = z - c.sigma_z0;
+      z_out += (c.sigma_base + c.sigma_quadratic * dz * dz) * axial_rng->Normal();
+    }
+    if (c.quantize) {
+      // k = round(d / quant_subpixel) with d = quant_bf / z. A depth so small
+      // that k passes 2^52 (where the int64 cast could overflow) is out of
+      // any working range.
+      const double steps = z_out > 0.0 ? bf_over_step / z_out : 0.0;
+      float z_q = 0.0f;
+      if (!drop && steps > 0.0 && steps < 0x1.0p52) {
+        const int64_t k = static_cast<int64_t>(steps + 0.5);
+        if (ctx.quant_levels.empty()) {
+          z_q = QuantisedDepth(c, k);
+        } else if (k >= ctx.quant_k_min &&
+                   k - ctx.quant_k_min < static_cast<int64_t>(ctx.quant_levels.size())) {
+          z_q = ctx.quant_levels[k - ctx.quant_k_min];
+        }
+      }
+      out_row[u] = z_q;
+      continue;
+    }
+    if (drop || !(z_out >= c.min_range_m && z_out <= c.max_range_m)) z_out = 0.0;
+    out_row[u] = static_cast<float>(z_out);
+  }
+}
+
+}  // namespace
+
+std::string ValidateDepthNoiseConfig(const DepthNoiseConfig& c) {
+  // Every comparison is written so that NaN fails it.
+  if (!(c.sigma_base >= 0.0)) return FieldMessage("sigma_base", c.sigma_base, "must be >= 0");
+  if (!std::isfinite(c.sigma_base)) {
+    return FieldMessage("sigma_base", c.sigma_base, "must be finite");
+  }
+  if (!(c.sigma_quadratic >= 0.0)) {
+    return FieldMessage("sigma_quadratic", c.sigma_quadratic, "must be >= 0");
+  }
+  if (!std::isfinite(c.sigma_quadratic)) {
+    return FieldMessage("sigma_quadratic", c.sigma_quadratic, "must be finite");
+  }
+  if (!(c.sigma_z0 >= 0.0) || !std::isfinite(c.sigma_z0)) {
+    return FieldMessage("sigma_z0", c.sigma_z0, "must be finite and >= 0");
+  }
+  if (!(c.grazing_start_deg >= 0.0 && c.grazing_start_deg < 90.0)) {
+    return FieldMessage("grazing_start_deg", c.grazing_start_deg, "must be in [0, 90)");
+  }
+  if (!(c.grazing_dropout_max >= 0.0 && c.grazing_dropout_max <= 1.0)) {
+    return FieldMessage("grazing_dropout_max", c.grazing_dropout_max, "must be in [0, 1]");
+  }
+  if (!(c.edge_jump_m > 0.0)) return FieldMessage("edge_jump_m", c.edge_jump_m, "must be > 0");
+  if (!(c.edge_dropout >= 0.0 && c.edge_dropout <= 1.0)) {
+    return FieldMessage("edge_dropout", c.edge_dropout, "must be in [0, 1]");
+  }
+  if (c.edge_width_px < 0 || c.edge_width_px > 64) {
+    return FieldMessage("edge_width_px", c.edge_width_px, "must be in [0, 64]");
+  }
+  if (!(c.quant_bf > 0.0) || !std::isfinite(c.quant_bf)) {
+    return FieldMessage("quant_bf", c.quant_bf, "must be finite and > 0");
+  }
+  if (!(c.quant_subpixel > 0.0) || !std::isfinite(c.quant_subpixel)) {
+    return FieldMessage("quant_subpixel", c.quant_subpixel, "must be finite and > 0");
+  }
+  if (!(c.min_range_m >= 0.0)) return FieldMessage("min_range_m", c.min_range_m, "must be >= 0");
+  if (!(c.max_range_m > c.min_range_m)) {
+    std::ostringstream rule;
+    rule << "must be > min_range_m (" << c.min_range_m << ")";
+    return FieldMessage("max_range_m", c.max_range_m, rule.str());
+  }
+  return "";
+}
+
+cv::Mat ApplyDepthNoise(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
+                        const DepthNoiseConfig& config, uint64_t seed) {
+  const std::string sizes = "depth image is " + SizeString(depth.cols, depth.rows) +
+                            ", intrinsics are " + SizeString(intrinsics.width, intrinsics.height) +
+                            " (width x height)";
+  if (depth.type() != CV_32FC1) {
+    throw std::invalid_argument("ApplyDepthNoise: depth image type is " +
+                                cv::typeToString(depth.type()) + ", must be CV_32FC1; " + sizes);
+  }
+  if (depth.cols != intrinsics.width || depth.rows != intrinsics.height) {
+    throw std::invalid_argument("ApplyDepthNoise: depth image size must match intrinsics; " +
+                                sizes);
+  }
+  if (!(intrinsics.fx > 0.0) || !(intrinsics.fy > 0.0)) {
+    std::ostringstream out;
+    out << "ApplyDepthNoise: intrinsics.fx = " << intrinsics.fx
+        << ", intrinsics.fy = " << intrinsics.fy << ", must both be > 0";
+    throw std::invalid_argument(out.str());
+  }
+  if (const std::string error = ValidateDepthNoiseConfig(config); !error.empty()) {
+    throw std::invalid_argument("DepthNoiseConfig: " + error);
+  }
+  if (!config.enabled) return depth.clone();
+
+  const int rows = depth.rows, cols = depth.cols;
+  cv::Mat out(rows, cols, CV_32FC1);
+  if (rows == 0 || cols == 0) return out;
+
+  NoiseContext ctx{depth, config, {}, {}, cv::Mat(), 0.0, 0.0, 0, {}};
+  ctx.ray_x.resize(cols);
+  ctx.ray_y.resize(rows);
+  for (int u = 0; u < cols; ++u) ctx.ray_x[u] = (u - intrinsics.cx) / intrinsics.fx;
+  for (int v = 0; v < rows; ++v) ctx.ray_y[v] = (v - intrinsics.cy) / intrinsics.fy;
+  const double cos_start = std::cos(config.grazing_start_deg / kDegPerRad);
+  ctx.cos2_start = cos_start * cos_start;
+  ctx.grazing_slope = config.grazing_dropout_max / (90.0 - config.grazing_start_deg);
+  if (config.quantize) {
+    // Levels k whose depth can lie in [min_range_m, max_range_m].
+    const double bf_over_step = config.quant_bf / config.quant_subpixel;
+    const double k_lo = std::max(1.0, std::floor(bf_over_step / config.max_range_m));
+    const double k_hi = config.min_range_m > 0.0 ? std::ceil(bf_over_step / config.min_range_m)
+                                                 : std::numeric_limits<double>::infinity();
+    if (k_hi - k_lo < kMaxQuantLevels) {
+      ctx.quant_k_min = static_cast<int64_t>(k_lo);
+      ctx.quant_levels.resize(static_cast<size_t>(k_hi - k_lo) + 1);
+      for (size_t i = 0; i < ctx.quant_levels.size(); ++i) {
+        ctx.quant_levels[i] = QuantisedDepth(config, ctx.quant_k_min + static_cast<int64_t>(i));
+      }
+    }
+  }
+  if (config.edge_dropout > 0.0) {
+    ctx.edge_mask = EdgeMask(depth, config.edge_jump_m, config.edge_width_px);
+  }
+
+  // Each block of kRowsPerStream rows draws from its own streams, so the
+  // result does not depend on how the blocks are spread over threads.
+  const uint64_t axial_seed = Rng::DeriveSeed(seed, kAxialStream);
+  const uint64_t grazing_seed = Rng::DeriveSeed(seed, kGrazingStream);
+  const uint64_t edge_seed = Rng::DeriveSeed(seed, kEdgeStream);
+  const int blocks = (rows + kRowsPerStream - 1) / kRowsPerStream;
+  cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    for (int b = range.start; b < range.end; ++b) {
+      Rng axial_rng(Rng::DeriveSeed(axial_seed, b));
+      Rng grazing_rng(Rng::DeriveSeed(grazing_seed, b));
+      Rng edge_rng(Rng::DeriveSeed(edge_seed, b));
+      for (int v = b * kRowsPerStream; v < std::min(rows, (b + 1) * kRowsPerStream); ++v) {
+        NoiseRow(ctx, v, &axial_rng, &grazing_rng, &edge_rng, out.ptr<float>(v));
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace stowsim::sim

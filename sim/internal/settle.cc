@@ -1,0 +1,354 @@
+#include "sim/internal/settle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <btBulletDynamicsCommon.h>
+
+namespace stowsim::sim::internal {
+namespace {
+
+constexpr double kItemMargin = 0.001;   // convex-hull margin, added outside the hull
+constexpr double kWallMargin = 0.001;    // triangle-mesh margin of the fabric walls
+constexpr double kBackstop = 0.08;      // rigid stop behind each fabric wall (m)
+constexpr double kWallFriction = 0.5;
+
+btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d Eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+btTransform BtPose(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.rotation());
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), Bt(X.translation()));
+}
+Eigen::Isometry3d EigPose(const btTransform& T) {
+  const btQuaternion q = T.getRotation();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  X.translation() = Eig(T.getOrigin());
+  return X;
+}
+
+/// Owns every Bullet object of one settling run.
+class World {
+ public:
+  World()
+      : dispatcher_(&collision_config_),
+        world_(&dispatcher_, &broadphase_, &solver_, &collision_config_) {
+    world_.setGravity(btVector3(0, 0, -9.81));
+    world_.getSolverInfo().m_numIterations = 12;
+  }
+  ~World() {
+    for (int i = world_.getNumCollisionObjects() - 1; i >= 0; --i) {
+      btCollisionObject* obj = world_.getCollisionObjectArray()[i];
+      if (auto* body = btRigidBody::upcast(obj)) {
+        world_.removeRigidBody(body);
+        delete body;
+      }
+    }
+  }
+
+  btRigidBody* AddStaticBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double friction) {
+    auto shape = std::make_unique<btBoxShape>(Bt((hi - lo) / 2));
+    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
+    auto* body = new btRigidBody(info);
+    body->setWorldTransform(btTransform(btQuaternion::getIdentity(), Bt((hi + lo) / 2)));
+    body->setFriction(friction);
+    body->setRestitution(0);
+    world_.addRigidBody(body);
+    shapes_.push_back(std::move(shape));
+    return body;
+  }
+
+  btRigidBody* AddItem(const SceneItem& item) {
+    auto shape = std::make_unique<btConvexHullShape>();
+    for (const auto& v : item.mesh_I.vertices) shape->addPoint(Bt(v), false);
+    shape->recalcLocalAabb();
+    shape->setMargin(kItemMargin);
+    btVector3 inertia(0, 0, 0);
+    shape->calculateLocalInertia(item.mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(item.mass, nullptr, shape.get(), inertia);
+    info.m_friction = item.friction;
+    info.m_rollingFriction = 0.01;
+    info.m_spinningFriction = 0.01;
+    info.m_restitution = 0;
+    info.m_linearDamping = 0.3;
+    info.m_angularDamping = 0.6;
+    auto* body = new btRigidBody(info);
+    body->setWorldTransform(BtPose(item.X_BI));
+    body->setActivationState(DISABLE_DEACTIVATION);
+    body->setCcdMotionThreshold(0.005);
+    body->setCcdSweptSphereRadius(0.003);
+    world_.addRigidBody(body);
+    shapes_.push_back(std::move(shape));
+    items_.push_back(body);
+    return body;
+  }
+
+  /// A fabric wall in its current shape: a static triangle mesh. Returns its body.
+  btRigidBody* AddWall(const TriangleMesh& shape, double friction) {
+    auto mesh = std::make_unique<btTriangleMesh>(true, false);
+    for (const auto& t : shape.triangles) {
+      mesh->addTriangle(Bt(shape.vertices[t[0]]), Bt(shape.vertices[t[1]]), Bt(shape.vertices[t[2]]));
+    }
+    auto tri_shape = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
+    tri_shape->setMargin(kWallMargin);
+    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, tri_shape.get());
+    auto* body = new btRigidBody(info);
+    body->setFriction(friction);
+    body->setRestitution(0);
+    world_.addRigidBody(body);
+    meshes_.push_back(std::move(mesh));
+    shapes_.push_back(std::move(tri_shape));
+    return body;
+  }
+
+  /// Replaces a wall body by one in a new shape.
+  btRigidBody* ReplaceWall(btRigidBody* old, const TriangleMesh& shape, double friction) {
+    world_.removeRigidBody(old);
+    delete old;
+    return AddWall(shape, friction);
+  }
+
+  /// Normal contact forces (N) that items press onto `wall` with, at their points in B.
+  std::vector<std::pair<Eigen::Vector3d, double>> WallForces(const btRigidBody* wall, double dt) {
+    std::vector<std::pair<Eigen::Vector3d, double>> forces;
+    for (int i = 0; i < dispatcher_.getNumManifolds(); ++i) {
+      const btPersistentManifold* manifold = dispatcher_.getManifoldByIndexInternal(i);
+      const bool wall_is_0 = manifold->getBody0() == wall;
+      if (!wall_is_0 && manifold->getBody1() != wall) continue;
+      for (int c = 0; c < manifold->getNumContacts(); ++c) {
+        const btManifoldPoint& pt = manifold->getContactPoint(c);
+        const btVector3& p = wall_is_0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
+        forces.emplace_back(Eig(p), pt.getAppliedImpulse() / dt);
+      }
+    }
+    return forces;
+  }
+
+  void Step(double dt) { world_.stepSimulation(dt, 1, dt); }
+
+  /// Deepest rigid-rigid penetration (m, >= 0) of the true surfaces (margins removed).
+  double RigidPenetration() {
+    world_.performDiscreteCollisionDetection();
+    double worst = 0;
+    for (int i = 0; i < dispatcher_.getNumManifolds(); ++i) {
+      const btPersistentManifold* manifold = dispatcher_.getManifoldByIndexInternal(i);
+      // Hull margins sit outside the hull; box margins inside the box.
+      double margins = 0;
+      for (const btCollisionObject* obj : {manifold->getBody0(), manifold->getBody1()}) {
+        if (obj->getCollisionShape()->getShapeType() == CONVEX_HULL_SHAPE_PROXYTYPE) margins += kItemMargin;
+      }
+      for (int c = 0; c < manifold->getNumContacts(); ++c) {
+        worst = std::max(worst, -(manifold->getContactPoint(c).getDistance() + margins));
+      }
+    }
+    return worst;
+  }
+
+  const std::vector<btRigidBody*>& items() const { return items_; }
+
+ private:
+  btDefaultCollisionConfiguration collision_config_;
+  btCollisionDispatcher dispatcher_;
+  btDbvtBroadphase broadphase_;
+  btSequentialImpulseConstraintSolver solver_;
+  btDiscreteDynamicsWorld world_;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes_;
+  std::vector<btRigidBody*> items_;
+  std::vector<std::unique_ptr<btTriangleMesh>> meshes_;
+};
+
+/// Barycentric coordinates of p in triangle (a, b, c), all 2-D.
+bool Barycentric2(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                  const Eigen::Vector2d& c, Eigen::Vector3d* w) {
+  const Eigen::Vector2d v0 = b - a, v1 = c - a, v2 = p - a;
+  const double den = v0.x() * v1.y() - v1.x() * v0.y();
+  if (std::abs(den) < 1e-14) return false;
+  const double s = (v2.x() * v1.y() - v1.x() * v2.y()) / den;
+  const double t = (v0.x() * v2.y() - v2.x() * v0.y()) / den;
+  *w = Eigen::Vector3d(1 - s - t, s, t);
+  return w->minCoeff() >= -1e-9;
+}
+
+/// The rest shape displaced outward by the response to contact forces: each
+/// force F at wall coordinates (u_c, v_c) pushes the fabric out by
+/// F / stiffness * exp(-r^2 / (2 spread^2)), windowed to zero at the sewn edges,
+/// the total capped at config.wall_max_deflection.
+TriangleMesh DeflectWall(const TriangleMesh& rest, WallFace face, const PodGeometry& pod,
+                         const SceneConfig& config,
+                         const std::vector<std::pair<Eigen::Vector3d, double>>& forces) {
+  const int n = config.wall_nodes;
+  const Eigen::Vector3d normal = PodGeometry::OutwardNormal(face);
+  TriangleMesh out = rest;
+  if (forces.empty()) return out;
+  const TriangleMesh nominal = pod.NominalWall(face, n);
+  const double s2 = 2 * config.wall_spread * config.wall_spread;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const int k = j * n + i;
+      const double window = std::sin(M_PI * i / (n - 1)) * std::sin(M_PI * j / (n - 1));
+      if (window <= 0) continue;
+      double d = 0;
+      for (const auto& [p, f] : forces) {
+        const Eigen::Vector3d r = p - nominal.vertices[k];
+        const double r2 = (r - r.dot(normal) * normal).squaredNorm();
+        d += f / config.wall_stiffness * std::exp(-r2 / s2);
+      }
+      out.vertices[k] += normal * std::min(d * window, config.wall_max_deflection);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+bool IsFabric(WallFace face) { return face != WallFace::kBottom; }
+
+std::array<TriangleMesh, kNumWallFaces> RestWalls(const PodGeometry& pod, int nodes,
+                                                  const std::array<BulgeField, kNumWallFaces>& bulges) {
+  std::array<TriangleMesh, kNumWallFaces> walls;
+  for (int f = 0; f < kNumWallFaces; ++f) {
+    const auto face = static_cast<WallFace>(f);
+    walls[f] = pod.NominalWall(face, nodes);
+    if (!IsFabric(face)) continue;
+    const Eigen::Vector3d n = PodGeometry::OutwardNormal(face);
+    for (int j = 0; j < nodes; ++j) {
+      for (int i = 0; i < nodes; ++i) {
+        const double u = static_cast<double>(i) / (nodes - 1), v = static_cast<double>(j) / (nodes - 1);
+        walls[f].vertices[j * nodes + i] += n * bulges[f].Displacement(u, v);
+      }
+    }
+  }
+  return walls;
+}
+
+double WallPenetration(const std::vector<TriangleMesh>& items_B,
+                       const std::array<TriangleMesh, kNumWallFaces>& walls) {
+  double worst = 0;
+  for (int f = 0; f < kNumWallFaces; ++f) {
+    const Eigen::Vector3d n = PodGeometry::OutwardNormal(static_cast<WallFace>(f));
+    // In-plane axes: the two coordinates other than the normal's.
+    int a0 = 0, a1 = 1;
+    if (std::abs(n.x()) > 0.5) {
+      a0 = 1;
+      a1 = 2;
+    } else if (std::abs(n.y()) > 0.5) {
+      a0 = 0;
+      a1 = 2;
+    }
+    const TriangleMesh& wall = walls[f];
+    for (const TriangleMesh& item : items_B) {
+      for (const Eigen::Vector3d& p : item.vertices) {
+        const Eigen::Vector2d q(p[a0], p[a1]);
+        for (const auto& t : wall.triangles) {
+          const Eigen::Vector3d& A = wall.vertices[t[0]];
+          const Eigen::Vector3d& B = wall.vertices[t[1]];
+          const Eigen::Vector3d& C = wall.vertices[t[2]];
+          Eigen::Vector3d w;
+          if (!Barycentric2(q, {A[a0], A[a1]}, {B[a0], B[a1]}, {C[a0], C[a1]}, &w)) continue;
+          const Eigen::Vector3d s = w[0] * A + w[1] * B + w[2] * C;
+          worst = std::max(worst, (p - s).dot(n));
+          break;
+        }
+      }
+    }
+  }
+  return worst;
+}
+
+SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
+                    std::vector<SceneItem>* items, std::array<TriangleMesh, kNumWallFaces>* walls) {
+  World world;
+  const double w2 = pod.width / 2, t = pod.wall_thickness;
+  const double stop = kBackstop;
+  // Rigid parts: the shelf floor, the lip, and stops behind the fabric (the pod frame).
+  world.AddStaticBox({-0.05, -w2 - stop, -t}, {pod.depth + stop, w2 + stop, 0}, 0.5);
+  world.AddStaticBox({-pod.lip_thickness, -w2, 0}, {0, w2, pod.lip_height}, 0.6);
+  world.AddStaticBox({0, w2 + stop, 0}, {pod.depth + stop, w2 + stop + t, pod.height + stop}, 0.5);
+  world.AddStaticBox({0, -w2 - stop - t, 0}, {pod.depth + stop, -w2 - stop, pod.height + stop}, 0.5);
+  world.AddStaticBox({pod.depth + stop, -w2 - stop, 0}, {pod.depth + stop + t, w2 + stop, pod.height + stop}, 0.5);
+  world.AddStaticBox({0, -w2 - stop, pod.height + stop}, {pod.depth + stop, w2 + stop, pod.height + stop + t}, 0.5);
+
+  // The fabric walls: static meshes in their current shape, reshaped between
+  // rounds by the contact forces the items press onto them (see the header).
+  std::array<btRigidBody*, kNumWallFaces> wall_body{};
+  const std::array<TriangleMesh, kNumWallFaces> rest = *walls;
+  for (int f = 0; f < kNumWallFaces; ++f) {
+    if (IsFabric(static_cast<WallFace>(f))) wall_body[f] = world.AddWall((*walls)[f], kWallFriction);
+  }
+  for (const SceneItem& item : *items) world.AddItem(item);
+
+  SettleResult result;
+  const int rounds = config.wall_response_rounds + 1;
+  for (int round = 0; round < rounds; ++round) {
+    if (round > 0) {
+      for (int f = 0; f < kNumWallFaces; ++f) {
+        if (wall_body[f] == nullptr) continue;
+        (*walls)[f] = DeflectWall(rest[f], static_cast<WallFace>(f), pod, config,
+                                  world.WallForces(wall_body[f], config.timestep));
+        wall_body[f] = world.ReplaceWall(wall_body[f], (*walls)[f], kWallFriction);
+      }
+    }
+    result.at_rest = false;
+    int quiet = 0;
+    const int budget = config.max_steps - result.steps;
+    for (int k = 0; k < budget; ++k) {
+      world.Step(config.timestep);
+      ++result.steps;
+      bool still = true;
+      for (const btRigidBody* body : world.items()) {
+        if (body->getLinearVelocity().length() > config.rest_linear ||
+            body->getAngularVelocity().length() > config.rest_angular) {
+          still = false;
+          break;
+        }
+      }
+      quiet = still ? quiet + 1 : 0;
+      if (quiet >= config.rest_steps) {
+        result.at_rest = true;
+        break;
+      }
+    }
+  }
+
+  for (size_t i = 0; i < items->size(); ++i) {
+    (*items)[i].X_BI = EigPose(world.items()[i]->getWorldTransform());
+  }
+
+  // Acceptance: inside the pod, no deep penetration, at rest.
+  std::vector<TriangleMesh> items_B;
+  for (const SceneItem& item : *items) items_B.push_back(item.MeshInB());
+  for (const TriangleMesh& m : items_B) {
+    const Eigen::AlignedBox3d box = m.Bounds();
+    if (box.min().x() < -pod.lip_thickness || box.center().z() < 0 || box.max().z() > pod.height + stop) {
+      result.rejection = "item left the pod";
+      break;
+    }
+  }
+  const double rigid_pen = world.RigidPenetration();
+  const double wall_pen = WallPenetration(items_B, *walls);
+  result.max_penetration = std::max(rigid_pen, wall_pen);
+  if (std::getenv("STOWSIM_DEBUG_SETTLE") != nullptr) {
+    std::fprintf(stderr, "settle: steps %d rigid %.2fmm wall %.2fmm %s\n", result.steps, rigid_pen * 1e3,
+                 wall_pen * 1e3, result.rejection.c_str());
+    for (size_t i = 0; i < items_B.size(); ++i) {
+      const Eigen::AlignedBox3d b = items_B[i].Bounds();
+      std::fprintf(stderr, "  %s x[%.3f %.3f] y[%.3f %.3f] z[%.3f %.3f] v %.4f w %.4f\n",
+                   (*items)[i].family.c_str(), b.min().x(), b.max().x(), b.min().y(), b.max().y(),
+                   b.min().z(), b.max().z(), world.items()[i]->getLinearVelocity().length(),
+                   world.items()[i]->getAngularVelocity().length());
+    }
+  }
+  if (result.rejection.empty() && result.max_penetration > config.max_penetration) {
+    result.rejection = "penetration above limit";
+  }
+  if (result.rejection.empty() && !result.at_rest) result.rejection = "never came to rest";
+  return result;
+}
+
+}  // namespace stowsim::sim::internal

@@ -1,0 +1,340 @@
+#include "sim/renderer.h"
+
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "sim/internal/gl_camera.h"
+#include "sim/internal/gl_context.h"
+
+namespace stowsim::sim {
+namespace {
+
+using internal::ThrowIfGlError;
+
+// One vertex of the flat-shaded triangle soup: every triangle gets its own
+// three vertices, all carrying the face normal, the element colour and its id.
+struct Vertex {
+  float p_B[3];
+  float n_B[3];
+  float color[3];
+  float id;
+};
+
+// Lighting is computed per vertex and passed `flat`, so each triangle takes
+// the values of its provoking vertex: shading is exactly constant per face.
+// The normal is flipped toward the camera (two-sided lighting); for a planar
+// face the flip test gives the same answer at every vertex.
+constexpr char kVertexShader[] = R"glsl(#version 330 core
+layout(location = 0) in vec3 p_B;
+layout(location = 1) in vec3 n_B;
+layout(location = 2) in vec3 color;
+layout(location = 3) in float id;
+uniform mat4 clip_from_B;
+uniform vec3 p_BC;
+uniform vec3 to_light_B;
+uniform float ambient;
+uniform float intensity;
+flat out vec3 shade;
+flat out float mask_value;
+void main() {
+  gl_Position = clip_from_B * vec4(p_B, 1.0);
+  vec3 n = dot(n_B, p_BC - p_B) < 0.0 ? -n_B : n_B;
+  shade = color * (ambient + intensity * max(dot(n, to_light_B), 0.0));
+  mask_value = id / 255.0;
+}
+)glsl";
+
+// Attachment 0 holds colour in B, G, R order so that reading it back as GL_RGB
+// gives OpenCV's BGR bytes; attachment 1 is the R8 mask (id / 255 converts
+// back to exactly id).
+constexpr char kFragmentShader[] = R"glsl(#version 330 core
+flat in vec3 shade;
+flat in float mask_value;
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out vec4 out_mask;
+void main() {
+  out_color = vec4(shade.b, shade.g, shade.r, 1.0);
+  out_mask = vec4(mask_value, 0.0, 0.0, 1.0);
+}
+)glsl";
+
+// Dark grey background, in the shader's B, G, R, A channel order.
+constexpr GLfloat kBackground[4] = {0.1f, 0.1f, 0.1f, 1.0f};
+
+std::string SizeText(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
+void ValidateInputs(const std::vector<RenderMesh>& meshes, const CameraIntrinsics& intrinsics,
+                    int width, int height, const Eigen::Isometry3d& X_BC, const Light& light,
+                    double near_m, double far_m) {
+  if (intrinsics.width != width || intrinsics.height != height) {
+    throw std::invalid_argument("Renderer::Render: intrinsics size " +
+                                SizeText(intrinsics.width, intrinsics.height) +
+                                " does not match the renderer size " + SizeText(width, height));
+  }
+  if (!(intrinsics.fx > 0.0) || !(intrinsics.fy > 0.0) || !std::isfinite(intrinsics.fx) ||
+      !std::isfinite(intrinsics.fy) || !std::isfinite(intrinsics.cx) ||
+      !std::isfinite(intrinsics.cy)) {
+    std::ostringstream message;
+    message << "Renderer::Render: intrinsics fx = " << intrinsics.fx << ", fy = " << intrinsics.fy
+            << ", cx = " << intrinsics.cx << ", cy = " << intrinsics.cy
+            << ", focal lengths must be finite and > 0 and the centre finite";
+    throw std::invalid_argument(message.str());
+  }
+  if (!(near_m > 0.0) || !(far_m > near_m) || !std::isfinite(far_m)) {
+    std::ostringstream message;
+    message << "Renderer::Render: near_m = " << near_m << ", far_m = " << far_m
+            << ", must satisfy 0 < near_m < far_m < inf";
+    throw std::invalid_argument(message.str());
+  }
+  if (!X_BC.matrix().allFinite()) {
+    throw std::invalid_argument("Renderer::Render: X_BC has non-finite entries");
+  }
+  if (!light.direction_B.allFinite() || light.direction_B.norm() < 1e-12) {
+    throw std::invalid_argument(
+        "Renderer::Render: light.direction_B must be a finite non-zero vector");
+  }
+  for (size_t m = 0; m < meshes.size(); ++m) {
+    const TriangleMesh* mesh = meshes[m].mesh;
+    if (mesh == nullptr) {
+      throw std::invalid_argument("Renderer::Render: meshes[" + std::to_string(m) +
+                                  "].mesh is null");
+    }
+    const int num_vertices = static_cast<int>(mesh->vertices.size());
+    for (int i = 0; i < num_vertices; ++i) {
+      if (!mesh->vertices[i].allFinite()) {
+        throw std::invalid_argument("Renderer::Render: meshes[" + std::to_string(m) + "] vertex " +
+                                    std::to_string(i) +
+                                    " is non-finite, coordinates must be finite");
+      }
+    }
+    for (size_t t = 0; t < mesh->triangles.size(); ++t) {
+      const Eigen::Vector3i& tri = mesh->triangles[t];
+      if (tri.minCoeff() < 0 || tri.maxCoeff() >= num_vertices) {
+        throw std::invalid_argument(
+            "Renderer::Render: meshes[" + std::to_string(m) + "] triangle " + std::to_string(t) +
+            " indexes vertex " +
+            std::to_string(tri.minCoeff() < 0 ? tri.minCoeff() : tri.maxCoeff()) +
+            ", must be in [0, " + std::to_string(num_vertices) + ")");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  Impl(int w, int h) : width(w), height(h) {}
+
+  int width;
+  int height;
+  internal::OsMesaContext context;
+  GLuint program = 0;
+  GLuint framebuffer = 0;
+  GLuint color_buffer = 0;
+  GLuint mask_buffer = 0;
+  GLuint depth_buffer = 0;
+  GLuint vertex_array = 0;
+  GLuint vertex_buffer = 0;
+  GLint clip_from_B_location = -1;
+  GLint p_BC_location = -1;
+  GLint to_light_B_location = -1;
+  GLint ambient_location = -1;
+  GLint intensity_location = -1;
+  // Scratch storage, fully rewritten by every Render (kept only to avoid
+  // reallocating; it never carries data from one call to the next).
+  std::vector<Vertex> vertices;
+
+  void CreateGlObjects();
+  void ReleaseGlObjects();
+};
+
+void Renderer::Impl::CreateGlObjects() {
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  if (width > max_size || height > max_size) {
+    throw std::invalid_argument("Renderer: image size " + SizeText(width, height) +
+                                " exceeds GL_MAX_RENDERBUFFER_SIZE " + std::to_string(max_size));
+  }
+
+  program = internal::CompileProgram(kVertexShader, kFragmentShader);
+  clip_from_B_location = glGetUniformLocation(program, "clip_from_B");
+  p_BC_location = glGetUniformLocation(program, "p_BC");
+  to_light_B_location = glGetUniformLocation(program, "to_light_B");
+  ambient_location = glGetUniformLocation(program, "ambient");
+  intensity_location = glGetUniformLocation(program, "intensity");
+
+  glGenRenderbuffers(1, &color_buffer);
+  glBindRenderbuffer(GL_RENDERBUFFER, color_buffer);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+  glGenRenderbuffers(1, &mask_buffer);
+  glBindRenderbuffer(GL_RENDERBUFFER, mask_buffer);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_R8, width, height);
+  glGenRenderbuffers(1, &depth_buffer);
+  glBindRenderbuffer(GL_RENDERBUFFER, depth_buffer);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+  glBindRenderbuffer(GL_RENDERBUFFER, 0);
+
+  glGenFramebuffers(1, &framebuffer);
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_buffer);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, mask_buffer);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_buffer);
+  const GLenum draw_buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(2, draw_buffers);
+  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE) {
+    std::ostringstream message;
+    message << "Renderer: framebuffer incomplete, status 0x" << std::hex << status;
+    throw std::runtime_error(message.str());
+  }
+
+  glGenVertexArrays(1, &vertex_array);
+  glGenBuffers(1, &vertex_buffer);
+  glBindVertexArray(vertex_array);
+  glBindBuffer(GL_ARRAY_BUFFER, vertex_buffer);
+  const auto offset = [](size_t bytes) { return reinterpret_cast<const void*>(bytes); };
+  constexpr GLsizei kStride = sizeof(Vertex);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, p_B)));
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, n_B)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, color)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, id)));
+
+  // Fixed state: opaque, no culling (two-sided), no dithering, no multisampling.
+  glViewport(0, 0, width, height);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_BLEND);
+  glDisable(GL_DITHER);
+  glDisable(GL_MULTISAMPLE);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  ThrowIfGlError("Renderer setup");
+}
+
+void Renderer::Impl::ReleaseGlObjects() {
+  if (vertex_buffer != 0) glDeleteBuffers(1, &vertex_buffer);
+  if (vertex_array != 0) glDeleteVertexArrays(1, &vertex_array);
+  if (framebuffer != 0) glDeleteFramebuffers(1, &framebuffer);
+  if (color_buffer != 0) glDeleteRenderbuffers(1, &color_buffer);
+  if (mask_buffer != 0) glDeleteRenderbuffers(1, &mask_buffer);
+  if (depth_buffer != 0) glDeleteRenderbuffers(1, &depth_buffer);
+  if (program != 0) glDeleteProgram(program);
+  vertex_buffer = vertex_array = framebuffer = color_buffer = mask_buffer = depth_buffer = 0;
+  program = 0;
+}
+
+Renderer::Renderer(int width, int height) {
+  if (width <= 0 || height <= 0) {
+    throw std::invalid_argument("Renderer: image size " + SizeText(width, height) +
+                                ", width and height must be > 0");
+  }
+  impl_ = std::make_unique<Impl>(width, height);
+  try {
+    impl_->CreateGlObjects();
+  } catch (...) {
+    impl_->ReleaseGlObjects();
+    throw;
+  }
+}
+
+Renderer::~Renderer() {
+  if (impl_ == nullptr) return;
+  try {
+    impl_->context.MakeCurrent();
+    impl_->ReleaseGlObjects();
+  } catch (...) {
+    // The context is destroyed below, which frees its objects anyway.
+  }
+}
+
+RenderOutput Renderer::Render(const std::vector<RenderMesh>& meshes,
+                              const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_BC,
+                              const Light& light, double near_m, double far_m) {
+  Impl& impl = *impl_;
+  ValidateInputs(meshes, intrinsics, impl.width, impl.height, X_BC, light, near_m, far_m);
+  impl.context.MakeCurrent();
+
+  // Flat-shaded triangle soup of every mesh, in one vertex buffer.
+  size_t num_triangles = 0;
+  for (const RenderMesh& m : meshes) num_triangles += m.mesh->triangles.size();
+  impl.vertices.resize(3 * num_triangles);
+  Vertex* out = impl.vertices.data();
+  for (const RenderMesh& m : meshes) {
+    const float id = static_cast<float>(m.id);
+    for (const Eigen::Vector3i& tri : m.mesh->triangles) {
+      const Eigen::Vector3d& a = m.mesh->vertices[tri[0]];
+      const Eigen::Vector3d& b = m.mesh->vertices[tri[1]];
+      const Eigen::Vector3d& c = m.mesh->vertices[tri[2]];
+      // A degenerate triangle gets a zero normal: ambient only (it covers no pixels anyway).
+      const Eigen::Vector3f n = (b - a).cross(c - a).normalized().cast<float>();
+      for (const Eigen::Vector3d* p : {&a, &b, &c}) {
+        *out = Vertex{
+            {static_cast<float>(p->x()), static_cast<float>(p->y()), static_cast<float>(p->z())},
+            {n.x(), n.y(), n.z()},
+            {m.color.x(), m.color.y(), m.color.z()},
+            id};
+        ++out;
+      }
+    }
+  }
+
+  const Eigen::Matrix4f clip_from_B =
+      (internal::ClipFromCamera(intrinsics, near_m, far_m) * X_BC.inverse().matrix()).cast<float>();
+  const Eigen::Vector3f p_BC = X_BC.translation().cast<float>();
+  const Eigen::Vector3f to_light_B = (-light.direction_B.normalized()).cast<float>();
+
+  glBindFramebuffer(GL_FRAMEBUFFER, impl.framebuffer);
+  glUseProgram(impl.program);
+  glUniformMatrix4fv(impl.clip_from_B_location, 1, GL_FALSE, clip_from_B.data());
+  glUniform3fv(impl.p_BC_location, 1, p_BC.data());
+  glUniform3fv(impl.to_light_B_location, 1, to_light_B.data());
+  glUniform1f(impl.ambient_location, static_cast<float>(light.ambient));
+  glUniform1f(impl.intensity_location, static_cast<float>(light.intensity));
+
+  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  const GLfloat far_depth = 1.0f;
+  glClearBufferfv(GL_COLOR, 0, kBackground);
+  glClearBufferfv(GL_COLOR, 1, zero);
+  glClearBufferfv(GL_DEPTH, 0, &far_depth);
+
+  if (num_triangles > 0) {
+    glBindVertexArray(impl.vertex_array);
+    glBindBuffer(GL_ARRAY_BUFFER, impl.vertex_buffer);
+    // Re-specifying the whole store every call: nothing from a previous scene survives.
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(impl.vertices.size() * sizeof(Vertex)),
+                 impl.vertices.data(), GL_STREAM_DRAW);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(impl.vertices.size()));
+  }
+
+  // Read back. GL rows come bottom-first, which is image row v = 0 first (see
+  // ClipFromCamera), so no flip is needed.
+  RenderOutput result;
+  result.rgb.create(impl.height, impl.width, CV_8UC3);
+  result.mask.create(impl.height, impl.width, CV_8UC1);
+  result.depth.create(impl.height, impl.width, CV_32FC1);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, impl.width, impl.height, GL_RGB, GL_UNSIGNED_BYTE, result.rgb.data);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, impl.width, impl.height, GL_RED, GL_UNSIGNED_BYTE, result.mask.data);
+  float* depth = result.depth.ptr<float>();
+  glReadPixels(0, 0, impl.width, impl.height, GL_DEPTH_COMPONENT, GL_FLOAT, depth);
+  ThrowIfGlError("Renderer::Render");
+
+  const size_t num_pixels = static_cast<size_t>(impl.width) * impl.height;
+  for (size_t i = 0; i < num_pixels; ++i) {
+    depth[i] = internal::MetricDepthFromWindow(depth[i], near_m, far_m);
+  }
+  return result;
+}
+
+}  // namespace stowsim::sim

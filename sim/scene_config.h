@@ -1,0 +1,94 @@
+#pragma once
+/// @file The scene-family configuration (scenes/*.yaml), validated completely on load.
+///
+/// Lengths in metres, angles in degrees where the field name says `_deg`,
+/// masses in kg. Ranges are [min, max] and each draw is uniform in the range.
+/// Relative paths (meshes, pod description) are resolved against the config
+/// file's directory first, then against the stowsim source root.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/camera.h"
+#include "sim/depth_noise.h"
+
+namespace stowsim::sim {
+
+using Range = std::pair<double, double>;
+
+/// How an item family may be spawned.
+enum class Orientation { kUpright, kLying, kAny };
+
+/// One kind of item: a mesh fitted to the unit box, scaled per axis by sizes
+/// drawn from the ranges (item frame, before the spawn orientation is applied).
+struct ItemFamily {
+  std::string name;
+  std::string mesh_path;  ///< resolved, existing file
+  double weight = 1.0;    ///< relative frequency
+  Range size_x, size_y, size_z;
+  Orientation orientation = Orientation::kUpright;
+  double yaw_deg = 15.0;  ///< yaw drawn in [-yaw_deg, yaw_deg] (plus 0/90 deg flips)
+  Range mass{0.05, 1.5};
+  Range friction{0.4, 0.9};
+};
+
+struct SceneConfig {
+  std::string file;  ///< where it was loaded from
+  std::string name;
+
+  // Pod: interior sizes (metres). Thickness and lip come from the URDF.
+  std::string pod_description;  ///< resolved path of pod.urdf
+  Range width, height, depth;
+
+  // Fabric walls (left, right, back, top; compliant-wall model, sim/internal/settle.h).
+  int wall_nodes = 15;               ///< mesh nodes along each side of a wall
+  double wall_stiffness = 250.0;     ///< N/m: outward deflection = force / stiffness
+  double wall_spread = 0.04;         ///< m: how far a point load spreads over the fabric
+  double wall_max_deflection = 0.05; ///< m: cap on the contact-driven deflection
+  int wall_response_rounds = 2;      ///< settle, deflect, settle again: this many times
+  Range wall_bulge{0.0, 0.01};       ///< amplitude of the worn-fabric bulge (m); + outward
+  double wall_inward_fraction = 0.3; ///< probability a bulge points into the bin
+
+  // Items.
+  std::pair<int, int> count{4, 10};
+  std::vector<ItemFamily> families;
+  std::string packing = "random";  ///< "random" or "dense"
+  Range gcu{0.0, 1.0};             ///< scenes outside are rejected and resampled
+
+  // Settling.
+  double timestep = 1.0 / 240.0;
+  int max_steps = 720;
+  double rest_linear = 0.01;    ///< m/s
+  double rest_angular = 0.15;   ///< rad/s
+  int rest_steps = 12;          ///< consecutive steps under the thresholds
+  int max_attempts = 30;        ///< resampling budget per scene
+  double max_penetration = 0.002;
+
+  // Camera and light.
+  CameraIntrinsics intrinsics;
+  std::array<double, 3> eye{-0.34, 0.0, 0.21};
+  std::array<double, 3> target{0.15, 0.0, 0.10};
+  double jitter_position = 0.0;    ///< m, per axis, uniform
+  double jitter_rotation_deg = 0.0;
+  Range light_intensity{0.7, 1.0};
+  Range light_ambient{0.2, 0.3};
+  double light_jitter_deg = 25.0;
+
+  DepthNoiseConfig depth_noise;
+};
+
+/// Loads and validates a scene family. Throws InputError naming the file, the
+/// field, its value and the rule for the first bad field; nothing is simulated
+/// before the whole file has been checked.
+SceneConfig LoadSceneConfig(const std::string& path);
+/// Same, from YAML text (tests); `file` names it in messages and relative paths
+/// resolve against `base_dir`.
+SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
+                             const std::string& base_dir);
+
+/// The directory holding assets/ and scenes/: $STOWSIM_ROOT if set, else the
+/// source tree this binary was built from.
+std::string StowsimRoot();
+
+}  // namespace stowsim::sim
