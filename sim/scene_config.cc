@@ -37,7 +37,7 @@ void RequirePositiveRange(const ConfigNode& node, const std::string& key, const 
 
 ItemFamily ParseFamily(const ConfigNode& f, const SceneConfig& defaults,
                        const std::string& base_dir) {
-  f.RequireKnownKeys({"name", "mesh", "weight", "size", "orientation", "yaw_deg", "mass",
+  f.RequireKnownKeys({"name", "mesh", "weight", "size", "orientation", "yaw_deg", "quarter_turns", "mass",
                       "friction"});
   ItemFamily fam;
   fam.name = f.String("name");
@@ -65,6 +65,7 @@ ItemFamily ParseFamily(const ConfigNode& f, const SceneConfig& defaults,
   }
   fam.yaw_deg = f.Double("yaw_deg", 15.0);
   f.RequireInRange("yaw_deg", fam.yaw_deg, 0.0, 90.0);
+  fam.quarter_turns = f.Bool("quarter_turns", fam.quarter_turns);
   fam.mass = f.Range("mass", fam.mass);
   RequirePositiveRange(f, "mass", fam.mass);
   fam.friction = f.Range("friction", fam.friction);

@@ -28,7 +28,8 @@ struct ItemFamily {
   double weight = 1.0;    ///< relative frequency
   Range size_x, size_y, size_z;
   Orientation orientation = Orientation::kUpright;
-  double yaw_deg = 15.0;  ///< yaw drawn in [-yaw_deg, yaw_deg] (plus 0/90 deg flips)
+  double yaw_deg = 15.0;  ///< yaw drawn in [-yaw_deg, yaw_deg]
+  bool quarter_turns = true;  ///< also turn by 90 deg about z half of the time
   Range mass{0.05, 1.5};
   Range friction{0.4, 0.9};
 };

@@ -76,7 +76,7 @@ Eigen::Matrix3d SpawnRotation(const ItemFamily& family, Rng& rng) {
     R = Eigen::AngleAxisd(rng.Bernoulli(0.5) ? M_PI / 2 : -M_PI / 2, axis).toRotationMatrix();
   }
   double yaw = rng.Uniform(-family.yaw_deg, family.yaw_deg) * M_PI / 180.0;
-  if (rng.Bernoulli(0.5)) yaw += M_PI / 2;
+  if (family.quarter_turns && rng.Bernoulli(0.5)) yaw += M_PI / 2;
   return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R;
 }
 
@@ -88,8 +88,7 @@ std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& 
   const bool dense = config.packing == "dense";
   HeightMap heights(pod.depth, pod.width);
   std::vector<SceneItem> items;
-  int failures = 0;
-  while (static_cast<int>(items.size()) < target && failures < 4) {
+  const auto draw = [&]() {
     const ItemFamily& family = PickFamily(config.families, rng);
     const UnitMesh& unit = GetUnitMesh(family.mesh_path);
     SceneItem item;
@@ -105,7 +104,25 @@ std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& 
                                  static_cast<float>(rng.Uniform(0.15, 0.95)));
     item.mesh_I = unit.mesh.Scaled(item.scale);
     item.volume = unit.volume * item.scale.prod();
-    const Eigen::Matrix3d R = SpawnRotation(family, rng);
+    item.X_BI = Eigen::Isometry3d::Identity();
+    item.X_BI.linear() = SpawnRotation(family, rng);
+    return item;
+  };
+  // Dense packing draws a pool of twice the target and places the largest
+  // first (first-fit decreasing); random packing places items as drawn.
+  std::vector<SceneItem> pool;
+  if (dense) {
+    for (int k = 0; k < 2 * target; ++k) pool.push_back(draw());
+    std::stable_sort(pool.begin(), pool.end(),
+                     [](const SceneItem& a, const SceneItem& b) { return a.volume > b.volume; });
+  }
+  size_t next = 0;
+  int failures = 0;
+  const int max_failures = dense ? static_cast<int>(pool.size()) : 4;
+  while (static_cast<int>(items.size()) < target && failures < max_failures) {
+    if (dense && next >= pool.size()) break;
+    SceneItem item = dense ? std::move(pool[next++]) : draw();
+    const Eigen::Matrix3d R = item.X_BI.linear();
 
     // Bounds of the rotated item about its own origin.
     Eigen::AlignedBox3d box;
@@ -114,8 +131,11 @@ std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& 
     const Eigen::Vector3d hi = box.max() + Eigen::Vector3d(kItemClearance, kItemClearance, 0);
 
     // Candidate origins (x, y) whose footprint lies inside the nominal walls.
-    // Tall items standing near the opening would topple out over the lip.
-    const double front = std::max(kFrontClearance, 0.45 * (hi.z() - lo.z()) - pod.lip_height);
+    // Slender items standing near the opening would topple out over the lip.
+    const double item_height = hi.z() - lo.z();
+    const bool slender = (hi.x() - lo.x()) < 0.6 * item_height;
+    const double front =
+        slender ? std::max(kFrontClearance, 0.45 * item_height - pod.lip_height) : kFrontClearance;
     const double x_min = front - lo.x(), x_max = pod.depth - kWallClearance - hi.x();
     const double y_min = -pod.width / 2 + kWallClearance - lo.y();
     const double y_max = pod.width / 2 - kWallClearance - hi.y();
@@ -125,8 +145,8 @@ std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& 
     }
     std::vector<Eigen::Vector2d> candidates;
     if (dense) {
-      for (double x = x_max; x >= x_min - 1e-12; x -= 0.01) {
-        for (double y = y_min; y <= y_max + 1e-12; y += 0.01) candidates.emplace_back(x, y);
+      for (double x = x_max; x >= x_min - 1e-12; x -= kCell) {
+        for (double y = y_min; y <= y_max + 1e-12; y += kCell) candidates.emplace_back(x, y);
         candidates.emplace_back(x, y_max);
       }
     } else {
@@ -165,8 +185,6 @@ std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& 
       ++failures;
       continue;
     }
-    item.X_BI = Eigen::Isometry3d::Identity();
-    item.X_BI.linear() = R;
     item.X_BI.translation() = best_origin;
     heights.Raise(best_origin.x() + lo.x(), best_origin.x() + hi.x(), best_origin.y() + lo.y(),
                   best_origin.y() + hi.y(), best_origin.z() + hi.z());
