@@ -86,7 +86,7 @@ void ExportPly(const std::string& path, const std::vector<ColoredMesh>& elements
   }
   WriteAtomically(path, [&](const std::string& tmp) {
     Assimp::Exporter exporter;
-    if (exporter.Export(scene.get(), "plyb", tmp) != AI_SUCCESS) {
+    if (exporter.Export(scene.get(), "ply", tmp) != AI_SUCCESS) {
       throw std::runtime_error("cannot export " + path + ": " + exporter.GetErrorString());
     }
   });

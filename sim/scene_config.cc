@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/config_reader.h"
+#include "sim/internal/item_library.h"
 
 #ifndef STOWSIM_SOURCE_ROOT
 #define STOWSIM_SOURCE_ROOT "."
@@ -127,6 +128,7 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
   pod.RequireKnownKeys({"description", "width", "height", "depth"});
   cfg.pod_description =
       ResolvePath(pod, "description", pod.String("description", "assets/pod.urdf"), base_dir);
+  cfg.pod = LoadPodDescription(cfg.pod_description);
   cfg.width = pod.Range("width");
   cfg.height = pod.Range("height");
   cfg.depth = pod.Range("depth");
@@ -177,6 +179,7 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
   double total_weight = 0;
   for (size_t i = 0; i < families.size(); ++i) {
     cfg.families.push_back(ParseFamily(families[i], cfg, base_dir));
+    internal::GetUnitMesh(cfg.families.back().mesh_path);  // fails now on a bad mesh
     total_weight += cfg.families.back().weight;
   }
   if (!(total_weight > 0)) items.Fail("families", "all weights 0", "at least one weight must be > 0");

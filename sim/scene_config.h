@@ -12,6 +12,7 @@
 
 #include "core/camera.h"
 #include "sim/depth_noise.h"
+#include "sim/pod.h"
 
 namespace stowsim::sim {
 
@@ -40,6 +41,7 @@ struct SceneConfig {
 
   // Pod: interior sizes (metres). Thickness and lip come from the URDF.
   std::string pod_description;  ///< resolved path of pod.urdf
+  PodDescription pod;           ///< what that file says (read at load time)
   Range width, height, depth;
 
   // Fabric walls (left, right, back, top; compliant-wall model, sim/internal/settle.h).
@@ -81,7 +83,8 @@ struct SceneConfig {
 
 /// Loads and validates a scene family. Throws InputError naming the file, the
 /// field, its value and the rule for the first bad field; nothing is simulated
-/// before the whole file has been checked.
+/// before the whole file has been checked. The pod URDF and every item mesh are
+/// read (and cached) here too, so a bad asset fails before any work starts.
 SceneConfig LoadSceneConfig(const std::string& path);
 /// Same, from YAML text (tests); `file` names it in messages and relative paths
 /// resolve against `base_dir`.

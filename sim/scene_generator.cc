@@ -38,7 +38,7 @@ Eigen::Isometry3d CameraPose(const SceneConfig& config, Rng& rng) {
 }  // namespace
 
 Scene GenerateScene(const SceneConfig& config, uint64_t seed) {
-  const PodDescription description = LoadPodDescription(config.pod_description);
+  const PodDescription& description = config.pod;
   Scene scene;
   scene.family = config.name;
   scene.seed = seed;

@@ -1,0 +1,3 @@
+# End-to-end tests of the stowsim program itself (run as a subprocess).
+stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cc DEPS stowsim::core)
+add_dependencies(apps_cli_test stowsim)

@@ -1,0 +1,101 @@
+// The stowsim program as a user runs it: byte-identical outputs for the same
+// seed across runs and thread counts, one-line errors with exit code 2 on bad
+// input, and --help that lists the options.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace stowsim {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr together
+  std::string err;  // stderr alone
+};
+
+Result RunStowsim(const std::string& args) {
+  const std::string err_path = ::testing::TempDir() + "/cli_stderr.txt";
+  const std::string cmd = std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_path);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.err = s.str();
+  r.out += r.err;
+  return r;
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kDefault = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
+
+TEST(CliTest, SameSeedGivesByteIdenticalFilesAcrossRunsAndThreadCounts) {
+  const std::string base = ::testing::TempDir() + "/cli_det";
+  std::filesystem::remove_all(base);
+  const std::string runs[] = {"a --threads 1", "b --threads 1", "c --threads 2"};
+  for (const std::string& run : runs) {
+    const std::string dir = base + "/" + run.substr(0, 1);
+    const Result r = RunStowsim("scene --config " + kDefault + " --seed 5 --out " + dir + run.substr(1));
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+  }
+  for (const char* file : {"rgb.png", "depth.png", "mask.png", "scene.json", "scene.ply"}) {
+    const std::string a = ReadBytes(base + "/a/" + file);
+    ASSERT_FALSE(a.empty()) << file;
+    EXPECT_EQ(a, ReadBytes(base + "/b/" + file)) << file << " differs between two runs";
+    EXPECT_EQ(a, ReadBytes(base + "/c/" + file)) << file << " differs between 1 and 2 threads";
+  }
+}
+
+TEST(CliTest, BadConfigIsOneLineWithFileFieldValueAndExitCode2) {
+  std::ifstream in(kDefault);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  yaml.replace(yaml.find("count: [4, 9]"), 13, "count: [-3, 9]");
+  const std::string path = ::testing::TempDir() + "/bad_family.yaml";
+  std::ofstream(path) << yaml;
+  const std::string out = ::testing::TempDir() + "/cli_bad";
+  const Result r = RunStowsim("scene --config " + path + " --seed 1 --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: " + path + ": items.count = -3, must be >= 1\n");
+  EXPECT_FALSE(std::filesystem::exists(out + "/scene.json")) << "nothing may be written on bad input";
+}
+
+TEST(CliTest, UsageErrorsExitWith2) {
+  EXPECT_EQ(RunStowsim("scene --seed 1").exit_code, 2);  // --out is required
+  EXPECT_EQ(RunStowsim("frobnicate").exit_code, 2);
+  EXPECT_EQ(RunStowsim("scene --out /tmp/x --threads 0").exit_code, 2);
+}
+
+TEST(CliTest, HelpListsEveryOption) {
+  const Result r = RunStowsim("scene --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* option : {"--config", "--seed", "--out", "--threads", "--noise-free"}) {
+    EXPECT_THAT(r.out, HasSubstr(option));
+  }
+  EXPECT_THAT(RunStowsim("--help").out, HasSubstr("scene"));
+}
+
+}  // namespace
+}  // namespace stowsim

@@ -1,0 +1,181 @@
+// Property tests of generated scenes, over many seeds per shipped family.
+//
+// Invariants, each checked on the scene as exported (scene.json round trip),
+// with measurements independent of the generator's own acceptance checks:
+//  - every item lies inside the pod: behind the lip plane, above the floor,
+//    below the top, within the (possibly bulged) side walls;
+//  - no item penetrates another item by more than 2 mm (Bullet GJK/EPA on the
+//    exported meshes' hulls, zero margin);
+//  - no item vertex lies more than 2 mm beyond a wall surface (exact closest
+//    point on the wall triangles, signed by the face normal) or below the floor;
+//  - high_clutter scenes have GCU > 0.5 (recomputed from item meshes);
+//  - deformed scenes have a wall node >= 2 cm from its nominal plane;
+//  - a family's rejection rate stays below 50 %.
+// STOWSIM_TEST_SEEDS (default 50) and STOWSIM_TEST_SEED_BASE (default 1000)
+// set the seeds, so a failure can be replayed.
+#include <cstdlib>
+#include <string>
+
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
+#include <gtest/gtest.h>
+
+#include "sim/scene_config.h"
+#include "sim/scene_generator.h"
+#include "sim/scene_io.h"
+
+namespace stowsim::sim {
+namespace {
+
+int EnvInt(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? std::atoi(v) : fallback;
+}
+
+/// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection §5.1.5).
+Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+/// How far p lies beyond the wall surface (> 0 outside the bin), or -inf if the
+/// wall is far away. The wall's triangles face into the bin.
+double BeyondWall(const Eigen::Vector3d& p, const TriangleMesh& wall) {
+  double best_d2 = 1e9, signed_dist = -1e9;
+  for (const auto& t : wall.triangles) {
+    const Eigen::Vector3d& a = wall.vertices[t[0]];
+    const Eigen::Vector3d& b = wall.vertices[t[1]];
+    const Eigen::Vector3d& c = wall.vertices[t[2]];
+    const Eigen::Vector3d q = ClosestOnTriangle(p, a, b, c);
+    const double d2 = (p - q).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      const Eigen::Vector3d inward = (b - a).cross(c - a).normalized();
+      signed_dist = -(p - q).dot(inward);
+    }
+  }
+  return signed_dist;
+}
+
+double PairPenetration(const TriangleMesh& a, const TriangleMesh& b) {
+  btConvexHullShape ha, hb;
+  for (const auto& v : a.vertices) ha.addPoint(btVector3(v.x(), v.y(), v.z()), false);
+  for (const auto& v : b.vertices) hb.addPoint(btVector3(v.x(), v.y(), v.z()), false);
+  ha.recalcLocalAabb();
+  hb.recalcLocalAabb();
+  ha.setMargin(0);
+  hb.setMargin(0);
+  btTransform identity;
+  identity.setIdentity();
+  btGjkEpaSolver2::sResults result;
+  if (!btGjkEpaSolver2::Penetration(&ha, identity, &hb, identity, btVector3(0, 0, 1), result)) return 0;
+  return -result.distance;  // distance < 0 when penetrating
+}
+
+struct FamilyStats {
+  int scenes = 0;
+  int attempts = 0;
+};
+
+void CheckFamily(const std::string& family) {
+  const SceneConfig config =
+      LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
+  const int seeds = EnvInt("STOWSIM_TEST_SEEDS", 50);
+  const int base = EnvInt("STOWSIM_TEST_SEED_BASE", 1000);
+  FamilyStats stats;
+  for (int seed = base; seed < base + seeds; ++seed) {
+    SCOPED_TRACE(family + " seed " + std::to_string(seed));
+    const Scene generated = GenerateScene(config, seed);
+    const Scene scene = SceneFromJson(SceneToJson(generated), "round trip");
+    ++stats.scenes;
+    stats.attempts += scene.attempts;
+    const PodGeometry& pod = scene.pod;
+
+    std::vector<TriangleMesh> items;
+    double volume = 0;
+    for (const SceneItem& item : scene.items) {
+      items.push_back(item.MeshInB());
+      volume += items.back().Volume();
+    }
+    double bulge = 0;
+    for (int f = 0; f < kNumWallFaces; ++f) {
+      const Eigen::Vector3d n = PodGeometry::OutwardNormal(static_cast<WallFace>(f));
+      const TriangleMesh nominal = pod.NominalWall(static_cast<WallFace>(f), config.wall_nodes);
+      for (size_t k = 0; k < nominal.vertices.size(); ++k) {
+        bulge = std::max(bulge, std::abs((scene.walls[f].vertices[k] - nominal.vertices[k]).dot(n)));
+      }
+    }
+    for (size_t i = 0; i < items.size(); ++i) {
+      const Eigen::AlignedBox3d box = items[i].Bounds();
+      EXPECT_GE(box.min().x(), -pod.lip_thickness) << "item " << i << " sticks out of the opening";
+      EXPECT_GE(box.min().z(), -0.002) << "item " << i << " below the floor";
+      EXPECT_LE(box.max().z(), pod.height + bulge) << "item " << i << " above the top";
+      EXPECT_LE(box.max().x(), pod.depth + bulge) << "item " << i << " beyond the back";
+      EXPECT_LE(std::abs(box.min().y()), pod.width / 2 + bulge);
+      EXPECT_LE(std::abs(box.max().y()), pod.width / 2 + bulge);
+      double beyond = 0;
+      for (const auto& v : items[i].vertices) {
+        for (int f = 0; f < kNumWallFaces; ++f) beyond = std::max(beyond, BeyondWall(v, scene.walls[f]));
+      }
+      EXPECT_LE(beyond, 0.002) << "item " << i << " penetrates a wall";
+      for (size_t j = i + 1; j < items.size(); ++j) {
+        if (!items[i].Bounds().intersects(items[j].Bounds())) continue;
+        EXPECT_LE(PairPenetration(items[i], items[j]), 0.002) << "items " << i << " and " << j;
+      }
+    }
+    const double gcu = volume / pod.InteriorVolume();
+    EXPECT_NEAR(gcu, scene.gcu, 1e-9);
+    if (family == "high_clutter") {
+      EXPECT_GT(gcu, 0.5);
+    }
+    if (family == "deformed") {
+      EXPECT_GE(bulge, 0.02);
+    }
+  }
+  const double rejection_rate = 1.0 - static_cast<double>(stats.scenes) / stats.attempts;
+  ::testing::Test::RecordProperty("rejection_rate", std::to_string(rejection_rate));
+  EXPECT_LT(rejection_rate, 0.5) << family << ": " << stats.attempts << " attempts for " << stats.scenes << " scenes";
+}
+
+TEST(SceneGeneratorTest, DefaultScenesAreValid) { CheckFamily("default"); }
+TEST(SceneGeneratorTest, SparseScenesAreValid) { CheckFamily("sparse"); }
+TEST(SceneGeneratorTest, HighClutterScenesAreValidAndCluttered) { CheckFamily("high_clutter"); }
+TEST(SceneGeneratorTest, DeformedScenesAreValidAndBulge) { CheckFamily("deformed"); }
+TEST(SceneGeneratorTest, TestShiftScenesAreValid) { CheckFamily("test_shift"); }
+
+TEST(SceneGeneratorTest, SameSeedGivesIdenticalScene) {
+  const SceneConfig config = LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml");
+  EXPECT_EQ(SceneToJson(GenerateScene(config, 7)).dump(), SceneToJson(GenerateScene(config, 7)).dump());
+  EXPECT_NE(SceneToJson(GenerateScene(config, 7)).dump(), SceneToJson(GenerateScene(config, 8)).dump());
+}
+
+TEST(SceneGeneratorTest, ExhaustedAttemptsAreReported) {
+  SceneConfig config = LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml");
+  config.gcu = {0.99, 1.0};  // unreachable
+  config.max_attempts = 3;
+  try {
+    GenerateScene(config, 1);
+    FAIL() << "expected SceneGenerationError";
+  } catch (const SceneGenerationError& e) {
+    EXPECT_NE(std::string(e.what()).find("all 3 attempts rejected"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace stowsim::sim
