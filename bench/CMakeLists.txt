@@ -1,1 +1,5 @@
-# Benchmarks.
+# Benchmarks print one JSON object per result (DESIGN.md §8).
+add_executable(scene_bench scene_bench.cc)
+target_link_libraries(scene_bench PRIVATE stowsim::sim benchmark::benchmark)
+target_compile_definitions(scene_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+stowsim_target_options(scene_bench)

@@ -62,9 +62,9 @@ struct SceneConfig {
   // Settling.
   double timestep = 1.0 / 240.0;
   int max_steps = 720;
-  double rest_linear = 0.01;    ///< m/s
-  double rest_angular = 0.15;   ///< rad/s
-  int rest_steps = 12;          ///< consecutive steps under the thresholds
+  double rest_linear = 0.01;    ///< m/s, mean over a window
+  double rest_angular = 0.15;   ///< rad/s, mean over a window
+  int rest_steps = 24;          ///< window length in steps
   int max_attempts = 30;        ///< resampling budget per scene
   double max_penetration = 0.002;
 

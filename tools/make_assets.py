@@ -248,7 +248,7 @@ def shape_book():
 
 
 def shape_cylinder():
-    return lathe([(0.5, -0.5), (0.5, 0.5)], 32)
+    return lathe([(0.5, -0.5), (0.5, 0.5)], 20)
 
 
 def shape_bottle():
@@ -265,7 +265,7 @@ def shape_bottle():
     r45, z45 = profile[-1]
     r_top = 0.16
     profile.append((r_top, z45 + (r45 - r_top)))  # slope dr/dz = -1
-    return lathe(profile, 24)
+    return lathe(profile, 16)
 
 
 def superellipsoid(e_lat, e_lon, n_lat, n_lon, a=1.0, b=1.0, c=1.0):
@@ -285,7 +285,7 @@ def superellipsoid(e_lat, e_lon, n_lat, n_lon, a=1.0, b=1.0, c=1.0):
 
 def shape_polybag():
     # A rounded pillow: nearly rectangular footprint, softly rounded rim.
-    return superellipsoid(e_lat=0.6, e_lon=0.45, n_lat=12, n_lon=24)
+    return superellipsoid(e_lat=0.6, e_lon=0.45, n_lat=8, n_lon=16)
 
 
 def shape_pouch():
@@ -293,10 +293,10 @@ def shape_pouch():
     # tapering to a thin sealed edge at x = +0.5. Convex hull of a
     # superellipsoid (the full end) and a thin, slightly curved seal.
     pts = [(x - 0.18, y, z) for (x, y, z) in
-           superellipsoid(e_lat=0.8, e_lon=0.8, n_lat=8, n_lon=24, a=0.32, b=0.5, c=0.5)]
+           superellipsoid(e_lat=0.8, e_lon=0.8, n_lat=6, n_lon=16, a=0.32, b=0.5, c=0.5)]
     seal_half_width = 0.40
     seal_half_thickness = 0.04
-    n = 8
+    n = 5
     for k in range(-n, n + 1):
         y = seal_half_width * k / n
         x = 0.5 - 0.10 * (k / n) ** 4
@@ -332,8 +332,8 @@ def shape_rock():
 
 def shape_dome():
     pts = []
-    segments = 32
-    for lat in (0.0, 18.0, 36.0, 54.0, 72.0):
+    segments = 20
+    for lat in (0.0, 22.5, 45.0, 67.5):
         r = math.cos(deg(lat)) if lat else 1.0
         z = math.sin(deg(lat))
         for k in range(segments):
@@ -348,8 +348,8 @@ ITEMS = [
     ("box", shape_box, "Unit cube; scaled to cubes, flat boxes and long boxes", True),
     ("book", shape_book, "Book / slab: x cover width, y thickness, z height; "
      "spine at x = -0.5 a shallow rounded arc", True),
-    ("cylinder", shape_cylinder, "Cylinder, 32 segments, axis z (cans, tubes)", True),
-    ("bottle", shape_bottle, "Bottle, 24 segments, axis z: chamfered base, straight body, "
+    ("cylinder", shape_cylinder, "Cylinder, 20 segments, axis z (cans, tubes)", True),
+    ("bottle", shape_bottle, "Bottle, 16 segments, axis z: chamfered base, straight body, "
      "rounded shoulder into a cone taper, narrow flat top (convex stand-in for the neck)", True),
     ("polybag", shape_polybag, "Polybag: superellipsoid pillow (exponents 0.6 / 0.45, convex), "
      "flattened by its z size", True),
@@ -361,7 +361,7 @@ ITEMS = [
      "(regular when size_y = 0.866 size_x)", True),
     ("rock", shape_rock, "Irregular convex polyhedron: hull of 40 points from random.Random(1234)",
      False),
-    ("dome", shape_dome, "Dome: half-ellipsoid, flat bottom at z = -0.5, 32 segments", True),
+    ("dome", shape_dome, "Dome: half-ellipsoid, flat bottom at z = -0.5, 20 segments", True),
 ]
 
 

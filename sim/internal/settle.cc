@@ -17,6 +17,7 @@ constexpr double kItemMargin = 0.001;   // convex-hull margin, added outside the
 constexpr double kWallMargin = 0.001;    // triangle-mesh margin of the fabric walls
 constexpr double kBackstop = 0.08;      // rigid stop behind each fabric wall (m)
 constexpr double kWallFriction = 0.5;
+constexpr double kMaxProtrusion = 0.02;  // how far an item may lean out of the opening (m)
 
 btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d Eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
@@ -76,8 +77,8 @@ class World {
     info.m_rollingFriction = 0.01;
     info.m_spinningFriction = 0.01;
     info.m_restitution = 0;
-    info.m_linearDamping = 0.3;
-    info.m_angularDamping = 0.6;
+    info.m_linearDamping = 0.5;
+    info.m_angularDamping = 0.9;
     auto* body = new btRigidBody(info);
     body->setWorldTransform(BtPose(item.X_BI));
     body->setActivationState(DISABLE_DEACTIVATION);
@@ -294,25 +295,34 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
         wall_body[f] = world.ReplaceWall(wall_body[f], (*walls)[f], kWallFriction);
       }
     }
+    // At rest when, over a window of rest_steps, every item's mean linear and
+    // angular speed stayed under the thresholds: robust to contact jitter,
+    // which keeps instantaneous velocities flickering around any threshold.
     result.at_rest = false;
-    int quiet = 0;
+    std::vector<btTransform> window_start;
+    const auto snapshot = [&] {
+      window_start.clear();
+      for (const btRigidBody* body : world.items()) window_start.push_back(body->getWorldTransform());
+    };
+    snapshot();
+    const double window_s = config.rest_steps * config.timestep;
     const int budget = config.max_steps - result.steps;
-    for (int k = 0; k < budget; ++k) {
+    for (int k = 1; k <= budget; ++k) {
       world.Step(config.timestep);
       ++result.steps;
+      if (k % config.rest_steps != 0) continue;
       bool still = true;
-      for (const btRigidBody* body : world.items()) {
-        if (body->getLinearVelocity().length() > config.rest_linear ||
-            body->getAngularVelocity().length() > config.rest_angular) {
-          still = false;
-          break;
-        }
+      for (size_t i = 0; i < world.items().size() && still; ++i) {
+        const btTransform& now = world.items()[i]->getWorldTransform();
+        const double moved = (now.getOrigin() - window_start[i].getOrigin()).length();
+        const double turned = now.getRotation().angleShortestPath(window_start[i].getRotation());
+        still = moved <= config.rest_linear * window_s && turned <= config.rest_angular * window_s;
       }
-      quiet = still ? quiet + 1 : 0;
-      if (quiet >= config.rest_steps) {
+      if (still) {
         result.at_rest = true;
         break;
       }
+      snapshot();
     }
   }
 
@@ -325,14 +335,22 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   for (const SceneItem& item : *items) items_B.push_back(item.MeshInB());
   for (const TriangleMesh& m : items_B) {
     const Eigen::AlignedBox3d box = m.Bounds();
-    if (box.min().x() < -pod.lip_thickness || box.center().z() < 0 || box.max().z() > pod.height + stop) {
+    if (box.center().x() < 0 || box.center().z() < 0 || box.max().z() > pod.height + stop) {
       result.rejection = "item left the pod";
+      break;
+    }
+    if (box.min().x() < -kMaxProtrusion) {
+      result.rejection = "item sticks out of the opening";
       break;
     }
   }
   const double rigid_pen = world.RigidPenetration();
   const double wall_pen = WallPenetration(items_B, *walls);
   result.max_penetration = std::max(rigid_pen, wall_pen);
+  if (result.rejection.empty() && result.max_penetration > config.max_penetration) {
+    result.rejection = "penetration above limit";
+  }
+  if (result.rejection.empty() && !result.at_rest) result.rejection = "never came to rest";
   if (std::getenv("STOWSIM_DEBUG_SETTLE") != nullptr) {
     std::fprintf(stderr, "settle: steps %d rigid %.2fmm wall %.2fmm %s\n", result.steps, rigid_pen * 1e3,
                  wall_pen * 1e3, result.rejection.c_str());
@@ -344,10 +362,6 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
                    world.items()[i]->getAngularVelocity().length());
     }
   }
-  if (result.rejection.empty() && result.max_penetration > config.max_penetration) {
-    result.rejection = "penetration above limit";
-  }
-  if (result.rejection.empty() && !result.at_rest) result.rejection = "never came to rest";
   return result;
 }
 

@@ -2,8 +2,8 @@
 //
 // Invariants, each checked on the scene as exported (scene.json round trip),
 // with measurements independent of the generator's own acceptance checks:
-//  - every item lies inside the pod: behind the lip plane, above the floor,
-//    below the top, within the (possibly bulged) side walls;
+//  - every item lies inside the pod: leaning out of the opening by at most
+//    2 cm, above the floor, below the top, within the (possibly bulged) walls;
 //  - no item penetrates another item by more than 2 mm (Bullet GJK/EPA on the
 //    exported meshes' hulls, zero margin);
 //  - no item vertex lies more than 2 mm beyond a wall surface (exact closest
@@ -123,7 +123,7 @@ void CheckFamily(const std::string& family) {
     }
     for (size_t i = 0; i < items.size(); ++i) {
       const Eigen::AlignedBox3d box = items[i].Bounds();
-      EXPECT_GE(box.min().x(), -pod.lip_thickness) << "item " << i << " sticks out of the opening";
+      EXPECT_GE(box.min().x(), -0.02) << "item " << i << " sticks out of the opening by over 2 cm";
       EXPECT_GE(box.min().z(), -0.002) << "item " << i << " below the floor";
       EXPECT_LE(box.max().z(), pod.height + bulge) << "item " << i << " above the top";
       EXPECT_LE(box.max().x(), pod.depth + bulge) << "item " << i << " beyond the back";

@@ -1,0 +1,120 @@
+// Scene-layer benchmarks (Google Benchmark): settling a default scene, rendering
+// one 640x480 view, plus items per scene and the rejection rate. Prints one JSON
+// object per result: {"name", "value", "unit", "conditions"}, using the minimum
+// and the median over repetitions (timings on shared machines are noisy).
+//
+//   build/bench/scene_bench [--family scenes/default.yaml] [--scenes 20]
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "sim/renderer.h"
+#include "sim/scene_config.h"
+#include "sim/scene_generator.h"
+#include "sim/scene_io.h"
+
+namespace {
+
+namespace sim = stowsim::sim;
+
+std::string g_family = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
+int g_scenes = 20;
+
+struct Totals {
+  int scenes = 0, attempts = 0, items = 0;
+};
+Totals g_totals;
+
+void BM_GenerateScene(benchmark::State& state) {
+  static const sim::SceneConfig config = sim::LoadSceneConfig(g_family);
+  static uint64_t seed = 0;  // each repetition settles the next seed
+  for (auto _ : state) {
+    const sim::Scene scene = sim::GenerateScene(config, seed++);
+    g_totals.scenes += 1;
+    g_totals.attempts += scene.attempts;
+    g_totals.items += static_cast<int>(scene.items.size());
+    benchmark::DoNotOptimize(scene.gcu);
+  }
+}
+
+void BM_RenderView(benchmark::State& state) {
+  const sim::SceneConfig config = sim::LoadSceneConfig(g_family);
+  const sim::Scene scene = sim::GenerateScene(config, 7);
+  sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
+  for (auto _ : state) {
+    const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, false);
+    benchmark::DoNotOptimize(view.depth.data);
+  }
+}
+
+void BM_RenderViewWithNoise(benchmark::State& state) {
+  const sim::SceneConfig config = sim::LoadSceneConfig(g_family);
+  const sim::Scene scene = sim::GenerateScene(config, 7);
+  sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
+  for (auto _ : state) {
+    const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, true);
+    benchmark::DoNotOptimize(view.depth.data);
+  }
+}
+
+/// Prints DESIGN.md §8 JSON lines instead of Google Benchmark's table.
+class JsonLinesReporter : public benchmark::BenchmarkReporter {
+ public:
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs) {
+      if (run.run_type != Run::RT_Aggregate) continue;
+      const std::string agg = run.aggregate_name;
+      if (agg != "min" && agg != "median") continue;
+      const double ms = run.GetAdjustedRealTime();  // in the run's time unit (ms)
+      std::printf(
+          "{\"name\": \"%s_ms_%s\", \"value\": %.3f, \"unit\": \"ms\", \"conditions\": "
+          "{\"family\": \"%s\", \"hardware_threads\": %u, \"repetitions\": %lld}}\n",
+          run.run_name.function_name.c_str(), agg.c_str(), ms, g_family.c_str(),
+          std::thread::hardware_concurrency(), static_cast<long long>(run.repetitions));
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args = {argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--family") == 0 && i + 1 < argc) {
+      g_family = argv[++i];
+    } else if (std::strcmp(argv[i], "--scenes") == 0 && i + 1 < argc) {
+      g_scenes = std::max(1, std::atoi(argv[++i]));
+    } else {
+      args.push_back(argv[i]);
+    }
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  // Each repetition of the scene benchmark settles one fresh seed.
+  benchmark::RegisterBenchmark("settle_default_scene", BM_GenerateScene)
+      ->Iterations(1)->Repetitions(g_scenes)->Unit(benchmark::kMillisecond)
+      ->ReportAggregatesOnly(true)->ComputeStatistics("min", [](const std::vector<double>& v) {
+        return *std::min_element(v.begin(), v.end());
+      });
+  for (auto* fn : {&BM_RenderView, &BM_RenderViewWithNoise}) {
+    benchmark::RegisterBenchmark(fn == &BM_RenderView ? "render_view_640x480" : "render_view_640x480_with_noise", fn)
+        ->Iterations(10)->Repetitions(5)->Unit(benchmark::kMillisecond)->ReportAggregatesOnly(true)
+        ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+  }
+  JsonLinesReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  if (g_totals.scenes > 0) {
+    std::printf("{\"name\": \"items_per_scene\", \"value\": %.2f, \"unit\": \"items\", \"conditions\": {\"family\": \"%s\", \"scenes\": %d}}\n",
+                static_cast<double>(g_totals.items) / g_totals.scenes, g_family.c_str(), g_totals.scenes);
+    std::printf("{\"name\": \"rejection_rate\", \"value\": %.3f, \"unit\": \"fraction of attempts\", \"conditions\": {\"family\": \"%s\", \"scenes\": %d, \"attempts\": %d}}\n",
+                1.0 - static_cast<double>(g_totals.scenes) / g_totals.attempts, g_family.c_str(), g_totals.scenes, g_totals.attempts);
+  }
+  benchmark::Shutdown();
+  return 0;
+}
