@@ -46,23 +46,29 @@ int RunScene(const SceneOptions& opt) {
   const sim::Scene scene = sim::GenerateScene(config, opt.seed);
   const auto t1 = std::chrono::steady_clock::now();
   sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
-  const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, !opt.noise_free);
+  const sim::RenderOutput view =
+      sim::RenderScene(scene, &renderer, config.depth_noise, !opt.noise_free);
   sim::WriteSceneDirectory(scene, view, opt.out);
   const auto t2 = std::chrono::steady_clock::now();
-  const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const auto ms = [](auto a, auto b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   double wall_dev = 0;
   for (double d : scene.wall_deviation) wall_dev = std::max(wall_dev, d);
-  std::printf("scene %s seed %llu: %zu items, GCU %.1f %%, largest wall bulge %.1f mm, %d attempt(s)",
-              config.name.c_str(), static_cast<unsigned long long>(opt.seed), scene.items.size(),
-              100 * scene.gcu, 1e3 * wall_dev, scene.attempts);
+  std::printf(
+      "scene %s seed %llu: %zu items, GCU %.1f %%, largest wall bulge %.1f mm, %d attempt(s)",
+      config.name.c_str(), static_cast<unsigned long long>(opt.seed), scene.items.size(),
+      100 * scene.gcu, 1e3 * wall_dev, scene.attempts);
   if (scene.rejections.Total() > 0) {
     std::printf(" (rejected:");
-    for (const auto& [reason, count] : scene.rejections.by_reason) std::printf(" %d %s;", count, reason.c_str());
+    for (const auto& [reason, count] : scene.rejections.by_reason)
+      std::printf(" %d %s;", count, reason.c_str());
     std::printf(")");
   }
   std::printf("\n  settled in %.0f ms (%d steps), rendered and written in %.0f ms%s\n", ms(t0, t1),
               scene.settle_steps, ms(t1, t2), opt.noise_free ? " (noise-free depth)" : "");
-  std::printf("  wrote %s/{rgb.png, depth.png, mask.png, scene.json, scene.ply}\n", opt.out.c_str());
+  std::printf("  wrote %s/{rgb.png, depth.png, mask.png, scene.json, scene.ply}\n",
+              opt.out.c_str());
   return 0;
 }
 
@@ -86,10 +92,13 @@ int main(int argc, char** argv) {
   scene->add_option("--seed", scene_opt.seed, "random seed; the same seed gives the same scene")
       ->capture_default_str();
   scene->add_option("--out", scene_opt.out, "output directory (created if missing)")->required();
-  scene->add_option("--threads", scene_opt.threads, "rendering threads (results do not depend on it)")
+  scene
+      ->add_option("--threads", scene_opt.threads,
+                   "rendering threads (results do not depend on it)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  scene->add_flag("--noise-free", scene_opt.noise_free, "write depth without the sensor-noise model");
+  scene->add_flag("--noise-free", scene_opt.noise_free,
+                  "write depth without the sensor-noise model");
 
   try {
     app.parse(argc, argv);

@@ -98,22 +98,36 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&n, args.data());
   // Each repetition of the scene benchmark settles one fresh seed.
   benchmark::RegisterBenchmark("settle_default_scene", BM_GenerateScene)
-      ->Iterations(1)->Repetitions(g_scenes)->Unit(benchmark::kMillisecond)
-      ->ReportAggregatesOnly(true)->ComputeStatistics("min", [](const std::vector<double>& v) {
+      ->Iterations(1)
+      ->Repetitions(g_scenes)
+      ->Unit(benchmark::kMillisecond)
+      ->ReportAggregatesOnly(true)
+      ->ComputeStatistics("min", [](const std::vector<double>& v) {
         return *std::min_element(v.begin(), v.end());
       });
   for (auto* fn : {&BM_RenderView, &BM_RenderViewWithNoise}) {
-    benchmark::RegisterBenchmark(fn == &BM_RenderView ? "render_view_640x480" : "render_view_640x480_with_noise", fn)
-        ->Iterations(10)->Repetitions(5)->Unit(benchmark::kMillisecond)->ReportAggregatesOnly(true)
-        ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+    benchmark::RegisterBenchmark(
+        fn == &BM_RenderView ? "render_view_640x480" : "render_view_640x480_with_noise", fn)
+        ->Iterations(10)
+        ->Repetitions(5)
+        ->Unit(benchmark::kMillisecond)
+        ->ReportAggregatesOnly(true)
+        ->ComputeStatistics("min", [](const std::vector<double>& v) {
+          return *std::min_element(v.begin(), v.end());
+        });
   }
   JsonLinesReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   if (g_totals.scenes > 0) {
-    std::printf("{\"name\": \"items_per_scene\", \"value\": %.2f, \"unit\": \"items\", \"conditions\": {\"family\": \"%s\", \"scenes\": %d}}\n",
-                static_cast<double>(g_totals.items) / g_totals.scenes, g_family.c_str(), g_totals.scenes);
-    std::printf("{\"name\": \"rejection_rate\", \"value\": %.3f, \"unit\": \"fraction of attempts\", \"conditions\": {\"family\": \"%s\", \"scenes\": %d, \"attempts\": %d}}\n",
-                1.0 - static_cast<double>(g_totals.scenes) / g_totals.attempts, g_family.c_str(), g_totals.scenes, g_totals.attempts);
+    std::printf(
+        "{\"name\": \"items_per_scene\", \"value\": %.2f, \"unit\": \"items\", \"conditions\": "
+        "{\"family\": \"%s\", \"scenes\": %d}}\n",
+        static_cast<double>(g_totals.items) / g_totals.scenes, g_family.c_str(), g_totals.scenes);
+    std::printf(
+        "{\"name\": \"rejection_rate\", \"value\": %.3f, \"unit\": \"fraction of attempts\", "
+        "\"conditions\": {\"family\": \"%s\", \"scenes\": %d, \"attempts\": %d}}\n",
+        1.0 - static_cast<double>(g_totals.scenes) / g_totals.attempts, g_family.c_str(),
+        g_totals.scenes, g_totals.attempts);
   }
   benchmark::Shutdown();
   return 0;

@@ -14,9 +14,8 @@ void WriteAtomically(const std::string& path,
   namespace fs = std::filesystem;
   const fs::path final_path(path);
   // Keep the final extension so writers that pick a format by extension still work.
-  const fs::path tmp = final_path.parent_path() /
-                       (".tmp-" + std::to_string(::getpid()) + "-" +
-                        final_path.filename().string());
+  const fs::path tmp = final_path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" +
+                                                   final_path.filename().string());
   try {
     write(tmp.string());
     if (!fs::exists(tmp)) throw std::runtime_error("writer produced no file for " + path);

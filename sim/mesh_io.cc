@@ -4,10 +4,10 @@
 #include <memory>
 #include <stdexcept>
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -16,11 +16,12 @@ namespace stowsim::sim {
 
 TriangleMesh LoadMesh(const std::string& path) {
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
-                aiProcess_SortByPType);
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                  aiProcess_PreTransformVertices | aiProcess_SortByPType);
   if (scene == nullptr) {
-    ThrowInputError(path, "mesh", "unreadable", std::string("assimp: ") + importer.GetErrorString());
+    ThrowInputError(path, "mesh", "unreadable",
+                    std::string("assimp: ") + importer.GetErrorString());
   }
   TriangleMesh mesh;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -29,7 +30,8 @@ TriangleMesh LoadMesh(const std::string& path) {
     for (unsigned i = 0; i < am->mNumVertices; ++i) {
       const aiVector3D& v = am->mVertices[i];
       if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
-        ThrowInputError(path, "vertex " + std::to_string(i), "non-finite", "coordinates must be finite");
+        ThrowInputError(path, "vertex " + std::to_string(i), "non-finite",
+                        "coordinates must be finite");
       }
       mesh.vertices.emplace_back(v.x, v.y, v.z);
     }

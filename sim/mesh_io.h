@@ -18,7 +18,7 @@ TriangleMesh LoadMesh(const std::string& path);
 
 /// One element of an exported scene: its triangles and a display colour.
 struct ColoredMesh {
-  const TriangleMesh* mesh = nullptr;  ///< not owned
+  const TriangleMesh* mesh = nullptr;       ///< not owned
   Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  ///< RGB in [0, 1]
 };
 

@@ -55,11 +55,16 @@ TriangleMesh BoxMesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
 
 const char* WallFaceName(WallFace face) {
   switch (face) {
-    case WallFace::kLeft: return "left";
-    case WallFace::kRight: return "right";
-    case WallFace::kTop: return "top";
-    case WallFace::kBottom: return "bottom";
-    case WallFace::kBack: return "back";
+    case WallFace::kLeft:
+      return "left";
+    case WallFace::kRight:
+      return "right";
+    case WallFace::kTop:
+      return "top";
+    case WallFace::kBottom:
+      return "bottom";
+    case WallFace::kBack:
+      return "back";
   }
   return "?";
 }
@@ -75,7 +80,8 @@ PodDescription LoadPodDescription(const std::string& urdf_path) {
   const LinkBox lip = RequireBox(model, urdf_path, "lip");
   PodDescription d;
   d.nominal_width = (left.center.y() - left.size.y() / 2) - (right.center.y() + right.size.y() / 2);
-  d.nominal_height = (top.center.z() - top.size.z() / 2) - (bottom.center.z() + bottom.size.z() / 2);
+  d.nominal_height =
+      (top.center.z() - top.size.z() / 2) - (bottom.center.z() + bottom.size.z() / 2);
   d.nominal_depth = back.center.x() - back.size.x() / 2;
   d.wall_thickness = left.size.y();
   d.lip_height = lip.size.z();
@@ -92,11 +98,16 @@ PodDescription LoadPodDescription(const std::string& urdf_path) {
 
 Eigen::Vector3d PodGeometry::OutwardNormal(WallFace face) {
   switch (face) {
-    case WallFace::kLeft: return Eigen::Vector3d::UnitY();
-    case WallFace::kRight: return -Eigen::Vector3d::UnitY();
-    case WallFace::kTop: return Eigen::Vector3d::UnitZ();
-    case WallFace::kBottom: return -Eigen::Vector3d::UnitZ();
-    case WallFace::kBack: return Eigen::Vector3d::UnitX();
+    case WallFace::kLeft:
+      return Eigen::Vector3d::UnitY();
+    case WallFace::kRight:
+      return -Eigen::Vector3d::UnitY();
+    case WallFace::kTop:
+      return Eigen::Vector3d::UnitZ();
+    case WallFace::kBottom:
+      return -Eigen::Vector3d::UnitZ();
+    case WallFace::kBack:
+      return Eigen::Vector3d::UnitX();
   }
   return Eigen::Vector3d::Zero();
 }
@@ -107,11 +118,31 @@ TriangleMesh PodGeometry::NominalWall(WallFace face, int n) const {
   const double w2 = width / 2;
   Eigen::Vector3d c00 = Eigen::Vector3d::Zero(), du = c00, dv = c00;
   switch (face) {
-    case WallFace::kLeft: c00 = {0, w2, 0}; du = {depth, 0, 0}; dv = {0, 0, height}; break;
-    case WallFace::kRight: c00 = {0, -w2, 0}; du = {depth, 0, 0}; dv = {0, 0, height}; break;
-    case WallFace::kTop: c00 = {0, -w2, height}; du = {depth, 0, 0}; dv = {0, width, 0}; break;
-    case WallFace::kBottom: c00 = {0, -w2, 0}; du = {depth, 0, 0}; dv = {0, width, 0}; break;
-    case WallFace::kBack: c00 = {depth, -w2, 0}; du = {0, width, 0}; dv = {0, 0, height}; break;
+    case WallFace::kLeft:
+      c00 = {0, w2, 0};
+      du = {depth, 0, 0};
+      dv = {0, 0, height};
+      break;
+    case WallFace::kRight:
+      c00 = {0, -w2, 0};
+      du = {depth, 0, 0};
+      dv = {0, 0, height};
+      break;
+    case WallFace::kTop:
+      c00 = {0, -w2, height};
+      du = {depth, 0, 0};
+      dv = {0, width, 0};
+      break;
+    case WallFace::kBottom:
+      c00 = {0, -w2, 0};
+      du = {depth, 0, 0};
+      dv = {0, width, 0};
+      break;
+    case WallFace::kBack:
+      c00 = {depth, -w2, 0};
+      du = {0, width, 0};
+      dv = {0, 0, height};
+      break;
   }
   TriangleMesh m;
   for (int j = 0; j < n; ++j) {

@@ -20,15 +20,15 @@ namespace stowsim::sim {
 
 /// One element to draw: its triangles in B, a base colour and its mask id.
 struct RenderMesh {
-  const TriangleMesh* mesh = nullptr;  ///< not owned; vertices in B
+  const TriangleMesh* mesh = nullptr;       ///< not owned; vertices in B
   Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  ///< linear RGB in [0, 1]
-  uint8_t id = 0;  ///< written to the mask; 0 is reserved for background
+  uint8_t id = 0;                           ///< written to the mask; 0 is reserved for background
 };
 
 /// A directional light plus ambient term, directions in B.
 struct Light {
   Eigen::Vector3d direction_B{1.0, -0.3, -0.6};  ///< direction the light travels
-  double intensity = 0.85;  ///< diffuse scale
+  double intensity = 0.85;                       ///< diffuse scale
   double ambient = 0.25;
 };
 

@@ -11,11 +11,16 @@ int RejectionCounts::Total() const {
 Eigen::Vector3f Scene::WallColor(WallFace face) {
   // Fabric blue-grey, each face a slightly different shade so faces read apart.
   switch (face) {
-    case WallFace::kLeft: return {0.30f, 0.42f, 0.62f};
-    case WallFace::kRight: return {0.28f, 0.40f, 0.58f};
-    case WallFace::kTop: return {0.34f, 0.46f, 0.66f};
-    case WallFace::kBottom: return {0.45f, 0.45f, 0.48f};
-    case WallFace::kBack: return {0.25f, 0.36f, 0.55f};
+    case WallFace::kLeft:
+      return {0.30f, 0.42f, 0.62f};
+    case WallFace::kRight:
+      return {0.28f, 0.40f, 0.58f};
+    case WallFace::kTop:
+      return {0.34f, 0.46f, 0.66f};
+    case WallFace::kBottom:
+      return {0.45f, 0.45f, 0.48f};
+    case WallFace::kBack:
+      return {0.25f, 0.36f, 0.55f};
   }
   return {0.5f, 0.5f, 0.5f};
 }

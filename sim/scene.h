@@ -18,14 +18,14 @@ namespace stowsim::sim {
 
 struct SceneItem {
   std::string family;
-  std::string mesh_path;     ///< the mesh file (fitted to the unit box on load)
-  Eigen::Vector3d scale;     ///< item size along its own axes (m)
-  Eigen::Isometry3d X_BI;    ///< pose of the item frame I (unit-box centre) in B
-  double mass = 0;           ///< kg
+  std::string mesh_path;   ///< the mesh file (fitted to the unit box on load)
+  Eigen::Vector3d scale;   ///< item size along its own axes (m)
+  Eigen::Isometry3d X_BI;  ///< pose of the item frame I (unit-box centre) in B
+  double mass = 0;         ///< kg
   double friction = 0;
   Eigen::Vector3f color{0.7f, 0.7f, 0.7f};
-  double volume = 0;         ///< m^3
-  TriangleMesh mesh_I;       ///< the scaled mesh in I (not stored on disk: mesh + scale)
+  double volume = 0;    ///< m^3
+  TriangleMesh mesh_I;  ///< the scaled mesh in I (not stored on disk: mesh + scale)
 
   TriangleMesh MeshInB() const { return mesh_I.Transformed(X_BI); }
 };

@@ -38,8 +38,8 @@ void RequirePositiveRange(const ConfigNode& node, const std::string& key, const 
 
 ItemFamily ParseFamily(const ConfigNode& f, const SceneConfig& defaults,
                        const std::string& base_dir) {
-  f.RequireKnownKeys({"name", "mesh", "weight", "size", "orientation", "yaw_deg", "quarter_turns", "mass",
-                      "friction"});
+  f.RequireKnownKeys({"name", "mesh", "weight", "size", "orientation", "yaw_deg", "quarter_turns",
+                      "mass", "friction"});
   ItemFamily fam;
   fam.name = f.String("name");
   fam.mesh_path = ResolvePath(f, "mesh", f.String("mesh"), base_dir);
@@ -118,8 +118,8 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
                              const std::string& base_dir) {
   const ConfigNode root = ConfigNode::LoadString(text, file);
   if (!root.IsDefined()) root.Fail("(document)", "empty", "must be a YAML map");
-  root.RequireKnownKeys({"name", "pod", "walls", "items", "settle", "camera", "light",
-                         "depth_noise"});
+  root.RequireKnownKeys(
+      {"name", "pod", "walls", "items", "settle", "camera", "light", "depth_noise"});
   SceneConfig cfg;
   cfg.file = file;
   cfg.name = root.String("name");
@@ -160,10 +160,12 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
   const ConfigNode items = root.Child("items");
   items.RequireKnownKeys({"count", "families", "packing", "gcu"});
   const Range count = items.Range("count");
-  if (count.first != static_cast<int>(count.first) || count.second != static_cast<int>(count.second)) {
+  if (count.first != static_cast<int>(count.first) ||
+      count.second != static_cast<int>(count.second)) {
     items.Fail("count", std::to_string(count.first), "must be integers");
   }
-  if (count.first < 1) items.Fail("count", std::to_string(static_cast<int>(count.first)), "must be >= 1");
+  if (count.first < 1)
+    items.Fail("count", std::to_string(static_cast<int>(count.first)), "must be >= 1");
   items.RequireRangeWithin("count", count, 1, 60);
   cfg.count = {static_cast<int>(count.first), static_cast<int>(count.second)};
   cfg.packing = items.String("packing", cfg.packing);
@@ -182,7 +184,8 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
     internal::GetUnitMesh(cfg.families.back().mesh_path);  // fails now on a bad mesh
     total_weight += cfg.families.back().weight;
   }
-  if (!(total_weight > 0)) items.Fail("families", "all weights 0", "at least one weight must be > 0");
+  if (!(total_weight > 0))
+    items.Fail("families", "all weights 0", "at least one weight must be > 0");
 
   const ConfigNode settle = root.Child("settle", false);
   if (settle.IsDefined()) {

@@ -29,7 +29,7 @@ struct ItemFamily {
   double weight = 1.0;    ///< relative frequency
   Range size_x, size_y, size_z;
   Orientation orientation = Orientation::kUpright;
-  double yaw_deg = 15.0;  ///< yaw drawn in [-yaw_deg, yaw_deg]
+  double yaw_deg = 15.0;      ///< yaw drawn in [-yaw_deg, yaw_deg]
   bool quarter_turns = true;  ///< also turn by 90 deg about z half of the time
   Range mass{0.05, 1.5};
   Range friction{0.4, 0.9};
@@ -45,13 +45,13 @@ struct SceneConfig {
   Range width, height, depth;
 
   // Fabric walls (left, right, back, top; compliant-wall model, sim/internal/settle.h).
-  int wall_nodes = 15;               ///< mesh nodes along each side of a wall
-  double wall_stiffness = 250.0;     ///< N/m: outward deflection = force / stiffness
-  double wall_spread = 0.04;         ///< m: how far a point load spreads over the fabric
-  double wall_max_deflection = 0.05; ///< m: cap on the contact-driven deflection
-  int wall_response_rounds = 2;      ///< settle, deflect, settle again: this many times
-  Range wall_bulge{0.0, 0.01};       ///< amplitude of the worn-fabric bulge (m); + outward
-  double wall_inward_fraction = 0.3; ///< probability a bulge points into the bin
+  int wall_nodes = 15;                ///< mesh nodes along each side of a wall
+  double wall_stiffness = 250.0;      ///< N/m: outward deflection = force / stiffness
+  double wall_spread = 0.04;          ///< m: how far a point load spreads over the fabric
+  double wall_max_deflection = 0.05;  ///< m: cap on the contact-driven deflection
+  int wall_response_rounds = 2;       ///< settle, deflect, settle again: this many times
+  Range wall_bulge{0.0, 0.01};        ///< amplitude of the worn-fabric bulge (m); + outward
+  double wall_inward_fraction = 0.3;  ///< probability a bulge points into the bin
 
   // Items.
   std::pair<int, int> count{4, 10};
@@ -62,17 +62,17 @@ struct SceneConfig {
   // Settling.
   double timestep = 1.0 / 240.0;
   int max_steps = 720;
-  double rest_linear = 0.01;    ///< m/s, mean over a window
-  double rest_angular = 0.15;   ///< rad/s, mean over a window
-  int rest_steps = 24;          ///< window length in steps
-  int max_attempts = 30;        ///< resampling budget per scene
+  double rest_linear = 0.01;   ///< m/s, mean over a window
+  double rest_angular = 0.15;  ///< rad/s, mean over a window
+  int rest_steps = 24;         ///< window length in steps
+  int max_attempts = 30;       ///< resampling budget per scene
   double max_penetration = 0.002;
 
   // Camera and light.
   CameraIntrinsics intrinsics;
   std::array<double, 3> eye{-0.34, 0.0, 0.21};
   std::array<double, 3> target{0.15, 0.0, 0.10};
-  double jitter_position = 0.0;    ///< m, per axis, uniform
+  double jitter_position = 0.0;  ///< m, per axis, uniform
   double jitter_rotation_deg = 0.0;
   Range light_intensity{0.7, 1.0};
   Range light_ambient{0.2, 0.3};

@@ -57,14 +57,15 @@ Scene GenerateScene(const SceneConfig& config, uint64_t seed) {
     std::array<internal::BulgeField, kNumWallFaces> bulges;
     for (int f = 0; f < kNumWallFaces; ++f) {
       if (internal::IsFabric(static_cast<WallFace>(f))) {
-        bulges[f] = internal::BulgeField::Sample(wall_rng, config.wall_bulge.first,
-                                                 config.wall_bulge.second,
-                                                 config.wall_inward_fraction);
+        bulges[f] =
+            internal::BulgeField::Sample(wall_rng, config.wall_bulge.first,
+                                         config.wall_bulge.second, config.wall_inward_fraction);
       }
     }
     Rng item_rng(Rng::DeriveSeed(attempt_seed, kItems));
     std::vector<SceneItem> items = internal::SpawnItems(config, pod, bulges, item_rng);
-    std::array<TriangleMesh, kNumWallFaces> walls = internal::RestWalls(pod, config.wall_nodes, bulges);
+    std::array<TriangleMesh, kNumWallFaces> walls =
+        internal::RestWalls(pod, config.wall_nodes, bulges);
 
     scene.attempts = attempt + 1;
     double volume = 0;
@@ -92,7 +93,8 @@ Scene GenerateScene(const SceneConfig& config, uint64_t seed) {
       const TriangleMesh nominal = pod.NominalWall(static_cast<WallFace>(f), config.wall_nodes);
       double deviation = 0;
       for (size_t k = 0; k < nominal.vertices.size(); ++k) {
-        deviation = std::max(deviation, std::abs((scene.walls[f].vertices[k] - nominal.vertices[k]).dot(n)));
+        deviation = std::max(deviation,
+                             std::abs((scene.walls[f].vertices[k] - nominal.vertices[k]).dot(n)));
       }
       scene.wall_deviation[f] = deviation;
     }

@@ -63,7 +63,8 @@ class Reader {
   template <size_t N>
   std::array<double, N> Array(const std::string& key) const {
     const json& v = At(key);
-    if (!v.is_array() || v.size() != N) Fail(key, v.dump(), "must be a list of " + std::to_string(N) + " numbers");
+    if (!v.is_array() || v.size() != N)
+      Fail(key, v.dump(), "must be a list of " + std::to_string(N) + " numbers");
     std::array<double, N> out{};
     for (size_t i = 0; i < N; ++i) {
       if (!v[i].is_number()) Fail(key, v.dump(), "must be a list of numbers");
@@ -75,8 +76,10 @@ class Reader {
     const auto a = Array<3>(key);
     return Eigen::Vector3d(a[0], a[1], a[2]);
   }
-  [[noreturn]] void Fail(const std::string& key, const std::string& value, const std::string& rule) const {
-    ThrowInputError(file_, Name(key), value.size() > 60 ? value.substr(0, 57) + "..." : value, rule);
+  [[noreturn]] void Fail(const std::string& key, const std::string& value,
+                         const std::string& rule) const {
+    ThrowInputError(file_, Name(key), value.size() > 60 ? value.substr(0, 57) + "..." : value,
+                    rule);
   }
   std::string Name(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   const json& raw() const { return j_; }
@@ -97,14 +100,18 @@ json SceneToJson(const Scene& scene) {
   j["seed"] = scene.seed;
   j["frame"] = "bin frame B: x into the bin, y left, z up; metres";
   const CameraIntrinsics& k = scene.intrinsics;
-  j["camera"] = {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy},
-                 {"cx", k.cx}, {"cy", k.cy},
+  j["camera"] = {{"width", k.width},
+                 {"height", k.height},
+                 {"fx", k.fx},
+                 {"fy", k.fy},
+                 {"cx", k.cx},
+                 {"cy", k.cy},
                  {"K", {{k.fx, 0.0, k.cx}, {0.0, k.fy, k.cy}, {0.0, 0.0, 1.0}}},
                  {"X_BC", PoseToArray(scene.X_BC)},
                  {"convention", "OpenCV: x right, y down, z forward; depth is z"}};
-  j["pod"] = {{"width", scene.pod.width}, {"height", scene.pod.height}, {"depth", scene.pod.depth},
-              {"wall_thickness", scene.pod.wall_thickness}, {"lip_height", scene.pod.lip_height},
-              {"lip_thickness", scene.pod.lip_thickness}};
+  j["pod"] = {{"width", scene.pod.width},           {"height", scene.pod.height},
+              {"depth", scene.pod.depth},           {"wall_thickness", scene.pod.wall_thickness},
+              {"lip_height", scene.pod.lip_height}, {"lip_thickness", scene.pod.lip_thickness}};
   json walls;
   for (int f = 0; f < kNumWallFaces; ++f) {
     json nodes = json::array();
@@ -113,26 +120,42 @@ json SceneToJson(const Scene& scene) {
                                                      {"max_deviation", scene.wall_deviation[f]}};
   }
   const int n = static_cast<int>(std::lround(std::sqrt(scene.walls[0].vertices.size())));
-  j["walls"] = {{"grid", n}, {"faces", walls},
-                {"layout", "node (i, j) at index j * grid + i; triangles as PodGeometry::NominalWall"}};
+  j["walls"] = {
+      {"grid", n},
+      {"faces", walls},
+      {"layout", "node (i, j) at index j * grid + i; triangles as PodGeometry::NominalWall"}};
   json items = json::array();
   for (size_t i = 0; i < scene.items.size(); ++i) {
     const SceneItem& it = scene.items[i];
-    items.push_back({{"id", kFirstItemId + static_cast<int>(i)}, {"family", it.family},
-                     {"mesh", PortablePath(it.mesh_path)}, {"scale", Vec(it.scale)}, {"pose", PoseToArray(it.X_BI)},
-                     {"mass", it.mass}, {"friction", it.friction}, {"color", Vecf(it.color)},
+    items.push_back({{"id", kFirstItemId + static_cast<int>(i)},
+                     {"family", it.family},
+                     {"mesh", PortablePath(it.mesh_path)},
+                     {"scale", Vec(it.scale)},
+                     {"pose", PoseToArray(it.X_BI)},
+                     {"mass", it.mass},
+                     {"friction", it.friction},
+                     {"color", Vecf(it.color)},
                      {"volume", it.volume}});
   }
   j["items"] = items;
-  j["light"] = {{"direction_B", Vec(scene.light.direction_B)}, {"intensity", scene.light.intensity},
+  j["light"] = {{"direction_B", Vec(scene.light.direction_B)},
+                {"intensity", scene.light.intensity},
                 {"ambient", scene.light.ambient}};
   j["gcu"] = scene.gcu;
   json rejections = json::object();
   for (const auto& [reason, count] : scene.rejections.by_reason) rejections[reason] = count;
-  j["generation"] = {{"attempts", scene.attempts}, {"rejections", rejections},
-                     {"settle_steps", scene.settle_steps}, {"max_penetration", scene.max_penetration}};
-  j["mask_ids"] = {{"background", kMaskBackground}, {"left", 1}, {"right", 2}, {"top", 3},
-                   {"bottom", 4}, {"back", 5}, {"lip", kMaskLip}, {"first_item", kFirstItemId}};
+  j["generation"] = {{"attempts", scene.attempts},
+                     {"rejections", rejections},
+                     {"settle_steps", scene.settle_steps},
+                     {"max_penetration", scene.max_penetration}};
+  j["mask_ids"] = {{"background", kMaskBackground},
+                   {"left", 1},
+                   {"right", 2},
+                   {"top", 3},
+                   {"bottom", 4},
+                   {"back", 5},
+                   {"lip", kMaskLip},
+                   {"first_item", kFirstItemId}};
   return j;
 }
 
@@ -140,11 +163,13 @@ Scene SceneFromJson(const json& j, const std::string& file) {
   const Reader root(j, file, "");
   const double version = root.Number("version");
   if (version != kSceneJsonVersion) {
-    root.Fail("version", root.At("version").dump(), "this stowsim reads version " + std::to_string(kSceneJsonVersion));
+    root.Fail("version", root.At("version").dump(),
+              "this stowsim reads version " + std::to_string(kSceneJsonVersion));
   }
   Scene s;
   s.family = root.String("family");
-  if (!root.At("seed").is_number_unsigned()) root.Fail("seed", root.At("seed").dump(), "must be an unsigned integer");
+  if (!root.At("seed").is_number_unsigned())
+    root.Fail("seed", root.At("seed").dump(), "must be an unsigned integer");
   s.seed = root.At("seed").get<uint64_t>();
   const Reader cam = root.Sub("camera");
   s.intrinsics.width = static_cast<int>(cam.Number("width"));
@@ -170,12 +195,15 @@ Scene SceneFromJson(const json& j, const std::string& file) {
     const Reader w = faces.Sub(WallFaceName(face));
     const json& nodes = w.At("nodes");
     if (!nodes.is_array() || nodes.size() != static_cast<size_t>(n * n)) {
-      w.Fail("nodes", std::to_string(nodes.size()) + " nodes", "must hold grid^2 = " + std::to_string(n * n));
+      w.Fail("nodes", std::to_string(nodes.size()) + " nodes",
+             "must hold grid^2 = " + std::to_string(n * n));
     }
     s.walls[f] = s.pod.NominalWall(face, n);
     for (size_t k = 0; k < nodes.size(); ++k) {
-      if (!nodes[k].is_array() || nodes[k].size() != 3) w.Fail("nodes", nodes[k].dump(), "each node must be [x, y, z]");
-      s.walls[f].vertices[k] = Eigen::Vector3d(nodes[k][0].get<double>(), nodes[k][1].get<double>(), nodes[k][2].get<double>());
+      if (!nodes[k].is_array() || nodes[k].size() != 3)
+        w.Fail("nodes", nodes[k].dump(), "each node must be [x, y, z]");
+      s.walls[f].vertices[k] = Eigen::Vector3d(nodes[k][0].get<double>(), nodes[k][1].get<double>(),
+                                               nodes[k][2].get<double>());
     }
     s.wall_deviation[f] = w.Number("max_deviation");
   }
@@ -206,7 +234,8 @@ Scene SceneFromJson(const json& j, const std::string& file) {
   s.attempts = static_cast<int>(gen.Number("attempts"));
   s.settle_steps = static_cast<int>(gen.Number("settle_steps"));
   s.max_penetration = gen.Number("max_penetration");
-  for (const auto& [reason, count] : gen.At("rejections").items()) s.rejections.by_reason[reason] = count.get<int>();
+  for (const auto& [reason, count] : gen.At("rejections").items())
+    s.rejections.by_reason[reason] = count.get<int>();
   return s;
 }
 
@@ -222,12 +251,14 @@ Scene LoadSceneJson(const std::string& path) {
   return SceneFromJson(j, path);
 }
 
-RenderOutput RenderScene(const Scene& scene, Renderer* renderer, const DepthNoiseConfig& noise, bool noisy) {
+RenderOutput RenderScene(const Scene& scene, Renderer* renderer, const DepthNoiseConfig& noise,
+                         bool noisy) {
   std::vector<TriangleMesh> storage;
   const std::vector<RenderMesh> meshes = SceneRenderMeshes(scene, &storage);
   RenderOutput out = renderer->Render(meshes, scene.intrinsics, scene.X_BC, scene.light);
   if (noisy && noise.enabled) {
-    out.depth = ApplyDepthNoise(out.depth, scene.intrinsics, noise, Rng::DeriveSeed(scene.seed, kNoiseStream));
+    out.depth = ApplyDepthNoise(out.depth, scene.intrinsics, noise,
+                                Rng::DeriveSeed(scene.seed, kNoiseStream));
   }
   return out;
 }
@@ -239,7 +270,9 @@ cv::Mat DepthToMillimetreTenths(const cv::Mat& depth_m) {
     uint16_t* dst = out.ptr<uint16_t>(r);
     for (int c = 0; c < depth_m.cols; ++c) {
       const double units = std::round(static_cast<double>(src[c]) * 1e4);
-      dst[c] = (std::isfinite(units) && units > 0 && units <= 65535.0) ? static_cast<uint16_t>(units) : 0;
+      dst[c] = (std::isfinite(units) && units > 0 && units <= 65535.0)
+                   ? static_cast<uint16_t>(units)
+                   : 0;
     }
   }
   return out;
@@ -262,12 +295,14 @@ void WriteSceneDirectory(const Scene& scene, const RenderOutput& view, const std
   png("depth.png", DepthToMillimetreTenths(view.depth));
   png("mask.png", view.mask);
   std::vector<ColoredMesh> elements;
-  for (int f = 0; f < kNumWallFaces; ++f) elements.push_back({&scene.walls[f], Scene::WallColor(static_cast<WallFace>(f))});
+  for (int f = 0; f < kNumWallFaces; ++f)
+    elements.push_back({&scene.walls[f], Scene::WallColor(static_cast<WallFace>(f))});
   elements.push_back({&scene.lip, Scene::LipColor()});
   std::vector<TriangleMesh> item_meshes;
   item_meshes.reserve(scene.items.size());
   for (const SceneItem& item : scene.items) item_meshes.push_back(item.MeshInB());
-  for (size_t i = 0; i < item_meshes.size(); ++i) elements.push_back({&item_meshes[i], scene.items[i].color});
+  for (size_t i = 0; i < item_meshes.size(); ++i)
+    elements.push_back({&item_meshes[i], scene.items[i].color});
   ExportPly(dir + "/scene.ply", elements);
   // scene.json last: its presence marks a complete directory.
   WriteTextAtomically(dir + "/scene.json", SceneToJson(scene).dump(1) + "\n");

@@ -13,9 +13,9 @@
 namespace stowsim::sim::internal {
 namespace {
 
-constexpr double kItemMargin = 0.001;   // convex-hull margin, added outside the hull
-constexpr double kWallMargin = 0.001;    // triangle-mesh margin of the fabric walls
-constexpr double kBackstop = 0.08;      // rigid stop behind each fabric wall (m)
+constexpr double kItemMargin = 0.001;  // convex-hull margin, added outside the hull
+constexpr double kWallMargin = 0.001;  // triangle-mesh margin of the fabric walls
+constexpr double kBackstop = 0.08;     // rigid stop behind each fabric wall (m)
 constexpr double kWallFriction = 0.5;
 constexpr double kMaxProtrusion = 0.02;  // how far an item may lean out of the opening (m)
 
@@ -94,7 +94,8 @@ class World {
   btRigidBody* AddWall(const TriangleMesh& shape, double friction) {
     auto mesh = std::make_unique<btTriangleMesh>(true, false);
     for (const auto& t : shape.triangles) {
-      mesh->addTriangle(Bt(shape.vertices[t[0]]), Bt(shape.vertices[t[1]]), Bt(shape.vertices[t[2]]));
+      mesh->addTriangle(Bt(shape.vertices[t[0]]), Bt(shape.vertices[t[1]]),
+                        Bt(shape.vertices[t[2]]));
     }
     auto tri_shape = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
     tri_shape->setMargin(kWallMargin);
@@ -142,7 +143,8 @@ class World {
       // Hull margins sit outside the hull; box margins inside the box.
       double margins = 0;
       for (const btCollisionObject* obj : {manifold->getBody0(), manifold->getBody1()}) {
-        if (obj->getCollisionShape()->getShapeType() == CONVEX_HULL_SHAPE_PROXYTYPE) margins += kItemMargin;
+        if (obj->getCollisionShape()->getShapeType() == CONVEX_HULL_SHAPE_PROXYTYPE)
+          margins += kItemMargin;
       }
       for (int c = 0; c < manifold->getNumContacts(); ++c) {
         worst = std::max(worst, -(manifold->getContactPoint(c).getDistance() + margins));
@@ -210,8 +212,8 @@ TriangleMesh DeflectWall(const TriangleMesh& rest, WallFace face, const PodGeome
 
 bool IsFabric(WallFace face) { return face != WallFace::kBottom; }
 
-std::array<TriangleMesh, kNumWallFaces> RestWalls(const PodGeometry& pod, int nodes,
-                                                  const std::array<BulgeField, kNumWallFaces>& bulges) {
+std::array<TriangleMesh, kNumWallFaces> RestWalls(
+    const PodGeometry& pod, int nodes, const std::array<BulgeField, kNumWallFaces>& bulges) {
   std::array<TriangleMesh, kNumWallFaces> walls;
   for (int f = 0; f < kNumWallFaces; ++f) {
     const auto face = static_cast<WallFace>(f);
@@ -220,7 +222,8 @@ std::array<TriangleMesh, kNumWallFaces> RestWalls(const PodGeometry& pod, int no
     const Eigen::Vector3d n = PodGeometry::OutwardNormal(face);
     for (int j = 0; j < nodes; ++j) {
       for (int i = 0; i < nodes; ++i) {
-        const double u = static_cast<double>(i) / (nodes - 1), v = static_cast<double>(j) / (nodes - 1);
+        const double u = static_cast<double>(i) / (nodes - 1),
+                     v = static_cast<double>(j) / (nodes - 1);
         walls[f].vertices[j * nodes + i] += n * bulges[f].Displacement(u, v);
       }
     }
@@ -271,16 +274,20 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   world.AddStaticBox({-0.05, -w2 - stop, -t}, {pod.depth + stop, w2 + stop, 0}, 0.5);
   world.AddStaticBox({-pod.lip_thickness, -w2, 0}, {0, w2, pod.lip_height}, 0.6);
   world.AddStaticBox({0, w2 + stop, 0}, {pod.depth + stop, w2 + stop + t, pod.height + stop}, 0.5);
-  world.AddStaticBox({0, -w2 - stop - t, 0}, {pod.depth + stop, -w2 - stop, pod.height + stop}, 0.5);
-  world.AddStaticBox({pod.depth + stop, -w2 - stop, 0}, {pod.depth + stop + t, w2 + stop, pod.height + stop}, 0.5);
-  world.AddStaticBox({0, -w2 - stop, pod.height + stop}, {pod.depth + stop, w2 + stop, pod.height + stop + t}, 0.5);
+  world.AddStaticBox({0, -w2 - stop - t, 0}, {pod.depth + stop, -w2 - stop, pod.height + stop},
+                     0.5);
+  world.AddStaticBox({pod.depth + stop, -w2 - stop, 0},
+                     {pod.depth + stop + t, w2 + stop, pod.height + stop}, 0.5);
+  world.AddStaticBox({0, -w2 - stop, pod.height + stop},
+                     {pod.depth + stop, w2 + stop, pod.height + stop + t}, 0.5);
 
   // The fabric walls: static meshes in their current shape, reshaped between
   // rounds by the contact forces the items press onto them (see the header).
   std::array<btRigidBody*, kNumWallFaces> wall_body{};
   const std::array<TriangleMesh, kNumWallFaces> rest = *walls;
   for (int f = 0; f < kNumWallFaces; ++f) {
-    if (IsFabric(static_cast<WallFace>(f))) wall_body[f] = world.AddWall((*walls)[f], kWallFriction);
+    if (IsFabric(static_cast<WallFace>(f)))
+      wall_body[f] = world.AddWall((*walls)[f], kWallFriction);
   }
   for (const SceneItem& item : *items) world.AddItem(item);
 
@@ -302,7 +309,8 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
     std::vector<btTransform> window_start;
     const auto snapshot = [&] {
       window_start.clear();
-      for (const btRigidBody* body : world.items()) window_start.push_back(body->getWorldTransform());
+      for (const btRigidBody* body : world.items())
+        window_start.push_back(body->getWorldTransform());
     };
     snapshot();
     const double window_s = config.rest_steps * config.timestep;
@@ -352,8 +360,8 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   }
   if (result.rejection.empty() && !result.at_rest) result.rejection = "never came to rest";
   if (std::getenv("STOWSIM_DEBUG_SETTLE") != nullptr) {
-    std::fprintf(stderr, "settle: steps %d rigid %.2fmm wall %.2fmm %s\n", result.steps, rigid_pen * 1e3,
-                 wall_pen * 1e3, result.rejection.c_str());
+    std::fprintf(stderr, "settle: steps %d rigid %.2fmm wall %.2fmm %s\n", result.steps,
+                 rigid_pen * 1e3, wall_pen * 1e3, result.rejection.c_str());
     for (size_t i = 0; i < items_B.size(); ++i) {
       const Eigen::AlignedBox3d b = items_B[i].Bounds();
       std::fprintf(stderr, "  %s x[%.3f %.3f] y[%.3f %.3f] z[%.3f %.3f] v %.4f w %.4f\n",

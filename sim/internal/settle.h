@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "sim/internal/wall_bulge.h"
 #include "sim/pod.h"
 #include "sim/scene.h"
 #include "sim/scene_config.h"
-#include "sim/internal/wall_bulge.h"
 
 namespace stowsim::sim::internal {
 
@@ -25,13 +25,13 @@ namespace stowsim::sim::internal {
 bool IsFabric(WallFace face);
 
 /// The rest shape of each wall: the nominal n x n grid displaced by its bulge.
-std::array<TriangleMesh, kNumWallFaces> RestWalls(const PodGeometry& pod, int nodes,
-                                                  const std::array<BulgeField, kNumWallFaces>& bulges);
+std::array<TriangleMesh, kNumWallFaces> RestWalls(
+    const PodGeometry& pod, int nodes, const std::array<BulgeField, kNumWallFaces>& bulges);
 
 struct SettleResult {
   bool at_rest = false;
   int steps = 0;
-  std::string rejection;  ///< empty when the scene is acceptable
+  std::string rejection;       ///< empty when the scene is acceptable
   double max_penetration = 0;  ///< deepest penetration found among items, floor, lip, walls (m)
 };
 

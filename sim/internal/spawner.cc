@@ -9,12 +9,12 @@
 namespace stowsim::sim::internal {
 namespace {
 
-constexpr double kCell = 0.005;        // height-map resolution (m)
+constexpr double kCell = 0.005;  // height-map resolution (m)
 constexpr double kWallClearance = 0.004;
 constexpr double kItemClearance = 0.003;
 constexpr double kTopClearance = 0.015;
 constexpr double kFrontClearance = 0.02;  // stowing leaves items behind the opening
-constexpr double kDropGap = 0.002;     // items start this far above their support
+constexpr double kDropGap = 0.002;        // items start this far above their support
 
 class HeightMap {
  public:
@@ -72,7 +72,8 @@ Eigen::Matrix3d SpawnRotation(const ItemFamily& family, Rng& rng) {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (lying) {
     // Tip over onto a side: about x or about y, either way up.
-    const Eigen::Vector3d axis = rng.Bernoulli(0.5) ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d axis =
+        rng.Bernoulli(0.5) ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     R = Eigen::AngleAxisd(rng.Bernoulli(0.5) ? M_PI / 2 : -M_PI / 2, axis).toRotationMatrix();
   }
   double yaw = rng.Uniform(-family.yaw_deg, family.yaw_deg) * M_PI / 180.0;

@@ -5,10 +5,10 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "sim/internal/wall_bulge.h"
 #include "sim/pod.h"
 #include "sim/scene.h"
 #include "sim/scene_config.h"
-#include "sim/internal/wall_bulge.h"
 
 namespace stowsim::sim::internal {
 
@@ -16,8 +16,8 @@ namespace stowsim::sim::internal {
 /// box rests on the highest point under its footprint, clear of the walls
 /// (including their inward bulges) and below the top. "random" packing picks the
 /// lowest of a few random spots, "dense" the lowest, deepest, most lateral spot
-/// on a 5 mm grid, largest items first. Returns the items with X_BI set; fewer than drawn if the pod
-/// fills up.
+/// on a 5 mm grid, largest items first. Returns the items with X_BI set; fewer than drawn if the
+/// pod fills up.
 std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& pod,
                                   const std::array<BulgeField, kNumWallFaces>& bulges, Rng& rng);
 

@@ -25,7 +25,8 @@ struct Result {
 
 Result RunStowsim(const std::string& args) {
   const std::string err_path = ::testing::TempDir() + "/cli_stderr.txt";
-  const std::string cmd = std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
+  const std::string cmd =
+      std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
   Result r;
   FILE* pipe = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -56,7 +57,8 @@ TEST(CliTest, SameSeedGivesByteIdenticalFilesAcrossRunsAndThreadCounts) {
   const std::string runs[] = {"a --threads 1", "b --threads 1", "c --threads 2"};
   for (const std::string& run : runs) {
     const std::string dir = base + "/" + run.substr(0, 1);
-    const Result r = RunStowsim("scene --config " + kDefault + " --seed 5 --out " + dir + run.substr(1));
+    const Result r =
+        RunStowsim("scene --config " + kDefault + " --seed 5 --out " + dir + run.substr(1));
     ASSERT_EQ(r.exit_code, 0) << r.out;
   }
   for (const char* file : {"rgb.png", "depth.png", "mask.png", "scene.json", "scene.ply"}) {
@@ -79,7 +81,8 @@ TEST(CliTest, BadConfigIsOneLineWithFileFieldValueAndExitCode2) {
   const Result r = RunStowsim("scene --config " + path + " --seed 1 --out " + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "error: " + path + ": items.count = -3, must be >= 1\n");
-  EXPECT_FALSE(std::filesystem::exists(out + "/scene.json")) << "nothing may be written on bad input";
+  EXPECT_FALSE(std::filesystem::exists(out + "/scene.json"))
+      << "nothing may be written on bad input";
 }
 
 TEST(CliTest, UsageErrorsExitWith2) {

@@ -7,7 +7,8 @@ namespace {
 
 TEST(GeometryTest, PoseRoundTripKeepsPoseAndPositiveW) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(2.5, Eigen::Vector3d(0.3, -0.2, 0.9).normalized()).toRotationMatrix();
+  X.linear() =
+      Eigen::AngleAxisd(2.5, Eigen::Vector3d(0.3, -0.2, 0.9).normalized()).toRotationMatrix();
   X.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
   const auto a = PoseToArray(X);
   EXPECT_GE(a[3], 0.0);

@@ -72,8 +72,10 @@ TEST(SceneConfigTest, UnknownFieldIsRefusedWithTheKnownOnes) {
 }
 
 TEST(SceneConfigTest, MissingMeshNamesTheFamilyIndex) {
-  EXPECT_THAT(ErrorOf(DefaultWith("mesh: assets/items/rock.obj", "mesh: assets/items/nope.obj")),
-              HasSubstr("scenes/x.yaml: items.families[8].mesh = assets/items/nope.obj, file does not exist"));
+  EXPECT_THAT(
+      ErrorOf(DefaultWith("mesh: assets/items/rock.obj", "mesh: assets/items/nope.obj")),
+      HasSubstr(
+          "scenes/x.yaml: items.families[8].mesh = assets/items/nope.obj, file does not exist"));
 }
 
 TEST(SceneConfigTest, NonNumberIsRefused) {
@@ -82,8 +84,9 @@ TEST(SceneConfigTest, NonNumberIsRefused) {
 }
 
 TEST(SceneConfigTest, BadOrientationIsRefused) {
-  EXPECT_EQ(ErrorOf(DefaultWith("orientation: any}", "orientation: sideways}")),
-            "scenes/x.yaml: items.families[2].orientation = sideways, must be upright, lying or any");
+  EXPECT_EQ(
+      ErrorOf(DefaultWith("orientation: any}", "orientation: sideways}")),
+      "scenes/x.yaml: items.families[2].orientation = sideways, must be upright, lying or any");
 }
 
 TEST(SceneConfigTest, BadDepthNoiseFieldIsRefused) {
@@ -96,7 +99,8 @@ TEST(SceneConfigTest, UnreadableAndInvalidFilesAreRefused) {
     LoadSceneConfig("/nonexistent/family.yaml");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "/nonexistent/family.yaml: file = unreadable, must exist and be readable");
+    EXPECT_EQ(std::string(e.what()),
+              "/nonexistent/family.yaml: file = unreadable, must exist and be readable");
   }
   EXPECT_THAT(ErrorOf("name: [unclosed"), HasSubstr("scenes/x.yaml: line 1 = invalid YAML"));
 }

@@ -49,7 +49,8 @@ Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -84,7 +85,8 @@ double PairPenetration(const TriangleMesh& a, const TriangleMesh& b) {
   btTransform identity;
   identity.setIdentity();
   btGjkEpaSolver2::sResults result;
-  if (!btGjkEpaSolver2::Penetration(&ha, identity, &hb, identity, btVector3(0, 0, 1), result)) return 0;
+  if (!btGjkEpaSolver2::Penetration(&ha, identity, &hb, identity, btVector3(0, 0, 1), result))
+    return 0;
   return -result.distance;  // distance < 0 when penetrating
 }
 
@@ -118,7 +120,8 @@ void CheckFamily(const std::string& family) {
       const Eigen::Vector3d n = PodGeometry::OutwardNormal(static_cast<WallFace>(f));
       const TriangleMesh nominal = pod.NominalWall(static_cast<WallFace>(f), config.wall_nodes);
       for (size_t k = 0; k < nominal.vertices.size(); ++k) {
-        bulge = std::max(bulge, std::abs((scene.walls[f].vertices[k] - nominal.vertices[k]).dot(n)));
+        bulge =
+            std::max(bulge, std::abs((scene.walls[f].vertices[k] - nominal.vertices[k]).dot(n)));
       }
     }
     for (size_t i = 0; i < items.size(); ++i) {
@@ -131,7 +134,8 @@ void CheckFamily(const std::string& family) {
       EXPECT_LE(std::abs(box.max().y()), pod.width / 2 + bulge);
       double beyond = 0;
       for (const auto& v : items[i].vertices) {
-        for (int f = 0; f < kNumWallFaces; ++f) beyond = std::max(beyond, BeyondWall(v, scene.walls[f]));
+        for (int f = 0; f < kNumWallFaces; ++f)
+          beyond = std::max(beyond, BeyondWall(v, scene.walls[f]));
       }
       EXPECT_LE(beyond, 0.002) << "item " << i << " penetrates a wall";
       for (size_t j = i + 1; j < items.size(); ++j) {
@@ -150,7 +154,8 @@ void CheckFamily(const std::string& family) {
   }
   const double rejection_rate = 1.0 - static_cast<double>(stats.scenes) / stats.attempts;
   ::testing::Test::RecordProperty("rejection_rate", std::to_string(rejection_rate));
-  EXPECT_LT(rejection_rate, 0.5) << family << ": " << stats.attempts << " attempts for " << stats.scenes << " scenes";
+  EXPECT_LT(rejection_rate, 0.5) << family << ": " << stats.attempts << " attempts for "
+                                 << stats.scenes << " scenes";
 }
 
 TEST(SceneGeneratorTest, DefaultScenesAreValid) { CheckFamily("default"); }
@@ -160,9 +165,12 @@ TEST(SceneGeneratorTest, DeformedScenesAreValidAndBulge) { CheckFamily("deformed
 TEST(SceneGeneratorTest, TestShiftScenesAreValid) { CheckFamily("test_shift"); }
 
 TEST(SceneGeneratorTest, SameSeedGivesIdenticalScene) {
-  const SceneConfig config = LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml");
-  EXPECT_EQ(SceneToJson(GenerateScene(config, 7)).dump(), SceneToJson(GenerateScene(config, 7)).dump());
-  EXPECT_NE(SceneToJson(GenerateScene(config, 7)).dump(), SceneToJson(GenerateScene(config, 8)).dump());
+  const SceneConfig config =
+      LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml");
+  EXPECT_EQ(SceneToJson(GenerateScene(config, 7)).dump(),
+            SceneToJson(GenerateScene(config, 7)).dump());
+  EXPECT_NE(SceneToJson(GenerateScene(config, 7)).dump(),
+            SceneToJson(GenerateScene(config, 8)).dump());
 }
 
 TEST(SceneGeneratorTest, ExhaustedAttemptsAreReported) {

@@ -38,15 +38,16 @@ TEST_P(WrittenSceneTest, RenderedViewMatchesRaysCastIntoExportedMeshes) {
   // Depth: rays into scene.ply (one merged mesh, as any viewer would load it).
   const TriangleMesh ply = LoadMesh(dir + "/scene.ply");
   const TriangleMesh* ply_ptr = &ply;
-  const testing::Reference from_ply =
-      testing::RayCast({RenderMesh{ply_ptr, Eigen::Vector3f::Ones(), 1}}, scene.intrinsics, scene.X_BC, 3.0);
+  const testing::Reference from_ply = testing::RayCast(
+      {RenderMesh{ply_ptr, Eigen::Vector3f::Ones(), 1}}, scene.intrinsics, scene.X_BC, 3.0);
   // Ids: rays into the elements rebuilt from scene.json.
   const Scene reloaded = LoadSceneJson(dir + "/scene.json");
   std::vector<TriangleMesh> storage;
-  const testing::Reference from_json =
-      testing::RayCast(SceneRenderMeshes(reloaded, &storage), reloaded.intrinsics, reloaded.X_BC, 3.0);
+  const testing::Reference from_json = testing::RayCast(SceneRenderMeshes(reloaded, &storage),
+                                                        reloaded.intrinsics, reloaded.X_BC, 3.0);
 
-  const cv::Mat depth = DepthFromMillimetreTenths(cv::imread(dir + "/depth.png", cv::IMREAD_UNCHANGED));
+  const cv::Mat depth =
+      DepthFromMillimetreTenths(cv::imread(dir + "/depth.png", cv::IMREAD_UNCHANGED));
   const cv::Mat mask = cv::imread(dir + "/mask.png", cv::IMREAD_UNCHANGED);
   ASSERT_EQ(depth.size(), view.depth.size());
   ASSERT_EQ(mask.type(), CV_8UC1);
@@ -63,7 +64,8 @@ TEST_P(WrittenSceneTest, RenderedViewMatchesRaysCastIntoExportedMeshes) {
     }
   }
   EXPECT_GT(hits, pixels / 4) << "the pod should fill a good part of the view";
-  EXPECT_GE(depth_agree, 0.99 * pixels) << "depth within 1 mm on " << depth_agree << " of " << pixels;
+  EXPECT_GE(depth_agree, 0.99 * pixels)
+      << "depth within 1 mm on " << depth_agree << " of " << pixels;
   EXPECT_GE(mask_agree, 0.99 * pixels) << "mask ids agree on " << mask_agree << " of " << pixels;
   // Every item that the ray caster sees appears in the mask too.
   for (size_t i = 0; i < scene.items.size(); ++i) {
@@ -86,8 +88,12 @@ TEST(SceneIoTest, JsonRoundTripKeepsEveryField) {
   for (const auto& op : patch) {
     const std::string path = op["path"].get<std::string>();
     ASSERT_EQ(op["op"], "replace") << op.dump();
-    ASSERT_TRUE(path.find("/pose/") != std::string::npos || path.find("/X_BC/") != std::string::npos) << path;
-    EXPECT_NEAR(op["value"].get<double>(), once[nlohmann::json::json_pointer(path)].get<double>(), 1e-14) << path;
+    ASSERT_TRUE(path.find("/pose/") != std::string::npos ||
+                path.find("/X_BC/") != std::string::npos)
+        << path;
+    EXPECT_NEAR(op["value"].get<double>(), once[nlohmann::json::json_pointer(path)].get<double>(),
+                1e-14)
+        << path;
   }
 }
 

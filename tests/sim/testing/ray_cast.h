@@ -76,7 +76,7 @@ struct Reference {
 };
 
 inline Reference RayCast(const std::vector<RenderMesh>& elements, const CameraIntrinsics& k,
-                  const Eigen::Isometry3d& X_BC, double far_m) {
+                         const Eigen::Isometry3d& X_BC, double far_m) {
   const BulletRayCaster caster(elements);
   Reference ref;
   ref.depth = cv::Mat::zeros(k.height, k.width, CV_32FC1);
