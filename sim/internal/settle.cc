@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
@@ -359,17 +357,6 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
     result.rejection = "penetration above limit";
   }
   if (result.rejection.empty() && !result.at_rest) result.rejection = "never came to rest";
-  if (std::getenv("STOWSIM_DEBUG_SETTLE") != nullptr) {
-    std::fprintf(stderr, "settle: steps %d rigid %.2fmm wall %.2fmm %s\n", result.steps,
-                 rigid_pen * 1e3, wall_pen * 1e3, result.rejection.c_str());
-    for (size_t i = 0; i < items_B.size(); ++i) {
-      const Eigen::AlignedBox3d b = items_B[i].Bounds();
-      std::fprintf(stderr, "  %s x[%.3f %.3f] y[%.3f %.3f] z[%.3f %.3f] v %.4f w %.4f\n",
-                   (*items)[i].family.c_str(), b.min().x(), b.max().x(), b.min().y(), b.max().y(),
-                   b.min().z(), b.max().z(), world.items()[i]->getLinearVelocity().length(),
-                   world.items()[i]->getAngularVelocity().length());
-    }
-  }
   return result;
 }
 
