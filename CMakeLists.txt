@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(stowsim VERSION 0.1.0 LANGUAGES CXX)
+project(stowsim VERSION 0.1.0 LANGUAGES C CXX)
 
 option(STOWSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(STOWSIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
@@ -22,6 +22,12 @@ set(STOWSIM_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(core)
 add_subdirectory(sim)
+# validator/ and generator/ join the build once their CMakeLists exist.
+foreach(module validator generator)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
 add_subdirectory(apps)
 add_subdirectory(tools)
 if(STOWSIM_BUILD_TESTS)

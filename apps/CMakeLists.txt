@@ -1,3 +1,5 @@
-add_executable(stowsim stowsim_main.cc)
-target_link_libraries(stowsim PRIVATE stowsim::sim CLI11::CLI11)
+file(GLOB STOWSIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(stowsim ${STOWSIM_APP_SOURCES})
+target_link_libraries(stowsim PRIVATE stowsim::generator CLI11::CLI11)
+target_include_directories(stowsim PRIVATE ${PROJECT_SOURCE_DIR})
 stowsim_target_options(stowsim)

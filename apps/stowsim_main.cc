@@ -1,78 +1,13 @@
-// stowsim: the command-line program. Each subcommand lives in its own
-// Run* function; errors from bad input end as one line on stderr and exit 2.
-#include <chrono>
+// stowsim: the command-line program. Each subcommand lives in its own file
+// (apps/*_command.cc); errors from bad input end as one line on stderr and
+// exit code 2, other failures exit 1.
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <iostream>
-#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
-#include <opencv2/core.hpp>
 
+#include "apps/commands.h"
 #include "core/errors.h"
-#include "sim/renderer.h"
-#include "sim/scene_config.h"
-#include "sim/scene_generator.h"
-#include "sim/scene_io.h"
-
-namespace {
-
-using stowsim::InputError;
-namespace sim = stowsim::sim;
-
-/// Rendering (llvmpipe) and image processing (OpenCV) thread counts. Outputs
-/// do not depend on it; only speed does.
-void SetThreads(int threads) {
-  const std::string n = std::to_string(threads);
-  setenv("LP_NUM_THREADS", n.c_str(), 1);  // read by llvmpipe when the context is created
-  cv::setNumThreads(threads);
-}
-
-struct SceneOptions {
-  std::string config = "scenes/default.yaml";
-  uint64_t seed = 0;
-  std::string out;
-  int threads = 1;
-  bool noise_free = false;
-};
-
-int RunScene(const SceneOptions& opt) {
-  const sim::SceneConfig config = sim::LoadSceneConfig(opt.config);
-  SetThreads(opt.threads);
-  const auto t0 = std::chrono::steady_clock::now();
-  std::fprintf(stderr, "scene: family %s, seed %llu: settling...\n", config.name.c_str(),
-               static_cast<unsigned long long>(opt.seed));
-  const sim::Scene scene = sim::GenerateScene(config, opt.seed);
-  const auto t1 = std::chrono::steady_clock::now();
-  sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
-  const sim::RenderOutput view =
-      sim::RenderScene(scene, &renderer, config.depth_noise, !opt.noise_free);
-  sim::WriteSceneDirectory(scene, view, opt.out);
-  const auto t2 = std::chrono::steady_clock::now();
-  const auto ms = [](auto a, auto b) {
-    return std::chrono::duration<double, std::milli>(b - a).count();
-  };
-  double wall_dev = 0;
-  for (double d : scene.wall_deviation) wall_dev = std::max(wall_dev, d);
-  std::printf(
-      "scene %s seed %llu: %zu items, GCU %.1f %%, largest wall bulge %.1f mm, %d attempt(s)",
-      config.name.c_str(), static_cast<unsigned long long>(opt.seed), scene.items.size(),
-      100 * scene.gcu, 1e3 * wall_dev, scene.attempts);
-  if (scene.rejections.Total() > 0) {
-    std::printf(" (rejected:");
-    for (const auto& [reason, count] : scene.rejections.by_reason)
-      std::printf(" %d %s;", count, reason.c_str());
-    std::printf(")");
-  }
-  std::printf("\n  settled in %.0f ms (%d steps), rendered and written in %.0f ms%s\n", ms(t0, t1),
-              scene.settle_steps, ms(t1, t2), opt.noise_free ? " (noise-free depth)" : "");
-  std::printf("  wrote %s/{rgb.png, depth.png, mask.png, scene.json, scene.ply}\n",
-              opt.out.c_str());
-  return 0;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -80,39 +15,23 @@ int main(int argc, char** argv) {
       "Run `stowsim <command> --help` for each command's options."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "stowsim 0.1.0");
-
-  SceneOptions scene_opt;
-  CLI::App* scene = app.add_subcommand(
-      "scene",
-      "Generate one settled scene and render its camera view.\n"
-      "Writes rgb.png (8-bit colour), depth.png (16-bit, 0.1 mm units, 0 = no return),\n"
-      "mask.png (8-bit instance ids: 0 background, 1-5 walls left/right/top/bottom/back,\n"
-      "6 lip, 10+i item i), scene.json and scene.ply into --out.");
-  scene->add_option("--config", scene_opt.config, "scene family YAML")->capture_default_str();
-  scene->add_option("--seed", scene_opt.seed, "random seed; the same seed gives the same scene")
-      ->capture_default_str();
-  scene->add_option("--out", scene_opt.out, "output directory (created if missing)")->required();
-  scene
-      ->add_option("--threads", scene_opt.threads,
-                   "rendering threads (results do not depend on it)")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
-  scene->add_flag("--noise-free", scene_opt.noise_free,
-                  "write depth without the sensor-noise model");
-
+  const std::vector<stowsim::apps::Command> commands = {
+      stowsim::apps::AddSceneCommand(app),         stowsim::apps::AddGenerateCommand(app),
+      stowsim::apps::AddInspectCommand(app),       stowsim::apps::AddExportEpisodeCommand(app),
+      stowsim::apps::AddCostCommand(app),
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*scene) return RunScene(scene_opt);
-  } catch (const InputError& e) {
+    for (const auto& command : commands) {
+      if (*command.app) return command.run();
+    }
+  } catch (const stowsim::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
-  } catch (const sim::SceneGenerationError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

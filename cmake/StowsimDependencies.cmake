@@ -34,3 +34,12 @@ endif()
 if(STOWSIM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
+
+# HDF5 (C library, serial) for the dataset shards, xxHash for content hashes.
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(stowsim_hdf5 INTERFACE)
+target_include_directories(stowsim_hdf5 SYSTEM INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(stowsim_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+target_compile_definitions(stowsim_hdf5 INTERFACE ${HDF5_C_DEFINITIONS})
+add_library(stowsim::hdf5 ALIAS stowsim_hdf5)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)

@@ -15,7 +15,8 @@ PACKAGES=(
   libyaml-cpp-dev
   libtorch-dev libopenblas0-pthread
   libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev
+  nlohmann-json3-dev libcli11-dev libxxhash-dev
+  python3-h5py
   python3
 )
 

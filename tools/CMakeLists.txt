@@ -3,3 +3,7 @@
 add_executable(settle_probe settle_probe.cc)
 target_link_libraries(settle_probe PRIVATE stowsim::sim)
 stowsim_target_options(settle_probe)
+# policy_probe: calibration aid for the production policy.
+add_executable(policy_probe policy_probe.cc)
+target_link_libraries(policy_probe PRIVATE stowsim::generator)
+stowsim_target_options(policy_probe)

@@ -1,7 +1,12 @@
 // The stowsim program as a user runs it: byte-identical outputs for the same
 // seed across runs and thread counts, one-line errors with exit code 2 on bad
 // input, and --help that lists the options.
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <cstdio>
 #include <filesystem>
@@ -98,6 +103,43 @@ TEST(CliTest, HelpListsEveryOption) {
     EXPECT_THAT(r.out, HasSubstr(option));
   }
   EXPECT_THAT(RunStowsim("--help").out, HasSubstr("scene"));
+}
+
+TEST(CliTest, KilledGenerateResumesToTheSameDataset) {
+  const std::string base = ::testing::TempDir() + "/cli_resume";
+  std::filesystem::remove_all(base);
+  const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  const std::string args = " --config " + sparse + " --episodes 6 --episodes-per-shard 2 --seed 3 --quiet";
+  ASSERT_EQ(RunStowsim("generate --out " + base + "/clean" + args).exit_code, 0);
+
+  // Start a run and kill it (SIGKILL: no cleanup) once its first shard is complete.
+  const std::string binary = std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim";
+  const std::string killed = base + "/killed";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(binary.c_str(), binary.c_str(), "generate", "--out", killed.c_str(), "--config", sparse.c_str(),
+          "--episodes", "6", "--episodes-per-shard", "2", "--seed", "3", "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto first = std::filesystem::path(killed) / "shard-00000-of-00003.h5";
+  for (int i = 0; i < 6000 && !std::filesystem::exists(first); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(std::filesystem::exists(first)) << "the first shard never appeared";
+  const bool finished = std::filesystem::exists(std::filesystem::path(killed) / "shard-00002-of-00003.h5");
+  if (finished) GTEST_SKIP() << "the run finished before it could be killed";
+
+  ASSERT_EQ(RunStowsim("generate --out " + killed + args).exit_code, 0);
+  for (const char* name : {"shard-00000-of-00003.h5", "shard-00001-of-00003.h5", "shard-00002-of-00003.h5"}) {
+    EXPECT_EQ(ReadBytes(base + "/clean/" + name), ReadBytes(killed + "/" + name)) << name;
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(killed)) {
+    EXPECT_EQ(entry.path().filename().string().rfind(".tmp-", 0), std::string::npos)
+        << "a finished run leaves no temporary: " << entry.path();
+  }
 }
 
 }  // namespace

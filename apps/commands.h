@@ -1,0 +1,26 @@
+#pragma once
+// The stowsim subcommands. Each Add*Command registers its options on `root`
+// and returns the subcommand with the function that runs it.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace stowsim::apps {
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command AddSceneCommand(CLI::App& root);
+Command AddGenerateCommand(CLI::App& root);
+Command AddInspectCommand(CLI::App& root);
+Command AddExportEpisodeCommand(CLI::App& root);
+Command AddCostCommand(CLI::App& root);
+
+/// Rendering (llvmpipe) and image processing (OpenCV) thread counts. Outputs
+/// do not depend on it; only speed does.
+void SetRenderThreads(int threads);
+
+}  // namespace stowsim::apps

@@ -1,0 +1,229 @@
+// `stowsim generate`, `inspect`, `export-episode` and `cost`: datasets of
+// labelled episodes and the static cost metric on them.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "apps/commands.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "generator/dataset.h"
+#include "generator/generate.h"
+#include "sim/mesh_io.h"
+#include "sim/scene_config.h"
+#include "sim/scene_io.h"
+#include "validator/scene_geometry.h"
+#include "validator/static_cost.h"
+
+namespace stowsim::apps {
+namespace {
+
+using generator::Episode;
+
+/// Parses "i/N" (0 <= i < N).
+void ParseShard(const std::string& text, int* index, int* count) {
+  int i = -1, n = -1;
+  char slash = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> i >> slash >> n) || slash != '/' || (in >> extra) || n < 1 || i < 0 || i >= n) {
+    ThrowInputError("command line", "--shard", text, "must be i/N with 0 <= i < N, e.g. 3/16");
+  }
+  *index = i;
+  *count = n;
+}
+
+/// Finds episode `index` in the dataset at `dir`.
+Episode FindEpisode(const std::string& dir, uint64_t index) {
+  for (const std::string& shard : generator::ListShards(dir)) {
+    for (const generator::EpisodeSummary& s : generator::ReadShardSummary(shard)) {
+      if (s.index != index) continue;
+      for (Episode& ep : generator::ReadShard(shard)) {
+        if (ep.index == index) return std::move(ep);
+      }
+    }
+  }
+  ThrowInputError(dir, "--episode", std::to_string(index), "no such episode in the dataset's complete shards");
+}
+
+validator::Strategy ParseStrategy(const std::string& name) {
+  for (int s = 0; s < validator::kNumStrategies; ++s) {
+    std::string candidate = validator::StrategyName(static_cast<validator::Strategy>(s));
+    for (char& c : candidate) c = static_cast<char>(std::tolower(c));
+    std::string lower = name;
+    for (char& c : lower) c = static_cast<char>(std::tolower(c));
+    if (candidate == lower) return static_cast<validator::Strategy>(s);
+  }
+  ThrowInputError("command line", "--strategy", name, "must be direct, corner or wall");
+}
+
+std::string PlacementText(const BladePlacement& p) {
+  const auto a = PoseToArray(p.X_BP);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.6f %.6f %.6f %.6f, %.4f", a[0], a[1], a[2], a[3], a[4], a[5],
+                a[6], p.extension);
+  return buf;
+}
+
+}  // namespace
+
+Command AddGenerateCommand(CLI::App& root) {
+  auto opt = std::make_shared<generator::GenerateOptions>();
+  auto shard = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
+  opt->config_path = "scenes/default.yaml";
+  CLI::App* cmd = root.add_subcommand(
+      "generate",
+      "Generate labelled episodes into HDF5 shards (docs/dataset.md).\n"
+      "Each episode: a settled scene, its noisy RGB-D view and mask, the production policy's\n"
+      "strategy and trajectory, and the true affordance set. Complete shards are skipped on a\n"
+      "rerun, so a killed run resumes where it stopped. The same options give byte-identical\n"
+      "shards, whatever --threads is.");
+  cmd->add_option("--config", opt->config_path, "scene family YAML")->capture_default_str();
+  cmd->add_option("--episodes", opt->episodes, "episodes in the whole dataset")->required();
+  cmd->add_option("--out", opt->out_dir, "dataset directory (created if missing)")->required();
+  cmd->add_option("--shard", *shard,
+                  "i/N: produce only shard i of N (one machine of N; see docs/dataset.md for Slurm "
+                  "and Kubernetes)");
+  cmd->add_option("--episodes-per-shard", opt->episodes_per_shard,
+                  "shard size when --shard is not given")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "base seed; episode i uses a seed derived from it and i")
+      ->capture_default_str();
+  cmd->add_option("--threads", opt->threads, "worker threads (results do not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_flag("--quiet", *quiet, "no progress bar");
+  return {cmd, [opt, shard, quiet] {
+            if (!shard->empty()) ParseShard(*shard, &opt->only_shard, &opt->shard_count);
+            opt->progress = !*quiet;
+            SetRenderThreads(1);
+            const generator::DatasetSummary summary = generator::RunGenerate(*opt);
+            std::printf("%s: %s", opt->out_dir.c_str(), generator::FormatSummary(summary).c_str());
+            return 0;
+          }};
+}
+
+Command AddInspectCommand(CLI::App& root) {
+  auto dir = std::make_shared<std::string>();
+  CLI::App* cmd = root.add_subcommand("inspect", "Summarise a dataset: strategy mix, GCU, costs, modes.");
+  cmd->add_option("dataset", *dir, "dataset directory")->required();
+  return {cmd, [dir] {
+            std::printf("%s: %s", dir->c_str(), generator::FormatSummary(generator::InspectDataset(*dir)).c_str());
+            return 0;
+          }};
+}
+
+Command AddExportEpisodeCommand(CLI::App& root) {
+  struct Options {
+    std::string data, out;
+    uint64_t episode = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = root.add_subcommand(
+      "export-episode",
+      "Write one episode's images and meshes to a folder for viewing: rgb.png, depth.png,\n"
+      "mask.png, scene.json, scene.ply, blade.ply (the executed critical pose), trajectory.csv,\n"
+      "affordances.csv and episode.json.");
+  cmd->add_option("--data", opt->data, "dataset directory")->required();
+  cmd->add_option("--episode", opt->episode, "episode index")->required();
+  cmd->add_option("--out", opt->out, "output folder")->required();
+  return {cmd, [opt] {
+            const Episode ep = FindEpisode(opt->data, opt->episode);
+            sim::RenderOutput view{ep.rgb, ep.depth, ep.mask};
+            sim::WriteSceneDirectory(ep.scene, view, opt->out);
+            const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+            const TriangleMesh plate = PlateMesh(blade, ep.critical().placement);
+            sim::ExportPly(opt->out + "/blade.ply", {{&plate, Eigen::Vector3f(0.1f, 0.9f, 0.2f)}});
+            std::ostringstream traj, aff;
+            traj << "step,primitive,x,y,z,qw,qx,qy,qz,extension,critical\n";
+            for (size_t i = 0; i < ep.trajectory.size(); ++i) {
+              traj << i << "," << ep.trajectory[i].primitive << "," << PlacementText(ep.trajectory[i].placement)
+                   << "," << (static_cast<int>(i) == ep.critical_step ? 1 : 0) << "\n";
+            }
+            std::string t = traj.str();
+            for (char& c : t) c = c == ' ' ? ',' : c;
+            WriteTextAtomically(opt->out + "/trajectory.csv", t);
+            aff << "strategy,y,z,roll,extension,extension_min,extension_max,cost,mode\n";
+            for (const auto& a : ep.affordances) {
+              aff << validator::StrategyName(a.strategy) << "," << a.y << "," << a.z << "," << a.roll << ","
+                  << a.extension << "," << a.extension_min << "," << a.extension_max << "," << a.cost << ","
+                  << a.mode << "\n";
+            }
+            WriteTextAtomically(opt->out + "/affordances.csv", aff.str());
+            nlohmann::json j = {{"index", ep.index},
+                                {"seed", ep.seed},
+                                {"strategy", validator::StrategyName(ep.strategy)},
+                                {"critical_step", ep.critical_step},
+                                {"production_cost", ep.production_cost},
+                                {"affordances", ep.affordances.size()},
+                                {"content_hash", ep.content_hash}};
+            WriteTextAtomically(opt->out + "/episode.json", j.dump(1) + "\n");
+            std::printf("episode %llu (%s, production C_total %.2f, %zu affordances) written to %s\n",
+                        static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
+                        ep.production_cost, ep.affordances.size(), opt->out.c_str());
+            return 0;
+          }};
+}
+
+Command AddCostCommand(CLI::App& root) {
+  struct Options {
+    std::string data, scene, pose, strategy = "direct";
+    uint64_t episode = 0;
+    double extension = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = root.add_subcommand(
+      "cost",
+      "Print the static cost C_total = C_collision + C_reach (cm) of one blade placement,\n"
+      "element by element (DESIGN.md §6). The scene comes from --data DIR --episode N, or\n"
+      "from --scene path/to/scene.json (what `scene` and `export-episode` write).");
+  cmd->add_option("--data", opt->data, "dataset directory");
+  cmd->add_option("--episode", opt->episode, "episode index (with --data)");
+  cmd->add_option("--scene", opt->scene, "a scene.json instead of --data/--episode");
+  cmd->add_option("--pose", opt->pose, "blade root pose in B: \"x y z qw qx qy qz\"")->required();
+  cmd->add_option("--extension", opt->extension, "blade extension b (m)")->required();
+  cmd->add_option("--strategy", opt->strategy, "direct, corner or wall (wall: side margins 5 cm, no reach)")
+      ->capture_default_str();
+  return {cmd, [opt] {
+            std::istringstream in(opt->pose);
+            std::array<double, 7> a{};
+            for (double& v : a) {
+              if (!(in >> v) || !std::isfinite(v)) {
+                ThrowInputError("command line", "--pose", opt->pose, "must be 7 numbers x y z qw qx qy qz");
+              }
+            }
+            const double qn = std::sqrt(a[3] * a[3] + a[4] * a[4] + a[5] * a[5] + a[6] * a[6]);
+            if (std::abs(qn - 1.0) > 1e-3) {
+              ThrowInputError("command line", "--pose", opt->pose, "quaternion must have unit norm");
+            }
+            if (!(opt->extension >= 0)) {
+              ThrowInputError("command line", "--extension", std::to_string(opt->extension), "must be >= 0");
+            }
+            const validator::Strategy strategy = ParseStrategy(opt->strategy);
+            sim::Scene scene;
+            if (!opt->scene.empty()) {
+              scene = sim::LoadSceneJson(opt->scene);
+            } else if (!opt->data.empty()) {
+              scene = FindEpisode(opt->data, opt->episode).scene;
+            } else {
+              ThrowInputError("command line", "--data/--scene", "(missing)", "give a dataset and episode, or a scene");
+            }
+            const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+            BladePlacement placement;
+            placement.X_BP = PoseFromArray(a);
+            placement.extension = opt->extension;
+            const validator::CostField field(validator::CostGeometryFromScene(scene));
+            std::printf("%s", validator::FormatBreakdown(validator::EvaluateCost(field, blade, placement, strategy),
+                                                         strategy)
+                                  .c_str());
+            return 0;
+          }};
+}
+
+}  // namespace stowsim::apps

@@ -1,0 +1,273 @@
+#include "generator/affordances.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+
+#include "generator/dbscan.h"
+
+namespace stowsim::generator {
+namespace {
+
+using validator::CostField;
+using validator::ElementMargin;
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+/// Grid values k * step (k integer) inside [lo, hi], ascending.
+std::vector<double> GridValues(double lo, double hi, double step) {
+  std::vector<double> out;
+  const long k0 = static_cast<long>(std::ceil(lo / step - 1e-9));
+  const long k1 = static_cast<long>(std::floor(hi / step + 1e-9));
+  for (long k = k0; k <= k1; ++k) out.push_back(k * step);
+  return out;
+}
+
+std::vector<double> LateralValues(const StrategyDomain& d, double step) {
+  if (!d.mirrored) return GridValues(d.y_min, d.y_max, step);
+  std::vector<double> out = GridValues(-d.y_max, -d.y_min, step);
+  for (double y : GridValues(d.y_min, d.y_max, step)) out.push_back(y);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+int NumExtensions(const BladeSpec& blade, const AffordanceOptions& o) {
+  return static_cast<int>(std::floor(blade.max_extension / o.extension_step + 1e-9));
+}
+
+/// Per-profile element costs (cm) for every extension index, sparse over elements.
+struct ProfileCosts {
+  std::vector<std::pair<int, std::vector<float>>> elements;
+  int stop = std::numeric_limits<int>::max();  ///< first extension index whose own cost >= 1
+};
+
+/// Marches one profile: the ray from (kRootX, y, z) along +x, samples every
+/// `spacing`, for extensions (k + 1) * extension_step, k = 0 .. K - 1.
+ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& margins, double y, double z,
+                          int K, const AffordanceOptions& o) {
+  const int ratio = static_cast<int>(std::lround(o.extension_step / o.sample_spacing));
+  const int last_sample = K * ratio;
+  const int n = field.num_elements();
+  std::vector<double> phi(n);
+  std::vector<double> running(n, 0.0);  // max over samples so far of ReLU(m - phi), cm
+  std::vector<int> slot(n, -1);
+  ProfileCosts out;
+  int filled = 0;  // extension indices < filled are final
+  const auto finalize_until = [&](int k_end) {
+    for (; filled < std::min(k_end, K); ++filled) {
+      for (auto& [e, costs] : out.elements) costs[filled] = static_cast<float>(running[e]);
+    }
+  };
+  for (int i = 0; i <= last_sample;) {
+    // Sample i first counts for extension index max(0, ceil(i / ratio) - 1).
+    const int k_first = std::max(0, (i + ratio - 1) / ratio - 1);
+    finalize_until(k_first);
+    const Eigen::Vector3d p(kRootX + i * o.sample_spacing, y, z);
+    field.SdfAll(p, phi.data());
+    double clearance = std::numeric_limits<double>::infinity();
+    double own = 0;
+    for (int e = 0; e < n; ++e) {
+      clearance = std::min(clearance, phi[e] - margins[e]);
+      if (phi[e] < margins[e]) {
+        const double c = (margins[e] - phi[e]) * 100.0;
+        if (slot[e] < 0) {
+          slot[e] = static_cast<int>(out.elements.size());
+          out.elements.emplace_back(e, std::vector<float>(K, 0.0f));
+        }
+        running[e] = std::max(running[e], c);
+      }
+      own += running[e];
+    }
+    if (own >= 1.0) {
+      // Collision cost never decreases with extension: every longer one fails.
+      out.stop = k_first;
+      break;
+    }
+    // Samples closer than `clearance` to this one are clear of every margin
+    // (the SDFs are 1-Lipschitz): skip them.
+    const int skip = clearance > 0 ? static_cast<int>(std::floor(clearance / o.sample_spacing)) : 0;
+    i += 1 + skip;
+  }
+  finalize_until(out.stop == std::numeric_limits<int>::max() ? K : out.stop);
+  return out;
+}
+
+struct ProfileKey {
+  long y, z;
+  int margin_set;
+  bool operator<(const ProfileKey& o) const {
+    return std::tie(y, z, margin_set) < std::tie(o.y, o.z, o.margin_set);
+  }
+};
+
+/// Combines the three profiles of a line into the best valid run, if any.
+bool BestRun(const std::vector<const ProfileCosts*>& profiles, Strategy strategy, double mean_item_x, int K,
+             const AffordanceOptions& o, Affordance* out) {
+  int stop = K;
+  for (const ProfileCosts* p : profiles) stop = std::min(stop, p->stop);
+  std::map<int, std::vector<float>> per_element_max;  // element -> max over profiles
+  for (const ProfileCosts* p : profiles) {
+    for (const auto& [e, costs] : p->elements) {
+      auto& m = per_element_max[e];
+      if (m.empty()) m.assign(K, 0.0f);
+      for (int k = 0; k < K; ++k) m[k] = std::max(m[k], costs[k]);
+    }
+  }
+  int best = -1;
+  double best_cost = 0;
+  std::vector<double> total(K, std::numeric_limits<double>::infinity());
+  for (int k = 0; k < stop; ++k) {
+    double c = 0;
+    for (const auto& [e, m] : per_element_max) c += m[k];
+    if (strategy != Strategy::kWall) {
+      const double tip_x = kRootX + (k + 1) * o.extension_step;
+      c += std::max(0.0, mean_item_x - tip_x) * 100.0;
+    }
+    total[k] = c;
+    if (c < 1.0 && (best < 0 || c <= best_cost)) {
+      best = k;
+      best_cost = c;
+    }
+  }
+  if (best < 0) return false;
+  int lo = best, hi = best;
+  while (lo > 0 && total[lo - 1] < 1.0) --lo;
+  while (hi + 1 < K && total[hi + 1] < 1.0) ++hi;
+  out->strategy = strategy;
+  out->extension = (best + 1) * o.extension_step;
+  out->extension_min = (lo + 1) * o.extension_step;
+  out->extension_max = (hi + 1) * o.extension_step;
+  out->cost = best_cost;
+  return true;
+}
+
+}  // namespace
+
+StrategyDomain DomainOf(Strategy strategy, double pod_width, double pod_height) {
+  StrategyDomain d;
+  const double w2 = pod_width / 2;
+  switch (strategy) {
+    case Strategy::kDirect:
+      d.y_min = -w2;
+      d.y_max = w2;
+      d.z_min = 0;
+      d.z_max = pod_height;
+      break;
+    case Strategy::kCorner:  // low, against a side wall, then seeks wall and lip
+      d.mirrored = true;
+      d.y_min = w2 - 0.06;
+      d.y_max = w2;
+      d.z_min = 0;
+      d.z_max = 0.10;
+      break;
+    case Strategy::kWall:  // clear of a side wall by its 5 cm margin, plate near parallel to it
+      d.mirrored = true;
+      d.y_min = w2 - 0.12;
+      d.y_max = w2 - 0.03;
+      d.z_min = 0;
+      d.z_max = pod_height;
+      d.roll_min_deg = -30;
+      d.roll_max_deg = 30;
+      break;
+  }
+  return d;
+}
+
+std::vector<Affordance> EnumerateAffordances(const CostField& field, const BladeSpec& blade, double pod_width,
+                                             double pod_height, const AffordanceOptions& o) {
+  const int K = NumExtensions(blade, o);
+  const int n = field.num_elements();
+  std::map<ProfileKey, ProfileCosts> cache;
+  std::vector<Affordance> out;
+  for (int s = 0; s < validator::kNumStrategies; ++s) {
+    const auto strategy = static_cast<Strategy>(s);
+    std::vector<double> margins(n);
+    for (int e = 0; e < n; ++e) margins[e] = ElementMargin(e, strategy);
+    const int margin_set = strategy == Strategy::kWall ? 1 : 0;
+    const StrategyDomain d = DomainOf(strategy, pod_width, pod_height);
+    const auto profile = [&](double py, double pz) -> const ProfileCosts& {
+      const ProfileKey key{std::lround(py * 1e6), std::lround(pz * 1e6), margin_set};
+      auto it = cache.find(key);
+      if (it == cache.end()) it = cache.emplace(key, MarchProfile(field, margins, py, pz, K, o)).first;
+      return it->second;
+    };
+    for (double y : LateralValues(d, o.lateral_step)) {
+      for (double z : GridValues(d.z_min, d.z_max, o.height_step)) {
+        for (double roll_deg : GridValues(d.roll_min_deg, d.roll_max_deg, o.roll_step_deg)) {
+          const double roll = roll_deg * kDegToRad;
+          // Profile z' = +h/2, 0, -h/2 in the blade frame, rolled about x.
+          const double dy = -std::sin(roll) * blade.height / 2, dz = std::cos(roll) * blade.height / 2;
+          const std::vector<const ProfileCosts*> profiles = {&profile(y + dy, z + dz), &profile(y, z),
+                                                             &profile(y - dy, z - dz)};
+          Affordance a;
+          if (!BestRun(profiles, strategy, field.mean_item_x(), K, o, &a)) continue;
+          a.y = y;
+          a.z = z;
+          a.roll = roll;
+          out.push_back(a);
+        }
+      }
+    }
+  }
+  LabelModes(&out, o);
+  return out;
+}
+
+std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field, const BladeSpec& blade,
+                                                       double pod_width, double pod_height,
+                                                       const std::vector<Strategy>& strategies,
+                                                       const AffordanceOptions& o) {
+  const int K = NumExtensions(blade, o);
+  std::vector<Affordance> out;
+  for (Strategy strategy : strategies) {
+    const StrategyDomain d = DomainOf(strategy, pod_width, pod_height);
+    for (double y : LateralValues(d, o.lateral_step)) {
+      for (double z : GridValues(d.z_min, d.z_max, o.height_step)) {
+        for (double roll_deg : GridValues(d.roll_min_deg, d.roll_max_deg, o.roll_step_deg)) {
+          std::vector<double> total(K);
+          for (int k = 0; k < K; ++k) {
+            const BladePlacement p = StraightPlacement(kRootX, y, z, roll_deg * kDegToRad, (k + 1) * o.extension_step);
+            total[k] = validator::EvaluateCost(field, blade, p, strategy).total;
+          }
+          int best = -1;
+          for (int k = 0; k < K; ++k) {
+            if (total[k] < 1.0 && (best < 0 || total[k] <= total[best])) best = k;
+          }
+          if (best < 0) continue;
+          int lo = best, hi = best;
+          while (lo > 0 && total[lo - 1] < 1.0) --lo;
+          while (hi + 1 < K && total[hi + 1] < 1.0) ++hi;
+          Affordance a;
+          a.strategy = strategy;
+          a.y = y;
+          a.z = z;
+          a.roll = roll_deg * kDegToRad;
+          a.extension = (best + 1) * o.extension_step;
+          a.extension_min = (lo + 1) * o.extension_step;
+          a.extension_max = (hi + 1) * o.extension_step;
+          a.cost = total[best];
+          out.push_back(a);
+        }
+      }
+    }
+  }
+  LabelModes(&out, o);
+  return out;
+}
+
+int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& o) {
+  std::vector<Eigen::Vector3d> tips;
+  tips.reserve(affordances->size());
+  for (const Affordance& a : *affordances) {
+    tips.push_back(StraightPlacement(kRootX, a.y, a.z, a.roll, a.extension).TipInB());
+  }
+  const std::vector<int> labels = Dbscan(tips, o.dbscan_eps, o.dbscan_min_points);
+  for (size_t i = 0; i < labels.size(); ++i) (*affordances)[i].mode = labels[i];
+  return CountClusters(labels);
+}
+
+}  // namespace stowsim::generator

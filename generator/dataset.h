@@ -1,0 +1,59 @@
+#pragma once
+/// @file Episodes on disk: HDF5 shards (DESIGN.md §7; schema in docs/dataset.md).
+///
+/// One file per shard, `shard-00003-of-00016.h5`, readable with h5py without
+/// stowsim. A shard is written under a temporary name and renamed when
+/// complete, so a killed run leaves no file that looks complete.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "generator/episode.h"
+
+namespace stowsim::generator {
+
+constexpr int kDatasetSchemaVersion = 1;
+
+/// "shard-00003-of-00016.h5" for shard 3 of 16.
+std::string ShardFileName(int index, int count);
+
+/// Dataset-level facts stored as attributes of every shard.
+struct ShardInfo {
+  std::string family;        ///< scene config name
+  std::string config_yaml;   ///< the full config text the shard was made from
+  uint64_t base_seed = 0;
+  int shard_index = 0, shard_count = 1;
+  uint64_t first_episode = 0;  ///< dataset index of the shard's first episode
+  uint64_t episodes_total = 0; ///< episodes in the whole dataset
+  std::string stowsim_version = "0.1.0";
+};
+
+/// The canonical content hash of an episode (XXH3-128 over every stored field
+/// in a fixed byte order), as 32 lowercase hex digits.
+std::string ContentHash(const Episode& episode);
+
+/// Writes the shard atomically (temporary name, then rename). Sets nothing in
+/// `episodes`; their content_hash must already be ContentHash(episode).
+void WriteShard(const std::string& path, const ShardInfo& info, const std::vector<Episode>& episodes);
+
+/// Reads a whole shard. Throws InputError naming the file (and the dataset or
+/// attribute) if it is not HDF5, is truncated, is not a stowsim shard, has an
+/// unknown schema version, or an episode fails its content hash.
+std::vector<Episode> ReadShard(const std::string& path, ShardInfo* info = nullptr);
+
+/// What `stowsim inspect` needs per episode, read without images or meshes.
+struct EpisodeSummary {
+  uint64_t index = 0, seed = 0;
+  Strategy strategy = Strategy::kDirect;
+  double gcu = 0, production_cost = 0;
+  int items = 0, affordances = 0, modes = 0;
+  int rejections = 0;  ///< scene attempts rejected before this episode's scene
+  std::string content_hash;
+};
+std::vector<EpisodeSummary> ReadShardSummary(const std::string& path, ShardInfo* info = nullptr);
+
+/// The complete shards (final names only) in `dir`, sorted by shard index.
+std::vector<std::string> ListShards(const std::string& dir);
+
+}  // namespace stowsim::generator

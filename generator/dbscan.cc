@@ -1,0 +1,80 @@
+#include "generator/dbscan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+
+namespace stowsim::generator {
+namespace {
+
+struct CellKey {
+  int64_t x, y, z;
+  bool operator==(const CellKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct CellHash {
+  size_t operator()(const CellKey& k) const {
+    return static_cast<size_t>(k.x * 73856093LL ^ k.y * 19349663LL ^ k.z * 83492791LL);
+  }
+};
+
+}  // namespace
+
+std::vector<int> Dbscan(const std::vector<Eigen::Vector3d>& points, double eps, int min_points) {
+  const int n = static_cast<int>(points.size());
+  const auto cell_of = [eps](const Eigen::Vector3d& p) {
+    return CellKey{static_cast<int64_t>(std::floor(p.x() / eps)), static_cast<int64_t>(std::floor(p.y() / eps)),
+                   static_cast<int64_t>(std::floor(p.z() / eps))};
+  };
+  std::unordered_map<CellKey, std::vector<int>, CellHash> grid;
+  for (int i = 0; i < n; ++i) grid[cell_of(points[i])].push_back(i);
+  const double eps2 = eps * eps;
+  // Neighbours in index order, so the result does not depend on hash order.
+  const auto neighbours = [&](int i) {
+    std::vector<int> out;
+    const CellKey c = cell_of(points[i]);
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        for (int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
+          if (it == grid.end()) continue;
+          for (int j : it->second) {
+            if ((points[j] - points[i]).squaredNorm() <= eps2) out.push_back(j);
+          }
+        }
+      }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  constexpr int kUnvisited = -2, kNoise = -1;
+  std::vector<int> label(n, kUnvisited);
+  int cluster = 0;
+  for (int i = 0; i < n; ++i) {
+    if (label[i] != kUnvisited) continue;
+    std::vector<int> seeds = neighbours(i);
+    if (static_cast<int>(seeds.size()) < min_points) {
+      label[i] = kNoise;
+      continue;
+    }
+    label[i] = cluster;
+    for (size_t k = 0; k < seeds.size(); ++k) {
+      const int j = seeds[k];
+      if (label[j] == kNoise) label[j] = cluster;  // border point
+      if (label[j] != kUnvisited) continue;
+      label[j] = cluster;
+      const std::vector<int> more = neighbours(j);
+      if (static_cast<int>(more.size()) >= min_points) seeds.insert(seeds.end(), more.begin(), more.end());
+    }
+    ++cluster;
+  }
+  return label;
+}
+
+int CountClusters(const std::vector<int>& labels) {
+  int m = -1;
+  for (int l : labels) m = std::max(m, l);
+  return m + 1;
+}
+
+}  // namespace stowsim::generator

@@ -1,0 +1,58 @@
+#pragma once
+/// @file `stowsim generate`: episodes into sharded HDF5, resumable, shardable
+/// across machines, deterministic across runs and thread counts.
+///
+/// A dataset of E episodes in N shards: shard s holds episodes
+/// [s*E/N, (s+1)*E/N) (integer division); episode i has seed
+/// EpisodeSeed(base_seed, i). A shard whose final file exists is complete and
+/// is skipped on a rerun; a killed run leaves only temporary files (".tmp-*"),
+/// which are ignored and overwritten.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "generator/dataset.h"
+
+namespace stowsim::generator {
+
+struct GenerateOptions {
+  std::string config_path;
+  uint64_t episodes = 0;
+  std::string out_dir;
+  uint64_t seed = 0;
+  int shard_count = 0;       ///< 0: ceil(episodes / episodes_per_shard)
+  int only_shard = -1;       ///< >= 0: produce just this shard (machine i of N)
+  int episodes_per_shard = 50;
+  int threads = 1;
+  bool progress = true;      ///< progress bar on stderr
+};
+
+/// Aggregates over episodes (what generate prints at the end and inspect prints).
+struct DatasetSummary {
+  int episodes = 0;
+  int shards = 0;
+  std::map<std::string, int> strategies;
+  std::vector<int> gcu_histogram = std::vector<int>(10, 0);  ///< bins of 10 % GCU
+  int rejections = 0;             ///< scene attempts thrown away
+  double mean_production_cost = 0;
+  double production_valid = 0;    ///< fraction with C_total < 1
+  double mean_modes = 0;
+  double mean_affordances = 0;
+  double mean_items = 0;
+  double seconds = 0;             ///< wall time spent generating (generate only)
+  int generated = 0;              ///< episodes generated in this run (not skipped)
+};
+
+DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes);
+std::string FormatSummary(const DatasetSummary& summary);
+
+/// Runs the generation. Throws InputError on a bad config or options (before
+/// any work starts).
+DatasetSummary RunGenerate(const GenerateOptions& options);
+
+/// Summary of every complete shard in `dir`. Throws InputError if there is none.
+DatasetSummary InspectDataset(const std::string& dir);
+
+}  // namespace stowsim::generator

@@ -1,0 +1,130 @@
+#include "generator/production_policy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace stowsim::generator {
+namespace {
+
+using validator::EvaluateCost;
+
+struct Candidate {
+  double y = 0, z = 0, roll = 0, extension = 0;
+  double cost = std::numeric_limits<double>::infinity();
+};
+
+double CostAt(const validator::CostField& field, const BladeSpec& blade, const Candidate& c, Strategy s) {
+  return EvaluateCost(field, blade, StraightPlacement(kRootX, c.y, c.z, c.roll, c.extension), s).total;
+}
+
+BladePlacement At(double y, double z, double roll, double extension, double root_x = kRootX) {
+  return StraightPlacement(root_x, y, z, roll, extension);
+}
+
+}  // namespace
+
+ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::CostField& field,
+                                    const BladeSpec& blade, Rng& rng, const PolicyOptions& o) {
+  const sim::PodGeometry& pod = scene.pod;
+  const double w2 = pod.width / 2;
+  const double target_extension = std::clamp(field.mean_item_x() + o.reach_beyond_items - kRootX, 0.05,
+                                             blade.max_extension);
+  const double z_low = pod.lip_height + blade.height / 2 + 0.01;  // just above the lip
+
+  // Rule 1: the widest free gap for a straight vertical insertion: on a 1 cm
+  // lateral scan at three heights, the longest run of positions with cost
+  // below the threshold; its centre if the run is wide enough.
+  Candidate direct;
+  int widest = 0;
+  for (int level = 0; level < 3; ++level) {
+    int run = 0;
+    std::vector<Candidate> scan;
+    for (double y = -w2 + 0.02; y <= w2 - 0.02 + 1e-9; y += 0.01) {
+      Candidate c{y, z_low + 0.03 * level, 0.0, target_extension};
+      c.cost = CostAt(field, blade, c, Strategy::kDirect);
+      scan.push_back(c);
+    }
+    for (size_t i = 0; i < scan.size(); ++i) {
+      run = scan[i].cost < o.direct_threshold ? run + 1 : 0;
+      if (run > widest) {
+        widest = run;
+        direct = scan[i - run / 2];
+      }
+    }
+  }
+  // Rule 2: the low corners, 1.2 to 3 cm off a side wall.
+  Candidate corner;
+  for (const double side : {1.0, -1.0}) {
+    for (const double offset : {0.012, 0.02, 0.03}) {
+      Candidate c{side * (w2 - offset), blade.height / 2 + 0.005, 0.0, target_extension};
+      c.cost = CostAt(field, blade, c, Strategy::kCorner);
+      if (c.cost < corner.cost - 1e-12) corner = c;
+    }
+  }
+  // Rule 3: along a side wall, just outside the Wall variant's 5 cm margin.
+  Candidate wall;
+  for (const double side : {1.0, -1.0}) {
+    for (const double offset : {0.055, 0.065, 0.075}) {
+      for (int level = 1; level <= 3; ++level) {
+        Candidate c{side * (w2 - offset), z_low + 0.03 * level, 0.0, target_extension};
+        c.cost = CostAt(field, blade, c, Strategy::kWall);
+        if (c.cost < wall.cost - 1e-12) wall = c;
+      }
+    }
+  }
+
+  ProductionLabel label;
+  Candidate chosen;
+  if (widest * 0.01 >= o.direct_gap - 1e-9) {
+    label.strategy = Strategy::kDirect;
+    chosen = direct;
+  } else if (corner.cost < o.corner_threshold) {
+    label.strategy = Strategy::kCorner;
+    chosen = corner;
+  } else {
+    label.strategy = Strategy::kWall;
+    chosen = wall;
+  }
+
+  // Execution noise on the critical pose.
+  Candidate executed = chosen;
+  executed.y += rng.Normal(0, o.noise_lateral);
+  executed.z += rng.Normal(0, o.noise_height);
+  executed.roll += rng.Normal(0, o.noise_roll_deg * M_PI / 180.0);
+  executed.extension = std::clamp(executed.extension + rng.Normal(0, o.noise_extension), 0.0, blade.max_extension);
+  const double side = executed.y >= 0 ? 1.0 : -1.0;
+  const double y_contact = side * (w2 - blade.thickness / 2);
+
+  auto& t = label.trajectory;
+  t.push_back({"Approach", At(executed.y, executed.z, executed.roll, 0.0, kRootX - 0.05)});
+  switch (label.strategy) {
+    case Strategy::kDirect:
+      t.push_back({"ExtendBlade", At(executed.y, executed.z, executed.roll, executed.extension)});
+      label.critical_step = 1;
+      break;
+    case Strategy::kCorner:
+      t.push_back({"ExtendBlade", At(executed.y, executed.z, executed.roll, executed.extension)});
+      label.critical_step = 1;
+      t.push_back({"WallSeek", At(y_contact, executed.z, executed.roll, executed.extension)});
+      t.push_back({"LipSeek", At(y_contact, blade.height / 2, executed.roll, executed.extension)});
+      break;
+    case Strategy::kWall: {
+      // An item in the first centimetres of the wall band is pushed in first.
+      const Candidate shallow{executed.y, executed.z, executed.roll, 0.06};
+      if (CostAt(field, blade, shallow, Strategy::kWall) > 0) {
+        t.push_back({"ItemPush", At(executed.y, executed.z, executed.roll, 0.06)});
+      }
+      t.push_back({"WallSeek", At(executed.y, executed.z, executed.roll, executed.extension)});
+      label.critical_step = static_cast<int>(t.size()) - 1;
+      t.push_back({"FollowWall", At(y_contact, executed.z, executed.roll, executed.extension)});
+      t.push_back({"ExtendBlade", At(y_contact, executed.z, executed.roll,
+                                     std::min(blade.max_extension, executed.extension + 0.03))});
+      break;
+    }
+  }
+  label.cost = EvaluateCost(field, blade, t[label.critical_step].placement, label.strategy).total;
+  return label;
+}
+
+}  // namespace stowsim::generator

@@ -1,0 +1,46 @@
+#pragma once
+/// @file The production policy: plays the production stow system. For each scene
+/// it picks ONE strategy and ONE executed trajectory by rules a stow engineer
+/// would write, plus small seeded execution noise. Unimodal by construction.
+///
+/// Rules, in order (all measured on the scene with the static cost metric):
+///  1. Direct when a straight, vertical blade just above the lip (or a little
+///     higher) reaches past the items with cost below `direct_threshold` over a
+///     lateral run at least `direct_gap` wide (a free gap): the run's centre.
+///  2. Corner when the low corner against a side wall is clear enough (cost
+///     below `corner_threshold`): the better side.
+///  3. Wall otherwise: along the side wall with the lower Wall-variant cost,
+///     pushing an item aside first when one blocks the approach.
+/// The executed critical pose is the rule's pose plus Gaussian execution noise.
+
+#include "core/blade.h"
+#include "core/rng.h"
+#include "generator/episode.h"
+#include "sim/scene.h"
+#include "validator/static_cost.h"
+
+namespace stowsim::generator {
+
+struct PolicyOptions {
+  double direct_threshold = 0.3;   ///< cm: a lateral position counts as free below this
+  double direct_gap = 0.06;        ///< m: Direct needs a free run at least this wide
+  double corner_threshold = 0.6;   ///< cm
+  double reach_beyond_items = 0.03;  ///< m past the mean item depth
+  double noise_lateral = 0.003;    ///< m (standard deviation)
+  double noise_height = 0.003;     ///< m
+  double noise_roll_deg = 1.5;
+  double noise_extension = 0.005;  ///< m
+};
+
+struct ProductionLabel {
+  Strategy strategy = Strategy::kDirect;
+  std::vector<TrajectoryStep> trajectory;
+  int critical_step = 0;
+  double cost = 0;  ///< C_total of the executed critical pose (cm)
+};
+
+/// Deterministic for a given scene, field and rng state.
+ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::CostField& field,
+                                    const BladeSpec& blade, Rng& rng, const PolicyOptions& options = {});
+
+}  // namespace stowsim::generator

@@ -1,0 +1,522 @@
+// HDF5 shards (generator/dataset.h, schema in docs/dataset.md): every field
+// survives a write/read round trip, writing is byte-for-byte deterministic, the
+// content hash sees every field, damaged or foreign files are refused with an
+// InputError naming the file, and h5py reads what we write.
+//
+// Episodes are real sparse-family scenes (seeds 11 and 12) rendered at
+// 640 x 480, with made-up but well-formed labels and affordance sets.
+#include "generator/dataset.h"
+
+#include <hdf5.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "sim/scene_config.h"
+#include "sim/scene_generator.h"
+#include "sim/scene_io.h"
+
+namespace stowsim::generator {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+/// Episode `index` on a generated scene, with a Corner label and five affordances.
+Episode MakeEpisode(const sim::Scene& scene, const sim::RenderOutput& view, uint64_t index) {
+  Episode e;
+  e.index = index;
+  e.seed = scene.seed;
+  e.scene = scene;
+  e.rgb = view.rgb.clone();
+  e.depth = view.depth.clone();
+  e.mask = view.mask.clone();
+  e.strategy = Strategy::kCorner;
+  const double y = 0.01 * static_cast<double>(index % 7) - 0.03;
+  e.trajectory = {
+      {"Approach", StraightPlacement(kRootX, y, 0.05, 0.0, 0.0)},
+      {"ExtendBlade", StraightPlacement(kRootX, y, 0.05, 0.1, 0.21)},
+      {"WallSeek", StraightPlacement(kRootX, y + 0.02, 0.05, 0.1, 0.21)},
+      {"LipSeek", StraightPlacement(kRootX, y + 0.02, 0.04, 0.1, 0.23)},
+  };
+  e.critical_step = 1;
+  e.production_cost = 0.63 + 0.01 * static_cast<double>(index);
+  const int modes[] = {0, 0, 1, -1, 2};
+  for (int i = 0; i < 5; ++i) {
+    Affordance a;
+    a.strategy = static_cast<Strategy>(i % 3);
+    a.y = -0.1 + 0.05 * i;
+    a.z = 0.02 + 0.01 * i;
+    a.roll = -0.35 + 0.175 * i;
+    a.extension = 0.15 + 0.01 * i;
+    a.extension_min = a.extension - 0.03;
+    a.extension_max = a.extension + 0.02;
+    a.cost = 0.1 * i + 0.05;
+    a.mode = modes[i];
+    e.affordances.push_back(a);
+  }
+  e.content_hash = ContentHash(e);
+  return e;
+}
+
+ShardInfo MakeInfo() {
+  ShardInfo info;
+  info.family = "sparse";
+  info.config_yaml = "name: sparse\nitems:\n  count: [1, 4]\n";
+  info.base_seed = 0xfedcba9876543210ULL;
+  info.shard_index = 1;
+  info.shard_count = 4;
+  info.first_episode = 10;
+  info.episodes_total = 40;
+  info.stowsim_version = "0.1.0";
+  return info;
+}
+
+/// The message of the InputError `f` throws ("" and a test failure if none).
+template <typename F>
+std::string InputErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected InputError, got: " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << "expected InputError, nothing was thrown";
+  return "";
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+bool SameBytes(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  for (int r = 0; r < a.rows; ++r) {
+    if (std::memcmp(a.ptr(r), b.ptr(r), a.cols * a.elemSize()) != 0) return false;
+  }
+  return true;
+}
+
+void ExpectPoseNear(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  EXPECT_LT((a.matrix() - b.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+/// Overwrites one scalar float64 dataset of a shard in place, with the HDF5 API.
+void OverwriteDouble(const std::string& path, const std::string& dataset, double value) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t d = H5Dopen2(file, dataset.c_str(), H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  EXPECT_GE(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value), 0);
+  H5Dclose(d);
+  H5Fclose(file);
+}
+
+class DatasetTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const sim::SceneConfig config =
+        sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml");
+    episodes_ = new std::vector<Episode>();
+    for (uint64_t seed : {11, 12}) {
+      const sim::Scene scene = sim::GenerateScene(config, seed);
+      sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
+      const sim::RenderOutput view =
+          sim::RenderScene(scene, &renderer, config.depth_noise, /*noisy=*/true);
+      episodes_->push_back(MakeEpisode(scene, view, 10 + episodes_->size()));
+    }
+  }
+  static void TearDownTestSuite() {
+    delete episodes_;
+    episodes_ = nullptr;
+  }
+
+  void SetUp() override {
+    dir_ = ::testing::TempDir() + "/dataset_test_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+
+  const std::vector<Episode>& episodes() const { return *episodes_; }
+  /// Writes the two test episodes as shard 1 of 4 and returns its path.
+  std::string WriteTestShard(const std::string& name = ShardFileName(1, 4)) const {
+    const std::string path = dir_ + "/" + name;
+    WriteShard(path, MakeInfo(), episodes());
+    return path;
+  }
+
+  static std::vector<Episode>* episodes_;
+  std::string dir_;
+};
+
+std::vector<Episode>* DatasetTest::episodes_ = nullptr;
+
+TEST(ShardFileNameTest, PadsIndexAndCountToFiveDigits) {
+  EXPECT_EQ(ShardFileName(3, 16), "shard-00003-of-00016.h5");
+  EXPECT_EQ(ShardFileName(0, 1), "shard-00000-of-00001.h5");
+  EXPECT_THROW(ShardFileName(4, 4), std::invalid_argument);
+  EXPECT_THROW(ShardFileName(0, 100000), std::invalid_argument);
+}
+
+TEST_F(DatasetTest, RoundTripKeepsEveryField) {
+  const std::string path = WriteTestShard();
+  EXPECT_TRUE(fs::exists(path));
+  ShardInfo info;
+  const std::vector<Episode> read = ReadShard(path, &info);
+
+  const ShardInfo want = MakeInfo();
+  EXPECT_EQ(info.family, want.family);
+  EXPECT_EQ(info.config_yaml, want.config_yaml);
+  EXPECT_EQ(info.base_seed, want.base_seed);
+  EXPECT_EQ(info.shard_index, want.shard_index);
+  EXPECT_EQ(info.shard_count, want.shard_count);
+  EXPECT_EQ(info.first_episode, want.first_episode);
+  EXPECT_EQ(info.episodes_total, want.episodes_total);
+  EXPECT_EQ(info.stowsim_version, want.stowsim_version);
+
+  ASSERT_EQ(read.size(), episodes().size());
+  for (size_t i = 0; i < read.size(); ++i) {
+    SCOPED_TRACE("episode " + std::to_string(i));
+    const Episode& a = episodes()[i];
+    const Episode& b = read[i];
+    EXPECT_EQ(b.index, a.index);
+    EXPECT_EQ(b.seed, a.seed);
+    EXPECT_EQ(b.content_hash, a.content_hash);
+    // Observation: byte-identical, back in BGR order.
+    EXPECT_TRUE(SameBytes(b.rgb, a.rgb));
+    EXPECT_TRUE(SameBytes(b.depth, a.depth));
+    EXPECT_TRUE(SameBytes(b.mask, a.mask));
+    // Scene.
+    EXPECT_EQ(b.scene.family, a.scene.family);
+    EXPECT_EQ(b.scene.seed, a.scene.seed);
+    EXPECT_EQ(b.scene.intrinsics.K(), a.scene.intrinsics.K());
+    EXPECT_EQ(b.scene.intrinsics.width, a.scene.intrinsics.width);
+    ExpectPoseNear(b.scene.X_BC, a.scene.X_BC);
+    EXPECT_EQ(b.scene.gcu, a.scene.gcu);
+    EXPECT_EQ(b.scene.rejections.by_reason, a.scene.rejections.by_reason);
+    ASSERT_EQ(b.scene.items.size(), a.scene.items.size());
+    for (size_t k = 0; k < a.scene.items.size(); ++k) {
+      EXPECT_EQ(b.scene.items[k].family, a.scene.items[k].family);
+      EXPECT_EQ(b.scene.items[k].scale, a.scene.items[k].scale);
+      EXPECT_EQ(fs::weakly_canonical(b.scene.items[k].mesh_path),
+                fs::weakly_canonical(a.scene.items[k].mesh_path));
+      ExpectPoseNear(b.scene.items[k].X_BI, a.scene.items[k].X_BI);
+    }
+    for (int f = 0; f < sim::kNumWallFaces; ++f)
+      EXPECT_EQ(b.scene.walls[f].vertices, a.scene.walls[f].vertices);
+    // Label.
+    EXPECT_EQ(b.strategy, a.strategy);
+    ASSERT_EQ(b.trajectory.size(), a.trajectory.size());
+    for (size_t t = 0; t < a.trajectory.size(); ++t) {
+      EXPECT_EQ(b.trajectory[t].primitive, a.trajectory[t].primitive);
+      ExpectPoseNear(b.trajectory[t].placement.X_BP, a.trajectory[t].placement.X_BP);
+      EXPECT_EQ(b.trajectory[t].placement.extension, a.trajectory[t].placement.extension);
+    }
+    EXPECT_EQ(b.critical_step, a.critical_step);
+    EXPECT_EQ(b.production_cost, a.production_cost);
+    // Affordances: exactly equal, field by field.
+    ASSERT_EQ(b.affordances.size(), a.affordances.size());
+    for (size_t k = 0; k < a.affordances.size(); ++k) {
+      const Affordance& x = a.affordances[k];
+      const Affordance& y = b.affordances[k];
+      EXPECT_EQ(y.strategy, x.strategy);
+      EXPECT_EQ(y.y, x.y);
+      EXPECT_EQ(y.z, x.z);
+      EXPECT_EQ(y.roll, x.roll);
+      EXPECT_EQ(y.extension, x.extension);
+      EXPECT_EQ(y.extension_min, x.extension_min);
+      EXPECT_EQ(y.extension_max, x.extension_max);
+      EXPECT_EQ(y.cost, x.cost);
+      EXPECT_EQ(y.mode, x.mode);
+    }
+  }
+}
+
+// Reading turns each stored [x, y, z, qw, qx, qy, qz] back into an Isometry3d,
+// which can move the last bit of a quaternion, so a read episode's recomputed
+// ContentHash may differ from the stored one (docs/dataset.md). What must hold:
+// read episodes carry the stored hash, and once rehashed they write and read
+// back again like any other episode.
+TEST_F(DatasetTest, ReadEpisodesCanBeRehashedAndRewritten) {
+  std::vector<Episode> read = ReadShard(WriteTestShard());
+  ASSERT_EQ(read.size(), episodes().size());
+  for (Episode& e : read) e.content_hash = ContentHash(e);
+  const std::string again = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(again, MakeInfo(), read);
+  const std::vector<Episode> twice = ReadShard(again);
+  ASSERT_EQ(twice.size(), read.size());
+  for (size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(twice[i].content_hash, read[i].content_hash);
+    EXPECT_TRUE(SameBytes(twice[i].rgb, episodes()[i].rgb));
+    ExpectPoseNear(twice[i].scene.X_BC, episodes()[i].scene.X_BC);
+    ExpectPoseNear(twice[i].critical().placement.X_BP, episodes()[i].critical().placement.X_BP);
+  }
+}
+
+TEST_F(DatasetTest, SummaryMatchesTheEpisodes) {
+  ShardInfo info;
+  const std::vector<EpisodeSummary> summary = ReadShardSummary(WriteTestShard(), &info);
+  EXPECT_EQ(info.family, "sparse");
+  ASSERT_EQ(summary.size(), episodes().size());
+  for (size_t i = 0; i < summary.size(); ++i) {
+    const Episode& e = episodes()[i];
+    EXPECT_EQ(summary[i].index, e.index);
+    EXPECT_EQ(summary[i].seed, e.seed);
+    EXPECT_EQ(summary[i].strategy, e.strategy);
+    EXPECT_EQ(summary[i].gcu, e.scene.gcu);
+    EXPECT_EQ(summary[i].production_cost, e.production_cost);
+    EXPECT_EQ(summary[i].items, static_cast<int>(e.scene.items.size()));
+    EXPECT_EQ(summary[i].affordances, 5);
+    EXPECT_EQ(summary[i].modes, 3);  // labels {0, 0, 1, -1, 2}: noise is not a mode
+    EXPECT_EQ(summary[i].rejections, e.scene.rejections.Total());
+    EXPECT_EQ(summary[i].content_hash, e.content_hash);
+  }
+}
+
+TEST_F(DatasetTest, TwoWritesAreByteIdentical) {
+  const std::string a = WriteTestShard("shard-00000-of-00002.h5");
+  // Straddle a second boundary: object timestamps (seconds) must not be stored.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  const std::string b = WriteTestShard("shard-00001-of-00002.h5");
+  const std::string bytes_a = ReadBytes(a), bytes_b = ReadBytes(b);
+  EXPECT_GT(bytes_a.size(), 0u);
+  EXPECT_TRUE(bytes_a == bytes_b) << "sizes " << bytes_a.size() << " and " << bytes_b.size();
+}
+
+TEST_F(DatasetTest, NoTemporaryFileIsLeftBehind) {
+  WriteTestShard();
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().rfind(".tmp-", 0), std::string::npos);
+}
+
+TEST_F(DatasetTest, WriteRefusesAStaleContentHash) {
+  std::vector<Episode> stale = {episodes()[0]};
+  stale[0].production_cost += 0.5;  // content_hash not updated
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  EXPECT_THROW(WriteShard(path, MakeInfo(), stale), std::invalid_argument);
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(DatasetTest, ContentHashChangesWithAnySingleField) {
+  const Episode& base = episodes()[0];
+  const std::string hash = ContentHash(base);
+  EXPECT_EQ(hash, base.content_hash);
+  EXPECT_EQ(hash.size(), 32u);
+  EXPECT_EQ(hash.find_first_not_of("0123456789abcdef"), std::string::npos);
+
+  const auto changed = [&](const std::function<void(Episode*)>& edit) {
+    Episode e = base;
+    e.rgb = base.rgb.clone();
+    e.depth = base.depth.clone();
+    e.mask = base.mask.clone();
+    edit(&e);
+    return ContentHash(e) != hash;
+  };
+  EXPECT_TRUE(changed([](Episode* e) { e->index += 1; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->seed += 1; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->rgb.at<cv::Vec3b>(240, 320)[0] ^= 1; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->depth.at<float>(100, 100) += 1e-4f; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->mask.at<uint8_t>(10, 10) ^= 1; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->scene.items[0].X_BI.translation().x() += 1e-9; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->scene.walls[4].vertices[7].x() += 1e-9; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->scene.gcu += 1e-12; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->strategy = Strategy::kWall; }));
+  EXPECT_TRUE(
+      changed([](Episode* e) { e->trajectory[2].placement.X_BP.translation().y() += 1e-9; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->trajectory[3].placement.extension += 1e-9; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->trajectory[0].primitive = "ItemPush"; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->critical_step = 2; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->production_cost += 1e-9; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->affordances[1].cost += 1e-9; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->affordances[1].mode = 4; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->affordances[4].extension_max += 1e-9; }));
+  EXPECT_TRUE(changed([](Episode* e) { e->affordances.pop_back(); }));
+  // Not stored, so not hashed.
+  EXPECT_FALSE(changed([](Episode* e) { e->content_hash = "x"; }));
+}
+
+TEST_F(DatasetTest, TruncatedShardIsRefused) {
+  const std::string bytes = ReadBytes(WriteTestShard());
+  const std::string cut = dir_ + "/cut.h5";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const std::string message = InputErrorOf([&] { ReadShard(cut); });
+  EXPECT_THAT(message, HasSubstr(cut + ": file = "));
+  EXPECT_THAT(message, HasSubstr("truncated"));
+  EXPECT_THAT(InputErrorOf([&] { ReadShardSummary(cut); }), HasSubstr(cut));
+}
+
+TEST_F(DatasetTest, ForeignHdf5FileIsRefused) {
+  const std::string path = dir_ + "/weather.h5";
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hsize_t dims[1] = {4};
+  const double temperature[4] = {11.5, 12.0, 9.25, 7.0};
+  const hid_t space = H5Screate_simple(1, dims, nullptr);
+  const hid_t d =
+      H5Dcreate2(file, "temperature", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, temperature);
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Fclose(file);
+  EXPECT_THAT(InputErrorOf([&] { ReadShard(path); }),
+              HasSubstr(path + ": format = (missing), not a stowsim shard"));
+  EXPECT_THAT(InputErrorOf([&] { ReadShardSummary(path); }), HasSubstr(path + ": format"));
+}
+
+TEST_F(DatasetTest, TextFileIsRefused) {
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  std::ofstream(path) << "episode,seed\n0,11\n";
+  EXPECT_THAT(InputErrorOf([&] { ReadShard(path); }),
+              HasSubstr(path + ": file = not an HDF5 file"));
+}
+
+TEST_F(DatasetTest, MissingFileIsRefused) {
+  const std::string path = dir_ + "/nothing.h5";
+  EXPECT_THAT(InputErrorOf([&] { ReadShard(path); }), HasSubstr(path + ": file = "));
+}
+
+TEST_F(DatasetTest, UnknownSchemaVersionIsRefused) {
+  const std::string path = WriteTestShard();
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t attribute = H5Aopen(file, "stowsim_schema_version", H5P_DEFAULT);
+  ASSERT_GE(attribute, 0);
+  const int version = 7;
+  EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_INT, &version), 0);
+  H5Aclose(attribute);
+  H5Fclose(file);
+  const std::string want = path + ": stowsim_schema_version = 7, this stowsim reads version 1";
+  EXPECT_THAT(InputErrorOf([&] { ReadShard(path); }), HasSubstr(want));
+  EXPECT_THAT(InputErrorOf([&] { ReadShardSummary(path); }), HasSubstr(want));
+}
+
+TEST_F(DatasetTest, TamperedEpisodeIsRefused) {
+  const std::string path = WriteTestShard();
+  OverwriteDouble(path, "episodes/00000011/production_cost", 0.1);
+  const std::string message = InputErrorOf([&] { ReadShard(path); });
+  EXPECT_THAT(message, HasSubstr(path + ": episodes/00000011/content_hash = " +
+                                 episodes()[1].content_hash + ", does not match"));
+}
+
+TEST_F(DatasetTest, EmptyAffordanceSetRoundTrips) {
+  Episode e = episodes()[0];
+  e.affordances.clear();
+  e.content_hash = ContentHash(e);
+  EXPECT_NE(e.content_hash, episodes()[0].content_hash);
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(path, MakeInfo(), {e});
+  const std::vector<Episode> read = ReadShard(path);
+  ASSERT_EQ(read.size(), 1u);
+  EXPECT_TRUE(read[0].affordances.empty());
+  EXPECT_EQ(read[0].content_hash, e.content_hash);
+  const std::vector<EpisodeSummary> summary = ReadShardSummary(path);
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0].affordances, 0);
+  EXPECT_EQ(summary[0].modes, 0);
+}
+
+TEST_F(DatasetTest, EmptyShardRoundTrips) {
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(path, MakeInfo(), {});
+  ShardInfo info;
+  EXPECT_TRUE(ReadShard(path, &info).empty());
+  EXPECT_EQ(info.episodes_total, 40u);
+}
+
+TEST_F(DatasetTest, ListShardsIgnoresTemporariesAndOtherFiles) {
+  for (const char* name :
+       {"shard-00002-of-00004.h5", "shard-00000-of-00004.h5", ".tmp-4242-shard-00001-of-00004.h5",
+        "shard-1-of-4.h5", "shard-00003-of-00004.h5.bak", "xshard-00003-of-00004.h5",
+        "notes.txt"}) {
+    std::ofstream(dir_ + "/" + name) << "x";
+  }
+  fs::create_directories(dir_ + "/shard-00003-of-00004.h5");  // a directory, not a shard
+  EXPECT_EQ(ListShards(dir_), (std::vector<std::string>{dir_ + "/shard-00000-of-00004.h5",
+                                                        dir_ + "/shard-00002-of-00004.h5"}));
+  EXPECT_THAT(InputErrorOf([&] { ListShards(dir_ + "/missing"); }),
+              HasSubstr(dir_ + "/missing: directory = (missing)"));
+}
+
+/// A python3 that can import h5py: $STOWSIM_PYTHON, python3 on PATH, or the
+/// Debian interpreter that python3-h5py installs into. "" if none can.
+std::string PythonWithH5py() {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("STOWSIM_PYTHON")) candidates.push_back(env);
+  candidates.push_back("python3");
+  candidates.push_back("/usr/bin/python3");
+  for (const std::string& python : candidates) {
+    if (std::system((python + " -c 'import h5py, numpy' >/dev/null 2>&1").c_str()) == 0)
+      return python;
+  }
+  return "";
+}
+
+TEST_F(DatasetTest, H5pyReadsTheShard) {
+  const std::string python = PythonWithH5py();
+  if (python.empty()) GTEST_SKIP() << "no python3 can import h5py (scripts/setup.sh installs it)";
+  const std::string path = WriteTestShard();
+  const std::string command =
+      python + " " + STOWSIM_SOURCE_ROOT + "/tests/generator/read_shard.py " + path;
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof(buffer), pipe)) output.append(buffer, n);
+  ASSERT_EQ(pclose(pipe), 0) << command << "\n" << output;
+  const nlohmann::json j = nlohmann::json::parse(output);
+
+  EXPECT_EQ(j.at("format"), "stowsim-shard");
+  EXPECT_EQ(j.at("stowsim_schema_version"), kDatasetSchemaVersion);
+  EXPECT_EQ(j.at("episode_count"), episodes().size());
+  ASSERT_EQ(j.at("episodes").size(), episodes().size());
+  for (size_t i = 0; i < episodes().size(); ++i) {
+    SCOPED_TRACE("episode " + std::to_string(i));
+    const Episode& e = episodes()[i];
+    const nlohmann::json& p = j.at("episodes").at(i);
+    EXPECT_EQ(p.at("index"), e.index);
+    EXPECT_EQ(p.at("seed"), e.seed);
+    EXPECT_EQ(p.at("content_hash"), e.content_hash);
+    EXPECT_EQ(p.at("rgb_shape"), (std::vector<int>{e.rgb.rows, e.rgb.cols, 3}));
+    EXPECT_EQ(p.at("depth_shape"), (std::vector<int>{e.depth.rows, e.depth.cols}));
+    EXPECT_EQ(p.at("mask_shape"), (std::vector<int>{e.mask.rows, e.mask.cols}));
+    // h5py sees RGB: its channel sums are ours (BGR) reversed.
+    const cv::Scalar sum = cv::sum(e.rgb);
+    EXPECT_EQ(p.at("rgb_channel_sums"), (std::vector<double>{sum[2], sum[1], sum[0]}));
+    EXPECT_EQ(p.at("strategy"), static_cast<int>(e.strategy));
+    EXPECT_EQ(p.at("items"), e.scene.items.size());
+    const std::array<double, 7> critical = PoseToArray(e.critical().placement.X_BP);
+    for (int k = 0; k < 7; ++k) EXPECT_EQ(p.at("critical_pose")[k].get<double>(), critical[k]);
+    const nlohmann::json& row = p.at("first_affordance");
+    const Affordance& a = e.affordances[0];
+    EXPECT_EQ(row.at("strategy"), static_cast<int>(a.strategy));
+    EXPECT_EQ(row.at("y"), a.y);
+    EXPECT_EQ(row.at("z"), a.z);
+    EXPECT_EQ(row.at("roll"), a.roll);
+    EXPECT_EQ(row.at("extension"), a.extension);
+    EXPECT_EQ(row.at("extension_min"), a.extension_min);
+    EXPECT_EQ(row.at("extension_max"), a.extension_max);
+    EXPECT_EQ(row.at("cost"), a.cost);
+    EXPECT_EQ(row.at("mode"), a.mode);
+    EXPECT_EQ(p.at("valid_affordances"), e.affordances.size());  // all costs < 1
+  }
+}
+
+}  // namespace
+}  // namespace stowsim::generator

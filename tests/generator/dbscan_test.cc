@@ -1,0 +1,55 @@
+// DBSCAN on hand-built point sets with known clusters, border and noise points.
+#include "generator/dbscan.h"
+
+#include <gtest/gtest.h>
+
+namespace stowsim::generator {
+namespace {
+
+using V = Eigen::Vector3d;
+
+TEST(DbscanTest, TwoClustersABorderPointAndNoise) {
+  std::vector<V> p;
+  // Cluster A: 5 points within 1 cm of the origin (all core with min 5, eps 3 cm).
+  for (int i = 0; i < 5; ++i) p.push_back(V(0.002 * i, 0, 0));
+  // Border point of A: 2.9 cm from the last A point, only 2 neighbours of its own.
+  p.push_back(V(0.008 + 0.029, 0, 0));
+  // Cluster B, far away.
+  for (int i = 0; i < 5; ++i) p.push_back(V(1.0, 0.001 * i, 0));
+  // Noise: isolated.
+  p.push_back(V(0.5, 0.5, 0.5));
+  // Two points near each other but too few for a cluster.
+  p.push_back(V(-0.5, 0, 0));
+  p.push_back(V(-0.51, 0, 0));
+  const std::vector<int> labels = Dbscan(p, 0.03, 5);
+  ASSERT_EQ(labels.size(), p.size());
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(labels[i], 0);
+  EXPECT_EQ(labels[5], 0) << "border point joins the cluster that reaches it";
+  for (int i = 6; i < 11; ++i) EXPECT_EQ(labels[i], 1);
+  EXPECT_EQ(labels[11], -1);
+  EXPECT_EQ(labels[12], -1);
+  EXPECT_EQ(labels[13], -1);
+  EXPECT_EQ(CountClusters(labels), 2);
+}
+
+TEST(DbscanTest, ChainOfCorePointsIsOneCluster) {
+  // Points 1 cm apart on a line: each has >= 5 neighbours within 3 cm except
+  // near the ends, and density-connectivity links the whole chain.
+  std::vector<V> p;
+  for (int i = 0; i < 30; ++i) p.push_back(V(0.01 * i, 0, 0));
+  const std::vector<int> labels = Dbscan(p, 0.03, 5);
+  for (int l : labels) EXPECT_EQ(l, 0);
+}
+
+TEST(DbscanTest, EpsIsInclusiveAndMinPointsCountsTheCentre) {
+  // The origin has exactly 5 points within eps (itself and 3 at exactly eps): a
+  // core point whose cluster takes the rest as border points; with min 6, all noise.
+  std::vector<V> p = {V(0, 0, 0), V(0.03, 0, 0), V(0, 0.03, 0), V(0, 0, 0.03), V(0.01, 0.01, 0.01)};
+  EXPECT_EQ(CountClusters(Dbscan(p, 0.03, 5)), 1);
+  for (int l : Dbscan(p, 0.03, 6)) EXPECT_EQ(l, -1);
+}
+
+TEST(DbscanTest, EmptyInput) { EXPECT_TRUE(Dbscan({}, 0.03, 5).empty()); }
+
+}  // namespace
+}  // namespace stowsim::generator

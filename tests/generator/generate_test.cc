@@ -1,0 +1,82 @@
+// Dataset generation: identical shards from two runs and from 1 vs 2 threads,
+// complete shards skipped on a rerun, stale temporaries ignored.
+#include "generator/generate.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+
+namespace stowsim::generator {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+GenerateOptions Small(const std::string& out, int threads) {
+  GenerateOptions o;
+  o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  o.episodes = 4;
+  o.shard_count = 2;
+  o.out_dir = out;
+  o.threads = threads;
+  o.seed = 11;
+  o.progress = false;
+  return o;
+}
+
+TEST(GenerateTest, SameShardsFromTwoRunsAndAnyThreadCount) {
+  const fs::path base = fs::path(::testing::TempDir()) / "generate_same";
+  fs::remove_all(base);
+  RunGenerate(Small((base / "a").string(), 1));
+  RunGenerate(Small((base / "b").string(), 1));
+  const DatasetSummary c = RunGenerate(Small((base / "c").string(), 2));
+  EXPECT_EQ(c.episodes, 4);
+  for (const char* name : {"shard-00000-of-00002.h5", "shard-00001-of-00002.h5"}) {
+    const std::string a = Bytes(base / "a" / name);
+    ASSERT_FALSE(a.empty()) << name;
+    EXPECT_EQ(a, Bytes(base / "b" / name)) << name << " differs between runs";
+    EXPECT_EQ(a, Bytes(base / "c" / name)) << name << " differs between 1 and 2 threads";
+  }
+}
+
+TEST(GenerateTest, OneMachinesShardPlusTheRestEqualsOneRun) {
+  const fs::path base = fs::path(::testing::TempDir()) / "generate_shards";
+  fs::remove_all(base);
+  RunGenerate(Small((base / "whole").string(), 1));
+  GenerateOptions first = Small((base / "split").string(), 1);
+  first.only_shard = 1;  // machine 1 of 2
+  const DatasetSummary part = RunGenerate(first);
+  EXPECT_EQ(part.episodes, 2);
+  // A stale temporary from a killed run must be ignored and replaced.
+  std::ofstream(base / "split" / ".tmp-999-shard-00000-of-00002.h5") << "half a shard";
+  const DatasetSummary rest = RunGenerate(Small((base / "split").string(), 1));
+  EXPECT_EQ(rest.generated, 2) << "the complete shard is skipped";
+  EXPECT_EQ(rest.episodes, 4);
+  for (const char* name : {"shard-00000-of-00002.h5", "shard-00001-of-00002.h5"}) {
+    EXPECT_EQ(Bytes(base / "whole" / name), Bytes(base / "split" / name)) << name;
+  }
+  EXPECT_EQ(InspectDataset((base / "split").string()).episodes, 4);
+}
+
+TEST(GenerateTest, BadOptionsAreRefusedBeforeAnyWork) {
+  GenerateOptions o = Small((fs::path(::testing::TempDir()) / "generate_bad").string(), 1);
+  o.only_shard = 5;
+  EXPECT_THROW(RunGenerate(o), InputError);
+  o.only_shard = -1;
+  o.episodes = 0;
+  EXPECT_THROW(RunGenerate(o), InputError);
+  EXPECT_THROW(InspectDataset(::testing::TempDir() + "/no_such_dataset"), InputError);
+}
+
+}  // namespace
+}  // namespace stowsim::generator
