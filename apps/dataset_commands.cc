@@ -47,7 +47,8 @@ Episode FindEpisode(const std::string& dir, uint64_t index) {
       }
     }
   }
-  ThrowInputError(dir, "--episode", std::to_string(index), "no such episode in the dataset's complete shards");
+  ThrowInputError(dir, "--episode", std::to_string(index),
+                  "no such episode in the dataset's complete shards");
 }
 
 validator::Strategy ParseStrategy(const std::string& name) {
@@ -64,8 +65,8 @@ validator::Strategy ParseStrategy(const std::string& name) {
 std::string PlacementText(const BladePlacement& p) {
   const auto a = PoseToArray(p.X_BP);
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.6f %.6f %.6f %.6f, %.4f", a[0], a[1], a[2], a[3], a[4], a[5],
-                a[6], p.extension);
+  std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.6f %.6f %.6f %.6f, %.4f", a[0], a[1], a[2], a[3],
+                a[4], a[5], a[6], p.extension);
   return buf;
 }
 
@@ -111,10 +112,12 @@ Command AddGenerateCommand(CLI::App& root) {
 
 Command AddInspectCommand(CLI::App& root) {
   auto dir = std::make_shared<std::string>();
-  CLI::App* cmd = root.add_subcommand("inspect", "Summarise a dataset: strategy mix, GCU, costs, modes.");
+  CLI::App* cmd =
+      root.add_subcommand("inspect", "Summarise a dataset: strategy mix, GCU, costs, modes.");
   cmd->add_option("dataset", *dir, "dataset directory")->required();
   return {cmd, [dir] {
-            std::printf("%s: %s", dir->c_str(), generator::FormatSummary(generator::InspectDataset(*dir)).c_str());
+            std::printf("%s: %s", dir->c_str(),
+                        generator::FormatSummary(generator::InspectDataset(*dir)).c_str());
             return 0;
           }};
 }
@@ -143,17 +146,18 @@ Command AddExportEpisodeCommand(CLI::App& root) {
             std::ostringstream traj, aff;
             traj << "step,primitive,x,y,z,qw,qx,qy,qz,extension,critical\n";
             for (size_t i = 0; i < ep.trajectory.size(); ++i) {
-              traj << i << "," << ep.trajectory[i].primitive << "," << PlacementText(ep.trajectory[i].placement)
-                   << "," << (static_cast<int>(i) == ep.critical_step ? 1 : 0) << "\n";
+              traj << i << "," << ep.trajectory[i].primitive << ","
+                   << PlacementText(ep.trajectory[i].placement) << ","
+                   << (static_cast<int>(i) == ep.critical_step ? 1 : 0) << "\n";
             }
             std::string t = traj.str();
             for (char& c : t) c = c == ' ' ? ',' : c;
             WriteTextAtomically(opt->out + "/trajectory.csv", t);
             aff << "strategy,y,z,roll,extension,extension_min,extension_max,cost,mode\n";
             for (const auto& a : ep.affordances) {
-              aff << validator::StrategyName(a.strategy) << "," << a.y << "," << a.z << "," << a.roll << ","
-                  << a.extension << "," << a.extension_min << "," << a.extension_max << "," << a.cost << ","
-                  << a.mode << "\n";
+              aff << validator::StrategyName(a.strategy) << "," << a.y << "," << a.z << ","
+                  << a.roll << "," << a.extension << "," << a.extension_min << ","
+                  << a.extension_max << "," << a.cost << "," << a.mode << "\n";
             }
             WriteTextAtomically(opt->out + "/affordances.csv", aff.str());
             nlohmann::json j = {{"index", ep.index},
@@ -164,9 +168,10 @@ Command AddExportEpisodeCommand(CLI::App& root) {
                                 {"affordances", ep.affordances.size()},
                                 {"content_hash", ep.content_hash}};
             WriteTextAtomically(opt->out + "/episode.json", j.dump(1) + "\n");
-            std::printf("episode %llu (%s, production C_total %.2f, %zu affordances) written to %s\n",
-                        static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
-                        ep.production_cost, ep.affordances.size(), opt->out.c_str());
+            std::printf(
+                "episode %llu (%s, production C_total %.2f, %zu affordances) written to %s\n",
+                static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
+                ep.production_cost, ep.affordances.size(), opt->out.c_str());
             return 0;
           }};
 }
@@ -188,42 +193,47 @@ Command AddCostCommand(CLI::App& root) {
   cmd->add_option("--scene", opt->scene, "a scene.json instead of --data/--episode");
   cmd->add_option("--pose", opt->pose, "blade root pose in B: \"x y z qw qx qy qz\"")->required();
   cmd->add_option("--extension", opt->extension, "blade extension b (m)")->required();
-  cmd->add_option("--strategy", opt->strategy, "direct, corner or wall (wall: side margins 5 cm, no reach)")
+  cmd->add_option("--strategy", opt->strategy,
+                  "direct, corner or wall (wall: side margins 5 cm, no reach)")
       ->capture_default_str();
-  return {cmd, [opt] {
-            std::istringstream in(opt->pose);
-            std::array<double, 7> a{};
-            for (double& v : a) {
-              if (!(in >> v) || !std::isfinite(v)) {
-                ThrowInputError("command line", "--pose", opt->pose, "must be 7 numbers x y z qw qx qy qz");
-              }
-            }
-            const double qn = std::sqrt(a[3] * a[3] + a[4] * a[4] + a[5] * a[5] + a[6] * a[6]);
-            if (std::abs(qn - 1.0) > 1e-3) {
-              ThrowInputError("command line", "--pose", opt->pose, "quaternion must have unit norm");
-            }
-            if (!(opt->extension >= 0)) {
-              ThrowInputError("command line", "--extension", std::to_string(opt->extension), "must be >= 0");
-            }
-            const validator::Strategy strategy = ParseStrategy(opt->strategy);
-            sim::Scene scene;
-            if (!opt->scene.empty()) {
-              scene = sim::LoadSceneJson(opt->scene);
-            } else if (!opt->data.empty()) {
-              scene = FindEpisode(opt->data, opt->episode).scene;
-            } else {
-              ThrowInputError("command line", "--data/--scene", "(missing)", "give a dataset and episode, or a scene");
-            }
-            const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
-            BladePlacement placement;
-            placement.X_BP = PoseFromArray(a);
-            placement.extension = opt->extension;
-            const validator::CostField field(validator::CostGeometryFromScene(scene));
-            std::printf("%s", validator::FormatBreakdown(validator::EvaluateCost(field, blade, placement, strategy),
-                                                         strategy)
-                                  .c_str());
-            return 0;
-          }};
+  return {
+      cmd, [opt] {
+        std::istringstream in(opt->pose);
+        std::array<double, 7> a{};
+        for (double& v : a) {
+          if (!(in >> v) || !std::isfinite(v)) {
+            ThrowInputError("command line", "--pose", opt->pose,
+                            "must be 7 numbers x y z qw qx qy qz");
+          }
+        }
+        const double qn = std::sqrt(a[3] * a[3] + a[4] * a[4] + a[5] * a[5] + a[6] * a[6]);
+        if (std::abs(qn - 1.0) > 1e-3) {
+          ThrowInputError("command line", "--pose", opt->pose, "quaternion must have unit norm");
+        }
+        if (!(opt->extension >= 0)) {
+          ThrowInputError("command line", "--extension", std::to_string(opt->extension),
+                          "must be >= 0");
+        }
+        const validator::Strategy strategy = ParseStrategy(opt->strategy);
+        sim::Scene scene;
+        if (!opt->scene.empty()) {
+          scene = sim::LoadSceneJson(opt->scene);
+        } else if (!opt->data.empty()) {
+          scene = FindEpisode(opt->data, opt->episode).scene;
+        } else {
+          ThrowInputError("command line", "--data/--scene", "(missing)",
+                          "give a dataset and episode, or a scene");
+        }
+        const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+        BladePlacement placement;
+        placement.X_BP = PoseFromArray(a);
+        placement.extension = opt->extension;
+        const validator::CostField field(validator::CostGeometryFromScene(scene));
+        std::printf("%s", validator::FormatBreakdown(
+                              validator::EvaluateCost(field, blade, placement, strategy), strategy)
+                              .c_str());
+        return 0;
+      }};
 }
 
 }  // namespace stowsim::apps

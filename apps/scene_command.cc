@@ -33,15 +33,19 @@ int RunScene(const SceneOptions& opt) {
   const sim::Scene scene = sim::GenerateScene(config, opt.seed);
   const auto t1 = std::chrono::steady_clock::now();
   sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
-  const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, !opt.noise_free);
+  const sim::RenderOutput view =
+      sim::RenderScene(scene, &renderer, config.depth_noise, !opt.noise_free);
   sim::WriteSceneDirectory(scene, view, opt.out);
   const auto t2 = std::chrono::steady_clock::now();
-  const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const auto ms = [](auto a, auto b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   double wall_dev = 0;
   for (double d : scene.wall_deviation) wall_dev = std::max(wall_dev, d);
-  std::printf("scene %s seed %llu: %zu items, GCU %.1f %%, largest wall bulge %.1f mm, %d attempt(s)",
-              config.name.c_str(), static_cast<unsigned long long>(opt.seed), scene.items.size(),
-              100 * scene.gcu, 1e3 * wall_dev, scene.attempts);
+  std::printf(
+      "scene %s seed %llu: %zu items, GCU %.1f %%, largest wall bulge %.1f mm, %d attempt(s)",
+      config.name.c_str(), static_cast<unsigned long long>(opt.seed), scene.items.size(),
+      100 * scene.gcu, 1e3 * wall_dev, scene.attempts);
   if (scene.rejections.Total() > 0) {
     std::printf(" (rejected:");
     for (const auto& [reason, count] : scene.rejections.by_reason) {
@@ -51,7 +55,8 @@ int RunScene(const SceneOptions& opt) {
   }
   std::printf("\n  settled in %.0f ms (%d steps), rendered and written in %.0f ms%s\n", ms(t0, t1),
               scene.settle_steps, ms(t1, t2), opt.noise_free ? " (noise-free depth)" : "");
-  std::printf("  wrote %s/{rgb.png, depth.png, mask.png, scene.json, scene.ply}\n", opt.out.c_str());
+  std::printf("  wrote %s/{rgb.png, depth.png, mask.png, scene.json, scene.ply}\n",
+              opt.out.c_str());
   return 0;
 }
 
@@ -72,7 +77,8 @@ Command AddSceneCommand(CLI::App& root) {
       "mask.png (8-bit instance ids: 0 background, 1-5 walls left/right/top/bottom/back,\n"
       "6 lip, 10+i item i), scene.json and scene.ply into --out.");
   scene->add_option("--config", opt->config, "scene family YAML")->capture_default_str();
-  scene->add_option("--seed", opt->seed, "random seed; the same seed gives the same scene")->capture_default_str();
+  scene->add_option("--seed", opt->seed, "random seed; the same seed gives the same scene")
+      ->capture_default_str();
   scene->add_option("--out", opt->out, "output directory (created if missing)")->required();
   scene->add_option("--threads", opt->threads, "rendering threads (results do not depend on it)")
       ->check(CLI::Range(1, 256))

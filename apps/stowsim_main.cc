@@ -16,8 +16,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "stowsim 0.1.0");
   const std::vector<stowsim::apps::Command> commands = {
-      stowsim::apps::AddSceneCommand(app),         stowsim::apps::AddGenerateCommand(app),
-      stowsim::apps::AddInspectCommand(app),       stowsim::apps::AddExportEpisodeCommand(app),
+      stowsim::apps::AddSceneCommand(app),   stowsim::apps::AddGenerateCommand(app),
+      stowsim::apps::AddInspectCommand(app), stowsim::apps::AddExportEpisodeCommand(app),
       stowsim::apps::AddCostCommand(app),
   };
   try {

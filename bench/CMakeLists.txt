@@ -3,3 +3,13 @@ add_executable(scene_bench scene_bench.cc)
 target_link_libraries(scene_bench PRIVATE stowsim::sim benchmark::benchmark)
 target_compile_definitions(scene_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 stowsim_target_options(scene_bench)
+
+add_executable(generator_bench generator_bench.cc)
+target_link_libraries(generator_bench PRIVATE stowsim::generator)
+target_compile_definitions(generator_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+stowsim_target_options(generator_bench)
+
+add_executable(validator_bench validator_bench.cc)
+target_link_libraries(validator_bench PRIVATE stowsim::validator benchmark::benchmark)
+target_compile_definitions(validator_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+stowsim_target_options(validator_bench)

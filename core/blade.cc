@@ -21,7 +21,8 @@ BladeSpec LoadBladeSpec(const std::string& urdf_path) {
   const auto* box = static_cast<const urdf::Box*>(link->collision->geometry.get());
   const urdf::JointConstSharedPtr joint = model->getJoint("extension");
   if (!joint || !joint->limits) {
-    ThrowInputError(urdf_path, "joint extension", "(missing)", "needs a prismatic joint with <limit>");
+    ThrowInputError(urdf_path, "joint extension", "(missing)",
+                    "needs a prismatic joint with <limit>");
   }
   BladeSpec spec;
   spec.thickness = box->dim.y;
@@ -47,7 +48,8 @@ BladePlacement StraightPlacement(double root_x, double y, double z, double roll,
 
 std::vector<Eigen::Vector3d> BladeSamples(const BladeSpec& spec, const BladePlacement& placement,
                                           double spacing) {
-  const int intervals = std::max(1, static_cast<int>(std::ceil(placement.extension / spacing - 1e-9)));
+  const int intervals =
+      std::max(1, static_cast<int>(std::ceil(placement.extension / spacing - 1e-9)));
   const int per_profile = placement.extension > 0 ? intervals + 1 : 1;
   std::vector<Eigen::Vector3d> out;
   out.reserve(3 * per_profile);
@@ -64,11 +66,13 @@ TriangleMesh PlateMesh(const BladeSpec& spec, const BladePlacement& placement) {
   TriangleMesh m;
   const double x1 = std::max(placement.extension, 1e-4);
   for (int i = 0; i < 8; ++i) {
-    m.vertices.push_back(placement.X_BP * Eigen::Vector3d((i & 1) ? x1 : 0.0,
-                                                          (i & 2) ? spec.thickness / 2 : -spec.thickness / 2,
-                                                          (i & 4) ? spec.height / 2 : -spec.height / 2));
+    m.vertices.push_back(placement.X_BP *
+                         Eigen::Vector3d((i & 1) ? x1 : 0.0,
+                                         (i & 2) ? spec.thickness / 2 : -spec.thickness / 2,
+                                         (i & 4) ? spec.height / 2 : -spec.height / 2));
   }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     m.triangles.emplace_back(q[0], q[1], q[2]);
     m.triangles.emplace_back(q[0], q[2], q[3]);

@@ -16,6 +16,10 @@ using validator::CostField;
 using validator::ElementMargin;
 
 constexpr double kDegToRad = M_PI / 180.0;
+// Twice the largest deviation of CostField::Sdf from the exact distance (the
+// field promises <= 1 mm; measured <= 0.2 mm): a skip stays exact with this
+// much in reserve.
+constexpr double kSdfTolerance = 0.002;
 
 /// Grid values k * step (k integer) inside [lo, hi], ascending.
 std::vector<double> GridValues(double lo, double hi, double step) {
@@ -47,8 +51,8 @@ struct ProfileCosts {
 
 /// Marches one profile: the ray from (kRootX, y, z) along +x, samples every
 /// `spacing`, for extensions (k + 1) * extension_step, k = 0 .. K - 1.
-ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& margins, double y, double z,
-                          int K, const AffordanceOptions& o) {
+ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& margins, double y,
+                          double z, int K, const AffordanceOptions& o) {
   const int ratio = static_cast<int>(std::lround(o.extension_step / o.sample_spacing));
   const int last_sample = K * ratio;
   const int n = field.num_elements();
@@ -88,8 +92,10 @@ ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& mar
       break;
     }
     // Samples closer than `clearance` to this one are clear of every margin
-    // (the SDFs are 1-Lipschitz): skip them.
-    const int skip = clearance > 0 ? static_cast<int>(std::floor(clearance / o.sample_spacing)) : 0;
+    // (exact SDFs are 1-Lipschitz; the grids are within kSdfTolerance of exact,
+    // so the bound keeps that much in reserve): skip them.
+    const double reach = clearance - kSdfTolerance;
+    const int skip = reach > 0 ? static_cast<int>(std::floor(reach / o.sample_spacing)) : 0;
     i += 1 + skip;
   }
   finalize_until(out.stop == std::numeric_limits<int>::max() ? K : out.stop);
@@ -104,9 +110,34 @@ struct ProfileKey {
   }
 };
 
+/// The best extension index of a line given C_total per extension index: the
+/// lowest cost, ties (within 1e-9 cm, rounding) going to the longest extension;
+/// and the valid run [lo, hi] around it. False when no extension is valid.
+bool PickRun(const std::vector<double>& total, int* best, int* lo, int* hi) {
+  double min_cost = std::numeric_limits<double>::infinity();
+  for (double c : total) min_cost = std::min(min_cost, c);
+  if (!(min_cost < 1.0)) return false;
+  *best = -1;
+  for (int k = 0; k < static_cast<int>(total.size()); ++k) {
+    if (total[k] <= min_cost + 1e-9) *best = k;
+  }
+  *lo = *hi = *best;
+  while (*lo > 0 && total[*lo - 1] < 1.0) --*lo;
+  while (*hi + 1 < static_cast<int>(total.size()) && total[*hi + 1] < 1.0) ++*hi;
+  return true;
+}
+
+void SetRun(const std::vector<double>& total, int best, int lo, int hi, const AffordanceOptions& o,
+            Affordance* out) {
+  out->extension = (best + 1) * o.extension_step;
+  out->extension_min = (lo + 1) * o.extension_step;
+  out->extension_max = (hi + 1) * o.extension_step;
+  out->cost = total[best];
+}
+
 /// Combines the three profiles of a line into the best valid run, if any.
-bool BestRun(const std::vector<const ProfileCosts*>& profiles, Strategy strategy, double mean_item_x, int K,
-             const AffordanceOptions& o, Affordance* out) {
+bool BestRun(const std::vector<const ProfileCosts*>& profiles, Strategy strategy,
+             double mean_item_x, int K, const AffordanceOptions& o, Affordance* out) {
   int stop = K;
   for (const ProfileCosts* p : profiles) stop = std::min(stop, p->stop);
   std::map<int, std::vector<float>> per_element_max;  // element -> max over profiles
@@ -117,8 +148,6 @@ bool BestRun(const std::vector<const ProfileCosts*>& profiles, Strategy strategy
       for (int k = 0; k < K; ++k) m[k] = std::max(m[k], costs[k]);
     }
   }
-  int best = -1;
-  double best_cost = 0;
   std::vector<double> total(K, std::numeric_limits<double>::infinity());
   for (int k = 0; k < stop; ++k) {
     double c = 0;
@@ -128,20 +157,11 @@ bool BestRun(const std::vector<const ProfileCosts*>& profiles, Strategy strategy
       c += std::max(0.0, mean_item_x - tip_x) * 100.0;
     }
     total[k] = c;
-    if (c < 1.0 && (best < 0 || c <= best_cost)) {
-      best = k;
-      best_cost = c;
-    }
   }
-  if (best < 0) return false;
-  int lo = best, hi = best;
-  while (lo > 0 && total[lo - 1] < 1.0) --lo;
-  while (hi + 1 < K && total[hi + 1] < 1.0) ++hi;
+  int best, lo, hi;
+  if (!PickRun(total, &best, &lo, &hi)) return false;
   out->strategy = strategy;
-  out->extension = (best + 1) * o.extension_step;
-  out->extension_min = (lo + 1) * o.extension_step;
-  out->extension_max = (hi + 1) * o.extension_step;
-  out->cost = best_cost;
+  SetRun(total, best, lo, hi, o, out);
   return true;
 }
 
@@ -162,7 +182,7 @@ StrategyDomain DomainOf(Strategy strategy, double pod_width, double pod_height) 
       d.y_min = w2 - 0.06;
       d.y_max = w2;
       d.z_min = 0;
-      d.z_max = 0.10;
+      d.z_max = 0.12;
       break;
     case Strategy::kWall:  // clear of a side wall by its 5 cm margin, plate near parallel to it
       d.mirrored = true;
@@ -177,8 +197,9 @@ StrategyDomain DomainOf(Strategy strategy, double pod_width, double pod_height) 
   return d;
 }
 
-std::vector<Affordance> EnumerateAffordances(const CostField& field, const BladeSpec& blade, double pod_width,
-                                             double pod_height, const AffordanceOptions& o) {
+std::vector<Affordance> EnumerateAffordances(const CostField& field, const BladeSpec& blade,
+                                             double pod_width, double pod_height,
+                                             const AffordanceOptions& o) {
   const int K = NumExtensions(blade, o);
   const int n = field.num_elements();
   std::map<ProfileKey, ProfileCosts> cache;
@@ -192,7 +213,8 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
     const auto profile = [&](double py, double pz) -> const ProfileCosts& {
       const ProfileKey key{std::lround(py * 1e6), std::lround(pz * 1e6), margin_set};
       auto it = cache.find(key);
-      if (it == cache.end()) it = cache.emplace(key, MarchProfile(field, margins, py, pz, K, o)).first;
+      if (it == cache.end())
+        it = cache.emplace(key, MarchProfile(field, margins, py, pz, K, o)).first;
       return it->second;
     };
     for (double y : LateralValues(d, o.lateral_step)) {
@@ -200,9 +222,10 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
         for (double roll_deg : GridValues(d.roll_min_deg, d.roll_max_deg, o.roll_step_deg)) {
           const double roll = roll_deg * kDegToRad;
           // Profile z' = +h/2, 0, -h/2 in the blade frame, rolled about x.
-          const double dy = -std::sin(roll) * blade.height / 2, dz = std::cos(roll) * blade.height / 2;
-          const std::vector<const ProfileCosts*> profiles = {&profile(y + dy, z + dz), &profile(y, z),
-                                                             &profile(y - dy, z - dz)};
+          const double dy = -std::sin(roll) * blade.height / 2,
+                       dz = std::cos(roll) * blade.height / 2;
+          const std::vector<const ProfileCosts*> profiles = {
+              &profile(y + dy, z + dz), &profile(y, z), &profile(y - dy, z - dz)};
           Affordance a;
           if (!BestRun(profiles, strategy, field.mean_item_x(), K, o, &a)) continue;
           a.y = y;
@@ -217,8 +240,9 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
   return out;
 }
 
-std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field, const BladeSpec& blade,
-                                                       double pod_width, double pod_height,
+std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field,
+                                                       const BladeSpec& blade, double pod_width,
+                                                       double pod_height,
                                                        const std::vector<Strategy>& strategies,
                                                        const AffordanceOptions& o) {
   const int K = NumExtensions(blade, o);
@@ -230,26 +254,18 @@ std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field, c
         for (double roll_deg : GridValues(d.roll_min_deg, d.roll_max_deg, o.roll_step_deg)) {
           std::vector<double> total(K);
           for (int k = 0; k < K; ++k) {
-            const BladePlacement p = StraightPlacement(kRootX, y, z, roll_deg * kDegToRad, (k + 1) * o.extension_step);
+            const BladePlacement p =
+                StraightPlacement(kRootX, y, z, roll_deg * kDegToRad, (k + 1) * o.extension_step);
             total[k] = validator::EvaluateCost(field, blade, p, strategy).total;
           }
-          int best = -1;
-          for (int k = 0; k < K; ++k) {
-            if (total[k] < 1.0 && (best < 0 || total[k] <= total[best])) best = k;
-          }
-          if (best < 0) continue;
-          int lo = best, hi = best;
-          while (lo > 0 && total[lo - 1] < 1.0) --lo;
-          while (hi + 1 < K && total[hi + 1] < 1.0) ++hi;
+          int best, lo, hi;
+          if (!PickRun(total, &best, &lo, &hi)) continue;
           Affordance a;
           a.strategy = strategy;
           a.y = y;
           a.z = z;
           a.roll = roll_deg * kDegToRad;
-          a.extension = (best + 1) * o.extension_step;
-          a.extension_min = (lo + 1) * o.extension_step;
-          a.extension_max = (hi + 1) * o.extension_step;
-          a.cost = total[best];
+          SetRun(total, best, lo, hi, o, &a);
           out.push_back(a);
         }
       }

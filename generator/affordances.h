@@ -45,8 +45,9 @@ struct AffordanceOptions {
 /// The valid lines of every strategy, with DBSCAN mode labels on the tip
 /// positions (all strategies together). Deterministic; ordered by strategy,
 /// then y, z, roll.
-std::vector<Affordance> EnumerateAffordances(const validator::CostField& field, const BladeSpec& blade,
-                                             double pod_width, double pod_height,
+std::vector<Affordance> EnumerateAffordances(const validator::CostField& field,
+                                             const BladeSpec& blade, double pod_width,
+                                             double pod_height,
                                              const AffordanceOptions& options = {});
 
 /// Reference: the same set by evaluating validator::EvaluateCost on every

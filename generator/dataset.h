@@ -20,12 +20,12 @@ std::string ShardFileName(int index, int count);
 
 /// Dataset-level facts stored as attributes of every shard.
 struct ShardInfo {
-  std::string family;        ///< scene config name
-  std::string config_yaml;   ///< the full config text the shard was made from
+  std::string family;       ///< scene config name
+  std::string config_yaml;  ///< the full config text the shard was made from
   uint64_t base_seed = 0;
   int shard_index = 0, shard_count = 1;
-  uint64_t first_episode = 0;  ///< dataset index of the shard's first episode
-  uint64_t episodes_total = 0; ///< episodes in the whole dataset
+  uint64_t first_episode = 0;   ///< dataset index of the shard's first episode
+  uint64_t episodes_total = 0;  ///< episodes in the whole dataset
   std::string stowsim_version = "0.1.0";
 };
 
@@ -35,7 +35,8 @@ std::string ContentHash(const Episode& episode);
 
 /// Writes the shard atomically (temporary name, then rename). Sets nothing in
 /// `episodes`; their content_hash must already be ContentHash(episode).
-void WriteShard(const std::string& path, const ShardInfo& info, const std::vector<Episode>& episodes);
+void WriteShard(const std::string& path, const ShardInfo& info,
+                const std::vector<Episode>& episodes);
 
 /// Reads a whole shard. Throws InputError naming the file (and the dataset or
 /// attribute) if it is not HDF5, is truncated, is not a stowsim shard, has an

@@ -23,7 +23,8 @@ struct CellHash {
 std::vector<int> Dbscan(const std::vector<Eigen::Vector3d>& points, double eps, int min_points) {
   const int n = static_cast<int>(points.size());
   const auto cell_of = [eps](const Eigen::Vector3d& p) {
-    return CellKey{static_cast<int64_t>(std::floor(p.x() / eps)), static_cast<int64_t>(std::floor(p.y() / eps)),
+    return CellKey{static_cast<int64_t>(std::floor(p.x() / eps)),
+                   static_cast<int64_t>(std::floor(p.y() / eps)),
                    static_cast<int64_t>(std::floor(p.z() / eps))};
   };
   std::unordered_map<CellKey, std::vector<int>, CellHash> grid;
@@ -64,7 +65,8 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3d>& points, double eps, 
       if (label[j] != kUnvisited) continue;
       label[j] = cluster;
       const std::vector<int> more = neighbours(j);
-      if (static_cast<int>(more.size()) >= min_points) seeds.insert(seeds.end(), more.begin(), more.end());
+      if (static_cast<int>(more.size()) >= min_points)
+        seeds.insert(seeds.end(), more.begin(), more.end());
     }
     ++cluster;
   }

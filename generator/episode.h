@@ -26,7 +26,8 @@ constexpr double kRootX = -0.02;
 /// One motion primitive of an executed trajectory (DESIGN.md §4) and the blade
 /// placement at its end.
 struct TrajectoryStep {
-  std::string primitive;  ///< "Approach", "ExtendBlade", "WallSeek", "LipSeek", "FollowWall", "ItemPush"
+  std::string
+      primitive;  ///< "Approach", "ExtendBlade", "WallSeek", "LipSeek", "FollowWall", "ItemPush"
   BladePlacement placement;
 };
 
@@ -39,8 +40,8 @@ struct Affordance {
   double y = 0, z = 0, roll = 0;  ///< m, m, rad
   double extension = 0;           ///< the lowest-cost extension of the run (m)
   double extension_min = 0, extension_max = 0;
-  double cost = 0;                ///< C_total at `extension` (cm)
-  int mode = -1;                  ///< DBSCAN cluster of the tip position; -1 = noise
+  double cost = 0;  ///< C_total at `extension` (cm)
+  int mode = -1;    ///< DBSCAN cluster of the tip position; -1 = noise
 };
 
 struct Episode {
@@ -52,10 +53,10 @@ struct Episode {
   cv::Mat mask;        ///< CV_8UC1 instance ids (sim/pod.h)
   Strategy strategy = Strategy::kDirect;
   std::vector<TrajectoryStep> trajectory;
-  int critical_step = 0;          ///< index into trajectory of the critical pose
-  double production_cost = 0;     ///< C_total of the critical pose (cm)
+  int critical_step = 0;       ///< index into trajectory of the critical pose
+  double production_cost = 0;  ///< C_total of the critical pose (cm)
   std::vector<Affordance> affordances;
-  std::string content_hash;       ///< 32 hex digits, XXH3-128 of the stored content
+  std::string content_hash;  ///< 32 hex digits, XXH3-128 of the stored content
 
   const TrajectoryStep& critical() const { return trajectory.at(critical_step); }
 };

@@ -13,28 +13,33 @@ constexpr uint64_t kPolicyStream = 0x706f6c696379ULL;  // "policy"
 
 }  // namespace
 
-uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index) { return Rng::DeriveSeed(base_seed, index); }
+uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index) {
+  return Rng::DeriveSeed(base_seed, index);
+}
 
-Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed, sim::Renderer* renderer) {
+Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
+                     sim::Renderer* renderer) {
   const sim::SceneConfig& config = *recipe.config;
   Episode ep;
   ep.index = index;
   ep.seed = seed;
   ep.scene = sim::GenerateScene(config, seed);
-  const sim::RenderOutput view = sim::RenderScene(ep.scene, renderer, config.depth_noise, /*noisy=*/true);
+  const sim::RenderOutput view =
+      sim::RenderScene(ep.scene, renderer, config.depth_noise, /*noisy=*/true);
   ep.rgb = view.rgb;
   ep.depth = view.depth;
   ep.mask = view.mask;
 
   const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
   Rng policy_rng(Rng::DeriveSeed(seed, kPolicyStream));
-  const ProductionLabel label = RunProductionPolicy(ep.scene, field, recipe.blade, policy_rng, recipe.policy);
+  const ProductionLabel label =
+      RunProductionPolicy(ep.scene, field, recipe.blade, policy_rng, recipe.policy);
   ep.strategy = label.strategy;
   ep.trajectory = label.trajectory;
   ep.critical_step = label.critical_step;
   ep.production_cost = label.cost;
-  ep.affordances = EnumerateAffordances(field, recipe.blade, ep.scene.pod.width, ep.scene.pod.height,
-                                        recipe.affordances);
+  ep.affordances = EnumerateAffordances(field, recipe.blade, ep.scene.pod.width,
+                                        ep.scene.pod.height, recipe.affordances);
   ep.content_hash = ContentHash(ep);
   return ep;
 }

@@ -23,7 +23,8 @@ struct EpisodeRecipe {
 /// the (noisy) view with `renderer`, runs the production policy (execution
 /// noise from a stream derived from the seed), enumerates the true affordance
 /// set against the true meshes, and sets the content hash. Deterministic.
-Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed, sim::Renderer* renderer);
+Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
+                     sim::Renderer* renderer);
 
 /// The seed of episode `index` of a dataset with base seed `base_seed`.
 uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index);

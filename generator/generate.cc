@@ -52,9 +52,10 @@ class Progress {
     last_decile_ = decile;
     std::string bar(filled, '#');
     bar.resize(width, '.');
-    std::fprintf(stderr, "%s[%s] %llu/%llu episodes  %.2f eps/s  ETA %s%s", tty_ ? "\r" : "", bar.c_str(),
-                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total_), rate,
-                 FormatDuration(eta).c_str(), tty_ ? "   " : "\n");
+    std::fprintf(stderr, "%s[%s] %llu/%llu episodes  %.2f eps/s  ETA %s%s", tty_ ? "\r" : "",
+                 bar.c_str(), static_cast<unsigned long long>(done),
+                 static_cast<unsigned long long>(total_), rate, FormatDuration(eta).c_str(),
+                 tty_ ? "   " : "\n");
     if (tty_ && done == total_) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   }
@@ -128,15 +129,19 @@ std::string FormatSummary(const DatasetSummary& d) {
   for (const char* name : {"Direct", "Corner", "Wall"}) {
     const auto it = d.strategies.find(name);
     const int count = it == d.strategies.end() ? 0 : it->second;
-    std::snprintf(buf, sizeof buf, " %s %.0f %% (%d)", name, d.episodes ? 100.0 * count / d.episodes : 0.0, count);
+    std::snprintf(buf, sizeof buf, " %s %.0f %% (%d)", name,
+                  d.episodes ? 100.0 * count / d.episodes : 0.0, count);
     out << buf;
   }
-  std::snprintf(buf, sizeof buf,
-                "\n  production: mean C_total %.2f, valid (C_total < 1) %.0f %%\n  true affordance set: %.1f "
-                "valid lines and %.2f modes per scene (DBSCAN eps 3 cm, min 5)\n  items per scene %.1f; scene "
-                "rejections %d (%.1f %% of attempts)\n  GCU histogram (10 %% bins):",
-                d.mean_production_cost, 100 * d.production_valid, d.mean_affordances, d.mean_modes, d.mean_items,
-                d.rejections, d.episodes ? 100.0 * d.rejections / (d.rejections + d.episodes) : 0.0);
+  std::snprintf(
+      buf, sizeof buf,
+      "\n  production: mean C_total %.2f, valid (C_total < 1) %.0f %%\n  true affordance set: %.1f "
+      "valid lines and %.2f modes per scene (DBSCAN eps 3 cm, min 5)\n  items per scene %.1f; "
+      "scene "
+      "rejections %d (%.1f %% of attempts)\n  GCU histogram (10 %% bins):",
+      d.mean_production_cost, 100 * d.production_valid, d.mean_affordances, d.mean_modes,
+      d.mean_items, d.rejections,
+      d.episodes ? 100.0 * d.rejections / (d.rejections + d.episodes) : 0.0);
   out << buf;
   for (int b = 0; b < 10; ++b) {
     if (d.gcu_histogram[b] == 0) continue;
@@ -150,14 +155,16 @@ std::string FormatSummary(const DatasetSummary& d) {
 DatasetSummary RunGenerate(const GenerateOptions& o) {
   const sim::SceneConfig config = sim::LoadSceneConfig(o.config_path);
   if (o.episodes == 0) ThrowInputError("--episodes", "episodes", "0", "must be >= 1");
-  const int shard_count = o.shard_count > 0
-                              ? o.shard_count
-                              : static_cast<int>((o.episodes + o.episodes_per_shard - 1) / o.episodes_per_shard);
+  const int shard_count =
+      o.shard_count > 0
+          ? o.shard_count
+          : static_cast<int>((o.episodes + o.episodes_per_shard - 1) / o.episodes_per_shard);
   if (static_cast<uint64_t>(shard_count) > o.episodes) {
     ThrowInputError("--shard", "N", std::to_string(shard_count), "must be <= --episodes");
   }
   if (o.only_shard >= shard_count) {
-    ThrowInputError("--shard", "i", std::to_string(o.only_shard), "must be < N = " + std::to_string(shard_count));
+    ThrowInputError("--shard", "i", std::to_string(o.only_shard),
+                    "must be < N = " + std::to_string(shard_count));
   }
   EpisodeRecipe recipe;
   recipe.config = &config;
@@ -178,7 +185,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   const auto first_of = [&](int s) { return static_cast<uint64_t>(s) * o.episodes / shard_count; };
   uint64_t to_generate = 0;
   for (int s : shards) {
-    if (!fs::exists(fs::path(o.out_dir) / ShardFileName(s, shard_count))) to_generate += first_of(s + 1) - first_of(s);
+    if (!fs::exists(fs::path(o.out_dir) / ShardFileName(s, shard_count)))
+      to_generate += first_of(s + 1) - first_of(s);
   }
 
   std::vector<EpisodeSummary> all;
@@ -250,7 +258,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
 
 DatasetSummary InspectDataset(const std::string& dir) {
   const std::vector<std::string> shards = ListShards(dir);
-  if (shards.empty()) ThrowInputError(dir, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
+  if (shards.empty())
+    ThrowInputError(dir, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
   std::vector<EpisodeSummary> all;
   for (const std::string& path : shards) {
     const std::vector<EpisodeSummary> part = ReadShardSummary(path);

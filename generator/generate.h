@@ -22,11 +22,11 @@ struct GenerateOptions {
   uint64_t episodes = 0;
   std::string out_dir;
   uint64_t seed = 0;
-  int shard_count = 0;       ///< 0: ceil(episodes / episodes_per_shard)
-  int only_shard = -1;       ///< >= 0: produce just this shard (machine i of N)
+  int shard_count = 0;  ///< 0: ceil(episodes / episodes_per_shard)
+  int only_shard = -1;  ///< >= 0: produce just this shard (machine i of N)
   int episodes_per_shard = 50;
   int threads = 1;
-  bool progress = true;      ///< progress bar on stderr
+  bool progress = true;  ///< progress bar on stderr
 };
 
 /// Aggregates over episodes (what generate prints at the end and inspect prints).
@@ -35,14 +35,14 @@ struct DatasetSummary {
   int shards = 0;
   std::map<std::string, int> strategies;
   std::vector<int> gcu_histogram = std::vector<int>(10, 0);  ///< bins of 10 % GCU
-  int rejections = 0;             ///< scene attempts thrown away
+  int rejections = 0;                                        ///< scene attempts thrown away
   double mean_production_cost = 0;
-  double production_valid = 0;    ///< fraction with C_total < 1
+  double production_valid = 0;  ///< fraction with C_total < 1
   double mean_modes = 0;
   double mean_affordances = 0;
   double mean_items = 0;
-  double seconds = 0;             ///< wall time spent generating (generate only)
-  int generated = 0;              ///< episodes generated in this run (not skipped)
+  double seconds = 0;  ///< wall time spent generating (generate only)
+  int generated = 0;   ///< episodes generated in this run (not skipped)
 };
 
 DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes);

@@ -14,8 +14,10 @@ struct Candidate {
   double cost = std::numeric_limits<double>::infinity();
 };
 
-double CostAt(const validator::CostField& field, const BladeSpec& blade, const Candidate& c, Strategy s) {
-  return EvaluateCost(field, blade, StraightPlacement(kRootX, c.y, c.z, c.roll, c.extension), s).total;
+double CostAt(const validator::CostField& field, const BladeSpec& blade, const Candidate& c,
+              Strategy s) {
+  return EvaluateCost(field, blade, StraightPlacement(kRootX, c.y, c.z, c.roll, c.extension), s)
+      .total;
 }
 
 BladePlacement At(double y, double z, double roll, double extension, double root_x = kRootX) {
@@ -28,8 +30,8 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
                                     const BladeSpec& blade, Rng& rng, const PolicyOptions& o) {
   const sim::PodGeometry& pod = scene.pod;
   const double w2 = pod.width / 2;
-  const double target_extension = std::clamp(field.mean_item_x() + o.reach_beyond_items - kRootX, 0.05,
-                                             blade.max_extension);
+  const double target_extension =
+      std::clamp(field.mean_item_x() + o.reach_beyond_items - kRootX, 0.05, blade.max_extension);
   const double z_low = pod.lip_height + blade.height / 2 + 0.01;  // just above the lip
 
   // Rule 1: the widest free gap for a straight vertical insertion: on a 1 cm
@@ -53,11 +55,12 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
       }
     }
   }
-  // Rule 2: the low corners, 1.2 to 3 cm off a side wall.
+  // Rule 2: the low corners, 1.2 to 3 cm off a side wall, just above the lip
+  // (LipSeek then lowers the blade onto it by force).
   Candidate corner;
   for (const double side : {1.0, -1.0}) {
     for (const double offset : {0.012, 0.02, 0.03}) {
-      Candidate c{side * (w2 - offset), blade.height / 2 + 0.005, 0.0, target_extension};
+      Candidate c{side * (w2 - offset), z_low, 0.0, target_extension};
       c.cost = CostAt(field, blade, c, Strategy::kCorner);
       if (c.cost < corner.cost - 1e-12) corner = c;
     }
@@ -92,7 +95,8 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   executed.y += rng.Normal(0, o.noise_lateral);
   executed.z += rng.Normal(0, o.noise_height);
   executed.roll += rng.Normal(0, o.noise_roll_deg * M_PI / 180.0);
-  executed.extension = std::clamp(executed.extension + rng.Normal(0, o.noise_extension), 0.0, blade.max_extension);
+  executed.extension =
+      std::clamp(executed.extension + rng.Normal(0, o.noise_extension), 0.0, blade.max_extension);
   const double side = executed.y >= 0 ? 1.0 : -1.0;
   const double y_contact = side * (w2 - blade.thickness / 2);
 
@@ -107,7 +111,8 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
       t.push_back({"ExtendBlade", At(executed.y, executed.z, executed.roll, executed.extension)});
       label.critical_step = 1;
       t.push_back({"WallSeek", At(y_contact, executed.z, executed.roll, executed.extension)});
-      t.push_back({"LipSeek", At(y_contact, blade.height / 2, executed.roll, executed.extension)});
+      t.push_back({"LipSeek", At(y_contact, pod.lip_height + blade.height / 2, executed.roll,
+                                 executed.extension)});
       break;
     case Strategy::kWall: {
       // An item in the first centimetres of the wall band is pushed in first.

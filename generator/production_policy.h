@@ -21,15 +21,18 @@
 
 namespace stowsim::generator {
 
+/// Defaults calibrated on 100 default scenes (tools/policy_probe): strategy mix
+/// 51 % Direct, 30 % Corner, 19 % Wall (the paper's test set: 51/29/20), mean
+/// executed C_total 0.46, 87 % valid.
 struct PolicyOptions {
-  double direct_threshold = 0.3;   ///< cm: a lateral position counts as free below this
-  double direct_gap = 0.06;        ///< m: Direct needs a free run at least this wide
-  double corner_threshold = 0.6;   ///< cm
+  double direct_threshold = 0.3;     ///< cm: a lateral position counts as free below this
+  double direct_gap = 0.05;          ///< m: Direct needs a free run at least this wide
+  double corner_threshold = 0.15;    ///< cm
   double reach_beyond_items = 0.03;  ///< m past the mean item depth
-  double noise_lateral = 0.003;    ///< m (standard deviation)
-  double noise_height = 0.003;     ///< m
-  double noise_roll_deg = 1.5;
-  double noise_extension = 0.005;  ///< m
+  double noise_lateral = 0.007;      ///< m (standard deviation)
+  double noise_height = 0.007;       ///< m
+  double noise_roll_deg = 3.5;
+  double noise_extension = 0.012;  ///< m
 };
 
 struct ProductionLabel {
@@ -41,6 +44,7 @@ struct ProductionLabel {
 
 /// Deterministic for a given scene, field and rng state.
 ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::CostField& field,
-                                    const BladeSpec& blade, Rng& rng, const PolicyOptions& options = {});
+                                    const BladeSpec& blade, Rng& rng,
+                                    const PolicyOptions& options = {});
 
 }  // namespace stowsim::generator

@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
     cost += label.cost;
     valid += label.cost < 1.0;
   }
-  std::printf("n %d: Direct %d Corner %d Wall %d | mean cost %.3f (D %.2f C %.2f W %.2f) valid %.2f\n", n, mix[0],
-              mix[1], mix[2], cost / n, mix[0] ? cost_by[0] / mix[0] : 0, mix[1] ? cost_by[1] / mix[1] : 0,
-              mix[2] ? cost_by[2] / mix[2] : 0, double(valid) / n);
+  std::printf(
+      "n %d: Direct %d Corner %d Wall %d | mean cost %.3f (D %.2f C %.2f W %.2f) valid %.2f\n", n,
+      mix[0], mix[1], mix[2], cost / n, mix[0] ? cost_by[0] / mix[0] : 0,
+      mix[1] ? cost_by[1] / mix[1] : 0, mix[2] ? cost_by[2] / mix[2] : 0, double(valid) / n);
 }

@@ -109,7 +109,8 @@ TEST(CliTest, KilledGenerateResumesToTheSameDataset) {
   const std::string base = ::testing::TempDir() + "/cli_resume";
   std::filesystem::remove_all(base);
   const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
-  const std::string args = " --config " + sparse + " --episodes 6 --episodes-per-shard 2 --seed 3 --quiet";
+  const std::string args =
+      " --config " + sparse + " --episodes 6 --episodes-per-shard 2 --seed 3 --quiet";
   ASSERT_EQ(RunStowsim("generate --out " + base + "/clean" + args).exit_code, 0);
 
   // Start a run and kill it (SIGKILL: no cleanup) once its first shard is complete.
@@ -117,8 +118,9 @@ TEST(CliTest, KilledGenerateResumesToTheSameDataset) {
   const std::string killed = base + "/killed";
   const pid_t pid = fork();
   if (pid == 0) {
-    execl(binary.c_str(), binary.c_str(), "generate", "--out", killed.c_str(), "--config", sparse.c_str(),
-          "--episodes", "6", "--episodes-per-shard", "2", "--seed", "3", "--quiet", static_cast<char*>(nullptr));
+    execl(binary.c_str(), binary.c_str(), "generate", "--out", killed.c_str(), "--config",
+          sparse.c_str(), "--episodes", "6", "--episodes-per-shard", "2", "--seed", "3", "--quiet",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   const auto first = std::filesystem::path(killed) / "shard-00000-of-00003.h5";
@@ -129,11 +131,13 @@ TEST(CliTest, KilledGenerateResumesToTheSameDataset) {
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(std::filesystem::exists(first)) << "the first shard never appeared";
-  const bool finished = std::filesystem::exists(std::filesystem::path(killed) / "shard-00002-of-00003.h5");
+  const bool finished =
+      std::filesystem::exists(std::filesystem::path(killed) / "shard-00002-of-00003.h5");
   if (finished) GTEST_SKIP() << "the run finished before it could be killed";
 
   ASSERT_EQ(RunStowsim("generate --out " + killed + args).exit_code, 0);
-  for (const char* name : {"shard-00000-of-00003.h5", "shard-00001-of-00003.h5", "shard-00002-of-00003.h5"}) {
+  for (const char* name :
+       {"shard-00000-of-00003.h5", "shard-00001-of-00003.h5", "shard-00002-of-00003.h5"}) {
     EXPECT_EQ(ReadBytes(base + "/clean/" + name), ReadBytes(killed + "/" + name)) << name;
   }
   for (const auto& entry : std::filesystem::directory_iterator(killed)) {

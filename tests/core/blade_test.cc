@@ -27,7 +27,7 @@ TEST(BladeTest, SamplesCoverThreeProfilesAtMost5mmApart) {
   EXPECT_EQ(n, 41u);  // 0.2 m / 5 mm = 40 intervals
   // Rolled 90 degrees: the plate's height runs along y; the top edge is at y = -h/2... or +h/2.
   EXPECT_NEAR(std::abs(samples[0].y() - 0.03), spec.height / 2, 1e-12);
-  EXPECT_NEAR(samples[n].y(), 0.03, 1e-12);  // centre line
+  EXPECT_NEAR(samples[n].y(), 0.03, 1e-12);             // centre line
   EXPECT_NEAR(samples[n - 1].x(), -0.02 + 0.2, 1e-12);  // tip
   EXPECT_TRUE(samples[n - 1].isApprox(p.TipInB() + (samples[0] - samples[n]), 1e-12));
   for (size_t i = 1; i < n; ++i) EXPECT_LE((samples[i] - samples[i - 1]).norm(), 0.005 + 1e-12);
@@ -40,14 +40,15 @@ TEST(BladeTest, PlateBoxTestAgreesWithPointSampling) {
   Rng rng(42);
   int agree = 0, total = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const BladePlacement p =
-        StraightPlacement(0, rng.Uniform(-0.05, 0.05), rng.Uniform(0.05, 0.15), rng.Uniform(-M_PI, M_PI),
-                          rng.Uniform(0.05, 0.25));
-    const Eigen::Vector3d lo(rng.Uniform(-0.02, 0.25), rng.Uniform(-0.08, 0.08), rng.Uniform(0.02, 0.2));
+    const BladePlacement p = StraightPlacement(0, rng.Uniform(-0.05, 0.05), rng.Uniform(0.05, 0.15),
+                                               rng.Uniform(-M_PI, M_PI), rng.Uniform(0.05, 0.25));
+    const Eigen::Vector3d lo(rng.Uniform(-0.02, 0.25), rng.Uniform(-0.08, 0.08),
+                             rng.Uniform(0.02, 0.2));
     const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(0.009375);
     bool sampled = false;
     for (double x = 0; x <= p.extension && !sampled; x += 0.0005) {
-      for (double y = -spec.thickness / 2; y <= spec.thickness / 2 + 1e-12 && !sampled; y += spec.thickness / 4) {
+      for (double y = -spec.thickness / 2; y <= spec.thickness / 2 + 1e-12 && !sampled;
+           y += spec.thickness / 4) {
         for (double z = -spec.height / 2; z <= spec.height / 2 + 1e-12 && !sampled; z += 0.0005) {
           const Eigen::Vector3d q = p.X_BP * Eigen::Vector3d(x, y, z);
           sampled = (q.array() >= lo.array()).all() && (q.array() <= hi.array()).all();

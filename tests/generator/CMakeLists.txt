@@ -1,5 +1,5 @@
 file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-set(SLOW_TESTS)
+set(SLOW_TESTS stress_test)
 foreach(t ${tests})
   get_filename_component(name ${t} NAME_WE)
   if(name IN_LIST SLOW_TESTS)

@@ -21,14 +21,16 @@ struct Fixture {
   validator::CostField field;
   BladeSpec blade;
   Fixture(const std::string& family, uint64_t seed)
-      : scene(sim::GenerateScene(sim::LoadSceneConfig(kRoot + "/scenes/" + family + ".yaml"), seed)),
+      : scene(
+            sim::GenerateScene(sim::LoadSceneConfig(kRoot + "/scenes/" + family + ".yaml"), seed)),
         field(validator::CostGeometryFromScene(scene)),
         blade(LoadBladeSpec(kRoot + "/assets/blade.urdf")) {}
 };
 
 using Key = std::tuple<int, long, long, long>;
 Key KeyOf(const Affordance& a) {
-  return {static_cast<int>(a.strategy), std::lround(a.y * 1e4), std::lround(a.z * 1e4), std::lround(a.roll * 1e4)};
+  return {static_cast<int>(a.strategy), std::lround(a.y * 1e4), std::lround(a.z * 1e4),
+          std::lround(a.roll * 1e4)};
 }
 
 TEST(AffordancesTest, PrunedEnumerationEqualsBruteForce) {
@@ -36,13 +38,15 @@ TEST(AffordancesTest, PrunedEnumerationEqualsBruteForce) {
   coarse.lateral_step = 0.03;
   coarse.height_step = 0.03;
   coarse.roll_step_deg = 30;
-  for (const auto& [family, seed] : {std::pair{"default", 3}, {"high_clutter", 5}, {"deformed", 2}}) {
+  for (const auto& [family, seed] :
+       {std::pair{"default", 3}, {"high_clutter", 5}, {"deformed", 2}}) {
     SCOPED_TRACE(std::string(family) + " seed " + std::to_string(seed));
     Fixture f(family, seed);
-    const auto pruned = EnumerateAffordances(f.field, f.blade, f.scene.pod.width, f.scene.pod.height, coarse);
-    const auto brute = EnumerateAffordancesBruteForce(f.field, f.blade, f.scene.pod.width, f.scene.pod.height,
-                                                      {Strategy::kDirect, Strategy::kCorner, Strategy::kWall},
-                                                      coarse);
+    const auto pruned =
+        EnumerateAffordances(f.field, f.blade, f.scene.pod.width, f.scene.pod.height, coarse);
+    const auto brute = EnumerateAffordancesBruteForce(
+        f.field, f.blade, f.scene.pod.width, f.scene.pod.height,
+        {Strategy::kDirect, Strategy::kCorner, Strategy::kWall}, coarse);
     ASSERT_EQ(pruned.size(), brute.size());
     std::map<Key, Affordance> by_key;
     for (const Affordance& a : brute) by_key[KeyOf(a)] = a;
@@ -65,8 +69,8 @@ TEST(AffordancesTest, EveryStoredPlacementIsValid) {
   for (size_t i = 0; i < set.size(); i += 7) {  // every 7th: enough, and quick
     const Affordance& a = set[i];
     for (const double b : {a.extension, a.extension_min, a.extension_max}) {
-      const auto cost = validator::EvaluateCost(f.field, f.blade, StraightPlacement(kRootX, a.y, a.z, a.roll, b),
-                                                a.strategy);
+      const auto cost = validator::EvaluateCost(
+          f.field, f.blade, StraightPlacement(kRootX, a.y, a.z, a.roll, b), a.strategy);
       EXPECT_LT(cost.total, 1.0) << "line " << i << " at extension " << b;
     }
     const auto at_best = validator::EvaluateCost(

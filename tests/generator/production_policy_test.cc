@@ -57,8 +57,9 @@ TEST(ProductionPolicyTest, ExecutedPoseIsValidOnMostDefaultScenesAndDeterministi
   }
   ::testing::Test::RecordProperty("valid_fraction", std::to_string(double(valid) / scenes));
   ::testing::Test::RecordProperty("mean_cost", std::to_string(cost / scenes));
-  std::printf("policy on %d default scenes: valid %d, mean C_total %.2f, Direct %d Corner %d Wall %d\n", scenes,
-              valid, cost / scenes, mix["Direct"], mix["Corner"], mix["Wall"]);
+  std::printf(
+      "policy on %d default scenes: valid %d, mean C_total %.2f, Direct %d Corner %d Wall %d\n",
+      scenes, valid, cost / scenes, mix["Direct"], mix["Corner"], mix["Wall"]);
   EXPECT_GE(valid, 0.8 * scenes);
 }
 

@@ -1,0 +1,292 @@
+#include "validator/internal/mesh_distance.h"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <utility>
+
+namespace stowsim::validator::internal {
+namespace {
+
+constexpr int kLeafSize = 4;
+constexpr int kMaxStack = 96;
+
+double BoxSqDistance(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d d =
+      (box.min() - p).cwiseMax(Eigen::Vector3d::Zero()).cwiseMax(p - box.max());
+  return d.squaredNorm();
+}
+
+/// Interior angle at vertex `at` of the triangle (at, u, v).
+double AngleAt(const Eigen::Vector3d& at, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+  const Eigen::Vector3d e0 = u - at, e1 = v - at;
+  return std::atan2(e0.cross(e1).norm(), e0.dot(e1));
+}
+
+}  // namespace
+
+TriangleClosest ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  // Voronoi-region classification, Ericson §5.1.5.
+  TriangleClosest out;
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) {
+    out.point = a;
+    out.feature = TriangleFeature::kVertexA;
+  } else {
+    const Eigen::Vector3d bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    const double vc = d1 * d4 - d3 * d2;
+    if (d3 >= 0 && d4 <= d3) {
+      out.point = b;
+      out.feature = TriangleFeature::kVertexB;
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+      out.point = a + ab * (d1 / (d1 - d3));
+      out.feature = TriangleFeature::kEdgeAB;
+    } else {
+      const Eigen::Vector3d cp = p - c;
+      const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+      const double vb = d5 * d2 - d1 * d6;
+      const double va = d3 * d6 - d5 * d4;
+      if (d6 >= 0 && d5 <= d6) {
+        out.point = c;
+        out.feature = TriangleFeature::kVertexC;
+      } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        out.point = a + ac * (d2 / (d2 - d6));
+        out.feature = TriangleFeature::kEdgeCA;
+      } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+        out.point = b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+        out.feature = TriangleFeature::kEdgeBC;
+      } else {
+        const double denom = 1.0 / (va + vb + vc);
+        out.point = a + ab * (vb * denom) + ac * (vc * denom);
+        out.feature = TriangleFeature::kFace;
+      }
+    }
+  }
+  out.sq_distance = (p - out.point).squaredNorm();
+  return out;
+}
+
+MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode) {
+  // Weld vertices that coincide exactly.
+  std::map<std::array<double, 3>, int> index_of;
+  std::vector<int> remap(mesh.vertices.size());
+  std::vector<Eigen::Vector3d> vertices;
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = mesh.vertices[i];
+    const auto [it, inserted] = index_of.emplace(std::array<double, 3>{v.x(), v.y(), v.z()},
+                                                 static_cast<int>(vertices.size()));
+    if (inserted) vertices.push_back(v);
+    remap[i] = it->second;
+  }
+  std::vector<Eigen::Vector3i> triangles;
+  std::vector<Eigen::Vector3d> face_normals;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3i w(remap[t[0]], remap[t[1]], remap[t[2]]);
+    if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) continue;
+    const Eigen::Vector3d n =
+        (vertices[w[1]] - vertices[w[0]]).cross(vertices[w[2]] - vertices[w[0]]);
+    const double scale = std::max({(vertices[w[1]] - vertices[w[0]]).squaredNorm(),
+                                   (vertices[w[2]] - vertices[w[0]]).squaredNorm(), 1e-300});
+    if (n.norm() <= 1e-12 * scale) continue;  // zero-area sliver: no direction of its own
+    triangles.push_back(w);
+    face_normals.push_back(n.normalized());
+  }
+
+  // Pseudonormals: edges sum their faces' normals, vertices weight them by angle.
+  std::map<std::pair<int, int>, Eigen::Vector3d> edge_normal;
+  std::map<std::pair<int, int>, int> directed_count;
+  std::vector<Eigen::Vector3d> vertex_normal(vertices.size(), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < triangles.size(); ++k) {
+    const Eigen::Vector3i& t = triangles[k];
+    for (int e = 0; e < 3; ++e) {
+      const int i = t[e], j = t[(e + 1) % 3];
+      auto [it, inserted] =
+          edge_normal.emplace(std::make_pair(std::min(i, j), std::max(i, j)), face_normals[k]);
+      if (!inserted) it->second += face_normals[k];
+      ++directed_count[{i, j}];
+      vertex_normal[t[e]] +=
+          AngleAt(vertices[t[e]], vertices[t[(e + 1) % 3]], vertices[t[(e + 2) % 3]]) *
+          face_normals[k];
+    }
+  }
+  // A defective edge is not shared by exactly two oppositely wound triangles
+  // (a hole's rim, a non-manifold or inconsistently wound edge).
+  const auto defective = [&](int i, int j) {
+    const auto forward = directed_count.find({i, j});
+    const auto reverse = directed_count.find({j, i});
+    return forward == directed_count.end() || forward->second != 1 ||
+           reverse == directed_count.end() || reverse->second != 1;
+  };
+  std::vector<bool> defective_vertex(vertices.size(), false);
+  for (const auto& [edge, count] : directed_count) {
+    if (defective(edge.first, edge.second)) {
+      defective_vertex[edge.first] = defective_vertex[edge.second] = true;
+    }
+  }
+  watertight_ = !triangles.empty() && std::none_of(defective_vertex.begin(), defective_vertex.end(),
+                                                   [](bool b) { return b; });
+
+  tris_.resize(triangles.size());
+  std::vector<Eigen::Vector3d> centroids(triangles.size());
+  for (size_t k = 0; k < triangles.size(); ++k) {
+    const Eigen::Vector3i& t = triangles[k];
+    Triangle& tri = tris_[k];
+    tri.a = vertices[t[0]];
+    tri.b = vertices[t[1]];
+    tri.c = vertices[t[2]];
+    const auto edge = [&](int i, int j) {
+      return edge_normal.at({std::min(i, j), std::max(i, j)}).normalized();
+    };
+    tri.normal[static_cast<int>(TriangleFeature::kFace)] = face_normals[k];
+    tri.plane_offset = face_normals[k].dot(tri.a);
+    tri.normal[static_cast<int>(TriangleFeature::kEdgeAB)] = edge(t[0], t[1]);
+    tri.normal[static_cast<int>(TriangleFeature::kEdgeBC)] = edge(t[1], t[2]);
+    tri.normal[static_cast<int>(TriangleFeature::kEdgeCA)] = edge(t[2], t[0]);
+    tri.normal[static_cast<int>(TriangleFeature::kVertexA)] = vertex_normal[t[0]].normalized();
+    tri.normal[static_cast<int>(TriangleFeature::kVertexB)] = vertex_normal[t[1]].normalized();
+    tri.normal[static_cast<int>(TriangleFeature::kVertexC)] = vertex_normal[t[2]].normalized();
+    const auto flag = [&](TriangleFeature f, bool on) {
+      if (on) tri.defective |= static_cast<uint8_t>(1u << static_cast<int>(f));
+    };
+    flag(TriangleFeature::kEdgeAB, defective(t[0], t[1]));
+    flag(TriangleFeature::kEdgeBC, defective(t[1], t[2]));
+    flag(TriangleFeature::kEdgeCA, defective(t[2], t[0]));
+    flag(TriangleFeature::kVertexA, defective_vertex[t[0]]);
+    flag(TriangleFeature::kVertexB, defective_vertex[t[1]]);
+    flag(TriangleFeature::kVertexC, defective_vertex[t[2]]);
+    centroids[k] = (tri.a + tri.b + tri.c) / 3;
+    bounds_.extend(tri.a).extend(tri.b).extend(tri.c);
+  }
+  if (tris_.empty()) return;
+
+  // Median-split BVH over triangle centroids; triangles are reordered into leaf order.
+  std::vector<int> order(tris_.size());
+  std::iota(order.begin(), order.end(), 0);
+  nodes_.reserve(2 * tris_.size() / kLeafSize + 2);
+  nodes_.emplace_back();
+  struct Range {
+    int node, begin, end;
+  };
+  std::vector<Range> todo = {{0, 0, static_cast<int>(tris_.size())}};
+  while (!todo.empty()) {
+    const Range r = todo.back();
+    todo.pop_back();
+    Eigen::AlignedBox3d box, centroid_box;
+    for (int i = r.begin; i < r.end; ++i) {
+      const Triangle& tri = tris_[order[i]];
+      box.extend(tri.a).extend(tri.b).extend(tri.c);
+      centroid_box.extend(centroids[order[i]]);
+    }
+    nodes_[r.node].box = box;
+    if (r.end - r.begin <= kLeafSize) {
+      nodes_[r.node].first = r.begin;
+      nodes_[r.node].count = r.end - r.begin;
+      continue;
+    }
+    int axis = 0;
+    centroid_box.sizes().maxCoeff(&axis);
+    const int mid = (r.begin + r.end) / 2;
+    std::nth_element(order.begin() + r.begin, order.begin() + mid, order.begin() + r.end,
+                     [&](int i, int j) { return centroids[i][axis] < centroids[j][axis]; });
+    const int left = static_cast<int>(nodes_.size());
+    nodes_.emplace_back();
+    nodes_.emplace_back();
+    nodes_[r.node].first = left;
+    nodes_[r.node].count = 0;
+    todo.push_back({left, r.begin, mid});
+    todo.push_back({left + 1, mid, r.end});
+  }
+  std::vector<Triangle> sorted(tris_.size());
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = tris_[order[i]];
+  tris_ = std::move(sorted);
+}
+
+void MeshDistance::Test(int t, const Eigen::Vector3d& p, MeshClosest* best) const {
+  const Triangle& tri = tris_[t];
+  // The plane bounds the triangle's distance from below: a cheap rejection.
+  const double height = tri.normal[0].dot(p) - tri.plane_offset;
+  if (height * height >= best->sq_distance) return;
+  const TriangleClosest c = ClosestPointOnTriangle(p, tri.a, tri.b, tri.c);
+  if (c.sq_distance < best->sq_distance) {
+    best->sq_distance = c.sq_distance;
+    best->point = c.point;
+    best->triangle = t;
+    best->feature = c.feature;
+  }
+}
+
+MeshClosest MeshDistance::Nearest(const Eigen::Vector3d& p, int hint) const {
+  assert(!tris_.empty());
+  MeshClosest best;
+  best.sq_distance = std::numeric_limits<double>::infinity();
+  if (hint >= 0 && hint < num_triangles()) Test(hint, p, &best);
+  int stack[kMaxStack];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (BoxSqDistance(node.box, p) >= best.sq_distance) continue;
+    if (node.count > 0) {
+      for (int t = node.first; t < node.first + node.count; ++t) Test(t, p, &best);
+      continue;
+    }
+    const int left = node.first, right = left + 1;
+    const double dl = BoxSqDistance(nodes_[left].box, p);
+    const double dr = BoxSqDistance(nodes_[right].box, p);
+    assert(top + 2 <= kMaxStack);
+    // Push the farther child first so the nearer one is searched first.
+    if (dl <= dr) {
+      if (dr < best.sq_distance) stack[top++] = right;
+      if (dl < best.sq_distance) stack[top++] = left;
+    } else {
+      if (dl < best.sq_distance) stack[top++] = left;
+      if (dr < best.sq_distance) stack[top++] = right;
+    }
+  }
+  return best;
+}
+
+double MeshDistance::Sign(const Eigen::Vector3d& p, const MeshClosest& c) const {
+  if (c.sq_distance == 0) return 0;
+  const Triangle& tri = tris_[c.triangle];
+  const int feature = static_cast<int>(c.feature);
+  if (mode_ == SignMode::kClosed && (tri.defective >> feature) & 1) {
+    return WindingNumber(p) > 0.5 ? -1 : 1;
+  }
+  const double s = (p - c.point).dot(tri.normal[feature]);
+  return s < 0 ? -1 : 1;
+}
+
+double MeshDistance::SignedDistance(const Eigen::Vector3d& p, int hint, int* triangle) const {
+  const MeshClosest c = Nearest(p, hint);
+  if (triangle != nullptr) *triangle = c.triangle;
+  return Sign(p, c) * std::sqrt(c.sq_distance);
+}
+
+Eigen::Vector3d MeshDistance::Gradient(const Eigen::Vector3d& p, const MeshClosest& c,
+                                       double sign) const {
+  if (c.sq_distance > 1e-24) return sign * (p - c.point) / std::sqrt(c.sq_distance);
+  return tris_[c.triangle].normal[static_cast<int>(c.feature)];
+}
+
+double MeshDistance::WindingNumber(const Eigen::Vector3d& p) const {
+  // Sum of signed solid angles (Van Oosterom & Strackee 1983) over 4 pi.
+  double total = 0;
+  for (const Triangle& tri : tris_) {
+    const Eigen::Vector3d a = tri.a - p, b = tri.b - p, c = tri.c - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double det = a.dot(b.cross(c));
+    const double div = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    total += 2 * std::atan2(det, div);
+  }
+  return total / (4 * M_PI);
+}
+
+}  // namespace stowsim::validator::internal

@@ -1,0 +1,87 @@
+#include "validator/internal/sampled_sdf.h"
+
+#include <cassert>
+#include <cmath>
+
+namespace stowsim::validator::internal {
+
+SampledSdf::SampledSdf(const TriangleMesh& mesh, SignMode mode, const Eigen::AlignedBox3d& region,
+                       double spacing, double band)
+    : mesh_(mesh, mode) {
+  assert(spacing > 0);
+  if (mesh_.num_triangles() == 0 || region.isEmpty()) return;
+  empty_ = false;
+  h_ = spacing;
+  inv_h_ = 1 / spacing;
+  lo_ = region.min();
+  const Eigen::Vector3d size = region.sizes();
+  const auto count = [&](double extent) {
+    return std::max(2, static_cast<int>(std::ceil(extent / h_ - 1e-9)) + 1);
+  };
+  nx_ = count(size.x());
+  ny_ = count(size.y());
+  nz_ = count(size.z());
+  hi_ = lo_ + h_ * Eigen::Vector3d(nx_ - 1, ny_ - 1, nz_ - 1);
+
+  // Nodes: exact signed distance and gradient, each query warm-started from a neighbour.
+  const size_t num_nodes = static_cast<size_t>(nx_) * ny_ * nz_;
+  value_.resize(num_nodes);
+  hint_.resize(num_nodes);
+  std::vector<Eigen::Vector3f> gradient(num_nodes);
+  for (int k = 0; k < nz_; ++k) {
+    for (int j = 0; j < ny_; ++j) {
+      int hint = j > 0 ? hint_[Node(0, j - 1, k)] : (k > 0 ? hint_[Node(0, 0, k - 1)] : -1);
+      for (int i = 0; i < nx_; ++i) {
+        const Eigen::Vector3d p = lo_ + h_ * Eigen::Vector3d(i, j, k);
+        const MeshClosest c = mesh_.Nearest(p, hint);
+        const double sign = mesh_.Sign(p, c);
+        const int n = Node(i, j, k);
+        value_[n] = static_cast<float>(sign * std::sqrt(c.sq_distance));
+        hint_[n] = c.triangle;
+        gradient[n] = mesh_.Gradient(p, c, sign).cast<float>();
+        hint = c.triangle;
+      }
+    }
+  }
+
+  // Cells: interpolate where the corners say that is accurate (file comment).
+  const double far = band + 0.5 * std::sqrt(3.0) * h_;
+  const int offset[8] = {
+      0, 1, nx_, nx_ + 1, nx_ * ny_, nx_ * ny_ + 1, nx_ * ny_ + nx_, nx_ * ny_ + nx_ + 1};
+  exact_.assign(static_cast<size_t>(nx_ - 1) * (ny_ - 1) * (nz_ - 1), 0);
+  for (int k = 0; k + 1 < nz_; ++k) {
+    for (int j = 0; j + 1 < ny_; ++j) {
+      for (int i = 0; i + 1 < nx_; ++i) {
+        const int n = Node(i, j, k);
+        double v[8];
+        bool all_far_out = true, all_far_in = true;
+        for (int c = 0; c < 8; ++c) {
+          v[c] = value_[n + offset[c]];
+          all_far_out = all_far_out && v[c] >= far;
+          all_far_in = all_far_in && v[c] <= -far;
+        }
+        if (all_far_out || all_far_in) continue;
+        double estimate = 0, trapezoid = 0;
+        for (int axis = 0; axis < 3; ++axis) {
+          const int bit = 1 << axis;
+          double worst = 0;
+          for (int c = 0; c < 8; ++c) {
+            if (c & bit) continue;
+            const float g0 = gradient[n + offset[c]][axis];
+            const float g1 = gradient[n + offset[c | bit]][axis];
+            worst = std::max(worst, static_cast<double>(std::abs(g1 - g0)));
+            trapezoid = std::max(trapezoid, std::abs(v[c | bit] - v[c] - 0.5 * (g0 + g1) * h_));
+          }
+          estimate += worst;
+        }
+        estimate *= h_ / 4;
+        if (estimate > kInterpolationTolerance || trapezoid > kInterpolationTolerance) {
+          exact_[i + (nx_ - 1) * (j + (ny_ - 1) * k)] = 1;
+          ++exact_count_;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace stowsim::validator::internal
