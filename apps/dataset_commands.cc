@@ -65,7 +65,7 @@ validator::Strategy ParseStrategy(const std::string& name) {
 std::string PlacementText(const BladePlacement& p) {
   const auto a = PoseToArray(p.X_BP);
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.6f %.6f %.6f %.6f, %.4f", a[0], a[1], a[2], a[3],
+  std::snprintf(buf, sizeof buf, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f", a[0], a[1], a[2], a[3],
                 a[4], a[5], a[6], p.extension);
   return buf;
 }
@@ -150,9 +150,7 @@ Command AddExportEpisodeCommand(CLI::App& root) {
                    << PlacementText(ep.trajectory[i].placement) << ","
                    << (static_cast<int>(i) == ep.critical_step ? 1 : 0) << "\n";
             }
-            std::string t = traj.str();
-            for (char& c : t) c = c == ' ' ? ',' : c;
-            WriteTextAtomically(opt->out + "/trajectory.csv", t);
+            WriteTextAtomically(opt->out + "/trajectory.csv", traj.str());
             aff << "strategy,y,z,roll,extension,extension_min,extension_max,cost,mode\n";
             for (const auto& a : ep.affordances) {
               aff << validator::StrategyName(a.strategy) << "," << a.y << "," << a.z << ","

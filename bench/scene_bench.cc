@@ -13,6 +13,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_util.h"
+
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
@@ -67,17 +69,14 @@ class JsonLinesReporter : public benchmark::BenchmarkReporter {
  public:
   bool ReportContext(const Context&) override { return true; }
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& run : runs) {
-      if (run.run_type != Run::RT_Aggregate) continue;
-      const std::string agg = run.aggregate_name;
-      if (agg != "min" && agg != "median") continue;
+    stowsim::bench::ForMinAndMedian(runs, [](const Run& run, const std::string& agg) {
       const double ms = run.GetAdjustedRealTime();  // in the run's time unit (ms)
       std::printf(
           "{\"name\": \"%s_ms_%s\", \"value\": %.3f, \"unit\": \"ms\", \"conditions\": "
           "{\"family\": \"%s\", \"hardware_threads\": %u, \"repetitions\": %lld}}\n",
           run.run_name.function_name.c_str(), agg.c_str(), ms, g_family.c_str(),
           std::thread::hardware_concurrency(), static_cast<long long>(run.repetitions));
-    }
+    });
   }
 };
 
@@ -97,24 +96,17 @@ int main(int argc, char** argv) {
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   // Each repetition of the scene benchmark settles one fresh seed.
-  benchmark::RegisterBenchmark("settle_default_scene", BM_GenerateScene)
+  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("settle_default_scene", BM_GenerateScene),
+                                   g_scenes)
       ->Iterations(1)
-      ->Repetitions(g_scenes)
-      ->Unit(benchmark::kMillisecond)
-      ->ReportAggregatesOnly(true)
-      ->ComputeStatistics("min", [](const std::vector<double>& v) {
-        return *std::min_element(v.begin(), v.end());
-      });
+      ->Unit(benchmark::kMillisecond);
   for (auto* fn : {&BM_RenderView, &BM_RenderViewWithNoise}) {
-    benchmark::RegisterBenchmark(
-        fn == &BM_RenderView ? "render_view_640x480" : "render_view_640x480_with_noise", fn)
+    stowsim::bench::WithMinAndMedian(
+        benchmark::RegisterBenchmark(
+            fn == &BM_RenderView ? "render_view_640x480" : "render_view_640x480_with_noise", fn),
+        5)
         ->Iterations(10)
-        ->Repetitions(5)
-        ->Unit(benchmark::kMillisecond)
-        ->ReportAggregatesOnly(true)
-        ->ComputeStatistics("min", [](const std::vector<double>& v) {
-          return *std::min_element(v.begin(), v.end());
-        });
+        ->Unit(benchmark::kMillisecond);
   }
   JsonLinesReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);

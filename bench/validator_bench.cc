@@ -21,6 +21,8 @@
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_util.h"
+
 #include "core/blade.h"
 #include "core/rng.h"
 #include "sim/scene_config.h"
@@ -221,10 +223,7 @@ class JsonLinesReporter : public benchmark::BenchmarkReporter {
  public:
   bool ReportContext(const Context&) override { return true; }
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& run : runs) {
-      if (run.run_type != Run::RT_Aggregate) continue;
-      const std::string agg = run.aggregate_name;
-      if (agg != "min" && agg != "median") continue;
+    stowsim::bench::ForMinAndMedian(runs, [](const Run& run, const std::string& agg) {
       const double seconds =
           run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
       const std::string common =
@@ -239,7 +238,7 @@ class JsonLinesReporter : public benchmark::BenchmarkReporter {
             "\"conditions\": {%s, \"scenes\": %d, \"scene_seeds\": \"1..%d\"}}\n",
             run.run_name.function_name.c_str(), agg.c_str(), 1e3 * seconds / g_scenes,
             common.c_str(), g_scenes, g_scenes);
-        continue;
+        return;
       }
       const Work& w = work->second;
       std::printf(
@@ -252,14 +251,10 @@ class JsonLinesReporter : public benchmark::BenchmarkReporter {
           "\"scene_seed\": %llu, %s}}\n",
           w.name.c_str(), agg.c_str(), w.scale * seconds / w.count, w.per_op_unit.c_str(),
           common.c_str(), static_cast<unsigned long long>(kQueryScene), w.conditions.c_str());
-    }
+    });
   }
 };
 
-benchmark::internal::Benchmark* WithStatistics(benchmark::internal::Benchmark* b, int reps) {
-  return b->Repetitions(reps)->ReportAggregatesOnly(true)->ComputeStatistics(
-      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
-}
 
 }  // namespace
 
@@ -276,26 +271,26 @@ int main(int argc, char** argv) {
   }
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
-  WithStatistics(benchmark::RegisterBenchmark("cost_field_build", BM_BuildCostField), 10)
+  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("cost_field_build", BM_BuildCostField), 10)
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
-  WithStatistics(benchmark::RegisterBenchmark("sdf_all", BM_SdfAll), 5)
+  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("sdf_all", BM_SdfAll), 5)
       ->ArgName("points")
       ->Arg(0)
       ->Arg(1)
       ->Iterations(3)
       ->Unit(benchmark::kMillisecond);
-  WithStatistics(benchmark::RegisterBenchmark("evaluate_cost", BM_EvaluateCost), 5)
+  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("evaluate_cost", BM_EvaluateCost), 5)
       ->ArgName("strategy")
       ->Arg(static_cast<int>(validator::Strategy::kDirect))
       ->Arg(static_cast<int>(validator::Strategy::kWall))
       ->Iterations(2)
       ->Unit(benchmark::kMillisecond);
-  WithStatistics(
+  stowsim::bench::WithMinAndMedian(
       benchmark::RegisterBenchmark("reference_bullet_gjk_point_sdf", BM_BulletGjkPointSdf), 5)
       ->Iterations(2)
       ->Unit(benchmark::kMillisecond);
-  WithStatistics(benchmark::RegisterBenchmark("cost_field_item_sdf", BM_CostFieldItemSdf), 5)
+  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("cost_field_item_sdf", BM_CostFieldItemSdf), 5)
       ->Iterations(5)
       ->Unit(benchmark::kMillisecond);
   JsonLinesReporter reporter;

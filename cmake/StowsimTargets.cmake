@@ -37,3 +37,18 @@ function(stowsim_test source)
   endif()
   gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# stowsim_glob_tests(DEPS ... [SLOW name ...]): every *_test.cc in the calling
+# directory; those named in SLOW get the "slow" label that CI skips.
+function(stowsim_glob_tests)
+  cmake_parse_arguments(ARG "" "" "DEPS;SLOW" ${ARGN})
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  foreach(t ${tests})
+    get_filename_component(name ${t} NAME_WE)
+    if(name IN_LIST ARG_SLOW)
+      stowsim_test(${t} DEPS ${ARG_DEPS} LABELS slow)
+    else()
+      stowsim_test(${t} DEPS ${ARG_DEPS})
+    endif()
+  endforeach()
+endfunction()

@@ -63,21 +63,9 @@ std::vector<Eigen::Vector3d> BladeSamples(const BladeSpec& spec, const BladePlac
 }
 
 TriangleMesh PlateMesh(const BladeSpec& spec, const BladePlacement& placement) {
-  TriangleMesh m;
-  const double x1 = std::max(placement.extension, 1e-4);
-  for (int i = 0; i < 8; ++i) {
-    m.vertices.push_back(placement.X_BP *
-                         Eigen::Vector3d((i & 1) ? x1 : 0.0,
-                                         (i & 2) ? spec.thickness / 2 : -spec.thickness / 2,
-                                         (i & 4) ? spec.height / 2 : -spec.height / 2));
-  }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    m.triangles.emplace_back(q[0], q[1], q[2]);
-    m.triangles.emplace_back(q[0], q[2], q[3]);
-  }
-  return m;
+  const Eigen::Vector3d lo(0, -spec.thickness / 2, -spec.height / 2);
+  const Eigen::Vector3d hi(std::max(placement.extension, 1e-4), spec.thickness / 2, spec.height / 2);
+  return BoxMesh(lo, hi).Transformed(placement.X_BP);
 }
 
 bool PlateIntersectsBox(const BladeSpec& spec, const BladePlacement& placement,

@@ -29,6 +29,9 @@ struct TriangleMesh {
   void Append(const TriangleMesh& other);
 };
 
+/// A closed axis-aligned box [lo, hi] with outward-facing triangles.
+TriangleMesh BoxMesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+
 /// [x, y, z, qw, qx, qy, qz] for a pose, quaternion normalised with qw >= 0.
 std::array<double, 7> PoseToArray(const Eigen::Isometry3d& X);
 /// Inverse of PoseToArray; the quaternion is normalised.
