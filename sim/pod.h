@@ -10,20 +10,18 @@
 #include <string>
 
 #include "core/geometry.h"
+#include "core/pod_geometry.h"
 
 namespace stowsim::sim {
 
-/// The five wall faces, in the order used everywhere (mask ids 1..5).
-enum class WallFace { kLeft = 0, kRight = 1, kTop = 2, kBottom = 3, kBack = 4 };
-constexpr int kNumWallFaces = 5;
-const char* WallFaceName(WallFace face);
-
-/// Instance-mask ids (mask.png): 0 background, 1..5 wall faces in WallFace
-/// order, 6 the lip, kFirstItemId + i for item i.
-constexpr int kMaskBackground = 0;
-constexpr int kMaskLip = 6;
-constexpr int kFirstItemId = 10;
-inline int WallMaskId(WallFace face) { return 1 + static_cast<int>(face); }
+using stowsim::kFirstItemId;
+using stowsim::kMaskBackground;
+using stowsim::kMaskLip;
+using stowsim::kNumWallFaces;
+using stowsim::PodGeometry;
+using stowsim::WallFace;
+using stowsim::WallFaceName;
+using stowsim::WallMaskId;
 
 /// What assets/pod.urdf says about the pod.
 struct PodDescription {
@@ -39,24 +37,5 @@ struct PodDescription {
 /// faces, the lip from the `lip` link. Throws InputError naming the file and
 /// the link when a link is missing or is not a box.
 PodDescription LoadPodDescription(const std::string& urdf_path);
-
-/// One pod instance (interior sizes drawn from the scene config).
-struct PodGeometry {
-  double width = 0.26;
-  double height = 0.25;
-  double depth = 0.28;
-  double wall_thickness = 0.004;
-  double lip_height = 0.035;
-  double lip_thickness = 0.006;
-
-  double InteriorVolume() const { return width * height * depth; }
-  /// Outward unit normal of a face's nominal plane (pointing out of the bin).
-  static Eigen::Vector3d OutwardNormal(WallFace face);
-  /// The nominal (undeformed) plane of a face as a grid of n x n nodes, triangles
-  /// facing into the bin.
-  TriangleMesh NominalWall(WallFace face, int n) const;
-  /// The lip band as a closed box mesh.
-  TriangleMesh LipMesh() const;
-};
 
 }  // namespace stowsim::sim
