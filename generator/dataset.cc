@@ -1,5 +1,7 @@
 #include "generator/dataset.h"
 
+#include "core/voxel_grid.h"
+
 #include <xxhash.h>
 
 #include <algorithm>
@@ -91,6 +93,14 @@ struct StoredEpisode {
   int32_t critical_step = 0;
   double production_cost = 0;
   std::vector<AffordanceRow> affordances;
+  // Perception (optional group).
+  bool has_perception = false;
+  uint64_t recon_nodes_per_face = 0;
+  std::vector<double> recon_wall_nodes;        // 5 x n^2 x 3
+  std::vector<double> recon_vertices;          // V x 3, all objects
+  std::vector<int32_t> recon_triangles;        // F x 3, indices into each object's own vertices
+  std::vector<int32_t> recon_vertex_count, recon_triangle_count, recon_object_id;  // per object
+  std::vector<uint8_t> voxel_occupy, voxel_object, voxel_blade;  // 32^3 each
 };
 
 std::string EpisodeName(uint64_t index) {
@@ -166,6 +176,32 @@ StoredEpisode Store(const Episode& e) {
   for (const Affordance& a : e.affordances) {
     s.affordances.push_back({static_cast<int8_t>(a.strategy), a.y, a.z, a.roll, a.extension,
                              a.extension_min, a.extension_max, a.cost, a.mode});
+  }
+  if (e.perception) {
+    const EpisodePerception& p = *e.perception;
+    s.has_perception = true;
+    s.recon_nodes_per_face = p.walls[0].vertices.size();
+    for (const TriangleMesh& wall : p.walls) {
+      if (wall.vertices.size() != s.recon_nodes_per_face) {
+        throw std::invalid_argument("episode perception walls have different node counts");
+      }
+      for (const Eigen::Vector3d& v : wall.vertices) s.recon_wall_nodes.insert(s.recon_wall_nodes.end(), {v.x(), v.y(), v.z()});
+    }
+    if (p.object_ids.size() != p.objects.size()) throw std::invalid_argument("perception object ids and meshes differ");
+    for (size_t k = 0; k < p.objects.size(); ++k) {
+      const TriangleMesh& m = p.objects[k];
+      for (const Eigen::Vector3d& v : m.vertices) s.recon_vertices.insert(s.recon_vertices.end(), {v.x(), v.y(), v.z()});
+      for (const Eigen::Vector3i& t : m.triangles) s.recon_triangles.insert(s.recon_triangles.end(), {t[0], t[1], t[2]});
+      s.recon_vertex_count.push_back(static_cast<int32_t>(m.vertices.size()));
+      s.recon_triangle_count.push_back(static_cast<int32_t>(m.triangles.size()));
+      s.recon_object_id.push_back(p.object_ids[k]);
+    }
+    for (const auto* grid : {&p.occupy, &p.object, &p.blade}) {
+      if (grid->size() != static_cast<size_t>(kVoxelCount)) throw std::invalid_argument("voxel channels must hold 32^3 values");
+    }
+    s.voxel_occupy = p.occupy;
+    s.voxel_object = p.object;
+    s.voxel_blade = p.blade;
   }
   return s;
 }
@@ -257,6 +293,20 @@ std::string Hash(const StoredEpisode& s) {
       h.Value(v);
     h.Value(a.mode);
   }
+  // Perception: hashed only when present, so episodes without it keep their hash.
+  if (s.has_perception) {
+    h.String("perception");
+    h.Doubles(s.recon_wall_nodes);
+    h.Doubles(s.recon_vertices);
+    for (const auto* v : {&s.recon_triangles, &s.recon_vertex_count, &s.recon_triangle_count, &s.recon_object_id}) {
+      h.Value<uint64_t>(v->size());
+      h.Bytes(v->data(), v->size() * sizeof(int32_t));
+    }
+    for (const auto* v : {&s.voxel_occupy, &s.voxel_object, &s.voxel_blade}) {
+      h.Value<uint64_t>(v->size());
+      h.Bytes(v->data(), v->size());
+    }
+  }
   return h.Hex();
 }
 
@@ -313,6 +363,24 @@ void WriteEpisode(const Node& episodes, const StoredEpisode& s, const std::strin
 
   // Ground-truth affordance set.
   g.WriteCompound("affordances", AffordanceType(), s.affordances.size(), s.affordances.data());
+
+  // Perception from the observation alone (optional).
+  if (s.has_perception) {
+    const Node p = g.CreateGroup("perception");
+    const Node recon_walls = p.CreateGroup("walls");
+    recon_walls.WriteArray("nodes", {sim::kNumWallFaces, s.recon_nodes_per_face, 3}, s.recon_wall_nodes.data());
+    const Node objects = p.CreateGroup("objects");
+    objects.WriteArray("vertices", {s.recon_vertices.size() / 3, 3}, s.recon_vertices.data());
+    objects.WriteArray("triangles", {s.recon_triangles.size() / 3, 3}, s.recon_triangles.data());
+    objects.WriteArray("vertex_count", {s.recon_vertex_count.size()}, s.recon_vertex_count.data());
+    objects.WriteArray("triangle_count", {s.recon_triangle_count.size()}, s.recon_triangle_count.data());
+    objects.WriteArray("id", {s.recon_object_id.size()}, s.recon_object_id.data());
+    const Node voxels = p.CreateGroup("voxels");
+    const std::vector<hsize_t> grid = {kVoxels, kVoxels, kVoxels};
+    voxels.WriteArray("occupy", grid, s.voxel_occupy.data(), kImageStorage);
+    voxels.WriteArray("object", grid, s.voxel_object.data(), kImageStorage);
+    voxels.WriteArray("blade", grid, s.voxel_blade.data(), kImageStorage);
+  }
 
   g.SetAttribute("content_hash", hash);
 }
@@ -413,6 +481,41 @@ StoredEpisode ReadStored(const std::string& file, const Node& g) {
     ExpectStrategy(file, g.Child("affordances") + "[" + std::to_string(i) + "].strategy",
                    s.affordances[i].strategy);
   }
+  if (g.Has("perception")) {
+    s.has_perception = true;
+    const Node p = g.OpenGroup("perception");
+    const Node recon_walls = p.OpenGroup("walls");
+    s.recon_wall_nodes = recon_walls.ReadArray<double>("nodes", &dims);
+    ExpectShape(file, recon_walls, "nodes", dims, {sim::kNumWallFaces, -1, 3}, "must be 5 x n^2 x 3");
+    s.recon_nodes_per_face = dims[1];
+    const Node objects = p.OpenGroup("objects");
+    s.recon_vertices = objects.ReadArray<double>("vertices", &dims);
+    ExpectShape(file, objects, "vertices", dims, {-1, 3}, "must be V x 3");
+    const int64_t vertices = static_cast<int64_t>(dims[0]);
+    s.recon_triangles = objects.ReadArray<int32_t>("triangles", &dims);
+    ExpectShape(file, objects, "triangles", dims, {-1, 3}, "must be F x 3");
+    const int64_t triangles = static_cast<int64_t>(dims[0]);
+    s.recon_vertex_count = objects.ReadArray<int32_t>("vertex_count", &dims);
+    const int64_t n_objects = static_cast<int64_t>(dims[0]);
+    s.recon_triangle_count = objects.ReadArray<int32_t>("triangle_count", &dims);
+    ExpectShape(file, objects, "triangle_count", dims, {n_objects}, "must hold one count per object");
+    s.recon_object_id = objects.ReadArray<int32_t>("id", &dims);
+    ExpectShape(file, objects, "id", dims, {n_objects}, "must hold one id per object");
+    int64_t v_sum = 0, t_sum = 0;
+    for (int64_t k = 0; k < n_objects; ++k) {
+      v_sum += s.recon_vertex_count[k];
+      t_sum += s.recon_triangle_count[k];
+    }
+    if (v_sum != vertices || t_sum != triangles) {
+      ThrowInputError(file, objects.Child("vertex_count"), std::to_string(v_sum),
+                      "per-object counts must add up to the vertex and triangle tables");
+    }
+    const Node voxels = p.OpenGroup("voxels");
+    for (auto [name, out] : {std::pair{"occupy", &s.voxel_occupy}, {"object", &s.voxel_object}, {"blade", &s.voxel_blade}}) {
+      *out = voxels.ReadArray<uint8_t>(name, &dims);
+      ExpectShape(file, voxels, name, dims, {kVoxels, kVoxels, kVoxels}, "must be 32 x 32 x 32");
+    }
+  }
   return s;
 }
 
@@ -443,6 +546,40 @@ Episode Rebuild(const std::string& file, const std::string& group, StoredEpisode
   for (const AffordanceRow& a : s.affordances) {
     e.affordances.push_back({static_cast<Strategy>(a.strategy), a.y, a.z, a.roll, a.extension,
                              a.extension_min, a.extension_max, a.cost, a.mode});
+  }
+  if (s.has_perception) {
+    EpisodePerception p;
+    const size_t n = s.recon_nodes_per_face;
+    for (int f = 0; f < sim::kNumWallFaces; ++f) {
+      p.walls[f] = e.scene.pod.NominalWall(static_cast<sim::WallFace>(f), static_cast<int>(std::lround(std::sqrt(n))));
+      if (p.walls[f].vertices.size() != n) {
+        ThrowInputError(file, group + "/perception/walls/nodes", std::to_string(n), "must be a square number of nodes");
+      }
+      for (size_t k = 0; k < n; ++k) {
+        const double* v = &s.recon_wall_nodes[3 * (f * n + k)];
+        p.walls[f].vertices[k] = Eigen::Vector3d(v[0], v[1], v[2]);
+      }
+    }
+    size_t v0 = 0, t0 = 0;
+    for (size_t k = 0; k < s.recon_object_id.size(); ++k) {
+      TriangleMesh m;
+      for (int32_t i = 0; i < s.recon_vertex_count[k]; ++i, ++v0) {
+        m.vertices.emplace_back(s.recon_vertices[3 * v0], s.recon_vertices[3 * v0 + 1], s.recon_vertices[3 * v0 + 2]);
+      }
+      for (int32_t i = 0; i < s.recon_triangle_count[k]; ++i, ++t0) {
+        const Eigen::Vector3i t(s.recon_triangles[3 * t0], s.recon_triangles[3 * t0 + 1], s.recon_triangles[3 * t0 + 2]);
+        if (t.minCoeff() < 0 || t.maxCoeff() >= s.recon_vertex_count[k]) {
+          ThrowInputError(file, group + "/perception/objects/triangles", std::to_string(t0), "index out of range");
+        }
+        m.triangles.push_back(t);
+      }
+      p.objects.push_back(std::move(m));
+      p.object_ids.push_back(s.recon_object_id[k]);
+    }
+    p.occupy = std::move(s.voxel_occupy);
+    p.object = std::move(s.voxel_object);
+    p.blade = std::move(s.voxel_blade);
+    e.perception = std::move(p);
   }
   e.content_hash = std::move(hash);
   return e;

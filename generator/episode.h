@@ -5,7 +5,9 @@
 /// parameterisation of core/blade.h (StraightPlacement): root at x = kRootX,
 /// lateral position y, height z, roll about the insertion axis, extension b.
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +46,18 @@ struct Affordance {
   int mode = -1;    ///< DBSCAN cluster of the tip position; -1 = noise
 };
 
+/// What perception made of the observation alone (perception/): the fitted
+/// walls, the reconstructed objects, and the voxel channels of DESIGN.md §3
+/// (32^3 each, [x][y][z] C order, core/voxel_grid.h; values 0 or 1).
+struct EpisodePerception {
+  std::array<TriangleMesh, kNumWallFaces> walls;  ///< fitted wall grids (NominalWall topology)
+  std::vector<TriangleMesh> objects;              ///< closed meshes in B
+  std::vector<int> object_ids;                    ///< mask id of each object
+  std::vector<uint8_t> occupy;                    ///< O_occupy: walls and objects
+  std::vector<uint8_t> object;                    ///< O_object: objects only
+  std::vector<uint8_t> blade;                     ///< O_blade of the executed critical pose (the target)
+};
+
 struct Episode {
   uint64_t index = 0;  ///< position in the dataset (0-based)
   uint64_t seed = 0;   ///< scene seed; regenerates the episode bit for bit
@@ -56,6 +70,7 @@ struct Episode {
   int critical_step = 0;       ///< index into trajectory of the critical pose
   double production_cost = 0;  ///< C_total of the critical pose (cm)
   std::vector<Affordance> affordances;
+  std::optional<EpisodePerception> perception;  ///< absent until perception has run
   std::string content_hash;  ///< 32 hex digits, XXH3-128 of the stored content
 
   const TrajectoryStep& critical() const { return trajectory.at(critical_step); }

@@ -7,6 +7,8 @@
 // 640 x 480, with made-up but well-formed labels and affordance sets.
 #include "generator/dataset.h"
 
+#include "core/voxel_grid.h"
+
 #include <hdf5.h>
 
 #include <chrono>
@@ -430,6 +432,42 @@ TEST_F(DatasetTest, EmptyAffordanceSetRoundTrips) {
   ASSERT_EQ(summary.size(), 1u);
   EXPECT_EQ(summary[0].affordances, 0);
   EXPECT_EQ(summary[0].modes, 0);
+}
+
+TEST_F(DatasetTest, PerceptionRoundTripsAndIsHashed) {
+  Episode e = episodes()[0];
+  EpisodePerception p;
+  for (int f = 0; f < kNumWallFaces; ++f) p.walls[f] = e.scene.pod.NominalWall(static_cast<WallFace>(f), 7);
+  p.walls[0].vertices[24].y() += 0.013;  // a fitted bulge
+  p.objects.push_back(BoxMesh(Eigen::Vector3d(0.05, -0.03, 0), Eigen::Vector3d(0.12, 0.04, 0.08)));
+  p.objects.push_back(BoxMesh(Eigen::Vector3d(0.15, 0.05, 0), Eigen::Vector3d(0.2, 0.1, 0.05)));
+  p.object_ids = {10, 12};
+  p.occupy.assign(kVoxelCount, 0);
+  p.object.assign(kVoxelCount, 0);
+  p.blade.assign(kVoxelCount, 0);
+  p.occupy[VoxelIndex(3, 4, 5)] = p.object[VoxelIndex(3, 4, 5)] = 1;
+  p.blade[VoxelIndex(20, 16, 9)] = 1;
+  e.perception = p;
+  e.content_hash = ContentHash(e);
+  EXPECT_NE(e.content_hash, episodes()[0].content_hash);
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(path, MakeInfo(), {e});
+  const std::vector<Episode> read = ReadShard(path);
+  ASSERT_EQ(read.size(), 1u);
+  ASSERT_TRUE(read[0].perception.has_value());
+  const EpisodePerception& q = *read[0].perception;
+  EXPECT_EQ(q.occupy, p.occupy);
+  EXPECT_EQ(q.object, p.object);
+  EXPECT_EQ(q.blade, p.blade);
+  EXPECT_EQ(q.object_ids, p.object_ids);
+  ASSERT_EQ(q.objects.size(), 2u);
+  EXPECT_EQ(q.objects[1].triangles, p.objects[1].triangles);
+  EXPECT_TRUE(q.objects[1].vertices[5].isApprox(p.objects[1].vertices[5]));
+  EXPECT_DOUBLE_EQ(q.walls[0].vertices[24].y(), p.walls[0].vertices[24].y());
+  // One voxel flipped changes the hash.
+  Episode flipped = e;
+  flipped.perception->blade[VoxelIndex(0, 0, 0)] = 1;
+  EXPECT_NE(ContentHash(flipped), e.content_hash);
 }
 
 TEST_F(DatasetTest, EmptyShardRoundTrips) {
