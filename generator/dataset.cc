@@ -46,6 +46,10 @@ constexpr int kMaxShardCount = 99999;
 /// shuffle filter: on rendered depth (many zero pixels) it compresses worse.
 constexpr internal::Storage kImageStorage{true, 4, false};
 
+/// The affordance table: gzip with the shuffle filter (its doubles sit on a
+/// 1 cm / 10 degree grid, so byte planes compress well).
+constexpr internal::Storage kTableStorage{true, 4, true};
+
 /// One row of the `affordances` table, as a C struct for the compound type.
 struct AffordanceRow {
   int8_t strategy;
@@ -362,7 +366,8 @@ void WriteEpisode(const Node& episodes, const StoredEpisode& s, const std::strin
   g.WriteScalar("production_cost", s.production_cost);
 
   // Ground-truth affordance set.
-  g.WriteCompound("affordances", AffordanceType(), s.affordances.size(), s.affordances.data());
+  g.WriteCompound("affordances", AffordanceType(), s.affordances.size(), s.affordances.data(),
+                  kTableStorage);
 
   // Perception from the observation alone (optional).
   if (s.has_perception) {

@@ -1,38 +1,78 @@
 #include "perception/observation.h"
 
+#include <cmath>
+#include <string>
+
 #include "core/errors.h"
 
 namespace stowsim::perception {
 namespace {
 
-std::string SizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+std::string SizeText(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+std::string SizeText(const cv::Mat& m) { return SizeText(m.cols, m.rows); }
+
+/// "CV_8UC3"-style name of an OpenCV type, "empty" for an empty image.
+std::string TypeText(const cv::Mat& m) { return m.empty() ? "empty" : cv::typeToString(m.type()); }
+
+std::string Number(double x) {
+  std::string s = std::to_string(x);
+  s.erase(s.find_last_not_of('0') + 1);
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return s;
+}
+
+bool LabelsWallOrObject(const cv::Mat& mask) {
+  for (int v = 0; v < mask.rows; ++v) {
+    const uint8_t* row = mask.ptr<uint8_t>(v);
+    for (int u = 0; u < mask.cols; ++u) {
+      if ((row[u] >= 1 && row[u] <= kNumWallFaces) || row[u] >= kFirstItemId) return true;
+    }
+  }
+  return false;
+}
 
 }  // namespace
 
-void ValidateObservation(const Observation& obs, const std::string& source) {
-  const CameraIntrinsics& k = obs.intrinsics;
-  const std::string expected = std::to_string(k.width) + "x" + std::to_string(k.height);
-  if (obs.depth.empty() || obs.depth.type() != CV_32FC1) {
-    ThrowInputError(source, "depth", obs.depth.empty() ? "empty" : "type " + std::to_string(obs.depth.type()),
-                    "must be a CV_32FC1 image in metres");
+void ValidateObservation(const Observation& observation, const std::string& source) {
+  const CameraIntrinsics& k = observation.intrinsics;
+  if (k.width <= 0 || k.height <= 0) {
+    ThrowInputError(source, "intrinsics", SizeText(k.width, k.height),
+                    "width and height must be > 0");
   }
-  if (obs.depth.cols != k.width || obs.depth.rows != k.height) {
-    ThrowInputError(source, "depth", SizeText(obs.depth), "must match the intrinsics " + expected);
-  }
-  if (obs.mask.empty() || obs.mask.type() != CV_8UC1) {
-    ThrowInputError(source, "mask", obs.mask.empty() ? "missing" : "type " + std::to_string(obs.mask.type()),
-                    "must be an 8-bit single-channel id image");
-  }
-  if (obs.mask.size() != obs.depth.size()) {
-    ThrowInputError(source, "mask", SizeText(obs.mask), "must match the depth image " + SizeText(obs.depth));
-  }
-  for (int v = 0; v < obs.mask.rows; ++v) {
-    const uint8_t* row = obs.mask.ptr<uint8_t>(v);
-    for (int u = 0; u < obs.mask.cols; ++u) {
-      if ((row[u] >= 1 && row[u] <= kNumWallFaces) || row[u] >= kFirstItemId) return;
+  const std::pair<const char*, double> focal[] = {{"intrinsics.fx", k.fx}, {"intrinsics.fy", k.fy}};
+  for (const auto& [field, value] : focal) {
+    if (!(value > 0) || !std::isfinite(value)) {
+      ThrowInputError(source, field, Number(value), "must be finite and > 0");
     }
   }
-  ThrowInputError(source, "mask", "empty", "must label at least one wall or object");
+  if (!std::isfinite(k.cx) || !std::isfinite(k.cy)) {
+    ThrowInputError(source, "intrinsics.cx/cy", Number(k.cx) + "/" + Number(k.cy),
+                    "must be finite");
+  }
+  if (!observation.X_BC.matrix().allFinite()) {
+    ThrowInputError(source, "X_BC", "non-finite", "must be a finite pose");
+  }
+
+  const std::string expected = SizeText(k.width, k.height);
+  const cv::Mat& depth = observation.depth;
+  if (depth.type() != CV_32FC1 || depth.empty()) {
+    ThrowInputError(source, "depth.type", TypeText(depth), "must be CV_32FC1 (metres)");
+  }
+  if (depth.cols != k.width || depth.rows != k.height) {
+    ThrowInputError(source, "depth", SizeText(depth), "must match the intrinsics " + expected);
+  }
+  const cv::Mat& mask = observation.mask;
+  if (mask.type() != CV_8UC1 || mask.empty()) {
+    ThrowInputError(source, "mask.type", TypeText(mask), "must be CV_8UC1 (instance ids)");
+  }
+  if (mask.cols != k.width || mask.rows != k.height) {
+    ThrowInputError(source, "mask", SizeText(mask), "must match the intrinsics " + expected);
+  }
+  if (!LabelsWallOrObject(mask)) {
+    ThrowInputError(source, "mask", "empty", "must label at least one wall or object");
+  }
 }
 
 }  // namespace stowsim::perception

@@ -350,10 +350,16 @@ void Node::WriteStrings(const std::string& name, const std::vector<std::string>&
 }
 
 void Node::WriteCompound(const std::string& name, const CompoundType& type, size_t count,
-                         const void* data) const {
+                         const void* data, const Storage& storage) const {
   const std::string object = Child(name);
   Hid space = Space({count}, object);
   Hid dcpl = CreationList(H5P_DATASET_CREATE, object);
+  if (storage.compress && count > 0) {
+    const hsize_t chunk = count;  // one chunk: a fixed, size-independent layout
+    Check(H5Pset_chunk(dcpl.get(), 1, &chunk), object, "cannot chunk");
+    if (storage.shuffle) Check(H5Pset_shuffle(dcpl.get()), object, "cannot shuffle");
+    Check(H5Pset_deflate(dcpl.get(), storage.gzip_level), object, "gzip is not available");
+  }
   Hid dataset = Check(H5Dcreate2(id_.get(), name.c_str(), type.file(), space.get(), H5P_DEFAULT,
                                  dcpl.get(), H5P_DEFAULT),
                       H5Dclose, object, "cannot be created");

@@ -182,7 +182,7 @@ class Node {
   void WriteStrings(const std::string& name, const std::vector<std::string>& values) const;
   /// A 1-D dataset of `count` structs of a compound type.
   void WriteCompound(const std::string& name, const CompoundType& type, size_t count,
-                     const void* data) const;
+                     const void* data, const Storage& storage = {}) const;
 
   /// The shape of a dataset (empty for a scalar).
   std::vector<hsize_t> Dims(const std::string& name) const;

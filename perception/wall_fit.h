@@ -1,0 +1,88 @@
+#pragma once
+/// @file Fabric-wall deformation correction (paper §3.1, "3D Bin Reconstruction").
+///
+/// Wall points are associated with the five faces of the nominal pod box by
+/// their mask id and checked against the face by normal agreement and signed
+/// distance to the nominal plane; then each face's nominal n x n node grid
+/// (PodGeometry::NominalWall) is displaced along the face normal to fit them.
+///
+/// The model: the fitted wall is the nominal grid's own triangulation with a
+/// displacement x_k per node along the outward normal, linear over each
+/// triangle, so a wall point at in-plane position q predicts
+/// d(q) = sum_k phi_k(q) x_k, phi_k the hat functions of the grid. The fit
+/// minimises a robust (Huber, iteratively reweighted) sum over the face's
+/// points of (d_p - d(q_p))^2 plus a membrane smoothness term
+/// `smoothness * sum over grid edges (x_k - x_l)^2` and a pull toward the
+/// nominal plane for weakly supported nodes; sewn border nodes stay at 0 and so
+/// does every node with no accepted point within `support_radius` node
+/// spacings. Unobserved parts of a wall therefore keep the nominal plane, and
+/// the fit blends into it across the edge of the observed region.
+///
+/// Frames and units: points, normals and meshes in the bin frame B
+/// (DESIGN.md §3), metres. Displacements are signed along
+/// PodGeometry::OutwardNormal (positive = out of the bin).
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/pod_geometry.h"
+#include "perception/backproject.h"
+
+namespace stowsim::perception {
+
+struct WallFitOptions {
+  /// [m] largest |signed distance| of a wall point to its face's nominal plane;
+  /// points beyond it are dropped. > 0.
+  double max_deviation = 0.06;
+  /// Smallest cosine between a point's normal and the face's inward normal;
+  /// points below it are dropped (points without a normal pass). In [-1, 1].
+  /// 0.5 (60 degrees) keeps the flanks of 5 cm bulges and noisy normals.
+  double min_normal_cos = 0.5;
+  /// [node spacings] in-plane radius within which a node needs accepted points
+  /// to count as supported at all; nodes without any stay on the nominal plane. > 0.
+  double support_radius = 1.5;
+  /// Effective number of points (sum of the node's hat-function values over
+  /// the accepted points) from which a node counts as observed and is no
+  /// longer pulled toward the nominal plane. > 0.
+  double min_support = 20;
+  /// Weight of the membrane term, in units of one point's squared residual. >= 0.
+  double smoothness = 2.0;
+  /// Weight of the pull toward the nominal plane of a node with no support,
+  /// falling linearly to 0 at min_support. >= 0.
+  double nominal_pull = 20.0;
+  /// [m] Huber threshold of the robust loss. > 0.
+  double huber_threshold = 0.004;
+  /// Reweighting rounds after the first least-squares solve. >= 0.
+  int robust_iterations = 3;
+};
+
+/// Checks every field (NaN fails every rule). Returns "" when all are valid,
+/// else "<field> = <value>, <rule>" for the first bad one.
+std::string ValidateWallFitOptions(const WallFitOptions& options);
+
+/// The fit of one face, node k at index j * n + i as in NominalWall.
+struct WallFaceFit {
+  TriangleMesh mesh;                  ///< NominalWall(face, n) with displaced vertices
+  std::vector<double> displacement;   ///< [m] along the outward normal, per node
+  std::vector<double> support;        ///< effective points per node (see min_support)
+  std::vector<uint8_t> observed;      ///< 1 where support >= min_support
+  int accepted_points = 0;            ///< points that passed the association checks
+  int rejected_points = 0;            ///< points with this face's id that failed them
+};
+
+/// FitWalls with the per-node details, in WallFace order.
+std::array<WallFaceFit, kNumWallFaces> FitWallsDetailed(const PointCloud& cloud,
+                                                        const PodGeometry& pod, int nodes = 13,
+                                                        const WallFitOptions& options = {});
+
+/// The fitted wall meshes in WallFace order, each with exactly the topology of
+/// pod.NominalWall(face, nodes) so they compare node by node with simulated
+/// walls. Only points whose mask id names a wall face (1..5) are wall points.
+/// Throws std::invalid_argument when nodes < 2 or the options are invalid.
+std::array<TriangleMesh, kNumWallFaces> FitWalls(const PointCloud& cloud, const PodGeometry& pod,
+                                                 int nodes = 13,
+                                                 const WallFitOptions& options = {});
+
+}  // namespace stowsim::perception
