@@ -18,6 +18,7 @@ Command AddGenerateCommand(CLI::App& root);
 Command AddInspectCommand(CLI::App& root);
 Command AddExportEpisodeCommand(CLI::App& root);
 Command AddCostCommand(CLI::App& root);
+Command AddVoxelizeCommand(CLI::App& root);
 
 /// Rendering (llvmpipe) and image processing (OpenCV) thread counts. Outputs
 /// do not depend on it; only speed does.

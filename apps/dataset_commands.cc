@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -14,6 +15,7 @@
 #include "core/errors.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
+#include "generator/perceive.h"
 #include "sim/mesh_io.h"
 #include "sim/scene_config.h"
 #include "sim/scene_io.h"
@@ -100,7 +102,11 @@ Command AddGenerateCommand(CLI::App& root) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->add_flag("--quiet", *quiet, "no progress bar");
-  return {cmd, [opt, shard, quiet] {
+  auto no_perception = std::make_shared<bool>(false);
+  cmd->add_flag("--no-perception", *no_perception,
+                "skip the reconstruction and voxel channels (add them later with `stowsim voxelize`)");
+  return {cmd, [opt, shard, quiet, no_perception] {
+            opt->perceive = !*no_perception;
             if (!shard->empty()) ParseShard(*shard, &opt->only_shard, &opt->shard_count);
             opt->progress = !*quiet;
             SetRenderThreads(1);
@@ -132,7 +138,9 @@ Command AddExportEpisodeCommand(CLI::App& root) {
       "export-episode",
       "Write one episode's images and meshes to a folder for viewing: rgb.png, depth.png,\n"
       "mask.png, scene.json, scene.ply, blade.ply (the executed critical pose), trajectory.csv,\n"
-      "affordances.csv and episode.json.");
+      "affordances.csv and episode.json; for a voxelized dataset also reconstruction.ply\n"
+      "(fitted walls and reconstructed objects) and voxels.png (O_occupy, O_object, O_blade\n"
+      "rows; eight horizontal slices each, seen from above).");
   cmd->add_option("--data", opt->data, "dataset directory")->required();
   cmd->add_option("--episode", opt->episode, "episode index")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
@@ -166,6 +174,19 @@ Command AddExportEpisodeCommand(CLI::App& root) {
                                 {"affordances", ep.affordances.size()},
                                 {"content_hash", ep.content_hash}};
             WriteTextAtomically(opt->out + "/episode.json", j.dump(1) + "\n");
+            if (ep.perception) {
+              const generator::EpisodePerception& p = *ep.perception;
+              std::vector<sim::ColoredMesh> recon;
+              for (int f = 0; f < sim::kNumWallFaces; ++f) {
+                recon.push_back({&p.walls[f], sim::Scene::WallColor(static_cast<sim::WallFace>(f))});
+              }
+              for (const TriangleMesh& m : p.objects) recon.push_back({&m, Eigen::Vector3f(0.6f, 0.6f, 0.6f)});
+              sim::ExportPly(opt->out + "/reconstruction.ply", recon);
+              const cv::Mat voxels = generator::VoxelChannelsImage(p);
+              WriteAtomically(opt->out + "/voxels.png", [&](const std::string& tmp) {
+                if (!cv::imwrite(tmp, voxels)) throw std::runtime_error("cannot write " + tmp);
+              });
+            }
             std::printf(
                 "episode %llu (%s, production C_total %.2f, %zu affordances) written to %s\n",
                 static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
@@ -174,9 +195,50 @@ Command AddExportEpisodeCommand(CLI::App& root) {
           }};
 }
 
+Command AddVoxelizeCommand(CLI::App& root) {
+  struct Options {
+    std::string data;
+    bool force = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = root.add_subcommand(
+      "voxelize",
+      "Add perception to an existing dataset: reconstruct every episode from its stored\n"
+      "observation alone (depth, mask, K, X_BC), store the fitted walls, the object meshes\n"
+      "and the voxel channels (O_occupy, O_object, and O_blade of the executed critical pose).\n"
+      "Each shard is rewritten atomically; shards already voxelized are skipped.");
+  cmd->add_option("--data", opt->data, "dataset directory")->required();
+  cmd->add_flag("--force", opt->force, "redo shards that already have perception");
+  return {cmd, [opt] {
+            const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+            const std::vector<std::string> shards = generator::ListShards(opt->data);
+            if (shards.empty()) ThrowInputError(opt->data, "shards", "none", "no complete shard-*-of-*.h5 in the directory");
+            int done = 0, skipped = 0;
+            for (const std::string& path : shards) {
+              generator::ShardInfo info;
+              std::vector<Episode> episodes = generator::ReadShard(path, &info);
+              bool all = true;
+              for (const Episode& ep : episodes) all = all && ep.perception.has_value();
+              if (all && !opt->force) {
+                ++skipped;
+                continue;
+              }
+              for (Episode& ep : episodes) {
+                ep.perception = generator::Perceive(ep, blade);
+                ep.content_hash = generator::ContentHash(ep);
+              }
+              generator::WriteShard(path, info, episodes);
+              ++done;
+              std::fprintf(stderr, "voxelize: %s (%zu episodes)\n", path.c_str(), episodes.size());
+            }
+            std::printf("%s: voxelized %d shard(s), %d already done\n", opt->data.c_str(), done, skipped);
+            return 0;
+          }};
+}
+
 Command AddCostCommand(CLI::App& root) {
   struct Options {
-    std::string data, scene, pose, strategy = "direct";
+    std::string data, scene, pose, strategy = "direct", against = "true";
     uint64_t episode = 0;
     double extension = 0;
   };
@@ -193,6 +255,11 @@ Command AddCostCommand(CLI::App& root) {
   cmd->add_option("--extension", opt->extension, "blade extension b (m)")->required();
   cmd->add_option("--strategy", opt->strategy,
                   "direct, corner or wall (wall: side margins 5 cm, no reach)")
+      ->capture_default_str();
+  cmd->add_option("--against", opt->against,
+                  "true: the simulator's meshes; reconstructed: the meshes perception built from the "
+                  "single view (the paper's protocol; needs --data on a voxelized dataset)")
+      ->check(CLI::IsMember({"true", "reconstructed"}))
       ->capture_default_str();
   return {
       cmd, [opt] {
@@ -213,11 +280,23 @@ Command AddCostCommand(CLI::App& root) {
                           "must be >= 0");
         }
         const validator::Strategy strategy = ParseStrategy(opt->strategy);
-        sim::Scene scene;
+        std::optional<validator::CostGeometry> geometry;
         if (!opt->scene.empty()) {
-          scene = sim::LoadSceneJson(opt->scene);
+          if (opt->against != "true") {
+            ThrowInputError("command line", "--against", opt->against,
+                            "needs --data (a scene.json holds no reconstruction)");
+          }
+          geometry = validator::CostGeometryFromScene(sim::LoadSceneJson(opt->scene));
         } else if (!opt->data.empty()) {
-          scene = FindEpisode(opt->data, opt->episode).scene;
+          const Episode ep = FindEpisode(opt->data, opt->episode);
+          if (opt->against == "true") {
+            geometry = validator::CostGeometryFromScene(ep.scene);
+          } else if (ep.perception) {
+            geometry = generator::CostGeometryFromPerception(*ep.perception, ep.scene.pod);
+          } else {
+            ThrowInputError(opt->data, "episode " + std::to_string(opt->episode) + ".perception",
+                            "(missing)", "run `stowsim voxelize --data " + opt->data + "` first");
+          }
         } else {
           ThrowInputError("command line", "--data/--scene", "(missing)",
                           "give a dataset and episode, or a scene");
@@ -226,7 +305,7 @@ Command AddCostCommand(CLI::App& root) {
         BladePlacement placement;
         placement.X_BP = PoseFromArray(a);
         placement.extension = opt->extension;
-        const validator::CostField field(validator::CostGeometryFromScene(scene));
+        const validator::CostField field(*geometry);
         std::printf("%s", validator::FormatBreakdown(
                               validator::EvaluateCost(field, blade, placement, strategy), strategy)
                               .c_str());

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   const std::vector<stowsim::apps::Command> commands = {
       stowsim::apps::AddSceneCommand(app),   stowsim::apps::AddGenerateCommand(app),
       stowsim::apps::AddInspectCommand(app), stowsim::apps::AddExportEpisodeCommand(app),
-      stowsim::apps::AddCostCommand(app),
+      stowsim::apps::AddCostCommand(app),          stowsim::apps::AddVoxelizeCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -3,4 +3,4 @@ file(GLOB STOWSIM_GENERATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
      ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 stowsim_module(generator
   SOURCES ${STOWSIM_GENERATOR_SOURCES}
-  DEPS stowsim::core stowsim::sim stowsim::validator stowsim::hdf5 PkgConfig::XXHASH)
+  DEPS stowsim::core stowsim::sim stowsim::perception stowsim::validator stowsim::hdf5 PkgConfig::XXHASH)

@@ -2,6 +2,7 @@
 
 #include "core/rng.h"
 #include "generator/dataset.h"
+#include "generator/perceive.h"
 #include "sim/scene_generator.h"
 #include "sim/scene_io.h"
 #include "validator/scene_geometry.h"
@@ -40,6 +41,7 @@ Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
   ep.production_cost = label.cost;
   ep.affordances = EnumerateAffordances(field, recipe.blade, ep.scene.pod.width,
                                         ep.scene.pod.height, recipe.affordances);
+  if (recipe.perceive) ep.perception = Perceive(ep, recipe.blade);
   ep.content_hash = ContentHash(ep);
   return ep;
 }

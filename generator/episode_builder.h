@@ -17,12 +17,14 @@ struct EpisodeRecipe {
   BladeSpec blade;
   PolicyOptions policy;
   AffordanceOptions affordances;
+  bool perceive = true;  ///< also reconstruct from the observation and voxelize (perception/)
 };
 
 /// Builds episode `index` from `seed`: generates and settles the scene, renders
 /// the (noisy) view with `renderer`, runs the production policy (execution
 /// noise from a stream derived from the seed), enumerates the true affordance
-/// set against the true meshes, and sets the content hash. Deterministic.
+/// set against the true meshes, runs perception on the observation alone
+/// (when recipe.perceive), and sets the content hash. Deterministic.
 Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
                      sim::Renderer* renderer);
 

@@ -169,6 +169,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   EpisodeRecipe recipe;
   recipe.config = &config;
   recipe.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  recipe.perceive = o.perceive;
   fs::create_directories(o.out_dir);
 
   ShardInfo info;

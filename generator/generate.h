@@ -27,6 +27,7 @@ struct GenerateOptions {
   int episodes_per_shard = 50;
   int threads = 1;
   bool progress = true;  ///< progress bar on stderr
+  bool perceive = true;  ///< store perception (reconstruction + voxels) with every episode
 };
 
 /// Aggregates over episodes (what generate prints at the end and inspect prints).

@@ -7,6 +7,9 @@
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
+#include <chrono>
+#include <iostream>
+static double Now(){return std::chrono::duration<double,std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();}
 
 namespace stowsim::perception {
 namespace {
@@ -36,48 +39,43 @@ FaceFrame MakeFrame(const TriangleMesh& nominal, WallFace face, int n) {
   return frame;
 }
 
-/// Barycentric coordinates of q in the grid-unit triangle (a, b, c); false when
-/// q lies outside (with a small tolerance).
-bool Barycentric(const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                 const Eigen::Vector2d& c, Eigen::Vector3d* w) {
+/// Barycentric coordinates of q in the grid-unit triangle (a, b, c).
+Eigen::Vector3d Barycentric(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+                            const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
   const Eigen::Vector2d e0 = b - a, e1 = c - a, e2 = q - a;
   const double den = e0.x() * e1.y() - e1.x() * e0.y();
-  if (std::abs(den) < 1e-12) return false;
+  assert(std::abs(den) > 1e-12);
   const double s = (e2.x() * e1.y() - e1.x() * e2.y()) / den;
   const double t = (e0.x() * e2.y() - e2.x() * e0.y()) / den;
-  *w = Eigen::Vector3d(1 - s - t, s, t);
-  return w->minCoeff() >= -1e-9;
+  return Eigen::Vector3d(1 - s - t, s, t);
 }
 
-Eigen::Vector2d GridPosition(int node, int n) {
-  return Eigen::Vector2d(node % n, node / n);
-}
+Eigen::Vector2d GridPosition(int node, int n) { return Eigen::Vector2d(node % n, node / n); }
 
-/// Locates grid position (x, y) in the nominal triangulation. The triangles of
-/// cell (i, j) are triangles 2 (j (n - 1) + i) and the next (NominalWall order).
+/// Locates grid position (x, y) in the nominal triangulation: of the two
+/// triangles of cell (i, j), triangles 2 (j (n - 1) + i) and the next
+/// (NominalWall order), the one that contains it.
 WallSample Locate(const TriangleMesh& nominal, int n, double x, double y, double d) {
   const int i = std::clamp(static_cast<int>(std::floor(x)), 0, n - 2);
   const int j = std::clamp(static_cast<int>(std::floor(y)), 0, n - 2);
   const Eigen::Vector2d q(x, y);
-  WallSample sample{};
-  sample.d = d;
   const size_t first = 2 * (static_cast<size_t>(j) * (n - 1) + i);
-  for (size_t t = first; t < first + 2; ++t) {
-    const Eigen::Vector3i& tri = nominal.triangles[t];
-    Eigen::Vector3d w;
-    if (Barycentric(q, GridPosition(tri[0], n), GridPosition(tri[1], n), GridPosition(tri[2], n),
-                    &w) ||
-        t == first + 1) {
-      for (int a = 0; a < 3; ++a) {
-        sample.node[a] = tri[a];
-        sample.weight[a] = std::clamp(w[a], 0.0, 1.0);
-      }
-      const double sum = sample.weight[0] + sample.weight[1] + sample.weight[2];
-      for (double& wa : sample.weight) wa /= sum;
-      return sample;
-    }
+  std::array<Eigen::Vector3d, 2> w;
+  for (int t = 0; t < 2; ++t) {
+    const Eigen::Vector3i& tri = nominal.triangles[first + t];
+    w[t] = Barycentric(q, GridPosition(tri[0], n), GridPosition(tri[1], n),
+                       GridPosition(tri[2], n));
   }
-  return sample;  // not reached
+  const int best = w[0].minCoeff() >= w[1].minCoeff() ? 0 : 1;
+  const Eigen::Vector3i& tri = nominal.triangles[first + best];
+  const Eigen::Vector3d clamped = w[best].cwiseMax(0.0);
+  WallSample sample;
+  sample.d = d;
+  for (int a = 0; a < 3; ++a) {
+    sample.node[a] = tri[a];
+    sample.weight[a] = clamped[a] / clamped.sum();
+  }
+  return sample;
 }
 
 bool IsBorder(int node, int n) {
@@ -85,7 +83,7 @@ bool IsBorder(int node, int n) {
   return i == 0 || j == 0 || i == n - 1 || j == n - 1;
 }
 
-WallFaceFit FitFace(WallFace face, const std::vector<WallSample>& samples,
+WallFaceFit FitFace(const std::vector<WallSample>& samples,
                     const std::vector<Eigen::Vector2d>& grid_xy, const TriangleMesh& nominal,
                     const FaceFrame& frame, const WallFitOptions& options) {
   const int n = frame.n;
@@ -95,9 +93,10 @@ WallFaceFit FitFace(WallFace face, const std::vector<WallSample>& samples,
   fit.displacement.assign(nodes, 0.0);
   fit.support.assign(nodes, 0.0);
   fit.observed.assign(nodes, 0);
+  fit.fixed.assign(nodes, 1);
   fit.accepted_points = static_cast<int>(samples.size());
-  (void)face;
 
+  double t00 = Now();
   // Support: hat-function mass per node, and whether any point lies within
   // support_radius node spacings.
   std::vector<int> nearby(nodes, 0);
@@ -116,13 +115,16 @@ WallFaceFit FitFace(WallFace face, const std::vector<WallSample>& samples,
       }
     }
   }
-  for (int k = 0; k < nodes; ++k) fit.observed[k] = fit.support[k] >= options.min_support;
 
+  double ta = Now();
   // Unknowns: interior nodes with support nearby; all others stay at 0.
   std::vector<int> unknown(nodes, -1);
   int m = 0;
   for (int k = 0; k < nodes; ++k) {
-    if (!IsBorder(k, n) && nearby[k]) unknown[k] = m++;
+    if (IsBorder(k, n) || !nearby[k]) continue;
+    unknown[k] = m++;
+    fit.fixed[k] = 0;
+    fit.observed[k] = fit.support[k] >= options.min_support;
   }
   if (m == 0) return fit;
 
@@ -150,6 +152,8 @@ WallFaceFit FitFace(WallFace face, const std::vector<WallSample>& samples,
     prior(unknown[k], unknown[k]) += options.nominal_pull * deficit + 1e-9;
   }
 
+  double tb = Now();
+  double tsolve = 0;
   // Iteratively reweighted least squares with Huber weights.
   Eigen::VectorXd x = Eigen::VectorXd::Zero(m);
   std::vector<double> rho(samples.size(), 1.0);
@@ -181,12 +185,16 @@ WallFaceFit FitFace(WallFace face, const std::vector<WallSample>& samples,
         }
       }
     }
+    double ts = Now();
     x = A.ldlt().solve(b);
+    tsolve += Now() - ts;
   }
 
+  if (getenv("TIMING")) std::cerr << "  support " << ta - t00 << " prior " << tb - ta << " irls " << Now() - tb << " of which solve " << tsolve << " m " << m << "\n";
   for (int k = 0; k < nodes; ++k) {
     if (unknown[k] < 0) continue;
-    fit.displacement[k] = x[unknown[k]];
+    // The data never lie beyond max_deviation; a weakly constrained node may not either.
+    fit.displacement[k] = std::clamp(x[unknown[k]], -options.max_deviation, options.max_deviation);
     fit.mesh.vertices[k] += frame.normal * fit.displacement[k];
   }
   return fit;
@@ -248,6 +256,7 @@ std::array<WallFaceFit, kNumWallFaces> FitWallsDetailed(const PointCloud& cloud,
     frame[f] = MakeFrame(nominal[f], face, n);
   }
 
+  double t0 = Now();
   for (size_t p = 0; p < count; ++p) {
     const int id = cloud.id[p];
     if (id < 1 || id > kNumWallFaces) continue;
@@ -272,12 +281,14 @@ std::array<WallFaceFit, kNumWallFaces> FitWallsDetailed(const PointCloud& cloud,
     grid_xy[f].emplace_back(xc, yc);
   }
 
+  double t1 = Now();
   std::array<WallFaceFit, kNumWallFaces> fits;
   for (int f = 0; f < kNumWallFaces; ++f) {
-    fits[f] = FitFace(static_cast<WallFace>(f), samples[f], grid_xy[f], nominal[f], frame[f],
-                      options);
+    fits[f] = FitFace(samples[f], grid_xy[f], nominal[f], frame[f], options);
     fits[f].rejected_points = rejected[f];
   }
+  double t2 = Now();
+  if (getenv("TIMING")) std::cerr << "assoc " << t1 - t0 << " fit " << t2 - t1 << "\n";
   return fits;
 }
 

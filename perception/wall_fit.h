@@ -38,7 +38,8 @@ struct WallFitOptions {
   double max_deviation = 0.06;
   /// Smallest cosine between a point's normal and the face's inward normal;
   /// points below it are dropped (points without a normal pass). In [-1, 1].
-  /// 0.5 (60 degrees) keeps the flanks of 5 cm bulges and noisy normals.
+  /// 0.5 (60 degrees) keeps the flanks of 5 cm bulges and noisy normals, and
+  /// drops the outside of the fabric where it shows above the opening.
   double min_normal_cos = 0.5;
   /// [node spacings] in-plane radius within which a node needs accepted points
   /// to count as supported at all; nodes without any stay on the nominal plane. > 0.
@@ -47,11 +48,12 @@ struct WallFitOptions {
   /// the accepted points) from which a node counts as observed and is no
   /// longer pulled toward the nominal plane. > 0.
   double min_support = 20;
-  /// Weight of the membrane term, in units of one point's squared residual. >= 0.
-  double smoothness = 2.0;
+  /// Weight of the membrane term, in units of one point's squared residual;
+  /// small, so that wherever points exist they decide. >= 0.
+  double smoothness = 0.3;
   /// Weight of the pull toward the nominal plane of a node with no support,
   /// falling linearly to 0 at min_support. >= 0.
-  double nominal_pull = 20.0;
+  double nominal_pull = 0.25;
   /// [m] Huber threshold of the robust loss. > 0.
   double huber_threshold = 0.004;
   /// Reweighting rounds after the first least-squares solve. >= 0.
@@ -67,7 +69,12 @@ struct WallFaceFit {
   TriangleMesh mesh;                  ///< NominalWall(face, n) with displaced vertices
   std::vector<double> displacement;   ///< [m] along the outward normal, per node
   std::vector<double> support;        ///< effective points per node (see min_support)
-  std::vector<uint8_t> observed;      ///< 1 where support >= min_support
+  /// 1 for an interior node with support >= min_support (the fit there rests
+  /// on its own points); border nodes are never observed.
+  std::vector<uint8_t> observed;
+  /// 1 for a node held on the nominal plane: a border node, or one with no
+  /// accepted point within support_radius node spacings.
+  std::vector<uint8_t> fixed;
   int accepted_points = 0;            ///< points that passed the association checks
   int rejected_points = 0;            ///< points with this face's id that failed them
 };

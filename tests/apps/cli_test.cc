@@ -105,6 +105,31 @@ TEST(CliTest, HelpListsEveryOption) {
   EXPECT_THAT(RunStowsim("--help").out, HasSubstr("scene"));
 }
 
+TEST(CliTest, VoxelizeAddsPerceptionToAnExistingDataset) {
+  const std::string base = ::testing::TempDir() + "/cli_voxelize";
+  std::filesystem::remove_all(base);
+  const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  ASSERT_EQ(RunStowsim("generate --config " + sparse + " --episodes 2 --out " + base + "/data --quiet --no-perception")
+                .exit_code,
+            0);
+  // Without perception, the reconstructed protocol is refused with a hint.
+  const std::string pose = " --pose \"-0.02 0 0.1 1 0 0 0\" --extension 0.2";
+  const Result before = RunStowsim("cost --data " + base + "/data --episode 1 --against reconstructed" + pose);
+  EXPECT_EQ(before.exit_code, 2);
+  EXPECT_THAT(before.err, HasSubstr("stowsim voxelize"));
+  const Result first = RunStowsim("voxelize --data " + base + "/data");
+  ASSERT_EQ(first.exit_code, 0) << first.out;
+  EXPECT_THAT(first.out, HasSubstr("voxelized 1 shard(s), 0 already done"));
+  EXPECT_THAT(RunStowsim("voxelize --data " + base + "/data").out, HasSubstr("voxelized 0 shard(s), 1 already done"));
+  const Result cost = RunStowsim("cost --data " + base + "/data --episode 1 --against reconstructed" + pose);
+  EXPECT_EQ(cost.exit_code, 0) << cost.out;
+  EXPECT_THAT(cost.out, HasSubstr("total"));
+  ASSERT_EQ(RunStowsim("export-episode --data " + base + "/data --episode 1 --out " + base + "/ep1").exit_code, 0);
+  for (const char* file : {"reconstruction.ply", "voxels.png", "blade.ply", "rgb.png", "trajectory.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(base + "/ep1/" + file)) << file;
+  }
+}
+
 TEST(CliTest, KilledGenerateResumesToTheSameDataset) {
   const std::string base = ::testing::TempDir() + "/cli_resume";
   std::filesystem::remove_all(base);

@@ -1,0 +1,68 @@
+#include "generator/perceive.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/voxel_grid.h"
+#include "perception/reconstruct.h"
+#include "perception/voxelize.h"
+
+namespace stowsim::generator {
+
+EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade) {
+  perception::Observation obs;
+  obs.depth = episode.depth;
+  obs.mask = episode.mask;
+  obs.intrinsics = episode.scene.intrinsics;
+  obs.X_BC = episode.scene.X_BC;
+  obs.pod = episode.scene.pod;
+  const perception::Reconstruction recon = perception::Reconstruct(obs);
+  EpisodePerception p;
+  p.walls = recon.walls;
+  p.objects = recon.objects;
+  p.object_ids = recon.object_ids;
+  p.occupy = perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/false);
+  p.object = perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/true);
+  p.blade = perception::VoxelizeBlade(blade, episode.critical().placement);
+  return p;
+}
+
+validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,
+                                                   const sim::PodGeometry& pod) {
+  validator::CostGeometry g;
+  g.walls = perception.walls;
+  g.lip = pod.LipMesh();
+  g.items = perception.objects;
+  g.width = pod.width;
+  g.height = pod.height;
+  g.depth = pod.depth;
+  return g;
+}
+
+cv::Mat VoxelChannelsImage(const EpisodePerception& perception) {
+  constexpr int kScale = 4, kGap = 3, kSlices = 8;
+  const int tile = kVoxels * kScale;
+  cv::Mat out(3 * tile + 2 * kGap, kSlices * tile + (kSlices - 1) * kGap, CV_8UC3, cv::Scalar(90, 90, 90));
+  const std::vector<uint8_t>* channels[3] = {&perception.occupy, &perception.object, &perception.blade};
+  const cv::Scalar colors[3] = {cv::Scalar(200, 200, 200), cv::Scalar(60, 160, 240), cv::Scalar(60, 220, 60)};
+  for (int c = 0; c < 3; ++c) {
+    for (int k = 0; k < kSlices; ++k) {
+      // Horizontal slice iz, seen from above: rows = x (the back wall at the top),
+      // columns = y (the pod's left on the left, as the camera sees it).
+      const int iz = 2 + 4 * k;
+      cv::Mat small(kVoxels, kVoxels, CV_8UC1, cv::Scalar(0));
+      for (int ix = 0; ix < kVoxels; ++ix) {
+        for (int iy = 0; iy < kVoxels; ++iy) {
+          if ((*channels[c])[VoxelIndex(ix, iy, iz)]) small.at<uint8_t>(kVoxels - 1 - ix, kVoxels - 1 - iy) = 255;
+        }
+      }
+      cv::Mat big;
+      cv::resize(small, big, cv::Size(tile, tile), 0, 0, cv::INTER_NEAREST);
+      cv::Mat roi = out(cv::Rect(k * (tile + kGap), c * (tile + kGap), tile, tile));
+      roi.setTo(cv::Scalar(0, 0, 0));
+      roi.setTo(colors[c], big);
+    }
+  }
+  return out;
+}
+
+}  // namespace stowsim::generator

@@ -1,0 +1,29 @@
+#pragma once
+/// @file Perception of an episode: from its stored observation alone (depth,
+/// mask, K, X_BC, the pod's interior box) to fitted walls, reconstructed
+/// objects and the voxel channels; the blade channel of the executed critical
+/// pose is the training target.
+
+#include <opencv2/core.hpp>
+
+#include "core/blade.h"
+#include "generator/episode.h"
+#include "validator/static_cost.h"
+
+namespace stowsim::generator {
+
+/// Runs perception::Reconstruct and voxelizes (core/voxel_grid.h). Never reads
+/// the episode's true meshes. Deterministic.
+EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade);
+
+/// The metric's geometry from the reconstruction (the paper's protocol).
+validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,
+                                                   const sim::PodGeometry& pod);
+
+/// A picture of the voxel channels for people: rows O_occupy, O_object,
+/// O_blade; columns 8 horizontal slices (z index 2, 6, ..., 30) seen from
+/// above (back wall at the top, the pod's left on the left); 4x4 pixels per
+/// voxel. CV_8UC3.
+cv::Mat VoxelChannelsImage(const EpisodePerception& perception);
+
+}  // namespace stowsim::generator

@@ -1,0 +1,223 @@
+// Single-view reconstruction of rendered simulator scenes, measured against the
+// simulator's true meshes in the 32^3 voxel grid, plus marching-cubes basics.
+//
+// What is measured: O_occupy (walls beyond their surfaces, lip, objects) of
+// VoxelizeMeshes(reconstruction) against VoxelizeMeshes(true walls, lip, item
+// meshes), as intersection over union over the voxels whose centre lies inside
+// the nominal pod interior box (x in [0, depth], |y| <= width / 2,
+// z in [0, height]); outside that box both grids are almost all wall, which
+// would inflate the score. Also reported, not asserted: the IoU of O_object over
+// the whole grid. Thresholds (mean over the seeds, default family): >= 0.80
+// noise-free, >= 0.70 with the family's depth noise.
+//
+// STOWSIM_TEST_SEEDS (default 5) and STOWSIM_TEST_SEED_BASE (default 1) set the
+// seeds, so a failure can be replayed.
+#include "perception/reconstruct.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/voxel_grid.h"
+#include "perception/marching_cubes.h"
+#include "perception/voxelize.h"
+#include "sim/scene_config.h"
+#include "sim/scene_generator.h"
+#include "sim/scene_io.h"
+
+namespace stowsim::perception {
+namespace {
+
+int EnvInt(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? std::atoi(v) : fallback;
+}
+
+sim::SceneConfig LoadFamily(const std::string& family) {
+  return sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
+}
+
+Observation MakeObservation(const sim::Scene& scene, const sim::RenderOutput& view) {
+  Observation obs;
+  obs.depth = view.depth;
+  obs.mask = view.mask;
+  obs.intrinsics = scene.intrinsics;
+  obs.X_BC = scene.X_BC;
+  obs.pod = scene.pod;
+  return obs;
+}
+
+/// |a and b| / |a or b| over the voxels where `region` is set (1 when both are empty).
+double IoU(const OccupancyGrid& a, const OccupancyGrid& b, const OccupancyGrid& region) {
+  int inter = 0, uni = 0;
+  for (int i = 0; i < kVoxelCount; ++i) {
+    if (!region[i]) continue;
+    inter += a[i] && b[i];
+    uni += a[i] || b[i];
+  }
+  return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
+}
+
+OccupancyGrid InteriorRegion(const PodGeometry& pod) {
+  OccupancyGrid region(kVoxelCount, 0);
+  for (int ix = 0; ix < kVoxels; ++ix) {
+    for (int iy = 0; iy < kVoxels; ++iy) {
+      for (int iz = 0; iz < kVoxels; ++iz) {
+        const Eigen::Vector3d c = VoxelCenter(ix, iy, iz);
+        region[VoxelIndex(ix, iy, iz)] = c.x() >= 0 && c.x() <= pod.depth &&
+                                         std::abs(c.y()) <= pod.width / 2 && c.z() >= 0 &&
+                                         c.z() <= pod.height;
+      }
+    }
+  }
+  return region;
+}
+
+struct SceneScore {
+  double occupy_iou = 0;  ///< O_occupy inside the interior box
+  double object_iou = 0;  ///< O_object over the whole grid
+  bool closed = true;     ///< every object mesh closed and consistently oriented
+  int objects = 0;
+};
+
+SceneScore Score(const sim::Scene& scene, const Reconstruction& rec) {
+  std::vector<TriangleMesh> items;
+  for (const sim::SceneItem& item : scene.items) items.push_back(item.MeshInB());
+  const OccupancyGrid truth = VoxelizeMeshes(scene.walls, scene.lip, items, false);
+  const OccupancyGrid truth_objects = VoxelizeMeshes(scene.walls, scene.lip, items, true);
+  const OccupancyGrid ours = VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false);
+  const OccupancyGrid ours_objects = VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true);
+  SceneScore s;
+  s.occupy_iou = IoU(ours, truth, InteriorRegion(scene.pod));
+  s.object_iou = IoU(ours_objects, truth_objects, OccupancyGrid(kVoxelCount, 1));
+  for (const TriangleMesh& m : rec.objects) s.closed &= IsClosedOriented(m);
+  s.objects = static_cast<int>(rec.objects.size());
+  return s;
+}
+
+struct FamilyScore {
+  double occupy_clean = 0, occupy_noisy = 0, object_clean = 0, object_noisy = 0;
+  bool closed = true;
+  int scenes = 0;
+};
+
+FamilyScore ScoreFamily(const std::string& family, sim::Renderer* renderer) {
+  const sim::SceneConfig config = LoadFamily(family);
+  const int seeds = std::max(1, EnvInt("STOWSIM_TEST_SEEDS", 5));
+  const int base = EnvInt("STOWSIM_TEST_SEED_BASE", 1);
+  FamilyScore f;
+  for (int s = 0; s < seeds; ++s) {
+    const sim::Scene scene = sim::GenerateScene(config, base + s);
+    for (const bool noisy : {false, true}) {
+      const sim::RenderOutput view = sim::RenderScene(scene, renderer, config.depth_noise, noisy);
+      const SceneScore score = Score(scene, Reconstruct(MakeObservation(scene, view)));
+      (noisy ? f.occupy_noisy : f.occupy_clean) += score.occupy_iou / seeds;
+      (noisy ? f.object_noisy : f.object_clean) += score.object_iou / seeds;
+      f.closed &= score.closed;
+    }
+  }
+  f.scenes = seeds;
+  return f;
+}
+
+TEST(ReconstructTest, DefaultFamilyOccupancyIoUMeetsThresholds) {
+  sim::Renderer renderer(640, 480);
+  const FamilyScore f = ScoreFamily("default", &renderer);
+  std::printf("default: O_occupy IoU (interior) %.3f noise-free, %.3f noisy over %d seeds\n",
+              f.occupy_clean, f.occupy_noisy, f.scenes);
+  EXPECT_GE(f.occupy_clean, 0.80);
+  EXPECT_GE(f.occupy_noisy, 0.70);
+  EXPECT_TRUE(f.closed);
+}
+
+TEST(ReconstructTest, PrintsIoUTableByFamily) {
+  sim::Renderer renderer(640, 480);
+  std::printf("%-13s %8s %8s %8s %8s\n", "family", "occ", "occ+n", "obj", "obj+n");
+  for (const char* family : {"default", "sparse", "high_clutter", "deformed", "test_shift"}) {
+    const FamilyScore f = ScoreFamily(family, &renderer);
+    std::printf("%-13s %8.3f %8.3f %8.3f %8.3f\n", family, f.occupy_clean, f.occupy_noisy,
+                f.object_clean, f.object_noisy);
+    EXPECT_TRUE(f.closed) << family;
+    // Far below the default thresholds: only catches a reconstruction that fails outright.
+    EXPECT_GT(f.occupy_clean, 0.4) << family;
+  }
+}
+
+TEST(ReconstructTest, ObjectMeshesAreClosedAndOutwardWound) {
+  const sim::SceneConfig config = LoadFamily("default");
+  const sim::Scene scene = sim::GenerateScene(config, 3);
+  sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
+  const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, true);
+  const Reconstruction rec = Reconstruct(MakeObservation(scene, view));
+  ASSERT_FALSE(rec.objects.empty());
+  ASSERT_EQ(rec.objects.size(), rec.object_ids.size());
+  for (size_t i = 0; i < rec.objects.size(); ++i) {
+    EXPECT_TRUE(IsClosedOriented(rec.objects[i])) << "object id " << rec.object_ids[i];
+    EXPECT_GT(rec.objects[i].Volume(), 0) << "object id " << rec.object_ids[i];
+    EXPECT_GE(rec.object_ids[i], kFirstItemId);
+  }
+  for (int f = 0; f < kNumWallFaces; ++f) {
+    EXPECT_EQ(rec.walls[f].vertices.size(), 13u * 13u) << WallFaceName(static_cast<WallFace>(f));
+  }
+  EXPECT_NEAR(rec.lip.Volume(), scene.pod.LipMesh().Volume(), 1e-12);
+}
+
+/// A sphere's signed distance on a grid.
+ScalarGrid SphereGrid(const Eigen::Vector3d& centre, double radius, double spacing, int n) {
+  ScalarGrid g;
+  g.Reset(centre - Eigen::Vector3d::Constant(spacing * (n - 1) / 2.0), spacing,
+          Eigen::Vector3i::Constant(n), 0.0f);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      for (int k = 0; k < n; ++k) {
+        g.values[g.Index(i, j, k)] = static_cast<float>((g.Position(i, j, k) - centre).norm() - radius);
+      }
+    }
+  }
+  return g;
+}
+
+TEST(MarchingCubesTest, SphereIsClosedOutwardAndHasTheRightVolume) {
+  const double r = 0.03;
+  const TriangleMesh m = MarchingCubes(SphereGrid(Eigen::Vector3d(0.1, 0, 0.05), r, 0.002, 40));
+  ASSERT_TRUE(IsClosedOriented(m));
+  const double exact = 4.0 / 3.0 * M_PI * r * r * r;
+  EXPECT_NEAR(m.Volume(), exact, 0.02 * exact);  // positive: wound outward
+}
+
+TEST(MarchingCubesTest, SurfaceTouchingTheGridBorderIsStillClosed) {
+  // The sphere pokes out of the grid on every side: the virtual padding closes it.
+  const TriangleMesh m = MarchingCubes(SphereGrid(Eigen::Vector3d::Zero(), 0.02, 0.002, 16));
+  EXPECT_TRUE(IsClosedOriented(m));
+  EXPECT_GT(m.Volume(), 0);
+}
+
+TEST(MarchingCubesTest, RandomFieldsGiveClosedOrientedMeshes) {
+  // Every one of the 256 cases and every ambiguous face turns up in random fields.
+  uint64_t state = 12345;
+  const auto next = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<float>((state >> 33) % 2001) / 1000.0f - 1.0f;
+  };
+  for (int trial = 0; trial < 20; ++trial) {
+    ScalarGrid g;
+    g.Reset(Eigen::Vector3d::Zero(), 0.01, Eigen::Vector3i(7, 8, 9), 0.0f);
+    for (float& v : g.values) v = next();
+    const TriangleMesh m = MarchingCubes(g);
+    EXPECT_TRUE(IsClosedOriented(m)) << "trial " << trial;
+  }
+}
+
+TEST(MarchingCubesTest, EmptyAndAllOutsideGridsGiveNoTriangles) {
+  ScalarGrid g;
+  EXPECT_TRUE(MarchingCubes(g).triangles.empty());
+  g.Reset(Eigen::Vector3d::Zero(), 0.01, Eigen::Vector3i(4, 4, 4), 1.0f);
+  EXPECT_TRUE(MarchingCubes(g).triangles.empty());
+}
+
+}  // namespace
+}  // namespace stowsim::perception
