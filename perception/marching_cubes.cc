@@ -1,10 +1,10 @@
 #include "perception/marching_cubes.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
-#include <array>
 #include <unordered_map>
 
 #include "perception/internal/p2_mc_tables.h"
@@ -55,15 +55,14 @@ TriangleMesh MarchingCubes(const ScalarGrid& grid, float iso) {
   std::array<std::array<int, 2>, 12> edge_corners;
   for (int e = 0; e < 12; ++e) edge_corners[e] = internal::CubeEdgeCorners(e);
 
-  // One vertex per crossed grid edge, keyed by (lower sample, axis).
-  std::unordered_map<int64_t, int> vertex_of_edge;
-  vertex_of_edge.reserve(4096);
+  // One vertex per crossed grid edge: vertex_of_edge[3 * lower sample + axis].
+  std::vector<int> vertex_of_edge(3 * f.size(), -1);
   const auto edge_vertex = [&](int base, int e) {
     const int a = base + corner_offset[edge_corners[e][0]];
     const int b = base + corner_offset[edge_corners[e][1]];
-    const int64_t key = static_cast<int64_t>(a) * 3 + e / 4;
-    const auto [it, inserted] = vertex_of_edge.emplace(key, static_cast<int>(mesh.vertices.size()));
-    if (inserted) {
+    int& slot = vertex_of_edge[3 * static_cast<size_t>(a) + e / 4];
+    if (slot < 0) {
+      slot = static_cast<int>(mesh.vertices.size());
       const float fa = f[a], fb = f[b];
       double t = (iso - fa) / static_cast<double>(fb - fa);
       t = std::clamp(t, 1e-3, 1.0 - 1e-3);
@@ -72,7 +71,7 @@ TriangleMesh MarchingCubes(const ScalarGrid& grid, float iso) {
       p[e / 4] += t;
       mesh.vertices.push_back(grid.origin + grid.spacing * p);
     }
-    return it->second;
+    return slot;
   };
 
   for (int i = 0; i + 1 < px; ++i) {

@@ -2,10 +2,24 @@
 
 #include "perception/backproject.h"
 #include "perception/marching_cubes.h"
-#include "perception/wall_fit.h"
 #include "perception/tsdf.h"
+#include "perception/wall_fit.h"
 
 namespace stowsim::perception {
+
+TsdfOptions ReconstructOptions::Fusion() const {
+  TsdfOptions o;
+  o.voxel = voxel;
+  o.truncation = truncation;
+  o.max_depth_extent = max_depth_extent;
+  o.front_extent = front_extent;
+  o.top_fraction = top_fraction;
+  o.dense_coverage_lo = dense_coverage_lo;
+  o.dense_coverage_hi = dense_coverage_hi;
+  o.fill_passes = fill_passes;
+  o.min_object_pixels = min_object_pixels;
+  return o;
+}
 
 Reconstruction Reconstruct(const Observation& observation, const ReconstructOptions& options) {
   Reconstruction out;
@@ -13,13 +27,7 @@ Reconstruction Reconstruct(const Observation& observation, const ReconstructOpti
   out.walls = FitWalls(cloud, observation.pod, options.wall_nodes);
   out.lip = observation.pod.LipMesh();
 
-  TsdfOptions tsdf;
-  tsdf.voxel = options.voxel;
-  tsdf.truncation = options.truncation;
-  tsdf.max_depth_extent = options.max_depth_extent;
-  tsdf.fill_passes = options.fill_passes;
-  tsdf.min_object_pixels = options.min_object_pixels;
-  const ObjectFusion fusion(observation, cloud, out.walls, tsdf);
+  const ObjectFusion fusion(observation, cloud, out.walls, options.Fusion());
   for (const int id : fusion.object_ids()) {
     TriangleMesh mesh = MarchingCubes(fusion.Fuse(id));
     if (mesh.triangles.empty()) continue;

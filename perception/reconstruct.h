@@ -12,6 +12,7 @@
 #include "core/geometry.h"
 #include "core/pod_geometry.h"
 #include "perception/observation.h"
+#include "perception/tsdf.h"
 
 namespace stowsim::perception {
 
@@ -29,12 +30,18 @@ struct Reconstruction {
 struct ReconstructOptions {
   double voxel = 0.004;       ///< per-object TSDF grid spacing (m)
   double truncation = 0.012;  ///< TSDF truncation (m)
-  int wall_nodes = 13;        ///< nodes along each side of a wall grid
-  /// Completion reaches at most this far behind an object's observed surface
-  /// along the camera ray (m).
-  double max_depth_extent = 0.15;
-  int fill_passes = 3;         ///< 3x3 passes filling depth dropouts from same-id pixels
-  int min_object_pixels = 30;  ///< smaller objects are skipped
+  int wall_nodes = 13;        ///< nodes along each side of a fitted wall grid
+  // Completion by carving (perception/tsdf.h, TsdfOptions has the details).
+  double max_depth_extent = 0.30;   ///< m behind the observed surface, at most
+  double front_extent = 0.05;       ///< m behind near-vertical faces of objects with no top seen
+  double top_fraction = 0.03;       ///< fraction of upward points for "top seen"
+  double dense_coverage_lo = 0.72;  ///< clutter where ray completion starts ...
+  double dense_coverage_hi = 0.85;  ///< ... and reaches max_depth_extent
+  int fill_passes = 3;              ///< 3x3 passes filling depth dropouts from same-id pixels
+  int min_object_pixels = 30;       ///< objects with fewer points are skipped
+
+  /// The fusion part of these options.
+  TsdfOptions Fusion() const;
 };
 
 /// Reconstructs the scene of `observation`: BackProject() the view, fit the

@@ -41,7 +41,7 @@ std::string Text(double value) {
 }
 
 bool HasPngSignature(const std::string& path) {
-  static constexpr std::array<unsigned char, 8> kSignature = {0x89, 'P', 'N', 'G',
+  static constexpr std::array<unsigned char, 8> kSignature = {0x89, 'P',  'N',  'G',
                                                               '\r', '\n', 0x1a, '\n'};
   std::ifstream in(path, std::ios::binary);
   std::array<char, 8> head{};

@@ -13,18 +13,68 @@ namespace {
 
 constexpr float kNoHeight = -std::numeric_limits<float>::infinity();
 
-/// An object's back-projected points (B) and their bounds.
+/// An object's back-projected points (B), their bounds, and how many face up.
 struct ObjectPoints {
   std::vector<Eigen::Vector3f> p_B;
   Eigen::AlignedBox3d bounds;
+  int up_points = 0;
 };
 
-/// Per-grid index limits along one axis, from the walls bounding that axis:
-/// sample idx[axis] is inside iff lo[t] <= idx[axis] <= hi[t], t indexing the
-/// two other axes (u, v) = ((axis + 1) % 3, (axis + 2) % 3) as t = iu * n[v] + iv.
+/// Per-grid index limits along one axis from the walls across that axis:
+/// sample idx[axis] is inside iff lo[t] <= idx[axis] <= hi[t], where t =
+/// iu * n[v] + iv over the other two axes (u, v) = ((axis + 1) % 3, (axis + 2) % 3).
 struct AxisLimits {
   std::vector<int> lo, hi;
 };
+
+/// The highest point per column of the grid's (x, y) cells over the convex hull
+/// of the columns holding points; hull columns without points take the top of
+/// their neighbours (spread outward from the observed ones). kNoHeight outside.
+std::vector<float> FootprintTops(const ObjectPoints& object, const ScalarGrid& grid) {
+  const int nx = grid.size.x(), ny = grid.size.y();
+  const double h = grid.spacing;
+  std::vector<float> top(static_cast<size_t>(nx) * ny, kNoHeight);
+  for (const Eigen::Vector3f& p : object.p_B) {
+    const int ix = static_cast<int>(std::lround((p.x() - grid.origin.x()) / h));
+    const int iy = static_cast<int>(std::lround((p.y() - grid.origin.y()) / h));
+    if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
+    float& t = top[ix * ny + iy];
+    t = std::max(t, p.z());
+  }
+  std::vector<cv::Point> cells;
+  for (int ix = 0; ix < nx; ++ix) {
+    for (int iy = 0; iy < ny; ++iy) {
+      if (top[ix * ny + iy] != kNoHeight) cells.emplace_back(iy, ix);
+    }
+  }
+  if (cells.empty()) return top;
+  std::vector<cv::Point> hull;
+  cv::convexHull(cells, hull);
+  cv::Mat in_hull(nx, ny, CV_8U, cv::Scalar(0));
+  cv::fillConvexPoly(in_hull, hull, cv::Scalar(1));
+  std::vector<float> next;
+  for (int pass = 0; pass < nx + ny; ++pass) {
+    bool missing = false;
+    next = top;
+    for (int ix = 0; ix < nx; ++ix) {
+      const uint8_t* row = in_hull.ptr<uint8_t>(ix);
+      for (int iy = 0; iy < ny; ++iy) {
+        if (!row[iy] || top[ix * ny + iy] != kNoHeight) continue;
+        float best = kNoHeight;
+        for (int jx = std::max(0, ix - 1); jx <= std::min(nx - 1, ix + 1); ++jx) {
+          for (int jy = std::max(0, iy - 1); jy <= std::min(ny - 1, iy + 1); ++jy) {
+            best = std::max(best, top[jx * ny + jy]);
+          }
+        }
+        next[ix * ny + iy] = best;
+        missing |= best == kNoHeight;
+      }
+    }
+    top.swap(next);
+    if (!missing) break;
+  }
+  return top;
+}
 
 }  // namespace
 
@@ -32,13 +82,13 @@ struct ObjectFusion::Impl {
   TsdfOptions options;
   int width = 0, height = 0;
   double fx = 0, fy = 0, cx = 0, cy = 0;
-  Eigen::Isometry3d X_CB;
-  std::vector<float> depth;  ///< row-major, 0 = no return
-  std::vector<uint8_t> ids;  ///< row-major instance ids
-  std::vector<uint8_t> front;  ///< 1 where the surface normal is near horizontal
-  std::array<int, 256> up_points{};
+  Eigen::Isometry3d X_BC, X_CB;
+  std::vector<float> depth;      ///< row-major, 0 = no return
+  std::vector<uint8_t> ids;      ///< row-major instance ids
+  std::vector<uint8_t> upright;  ///< 1 where the surface normal is near horizontal
   internal::WallFields walls;
   Eigen::AlignedBox3d bin;  ///< bounds of the wall surfaces
+  double coverage = 0;
   std::vector<int> object_ids;
   std::array<ObjectPoints, 256> objects;
 
@@ -58,6 +108,7 @@ ObjectFusion::ObjectFusion(const Observation& observation, const PointCloud& clo
   m.fy = k.fy;
   m.cx = k.cx;
   m.cy = k.cy;
+  m.X_BC = observation.X_BC;
   m.X_CB = observation.X_BC.inverse();
   m.walls = internal::MakeWallFields(walls);
   for (const TriangleMesh& w : walls) m.bin.extend(w.Bounds());
@@ -66,6 +117,7 @@ ObjectFusion::ObjectFusion(const Observation& observation, const PointCloud& clo
   m.depth.resize(n);
   m.ids.resize(n);
   std::vector<int> holes;
+  std::array<int, 256> pixels{};
   for (int v = 0; v < m.height; ++v) {
     const float* d = observation.depth.ptr<float>(v);
     const uint8_t* id = observation.mask.ptr<uint8_t>(v);
@@ -74,9 +126,18 @@ ObjectFusion::ObjectFusion(const Observation& observation, const PointCloud& clo
       const bool valid = std::isfinite(d[u]) && d[u] > 0;
       m.depth[i] = valid ? d[u] : 0.0f;
       m.ids[i] = id[u];
+      ++pixels[id[u]];
       if (!valid && id[u] != kMaskBackground) holes.push_back(i);
     }
   }
+  int object_pixels = 0;
+  for (int id = kFirstItemId; id < 256; ++id) object_pixels += pixels[id];
+  const int far_pixels =
+      pixels[WallMaskId(WallFace::kBottom)] + pixels[WallMaskId(WallFace::kBack)];
+  m.coverage = object_pixels + far_pixels > 0
+                   ? static_cast<double>(object_pixels) / (object_pixels + far_pixels)
+                   : 0.0;
+
   // Fill dropouts from valid same-id neighbours (Jacobi passes over the holes).
   std::vector<float> filled;
   for (int pass = 0; pass < options.fill_passes && !holes.empty(); ++pass) {
@@ -85,10 +146,8 @@ ObjectFusion::ObjectFusion(const Observation& observation, const PointCloud& clo
       const int i = holes[h], u = i % m.width, v = i / m.width;
       float sum = 0;
       int count = 0;
-      for (int dv = -1; dv <= 1; ++dv) {
-        for (int du = -1; du <= 1; ++du) {
-          const int uu = u + du, vv = v + dv;
-          if (uu < 0 || vv < 0 || uu >= m.width || vv >= m.height) continue;
+      for (int vv = std::max(0, v - 1); vv <= std::min(m.height - 1, v + 1); ++vv) {
+        for (int uu = std::max(0, u - 1); uu <= std::min(m.width - 1, u + 1); ++uu) {
           const int j = vv * m.width + uu;
           if (m.ids[j] == m.ids[i] && m.depth[j] > 0) {
             sum += m.depth[j];
@@ -109,32 +168,33 @@ ObjectFusion::ObjectFusion(const Observation& observation, const PointCloud& clo
     holes.resize(keep);
   }
 
-  // Object points, from the back-projected cloud.
+  // Object points and surface orientations, from the back-projected cloud.
+  const int min_points = std::max(1, options.min_object_pixels);
   std::array<int, 256> counts{};
   for (size_t i = 0; i < cloud.size(); ++i) ++counts[cloud.id[i]];
   for (int id = kFirstItemId; id < 256; ++id) {
-    if (counts[id] >= std::max(1, options.min_object_pixels)) {
-      m.object_ids.push_back(id);
-      m.objects[id].p_B.reserve(counts[id]);
-    }
+    if (counts[id] < min_points) continue;
+    m.object_ids.push_back(id);
+    m.objects[id].p_B.reserve(counts[id]);
   }
-  m.front.assign(n, 0);
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d& nb = cloud.n_B[i];
-    if (nb.squaredNorm() > 0.5 && std::abs(nb.z()) < 0.5) m.front[cloud.pixel[i]] = 1;
-    if (nb.z() > 0.7) ++m.up_points[cloud.id[i]];
-  }
+  m.upright.assign(n, 0);
   for (size_t i = 0; i < cloud.size(); ++i) {
     const int id = cloud.id[i];
-    if (id < kFirstItemId || counts[id] < std::max(1, options.min_object_pixels)) continue;
-    m.objects[id].p_B.push_back(cloud.p_B[i].cast<float>());
-    m.objects[id].bounds.extend(cloud.p_B[i]);
+    if (id < kFirstItemId || counts[id] < min_points) continue;
+    ObjectPoints& object = m.objects[id];
+    object.p_B.push_back(cloud.p_B[i].cast<float>());
+    object.bounds.extend(cloud.p_B[i]);
+    const Eigen::Vector3d& normal = cloud.n_B[i];
+    if (normal.z() > 0.7) ++object.up_points;
+    if (normal.squaredNorm() > 0.5 && std::abs(normal.z()) < 0.5) m.upright[cloud.pixel[i]] = 1;
   }
 }
 
 ObjectFusion::~ObjectFusion() = default;
 
 const std::vector<int>& ObjectFusion::object_ids() const { return impl_->object_ids; }
+
+double ObjectFusion::coverage() const { return impl_->coverage; }
 
 AxisLimits ObjectFusion::Impl::Limits(int axis, const ScalarGrid& grid) const {
   const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
@@ -144,10 +204,13 @@ AxisLimits ObjectFusion::Impl::Limits(int axis, const ScalarGrid& grid) const {
   limits.hi.assign(static_cast<size_t>(nu) * nv, grid.size[axis] - 1);
   for (const internal::WallField& wall : walls) {
     if (wall.empty() || wall.axis() != axis) continue;
+    // Skip a wall that no sample of the grid can be beyond.
+    const double first = grid.origin[axis], last = first + (grid.size[axis] - 1) * grid.spacing;
+    if (wall.outward() > 0 ? last <= wall.inner() : first >= wall.inner()) continue;
     for (int iu = 0; iu < nu; ++iu) {
       for (int iv = 0; iv < nv; ++iv) {
-        const double h = wall.Height(grid.origin[ua] + iu * grid.spacing,
-                                     grid.origin[va] + iv * grid.spacing);
+        const double h =
+            wall.Height(grid.origin[ua] + iu * grid.spacing, grid.origin[va] + iv * grid.spacing);
         const double f = (h - grid.origin[axis]) / grid.spacing;
         const int t = iu * nv + iv;
         if (wall.outward() > 0) {
@@ -165,68 +228,41 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
   const Impl& m = *impl_;
   const TsdfOptions& o = m.options;
   ScalarGrid grid;
-  if (id < 0 || id > 255 || m.objects[id].p_B.empty()) return grid;
+  if (id < kFirstItemId || id > 255 || m.objects[id].p_B.empty()) return grid;
   const ObjectPoints& object = m.objects[id];
 
-  // The local grid: the points' bounds plus a margin, down to the floor, inside the bin.
+  // How far completion reaches behind the observed surface along the rays.
+  const double dense = std::clamp((m.coverage - o.dense_coverage_lo) /
+                                      std::max(1e-9, o.dense_coverage_hi - o.dense_coverage_lo),
+                                  0.0, 1.0);
+  const double ray_extent = dense * o.max_depth_extent;
+  const bool top_seen = object.up_points >= o.top_fraction * object.p_B.size();
+  const double front_extent = top_seen ? 0.0 : std::max(o.front_extent, ray_extent);
+  const double reach = std::max(ray_extent, front_extent);
+
+  // The local grid: the points' bounds plus a margin, pushed back along the
+  // camera rays by the completion's reach, down to the floor, inside the bin.
   const double h = o.voxel;
-  const double margin = o.truncation + 2 * h;
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(o.truncation + 2 * h);
+  Eigen::AlignedBox3d box(object.bounds.min() - margin, object.bounds.max() + margin);
+  if (reach > 0) {
+    const Eigen::Vector3d camera = m.X_BC.translation();
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+      const double depth = std::max(1e-3, (m.X_CB * p).z());
+      box.extend(p + (p - camera) * (reach / depth));
+    }
+  }
   const Eigen::Vector3d pad = Eigen::Vector3d::Constant(h);
-  Eigen::Vector3d lo = object.bounds.min() - Eigen::Vector3d::Constant(margin);
-  Eigen::Vector3d hi = object.bounds.max() + Eigen::Vector3d::Constant(margin);
+  Eigen::Vector3d lo = box.min().cwiseMax(m.bin.min() - pad);
+  const Eigen::Vector3d hi = box.max().cwiseMin(m.bin.max() + pad);
   lo.z() = m.bin.min().z() - h;
-  lo = lo.cwiseMax(m.bin.min() - pad);
-  hi = hi.cwiseMin(m.bin.max() + pad);
   if ((hi.array() <= lo.array()).any()) return grid;
   const Eigen::Vector3i n = ((hi - lo) / h).array().ceil().cast<int>() + 1;
   grid.Reset(lo, h, n, 1.0f);
   const int nx = n.x(), ny = n.y(), nz = n.z();
 
-  // The footprint seen from above: the convex hull of the columns holding
-  // points; each column's top is its highest point, spread into empty hull
-  // columns from their neighbours.
-  std::vector<float> top(static_cast<size_t>(nx) * ny, kNoHeight);
-  for (const Eigen::Vector3f& p : object.p_B) {
-    const int ix = static_cast<int>(std::lround((p.x() - lo.x()) / h));
-    const int iy = static_cast<int>(std::lround((p.y() - lo.y()) / h));
-    if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
-    float& t = top[ix * ny + iy];
-    t = std::max(t, p.z());
-  }
-  {
-    std::vector<cv::Point> cells;
-    for (int ix = 0; ix < nx; ++ix) {
-      for (int iy = 0; iy < ny; ++iy) {
-        if (top[ix * ny + iy] != kNoHeight) cells.emplace_back(iy, ix);
-      }
-    }
-    cv::Mat hull_mask(nx, ny, CV_8U, cv::Scalar(0));
-    std::vector<cv::Point> hull;
-    cv::convexHull(cells, hull);
-    cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
-    for (int pass = 0; pass < nx + ny; ++pass) {
-      bool missing = false;
-      std::vector<float> next = top;
-      for (int ix = 0; ix < nx; ++ix) {
-        const uint8_t* in_hull = hull_mask.ptr<uint8_t>(ix);
-        for (int iy = 0; iy < ny; ++iy) {
-          if (!in_hull[iy] || top[ix * ny + iy] != kNoHeight) continue;
-          float best = kNoHeight;
-          for (int dx = -1; dx <= 1; ++dx) {
-            for (int dy = -1; dy <= 1; ++dy) {
-              const int jx = ix + dx, jy = iy + dy;
-              if (jx >= 0 && jy >= 0 && jx < nx && jy < ny) best = std::max(best, top[jx * ny + jy]);
-            }
-          }
-          next[ix * ny + iy] = best;
-          missing |= best == kNoHeight;
-        }
-      }
-      top.swap(next);
-      if (!missing) break;
-    }
-  }
-
+  const std::vector<float> top = FootprintTops(object, grid);
   const AxisLimits lx = m.Limits(0, grid), ly = m.Limits(1, grid), lz = m.Limits(2, grid);
 
   // p_C of sample (ix, iy, iz) = c0 + ix dx + iy dy + iz dz.
@@ -236,24 +272,22 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
   const Eigen::Vector3f dy = (h * R.col(1)).cast<float>();
   const Eigen::Vector3f dz = (h * R.col(2)).cast<float>();
   const float fx = static_cast<float>(m.fx), fy = static_cast<float>(m.fy);
+  // +0.5: truncating fu >= 0 then rounds to the nearest pixel centre.
   const float cx = static_cast<float>(m.cx) + 0.5f, cy = static_cast<float>(m.cy) + 0.5f;
+  const float width = static_cast<float>(m.width), height = static_cast<float>(m.height);
   const float inv_trunc = static_cast<float>(1.0 / o.truncation);
   const float max_extent = static_cast<float>(o.max_depth_extent);
-  const float w = static_cast<float>(m.width), hgt = static_cast<float>(m.height);
+  const float ray_ext = static_cast<float>(ray_extent);
+  const float front_ext = static_cast<float>(front_extent);
   const uint8_t self = static_cast<uint8_t>(id);
 
-  static const float exp_ray = getenv("EXP_RAY") ? atof(getenv("EXP_RAY")) : 0;
-  static const float exp_front = getenv("EXP_FRONT") ? atof(getenv("EXP_FRONT")) : 0;
-  static const float exp_upfrac = getenv("EXP_UPFRAC") ? atof(getenv("EXP_UPFRAC")) : 0.03;
-  const float front_ext = m.up_points[id] < exp_upfrac * object.p_B.size() ? exp_front : 0.0f;
-  static const double exp_bottom = getenv("EXP_BOTTOM") ? atof(getenv("EXP_BOTTOM")) : -1;
-  const int region_bottom = exp_bottom < 0 ? 0 : static_cast<int>(std::floor((object.bounds.min().z() - exp_bottom - lo.z()) / h));
   for (int ix = 0; ix < nx; ++ix) {
     for (int iy = 0; iy < ny; ++iy) {
       const int column = ix * ny + iy;
       const int z0 = std::max(0, lz.lo[column]);
       const int z1 = std::min(nz - 1, lz.hi[column]);
       const float top_z = top[column];
+      // Samples iz <= region_top are under the object's footprint.
       const int region_top =
           top_z == kNoHeight ? -1 : static_cast<int>(std::floor((top_z - lo.z()) / h));
       const Eigen::Vector3f pc = c0 + static_cast<float>(ix) * dx + static_cast<float>(iy) * dy;
@@ -261,27 +295,33 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
       for (int iz = z0; iz <= z1; ++iz) {
         const int ty = iz * nx + ix, tx = iy * nz + iz;
         if (iy < ly.lo[ty] || iy > ly.hi[ty] || ix < lx.lo[tx] || ix > lx.hi[tx]) continue;
-        const bool in_region = iz <= region_top && iz >= region_bottom;
+        const bool in_region = iz <= region_top;
         const Eigen::Vector3f p = pc + static_cast<float>(iz) * dz;
-        float value = in_region ? -1.0f : 1.0f;  // unknown: the completion decides
+        float value = in_region ? -1.0f : 1.0f;  // unseen: the completion region decides
         if (p.z() > 1e-4f) {
           const float inv = 1.0f / p.z();
           const float fu = fx * p.x() * inv + cx, fv = fy * p.y() * inv + cy;
-          if (fu >= 0 && fv >= 0 && fu < w && fv < hgt) {
+          if (fu >= 0 && fv >= 0 && fu < width && fv < height) {
             const int pix = static_cast<int>(fv) * m.width + static_cast<int>(fu);
             const float d = m.depth[pix];
             const uint8_t seen = m.ids[pix];
             if (d <= 0) {
-              if (seen == kMaskBackground) value = 1.0f;  // nothing there to the far plane
+              if (seen == kMaskBackground) value = 1.0f;  // the ray met nothing: free
             } else {
               const float sdf = d - p.z();
-              if (sdf >= 0) {
+              if (sdf >= 0) {  // in front of the observed surface: free
                 value = seen == self ? std::min(sdf * inv_trunc, 1.0f) : 1.0f;
-              } else if (seen == self && sdf * inv_trunc > -1.0f) {
-                value = sdf * inv_trunc;
-              } else {
-                value = (in_region && (seen != self || -sdf <= max_extent)) || (seen == self && -sdf <= exp_ray) || (seen == self && m.front[pix] && -sdf <= front_ext) ? -1.0f : 1.0f;
+              } else if (seen == self) {
+                const float behind = -sdf;
+                if (behind * inv_trunc < 1.0f) {
+                  value = sdf * inv_trunc;
+                } else {
+                  const bool inside = (in_region && behind <= max_extent) || behind <= ray_ext ||
+                                      (m.upright[pix] && behind <= front_ext);
+                  value = inside ? -1.0f : 1.0f;
+                }
               }
+              // Behind another element's surface: unseen, value stays the region's.
             }
           }
         }

@@ -86,11 +86,12 @@ void VoxelizeSolidInto(const TriangleMesh& solid, OccupancyGrid* grid) {
     int winding = 0;
     for (; i < crossings.size() && crossings[i].column == column; ++i) {
       winding += crossings[i].delta;
-      if (winding <= 0 || i + 1 >= crossings.size() || crossings[i + 1].column != column) continue;
+      if (winding == 0 || i + 1 >= crossings.size() || crossings[i + 1].column != column) continue;
       // Inside on (z_i, z_{i+1}): set the voxel centres there.
       const double z0 = crossings[i].z, z1 = crossings[i + 1].z;
       const int iz0 = std::max(0, static_cast<int>(std::ceil((z0 - o.z()) / k - 0.5)));
-      const int iz1 = std::min(kVoxels - 1, static_cast<int>(std::ceil((z1 - o.z()) / k - 0.5)) - 1);
+      const int iz1 =
+          std::min(kVoxels - 1, static_cast<int>(std::ceil((z1 - o.z()) / k - 0.5)) - 1);
       for (int iz = iz0; iz <= iz1; ++iz) out[column * kVoxels + iz] = 1;
     }
   }

@@ -47,8 +47,8 @@ void VoxelizeBeyondWallsInto(const std::array<TriangleMesh, kNumWallFaces>& wall
 /// union of VoxelizeBeyondWallsInto(walls), VoxelizeSolid(lip) and
 /// VoxelizeSolid(object) for every closed object mesh (in B).
 OccupancyGrid VoxelizeMeshes(const std::array<TriangleMesh, kNumWallFaces>& walls,
-                            const TriangleMesh& lip, const std::vector<TriangleMesh>& objects,
-                            bool objects_only);
+                             const TriangleMesh& lip, const std::vector<TriangleMesh>& objects,
+                             bool objects_only);
 
 /// O_blade: 1 where the plate B(P, b) intersects the voxel's box
 /// (core PlateIntersectsBox); only voxels within the plate's bounding box are tested.

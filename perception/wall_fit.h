@@ -16,7 +16,14 @@
 /// nominal plane for weakly supported nodes; sewn border nodes stay at 0 and so
 /// does every node with no accepted point within `support_radius` node
 /// spacings. Unobserved parts of a wall therefore keep the nominal plane, and
-/// the fit blends into it across the edge of the observed region.
+/// the fit blends into it across the edge of the observed region. Fitted
+/// displacements are clamped to +-max_deviation.
+///
+/// The association trusts the mask ids: object pixels that a segmenter labels
+/// as wall and that pass the checks (e.g. an item top lying on the floor) pull
+/// the fit toward them where they are all a node sees. With masks from a real
+/// segmenter, clear the wall labels along object outlines first
+/// (GuardWallBoundaries in perception/segmentation.h).
 ///
 /// Frames and units: points, normals and meshes in the bin frame B
 /// (DESIGN.md §3), metres. Displacements are signed along
@@ -66,17 +73,17 @@ std::string ValidateWallFitOptions(const WallFitOptions& options);
 
 /// The fit of one face, node k at index j * n + i as in NominalWall.
 struct WallFaceFit {
-  TriangleMesh mesh;                  ///< NominalWall(face, n) with displaced vertices
-  std::vector<double> displacement;   ///< [m] along the outward normal, per node
-  std::vector<double> support;        ///< effective points per node (see min_support)
+  TriangleMesh mesh;                 ///< NominalWall(face, n) with displaced vertices
+  std::vector<double> displacement;  ///< [m] along the outward normal, per node
+  std::vector<double> support;       ///< effective points per node (see min_support)
   /// 1 for an interior node with support >= min_support (the fit there rests
   /// on its own points); border nodes are never observed.
   std::vector<uint8_t> observed;
   /// 1 for a node held on the nominal plane: a border node, or one with no
   /// accepted point within support_radius node spacings.
   std::vector<uint8_t> fixed;
-  int accepted_points = 0;            ///< points that passed the association checks
-  int rejected_points = 0;            ///< points with this face's id that failed them
+  int accepted_points = 0;  ///< points that passed the association checks
+  int rejected_points = 0;  ///< points with this face's id that failed them
 };
 
 /// FitWalls with the per-node details, in WallFace order.

@@ -7,9 +7,7 @@
 namespace stowsim::perception::internal {
 namespace {
 
-Eigen::Vector3d CornerPosition(int c) {
-  return Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1);
-}
+Eigen::Vector3d CornerPosition(int c) { return Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1); }
 
 /// The edge joining corners a and b (they differ in exactly one bit).
 int EdgeBetween(int a, int b) {
@@ -77,7 +75,8 @@ CubeCase BuildCase(int mask) {
         Eigen::Vector3d in_c = Eigen::Vector3d::Zero(), out_c = Eigen::Vector3d::Zero();
         int n_in = 0;
         for (int k = 0; k < 4; ++k) {
-          if (inside(q[k]) != inside(q[(k + 1) % 4])) found[n++] = EdgeBetween(q[k], q[(k + 1) % 4]);
+          if (inside(q[k]) != inside(q[(k + 1) % 4]))
+            found[n++] = EdgeBetween(q[k], q[(k + 1) % 4]);
           if (inside(q[k])) {
             in_c += CornerPosition(q[k]);
             ++n_in;
@@ -95,7 +94,8 @@ CubeCase BuildCase(int mask) {
         };
         int from = segments[s].e0, to = segments[s].e1;
         // Orient so that, seen from outside the cube, the inside lies to the left.
-        if (normal.cross(mid(to) - mid(from)).dot(segments[s].towards_inside) < 0) std::swap(from, to);
+        if (normal.cross(mid(to) - mid(from)).dot(segments[s].towards_inside) < 0)
+          std::swap(from, to);
         assert(next[from] == -1);
         next[from] = to;
       }
@@ -129,7 +129,8 @@ CubeCase BuildCase(int mask) {
                                             static_cast<int8_t>(c)};
     };
     if (apex >= 0) {
-      for (int k = 1; k + 1 < n; ++k) add(loop[apex], loop[(apex + k + 1) % n], loop[(apex + k) % n]);
+      for (int k = 1; k + 1 < n; ++k)
+        add(loop[apex], loop[(apex + k + 1) % n], loop[(apex + k) % n]);
     } else {
       const int centroid = 12 + out.num_centroids;
       uint16_t edges = 0;

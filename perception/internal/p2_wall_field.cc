@@ -34,8 +34,10 @@ WallField::WallField(const TriangleMesh& wall, int lattice) {
     const Eigen::Vector2d pa(a[ua], a[va]), pb(b[ua], b[va]), pc(c[ua], c[va]);
     const double area = (pb - pa).x() * (pc - pa).y() - (pb - pa).y() * (pc - pa).x();
     if (std::abs(area) < 1e-18) continue;
-    const double umin = std::min({pa.x(), pb.x(), pc.x()}), umax = std::max({pa.x(), pb.x(), pc.x()});
-    const double vmin = std::min({pa.y(), pb.y(), pc.y()}), vmax = std::max({pa.y(), pb.y(), pc.y()});
+    const double umin = std::min({pa.x(), pb.x(), pc.x()}),
+                 umax = std::max({pa.x(), pb.x(), pc.x()});
+    const double vmin = std::min({pa.y(), pb.y(), pc.y()}),
+                 vmax = std::max({pa.y(), pb.y(), pc.y()});
     const int iu0 = std::max(0, static_cast<int>(std::floor((umin - u0_) / du_)));
     const int iu1 = std::min(nu_ - 1, static_cast<int>(std::ceil((umax - u0_) / du_)));
     const int iv0 = std::max(0, static_cast<int>(std::floor((vmin - v0_) / dv_)));

@@ -116,14 +116,14 @@ TEST_P(BackProjectSceneTest, NoiseFreePointsLieOnTheSurfaceTheirIdNames) {
     error.push_back(DistanceToMesh(cloud.p_B[p], *mesh));
   }
   const double median = Quantile(error, 0.5);
-  const double beyond_5mm = static_cast<double>(std::count_if(
-                                error.begin(), error.end(), [](double e) { return e > 0.005; })) /
+  const double beyond_5mm = static_cast<double>(std::count_if(error.begin(), error.end(),
+                                                              [](double e) { return e > 0.005; })) /
                             error.size();
   RecordProperty("median_error_m", std::to_string(median));
   RecordProperty("fraction_beyond_5mm", std::to_string(beyond_5mm));
   std::cout << GetParam() << ": " << error.size() << " points, median " << median * 1e3
-            << " mm, p95 " << Quantile(error, 0.95) * 1e3 << " mm, beyond 5 mm "
-            << beyond_5mm * 100 << " %\n";
+            << " mm, p95 " << Quantile(error, 0.95) * 1e3 << " mm, beyond 5 mm " << beyond_5mm * 100
+            << " %\n";
   EXPECT_LE(median, 0.002);
   EXPECT_LE(beyond_5mm, 0.05);
 }
@@ -218,8 +218,8 @@ TEST(BackProjectTest, TakesAFewMilliseconds) {
   for (int i = 0; i < 10; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     const PointCloud cloud = BackProject(obs);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ASSERT_GT(cloud.size(), 0u);
   }
   std::sort(ms.begin(), ms.end());

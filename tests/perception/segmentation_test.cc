@@ -315,8 +315,9 @@ TEST(LoadMaskImageTest, RefusesUnreadableFilesAndUnusedIds) {
   cv::Mat m(6, 8, CV_8U, cv::Scalar(1));
   m.at<uint8_t>(2, 5) = 8;
   ASSERT_TRUE(cv::imwrite(odd, m));
-  EXPECT_EQ(LoadError(odd, k), odd + ": mask(5, 2) = 8, must be 0 (background), 1..5 (walls), "
-                                     "6 (lip) or >= 10 (objects)");
+  EXPECT_EQ(LoadError(odd, k), odd +
+                                   ": mask(5, 2) = 8, must be 0 (background), 1..5 (walls), "
+                                   "6 (lip) or >= 10 (objects)");
 }
 
 }  // namespace

@@ -133,10 +133,10 @@ NodeErrors FitFamily(const std::string& family, bool noisy, const MaskNoise& mas
   std::cout << family << (noisy ? ", depth noise" : ", noise-free")
             << (mask_noise.boundary_px > 0 ? ", mask noise" : "")
             << (guard_px > 0 ? ", guard " + std::to_string(guard_px) + " px" : "") << ", "
-            << all.fit.size()
-            << " observed nodes over " << std::size(kSeeds) << " scenes:\n  fit     "
-            << Summary(all.fit) << ", within 5 mm " << 100 * FractionWithin(all.fit, 0.005)
-            << " %\n  nominal " << Summary(all.nominal) << "\n";
+            << all.fit.size() << " observed nodes over " << std::size(kSeeds)
+            << " scenes:\n  fit     " << Summary(all.fit) << ", within 5 mm "
+            << 100 * FractionWithin(all.fit, 0.005) << " %\n  nominal " << Summary(all.nominal)
+            << "\n";
   return all;
 }
 
@@ -335,13 +335,13 @@ TEST(FitWallsSceneTest, TakesAFewMilliseconds) {
   for (int i = 0; i < 10; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto walls = FitWalls(cloud, r.scene.pod, n);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ASSERT_EQ(walls[0].vertices.size(), static_cast<size_t>(n * n));
   }
   std::sort(ms.begin(), ms.end());
-  std::cout << "FitWalls (" << cloud.size() << " points, " << n << "x" << n
-            << " nodes): min " << ms.front() << " ms, median " << ms[ms.size() / 2] << " ms\n";
+  std::cout << "FitWalls (" << cloud.size() << " points, " << n << "x" << n << " nodes): min "
+            << ms.front() << " ms, median " << ms[ms.size() / 2] << " ms\n";
   RecordProperty("median_ms", std::to_string(ms[ms.size() / 2]));
 }
 
@@ -398,9 +398,8 @@ TEST(FitWallsTest, RecoversAPiecewiseLinearWallExactly) {
   const PodGeometry pod = Pod();
   const int n = 13;
   const TriangleMesh truth = BulgedBackWall(pod, n);
-  const PointCloud cloud = SampleWall(truth, WallFace::kBack, n, 6, [](double, double) {
-    return true;
-  });
+  const PointCloud cloud =
+      SampleWall(truth, WallFace::kBack, n, 6, [](double, double) { return true; });
   const auto fits = FitWallsDetailed(cloud, pod, n);
   const WallFaceFit& back = fits[static_cast<int>(WallFace::kBack)];
   double worst = 0;
@@ -415,9 +414,8 @@ TEST(FitWallsTest, KeepsTheNominalTopology) {
   const PodGeometry pod = Pod();
   for (const int n : {2, 7, 13, 15}) {
     const TriangleMesh truth = BulgedBackWall(pod, n);
-    const auto walls =
-        FitWalls(SampleWall(truth, WallFace::kBack, n, 3, [](double, double) { return true; }),
-                 pod, n);
+    const auto walls = FitWalls(
+        SampleWall(truth, WallFace::kBack, n, 3, [](double, double) { return true; }), pod, n);
     for (int f = 0; f < kNumWallFaces; ++f) {
       const TriangleMesh nominal = pod.NominalWall(static_cast<WallFace>(f), n);
       EXPECT_EQ(walls[f].triangles, nominal.triangles) << "n = " << n;
