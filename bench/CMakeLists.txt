@@ -15,3 +15,9 @@ target_compile_definitions(validator_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJEC
 stowsim_target_options(validator_bench)
 target_include_directories(scene_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_include_directories(validator_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(perception_bench perception_bench.cc)
+target_link_libraries(perception_bench PRIVATE stowsim::perception stowsim::sim)
+target_compile_definitions(perception_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+target_include_directories(perception_bench PRIVATE ${PROJECT_SOURCE_DIR})
+stowsim_target_options(perception_bench)

@@ -375,8 +375,8 @@ void WriteEpisode(const Node& episodes, const StoredEpisode& s, const std::strin
     const Node recon_walls = p.CreateGroup("walls");
     recon_walls.WriteArray("nodes", {sim::kNumWallFaces, s.recon_nodes_per_face, 3}, s.recon_wall_nodes.data());
     const Node objects = p.CreateGroup("objects");
-    objects.WriteArray("vertices", {s.recon_vertices.size() / 3, 3}, s.recon_vertices.data());
-    objects.WriteArray("triangles", {s.recon_triangles.size() / 3, 3}, s.recon_triangles.data());
+    objects.WriteArray("vertices", {s.recon_vertices.size() / 3, 3}, s.recon_vertices.data(), kTableStorage);
+    objects.WriteArray("triangles", {s.recon_triangles.size() / 3, 3}, s.recon_triangles.data(), kTableStorage);
     objects.WriteArray("vertex_count", {s.recon_vertex_count.size()}, s.recon_vertex_count.data());
     objects.WriteArray("triangle_count", {s.recon_triangle_count.size()}, s.recon_triangle_count.data());
     objects.WriteArray("id", {s.recon_object_id.size()}, s.recon_object_id.data());

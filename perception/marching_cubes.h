@@ -37,13 +37,16 @@ struct ScalarGrid {
 
 /// The surface {f = iso} of `grid`, inside where f < iso. Vertices lie on grid
 /// edges (linear interpolation, kept a hair away from the samples so no
-/// triangle degenerates to a point) and are shared between neighbouring cubes.
-/// Ambiguous faces separate the inside samples. An empty or all-outside grid
-/// gives an empty mesh.
+/// triangle degenerates to a point) and are shared between neighbouring cubes;
+/// a cube whose surface loop has no fan free of chords across an ambiguous face
+/// adds one vertex at the loop's centroid (internal/p2_mc_tables.h). Ambiguous
+/// faces separate the inside samples. An empty or all-outside grid gives an
+/// empty mesh.
 TriangleMesh MarchingCubes(const ScalarGrid& grid, float iso = 0.0f);
 
 /// Whether every undirected edge of `mesh` is used by exactly two triangles, once
-/// in each direction (closed and consistently oriented).
+/// in each direction (closed and consistently oriented). False for a mesh
+/// without triangles or with a degenerate (repeated-index) triangle.
 bool IsClosedOriented(const TriangleMesh& mesh);
 
 }  // namespace stowsim::perception
