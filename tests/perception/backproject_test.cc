@@ -2,6 +2,8 @@
 // element their mask id names, normals face the camera, and malformed
 // observations are refused with messages that name the field and the rule.
 #include "perception/backproject.h"
+#include "tests/perception/testing/rendered_scene.h"
+#include "tests/testing/closest_point.h"
 
 #include <algorithm>
 #include <chrono>
@@ -22,56 +24,12 @@
 namespace stowsim::perception {
 namespace {
 
+using stowsim::testing::ClosestOnTriangle;
+using testing::MakeObservation;
+using testing::Render;
+using testing::RenderedScene;
+
 using ::testing::HasSubstr;
-
-/// A generated scene and its rendered view.
-struct RenderedScene {
-  sim::Scene scene;
-  sim::RenderOutput view;
-};
-
-RenderedScene Render(const std::string& family, uint64_t seed, bool noisy) {
-  const sim::SceneConfig config =
-      sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
-  RenderedScene out{sim::GenerateScene(config, seed), {}};
-  sim::Renderer renderer(out.scene.intrinsics.width, out.scene.intrinsics.height);
-  out.view = sim::RenderScene(out.scene, &renderer, config.depth_noise, noisy);
-  return out;
-}
-
-Observation MakeObservation(const RenderedScene& r) {
-  Observation obs;
-  obs.depth = r.view.depth;
-  obs.mask = r.view.mask;
-  obs.intrinsics = r.scene.intrinsics;
-  obs.X_BC = r.scene.X_BC;
-  obs.pod = r.scene.pod;
-  return obs;
-}
-
-/// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection §5.1.5).
-Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  }
-  const double denom = 1 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
 
 double DistanceToMesh(const Eigen::Vector3d& p, const TriangleMesh& mesh) {
   double best = std::numeric_limits<double>::infinity();

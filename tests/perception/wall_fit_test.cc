@@ -8,6 +8,7 @@
 // nominal plane's error at the same nodes is the baseline to beat. The scene
 // statistics are printed so that a change in accuracy shows in the log.
 #include "perception/wall_fit.h"
+#include "tests/perception/testing/rendered_scene.h"
 
 #include <algorithm>
 #include <chrono>
@@ -28,31 +29,11 @@
 namespace stowsim::perception {
 namespace {
 
+using testing::MakeObservation;
+using testing::Render;
+using testing::RenderedScene;
+
 using ::testing::HasSubstr;
-
-struct RenderedScene {
-  sim::Scene scene;
-  sim::RenderOutput view;
-};
-
-RenderedScene Render(const std::string& family, uint64_t seed, bool noisy) {
-  const sim::SceneConfig config =
-      sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
-  RenderedScene out{sim::GenerateScene(config, seed), {}};
-  sim::Renderer renderer(out.scene.intrinsics.width, out.scene.intrinsics.height);
-  out.view = sim::RenderScene(out.scene, &renderer, config.depth_noise, noisy);
-  return out;
-}
-
-Observation MakeObservation(const RenderedScene& r) {
-  Observation obs;
-  obs.depth = r.view.depth;
-  obs.mask = r.view.mask;
-  obs.intrinsics = r.scene.intrinsics;
-  obs.X_BC = r.scene.X_BC;
-  obs.pod = r.scene.pod;
-  return obs;
-}
 
 int GridSize(const TriangleMesh& wall) {
   return static_cast<int>(std::lround(std::sqrt(static_cast<double>(wall.vertices.size()))));

@@ -1,0 +1,41 @@
+#pragma once
+/// @file Test support: a simulator scene rendered to the Observation that
+/// perception works from (the simulator only produces the input here).
+
+#include <cstdint>
+#include <string>
+
+#include "perception/observation.h"
+#include "sim/renderer.h"
+#include "sim/scene_config.h"
+#include "sim/scene_generator.h"
+#include "sim/scene_io.h"
+
+namespace stowsim::perception::testing {
+
+/// A generated scene and its rendered view.
+struct RenderedScene {
+  sim::Scene scene;
+  sim::RenderOutput view;
+};
+
+inline RenderedScene Render(const std::string& family, uint64_t seed, bool noisy) {
+  const sim::SceneConfig config =
+      sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
+  RenderedScene out{sim::GenerateScene(config, seed), {}};
+  sim::Renderer renderer(out.scene.intrinsics.width, out.scene.intrinsics.height);
+  out.view = sim::RenderScene(out.scene, &renderer, config.depth_noise, noisy);
+  return out;
+}
+
+inline Observation MakeObservation(const RenderedScene& r) {
+  Observation obs;
+  obs.depth = r.view.depth;
+  obs.mask = r.view.mask;
+  obs.intrinsics = r.scene.intrinsics;
+  obs.X_BC = r.scene.X_BC;
+  obs.pod = r.scene.pod;
+  return obs;
+}
+
+}  // namespace stowsim::perception::testing
