@@ -83,7 +83,8 @@ Command AddGenerateCommand(CLI::App& root) {
       "generate",
       "Generate labelled episodes into HDF5 shards (docs/dataset.md).\n"
       "Each episode: a settled scene, its noisy RGB-D view and mask, the production policy's\n"
-      "strategy and trajectory, and the true affordance set. Complete shards are skipped on a\n"
+      "strategy and trajectory, the true affordance set and (unless --no-perception) the\n"
+      "reconstruction and voxel channels made from the view alone. Complete shards are skipped on a\n"
       "rerun, so a killed run resumes where it stopped. The same options give byte-identical\n"
       "shards, whatever --threads is.");
   cmd->add_option("--config", opt->config_path, "scene family YAML")->capture_default_str();
