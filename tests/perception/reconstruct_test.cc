@@ -19,6 +19,7 @@
 // STOWSIM_TEST_SEEDS (default 5) and STOWSIM_TEST_SEED_BASE (default 1) set the
 // seeds, so a failure can be replayed.
 #include "perception/reconstruct.h"
+#include "tests/perception/testing/rendered_scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -52,15 +53,7 @@ sim::SceneConfig LoadFamily(const std::string& family) {
   return sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
 }
 
-Observation MakeObservation(const sim::Scene& scene, const sim::RenderOutput& view) {
-  Observation obs;
-  obs.depth = view.depth;
-  obs.mask = view.mask;
-  obs.intrinsics = scene.intrinsics;
-  obs.X_BC = scene.X_BC;
-  obs.pod = scene.pod;
-  return obs;
-}
+using testing::MakeObservation;
 
 /// |a and b| / |a or b| over the voxels where `region` is set (1 when both are empty).
 double IoU(const OccupancyGrid& a, const OccupancyGrid& b, const OccupancyGrid& region) {

@@ -28,14 +28,18 @@ inline RenderedScene Render(const std::string& family, uint64_t seed, bool noisy
   return out;
 }
 
-inline Observation MakeObservation(const RenderedScene& r) {
+inline Observation MakeObservation(const sim::Scene& scene, const sim::RenderOutput& view) {
   Observation obs;
-  obs.depth = r.view.depth;
-  obs.mask = r.view.mask;
-  obs.intrinsics = r.scene.intrinsics;
-  obs.X_BC = r.scene.X_BC;
-  obs.pod = r.scene.pod;
+  obs.depth = view.depth;
+  obs.mask = view.mask;
+  obs.intrinsics = scene.intrinsics;
+  obs.X_BC = scene.X_BC;
+  obs.pod = scene.pod;
   return obs;
+}
+
+inline Observation MakeObservation(const RenderedScene& r) {
+  return MakeObservation(r.scene, r.view);
 }
 
 }  // namespace stowsim::perception::testing
