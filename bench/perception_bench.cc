@@ -2,9 +2,9 @@
 // (back-projection, wall fit, per-object TSDF fusion and carving, marching
 // cubes) plus voxelization of O_occupy and O_object, on ONE core
 // (cv::setNumThreads(1)), over default scenes with the depth-noise model; and
-// the reconstruction quality by family: IoU of O_occupy inside the pod
-// interior box (the metric of tests/perception/reconstruct_test.cc) and of
-// O_object over the whole grid, noise-free and noisy, against the simulator's
+// the reconstruction quality by family (the metrics of
+// tests/perception/reconstruct_test.cc): IoU of O_occupy over the whole grid
+// and inside the pod interior box only, and of O_object over the whole grid, noise-free and noisy, against the simulator's
 // true meshes. One JSON object per result (DESIGN.md §8); timings are the
 // minimum over repetitions per scene, reported as min and median over scenes.
 //
@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
   if (!iou) return 0;
   for (const char* family : {"default", "sparse", "high_clutter", "deformed", "test_shift"}) {
     const sim::SceneConfig config = Family(family);
-    double occupy[2] = {0, 0}, object[2] = {0, 0};
+    double channel[2] = {0, 0}, occupy[2] = {0, 0}, object[2] = {0, 0};
     for (int s = 0; s < seeds; ++s) {
       const sim::Scene scene = sim::GenerateScene(config, 1 + s);
       std::vector<stowsim::TriangleMesh> items;
@@ -191,14 +191,19 @@ int main(int argc, char** argv) {
         const sim::RenderOutput view =
             sim::RenderScene(scene, &renderer, config.depth_noise, noisy);
         const p::Reconstruction rec = p::Reconstruct(MakeObservation(scene, view));
-        occupy[noisy] +=
-            IoU(p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false), truth, interior) / seeds;
+        const OccupancyGrid ours = p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false);
+        channel[noisy] += IoU(ours, truth, all) / seeds;
+        occupy[noisy] += IoU(ours, truth, interior) / seeds;
         object[noisy] +=
             IoU(p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true), truth_objects, all) /
             seeds;
       }
     }
     for (const int noisy : {0, 1}) {
+      std::printf(
+          "{\"name\": \"occupy_iou_grid\", \"value\": %.4f, \"unit\": \"IoU\", \"conditions\": "
+          "{\"family\": \"%s\", \"seeds\": %d, \"noisy\": %s}}\n",
+          channel[noisy], family, seeds, noisy ? "true" : "false");
       std::printf(
           "{\"name\": \"occupy_iou_interior\", \"value\": %.4f, \"unit\": \"IoU\", \"conditions\": "
           "{\"family\": \"%s\", \"seeds\": %d, \"noisy\": %s}}\n",

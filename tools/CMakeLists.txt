@@ -7,3 +7,7 @@ stowsim_target_options(settle_probe)
 add_executable(policy_probe policy_probe.cc)
 target_link_libraries(policy_probe PRIVATE stowsim::generator)
 stowsim_target_options(policy_probe)
+# iou_probe: where the reconstruction's occupancy misses and false hits are.
+add_executable(iou_probe iou_probe.cc)
+target_link_libraries(iou_probe PRIVATE stowsim::perception stowsim::sim)
+stowsim_target_options(iou_probe)
