@@ -23,7 +23,7 @@ set(STOWSIM_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(core)
 add_subdirectory(sim)
 # validator/ and generator/ join the build once their CMakeLists exist.
-foreach(module perception validator generator)
+foreach(module perception validator generator model)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

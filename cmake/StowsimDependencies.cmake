@@ -43,3 +43,12 @@ target_link_libraries(stowsim_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
 target_compile_definitions(stowsim_hdf5 INTERFACE ${HDF5_C_DEFINITIONS})
 add_library(stowsim::hdf5 ALIAS stowsim_hdf5)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+
+# libtorch (Debian libtorch-dev, CPU) for model/. Its headers are included as
+# SYSTEM so that -Werror does not trip on them; only model/ and the programs
+# that use it link stowsim::torch.
+find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
+add_library(stowsim_torch INTERFACE)
+target_include_directories(stowsim_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(stowsim_torch INTERFACE ${TORCH_LIBRARIES})
+add_library(stowsim::torch ALIAS stowsim_torch)

@@ -1,6 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(sim)
-foreach(module perception validator generator)
+foreach(module perception validator generator model)
   if(TARGET stowsim_${module} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,161 @@
+// VulcanVoxel speed on this machine: forward ms at batch 1, pose extraction ms,
+// training samples/s at batch 32, each for the oneDNN-direct path (ConvPath::kOneDnn)
+// and for the straightforward torch path (ConvPath::kReference, the default: at::conv3d and
+// at::conv_transpose3d, what torch::nn::Conv3d / ConvTranspose3d call) in the
+// same run, same weights, plus their ratio. One JSON object per result
+// (DESIGN.md §8); timings are min and median of several repetitions.
+//   build/bench/model_bench [--threads 2] [--repeats 20] [--train-steps 3] [--no-train]
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/blade.h"
+#include "core/rng.h"
+#include "model/batch.h"
+#include "model/loss.h"
+#include "model/pose_extraction.h"
+#include "model/vulcan_voxel.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using stowsim::model::ConvPath;
+
+/// Wall-clock min and median, and the median process CPU time (all threads):
+/// on a shared, overloaded machine the CPU time is the steadier number.
+struct Timing {
+  double min, median, cpu_median;
+};
+
+double CpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+}
+
+Timing Time(int repeats, const std::function<void()>& f) {
+  f();  // warm-up (oneDNN primitive creation, allocator)
+  std::vector<double> ms, cpu;
+  for (int i = 0; i < repeats; ++i) {
+    const double cpu_start = CpuMs();
+    const auto start = Clock::now();
+    f();
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    cpu.push_back(CpuMs() - cpu_start);
+  }
+  std::sort(ms.begin(), ms.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {ms.front(), ms[ms.size() / 2], cpu[cpu.size() / 2]};
+}
+
+void Print(const std::string& name, double value, const std::string& unit, const std::string& conditions) {
+  std::printf("{\"name\": \"%s\", \"value\": %.4g, \"unit\": \"%s\", \"conditions\": {%s}}\n",
+              name.c_str(), value, unit.c_str(), conditions.c_str());
+  std::fflush(stdout);
+}
+
+/// A synthetic scene: a floor, a few boxes and one plate, as a VoxelSample.
+stowsim::model::VoxelSample Scene(uint64_t seed) {
+  using namespace stowsim;
+  Rng rng(seed);
+  model::VoxelSample s;
+  s.occupy.assign(kVoxelCount, 0);
+  s.object.assign(kVoxelCount, 0);
+  s.blade.assign(kVoxelCount, 0);
+  for (int ix = 0; ix < kVoxels; ++ix)
+    for (int iy = 0; iy < kVoxels; ++iy) s.occupy[VoxelIndex(ix, iy, 0)] = 1;
+  for (int b = 0; b < 4; ++b) {
+    const int x0 = rng.UniformInt(0, 24), y0 = rng.UniformInt(0, 24), z1 = rng.UniformInt(3, 12);
+    for (int ix = x0; ix < x0 + 8; ++ix)
+      for (int iy = y0; iy < y0 + 8; ++iy)
+        for (int iz = 1; iz < z1; ++iz) s.occupy[VoxelIndex(ix, iy, iz)] = s.object[VoxelIndex(ix, iy, iz)] = 1;
+  }
+  const BladePlacement p = StraightPlacement(model::kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.05, 0.2),
+                                             rng.Uniform(0, 3.14), rng.Uniform(0.1, 0.28));
+  for (int v : model::StraightPlateFootprint(BladeSpec{}, p)) s.blade[v] = 1;
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int threads = 2, repeats = 20, train_steps = 3;
+  bool skip_train = false;
+  for (int i = 1; i < argc; ++i) if (!std::strcmp(argv[i], "--no-train")) skip_train = true;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--train-steps")) train_steps = std::atoi(argv[i + 1]);
+  }
+  torch::set_num_threads(threads);
+  const std::string cond = "\"threads\": " + std::to_string(threads) + ", \"torch\": \"" +
+                           TORCH_VERSION + "\", \"repeats\": " + std::to_string(repeats);
+  stowsim::model::VulcanVoxel net(1);
+  net->eval();
+
+  // Forward, batch 1.
+  const stowsim::model::Batch one =
+      stowsim::model::MakeBatch({Scene(7)}, {stowsim::model::SampleAugment{stowsim::model::kBladeOnly, false}});
+  double forward_median[2] = {0, 0};
+  for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
+    torch::NoGradGuard no_grad;
+    const Timing t = Time(repeats,
+                          [&] { net->forward(one.input, path); });
+    const std::string name = path == ConvPath::kOneDnn ? "forward_ms_batch1_onednn" : "forward_ms_batch1_reference";
+    Print(name + "_min", t.min, "ms", cond);
+    Print(name + "_median", t.median, "ms", cond);
+    Print(name + "_cpu_median", t.cpu_median, "ms", cond + ", \"clock\": \"process cpu\"");
+    forward_median[path == ConvPath::kOneDnn ? 0 : 1] = t.median;
+  }
+  Print("forward_speedup_onednn_vs_reference", forward_median[1] / forward_median[0], "x", cond + ", \"stat\": \"median\"");
+
+  // Pose extraction on a predicted-looking Ô: the plate at 0.9, a blurred halo at 0.3.
+  {
+    const stowsim::model::VoxelSample s = Scene(11);
+    std::vector<float> o(stowsim::kVoxelCount, 0.02f);
+    for (int v = 0; v < stowsim::kVoxelCount; ++v) {
+      if (s.blade[v]) o[v] = 0.9f;
+      else if (v + 32 < stowsim::kVoxelCount && s.blade[v + 32]) o[v] = 0.3f;
+    }
+    const Timing t = Time(repeats * 5, [&] { stowsim::model::ExtractPoses(o, stowsim::BladeSpec{}); });
+    Print("extraction_ms_min", t.min, "ms", cond + ", \"k\": 5, \"candidates\": 100");
+    Print("extraction_ms_median", t.median, "ms", cond + ", \"k\": 5, \"candidates\": 100");
+    Print("extraction_ms_cpu_median", t.cpu_median, "ms", cond + ", \"clock\": \"process cpu\"");
+  }
+
+  // Training, batch 32, Adam.
+  if (skip_train) return 0;
+  double train_rate[2] = {0, 0};
+  for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
+    stowsim::model::VulcanVoxel tnet(2);
+    torch::optim::Adam adam(tnet->parameters(), torch::optim::AdamOptions(1e-4));
+    std::vector<stowsim::model::VoxelSample> samples;
+    std::vector<stowsim::model::SampleAugment> augment;
+    stowsim::Rng rng(5);
+    for (int i = 0; i < 32; ++i) {
+      samples.push_back(Scene(100 + i));
+      augment.push_back(stowsim::model::DrawAugment(&rng));
+    }
+    const stowsim::model::Batch b = stowsim::model::MakeBatch(samples, augment);
+    const int steps = train_steps;
+    const Timing t = Time(steps, [&] {
+      adam.zero_grad();
+      const torch::Tensor loss = stowsim::model::MaskedLoss(tnet->forward(b.input, path), b.target, b.mask);
+      loss.backward();
+      adam.step();
+    });
+    const std::string name = path == ConvPath::kOneDnn ? "train_samples_per_s_onednn" : "train_samples_per_s_reference";
+    train_rate[path == ConvPath::kOneDnn ? 0 : 1] = 32 * 1000.0 / t.median;
+    Print(name + "_cpu", 32 * 1000.0 / t.cpu_median, "samples/cpu-s", cond + ", \"clock\": \"process cpu\"");
+    Print(name, train_rate[path == ConvPath::kOneDnn ? 0 : 1], "samples/s",
+          cond + ", \"batch\": 32, \"steps\": " + std::to_string(steps) + ", \"stat\": \"median step\"");
+  }
+  Print("train_speedup_onednn_vs_reference", train_rate[0] / train_rate[1], "x", cond + ", \"batch\": 32");
+  return 0;
+}

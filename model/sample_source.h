@@ -1,0 +1,50 @@
+#pragma once
+/// @file What the trainer reads: the three occupancy channels of one episode.
+///
+/// model/ never reads HDF5 (DESIGN.md §2); the apps layer implements
+/// SampleSource over generator/dataset.h and the tests over synthetic scenes.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace stowsim::model {
+
+/// The occupancy channels of one episode: kVoxelCount bytes each (0 or 1) in
+/// VoxelIndex order ([x][y][z], core/voxel_grid.h), in the bin frame B.
+struct VoxelSample {
+  uint64_t episode = 0;      ///< dataset index
+  std::string content_hash;  ///< the episode's content hash ("" if unknown)
+  std::vector<uint8_t> occupy, object, blade;
+};
+
+/// A random-access list of samples. Get() may be slow (a file read) and is
+/// called from the trainer's loader thread only, one call at a time.
+class SampleSource {
+ public:
+  virtual ~SampleSource() = default;
+  virtual size_t size() const = 0;
+  /// The dataset index of sample i, cheap (used for the train/validation split).
+  virtual uint64_t episode(size_t i) const = 0;
+  /// Samples with the same block are stored together (one shard); the trainer
+  /// visits the blocks in a shuffled order and the samples of a block together,
+  /// so a source that caches one block reads each block once per epoch.
+  virtual size_t block(size_t /*i*/) const { return 0; }
+  /// Sample i. Throws InputError on unreadable or malformed data.
+  virtual VoxelSample Get(size_t i) const = 0;
+};
+
+/// A SampleSource over samples held in memory (tests, small data sets).
+class MemorySampleSource : public SampleSource {
+ public:
+  explicit MemorySampleSource(std::vector<VoxelSample> samples) : samples_(std::move(samples)) {}
+  size_t size() const override { return samples_.size(); }
+  uint64_t episode(size_t i) const override { return samples_.at(i).episode; }
+  VoxelSample Get(size_t i) const override { return samples_.at(i); }
+
+ private:
+  std::vector<VoxelSample> samples_;
+};
+
+}  // namespace stowsim::model

@@ -1,0 +1,70 @@
+#pragma once
+/// @file Training VulcanVoxel (paper §3.2, DESIGN.md §5).
+///
+/// Adam (lr 1e-4), batches of 32, one of the 7 mask patterns per sample drawn
+/// uniformly, a random y mirror per sample, loss MaskedLoss (model/loss.h).
+/// Samples stream from a SampleSource through a background loader thread.
+/// Reproducible: every draw comes from core Rng seeded by (seed, epoch), the
+/// weights start from Rng(seed), so a run is repeated bit for bit given the
+/// seed, the data and the thread count (and resumes after any complete epoch
+/// exactly as it would have continued).
+///
+/// Files in out_dir: checkpoint.vvckpt (after every epoch, atomic; model/checkpoint.h)
+/// and log.csv (epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "model/checkpoint.h"
+#include "model/sample_source.h"
+#include "model/vulcan_voxel.h"
+
+namespace stowsim::model {
+
+struct TrainOptions {
+  std::string out_dir;  ///< created if missing
+  int epochs = 10;      ///< total epochs (a resumed run continues up to this)
+  int batch = 32;
+  double lr = 1e-4;
+  int threads = 0;  ///< torch::set_num_threads; 0 = leave libtorch's default
+  std::string device = "cpu";  ///< "cpu" or "cuda"
+  uint64_t seed = 0;
+  double val_fraction = 0.1;  ///< of episodes, chosen by IsValidationEpisode
+  bool resume = true;         ///< continue from out_dir/checkpoint.vvckpt when it exists
+  ConvPath path = ConvPath::kReference;  // measured faster on Debian libtorch 1.13 (docs/model.md)
+};
+
+struct TrainProgress {
+  int epoch = 0, epochs = 0;  ///< epoch is 1-based
+  size_t done = 0, total = 0;  ///< training samples of this epoch
+  double loss = 0;             ///< running mean of this epoch's batch losses
+  double samples_per_s = 0;
+  double eta_s = 0;  ///< for the whole run
+};
+
+struct TrainCallbacks {
+  std::function<void(const TrainProgress&)> progress;  ///< after every batch
+  std::function<void(const EpochStats&)> epoch_end;    ///< after the checkpoint is written
+};
+
+/// Whether an episode belongs to the validation split: a fixed hash
+/// (SplitMix64) of the episode index, mapped to [0, 1), is below `fraction`.
+/// Independent of the seed, so every run on a dataset shares its split.
+bool IsValidationEpisode(uint64_t episode, double fraction);
+
+/// out_dir + "/checkpoint.vvckpt".
+std::string CheckpointPath(const std::string& out_dir);
+
+/// "cpu" or "cuda" as a torch device; throws InputError("command line",
+/// "--device", …) for anything else or for cuda without a usable CUDA.
+torch::Device ParseDevice(const std::string& device);
+
+/// Trains and returns the whole history (including resumed epochs). Throws
+/// InputError for bad options (named as command-line flags), an empty split,
+/// or a checkpoint in out_dir made with another seed, batch, lr or val_fraction.
+std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,
+                              const TrainCallbacks& callbacks = {});
+
+}  // namespace stowsim::model

@@ -1,0 +1,190 @@
+// Prediction files (generator/predictions.h, docs/predictions.md): a round
+// trip, and each refused input with its message. Bad files are written the way
+// a third-party writer (h5py) would, through the raw HDF5 adapter.
+#include "generator/predictions.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "generator/internal/hdf5_file.h"
+
+namespace stowsim::generator {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+std::string TempPath(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "stowsim_predictions_test";
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+PredictedPlacement Placement(double y, double roll, double b, double score) {
+  return {StraightPlacement(-0.02, y, 0.1, roll, b), score};
+}
+
+PredictionFile Example() {
+  PredictionFile f;
+  f.method = "VulcanVoxel";
+  f.k = 2;
+  f.candidates = 3;
+  f.dataset = "test data";
+  EpisodePrediction a;
+  a.episode = 3;
+  a.content_hash = "0123456789abcdef0123456789abcdef";
+  a.top_k = {Placement(0.01, 0.3, 0.2, 5.0), Placement(-0.05, 1.2, 0.15, 2.5)};
+  a.candidates = {Placement(0.01, 0.3, 0.2, 5.0), Placement(-0.05, 1.2, 0.15, 2.5),
+                  Placement(0.07, 0.0, 0.1, 1.0)};
+  EpisodePrediction b;
+  b.episode = 9;  // no candidates, one top placement
+  b.top_k = {Placement(0.0, 0.0, 0.0, 0.0)};
+  f.episodes = {a, b};
+  return f;
+}
+
+/// Writes a file with one episode and one top-k placement of raw numbers.
+void WriteRaw(const std::string& path, const std::vector<uint64_t>& episodes,
+              const std::array<double, 7>& pose, double extension) {
+  using internal::Node;
+  internal::Hdf5Session session;
+  const Node root = Node::CreateFile(path);
+  root.SetAttribute("format", "stowsim-predictions");
+  root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(1));
+  root.SetAttribute("method", "raw");
+  root.SetAttribute("dataset", "");
+  root.SetAttribute("k", static_cast<int32_t>(1));
+  root.SetAttribute("candidates", static_cast<int32_t>(0));
+  const hsize_t n = episodes.size();
+  root.WriteArray("episode", {n}, episodes.data());
+  root.WriteStrings("content_hash", std::vector<std::string>(n, ""));
+  std::vector<int32_t> ones(n, 1), zeros(n, 0);
+  std::vector<double> poses, ext(n, extension), score(n, 1.0);
+  for (size_t i = 0; i < n; ++i) poses.insert(poses.end(), pose.begin(), pose.end());
+  root.WriteArray("top_k_count", {n}, ones.data());
+  root.WriteArray("top_k_pose", {n, 1, 7}, poses.data());
+  root.WriteArray("top_k_extension", {n, 1}, ext.data());
+  root.WriteArray("top_k_score", {n, 1}, score.data());
+  root.WriteArray("candidate_count", {n}, zeros.data());
+  root.WriteArray("candidate_pose", {n, 0, 7}, poses.data());
+  root.WriteArray("candidate_extension", {n, 0}, ext.data());
+  root.WriteArray("candidate_score", {n, 0}, score.data());
+}
+
+std::string ReadError(const std::string& path) {
+  try {
+    ReadPredictions(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+constexpr std::array<double, 7> kGoodPose = {-0.02, 0.0, 0.1, 1, 0, 0, 0};
+
+TEST(PredictionsTest, RoundTrip) {
+  const std::string path = TempPath("round_trip.h5");
+  const PredictionFile f = Example();
+  WritePredictions(path, f);
+  const PredictionFile r = ReadPredictions(path);
+  EXPECT_EQ(r.method, "VulcanVoxel");
+  EXPECT_EQ(r.dataset, "test data");
+  EXPECT_EQ(r.k, 2);
+  EXPECT_EQ(r.candidates, 3);
+  ASSERT_EQ(r.episodes.size(), 2u);
+  for (size_t e = 0; e < 2; ++e) {
+    const EpisodePrediction& a = f.episodes[e];
+    const EpisodePrediction& b = r.episodes[e];
+    EXPECT_EQ(a.episode, b.episode);
+    EXPECT_EQ(a.content_hash, b.content_hash);
+    ASSERT_EQ(a.top_k.size(), b.top_k.size());
+    ASSERT_EQ(a.candidates.size(), b.candidates.size());
+    for (size_t i = 0; i < a.top_k.size(); ++i) {
+      EXPECT_TRUE(a.top_k[i].placement.X_BP.isApprox(b.top_k[i].placement.X_BP, 1e-12));
+      EXPECT_EQ(a.top_k[i].placement.extension, b.top_k[i].placement.extension);
+      EXPECT_EQ(a.top_k[i].score, b.top_k[i].score);
+    }
+    for (size_t i = 0; i < a.candidates.size(); ++i) {
+      EXPECT_TRUE(a.candidates[i].placement.X_BP.isApprox(b.candidates[i].placement.X_BP, 1e-12));
+    }
+  }
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST(PredictionsTest, RawWriterIsReadable) {
+  const std::string path = TempPath("raw_ok.h5");
+  WriteRaw(path, {4}, kGoodPose, 0.1);
+  const PredictionFile r = ReadPredictions(path);
+  ASSERT_EQ(r.episodes.size(), 1u);
+  EXPECT_EQ(r.episodes[0].episode, 4u);
+  EXPECT_DOUBLE_EQ(r.episodes[0].top_k[0].placement.extension, 0.1);
+}
+
+TEST(PredictionsTest, RefusesNaN) {
+  const std::string path = TempPath("nan.h5");
+  std::array<double, 7> pose = kGoodPose;
+  pose[1] = std::numeric_limits<double>::quiet_NaN();
+  WriteRaw(path, {7}, pose, 0.1);
+  EXPECT_EQ(ReadError(path), path + ": episode 7 top_k[0].pose[1] = nan, must be finite");
+}
+
+TEST(PredictionsTest, RefusesNonUnitQuaternion) {
+  const std::string path = TempPath("quat.h5");
+  std::array<double, 7> pose = kGoodPose;
+  pose[3] = 0.9;
+  WriteRaw(path, {7}, pose, 0.1);
+  EXPECT_EQ(ReadError(path), path +
+                                 ": episode 7 top_k[0].pose[3:7] = quaternion of norm 0.9, must be "
+                                 "a unit quaternion [qw, qx, qy, qz] (norm within 1e-3 of 1)");
+}
+
+TEST(PredictionsTest, RefusesNegativeExtension) {
+  const std::string path = TempPath("ext.h5");
+  WriteRaw(path, {7}, kGoodPose, -0.01);
+  EXPECT_EQ(ReadError(path), path + ": episode 7 top_k[0].extension = -0.01, must be >= 0 (m)");
+}
+
+TEST(PredictionsTest, RefusesDuplicateEpisode) {
+  const std::string path = TempPath("dup.h5");
+  WriteRaw(path, {5, 5}, kGoodPose, 0.1);
+  EXPECT_EQ(ReadError(path),
+            path + ": episode = 5, appears twice (entries 0 and 1); each episode may appear once");
+}
+
+TEST(PredictionsTest, RefusesTruncatedFile) {
+  const std::string good = TempPath("good.h5"), cut = TempPath("cut.h5");
+  WritePredictions(good, Example());
+  const auto size = fs::file_size(good);
+  fs::copy_file(good, cut, fs::copy_options::overwrite_existing);
+  fs::resize_file(cut, size / 2);
+  EXPECT_THAT(ReadError(cut), HasSubstr(cut + ": file = "));
+  EXPECT_THAT(ReadError(cut), HasSubstr("must be a complete stowsim prediction file (HDF5)"));
+}
+
+TEST(PredictionsTest, RefusesAShard) {
+  const std::string path = TempPath("not_predictions.h5");
+  {
+    internal::Hdf5Session session;
+    internal::Node::CreateFile(path).SetAttribute("format", "stowsim-shard");
+  }
+  EXPECT_EQ(ReadError(path), path + ": format = \"stowsim-shard\", not a prediction file: the root "
+                                    "attribute must be \"stowsim-predictions\"");
+}
+
+TEST(PredictionsTest, WriterRejectsInvalidInput) {
+  PredictionFile f = Example();
+  f.episodes[1].episode = 3;
+  EXPECT_THROW(WritePredictions(TempPath("never.h5"), f), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(TempPath("never.h5")));
+}
+
+}  // namespace
+}  // namespace stowsim::generator

@@ -1,0 +1,2 @@
+# model tests; the pose test links perception for VoxelizeBlade (a test may).
+stowsim_glob_tests(DEPS stowsim::model stowsim::perception SLOW overfit_test)

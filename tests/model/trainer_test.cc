@@ -1,0 +1,138 @@
+// The trainer: files, resume, reproducibility and option errors, on tiny
+// synthetic data (a few seconds).
+#include "model/trainer.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "tests/model/synthetic.h"
+
+namespace stowsim::model {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string FreshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "stowsim_trainer_test" / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+/// Four training and two validation episodes (by IsValidationEpisode at 0.3).
+MemorySampleSource TinySource() {
+  std::vector<VoxelSample> samples;
+  int train = 0, val = 0;
+  for (uint64_t e = 0; train < 4 || val < 2; ++e) {
+    const bool is_val = IsValidationEpisode(e, 0.3);
+    if (is_val ? val >= 2 : train >= 4) continue;
+    (is_val ? val : train) += 1;
+    VoxelSample s = testing::MakeScene(100 + e).sample;
+    s.episode = e;
+    samples.push_back(s);
+  }
+  return MemorySampleSource(samples);
+}
+
+TrainOptions Options(const std::string& dir, int epochs) {
+  TrainOptions o;
+  o.out_dir = dir;
+  o.epochs = epochs;
+  o.batch = 2;
+  o.lr = 1e-3;
+  o.threads = 2;
+  o.seed = 4;
+  o.val_fraction = 0.3;
+  return o;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(TrainerTest, SplitIsAFixedFractionOfEpisodes) {
+  int val = 0;
+  for (uint64_t e = 0; e < 10000; ++e) val += IsValidationEpisode(e, 0.1);
+  EXPECT_NEAR(val, 1000, 150);
+  EXPECT_EQ(IsValidationEpisode(12345, 0.1), IsValidationEpisode(12345, 0.1));
+  EXPECT_FALSE(IsValidationEpisode(3, 0.0));
+}
+
+TEST(TrainerTest, ResumedRunEqualsUninterruptedRun) {
+  const MemorySampleSource source = TinySource();
+  const std::string a = FreshDir("a"), b = FreshDir("b");
+  const auto full = Train(source, Options(a, 2));
+  Train(source, Options(b, 1));
+  int progress_calls = 0;
+  TrainCallbacks callbacks;
+  callbacks.progress = [&](const TrainProgress& p) {
+    ++progress_calls;
+    EXPECT_EQ(p.epoch, 2);
+    EXPECT_EQ(p.total, 4u);
+  };
+  const auto resumed = Train(source, Options(b, 2), callbacks);
+  EXPECT_EQ(progress_calls, 2);  // only epoch 2 ran: 4 samples in batches of 2
+  ASSERT_EQ(full.size(), 2u);
+  ASSERT_EQ(resumed.size(), 2u);
+  EXPECT_EQ(full[1].train_loss, resumed[1].train_loss);
+  EXPECT_EQ(full[1].val_loss, resumed[1].val_loss);
+  VulcanVoxel wa, wb;
+  LoadCheckpoint(CheckpointPath(a), wa);
+  LoadCheckpoint(CheckpointPath(b), wb);
+  const auto pa = wa->parameters(), pb = wb->parameters();
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  const std::string log = Slurp(a + "/log.csv");
+  EXPECT_EQ(log.substr(0, log.find('\n')), "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);
+}
+
+TEST(TrainerTest, RefusesToResumeWithAnotherSeed) {
+  const MemorySampleSource source = TinySource();
+  const std::string dir = FreshDir("seed");
+  Train(source, Options(dir, 1));
+  TrainOptions other = Options(dir, 2);
+  other.seed = 5;
+  try {
+    Train(source, other);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), CheckpointPath(dir) + ": seed = 4, the run in " + dir +
+                                         " was started with it, not 5; use the same options or a new --out");
+  }
+}
+
+TEST(TrainerTest, BadOptionsAreInputErrors) {
+  const MemorySampleSource source = TinySource();
+  TrainOptions o = Options(FreshDir("bad"), 1);
+  o.batch = 0;
+  try {
+    Train(source, o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "command line: --batch = 0, must be >= 1");
+  }
+  try {
+    ParseDevice("tpu");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "command line: --device = tpu, must be cpu or cuda");
+  }
+  if (!torch::cuda::is_available()) {
+    try {
+      ParseDevice("cuda");
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_STREQ(e.what(), "command line: --device = cuda, CUDA is not available to this libtorch "
+                             "build; use --device cpu");
+    }
+  }
+}
+
+}  // namespace
+}  // namespace stowsim::model
