@@ -106,8 +106,14 @@ Command AddGenerateCommand(CLI::App& root) {
   auto no_perception = std::make_shared<bool>(false);
   cmd->add_flag("--no-perception", *no_perception,
                 "skip the reconstruction and voxel channels (add them later with `stowsim voxelize`)");
-  return {cmd, [opt, shard, quiet, no_perception] {
+  auto no_replay = std::make_shared<bool>(false);
+  cmd->add_flag("--no-replay", *no_replay,
+                "skip the physics replay of the production trajectory (replay/ group)");
+  cmd->add_option("--replay-config", opt->replay_config_path,
+                  "replay thresholds (default config/replay.yaml)");
+  return {cmd, [opt, shard, quiet, no_perception, no_replay] {
             opt->perceive = !*no_perception;
+            opt->replay = !*no_replay;
             if (!shard->empty()) ParseShard(*shard, &opt->only_shard, &opt->shard_count);
             opt->progress = !*quiet;
             SetRenderThreads(1);

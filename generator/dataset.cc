@@ -105,6 +105,9 @@ struct StoredEpisode {
   std::vector<int32_t> recon_triangles;        // F x 3, indices into each object's own vertices
   std::vector<int32_t> recon_vertex_count, recon_triangle_count, recon_object_id;  // per object
   std::vector<uint8_t> voxel_occupy, voxel_object, voxel_blade;  // 32^3 each
+  // Physics replay of the production trajectory (optional group).
+  bool has_replay = false;
+  validator::ReplayResult replay;
 };
 
 std::string EpisodeName(uint64_t index) {
@@ -206,6 +209,10 @@ StoredEpisode Store(const Episode& e) {
     s.voxel_occupy = p.occupy;
     s.voxel_object = p.object;
     s.voxel_blade = p.blade;
+  }
+  if (e.replay) {
+    s.has_replay = true;
+    s.replay = *e.replay;
   }
   return s;
 }
@@ -311,6 +318,32 @@ std::string Hash(const StoredEpisode& s) {
       h.Bytes(v->data(), v->size());
     }
   }
+  // Replay: hashed only when present, in the field order of docs/dataset.md.
+  if (s.has_replay) {
+    const validator::ReplayResult& r = s.replay;
+    h.String("replay");
+    h.Value<int32_t>(static_cast<int32_t>(r.verdict));
+    h.String(r.detail);
+    h.Value<int32_t>(r.failed_step);
+    h.Value<int32_t>(r.steps);
+    h.Value<uint8_t>(r.reached_extension ? 1 : 0);
+    for (double v : {r.failure_time, r.commanded_extension, r.achieved_extension, r.max_blade_force,
+                     r.max_item_displacement, r.max_item_tilt})
+      h.Value(v);
+    h.Doubles(r.max_wall_deflection.data(), r.max_wall_deflection.size());
+    h.Value<uint8_t>(r.back_push_through ? 1 : 0);
+    h.Value<uint8_t>(r.lateral_push_through ? 1 : 0);
+    h.Value<int32_t>(r.items_ejected);
+    h.Value<int32_t>(r.items_toppled);
+    h.Value<uint64_t>(r.items.size());
+    for (const validator::ItemReplay& item : r.items) {
+      h.Value(item.max_blade_force);
+      h.Value(item.displacement);
+      h.Value(item.tilt);
+      h.Value<uint8_t>(item.ejected ? 1 : 0);
+      h.Value<uint8_t>(item.toppled ? 1 : 0);
+    }
+  }
   return h.Hex();
 }
 
@@ -385,6 +418,45 @@ void WriteEpisode(const Node& episodes, const StoredEpisode& s, const std::strin
     voxels.WriteArray("occupy", grid, s.voxel_occupy.data(), kImageStorage);
     voxels.WriteArray("object", grid, s.voxel_object.data(), kImageStorage);
     voxels.WriteArray("blade", grid, s.voxel_blade.data(), kImageStorage);
+  }
+
+  // Physics replay of the production trajectory (optional).
+  if (s.has_replay) {
+    const validator::ReplayResult& r = s.replay;
+    const Node p = g.CreateGroup("replay");
+    p.WriteScalar("verdict", static_cast<int32_t>(r.verdict));
+    p.OpenObject("verdict").SetAttribute("name", validator::VerdictName(r.verdict));
+    p.WriteString("detail", r.detail);
+    p.WriteScalar("failed_step", static_cast<int32_t>(r.failed_step));
+    p.WriteScalar("steps", static_cast<int32_t>(r.steps));
+    p.WriteScalar("reached_extension", static_cast<uint8_t>(r.reached_extension ? 1 : 0));
+    p.WriteScalar("failure_time", r.failure_time);
+    p.WriteScalar("commanded_extension", r.commanded_extension);
+    p.WriteScalar("achieved_extension", r.achieved_extension);
+    p.WriteScalar("max_blade_force", r.max_blade_force);
+    p.WriteScalar("max_item_displacement", r.max_item_displacement);
+    p.WriteScalar("max_item_tilt", r.max_item_tilt);
+    p.WriteArray("max_wall_deflection", {sim::kNumWallFaces}, r.max_wall_deflection.data());
+    p.WriteScalar("back_push_through", static_cast<uint8_t>(r.back_push_through ? 1 : 0));
+    p.WriteScalar("lateral_push_through", static_cast<uint8_t>(r.lateral_push_through ? 1 : 0));
+    p.WriteScalar("items_ejected", static_cast<int32_t>(r.items_ejected));
+    p.WriteScalar("items_toppled", static_cast<int32_t>(r.items_toppled));
+    std::vector<double> force, displacement, tilt;
+    std::vector<uint8_t> ejected, toppled;
+    for (const validator::ItemReplay& item : r.items) {
+      force.push_back(item.max_blade_force);
+      displacement.push_back(item.displacement);
+      tilt.push_back(item.tilt);
+      ejected.push_back(item.ejected ? 1 : 0);
+      toppled.push_back(item.toppled ? 1 : 0);
+    }
+    const Node replay_items = p.CreateGroup("items");
+    const hsize_t n = r.items.size();
+    replay_items.WriteArray("max_blade_force", {n}, force.data());
+    replay_items.WriteArray("displacement", {n}, displacement.data());
+    replay_items.WriteArray("tilt", {n}, tilt.data());
+    replay_items.WriteArray("ejected", {n}, ejected.data());
+    replay_items.WriteArray("toppled", {n}, toppled.data());
   }
 
   g.SetAttribute("content_hash", hash);
@@ -521,6 +593,49 @@ StoredEpisode ReadStored(const std::string& file, const Node& g) {
       ExpectShape(file, voxels, name, dims, {kVoxels, kVoxels, kVoxels}, "must be 32 x 32 x 32");
     }
   }
+  if (g.Has("replay")) {
+    s.has_replay = true;
+    validator::ReplayResult& r = s.replay;
+    const Node p = g.OpenGroup("replay");
+    const int32_t verdict = p.ReadScalar<int32_t>("verdict");
+    if (verdict < 0 || verdict >= validator::kNumReplayVerdicts) {
+      ThrowInputError(file, p.Child("verdict"), std::to_string(verdict),
+                      "must be 0 .. " + std::to_string(validator::kNumReplayVerdicts - 1));
+    }
+    r.verdict = static_cast<validator::ReplayVerdict>(verdict);
+    r.detail = p.ReadString("detail");
+    r.failed_step = p.ReadScalar<int32_t>("failed_step");
+    r.steps = p.ReadScalar<int32_t>("steps");
+    r.reached_extension = p.ReadScalar<uint8_t>("reached_extension") != 0;
+    r.failure_time = p.ReadScalar<double>("failure_time");
+    r.commanded_extension = p.ReadScalar<double>("commanded_extension");
+    r.achieved_extension = p.ReadScalar<double>("achieved_extension");
+    r.max_blade_force = p.ReadScalar<double>("max_blade_force");
+    r.max_item_displacement = p.ReadScalar<double>("max_item_displacement");
+    r.max_item_tilt = p.ReadScalar<double>("max_item_tilt");
+    const std::vector<double> deflection = p.ReadArray<double>("max_wall_deflection", &dims);
+    ExpectShape(file, p, "max_wall_deflection", dims, {sim::kNumWallFaces}, "must hold 5 faces");
+    std::copy(deflection.begin(), deflection.end(), r.max_wall_deflection.begin());
+    r.back_push_through = p.ReadScalar<uint8_t>("back_push_through") != 0;
+    r.lateral_push_through = p.ReadScalar<uint8_t>("lateral_push_through") != 0;
+    r.items_ejected = p.ReadScalar<int32_t>("items_ejected");
+    r.items_toppled = p.ReadScalar<int32_t>("items_toppled");
+    const Node replay_items = p.OpenGroup("items");
+    const std::vector<double> force = replay_items.ReadArray<double>("max_blade_force", &dims);
+    const int64_t n = static_cast<int64_t>(dims.empty() ? 0 : dims[0]);
+    ExpectShape(file, replay_items, "max_blade_force", dims, {n_items}, "must hold N like items/pose");
+    const std::vector<double> displacement = replay_items.ReadArray<double>("displacement", &dims);
+    ExpectShape(file, replay_items, "displacement", dims, {n}, "must hold N like items/pose");
+    const std::vector<double> tilt = replay_items.ReadArray<double>("tilt", &dims);
+    ExpectShape(file, replay_items, "tilt", dims, {n}, "must hold N like items/pose");
+    const std::vector<uint8_t> ejected = replay_items.ReadArray<uint8_t>("ejected", &dims);
+    ExpectShape(file, replay_items, "ejected", dims, {n}, "must hold N like items/pose");
+    const std::vector<uint8_t> toppled = replay_items.ReadArray<uint8_t>("toppled", &dims);
+    ExpectShape(file, replay_items, "toppled", dims, {n}, "must hold N like items/pose");
+    for (int64_t i = 0; i < n; ++i) {
+      r.items.push_back({force[i], displacement[i], tilt[i], ejected[i] != 0, toppled[i] != 0});
+    }
+  }
   return s;
 }
 
@@ -586,6 +701,7 @@ Episode Rebuild(const std::string& file, const std::string& group, StoredEpisode
     p.blade = std::move(s.voxel_blade);
     e.perception = std::move(p);
   }
+  if (s.has_replay) e.replay = std::move(s.replay);
   e.content_hash = std::move(hash);
   return e;
 }
@@ -804,6 +920,39 @@ std::vector<std::string> ListShards(const std::string& dir) {
   std::vector<std::string> paths;
   for (const auto& [index, count, file] : found) paths.push_back(file);
   return paths;
+}
+
+}  // namespace stowsim::generator
+
+namespace stowsim::generator {
+
+std::vector<EpisodeVoxels> ReadShardVoxels(const std::string& path, ShardInfo* info) {
+  Hdf5Session session;
+  return Guarded(path, [&] {
+    std::vector<std::string> groups;
+    const Node root = OpenShard(path, info, &groups);
+    const Node episodes = root.OpenGroup("episodes");
+    std::vector<EpisodeVoxels> out;
+    out.reserve(groups.size());
+    for (const std::string& name : groups) {
+      const Node g = episodes.OpenGroup(name);
+      EpisodeVoxels v;
+      v.index = g.ReadScalar<uint64_t>("index");
+      v.content_hash = g.StringAttribute("content_hash");
+      if (!g.Has("perception")) {
+        ThrowInputError(path, g.Child("perception"), "(missing)",
+                        "training needs the perception voxels of every episode");
+      }
+      const Node voxels = g.OpenGroup("perception").OpenGroup("voxels");
+      std::vector<hsize_t> dims;
+      for (auto [field, grid] : {std::pair{"occupy", &v.occupy}, {"object", &v.object}, {"blade", &v.blade}}) {
+        *grid = voxels.ReadArray<uint8_t>(field, &dims);
+        ExpectShape(path, voxels, field, dims, {kVoxels, kVoxels, kVoxels}, "must be 32 x 32 x 32");
+      }
+      out.push_back(std::move(v));
+    }
+    return out;
+  });
 }
 
 }  // namespace stowsim::generator

@@ -58,3 +58,22 @@ std::vector<EpisodeSummary> ReadShardSummary(const std::string& path, ShardInfo*
 std::vector<std::string> ListShards(const std::string& dir);
 
 }  // namespace stowsim::generator
+
+namespace stowsim::generator {
+
+/// What model training needs per episode, read without images or meshes: the
+/// perception voxel channels occupy / object / blade (kVoxelCount bytes each,
+/// 0 or 1, VoxelIndex order of core/voxel_grid.h), the episode index and its
+/// stored content hash (not recomputed: that would need the whole episode).
+struct EpisodeVoxels {
+  uint64_t index = 0;
+  std::string content_hash;
+  std::vector<uint8_t> occupy, object, blade;
+};
+
+/// Reads the voxels of every episode of a shard, in index order. Throws
+/// InputError naming the file and dataset like ReadShard, and for an episode
+/// stored without perception ("generate" without perception voxels).
+std::vector<EpisodeVoxels> ReadShardVoxels(const std::string& path, ShardInfo* info = nullptr);
+
+}  // namespace stowsim::generator

@@ -15,6 +15,7 @@
 
 #include "core/blade.h"
 #include "sim/scene.h"
+#include "validator/replay.h"
 #include "validator/static_cost.h"
 
 namespace stowsim::generator {
@@ -71,6 +72,9 @@ struct Episode {
   double production_cost = 0;  ///< C_total of the critical pose (cm)
   std::vector<Affordance> affordances;
   std::optional<EpisodePerception> perception;  ///< absent until perception has run
+  /// Outcome of replaying `trajectory` in physics (validator/replay.h, replay/);
+  /// absent when generated with --no-replay. Failed ones form the "challenging" split.
+  std::optional<validator::ReplayResult> replay;
   std::string content_hash;  ///< 32 hex digits, XXH3-128 of the stored content
 
   const TrajectoryStep& critical() const { return trajectory.at(critical_step); }

@@ -9,6 +9,7 @@
 #include "generator/production_policy.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
+#include "validator/replay.h"
 
 namespace stowsim::generator {
 
@@ -18,13 +19,20 @@ struct EpisodeRecipe {
   PolicyOptions policy;
   AffordanceOptions affordances;
   bool perceive = true;  ///< also reconstruct from the observation and voxelize (perception/)
+  bool replay = true;    ///< also replay the production trajectory in physics (replay/)
+  validator::ReplayConfig replay_config;
 };
+
+/// The episode's stored trajectory as replay steps. Throws InputError naming
+/// the episode for an unknown primitive name.
+std::vector<validator::ReplayStep> ReplayStepsOf(const Episode& episode);
 
 /// Builds episode `index` from `seed`: generates and settles the scene, renders
 /// the (noisy) view with `renderer`, runs the production policy (execution
 /// noise from a stream derived from the seed), enumerates the true affordance
 /// set against the true meshes, runs perception on the observation alone
-/// (when recipe.perceive), and sets the content hash. Deterministic.
+/// (when recipe.perceive), replays the production trajectory in physics (when
+/// recipe.replay), and sets the content hash. Deterministic.
 Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
                      sim::Renderer* renderer);
 

@@ -149,6 +149,17 @@ std::string FormatSummary(const DatasetSummary& d) {
     out << buf;
   }
   out << "\n";
+  if (d.replayed > 0) {
+    int failed = 0;
+    for (const auto& [reason, count] : d.replay_failures) failed += count;
+    std::snprintf(buf, sizeof buf,
+                  "  physics replay of the production trajectory (generated episodes): %d/%d "
+                  "succeeded; %d challenging",
+                  d.replayed - failed, d.replayed, failed);
+    out << buf;
+    for (const auto& [reason, count] : d.replay_failures) out << "; " << reason << " " << count;
+    out << "\n";
+  }
   return out.str();
 }
 
@@ -170,6 +181,12 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   recipe.config = &config;
   recipe.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
   recipe.perceive = o.perceive;
+  recipe.replay = o.replay;
+  if (o.replay) {
+    recipe.replay_config = validator::LoadReplayConfig(
+        o.replay_config_path.empty() ? sim::StowsimRoot() + "/config/replay.yaml"
+                                     : o.replay_config_path);
+  }
   fs::create_directories(o.out_dir);
 
   ShardInfo info;
@@ -195,6 +212,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   const auto start = Clock::now();
   std::atomic<uint64_t> done{0};
   DatasetSummary summary;
+  int replayed = 0;
+  std::map<std::string, int> replay_failures;
   for (int s : shards) {
     const std::string path = (fs::path(o.out_dir) / ShardFileName(s, shard_count)).string();
     if (fs::exists(path)) {
@@ -248,11 +267,18 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     info.first_episode = first;
     WriteShard(path, info, episodes);
     progress.Update(done, std::chrono::duration<double>(Clock::now() - start).count());
-    for (const Episode& ep : episodes) all.push_back(SummaryOf(ep));
+    for (const Episode& ep : episodes) {
+      all.push_back(SummaryOf(ep));
+      if (!ep.replay) continue;
+      ++replayed;
+      if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
+    }
   }
   summary = Summarize(all);
   summary.shards = static_cast<int>(shards.size());
   summary.generated = static_cast<int>(done.load());
+  summary.replayed = replayed;
+  summary.replay_failures = replay_failures;
   summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return summary;
 }

@@ -28,6 +28,8 @@ struct GenerateOptions {
   int threads = 1;
   bool progress = true;  ///< progress bar on stderr
   bool perceive = true;  ///< store perception (reconstruction + voxels) with every episode
+  bool replay = true;    ///< replay every production trajectory in physics (replay/)
+  std::string replay_config_path;  ///< empty: config/replay.yaml of the stowsim tree
 };
 
 /// Aggregates over episodes (what generate prints at the end and inspect prints).
@@ -44,6 +46,8 @@ struct DatasetSummary {
   double mean_items = 0;
   double seconds = 0;  ///< wall time spent generating (generate only)
   int generated = 0;   ///< episodes generated in this run (not skipped)
+  int replayed = 0;    ///< generated episodes whose production trajectory was replayed
+  std::map<std::string, int> replay_failures;  ///< by verdict name: the "challenging" ones
 };
 
 DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes);

@@ -1,1 +1,1 @@
-stowsim_glob_tests(DEPS stowsim::validator)
+stowsim_glob_tests(DEPS stowsim::validator SLOW replay_slow_test)

@@ -1,0 +1,249 @@
+// `stowsim replay`: physics replay of a dataset's production trajectories or of
+// a prediction file's top-1 placements, per-episode verdicts, a summary and
+// the static-cost vs replay agreement report (validator/agreement.h).
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "apps/commands.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "generator/dataset.h"
+#include "generator/episode_builder.h"
+#include "generator/predictions.h"
+#include "sim/renderer.h"
+#include "sim/scene_config.h"
+#include "validator/agreement.h"
+#include "validator/replay.h"
+#include "validator/scene_geometry.h"
+
+namespace stowsim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using generator::Episode;
+
+struct ReplayOptionsCli {
+  std::string data, pred, frames, config, out;
+  int64_t episode = -1;
+  int threads = 1;
+};
+
+/// One replay to run: what to replay and what the static metric says of it.
+struct Task {
+  const Episode* episode = nullptr;
+  std::vector<validator::ReplayStep> steps;
+  BladePlacement critical;
+  validator::ReplayResult result;
+  double static_cost = 0;
+};
+
+void WriteText(const std::string& path, const std::string& text) {
+  WriteAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  });
+}
+
+std::string CsvField(std::string s) {
+  for (char& c : s)
+    if (c == '"') c = '\'';
+  return "\"" + s + "\"";
+}
+
+/// Renders one replay off-screen as frame_NNNNN.png plus replay.avi (MJPG).
+void RenderFrames(const Episode& ep, const BladeSpec& blade,
+                  const std::vector<validator::ReplayFrame>& frames, const std::string& dir) {
+  fs::create_directories(dir);
+  const CameraIntrinsics& K = ep.scene.intrinsics;
+  sim::Renderer renderer(K.width, K.height);
+  cv::VideoWriter video(
+      (fs::path(dir) / "replay.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+      cv::Size(K.width, K.height));
+  if (!video.isOpened()) throw std::runtime_error("cannot open " + dir + "/replay.avi for MJPG");
+  sim::Scene scene = ep.scene;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    for (size_t i = 0; i < scene.items.size(); ++i) scene.items[i].X_BI = frames[k].X_BI[i];
+    std::vector<TriangleMesh> storage;
+    std::vector<sim::RenderMesh> meshes = sim::SceneRenderMeshes(scene, &storage);
+    const TriangleMesh plate = PlateMesh(blade, frames[k].blade);
+    meshes.push_back({&plate, Eigen::Vector3f(0.85f, 0.1f, 0.1f), 250});
+    const sim::RenderOutput view = renderer.Render(meshes, K, scene.X_BC, scene.light);
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%05zu.png", k);
+    cv::imwrite((fs::path(dir) / name).string(), view.rgb);
+    video.write(view.rgb);
+  }
+}
+
+int RunReplay(const ReplayOptionsCli& o) {
+  const validator::ReplayConfig config = validator::LoadReplayConfig(o.config);
+  const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  if (!o.frames.empty() && o.episode < 0) {
+    ThrowInputError("command line", "--frames", o.frames, "needs --episode ID");
+  }
+  std::map<uint64_t, generator::EpisodePrediction> predictions;
+  if (!o.pred.empty()) {
+    generator::PredictionFile file = generator::ReadPredictions(o.pred);
+    for (generator::EpisodePrediction& p : file.episodes) predictions[p.episode] = std::move(p);
+  }
+  const std::vector<std::string> shards = generator::ListShards(o.data);
+  if (shards.empty()) {
+    ThrowInputError(o.data, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
+  }
+
+  std::vector<validator::AgreementRow> rows;
+  std::string csv =
+      "episode,strategy,static_cost,static_valid,verdict,detail,reached_extension,"
+      "achieved_extension,commanded_extension,max_blade_force,max_back_deflection,"
+      "max_side_deflection,items_ejected,items_toppled,max_item_displacement,steps\n";
+  bool found_episode = false;
+  std::printf("%8s  %-6s  %7s  %s\n", "episode", "strat", "C_total", "replay");
+  for (const std::string& shard : shards) {
+    if (o.episode >= 0) {
+      bool here = false;
+      for (const auto& s : generator::ReadShardSummary(shard))
+        here = here || s.index == static_cast<uint64_t>(o.episode);
+      if (!here) continue;
+    }
+    const std::vector<Episode> episodes = generator::ReadShard(shard);
+    std::vector<Task> tasks;
+    for (const Episode& ep : episodes) {
+      if (o.episode >= 0 && ep.index != static_cast<uint64_t>(o.episode)) continue;
+      found_episode = true;
+      const std::string context = "episode " + std::to_string(ep.index);
+      Task task;
+      task.episode = &ep;
+      if (o.pred.empty()) {
+        task.steps = generator::ReplayStepsOf(ep);
+        task.critical = ep.critical().placement;
+      } else {
+        const auto it = predictions.find(ep.index);
+        if (it == predictions.end() || it->second.top_k.empty()) {
+          ThrowInputError(o.pred, context, "(missing)",
+                          "the prediction file has no top-1 placement for this episode");
+        }
+        if (!it->second.content_hash.empty() && it->second.content_hash != ep.content_hash) {
+          ThrowInputError(o.pred, context + ".content_hash", it->second.content_hash,
+                          "must match the dataset's episode (" + ep.content_hash + ")");
+        }
+        task.critical = it->second.top_k.front().placement;
+        task.steps =
+            validator::ExpandTrajectory(ep.strategy, task.critical, ep.scene.pod, blade, context);
+      }
+      tasks.push_back(std::move(task));
+    }
+    // Replays in parallel; results land in their task, so output order and
+    // values do not depend on --threads.
+    std::atomic<size_t> next{0};
+    std::mutex error_mutex;
+    std::string error;
+    std::vector<validator::ReplayFrame> frames;
+    const auto worker = [&] {
+      try {
+        for (size_t k = next++; k < tasks.size(); k = next++) {
+          Task& t = tasks[k];
+          const Episode& ep = *t.episode;
+          const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
+          t.static_cost = validator::EvaluateCost(field, blade, t.critical, ep.strategy).total;
+          validator::ReplayOptions options;
+          if (!o.frames.empty()) {
+            options.on_frame = [&](const validator::ReplayFrame& f) { frames.push_back(f); };
+          }
+          t.result = validator::Replay(ep.scene, blade, t.steps, config,
+                                       "episode " + std::to_string(ep.index), options);
+        }
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = e.what();
+        next = tasks.size();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int k = 1; k < std::min<int>(o.threads, static_cast<int>(tasks.size())); ++k)
+      pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    if (!error.empty()) throw InputError(error);
+
+    for (const Task& t : tasks) {
+      const Episode& ep = *t.episode;
+      const validator::ReplayResult& r = t.result;
+      std::printf("%8llu  %-6s  %7.2f  %s\n", static_cast<unsigned long long>(ep.index),
+                  validator::StrategyName(ep.strategy), t.static_cost,
+                  validator::FormatReplayResult(r).c_str());
+      rows.push_back({ep.index, ep.strategy, t.static_cost, r.verdict, r.detail});
+      const double side = std::max({r.max_wall_deflection[0], r.max_wall_deflection[1],
+                                    r.max_wall_deflection[2]});
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "%llu,%s,%.4f,%d,%s,%s,%d,%.4f,%.4f,%.3f,%.4f,%.4f,%d,%d,%.4f,%d\n",
+                    static_cast<unsigned long long>(ep.index),
+                    validator::StrategyName(ep.strategy), t.static_cost,
+                    t.static_cost < 1.0 ? 1 : 0, validator::VerdictName(r.verdict),
+                    CsvField(r.detail).c_str(), r.reached_extension ? 1 : 0,
+                    r.achieved_extension, r.commanded_extension, r.max_blade_force,
+                    r.max_wall_deflection[static_cast<int>(WallFace::kBack)], side,
+                    r.items_ejected, r.items_toppled, r.max_item_displacement, r.steps);
+      csv += buf;
+      if (!o.frames.empty()) RenderFrames(ep, blade, frames, o.frames);
+    }
+  }
+  if (o.episode >= 0 && !found_episode) {
+    ThrowInputError(o.data, "--episode", std::to_string(o.episode),
+                    "no such episode in the dataset's complete shards");
+  }
+  const validator::AgreementReport report = validator::ComputeAgreement(rows);
+  std::printf("\n%s: %s\n%s", o.data.c_str(),
+              o.pred.empty() ? "production trajectories" : ("top-1 of " + o.pred).c_str(),
+              validator::FormatAgreement(report).c_str());
+  if (!o.out.empty()) {
+    WriteText(o.out, csv);
+    const fs::path stem = fs::path(o.out).replace_extension();
+    WriteText(stem.string() + ".agreement.csv", validator::AgreementCsv(report));
+    WriteText(stem.string() + ".agreement.json", validator::AgreementJson(report));
+    std::printf("wrote %s, %s.agreement.csv and %s.agreement.json\n", o.out.c_str(),
+                stem.string().c_str(), stem.string().c_str());
+  }
+  if (!o.frames.empty()) std::printf("frames and replay.avi in %s\n", o.frames.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command AddReplayCommand(CLI::App& root) {
+  auto o = std::make_shared<ReplayOptionsCli>();
+  o->config = sim::StowsimRoot() + "/config/replay.yaml";
+  CLI::App* cmd = root.add_subcommand(
+      "replay",
+      "Replay blade insertions in physics (docs/replay.md): each episode's stored production\n"
+      "trajectory, or with --pred each episode's top-1 prediction expanded into the episode's\n"
+      "production strategy. Prints per-episode verdicts, the success rate, failure reasons and\n"
+      "the static-validity (C_total < 1) vs replay-success confusion matrix.");
+  cmd->add_option("--data", o->data, "dataset directory")->required();
+  cmd->add_option("--pred", o->pred, "prediction file (docs/predictions.md)");
+  cmd->add_option("--episode", o->episode, "replay only this episode (dataset index)");
+  cmd->add_option("--frames", o->frames,
+                  "with --episode: render the replay as PNG frames and replay.avi into this dir");
+  cmd->add_option("--config", o->config, "replay thresholds (YAML)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "worker threads (results do not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--out", o->out,
+                  "per-episode CSV; the agreement report goes next to it as "
+                  "<stem>.agreement.csv and .json");
+  return {cmd, [o] { return RunReplay(*o); }};
+}
+
+}  // namespace stowsim::apps

@@ -1,0 +1,267 @@
+// Physics replay (validator/replay.h): tiny scenes built inline in the bin
+// frame, default thresholds (config/replay.yaml).
+#include "validator/replay.h"
+
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "sim/scene_config.h"
+#include "sim/scene_generator.h"
+
+namespace stowsim::validator {
+namespace {
+
+BladeSpec Blade() { return LoadBladeSpec(std::string(STOWSIM_SOURCE_ROOT) + "/assets/blade.urdf"); }
+
+/// An empty default pod with nominal (flat) fabric walls.
+sim::Scene EmptyScene() {
+  sim::Scene s;
+  s.pod = PodGeometry{};  // 0.26 x 0.25 x 0.28
+  for (int f = 0; f < kNumWallFaces; ++f) s.walls[f] = s.pod.NominalWall(static_cast<WallFace>(f), 13);
+  s.lip = s.pod.LipMesh();
+  return s;
+}
+
+/// A box item of size `size` resting on the floor, centred at (x, y).
+void AddBox(sim::Scene* s, double x, double y, const Eigen::Vector3d& size, double mass,
+            double friction = 0.6) {
+  sim::SceneItem item;
+  item.family = "box";
+  item.scale = size;
+  item.mesh_I = BoxMesh(-size / 2, size / 2);
+  item.X_BI = Eigen::Isometry3d::Identity();
+  item.X_BI.translation() = Eigen::Vector3d(x, y, size.z() / 2 + 0.0005);
+  item.mass = mass;
+  item.friction = friction;
+  item.volume = size.prod();
+  s->items.push_back(item);
+}
+
+/// Two boxes either side of a 10 cm gap at y = 0.
+sim::Scene GapScene() {
+  sim::Scene s = EmptyScene();
+  AddBox(&s, 0.12, 0.08, {0.10, 0.06, 0.12}, 0.4);
+  AddBox(&s, 0.12, -0.08, {0.10, 0.06, 0.12}, 0.4);
+  return s;
+}
+
+double Low(const BladeSpec& b, const sim::Scene& s) { return s.pod.lip_height + b.height / 2 + 0.01; }
+
+std::vector<ReplayStep> Direct(const sim::Scene& s, double y, double extension) {
+  const BladeSpec b = Blade();
+  return ExpandTrajectory(Strategy::kDirect, StraightPlacement(-0.02, y, Low(b, s), 0, extension),
+                          s.pod, b, "test");
+}
+
+void ExpectSameMetrics(const ReplayResult& a, const ReplayResult& b) {
+  EXPECT_EQ(a.verdict, b.verdict);
+  EXPECT_EQ(a.detail, b.detail);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.achieved_extension, b.achieved_extension);
+  EXPECT_EQ(a.max_blade_force, b.max_blade_force);
+  EXPECT_EQ(a.max_wall_deflection, b.max_wall_deflection);
+  ASSERT_EQ(a.items.size(), b.items.size());
+  for (size_t i = 0; i < a.items.size(); ++i) {
+    EXPECT_EQ(a.items[i].displacement, b.items[i].displacement);
+    EXPECT_EQ(a.items[i].tilt, b.items[i].tilt);
+    EXPECT_EQ(a.items[i].max_blade_force, b.items[i].max_blade_force);
+  }
+}
+
+TEST(ReplayTest, ClearGapSucceedsWithNegligibleItemMotion) {
+  const sim::Scene s = GapScene();
+  const ReplayResult r = Replay(s, Blade(), Direct(s, 0.0, 0.22), ReplayConfig{}, "episode 0");
+  EXPECT_TRUE(r.success()) << FormatReplayResult(r);
+  EXPECT_TRUE(r.reached_extension);
+  EXPECT_NEAR(r.achieved_extension, 0.22, 0.01);
+  EXPECT_LT(r.max_item_displacement, 0.002);
+  EXPECT_LT(r.max_item_tilt, 0.02);
+  EXPECT_EQ(r.items_ejected, 0);
+}
+
+TEST(ReplayTest, BackWallIsPushedThroughAndStopsTheBlade) {
+  const sim::Scene s = EmptyScene();
+  const BladeSpec b = Blade();
+  // Full stroke from a root inside the opening: tip commanded 5 cm beyond the back wall.
+  const double root_x = s.pod.depth + 0.05 - b.max_extension;
+  const ReplayResult r = Replay(
+      s, b,
+      ExpandTrajectory(Strategy::kDirect,
+                       StraightPlacement(root_x, 0.0, Low(b, s), 0, b.max_extension), s.pod, b,
+                       "episode 1"),
+      ReplayConfig{}, "episode 1");
+  EXPECT_EQ(r.verdict, ReplayVerdict::kBackWallPushThrough) << FormatReplayResult(r);
+  EXPECT_TRUE(r.back_push_through);
+  EXPECT_FALSE(r.reached_extension);
+  // Stopped by the fabric at the force limit: 30 N / 1500 N/m = 2 cm.
+  EXPECT_GT(r.max_wall_deflection[static_cast<int>(WallFace::kBack)], 0.012);
+  EXPECT_LT(r.max_wall_deflection[static_cast<int>(WallFace::kBack)], 0.03);
+}
+
+TEST(ReplayTest, HeavyItemBlocksTheBlade) {
+  sim::Scene s = EmptyScene();
+  AddBox(&s, 0.12, 0.0, {0.10, 0.10, 0.14}, 20.0, 0.9);
+  const ReplayResult r = Replay(s, Blade(), Direct(s, 0.0, 0.22), ReplayConfig{}, "episode 2");
+  EXPECT_EQ(r.verdict, ReplayVerdict::kBlocked) << FormatReplayResult(r);
+  EXPECT_EQ(r.failed_step, 1);
+  EXPECT_FALSE(r.reached_extension);
+  EXPECT_LT(r.items[0].displacement, 0.01);
+  EXPECT_GT(r.items[0].max_blade_force, 20.0);
+}
+
+TEST(ReplayTest, WallSeekStopsWithin5mmOfTheWall) {
+  const sim::Scene s = EmptyScene();
+  const BladeSpec b = Blade();
+  const double w2 = s.pod.width / 2;
+  std::vector<ReplayStep> t = {
+      {Primitive::kApproach, StraightPlacement(-0.07, 0.05, 0.12, 0, 0)},
+      {Primitive::kExtendBlade, StraightPlacement(-0.02, 0.05, 0.12, 0, 0.15)},
+      {Primitive::kWallSeek, StraightPlacement(-0.02, w2 - b.thickness / 2, 0.12, 0, 0.15)}};
+  ReplayFrame last;
+  ReplayOptions options;
+  options.on_frame = [&](const ReplayFrame& f) { last = f; };
+  const ReplayResult r = Replay(s, b, t, ReplayConfig{}, "episode 3", options);
+  EXPECT_TRUE(r.success()) << FormatReplayResult(r);
+  const double face_y = last.blade.X_BP.translation().y() + b.thickness / 2;
+  EXPECT_NEAR(face_y, w2, 0.005);
+  EXPECT_GT(r.max_wall_deflection[static_cast<int>(WallFace::kLeft)], 0.0);  // it did touch
+  EXPECT_LT(r.max_wall_deflection[static_cast<int>(WallFace::kLeft)], 0.005);
+}
+
+TEST(ReplayTest, IdenticalMetricsTwiceAndIndependentOfOrderAndThread) {
+  const sim::Scene gap = GapScene();
+  sim::Scene heavy = EmptyScene();
+  AddBox(&heavy, 0.12, 0.02, {0.10, 0.10, 0.14}, 1.0, 0.5);
+  const BladeSpec b = Blade();
+  const ReplayConfig c;
+  const ReplayResult a1 = Replay(gap, b, Direct(gap, 0.01, 0.2), c, "a");
+  const ReplayResult h1 = Replay(heavy, b, Direct(heavy, 0.0, 0.2), c, "h");
+  const ReplayResult a2 = Replay(gap, b, Direct(gap, 0.01, 0.2), c, "a");
+  ExpectSameMetrics(a1, a2);
+  ReplayResult h2;
+  std::thread worker([&] { h2 = Replay(heavy, b, Direct(heavy, 0.0, 0.2), c, "h"); });
+  const ReplayResult a3 = Replay(gap, b, Direct(gap, 0.01, 0.2), c, "a");
+  worker.join();
+  ExpectSameMetrics(h1, h2);
+  ExpectSameMetrics(a1, a3);
+}
+
+TEST(ReplayTest, RefusesNaNPlacementNamingTheEpisode) {
+  const sim::Scene s = EmptyScene();
+  std::vector<ReplayStep> t = Direct(s, 0, 0.2);
+  t[1].placement.X_BP.translation().y() = std::nan("");
+  try {
+    Replay(s, Blade(), t, ReplayConfig{}, "episode 17");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "episode 17 trajectory[1]: placement.X_BP = nan, must be a finite number");
+  }
+}
+
+TEST(ReplayTest, RefusesNonUnitQuaternionNamingTheEpisode) {
+  BladePlacement p = StraightPlacement(-0.02, 0, 0.1, 0, 0.2);
+  // A quaternion of norm 1.1 turned into a matrix scales it by 1.21.
+  p.X_BP.linear() *= 1.21;
+  try {
+    ExpandTrajectory(Strategy::kDirect, p, PodGeometry{}, Blade(), "episode 4");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("episode 4: placement.X_BP.rotation = |R^T R - I| = 0.464", 0), 0u)
+        << what;
+    EXPECT_NE(what.find("unit quaternion"), std::string::npos) << what;
+  }
+}
+
+TEST(ReplayTest, RefusesNegativeExtensionNamingTheEpisode) {
+  const BladePlacement p = StraightPlacement(-0.02, 0, 0.1, 0, -0.05);
+  try {
+    ExpandTrajectory(Strategy::kWall, p, PodGeometry{}, Blade(), "episode 9");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "episode 9: placement.extension = -0.05, must be >= 0");
+  }
+}
+
+TEST(ReplayTest, PoseOutsideThePodIsAFailureNotACrash) {
+  const sim::Scene s = GapScene();
+  const BladeSpec b = Blade();
+  // Far to the side of the pod: out of the workspace.
+  const auto far = ExpandTrajectory(Strategy::kDirect, StraightPlacement(-0.02, 0.6, 0.1, 0, 0.2),
+                                    s.pod, b, "episode 5");
+  const ReplayResult r1 = Replay(s, b, far, ReplayConfig{}, "episode 5");
+  EXPECT_EQ(r1.verdict, ReplayVerdict::kInsufficientReach) << FormatReplayResult(r1);
+  // Beside the pod, pointing in from outside the side wall.
+  const auto beside = ExpandTrajectory(
+      Strategy::kDirect, StraightPlacement(-0.02, s.pod.width / 2 + 0.03, 0.1, 0, 0.2), s.pod, b,
+      "episode 6");
+  const ReplayResult r2 = Replay(s, b, beside, ReplayConfig{}, "episode 6");
+  EXPECT_FALSE(r2.success()) << FormatReplayResult(r2);
+  // Longer than the blade's stroke.
+  const ReplayResult r3 =
+      Replay(s, b, Direct(s, 0.0, b.max_extension + 0.1), ReplayConfig{}, "episode 6");
+  EXPECT_EQ(r3.verdict, ReplayVerdict::kInsufficientReach) << FormatReplayResult(r3);
+  EXPECT_NE(r3.detail.find("stroke"), std::string::npos) << r3.detail;
+}
+
+TEST(ReplayTest, CornerTrajectorySeeksWallAndLip) {
+  const sim::Scene s = GapScene();
+  const BladeSpec b = Blade();
+  const double y = -(s.pod.width / 2 - 0.02);
+  const auto t = ExpandTrajectory(Strategy::kCorner, StraightPlacement(-0.02, y, Low(b, s), 0, 0.2),
+                                  s.pod, b, "episode 7");
+  ASSERT_EQ(t.size(), 4u);
+  EXPECT_EQ(t[2].primitive, Primitive::kWallSeek);
+  EXPECT_EQ(t[3].primitive, Primitive::kLipSeek);
+  const ReplayResult r = Replay(s, b, t, ReplayConfig{}, "episode 7");
+  EXPECT_TRUE(r.success()) << FormatReplayResult(r);
+}
+
+TEST(ReplayTest, SettledSceneStaysAtRestWithoutTheBlade) {
+  // A generated scene rebuilt in the replay world: items must not drift when
+  // the blade only approaches (the world matches settling's).
+  const sim::SceneConfig config =
+      sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml");
+  const sim::Scene s = sim::GenerateScene(config, 11);
+  const std::vector<ReplayStep> t = {
+      {Primitive::kApproach, StraightPlacement(-0.12, 0, 0.12, 0, 0)}};
+  const ReplayResult r = Replay(s, Blade(), t, ReplayConfig{}, "episode 8");
+  EXPECT_LT(r.max_item_displacement, 0.005) << FormatReplayResult(r);
+  EXPECT_EQ(r.items_ejected, 0);
+}
+
+TEST(ReplayConfigTest, ShippedFileEqualsDefaults) {
+  const ReplayConfig c =
+      LoadReplayConfig(std::string(STOWSIM_SOURCE_ROOT) + "/config/replay.yaml");
+  const ReplayConfig d;
+  EXPECT_DOUBLE_EQ(c.timestep, d.timestep);
+  EXPECT_EQ(c.blade_max_force, d.blade_max_force);
+  EXPECT_EQ(c.extend_speed, d.extend_speed);
+  EXPECT_EQ(c.wall_stiffness, d.wall_stiffness);
+  EXPECT_EQ(c.back_push_through, d.back_push_through);
+  EXPECT_EQ(c.lateral_deflection, d.lateral_deflection);
+  EXPECT_EQ(c.item_damage_force, d.item_damage_force);
+  EXPECT_EQ(c.approach_standoff, d.approach_standoff);
+}
+
+TEST(ReplayConfigTest, BadFieldNamesFileFieldValueAndRule) {
+  try {
+    ParseReplayConfig("blade:\n  max_force: -3\n", "replay.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "replay.yaml: blade.max_force = -3, must be > 0");
+  }
+  try {
+    ParseReplayConfig("thresholds:\n  backwall: 1\n", "replay.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("replay.yaml: thresholds.backwall"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace stowsim::validator

@@ -1,0 +1,96 @@
+#include "validator/agreement.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace stowsim::validator {
+
+AgreementReport ComputeAgreement(const std::vector<AgreementRow>& rows) {
+  AgreementReport r;
+  r.episodes = static_cast<int>(rows.size());
+  for (const AgreementRow& row : rows) {
+    const int v = row.static_valid() ? 1 : 0, s = row.replay_success() ? 1 : 0;
+    ++r.counts[v][s];
+    ++r.verdicts[static_cast<int>(row.verdict)];
+    if (v != s) r.disagreements.push_back(row);
+  }
+  if (r.episodes > 0) {
+    r.success_rate = static_cast<double>(r.counts[0][1] + r.counts[1][1]) / r.episodes;
+    r.agreement = static_cast<double>(r.counts[1][1] + r.counts[0][0]) / r.episodes;
+  }
+  return r;
+}
+
+std::string FormatAgreement(const AgreementReport& r) {
+  std::ostringstream out;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "replay success %d/%d (%.1f %%)\n",
+                r.counts[0][1] + r.counts[1][1], r.episodes, 100 * r.success_rate);
+  out << buf << "failure reasons:";
+  bool any = false;
+  for (int v = 1; v < kNumReplayVerdicts; ++v) {
+    if (r.verdicts[v] == 0) continue;
+    std::snprintf(buf, sizeof buf, " %s %d;", VerdictName(static_cast<ReplayVerdict>(v)),
+                  r.verdicts[v]);
+    out << buf;
+    any = true;
+  }
+  out << (any ? "\n" : " none\n");
+  std::snprintf(buf, sizeof buf,
+                "static validity (C_total < 1) vs replay:\n"
+                "                      replay success  replay failure\n"
+                "  static valid        %14d  %14d\n"
+                "  static invalid      %14d  %14d\n"
+                "  agreement %.1f %%\n",
+                r.counts[1][1], r.counts[1][0], r.counts[0][1], r.counts[0][0],
+                100 * r.agreement);
+  out << buf;
+  if (!r.disagreements.empty()) out << "disagreeing episodes:\n";
+  for (const AgreementRow& row : r.disagreements) {
+    std::snprintf(buf, sizeof buf, "  %8llu  %-6s  C_total %6.2f  %s%s%s\n",
+                  static_cast<unsigned long long>(row.episode), StrategyName(row.strategy),
+                  row.static_cost, VerdictName(row.verdict), row.detail.empty() ? "" : ": ",
+                  row.detail.c_str());
+    out << buf;
+  }
+  return out.str();
+}
+
+std::string AgreementCsv(const AgreementReport& r) {
+  std::ostringstream out;
+  out << "static,replay,count\n";
+  out << "valid,success," << r.counts[1][1] << "\n";
+  out << "valid,failure," << r.counts[1][0] << "\n";
+  out << "invalid,success," << r.counts[0][1] << "\n";
+  out << "invalid,failure," << r.counts[0][0] << "\n";
+  return out.str();
+}
+
+std::string AgreementJson(const AgreementReport& r) {
+  nlohmann::json j;
+  j["episodes"] = r.episodes;
+  j["confusion"] = {{"valid_success", r.counts[1][1]},
+                    {"valid_failure", r.counts[1][0]},
+                    {"invalid_success", r.counts[0][1]},
+                    {"invalid_failure", r.counts[0][0]}};
+  j["success_rate"] = r.success_rate;
+  j["agreement"] = r.agreement;
+  nlohmann::json verdicts = nlohmann::json::object();
+  for (int v = 0; v < kNumReplayVerdicts; ++v)
+    verdicts[VerdictName(static_cast<ReplayVerdict>(v))] = r.verdicts[v];
+  j["verdicts"] = verdicts;
+  nlohmann::json dis = nlohmann::json::array();
+  for (const AgreementRow& row : r.disagreements) {
+    dis.push_back({{"episode", row.episode},
+                   {"strategy", StrategyName(row.strategy)},
+                   {"static_cost", row.static_cost},
+                   {"verdict", VerdictName(row.verdict)},
+                   {"detail", row.detail}});
+  }
+  j["disagreements"] = dis;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace stowsim::validator

@@ -1,0 +1,236 @@
+#include "validator/internal/replay_world.h"
+
+#include <algorithm>
+
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <btBulletDynamicsCommon.h>
+
+namespace stowsim::validator::internal {
+namespace {
+
+// Item and wall construction matches sim/internal/settle.cc, so that items
+// start at rest exactly where settling left them.
+constexpr double kItemMargin = 0.001;
+constexpr double kWallMargin = 0.001;
+constexpr double kBackstop = 0.08;  // rigid frame behind each fabric wall (m)
+constexpr double kWallFriction = 0.5;
+constexpr double kBladeMargin = 0.0005;
+constexpr double kBladeFriction = 0.3;  // steel sheet on cardboard and film
+
+// Collision groups: the blade meets the fabric walls through the compliant
+// model in replay.cc, not as rigid contacts.
+constexpr int kGroupDefault = btBroadphaseProxy::DefaultFilter;
+constexpr int kGroupWall = 1 << 6;
+constexpr int kGroupBlade = 1 << 7;
+constexpr int kAll = -1;
+
+btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d Eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+btTransform BtPose(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.rotation());
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), Bt(X.translation()));
+}
+Eigen::Isometry3d EigPose(const btTransform& T) {
+  const btQuaternion q = T.getRotation();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  X.translation() = Eig(T.getOrigin());
+  return X;
+}
+
+}  // namespace
+
+struct ReplayWorld::Impl {
+  btDefaultCollisionConfiguration collision_config;
+  btCollisionDispatcher dispatcher{&collision_config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config};
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btTriangleMesh>> meshes;
+  std::vector<std::unique_ptr<btRigidBody>> bodies;
+  std::vector<btRigidBody*> items;
+  std::array<btRigidBody*, 5> walls{};
+  btRigidBody* blade = nullptr;
+
+  ~Impl() {
+    for (auto& b : bodies) world.removeRigidBody(b.get());
+  }
+
+  btRigidBody* Add(std::unique_ptr<btCollisionShape> shape, double mass,
+                   const btVector3& inertia) {
+    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
+    auto body = std::make_unique<btRigidBody>(info);
+    btRigidBody* raw = body.get();
+    shapes.push_back(std::move(shape));
+    bodies.push_back(std::move(body));
+    raw->setRestitution(0);
+    return raw;
+  }
+
+  void AddStaticBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double friction) {
+    btRigidBody* b = Add(std::make_unique<btBoxShape>(Bt((hi - lo) / 2)), 0, btVector3(0, 0, 0));
+    b->setWorldTransform(btTransform(btQuaternion::getIdentity(), Bt((hi + lo) / 2)));
+    b->setFriction(friction);
+    world.addRigidBody(b, kGroupDefault, kAll);
+  }
+};
+
+ReplayWorld::ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double blade_mass,
+                         const Eigen::Isometry3d& X_BBody)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  w.world.setGravity(btVector3(0, 0, -9.81));
+  w.world.getSolverInfo().m_numIterations = 12;
+
+  // The rigid pod frame, as in settling: shelf floor, lip, backstops.
+  const sim::PodGeometry& pod = scene.pod;
+  const double w2 = pod.width / 2, t = pod.wall_thickness, stop = kBackstop;
+  w.AddStaticBox({-0.05, -w2 - stop, -t}, {pod.depth + stop, w2 + stop, 0}, 0.5);
+  w.AddStaticBox({-pod.lip_thickness, -w2, 0}, {0, w2, pod.lip_height}, 0.6);
+  w.AddStaticBox({0, w2 + stop, 0}, {pod.depth + stop, w2 + stop + t, pod.height + stop}, 0.5);
+  w.AddStaticBox({0, -w2 - stop - t, 0}, {pod.depth + stop, -w2 - stop, pod.height + stop}, 0.5);
+  w.AddStaticBox({pod.depth + stop, -w2 - stop, 0},
+                 {pod.depth + stop + t, w2 + stop, pod.height + stop}, 0.5);
+  w.AddStaticBox({0, -w2 - stop, pod.height + stop},
+                 {pod.depth + stop, w2 + stop, pod.height + stop + t}, 0.5);
+
+  // Fabric walls in their settled shape: static meshes for the items.
+  for (int f = 0; f < 5; ++f) {
+    if (static_cast<WallFace>(f) == WallFace::kBottom) continue;
+    const TriangleMesh& shape = scene.walls[f];
+    auto mesh = std::make_unique<btTriangleMesh>(true, false);
+    for (const auto& tri : shape.triangles) {
+      mesh->addTriangle(Bt(shape.vertices[tri[0]]), Bt(shape.vertices[tri[1]]),
+                        Bt(shape.vertices[tri[2]]));
+    }
+    auto tri_shape = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
+    tri_shape->setMargin(kWallMargin);
+    w.meshes.push_back(std::move(mesh));
+    btRigidBody* body = w.Add(std::move(tri_shape), 0, btVector3(0, 0, 0));
+    body->setFriction(kWallFriction);
+    w.world.addRigidBody(body, kGroupWall, kAll & ~kGroupBlade);
+    w.walls[f] = body;
+  }
+
+  // Items at their settled poses, built like settling builds them.
+  for (const sim::SceneItem& item : scene.items) {
+    auto hull = std::make_unique<btConvexHullShape>();
+    for (const auto& v : item.mesh_I.vertices) hull->addPoint(Bt(v), false);
+    hull->recalcLocalAabb();
+    hull->setMargin(kItemMargin);
+    btVector3 inertia(0, 0, 0);
+    hull->calculateLocalInertia(item.mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(item.mass, nullptr, hull.get(), inertia);
+    info.m_friction = item.friction;
+    info.m_rollingFriction = 0.01;
+    info.m_spinningFriction = 0.01;
+    info.m_restitution = 0;
+    info.m_linearDamping = 0.5;
+    info.m_angularDamping = 0.9;
+    auto body = std::make_unique<btRigidBody>(info);
+    btRigidBody* raw = body.get();
+    w.shapes.push_back(std::move(hull));
+    w.bodies.push_back(std::move(body));
+    raw->setWorldTransform(BtPose(item.X_BI));
+    raw->setActivationState(DISABLE_DEACTIVATION);
+    raw->setCcdMotionThreshold(0.005);
+    raw->setCcdSweptSphereRadius(0.003);
+    w.world.addRigidBody(raw, kGroupDefault, kAll);
+    w.items.push_back(raw);
+  }
+
+  // The blade: a full-length plate box that slides along its own x as the
+  // extension changes (replay.cc), gravity-compensated by the robot.
+  const double length = blade.max_extension;
+  auto box = std::make_unique<btBoxShape>(
+      btVector3(length / 2, blade.thickness / 2, blade.height / 2));
+  box->setMargin(kBladeMargin);
+  btVector3 inertia(0, 0, 0);
+  box->calculateLocalInertia(blade_mass, inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(blade_mass, nullptr, box.get(), inertia);
+  info.m_friction = kBladeFriction;
+  info.m_restitution = 0;
+  auto body = std::make_unique<btRigidBody>(info);
+  w.blade = body.get();
+  w.shapes.push_back(std::move(box));
+  w.bodies.push_back(std::move(body));
+  w.blade->setWorldTransform(BtPose(X_BBody));
+  w.blade->setFlags(w.blade->getFlags() | BT_DISABLE_WORLD_GRAVITY);
+  w.blade->setActivationState(DISABLE_DEACTIVATION);
+  w.world.addRigidBody(w.blade, kGroupBlade, kAll & ~kGroupWall);
+  w.blade->setGravity(btVector3(0, 0, 0));
+}
+
+ReplayWorld::~ReplayWorld() = default;
+
+int ReplayWorld::num_items() const { return static_cast<int>(impl_->items.size()); }
+Eigen::Isometry3d ReplayWorld::ItemPose(int i) const {
+  return EigPose(impl_->items[i]->getWorldTransform());
+}
+Eigen::Isometry3d ReplayWorld::BladePose() const {
+  return EigPose(impl_->blade->getWorldTransform());
+}
+Eigen::Vector3d ReplayWorld::BladeVelocity() const {
+  return Eig(impl_->blade->getLinearVelocity());
+}
+Eigen::Vector3d ReplayWorld::BladeAngularVelocity() const {
+  return Eig(impl_->blade->getAngularVelocity());
+}
+Eigen::Matrix3d ReplayWorld::BladeInertia() const {
+  const btVector3 inv = impl_->blade->getInvInertiaDiagLocal();
+  const Eigen::Matrix3d R = BladePose().rotation();
+  const Eigen::Vector3d I(1 / inv.x(), 1 / inv.y(), 1 / inv.z());
+  return R * I.asDiagonal() * R.transpose();
+}
+double ReplayWorld::blade_mass() const { return 1.0 / impl_->blade->getInvMass(); }
+
+void ReplayWorld::ApplyToBlade(const Eigen::Vector3d& force, const Eigen::Vector3d& torque) {
+  impl_->blade->applyCentralForce(Bt(force));
+  impl_->blade->applyTorque(Bt(torque));
+}
+
+StepContacts ReplayWorld::Step(double dt) {
+  Impl& w = *impl_;
+  w.world.stepSimulation(dt, 1, dt);
+  StepContacts out;
+  out.blade_on_item.assign(w.items.size(), 0.0);
+  const auto item_index = [&](const btCollisionObject* obj) -> int {
+    for (size_t i = 0; i < w.items.size(); ++i)
+      if (w.items[i] == obj) return static_cast<int>(i);
+    return -1;
+  };
+  for (int m = 0; m < w.dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = w.dispatcher.getManifoldByIndexInternal(m);
+    const btCollisionObject* a = manifold->getBody0();
+    const btCollisionObject* b = manifold->getBody1();
+    // Force on body A of the manifold: +impulse along the normal on B and the
+    // friction directions (Bullet's convention); body B gets the opposite.
+    btVector3 on_a(0, 0, 0);
+    double normal_sum = 0;
+    for (int c = 0; c < manifold->getNumContacts(); ++c) {
+      const btManifoldPoint& pt = manifold->getContactPoint(c);
+      on_a += pt.m_normalWorldOnB * pt.getAppliedImpulse() +
+              pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+              pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
+      normal_sum += pt.getAppliedImpulse();
+    }
+    if (normal_sum == 0) continue;
+    const Eigen::Vector3d force_a = Eig(on_a) / dt;
+    if (a == w.blade || b == w.blade) {
+      const Eigen::Vector3d on_blade = a == w.blade ? force_a : Eigen::Vector3d(-force_a);
+      out.blade_force += on_blade;
+      const int item = item_index(a == w.blade ? b : a);
+      if (item >= 0) out.blade_on_item[item] += on_blade.norm();
+      continue;
+    }
+    for (int f = 0; f < 5; ++f) {
+      if (w.walls[f] == nullptr || (a != w.walls[f] && b != w.walls[f])) continue;
+      out.item_on_wall[f] += normal_sum / dt;
+    }
+  }
+  return out;
+}
+
+}  // namespace stowsim::validator::internal

@@ -1,0 +1,53 @@
+#pragma once
+/// @file The Bullet world of one replay (validator/replay.h): the pod frame,
+/// the settled fabric walls, the items and the blade plate. Bullet's types stop
+/// here; replay.cc talks to it in Eigen.
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/blade.h"
+#include "sim/scene.h"
+
+namespace stowsim::validator::internal {
+
+/// Contact forces of one step (N), from the solver's impulses.
+struct StepContacts {
+  Eigen::Vector3d blade_force = Eigen::Vector3d::Zero();  ///< total on the blade, in B
+  std::vector<double> blade_on_item;                      ///< |blade force| on each item
+  std::array<double, 5> item_on_wall{};                   ///< items' normal load on each fabric wall
+};
+
+class ReplayWorld {
+ public:
+  /// Builds the world; the blade plate (length blade.max_extension) starts at
+  /// body pose X_BBody (centre of the plate box).
+  ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double blade_mass,
+              const Eigen::Isometry3d& X_BBody);
+  ~ReplayWorld();
+  ReplayWorld(const ReplayWorld&) = delete;
+  ReplayWorld& operator=(const ReplayWorld&) = delete;
+
+  int num_items() const;
+  Eigen::Isometry3d ItemPose(int i) const;
+  Eigen::Isometry3d BladePose() const;
+  Eigen::Vector3d BladeVelocity() const;
+  Eigen::Vector3d BladeAngularVelocity() const;
+  /// World-frame inertia tensor of the blade (kg m^2).
+  Eigen::Matrix3d BladeInertia() const;
+  double blade_mass() const;
+
+  /// Applies a force at the blade's centre and a torque for the next step.
+  void ApplyToBlade(const Eigen::Vector3d& force, const Eigen::Vector3d& torque);
+  /// Steps once and returns the contact forces of the step.
+  StepContacts Step(double dt);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace stowsim::validator::internal
