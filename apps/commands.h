@@ -19,6 +19,10 @@ Command AddInspectCommand(CLI::App& root);
 Command AddExportEpisodeCommand(CLI::App& root);
 Command AddCostCommand(CLI::App& root);
 Command AddVoxelizeCommand(CLI::App& root);
+Command AddReplayCommand(CLI::App& root);
+Command AddEvaluateCommand(CLI::App& root);
+Command AddTrainCommand(CLI::App& root);
+Command AddPredictCommand(CLI::App& root);
 
 /// Rendering (llvmpipe) and image processing (OpenCV) thread counts. Outputs
 /// do not depend on it; only speed does.

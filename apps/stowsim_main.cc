@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
       stowsim::apps::AddSceneCommand(app),   stowsim::apps::AddGenerateCommand(app),
       stowsim::apps::AddInspectCommand(app), stowsim::apps::AddExportEpisodeCommand(app),
       stowsim::apps::AddCostCommand(app),          stowsim::apps::AddVoxelizeCommand(app),
+      stowsim::apps::AddReplayCommand(app),
+      stowsim::apps::AddEvaluateCommand(app),
+      stowsim::apps::AddTrainCommand(app),   stowsim::apps::AddPredictCommand(app),
   };
   try {
     app.parse(argc, argv);

@@ -7,7 +7,7 @@
 #include <map>
 #include <tuple>
 
-#include "generator/dbscan.h"
+#include "validator/dbscan.h"
 
 namespace stowsim::generator {
 namespace {
@@ -281,9 +281,9 @@ int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& o)
   for (const Affordance& a : *affordances) {
     tips.push_back(StraightPlacement(kRootX, a.y, a.z, a.roll, a.extension).TipInB());
   }
-  const std::vector<int> labels = Dbscan(tips, o.dbscan_eps, o.dbscan_min_points);
+  const std::vector<int> labels = validator::Dbscan(tips, o.dbscan_eps, o.dbscan_min_points);
   for (size_t i = 0; i < labels.size(); ++i) (*affordances)[i].mode = labels[i];
-  return CountClusters(labels);
+  return validator::CountClusters(labels);
 }
 
 }  // namespace stowsim::generator

@@ -29,7 +29,9 @@ struct Result {
 };
 
 Result RunStowsim(const std::string& args) {
-  const std::string err_path = ::testing::TempDir() + "/cli_stderr.txt";
+  // One stderr file per test process: CTest runs the tests of this file in parallel.
+  const std::string err_path =
+      ::testing::TempDir() + "/cli_stderr_" + std::to_string(getpid()) + ".txt";
   const std::string cmd =
       std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
   Result r;

@@ -1,9 +1,9 @@
 // DBSCAN on hand-built point sets with known clusters, border and noise points.
-#include "generator/dbscan.h"
+#include "validator/dbscan.h"
 
 #include <gtest/gtest.h>
 
-namespace stowsim::generator {
+namespace stowsim::validator {
 namespace {
 
 using V = Eigen::Vector3d;
@@ -49,7 +49,25 @@ TEST(DbscanTest, EpsIsInclusiveAndMinPointsCountsTheCentre) {
   for (int l : Dbscan(p, 0.03, 6)) EXPECT_EQ(l, -1);
 }
 
+TEST(DbscanTest, NoiseVisitedFirstBecomesBorderOfTheFirstClusterReachingIt) {
+  // Hand-computed (eps 3 cm, min 5). Index 0 at x = 3.5 cm has 4 points within
+  // eps (itself, x = 0.6 and 0.8 cm of cluster A at 2.9 and 2.7 cm, x = 6.35 cm of
+  // cluster B at 2.85 cm): not core, so it is labelled noise when visited first.
+  // Cluster B (indices 1-5, x = 6.35 .. 7.15 cm) is discovered next, becomes
+  // cluster 0 and reaches index 0 as a border point; cluster A (indices 6-10,
+  // x = 0 .. 0.8 cm) is cluster 1 and cannot take index 0 any more. Index 11 is
+  // noise; index 0 is not counted as its own cluster.
+  std::vector<V> p = {V(0.035, 0, 0)};
+  for (int i = 0; i < 5; ++i) p.push_back(V(0.0635 + 0.002 * i, 0, 0));
+  for (int i = 0; i < 5; ++i) p.push_back(V(0.002 * i, 0, 0));
+  p.push_back(V(0.035, 0.2, 0));
+  const std::vector<int> labels = Dbscan(p, 0.03, 5);
+  const std::vector<int> expected = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, -1};
+  EXPECT_EQ(labels, expected);
+  EXPECT_EQ(CountClusters(labels), 2);
+}
+
 TEST(DbscanTest, EmptyInput) { EXPECT_TRUE(Dbscan({}, 0.03, 5).empty()); }
 
 }  // namespace
-}  // namespace stowsim::generator
+}  // namespace stowsim::validator

@@ -1,11 +1,11 @@
-#include "generator/dbscan.h"
+#include "validator/dbscan.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <unordered_map>
 
-namespace stowsim::generator {
+namespace stowsim::validator {
 namespace {
 
 struct CellKey {
@@ -79,4 +79,4 @@ int CountClusters(const std::vector<int>& labels) {
   return m + 1;
 }
 
-}  // namespace stowsim::generator
+}  // namespace stowsim::validator

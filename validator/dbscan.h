@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-namespace stowsim::generator {
+namespace stowsim::validator {
 
 /// Cluster label per point: 0, 1, ... for clusters in order of discovery
 /// (points visited in input order), -1 for noise. A point is a core point when
@@ -17,4 +17,4 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3d>& points, double eps, 
 /// Number of clusters in a label vector (max label + 1).
 int CountClusters(const std::vector<int>& labels);
 
-}  // namespace stowsim::generator
+}  // namespace stowsim::validator

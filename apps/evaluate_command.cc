@@ -1,0 +1,86 @@
+// `stowsim evaluate`: the paper's evaluation protocol on test datasets, for
+// prediction files and the built-in Production and Oracle rows; writes the
+// report (validator/report.h) and prints the main table.
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/commands.h"
+#include "core/errors.h"
+#include "generator/evaluate.h"
+#include "generator/predictions.h"
+#include "validator/report.h"
+
+namespace stowsim::apps {
+
+Command AddEvaluateCommand(CLI::App& root) {
+  struct Options {
+    generator::EvaluateOptions evaluate;
+    std::vector<std::string> predictions;
+    std::string out = "report";
+    bool quiet = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = root.add_subcommand(
+      "evaluate",
+      "Score blade predictions with the paper's protocol (docs/metrics.md, docs/evaluating.md).\n"
+      "Every method's top-K placements and candidates are costed (C_total, cm) under each\n"
+      "episode's strategy against the reconstructed meshes (the paper's protocol) and the true\n"
+      "meshes, per strategy and overall, on the splits main, high_clutter (GCU > 0.5), shifted\n"
+      "(family test_shift) and challenging (episodes whose stored production replay failed;\n"
+      "empty for datasets made with --no-replay). Two rows are built in: Production (the\n"
+      "executed critical pose, K = 1, with its stored replay verdict) and Oracle (the true\n"
+      "affordance set). A prediction file that misses episodes, names unknown ones, carries\n"
+      "another dataset's content hash or a different K is refused. Writes OUT/index.html\n"
+      "(self-contained), tables.md, metrics.json, main.csv, multimodal.csv and cov_k.csv;\n"
+      "prints the main table against reconstructed and true meshes.");
+  cmd->add_option("--data", opt->evaluate.data_dirs,
+                  "test dataset directory (repeatable; must be voxelized)")
+      ->required();
+  cmd->add_option("--pred", opt->predictions,
+                  "prediction file (docs/predictions.md; repeatable). Files are matched to the "
+                  "--data dataset by their content hashes; files with the same method name "
+                  "form one row. None: only Production and Oracle");
+  cmd->add_option("--out", opt->out, "report directory (created if missing)")
+      ->capture_default_str();
+  cmd->add_option("--k", opt->evaluate.k,
+                  "the K every prediction file must have (Cov_K is shown up to it)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--threads", opt->evaluate.threads,
+                  "worker threads for the cost evaluation (results do not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--gallery", opt->evaluate.gallery,
+                  "scenes shown in the report's gallery (spread over the main split)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_flag(
+      "--allow-missing", opt->evaluate.allow_missing,
+      "score episodes a prediction file misses as failures (reported) instead of refusing");
+  cmd->add_flag("--quiet", opt->quiet, "no progress lines on stderr");
+  return {
+      cmd, [opt] {
+        std::vector<generator::PredictionFile> files;
+        for (const std::string& path : opt->predictions)
+          files.push_back(generator::ReadPredictions(path));
+        opt->evaluate.progress = !opt->quiet;
+        const validator::Evaluation evaluation =
+            generator::Evaluate(opt->evaluate, files, opt->predictions);
+        const validator::ReportFiles report = validator::WriteReport(evaluation, opt->out);
+        std::printf(
+            "Main split (%zu scenes), C_total (cm) against reconstructed meshes:\n%s\n",
+            evaluation.splits.at(0).scenes.size(),
+            validator::FormatMainTableText(evaluation, 0, validator::CostAgainst::kReconstructed)
+                .c_str());
+        std::printf(
+            "Against true meshes:\n%s\n",
+            validator::FormatMainTableText(evaluation, 0, validator::CostAgainst::kTrue).c_str());
+        for (const std::string& note : evaluation.notes) std::printf("note: %s\n", note.c_str());
+        std::printf("report: %s\n", report.index_html.c_str());
+        return 0;
+      }};
+}
+
+}  // namespace stowsim::apps

@@ -1,0 +1,77 @@
+#pragma once
+/// @file `stowsim evaluate`: scores prediction files and two built-in rows on
+/// test datasets with the paper's protocol (DESIGN.md §6, docs/metrics.md).
+///
+/// For every episode of every dataset and every method, the ranked top-K
+/// placements and the candidates are scored with validator::EvaluateCost under
+/// the episode's strategy against the reconstructed meshes
+/// (CostGeometryFromPerception, the paper's protocol) and the true meshes
+/// (validator::CostGeometryFromScene). Built-in rows:
+///   Production  the episode's executed critical pose, as a K = 1 prediction
+///               and the only candidate;
+///   Oracle      the true affordance set of the episode's strategy: top-K =
+///               the K lowest-cost lines (ties by set order); candidates = up
+///               to 100 lines taken round-robin over the DBSCAN modes (each
+///               mode in ascending cost; noise lines last).
+/// Splits: main (episodes of every dataset whose family is not test_shift),
+/// high_clutter (main episodes with GCU > 0.5), shifted (family test_shift),
+/// challenging (episodes whose stored production replay outcome, Episode::replay,
+/// is a failure; or the caller's EvaluateOptions::challenging set instead).
+/// The Production row carries the stored replay verdict as its replay columns.
+///
+/// Deterministic: the same inputs give the same Evaluation whatever `threads` is.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "generator/predictions.h"
+#include "validator/report.h"
+
+namespace stowsim::generator {
+
+/// (dataset index in EvaluateOptions::data_dirs, episode index).
+using EpisodeKey = std::pair<int, uint64_t>;
+
+/// Replay verdicts of one method on one episode (from the replay engine).
+struct ReplayVerdicts {
+  std::optional<bool> top1;       ///< the top-1 placement succeeded
+  std::optional<bool> best_of_5;  ///< some of the top 5 succeeded
+};
+
+struct EvaluateOptions {
+  std::vector<std::string> data_dirs;  ///< test datasets (need perception: `stowsim voxelize`)
+  int k = 5;                           ///< every prediction file must have this K
+  int threads = 1;                     ///< worker threads for the cost evaluation
+  bool allow_missing = false;  ///< count episodes a file misses as failures instead of refusing
+  int gallery = 6;             ///< gallery scenes (spread evenly over the main split)
+  bool production = true, oracle = true;  ///< the built-in rows
+  int oracle_candidates = 100;
+  /// Overrides the challenging split: the episodes whose production trajectory
+  /// failed in replay. nullopt: taken from the episodes' stored replay outcomes.
+  std::optional<std::set<EpisodeKey>> challenging;
+  /// Replay verdicts by method name, then episode (optional columns).
+  std::map<std::string, std::map<EpisodeKey, ReplayVerdicts>> replay;
+  bool progress = false;  ///< a line per dataset on stderr
+};
+
+/// Checks `options` and every prediction file against the datasets, then
+/// scores. `sources[i]` names the file predictions[i] came from (used in error
+/// messages). A prediction file is matched to the dataset whose episodes its
+/// content hashes agree with (with one dataset, files without hashes match
+/// it); files with the same method name form one row. Throws InputError
+/// ("file: field = value, rule") for: no dataset or no complete shard, an
+/// episode without perception, a file whose k differs from options.k, an
+/// episode the dataset does not have, a content hash that disagrees, a file
+/// that matches no dataset or several, two files of one method for one
+/// dataset, and an episode no file of a method covers (unless allow_missing,
+/// which reports them in Evaluation::notes and scores them as failures).
+validator::Evaluation Evaluate(const EvaluateOptions& options,
+                               const std::vector<PredictionFile>& predictions,
+                               const std::vector<std::string>& sources);
+
+}  // namespace stowsim::generator

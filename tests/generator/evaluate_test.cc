@@ -1,0 +1,322 @@
+// `stowsim evaluate`'s engine (generator/evaluate.h) on a tiny generated
+// dataset (4 default-family episodes with perception, made once per run):
+//   - the Production row scores the executed critical pose: on true meshes its
+//     top-1 cost is the episode's stored production cost;
+//   - the Oracle row takes the true affordance set, every line of which is valid
+//     on the true meshes, so its top-1 is valid there (Cov_1 = 1 over scenes
+//     that have an affordance of their strategy);
+//   - a prediction file holding the production poses scores exactly like the
+//     Production row;
+//   - files that miss episodes, name unknown ones, carry another dataset's hash
+//     or the wrong K are refused with the rule in the message; --allow-missing
+//     scores missing episodes as failures and says so;
+//   - results do not depend on the thread count.
+#include "generator/evaluate.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+#include "generator/dataset.h"
+#include "generator/generate.h"
+
+namespace stowsim::generator {
+namespace {
+
+namespace fs = std::filesystem;
+using validator::CostAgainst;
+
+class EvaluateTest : public ::testing::Test {
+ protected:
+  /// A dataset shared by the test processes ctest starts (one per TEST): made
+  /// once in a private directory, then renamed into place (a rename onto a
+  /// directory another process completed first fails, and ours is dropped).
+  static std::string CachedDataset(const std::string& config, int episodes, uint64_t seed) {
+    const std::string dir = std::string(STOWSIM_BINARY_DIR) + "/test-data/evaluate_test_" + config +
+                            "_v" + std::to_string(kDatasetSchemaVersion) + "-noreplay";
+    if (!fs::exists(dir)) {
+      const std::string tmp = dir + ".tmp-" + std::to_string(::getpid());
+      fs::remove_all(tmp);
+      GenerateOptions o;
+      o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + config + ".yaml";
+      o.episodes = episodes;
+      o.shard_count = 1;
+      o.out_dir = tmp;
+      o.threads = 2;
+      o.seed = seed;
+      o.progress = false;
+      o.replay = false;  // no physics replay: the challenging split comes from EvaluateOptions
+      try {
+        RunGenerate(o);
+      } catch (...) {
+        fs::remove_all(tmp);
+        throw;
+      }
+      std::error_code ec;
+      fs::rename(tmp, dir, ec);
+      if (ec) fs::remove_all(tmp);
+    }
+    return dir;
+  }
+
+  static void SetUpTestSuite() {
+    dir_ = new std::string(CachedDataset("default", 4, 5));
+    episodes_ = new std::vector<Episode>(ReadShard(ListShards(*dir_).at(0)));
+  }
+  static void TearDownTestSuite() {
+    delete episodes_;
+    delete dir_;
+  }
+
+  static EvaluateOptions Options() {
+    EvaluateOptions o;
+    o.data_dirs = {*dir_};
+    o.threads = 2;
+    o.gallery = 2;
+    return o;
+  }
+
+  /// A valid file holding each episode's production pose as its only prediction.
+  static PredictionFile ProductionFile() {
+    PredictionFile f;
+    f.method = "Replayed production";
+    f.k = 5;
+    for (const Episode& ep : *episodes_) {
+      EpisodePrediction p;
+      p.episode = ep.index;
+      p.content_hash = ep.content_hash;
+      p.top_k = {{ep.critical().placement, 1.0}};
+      p.candidates = p.top_k;
+      f.episodes.push_back(p);
+    }
+    return f;
+  }
+
+  static std::string ErrorOf(const EvaluateOptions& o, const PredictionFile& f) {
+    try {
+      Evaluate(o, {f}, {"preds.h5"});
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
+
+  static std::string* dir_;
+  static std::vector<Episode>* episodes_;
+};
+std::string* EvaluateTest::dir_ = nullptr;
+std::vector<Episode>* EvaluateTest::episodes_ = nullptr;
+
+TEST_F(EvaluateTest, ProductionRowIsTheExecutedPose) {
+  const validator::Evaluation e = Evaluate(Options(), {}, {});
+  ASSERT_EQ(e.methods.size(), 2u);
+  ASSERT_EQ(e.methods[0].name, "Production");
+  EXPECT_EQ(e.methods[0].k, 1);
+  ASSERT_EQ(e.scenes.size(), episodes_->size());
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    const validator::SceneMetrics& m = e.methods[0].scenes[static_cast<int>(CostAgainst::kTrue)][i];
+    EXPECT_EQ(m.strategy, (*episodes_)[i].strategy);
+    EXPECT_NEAR(m.top1_cost, (*episodes_)[i].production_cost, 1e-9) << "episode " << i;
+    EXPECT_EQ(m.num_candidates, 1);
+  }
+  EXPECT_EQ(e.splits.at(0).name, "main");
+  EXPECT_EQ(e.splits[0].scenes.size(), episodes_->size());
+  // The challenging split is the episodes whose stored production replay failed,
+  // and the Production row carries that verdict.
+  ASSERT_EQ(e.splits.at(3).name, "challenging");
+  std::vector<int> failed;
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    const Episode& ep = (*episodes_)[i];
+    const validator::SceneMetrics& m = e.methods[0].scenes[0][i];
+    if (!ep.replay) {
+      EXPECT_FALSE(m.replay_top1.has_value());
+      continue;
+    }
+    EXPECT_EQ(m.replay_top1, std::optional<bool>(ep.replay->success()));
+    if (!ep.replay->success()) failed.push_back(static_cast<int>(i));
+  }
+  EXPECT_EQ(e.splits[3].scenes, failed);
+  if (failed.empty()) {
+    EXPECT_FALSE(e.splits[3].note.empty()) << "an empty challenging split says why";
+  }
+  EXPECT_EQ(e.gallery.size(), 2u);
+}
+
+TEST_F(EvaluateTest, OracleTopOneIsValidOnTrueMeshes) {
+  const validator::Evaluation e = Evaluate(Options(), {}, {});
+  ASSERT_EQ(e.methods[1].name, "Oracle");
+  int with_lines = 0;
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    const Episode& ep = (*episodes_)[i];
+    int lines = 0;
+    for (const Affordance& a : ep.affordances) lines += a.strategy == ep.strategy ? 1 : 0;
+    const validator::SceneMetrics& m = e.methods[1].scenes[static_cast<int>(CostAgainst::kTrue)][i];
+    if (lines == 0) {
+      EXPECT_FALSE(m.has_prediction);
+      continue;
+    }
+    ++with_lines;
+    EXPECT_EQ(m.first_valid_rank, 1) << "episode " << i << " top-1 cost " << m.top1_cost;
+    EXPECT_EQ(m.num_candidates, std::min(lines, 100));
+    EXPECT_DOUBLE_EQ(m.valid_fraction, 1.0) << "every affordance line is valid on true meshes";
+  }
+  ASSERT_GT(with_lines, 0);
+  if (with_lines == static_cast<int>(episodes_->size())) {
+    const validator::MetricsTable t = validator::TabulateSplit(e, 1, 0, CostAgainst::kTrue);
+    EXPECT_DOUBLE_EQ(t.overall.cov_k(1), 1.0);
+  }
+}
+
+TEST_F(EvaluateTest, FileOfProductionPosesScoresLikeTheProductionRow) {
+  const validator::Evaluation e = Evaluate(Options(), {ProductionFile()}, {"preds.h5"});
+  ASSERT_EQ(e.methods.size(), 3u);
+  EXPECT_EQ(e.methods[2].name, "Replayed production");
+  for (int g = 0; g < validator::kNumCostAgainst; ++g) {
+    for (size_t i = 0; i < e.scenes.size(); ++i) {
+      EXPECT_EQ(e.methods[2].scenes[g][i].top1_cost, e.methods[0].scenes[g][i].top1_cost);
+      EXPECT_EQ(e.methods[2].scenes[g][i].top1_violation, e.methods[0].scenes[g][i].top1_violation);
+    }
+  }
+  EXPECT_EQ(e.gallery.at(0).method, "Replayed production");
+}
+
+TEST_F(EvaluateTest, MissingEpisodesAreRefusedOrCountedAsFailures) {
+  PredictionFile f = ProductionFile();
+  f.episodes.erase(f.episodes.begin() + 1);
+  const std::string message = ErrorOf(Options(), f);
+  EXPECT_NE(message.find("preds.h5: episodes = 1 of 4 episodes missing (1)"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("--allow-missing"), std::string::npos) << message;
+
+  EvaluateOptions o = Options();
+  o.allow_missing = true;
+  const validator::Evaluation e = Evaluate(o, {f}, {"preds.h5"});
+  ASSERT_EQ(e.notes.size(), 1u);
+  EXPECT_NE(e.notes[0].find("1 of 4 episodes"), std::string::npos) << e.notes[0];
+  const validator::MetricsTable t = validator::TabulateSplit(e, 2, 0, CostAgainst::kTrue);
+  EXPECT_EQ(t.overall.missing, 1);
+  EXPECT_EQ(t.overall.scenes, 4);
+  EXPECT_FALSE(e.methods[2].scenes[1][1].covered(5));
+}
+
+TEST_F(EvaluateTest, UnknownEpisodeIsRefused) {
+  PredictionFile f = ProductionFile();
+  f.episodes.push_back(f.episodes.back());
+  f.episodes.back().episode = 99;
+  f.episodes.back().content_hash.clear();
+  const std::string message = ErrorOf(Options(), f);
+  EXPECT_NE(message.find("preds.h5: episode 99 = (unknown), dataset"), std::string::npos)
+      << message;
+}
+
+TEST_F(EvaluateTest, ContentHashOfAnotherDatasetIsRefused) {
+  PredictionFile f = ProductionFile();
+  f.episodes[2].content_hash = std::string(32, '0');
+  const std::string message = ErrorOf(Options(), f);
+  EXPECT_NE(message.find(
+                "preds.h5: episode 2.content_hash = 00000000000000000000000000000000, must equal"),
+            std::string::npos)
+      << message;
+}
+
+TEST_F(EvaluateTest, WrongKIsRefused) {
+  PredictionFile f = ProductionFile();
+  f.k = 3;
+  const std::string message = ErrorOf(Options(), f);
+  EXPECT_NE(message.find("preds.h5: k = 3, must be 5"), std::string::npos) << message;
+  EvaluateOptions o = Options();
+  o.k = 3;
+  EXPECT_NO_THROW(Evaluate(o, {f}, {"preds.h5"}));
+}
+
+TEST_F(EvaluateTest, ResultsDoNotDependOnThreads) {
+  EvaluateOptions one = Options(), two = Options();
+  one.threads = 1;
+  two.threads = 2;
+  const validator::Evaluation a = Evaluate(one, {ProductionFile()}, {"p"});
+  const validator::Evaluation b = Evaluate(two, {ProductionFile()}, {"p"});
+  for (size_t m = 0; m < a.methods.size(); ++m) {
+    for (int g = 0; g < validator::kNumCostAgainst; ++g) {
+      for (size_t i = 0; i < a.scenes.size(); ++i) {
+        const validator::SceneMetrics &x = a.methods[m].scenes[g][i],
+                                      &y = b.methods[m].scenes[g][i];
+        EXPECT_EQ(x.top1_cost, y.top1_cost);
+        EXPECT_EQ(x.first_valid_rank, y.first_valid_rank);
+        EXPECT_EQ(x.sigma_tip_cm, y.sigma_tip_cm);
+        EXPECT_EQ(x.modes, y.modes);
+        EXPECT_EQ(x.valid_fraction, y.valid_fraction);
+      }
+    }
+  }
+}
+
+TEST_F(EvaluateTest, ReportOfARealEvaluationIsWritten) {
+  const validator::Evaluation e = Evaluate(Options(), {ProductionFile()}, {"preds.h5"});
+  const std::string out = ::testing::TempDir() + "/evaluate_test_report";
+  fs::remove_all(out);
+  const validator::ReportFiles f = validator::WriteReport(e, out);
+  EXPECT_TRUE(fs::exists(f.index_html));
+  EXPECT_GT(fs::file_size(f.index_html), 10000u) << "gallery images embedded";
+}
+
+TEST_F(EvaluateTest, CallerSuppliedChallengingSetOverridesStoredOutcomes) {
+  EvaluateOptions o = Options();
+  o.challenging = std::set<EpisodeKey>{{0, 2}, {0, 77}};
+  const validator::Evaluation e = Evaluate(o, {}, {});
+  EXPECT_EQ(e.splits.at(3).scenes, std::vector<int>({2}));
+}
+
+TEST_F(EvaluateTest, SeveralDatasetsAreMatchedByHashAndSplitByFamily) {
+  const std::string shift = CachedDataset("test_shift", 2, 6);
+  EvaluateOptions o = Options();
+  o.data_dirs = {*dir_, shift};
+  // A file for the default dataset only: matched by its hashes, and the shifted
+  // dataset's episodes are missing for that method.
+  const std::string message = ErrorOf(o, ProductionFile());
+  EXPECT_NE(
+      message.find("method Replayed production: dataset " + shift + " = 2 of 2 episodes missing"),
+      std::string::npos)
+      << message;
+  o.allow_missing = true;
+  const validator::Evaluation e = Evaluate(o, {ProductionFile()}, {"preds.h5"});
+  ASSERT_EQ(e.scenes.size(), 6u);
+  EXPECT_EQ(e.splits.at(0).scenes, std::vector<int>({0, 1, 2, 3}));
+  EXPECT_EQ(e.splits.at(2).name, "shifted");
+  EXPECT_EQ(e.splits.at(2).scenes, std::vector<int>({4, 5}));
+  EXPECT_EQ(e.scenes[4].family, "test_shift");
+  EXPECT_TRUE(e.methods.at(2).scenes[0][4].missing);
+  EXPECT_FALSE(e.methods.at(2).scenes[0][0].missing);
+}
+
+TEST_F(EvaluateTest, AFileMatchingSeveralDatasetsOrNoneIsRefused) {
+  EvaluateOptions o = Options();
+  o.data_dirs = {*dir_, *dir_};
+  std::string message = ErrorOf(o, ProductionFile());
+  EXPECT_NE(message.find("matches episodes of several --data datasets"), std::string::npos)
+      << message;
+  PredictionFile f = ProductionFile();
+  for (EpisodePrediction& p : f.episodes) p.content_hash.clear();
+  message = ErrorOf(o, f);
+  EXPECT_NE(message.find("preds.h5: content_hash = (empty in every episode)"), std::string::npos)
+      << message;
+}
+
+TEST_F(EvaluateTest, BadOptionsAreRefused) {
+  EvaluateOptions o = Options();
+  o.data_dirs = {::testing::TempDir() + "/no_such_dataset"};
+  try {
+    Evaluate(o, {}, {});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_dataset"), std::string::npos) << e.what();
+  }
+  o = Options();
+  o.data_dirs.clear();
+  EXPECT_THROW(Evaluate(o, {}, {}), InputError);
+}
+
+}  // namespace
+}  // namespace stowsim::generator
