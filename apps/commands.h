@@ -3,6 +3,8 @@
 // and returns the subcommand with the function that runs it.
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -23,6 +25,12 @@ Command AddReplayCommand(CLI::App& root);
 Command AddEvaluateCommand(CLI::App& root);
 Command AddTrainCommand(CLI::App& root);
 Command AddPredictCommand(CLI::App& root);
+Command AddDemoCommand(CLI::App& root);
+
+/// Runs one stowsim command line (the arguments after the program name) in
+/// this process, exactly as `stowsim ARGS...` would: its exit code, 2 for bad
+/// input (after one line on stderr), 1 for other failures.
+int RunStowsim(const std::vector<std::string>& args);
 
 /// Rendering (llvmpipe) and image processing (OpenCV) thread counts. Outputs
 /// do not depend on it; only speed does.

@@ -10,6 +10,8 @@
 #include "core/errors.h"
 #include "generator/evaluate.h"
 #include "generator/predictions.h"
+#include "sim/scene_config.h"
+#include "validator/replay.h"
 #include "validator/report.h"
 
 namespace stowsim::apps {
@@ -19,6 +21,8 @@ Command AddEvaluateCommand(CLI::App& root) {
     generator::EvaluateOptions evaluate;
     std::vector<std::string> predictions;
     std::string out = "report";
+    std::string replay_config = sim::StowsimRoot() + "/config/replay.yaml";
+    bool no_replay = false;
     bool quiet = false;
   };
   auto opt = std::make_shared<Options>();
@@ -34,7 +38,8 @@ Command AddEvaluateCommand(CLI::App& root) {
       "affordance set). A prediction file that misses episodes, names unknown ones, carries\n"
       "another dataset's content hash or a different K is refused. Writes OUT/index.html\n"
       "(self-contained), tables.md, metrics.json, main.csv, multimodal.csv and cov_k.csv;\n"
-      "prints the main table against reconstructed and true meshes.");
+      "prints the main table against reconstructed and true meshes. Each method's top 5\n"
+      "placements are replayed in physics (top-1 and best-of-5 success) unless --no-replay.");
   cmd->add_option("--data", opt->evaluate.data_dirs,
                   "test dataset directory (repeatable; must be voxelized)")
       ->required();
@@ -59,6 +64,12 @@ Command AddEvaluateCommand(CLI::App& root) {
   cmd->add_flag(
       "--allow-missing", opt->evaluate.allow_missing,
       "score episodes a prediction file misses as failures (reported) instead of refusing");
+  cmd->add_option("--replay-config", opt->replay_config,
+                  "physics replay thresholds (docs/replay.md)")
+      ->capture_default_str();
+  cmd->add_flag("--no-replay", opt->no_replay,
+                "skip the physics replay of each method's top-5 placements (the replay columns "
+                "then show only Production's stored outcome)");
   cmd->add_flag("--quiet", opt->quiet, "no progress lines on stderr");
   return {
       cmd, [opt] {
@@ -66,6 +77,7 @@ Command AddEvaluateCommand(CLI::App& root) {
         for (const std::string& path : opt->predictions)
           files.push_back(generator::ReadPredictions(path));
         opt->evaluate.progress = !opt->quiet;
+        if (!opt->no_replay) opt->evaluate.replay_config = validator::LoadReplayConfig(opt->replay_config);
         const validator::Evaluation evaluation =
             generator::Evaluate(opt->evaluate, files, opt->predictions);
         const validator::ReportFiles report = validator::WriteReport(evaluation, opt->out);

@@ -2,6 +2,7 @@
 // (apps/*_command.cc); errors from bad input end as one line on stderr and
 // exit code 2, other failures exit 1.
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -9,22 +10,25 @@
 #include "apps/commands.h"
 #include "core/errors.h"
 
-int main(int argc, char** argv) {
+namespace stowsim::apps {
+
+int RunStowsim(const std::vector<std::string>& args) {
   CLI::App app{
       "stowsim: synthetic blade-insertion episodes for robotic stowing into fabric pods.\n"
-      "Run `stowsim <command> --help` for each command's options."};
+      "Run `stowsim <command> --help` for each command's options.",
+      "stowsim"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "stowsim 0.1.0");
-  const std::vector<stowsim::apps::Command> commands = {
-      stowsim::apps::AddSceneCommand(app),   stowsim::apps::AddGenerateCommand(app),
-      stowsim::apps::AddInspectCommand(app), stowsim::apps::AddExportEpisodeCommand(app),
-      stowsim::apps::AddCostCommand(app),          stowsim::apps::AddVoxelizeCommand(app),
-      stowsim::apps::AddReplayCommand(app),
-      stowsim::apps::AddEvaluateCommand(app),
-      stowsim::apps::AddTrainCommand(app),   stowsim::apps::AddPredictCommand(app),
+  const std::vector<Command> commands = {
+      AddSceneCommand(app),    AddGenerateCommand(app), AddInspectCommand(app),
+      AddExportEpisodeCommand(app), AddCostCommand(app),     AddVoxelizeCommand(app),
+      AddReplayCommand(app),   AddEvaluateCommand(app), AddTrainCommand(app),
+      AddPredictCommand(app),  AddDemoCommand(app),
   };
+  // CLI11 parses a reversed vector of the arguments after the program name.
+  std::vector<std::string> reversed(args.rbegin(), args.rend());
   try {
-    app.parse(argc, argv);
+    app.parse(reversed);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
@@ -32,7 +36,7 @@ int main(int argc, char** argv) {
     for (const auto& command : commands) {
       if (*command.app) return command.run();
     }
-  } catch (const stowsim::InputError& e) {
+  } catch (const InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
@@ -40,4 +44,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace stowsim::apps
+
+int main(int argc, char** argv) {
+  return stowsim::apps::RunStowsim(std::vector<std::string>(argv + 1, argv + argc));
 }

@@ -1,5 +1,7 @@
 #include "generator/evaluate.h"
 
+#include "validator/replay.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "generator/dataset.h"
 #include "generator/perceive.h"
 #include "sim/scene_config.h"
+#include "validator/replay.h"
 #include "validator/scene_geometry.h"
 #include "validator/static_cost.h"
 
@@ -390,6 +393,26 @@ validator::Evaluation Evaluate(const EvaluateOptions& options,
                   replay_best = er->second.best_of_5;
                 }
               }
+              // Physics replay of the top placements (up to 5), each expanded
+              // into the episode's strategy trajectory; Production keeps its
+              // stored outcome.
+              std::vector<std::optional<bool>> replayed;
+              if (options.replay_config && name != "Production" && !p.missing &&
+                  !replay_top1) {
+                const std::string context = "episode " + std::to_string(ep.index);
+                for (size_t b = 0; b < std::min<size_t>(5, p.top_k.size()); ++b) {
+                  const std::vector<validator::ReplayStep> steps = validator::ExpandTrajectory(
+                      ep.strategy, p.top_k[b], ep.scene.pod, blade, context);
+                  replayed.push_back(
+                      validator::Replay(ep.scene, blade, steps, *options.replay_config, context)
+                          .success());
+                }
+                if (!replayed.empty()) {
+                  replay_top1 = *replayed[0];
+                  replay_best = false;
+                  for (const auto& v : replayed) replay_best = *replay_best || *v;
+                }
+              }
               for (int g = 0; g < kNumCostAgainst; ++g) {
                 validator::SceneInput in;
                 in.strategy = ep.strategy;
@@ -411,7 +434,9 @@ validator::Evaluation Evaluate(const EvaluateOptions& options,
                   for (size_t b = 0; b < r.gallery_blades.size(); ++b) {
                     r.gallery_blades[b].placement = p.top_k[b];
                     r.gallery_blades[b].cost[g] = in.top_k[b].cost;
-                    if (b == 0) r.gallery_blades[b].replay_success = replay_top1;
+                    r.gallery_blades[b].replay_success =
+                        b < replayed.size() ? replayed[b]
+                                            : (b == 0 ? replay_top1 : std::optional<bool>());
                   }
                 }
               }

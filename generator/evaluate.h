@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "generator/predictions.h"
+#include "validator/replay.h"
 #include "validator/report.h"
 
 namespace stowsim::generator {
@@ -56,6 +57,11 @@ struct EvaluateOptions {
   std::optional<std::set<EpisodeKey>> challenging;
   /// Replay verdicts by method name, then episode (optional columns).
   std::map<std::string, std::map<EpisodeKey, ReplayVerdicts>> replay;
+  /// When set, every row but Production (which keeps its stored outcome) has
+  /// its top 5 placements replayed in physics (validator/replay.h), each
+  /// expanded into the episode's strategy trajectory: the top-1 and best-of-5
+  /// replay columns. Verdicts supplied in `replay` take precedence.
+  std::optional<validator::ReplayConfig> replay_config;
   bool progress = false;  ///< a line per dataset on stderr
 };
 
