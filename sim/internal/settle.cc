@@ -4,33 +4,14 @@
 #include <cmath>
 #include <memory>
 
-#include <BulletCollision/CollisionShapes/btBoxShape.h>
-#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <btBulletDynamicsCommon.h>
+
+#include "sim/bullet_bodies.h"
 
 namespace stowsim::sim::internal {
 namespace {
 
-constexpr double kItemMargin = 0.001;  // convex-hull margin, added outside the hull
-constexpr double kWallMargin = 0.001;  // triangle-mesh margin of the fabric walls
-constexpr double kBackstop = 0.08;     // rigid stop behind each fabric wall (m)
-constexpr double kWallFriction = 0.5;
 constexpr double kMaxProtrusion = 0.02;  // how far an item may lean out of the opening (m)
-
-btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d Eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-btTransform BtPose(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.rotation());
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), Bt(X.translation()));
-}
-Eigen::Isometry3d EigPose(const btTransform& T) {
-  const btQuaternion q = T.getRotation();
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
-  X.translation() = Eig(T.getOrigin());
-  return X;
-}
 
 /// Owns every Bullet object of one settling run.
 class World {
@@ -51,67 +32,22 @@ class World {
     }
   }
 
-  btRigidBody* AddStaticBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double friction) {
-    auto shape = std::make_unique<btBoxShape>(Bt((hi - lo) / 2));
-    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
-    auto* body = new btRigidBody(info);
-    body->setWorldTransform(btTransform(btQuaternion::getIdentity(), Bt((hi + lo) / 2)));
-    body->setFriction(friction);
-    body->setRestitution(0);
-    world_.addRigidBody(body);
-    shapes_.push_back(std::move(shape));
-    return body;
-  }
+  btRigidBody* AddStaticBox(const StaticBox& box) { return Add(MakeStaticBox(box)); }
 
   btRigidBody* AddItem(const SceneItem& item) {
-    auto shape = std::make_unique<btConvexHullShape>();
-    for (const auto& v : item.mesh_I.vertices) shape->addPoint(Bt(v), false);
-    shape->recalcLocalAabb();
-    shape->setMargin(kItemMargin);
-    btVector3 inertia(0, 0, 0);
-    shape->calculateLocalInertia(item.mass, inertia);
-    btRigidBody::btRigidBodyConstructionInfo info(item.mass, nullptr, shape.get(), inertia);
-    info.m_friction = item.friction;
-    info.m_rollingFriction = 0.01;
-    info.m_spinningFriction = 0.01;
-    info.m_restitution = 0;
-    info.m_linearDamping = 0.5;
-    info.m_angularDamping = 0.9;
-    auto* body = new btRigidBody(info);
-    body->setWorldTransform(BtPose(item.X_BI));
-    body->setActivationState(DISABLE_DEACTIVATION);
-    body->setCcdMotionThreshold(0.005);
-    body->setCcdSweptSphereRadius(0.003);
-    world_.addRigidBody(body);
-    shapes_.push_back(std::move(shape));
+    btRigidBody* body = Add(MakeItemBody(item));
     items_.push_back(body);
     return body;
   }
 
   /// A fabric wall in its current shape: a static triangle mesh. Returns its body.
-  btRigidBody* AddWall(const TriangleMesh& shape, double friction) {
-    auto mesh = std::make_unique<btTriangleMesh>(true, false);
-    for (const auto& t : shape.triangles) {
-      mesh->addTriangle(Bt(shape.vertices[t[0]]), Bt(shape.vertices[t[1]]),
-                        Bt(shape.vertices[t[2]]));
-    }
-    auto tri_shape = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
-    tri_shape->setMargin(kWallMargin);
-    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, tri_shape.get());
-    auto* body = new btRigidBody(info);
-    body->setFriction(friction);
-    body->setRestitution(0);
-    world_.addRigidBody(body);
-    meshes_.push_back(std::move(mesh));
-    shapes_.push_back(std::move(tri_shape));
-    return body;
-  }
+  btRigidBody* AddWall(const TriangleMesh& shape) { return Add(MakeWallBody(shape)); }
 
   /// Replaces a wall body by one in a new shape.
-  btRigidBody* ReplaceWall(btRigidBody* old, const TriangleMesh& shape, double friction) {
+  btRigidBody* ReplaceWall(btRigidBody* old, const TriangleMesh& shape) {
     world_.removeRigidBody(old);
     delete old;
-    return AddWall(shape, friction);
+    return AddWall(shape);
   }
 
   /// Normal contact forces (N) that items press onto `wall` with, at their points in B.
@@ -124,7 +60,7 @@ class World {
       for (int c = 0; c < manifold->getNumContacts(); ++c) {
         const btManifoldPoint& pt = manifold->getContactPoint(c);
         const btVector3& p = wall_is_0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
-        forces.emplace_back(Eig(p), pt.getAppliedImpulse() / dt);
+        forces.emplace_back(ToEigen(p), pt.getAppliedImpulse() / dt);
       }
     }
     return forces;
@@ -154,6 +90,16 @@ class World {
   const std::vector<btRigidBody*>& items() const { return items_; }
 
  private:
+  /// Adds the body to the world; the world owns the body (deleted in ~World),
+  /// shapes_ and meshes_ the rest.
+  btRigidBody* Add(BulletBody built) {
+    btRigidBody* body = built.body.release();
+    world_.addRigidBody(body);
+    if (built.mesh) meshes_.push_back(std::move(built.mesh));
+    shapes_.push_back(std::move(built.shape));
+    return body;
+  }
+
   btDefaultCollisionConfiguration collision_config_;
   btCollisionDispatcher dispatcher_;
   btDbvtBroadphase broadphase_;
@@ -266,18 +212,9 @@ double WallPenetration(const std::vector<TriangleMesh>& items_B,
 SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
                     std::vector<SceneItem>* items, std::array<TriangleMesh, kNumWallFaces>* walls) {
   World world;
-  const double w2 = pod.width / 2, t = pod.wall_thickness;
   const double stop = kBackstop;
   // Rigid parts: the shelf floor, the lip, and stops behind the fabric (the pod frame).
-  world.AddStaticBox({-0.05, -w2 - stop, -t}, {pod.depth + stop, w2 + stop, 0}, 0.5);
-  world.AddStaticBox({-pod.lip_thickness, -w2, 0}, {0, w2, pod.lip_height}, 0.6);
-  world.AddStaticBox({0, w2 + stop, 0}, {pod.depth + stop, w2 + stop + t, pod.height + stop}, 0.5);
-  world.AddStaticBox({0, -w2 - stop - t, 0}, {pod.depth + stop, -w2 - stop, pod.height + stop},
-                     0.5);
-  world.AddStaticBox({pod.depth + stop, -w2 - stop, 0},
-                     {pod.depth + stop + t, w2 + stop, pod.height + stop}, 0.5);
-  world.AddStaticBox({0, -w2 - stop, pod.height + stop},
-                     {pod.depth + stop, w2 + stop, pod.height + stop + t}, 0.5);
+  for (const StaticBox& box : PodFrameBoxes(pod)) world.AddStaticBox(box);
 
   // The fabric walls: static meshes in their current shape, reshaped between
   // rounds by the contact forces the items press onto them (see the header).
@@ -285,7 +222,7 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   const std::array<TriangleMesh, kNumWallFaces> rest = *walls;
   for (int f = 0; f < kNumWallFaces; ++f) {
     if (IsFabric(static_cast<WallFace>(f)))
-      wall_body[f] = world.AddWall((*walls)[f], kWallFriction);
+      wall_body[f] = world.AddWall((*walls)[f]);
   }
   for (const SceneItem& item : *items) world.AddItem(item);
 
@@ -297,7 +234,7 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
         if (wall_body[f] == nullptr) continue;
         (*walls)[f] = DeflectWall(rest[f], static_cast<WallFace>(f), pod, config,
                                   world.WallForces(wall_body[f], config.timestep));
-        wall_body[f] = world.ReplaceWall(wall_body[f], (*walls)[f], kWallFriction);
+        wall_body[f] = world.ReplaceWall(wall_body[f], (*walls)[f]);
       }
     }
     // At rest when, over a window of rest_steps, every item's mean linear and
@@ -333,7 +270,7 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   }
 
   for (size_t i = 0; i < items->size(); ++i) {
-    (*items)[i].X_BI = EigPose(world.items()[i]->getWorldTransform());
+    (*items)[i].X_BI = ToEigenPose(world.items()[i]->getWorldTransform());
   }
 
   // Acceptance: inside the pod, no deep penetration, at rest.

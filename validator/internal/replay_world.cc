@@ -3,18 +3,20 @@
 #include <algorithm>
 
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
-#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <btBulletDynamicsCommon.h>
+
+#include "sim/bullet_bodies.h"
 
 namespace stowsim::validator::internal {
 namespace {
 
-// Item and wall construction matches sim/internal/settle.cc, so that items
-// start at rest exactly where settling left them.
-constexpr double kItemMargin = 0.001;
-constexpr double kWallMargin = 0.001;
-constexpr double kBackstop = 0.08;  // rigid frame behind each fabric wall (m)
-constexpr double kWallFriction = 0.5;
+// The pod frame, the fabric walls and the items come from sim/bullet_bodies.h,
+// as in settling, so that items start at rest exactly where settling left them.
+using sim::ToBullet;
+using sim::ToBulletPose;
+using sim::ToEigen;
+using sim::ToEigenPose;
+
 constexpr double kBladeMargin = 0.0005;
 constexpr double kBladeFriction = 0.3;  // steel sheet on cardboard and film
 
@@ -24,20 +26,6 @@ constexpr int kGroupDefault = btBroadphaseProxy::DefaultFilter;
 constexpr int kGroupWall = 1 << 6;
 constexpr int kGroupBlade = 1 << 7;
 constexpr int kAll = -1;
-
-btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d Eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-btTransform BtPose(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.rotation());
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), Bt(X.translation()));
-}
-Eigen::Isometry3d EigPose(const btTransform& T) {
-  const btQuaternion q = T.getRotation();
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
-  X.translation() = Eig(T.getOrigin());
-  return X;
-}
 
 }  // namespace
 
@@ -58,22 +46,14 @@ struct ReplayWorld::Impl {
     for (auto& b : bodies) world.removeRigidBody(b.get());
   }
 
-  btRigidBody* Add(std::unique_ptr<btCollisionShape> shape, double mass,
-                   const btVector3& inertia) {
-    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape.get(), inertia);
-    auto body = std::make_unique<btRigidBody>(info);
-    btRigidBody* raw = body.get();
-    shapes.push_back(std::move(shape));
-    bodies.push_back(std::move(body));
-    raw->setRestitution(0);
+  /// Takes ownership of a built body and its shapes; adding it to the world is
+  /// the caller's (with its collision groups).
+  btRigidBody* Keep(sim::BulletBody built) {
+    btRigidBody* raw = built.body.get();
+    if (built.mesh) meshes.push_back(std::move(built.mesh));
+    shapes.push_back(std::move(built.shape));
+    bodies.push_back(std::move(built.body));
     return raw;
-  }
-
-  void AddStaticBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double friction) {
-    btRigidBody* b = Add(std::make_unique<btBoxShape>(Bt((hi - lo) / 2)), 0, btVector3(0, 0, 0));
-    b->setWorldTransform(btTransform(btQuaternion::getIdentity(), Bt((hi + lo) / 2)));
-    b->setFriction(friction);
-    world.addRigidBody(b, kGroupDefault, kAll);
   }
 };
 
@@ -85,60 +65,23 @@ ReplayWorld::ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double
   w.world.getSolverInfo().m_numIterations = 12;
 
   // The rigid pod frame, as in settling: shelf floor, lip, backstops.
-  const sim::PodGeometry& pod = scene.pod;
-  const double w2 = pod.width / 2, t = pod.wall_thickness, stop = kBackstop;
-  w.AddStaticBox({-0.05, -w2 - stop, -t}, {pod.depth + stop, w2 + stop, 0}, 0.5);
-  w.AddStaticBox({-pod.lip_thickness, -w2, 0}, {0, w2, pod.lip_height}, 0.6);
-  w.AddStaticBox({0, w2 + stop, 0}, {pod.depth + stop, w2 + stop + t, pod.height + stop}, 0.5);
-  w.AddStaticBox({0, -w2 - stop - t, 0}, {pod.depth + stop, -w2 - stop, pod.height + stop}, 0.5);
-  w.AddStaticBox({pod.depth + stop, -w2 - stop, 0},
-                 {pod.depth + stop + t, w2 + stop, pod.height + stop}, 0.5);
-  w.AddStaticBox({0, -w2 - stop, pod.height + stop},
-                 {pod.depth + stop, w2 + stop, pod.height + stop + t}, 0.5);
+  for (const sim::StaticBox& box : sim::PodFrameBoxes(scene.pod)) {
+    w.world.addRigidBody(w.Keep(sim::MakeStaticBox(box)), kGroupDefault, kAll);
+  }
 
   // Fabric walls in their settled shape: static meshes for the items.
   for (int f = 0; f < 5; ++f) {
     if (static_cast<WallFace>(f) == WallFace::kBottom) continue;
-    const TriangleMesh& shape = scene.walls[f];
-    auto mesh = std::make_unique<btTriangleMesh>(true, false);
-    for (const auto& tri : shape.triangles) {
-      mesh->addTriangle(Bt(shape.vertices[tri[0]]), Bt(shape.vertices[tri[1]]),
-                        Bt(shape.vertices[tri[2]]));
-    }
-    auto tri_shape = std::make_unique<btBvhTriangleMeshShape>(mesh.get(), true);
-    tri_shape->setMargin(kWallMargin);
-    w.meshes.push_back(std::move(mesh));
-    btRigidBody* body = w.Add(std::move(tri_shape), 0, btVector3(0, 0, 0));
-    body->setFriction(kWallFriction);
+    btRigidBody* body = w.Keep(sim::MakeWallBody(scene.walls[f]));
     w.world.addRigidBody(body, kGroupWall, kAll & ~kGroupBlade);
     w.walls[f] = body;
   }
 
   // Items at their settled poses, built like settling builds them.
   for (const sim::SceneItem& item : scene.items) {
-    auto hull = std::make_unique<btConvexHullShape>();
-    for (const auto& v : item.mesh_I.vertices) hull->addPoint(Bt(v), false);
-    hull->recalcLocalAabb();
-    hull->setMargin(kItemMargin);
-    btVector3 inertia(0, 0, 0);
-    hull->calculateLocalInertia(item.mass, inertia);
-    btRigidBody::btRigidBodyConstructionInfo info(item.mass, nullptr, hull.get(), inertia);
-    info.m_friction = item.friction;
-    info.m_rollingFriction = 0.01;
-    info.m_spinningFriction = 0.01;
-    info.m_restitution = 0;
-    info.m_linearDamping = 0.5;
-    info.m_angularDamping = 0.9;
-    auto body = std::make_unique<btRigidBody>(info);
-    btRigidBody* raw = body.get();
-    w.shapes.push_back(std::move(hull));
-    w.bodies.push_back(std::move(body));
-    raw->setWorldTransform(BtPose(item.X_BI));
-    raw->setActivationState(DISABLE_DEACTIVATION);
-    raw->setCcdMotionThreshold(0.005);
-    raw->setCcdSweptSphereRadius(0.003);
-    w.world.addRigidBody(raw, kGroupDefault, kAll);
-    w.items.push_back(raw);
+    btRigidBody* body = w.Keep(sim::MakeItemBody(item));
+    w.world.addRigidBody(body, kGroupDefault, kAll);
+    w.items.push_back(body);
   }
 
   // The blade: a full-length plate box that slides along its own x as the
@@ -156,7 +99,7 @@ ReplayWorld::ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double
   w.blade = body.get();
   w.shapes.push_back(std::move(box));
   w.bodies.push_back(std::move(body));
-  w.blade->setWorldTransform(BtPose(X_BBody));
+  w.blade->setWorldTransform(ToBulletPose(X_BBody));
   w.blade->setFlags(w.blade->getFlags() | BT_DISABLE_WORLD_GRAVITY);
   w.blade->setActivationState(DISABLE_DEACTIVATION);
   w.world.addRigidBody(w.blade, kGroupBlade, kAll & ~kGroupWall);
@@ -167,16 +110,16 @@ ReplayWorld::~ReplayWorld() = default;
 
 int ReplayWorld::num_items() const { return static_cast<int>(impl_->items.size()); }
 Eigen::Isometry3d ReplayWorld::ItemPose(int i) const {
-  return EigPose(impl_->items[i]->getWorldTransform());
+  return ToEigenPose(impl_->items[i]->getWorldTransform());
 }
 Eigen::Isometry3d ReplayWorld::BladePose() const {
-  return EigPose(impl_->blade->getWorldTransform());
+  return ToEigenPose(impl_->blade->getWorldTransform());
 }
 Eigen::Vector3d ReplayWorld::BladeVelocity() const {
-  return Eig(impl_->blade->getLinearVelocity());
+  return ToEigen(impl_->blade->getLinearVelocity());
 }
 Eigen::Vector3d ReplayWorld::BladeAngularVelocity() const {
-  return Eig(impl_->blade->getAngularVelocity());
+  return ToEigen(impl_->blade->getAngularVelocity());
 }
 Eigen::Matrix3d ReplayWorld::BladeInertia() const {
   const btVector3 inv = impl_->blade->getInvInertiaDiagLocal();
@@ -187,8 +130,8 @@ Eigen::Matrix3d ReplayWorld::BladeInertia() const {
 double ReplayWorld::blade_mass() const { return 1.0 / impl_->blade->getInvMass(); }
 
 void ReplayWorld::ApplyToBlade(const Eigen::Vector3d& force, const Eigen::Vector3d& torque) {
-  impl_->blade->applyCentralForce(Bt(force));
-  impl_->blade->applyTorque(Bt(torque));
+  impl_->blade->applyCentralForce(ToBullet(force));
+  impl_->blade->applyTorque(ToBullet(torque));
 }
 
 StepContacts ReplayWorld::Step(double dt) {
@@ -217,7 +160,7 @@ StepContacts ReplayWorld::Step(double dt) {
       normal_sum += pt.getAppliedImpulse();
     }
     if (normal_sum == 0) continue;
-    const Eigen::Vector3d force_a = Eig(on_a) / dt;
+    const Eigen::Vector3d force_a = ToEigen(on_a) / dt;
     if (a == w.blade || b == w.blade) {
       const Eigen::Vector3d on_blade = a == w.blade ? force_a : Eigen::Vector3d(-force_a);
       out.blade_force += on_blade;
