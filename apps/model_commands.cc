@@ -110,7 +110,7 @@ Command AddTrainCommand(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "train",
       "Train VulcanVoxel on a dataset's perception voxels. Writes <out>/checkpoint.vvckpt after "
-      "every epoch, <out>/log.csv and <out>/log.png; continues from the checkpoint when <out> has one.");
+      "every epoch and <out>/log.csv, and <out>/log.png when the run ends; continues from the checkpoint when <out> has one.");
   cmd->add_option("--data", *data, "dataset directory (complete shards)")->required();
   cmd->add_option("--out", opt->out_dir, "run directory (created if missing)")->capture_default_str();
   cmd->add_option("--epochs", opt->epochs, "total epochs (a resumed run continues up to this)")
