@@ -108,32 +108,6 @@ StageTimes TimeOnce(const Observation& obs) {
   return t;
 }
 
-/// IoU of a and b over the voxels where `region` is set.
-double IoU(const OccupancyGrid& a, const OccupancyGrid& b, const OccupancyGrid& region) {
-  int inter = 0, uni = 0;
-  for (int i = 0; i < kVoxelCount; ++i) {
-    if (!region[i]) continue;
-    inter += a[i] && b[i];
-    uni += a[i] || b[i];
-  }
-  return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
-}
-
-OccupancyGrid InteriorRegion(const stowsim::PodGeometry& pod) {
-  OccupancyGrid region(kVoxelCount, 0);
-  for (int ix = 0; ix < stowsim::kVoxels; ++ix) {
-    for (int iy = 0; iy < stowsim::kVoxels; ++iy) {
-      for (int iz = 0; iz < stowsim::kVoxels; ++iz) {
-        const Eigen::Vector3d c = stowsim::VoxelCenter(ix, iy, iz);
-        region[stowsim::VoxelIndex(ix, iy, iz)] = c.x() >= 0 && c.x() <= pod.depth &&
-                                                  std::abs(c.y()) <= pod.width / 2 && c.z() >= 0 &&
-                                                  c.z() <= pod.height;
-      }
-    }
-  }
-  return region;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -186,16 +160,16 @@ int main(int argc, char** argv) {
       for (const sim::SceneItem& item : scene.items) items.push_back(item.MeshInB());
       const OccupancyGrid truth = p::VoxelizeMeshes(scene.walls, scene.lip, items, false);
       const OccupancyGrid truth_objects = p::VoxelizeMeshes(scene.walls, scene.lip, items, true);
-      const OccupancyGrid interior = InteriorRegion(scene.pod), all(kVoxelCount, 1);
+      const OccupancyGrid interior = p::PodInteriorRegion(scene.pod), all(kVoxelCount, 1);
       for (const int noisy : {0, 1}) {
         const sim::RenderOutput view =
             sim::RenderScene(scene, &renderer, config.depth_noise, noisy);
         const p::Reconstruction rec = p::Reconstruct(MakeObservation(scene, view));
         const OccupancyGrid ours = p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false);
-        channel[noisy] += IoU(ours, truth, all) / seeds;
-        occupy[noisy] += IoU(ours, truth, interior) / seeds;
+        channel[noisy] += p::OccupancyIoU(ours, truth, all) / seeds;
+        occupy[noisy] += p::OccupancyIoU(ours, truth, interior) / seeds;
         object[noisy] +=
-            IoU(p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true), truth_objects, all) /
+            p::OccupancyIoU(p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true), truth_objects, all) /
             seeds;
       }
     }

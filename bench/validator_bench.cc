@@ -259,16 +259,7 @@ class JsonLinesReporter : public benchmark::BenchmarkReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args = {argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--family") == 0 && i + 1 < argc) {
-      g_family = argv[++i];
-    } else if (std::strcmp(argv[i], "--scenes") == 0 && i + 1 < argc) {
-      g_scenes = std::max(1, std::atoi(argv[++i]));
-    } else {
-      args.push_back(argv[i]);
-    }
-  }
+  std::vector<char*> args = stowsim::bench::TakeFamilyAndScenes(argc, argv, &g_family, &g_scenes);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("cost_field_build", BM_BuildCostField), 10)

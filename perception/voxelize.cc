@@ -207,4 +207,29 @@ VoxelTensor BuildTensor(const OccupancyGrid& occupy, const OccupancyGrid& object
   return tensor;
 }
 
+OccupancyGrid PodInteriorRegion(const PodGeometry& pod) {
+  OccupancyGrid region(kVoxelCount, 0);
+  for (int ix = 0; ix < kVoxels; ++ix) {
+    for (int iy = 0; iy < kVoxels; ++iy) {
+      for (int iz = 0; iz < kVoxels; ++iz) {
+        const Eigen::Vector3d c = VoxelCenter(ix, iy, iz);
+        region[VoxelIndex(ix, iy, iz)] = c.x() >= 0 && c.x() <= pod.depth &&
+                                         std::abs(c.y()) <= pod.width / 2 && c.z() >= 0 &&
+                                         c.z() <= pod.height;
+      }
+    }
+  }
+  return region;
+}
+
+double OccupancyIoU(const OccupancyGrid& a, const OccupancyGrid& b, const OccupancyGrid& region) {
+  int inter = 0, uni = 0;
+  for (int i = 0; i < kVoxelCount; ++i) {
+    if (!region[i]) continue;
+    inter += a[i] && b[i];
+    uni += a[i] || b[i];
+  }
+  return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
+}
+
 }  // namespace stowsim::perception

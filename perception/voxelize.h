@@ -50,6 +50,15 @@ OccupancyGrid VoxelizeMeshes(const std::array<TriangleMesh, kNumWallFaces>& wall
                              const TriangleMesh& lip, const std::vector<TriangleMesh>& objects,
                              bool objects_only);
 
+/// 1 for every voxel whose centre lies inside the nominal pod interior box
+/// (x in [0, depth], |y| <= width / 2, z in [0, height]), 0 elsewhere: the
+/// region where a reconstruction's objects and wall bulges are judged.
+OccupancyGrid PodInteriorRegion(const PodGeometry& pod);
+
+/// |a and b| / |a or b| over the voxels where `region` is set (1 when both are
+/// empty there). All three grids hold kVoxelCount values.
+double OccupancyIoU(const OccupancyGrid& a, const OccupancyGrid& b, const OccupancyGrid& region);
+
 /// O_blade: 1 where the plate B(P, b) intersects the voxel's box
 /// (core PlateIntersectsBox); only voxels within the plate's bounding box are tested.
 OccupancyGrid VoxelizeBlade(const BladeSpec& spec, const BladePlacement& placement);

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     const auto ours = perception::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false);
     const auto ours_walls = perception::VoxelizeMeshes(rec.walls, rec.lip, {}, false);
     // visibility of voxel centres: project, compare with noise-free depth.
+    const auto interior = perception::PodInteriorRegion(scene.pod);
     const Eigen::Isometry3d X_CB = scene.X_BC.inverse();
     int tp = 0, fp = 0, fn = 0, fn_vis = 0, fn_self = 0, fn_other = 0, fn_wall = 0, fp_wall = 0;
     int fp_front = 0, fp_hidden = 0;
@@ -45,11 +46,9 @@ int main(int argc, char** argv) {
     for (int ix = 0; ix < kVoxels; ++ix)
       for (int iy = 0; iy < kVoxels; ++iy)
         for (int iz = 0; iz < kVoxels; ++iz) {
-          const Eigen::Vector3d c = VoxelCenter(ix, iy, iz);
-          if (!(c.x() >= 0 && c.x() <= scene.pod.depth && std::abs(c.y()) <= scene.pod.width / 2 &&
-                c.z() >= 0 && c.z() <= scene.pod.height))
-            continue;
           const int i = VoxelIndex(ix, iy, iz);
+          if (!interior[i]) continue;
+          const Eigen::Vector3d c = VoxelCenter(ix, iy, iz);
           const bool t = truth[i], o = ours[i];
           if (t && o) ++tp;
           const Eigen::Vector3d p = X_CB * c;
@@ -81,9 +80,7 @@ int main(int argc, char** argv) {
             else ++fp_hidden;
           }
         }
-    int gi = 0, gu = 0;
-    for (int i = 0; i < kVoxelCount; ++i) { gi += truth[i] && ours[i]; gu += truth[i] || ours[i]; }
-    whole += double(gi) / gu / seeds;
+    whole += perception::OccupancyIoU(ours, truth, perception::OccupancyGrid(kVoxelCount, 1)) / seeds;
     const double iou = double(tp) / (tp + fp + fn);
     mean += iou / seeds;
     // Misses per true item: its voxels not in ours, and its visible pixel count.

@@ -57,32 +57,6 @@ sim::SceneConfig LoadFamily(const std::string& family) {
 
 using testing::MakeObservation;
 
-/// |a and b| / |a or b| over the voxels where `region` is set (1 when both are empty).
-double IoU(const OccupancyGrid& a, const OccupancyGrid& b, const OccupancyGrid& region) {
-  int inter = 0, uni = 0;
-  for (int i = 0; i < kVoxelCount; ++i) {
-    if (!region[i]) continue;
-    inter += a[i] && b[i];
-    uni += a[i] || b[i];
-  }
-  return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
-}
-
-OccupancyGrid InteriorRegion(const PodGeometry& pod) {
-  OccupancyGrid region(kVoxelCount, 0);
-  for (int ix = 0; ix < kVoxels; ++ix) {
-    for (int iy = 0; iy < kVoxels; ++iy) {
-      for (int iz = 0; iz < kVoxels; ++iz) {
-        const Eigen::Vector3d c = VoxelCenter(ix, iy, iz);
-        region[VoxelIndex(ix, iy, iz)] = c.x() >= 0 && c.x() <= pod.depth &&
-                                         std::abs(c.y()) <= pod.width / 2 && c.z() >= 0 &&
-                                         c.z() <= pod.height;
-      }
-    }
-  }
-  return region;
-}
-
 struct SceneScore {
   double channel_iou = 0;  ///< O_occupy over the whole grid
   double occupy_iou = 0;   ///< O_occupy inside the interior box
@@ -99,9 +73,9 @@ SceneScore Score(const sim::Scene& scene, const Reconstruction& rec) {
   const OccupancyGrid ours = VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false);
   const OccupancyGrid ours_objects = VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true);
   SceneScore s;
-  s.channel_iou = IoU(ours, truth, OccupancyGrid(kVoxelCount, 1));
-  s.occupy_iou = IoU(ours, truth, InteriorRegion(scene.pod));
-  s.object_iou = IoU(ours_objects, truth_objects, OccupancyGrid(kVoxelCount, 1));
+  s.channel_iou = OccupancyIoU(ours, truth, OccupancyGrid(kVoxelCount, 1));
+  s.occupy_iou = OccupancyIoU(ours, truth, PodInteriorRegion(scene.pod));
+  s.object_iou = OccupancyIoU(ours_objects, truth_objects, OccupancyGrid(kVoxelCount, 1));
   for (const TriangleMesh& m : rec.objects) s.closed &= IsClosedOriented(m);
   s.objects = static_cast<int>(rec.objects.size());
   return s;

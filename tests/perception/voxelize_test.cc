@@ -9,6 +9,7 @@
 //  - a masked channel is zero and its mask channel one (DESIGN.md §5).
 #include "perception/voxelize.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -242,6 +243,33 @@ TEST(VoxelizeTensorTest, MaskedChannelMayBeEmptyButAnUnmaskedOneMustBeFull) {
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), HasSubstr("object grid has 0 values, must have 32768"));
   }
+}
+
+TEST(VoxelizeTest, OccupancyIoUCountsOnlyTheRegion) {
+  OccupancyGrid a(kVoxelCount, 0), b(kVoxelCount, 0), region(kVoxelCount, 0);
+  a[0] = a[1] = 1;     // a = {0, 1}
+  b[0] = b[2] = 1;     // b = {0, 2}: intersection {0}, union {0, 1, 2}
+  a[5] = 1;            // outside the region below: ignored
+  region[0] = region[1] = region[2] = region[3] = 1;
+  EXPECT_DOUBLE_EQ(OccupancyIoU(a, b, region), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(OccupancyIoU(a, b, OccupancyGrid(kVoxelCount, 1)), 1.0 / 4.0);
+  EXPECT_DOUBLE_EQ(OccupancyIoU(OccupancyGrid(kVoxelCount, 0), OccupancyGrid(kVoxelCount, 0), region), 1.0);
+}
+
+TEST(VoxelizeTest, PodInteriorRegionHoldsTheVoxelCentresInsideThePod) {
+  PodGeometry pod;
+  pod.depth = 0.27;
+  pod.width = 0.26;
+  pod.height = 0.24;
+  const OccupancyGrid region = PodInteriorRegion(pod);
+  // Centres at (i + 0.5) * 9.375 mm from the grid corner: x <= 0.27 keeps ix 0..28,
+  // |y| <= 0.13 keeps iy 2..29, z <= 0.24 keeps iz 0..25.
+  EXPECT_EQ(std::count(region.begin(), region.end(), 1), 29 * 28 * 26);
+  EXPECT_EQ(region[VoxelIndex(28, 2, 25)], 1);
+  EXPECT_EQ(region[VoxelIndex(29, 16, 0)], 0);
+  EXPECT_EQ(region[VoxelIndex(0, 1, 0)], 0);
+  EXPECT_EQ(region[VoxelIndex(0, 30, 0)], 0);
+  EXPECT_EQ(region[VoxelIndex(0, 16, 26)], 0);
 }
 
 }  // namespace
