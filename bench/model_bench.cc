@@ -1,5 +1,6 @@
 // VulcanVoxel speed on this machine: forward ms at batch 1, pose extraction ms,
-// training samples/s at batch 32, each for the oneDNN-direct path (ConvPath::kOneDnn)
+// training samples/s at batch 32, with glibc malloc's default heap and with the
+// heap kept (model/heap.h), each for the oneDNN-direct path (ConvPath::kOneDnn)
 // and for the straightforward torch path (ConvPath::kReference, the default: at::conv3d and
 // at::conv_transpose3d, what torch::nn::Conv3d / ConvTranspose3d call) in the
 // same run, same weights, plus their ratio. One JSON object per result
@@ -18,6 +19,7 @@
 #include "core/blade.h"
 #include "core/rng.h"
 #include "model/batch.h"
+#include "model/heap.h"
 #include "model/loss.h"
 #include "model/pose_extraction.h"
 #include "model/vulcan_voxel.h"
@@ -82,6 +84,45 @@ stowsim::model::VoxelSample Scene(uint64_t seed) {
   return s;
 }
 
+/// Forward ms at batch 1 (median) for one path.
+double ForwardMedian(stowsim::model::VulcanVoxel& net, ConvPath path, int repeats, const std::string& name,
+                     const std::string& cond) {
+  const stowsim::model::Batch one =
+      stowsim::model::MakeBatch({Scene(7)}, {stowsim::model::SampleAugment{stowsim::model::kBladeOnly, false}});
+  torch::NoGradGuard no_grad;
+  const Timing t = Time(repeats, [&] { net->forward(one.input, path); });
+  Print(name + "_min", t.min, "ms", cond);
+  Print(name + "_median", t.median, "ms", cond);
+  Print(name + "_cpu_median", t.cpu_median, "ms", cond + ", \"clock\": \"process cpu\"");
+  return t.median;
+}
+
+/// Training samples/s at batch 32 with Adam (median step) for one path.
+double TrainRate(ConvPath path, int steps, const std::string& name, const std::string& cond) {
+  stowsim::model::VulcanVoxel tnet(2);
+  torch::optim::Adam adam(tnet->parameters(), torch::optim::AdamOptions(1e-4));
+  std::vector<stowsim::model::VoxelSample> samples;
+  std::vector<stowsim::model::SampleAugment> augment;
+  stowsim::Rng rng(5);
+  for (int i = 0; i < 32; ++i) {
+    samples.push_back(Scene(100 + i));
+    augment.push_back(stowsim::model::DrawAugment(&rng));
+  }
+  const stowsim::model::Batch b = stowsim::model::MakeBatch(samples, augment);
+  const Timing t = Time(steps, [&] {
+    adam.zero_grad();
+    const torch::Tensor loss = stowsim::model::MaskedLoss(tnet->forward(b.input, path), b.target, b.mask);
+    loss.backward();
+    adam.step();
+  });
+  Print(name + "_cpu", 32 * 1000.0 / t.cpu_median, "samples/cpu-s", cond + ", \"clock\": \"process cpu\"");
+  Print(name, 32 * 1000.0 / t.median, "samples/s",
+        cond + ", \"batch\": 32, \"steps\": " + std::to_string(steps) + ", \"stat\": \"median step\"");
+  return 32 * 1000.0 / t.median;
+}
+
+const char* PathName(ConvPath path) { return path == ConvPath::kOneDnn ? "onednn" : "reference"; }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,29 +135,39 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--train-steps")) train_steps = std::atoi(argv[i + 1]);
   }
   torch::set_num_threads(threads);
-  const std::string cond = "\"threads\": " + std::to_string(threads) + ", \"torch\": \"" +
+  const std::string base = "\"threads\": " + std::to_string(threads) + ", \"torch\": \"" +
                            TORCH_VERSION + "\", \"repeats\": " + std::to_string(repeats);
   stowsim::model::VulcanVoxel net(1);
   net->eval();
 
-  // Forward, batch 1.
-  const stowsim::model::Batch one =
-      stowsim::model::MakeBatch({Scene(7)}, {stowsim::model::SampleAugment{stowsim::model::kBladeOnly, false}});
-  double forward_median[2] = {0, 0};
-  for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
-    torch::NoGradGuard no_grad;
-    const Timing t = Time(repeats,
-                          [&] { net->forward(one.input, path); });
-    const std::string name = path == ConvPath::kOneDnn ? "forward_ms_batch1_onednn" : "forward_ms_batch1_reference";
-    Print(name + "_min", t.min, "ms", cond);
-    Print(name + "_median", t.median, "ms", cond);
-    Print(name + "_cpu_median", t.cpu_median, "ms", cond + ", \"clock\": \"process cpu\"");
-    forward_median[path == ConvPath::kOneDnn ? 0 : 1] = t.median;
+  // Everything twice: first with glibc malloc's defaults, then with the heap
+  // setting Train() and Predictor use (model/heap.h). The setting cannot be
+  // undone, so the default-heap run comes first.
+  double forward[2][2] = {}, train[2][2] = {};  // [heap kept][path]
+  for (int kept = 0; kept < 2; ++kept) {
+    if (kept) stowsim::model::KeepTensorMemoryInHeap();
+    const std::string heap = kept ? "kept" : "default";
+    const std::string cond = base + ", \"heap\": \"" + heap + "\"";
+    for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
+      forward[kept][path == ConvPath::kOneDnn] = ForwardMedian(
+          net, path, repeats, std::string("forward_ms_batch1_") + PathName(path) + (kept ? "" : "_default_heap"), cond);
+    }
+    if (skip_train) continue;
+    for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
+      train[kept][path == ConvPath::kOneDnn] = TrainRate(
+          path, train_steps, std::string("train_samples_per_s_") + PathName(path) + (kept ? "" : "_default_heap"), cond);
+    }
   }
-  Print("forward_speedup_onednn_vs_reference", forward_median[1] / forward_median[0], "x", cond + ", \"stat\": \"median\"");
+  Print("forward_speedup_onednn_vs_reference", forward[1][0] / forward[1][1], "x", base + ", \"stat\": \"median\"");
+  Print("forward_speedup_kept_vs_default_heap_onednn", forward[0][1] / forward[1][1], "x", base);
+  if (!skip_train) {
+    Print("train_speedup_onednn_vs_reference", train[1][1] / train[1][0], "x", base + ", \"batch\": 32");
+    Print("train_speedup_kept_vs_default_heap_reference", train[1][0] / train[0][0], "x", base + ", \"batch\": 32");
+  }
 
   // Pose extraction on a predicted-looking Ô: the plate at 0.9, a blurred halo at 0.3.
   {
+    const std::string cond = base;
     const stowsim::model::VoxelSample s = Scene(11);
     std::vector<float> o(stowsim::kVoxelCount, 0.02f);
     for (int v = 0; v < stowsim::kVoxelCount; ++v) {
@@ -128,34 +179,5 @@ int main(int argc, char** argv) {
     Print("extraction_ms_median", t.median, "ms", cond + ", \"k\": 5, \"candidates\": 100");
     Print("extraction_ms_cpu_median", t.cpu_median, "ms", cond + ", \"clock\": \"process cpu\"");
   }
-
-  // Training, batch 32, Adam.
-  if (skip_train) return 0;
-  double train_rate[2] = {0, 0};
-  for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
-    stowsim::model::VulcanVoxel tnet(2);
-    torch::optim::Adam adam(tnet->parameters(), torch::optim::AdamOptions(1e-4));
-    std::vector<stowsim::model::VoxelSample> samples;
-    std::vector<stowsim::model::SampleAugment> augment;
-    stowsim::Rng rng(5);
-    for (int i = 0; i < 32; ++i) {
-      samples.push_back(Scene(100 + i));
-      augment.push_back(stowsim::model::DrawAugment(&rng));
-    }
-    const stowsim::model::Batch b = stowsim::model::MakeBatch(samples, augment);
-    const int steps = train_steps;
-    const Timing t = Time(steps, [&] {
-      adam.zero_grad();
-      const torch::Tensor loss = stowsim::model::MaskedLoss(tnet->forward(b.input, path), b.target, b.mask);
-      loss.backward();
-      adam.step();
-    });
-    const std::string name = path == ConvPath::kOneDnn ? "train_samples_per_s_onednn" : "train_samples_per_s_reference";
-    train_rate[path == ConvPath::kOneDnn ? 0 : 1] = 32 * 1000.0 / t.median;
-    Print(name + "_cpu", 32 * 1000.0 / t.cpu_median, "samples/cpu-s", cond + ", \"clock\": \"process cpu\"");
-    Print(name, train_rate[path == ConvPath::kOneDnn ? 0 : 1], "samples/s",
-          cond + ", \"batch\": 32, \"steps\": " + std::to_string(steps) + ", \"stat\": \"median step\"");
-  }
-  Print("train_speedup_onednn_vs_reference", train_rate[0] / train_rate[1], "x", cond + ", \"batch\": 32");
   return 0;
 }

@@ -7,12 +7,14 @@
 #include "core/voxel_grid.h"
 #include "model/batch.h"
 #include "model/checkpoint.h"
+#include "model/heap.h"
 #include "model/trainer.h"
 
 namespace stowsim::model {
 
 Predictor::Predictor(const std::string& model, const std::string& device, ConvPath path)
     : device_(ParseDevice(device)), path_(path) {
+  KeepTensorMemoryInHeap();
   std::string file = model;
   if (std::filesystem::is_directory(model)) file = CheckpointPath(model);
   if (!std::filesystem::exists(file)) {

@@ -15,7 +15,7 @@ class Predictor {
   /// Throws InputError when it is missing or not a loadable checkpoint of this
   /// architecture, or for a bad device (see ParseDevice).
   explicit Predictor(const std::string& model, const std::string& device = "cpu",
-                     ConvPath path = ConvPath::kReference);
+                     ConvPath path = ConvPath::kOneDnn);  // faster at batch 1 (vulcan_voxel.h)
 
   /// Ô_blade = sigmoid(logits of the blade channel) for the input with O_blade
   /// masked: kVoxelCount probabilities, VoxelIndex order. `occupy` and

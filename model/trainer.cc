@@ -13,6 +13,7 @@
 #include "core/errors.h"
 #include "core/rng.h"
 #include "model/batch.h"
+#include "model/heap.h"
 #include "model/internal/batch_loader.h"
 #include "model/loss.h"
 
@@ -135,6 +136,7 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
                               const TrainCallbacks& callbacks) {
   Validate(options);
   const torch::Device device = ParseDevice(options.device);
+  KeepTensorMemoryInHeap();
   if (options.threads > 0) torch::set_num_threads(options.threads);
 
   std::vector<size_t> train, val;

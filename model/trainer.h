@@ -33,7 +33,7 @@ struct TrainOptions {
   uint64_t seed = 0;
   double val_fraction = 0.1;  ///< of episodes, chosen by IsValidationEpisode
   bool resume = true;         ///< continue from out_dir/checkpoint.vvckpt when it exists
-  ConvPath path = ConvPath::kReference;  // measured faster on Debian libtorch 1.13 (docs/model.md)
+  ConvPath path = ConvPath::kReference;  // faster at batch 32 (vulcan_voxel.h)
 };
 
 struct TrainProgress {

@@ -18,11 +18,12 @@
 /// torch path, what torch::nn::Conv3d / ConvTranspose3d call); kOneDnn calls
 /// oneDNN directly (at::mkldnn_convolution, whose autograd backward is oneDNN
 /// too) and runs each 2x2x2 stride-2 transposed convolution as one matrix
-/// product (kernel = stride, so outputs do not overlap). Per layer at batch 1
-/// oneDNN measured 3-20x faster than at::conv3d, but for this whole network on
-/// the 2-core dev machine kReference measured faster (forward ~13 ms vs ~30 ms,
-/// training ~12 vs ~10 samples/s; bench/model_bench, docs/model.md), so
-/// kReference is the default. On CUDA tensors both paths use at::conv3d.
+/// product (kernel = stride, so outputs do not overlap). On the 2-core dev
+/// machine, with the heap kept (model/heap.h), kOneDnn measured faster at
+/// batch 1 (forward ~6.5 vs ~13 ms) and kReference faster for batch-32
+/// training (~56 vs ~50 samples/s; bench/model_bench, docs/model.md), so
+/// Predictor uses kOneDnn and Train kReference. On CUDA tensors both paths
+/// use at::conv3d.
 
 #include <cstdint>
 #include <string>
@@ -31,7 +32,7 @@
 
 namespace stowsim::model {
 
-enum class ConvPath { kReference, kOneDnn };  // default kReference: measured faster here
+enum class ConvPath { kReference, kOneDnn };
 
 class VulcanVoxelImpl : public torch::nn::Module {
  public:
