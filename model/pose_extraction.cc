@@ -1,6 +1,7 @@
 #include "model/pose_extraction.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <set>
@@ -95,6 +96,19 @@ double Score(const BladeSpec& spec, const BladePlacement& p, const ColumnSums& s
   return s;
 }
 
+/// The deepest x layer holding at least kTipLayerFraction of the median
+/// cross-section of the component's occupied layers (see the header).
+int DeepestFullLayer(const std::array<int, kVoxels>& layer) {
+  std::vector<int> occupied;
+  for (int n : layer) if (n > 0) occupied.push_back(n);
+  std::nth_element(occupied.begin(), occupied.begin() + occupied.size() / 2, occupied.end());
+  const double need = kTipLayerFraction * occupied[occupied.size() / 2];
+  for (int ix = kVoxels - 1; ix >= 0; --ix) {
+    if (layer[ix] > 0 && layer[ix] >= need) return ix;
+  }
+  return 0;  // unreachable: the median layer itself qualifies
+}
+
 bool Better(const ScoredPlacement& a, const ScoredPlacement& b) {
   // Ties keep generation order (stable sort), so results are deterministic.
   return a.score > b.score;
@@ -169,7 +183,9 @@ ExtractedPoses ExtractPoses(const std::vector<float>& occupancy, const BladeSpec
   out.components = LabelComponents(occupancy, threshold, &labels);
   const int n = out.components;
   std::vector<double> sum_y(n, 0), sum_z(n, 0);
-  std::vector<int> count(n, 0), x_max(n, 0);
+  std::vector<int> count(n, 0);
+  std::vector<std::array<int, kVoxels>> layer(n);  // "on" voxels per x layer
+  for (auto& l : layer) l.fill(0);
   std::vector<std::set<std::pair<int, int>>> columns(n);
   for (int v = 0; v < kVoxelCount; ++v) {
     const int c = labels[v];
@@ -179,9 +195,11 @@ ExtractedPoses ExtractPoses(const std::vector<float>& occupancy, const BladeSpec
     sum_y[c] += p.y();
     sum_z[c] += p.z();
     ++count[c];
-    x_max[c] = std::max(x_max[c], ix);
+    ++layer[c][ix];
     columns[c].insert({iy, iz});
   }
+  std::vector<int> x_max(n, 0);
+  for (int c = 0; c < n; ++c) x_max[c] = DeepestFullLayer(layer[c]);
 
   const ColumnSums sums(occupancy);
   const int distinct = options.rolls / 2;

@@ -12,7 +12,13 @@
 ///     +x of B): root x = kRootX (-0.02 m, the generator's root depth), root y
 ///     and z = the mean of the component's voxel centres, extension
 ///     b = (x_max + 0.5) * voxel - kRootX with x_max the component's deepest
-///     voxel index (the tip at the centre of its deepest voxel layer);
+///     full voxel layer (the tip at the centre of that layer). "Full": holding
+///     at least kTipLayerFraction (1/4) of the median cross-section of the
+///     component's occupied layers. A plate's cross-section is the same in
+///     every layer, so for a clean plate this is its deepest layer (the
+///     paper's "component extent along the insertion axis"); what it trims is
+///     a thin tail of stray voxels past the tip, the network's typical error,
+///     which would otherwise lengthen the blade by a voxel per stray layer;
 ///  4. 18 rolls at 20° steps about the insertion axis, score
 ///     s = Σ_v Ô(v) · 1[B(P, b) ∩ v ≠ ∅] over the whole grid. A roll θ and
 ///     θ + 180° give the same plate (the plate is symmetric), so the 18 rolls
@@ -41,6 +47,10 @@ namespace stowsim::model {
 /// Root depth of every extracted placement (m, in B): generator kRootX, copied
 /// here because model/ does not depend on generator/.
 constexpr double kRootX = -0.02;
+
+/// A component's x layer counts towards its extent when it holds at least this
+/// fraction of the median cross-section of its occupied layers (step 3 above).
+constexpr double kTipLayerFraction = 0.25;
 
 struct ExtractionOptions {
   double threshold = 0.5;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "model/batch.h"
+#include "model/heap.h"
 #include "model/loss.h"
 #include "model/vulcan_voxel.h"
 #include "tests/model/synthetic.h"
@@ -25,6 +26,7 @@ inline double BladeDice(VulcanVoxel& net, const std::vector<VoxelSample>& sample
 inline std::vector<double> Fit(VulcanVoxel& net, const std::vector<VoxelSample>& samples, int steps,
                         double stop_dice) {
   torch::set_num_threads(2);
+  KeepTensorMemoryInHeap();
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(2e-3));
   Rng rng(3);
   std::vector<double> losses;

@@ -25,7 +25,7 @@ class OverfitSlowTest : public ::testing::Test {
   static void SetUpTestSuite() {
     samples_ = new std::vector<VoxelSample>(testing::Scenes(8));
     VulcanVoxel net(2);
-    testing::Fit(net, *samples_, 1500, 0.95);
+    testing::Fit(net, *samples_, 4000, 0.98);
     dice_ = testing::BladeDice(net, *samples_);
     path_ = (std::filesystem::temp_directory_path() / "stowsim_overfit_test.vvckpt").string();
     SaveCheckpoint(path_, net, nullptr, {});
@@ -55,10 +55,10 @@ TEST_F(OverfitSlowTest, MirroredSceneGivesMirroredPose) {
     const Eigen::Vector3d d =
         plain.top_k[0].placement.X_BP.translation() - back.top_k[0].placement.X_BP.translation();
     EXPECT_LT(d.norm(), kVoxelSize) << "episode " << s.episode;
-    // Extension comes from the component's deepest voxel layer, so one stray
-    // tip voxel moves it by a voxel or two: the extraction tolerance (2 voxels).
     EXPECT_LE(std::abs(plain.top_k[0].placement.extension - back.top_k[0].placement.extension),
-              2 * kVoxelSize + 1e-9);
+              kVoxelSize + 1e-9)
+        << "episode " << s.episode << ": extensions " << plain.top_k[0].placement.extension << " and "
+        << back.top_k[0].placement.extension;
     // Roll within one 20° step, modulo the plate's 180° symmetry.
     const double kPi = 3.14159265358979323846;
     double d_roll = std::fmod(std::abs(plain.top_k[0].roll - back.top_k[0].roll), kPi);

@@ -68,6 +68,27 @@ TEST(PoseExtractionTest, RecoversAKnownPlacementFromItsOwnOccupancy) {
   }
 }
 
+TEST(PoseExtractionTest, AStrayTailPastTheTipDoesNotLengthenTheBlade) {
+  Rng rng(13);
+  for (int i = 0; i < 20; ++i) {
+    const BladePlacement truth = StraightPlacement(kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.06, 0.24),
+                                                   rng.Uniform(0, 2 * kPi), rng.Uniform(0.08, 0.2));
+    std::vector<float> o = AsOccupancy(perception::VoxelizeBlade(BladeSpec{}, truth));
+    const double clean = ExtractPoses(o, BladeSpec{}).top_k.at(0).placement.extension;
+    // One voxel per layer continuing the deepest layer's first voxel in x,
+    // for three layers: still one 26-connected component.
+    int tip = -1;
+    for (int v = 0; v < kVoxelCount; ++v) {
+      if (o[v] > 0.5 && (tip < 0 || v / (kVoxels * kVoxels) > tip / (kVoxels * kVoxels))) tip = v;
+    }
+    const int tx = tip / (kVoxels * kVoxels), ty = (tip / kVoxels) % kVoxels, tz = tip % kVoxels;
+    for (int dx = 1; dx <= 3 && tx + dx < kVoxels; ++dx) o[VoxelIndex(tx + dx, ty, tz)] = 0.9f;
+    const ExtractedPoses tailed = ExtractPoses(o, BladeSpec{});
+    ASSERT_EQ(tailed.components, 1) << "placement " << i;
+    EXPECT_DOUBLE_EQ(tailed.top_k.at(0).placement.extension, clean) << "placement " << i;
+  }
+}
+
 TEST(PoseExtractionTest, ReturnsTopKAndUpToOneHundredCandidatesBestFirst) {
   const testing::SyntheticScene scene = testing::MakeScene(5);
   std::vector<float> o = AsOccupancy(scene.sample.blade);
