@@ -25,15 +25,21 @@
 namespace stowsim::apps {
 namespace {
 
-/// The episodes of a dataset directory as a model::SampleSource: indexed once
-/// with ReadShardSummary, read one shard at a time with ReadShardVoxels (the
-/// last shard read is cached; the trainer visits a shard's samples together).
+/// The episodes of one or more dataset directories as a model::SampleSource:
+/// indexed once with ReadShardSummary, read one shard at a time with
+/// ReadShardVoxels (the last shard read is cached; the trainer visits a
+/// shard's samples together). Datasets made with different seeds reuse episode
+/// indices; the validation split hashes the index, so such episodes share
+/// their side of the split, and the split stays disjoint.
 class ShardSampleSource : public model::SampleSource {
  public:
-  explicit ShardSampleSource(const std::string& dir) {
-    shards_ = generator::ListShards(dir);
-    if (shards_.empty()) {
-      ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
+  explicit ShardSampleSource(const std::vector<std::string>& dirs) {
+    for (const std::string& dir : dirs) {
+      const std::vector<std::string> shards = generator::ListShards(dir);
+      if (shards.empty()) {
+        ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
+      }
+      shards_.insert(shards_.end(), shards.begin(), shards.end());
     }
     for (size_t s = 0; s < shards_.size(); ++s) {
       const auto summary = generator::ReadShardSummary(shards_[s]);
@@ -103,7 +109,7 @@ struct PredictOptions {
 
 Command AddTrainCommand(CLI::App& root) {
   auto opt = std::make_shared<model::TrainOptions>();
-  auto data = std::make_shared<std::string>();
+  auto data = std::make_shared<std::vector<std::string>>();
   auto quiet = std::make_shared<bool>(false);
   auto fresh = std::make_shared<bool>(false);
   opt->out_dir = "runs/vv";
@@ -111,7 +117,9 @@ Command AddTrainCommand(CLI::App& root) {
       "train",
       "Train VulcanVoxel on a dataset's perception voxels. Writes <out>/checkpoint.vvckpt after "
       "every epoch and <out>/log.csv, and <out>/log.png when the run ends; continues from the checkpoint when <out> has one.");
-  cmd->add_option("--data", *data, "dataset directory (complete shards)")->required();
+  cmd->add_option("--data", *data,
+                  "dataset directory (complete shards); repeat to train on several datasets together")
+      ->required();
   cmd->add_option("--out", opt->out_dir, "run directory (created if missing)")->capture_default_str();
   cmd->add_option("--epochs", opt->epochs, "total epochs (a resumed run continues up to this)")
       ->capture_default_str()->check(CLI::Range(1, 100000));
@@ -135,6 +143,13 @@ Command AddTrainCommand(CLI::App& root) {
             }
             model::ParseDevice(opt->device);
             const ShardSampleSource source(*data);
+            size_t validation = 0;
+            for (size_t i = 0; i < source.size(); ++i) {
+              validation += model::IsValidationEpisode(source.episode(i), opt->val_fraction);
+            }
+            std::printf("train: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
+                        source.size(), data->size(), source.size() - validation, validation);
+            std::fflush(stdout);
             model::TrainCallbacks callbacks;
             if (!*quiet) {
               callbacks.progress = [](const model::TrainProgress& p) {

@@ -132,6 +132,27 @@ TEST(CliTest, VoxelizeAddsPerceptionToAnExistingDataset) {
   }
 }
 
+TEST(CliTest, TrainReadsEveryDatasetGiven) {
+  const std::string base = ::testing::TempDir() + "/cli_train_two";
+  std::filesystem::remove_all(base);
+  const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  for (const std::string seed : {"1", "2"}) {
+    ASSERT_EQ(RunStowsim("generate --config " + sparse + " --episodes 2 --seed " + seed + " --out " + base +
+                         "/d" + seed + " --quiet --no-replay")
+                  .exit_code,
+              0);
+  }
+  const std::string train = "train --epochs 1 --batch 2 --threads 1 --val-fraction 0 --quiet --out ";
+  const Result two = RunStowsim(train + base + "/run2 --data " + base + "/d1 --data " + base + "/d2");
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_THAT(two.out, HasSubstr("train: 4 episodes from 2 dataset(s): 4 for training, 0 for validation"));
+  const Result one = RunStowsim(train + base + "/run1 --data " + base + "/d1");
+  EXPECT_THAT(one.out, HasSubstr("train: 2 episodes from 1 dataset(s)"));
+  const Result missing = RunStowsim(train + base + "/run3 --data " + base + "/d1 --data " + base + "/nothing");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_THAT(missing.err, HasSubstr(base + "/nothing"));
+}
+
 TEST(CliTest, KilledGenerateResumesToTheSameDataset) {
   const std::string base = ::testing::TempDir() + "/cli_resume";
   std::filesystem::remove_all(base);
