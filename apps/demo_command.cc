@@ -24,7 +24,7 @@ struct DemoOptions {
   std::string config;
   int train_episodes = 240;
   int test_episodes = 40;
-  int epochs = 40;
+  int epochs = 20;
   double lr = 1e-3;
   int threads = 0;
   uint64_t seed = 1;
