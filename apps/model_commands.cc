@@ -143,12 +143,9 @@ Command AddTrainCommand(CLI::App& root) {
             }
             model::ParseDevice(opt->device);
             const ShardSampleSource source(*data);
-            size_t validation = 0;
-            for (size_t i = 0; i < source.size(); ++i) {
-              validation += model::IsValidationEpisode(source.episode(i), opt->val_fraction);
-            }
+            const model::EpisodeSplit split = model::SplitEpisodes(source, opt->val_fraction);
             std::printf("train: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
-                        source.size(), data->size(), source.size() - validation, validation);
+                        source.size(), data->size(), split.train.size(), split.validation.size());
             std::fflush(stdout);
             model::TrainCallbacks callbacks;
             if (!*quiet) {

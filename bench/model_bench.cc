@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
   // Everything twice: first with glibc malloc's defaults, then with the heap
   // setting Train() and Predictor use (model/heap.h). The setting cannot be
   // undone, so the default-heap run comes first.
-  double forward[2][2] = {}, train[2][2] = {};  // [heap kept][path]
+  double forward[2][2] = {}, train[2][2] = {};  // [heap kept][path: 0 reference, 1 oneDNN]
   for (int kept = 0; kept < 2; ++kept) {
     if (kept) stowsim::model::KeepTensorMemoryInHeap();
     const std::string heap = kept ? "kept" : "default";
@@ -167,7 +167,6 @@ int main(int argc, char** argv) {
 
   // Pose extraction on a predicted-looking Ô: the plate at 0.9, a blurred halo at 0.3.
   {
-    const std::string cond = base;
     const stowsim::model::VoxelSample s = Scene(11);
     std::vector<float> o(stowsim::kVoxelCount, 0.02f);
     for (int v = 0; v < stowsim::kVoxelCount; ++v) {
@@ -175,9 +174,9 @@ int main(int argc, char** argv) {
       else if (v + 32 < stowsim::kVoxelCount && s.blade[v + 32]) o[v] = 0.3f;
     }
     const Timing t = Time(repeats * 5, [&] { stowsim::model::ExtractPoses(o, stowsim::BladeSpec{}); });
-    Print("extraction_ms_min", t.min, "ms", cond + ", \"k\": 5, \"candidates\": 100");
-    Print("extraction_ms_median", t.median, "ms", cond + ", \"k\": 5, \"candidates\": 100");
-    Print("extraction_ms_cpu_median", t.cpu_median, "ms", cond + ", \"clock\": \"process cpu\"");
+    Print("extraction_ms_min", t.min, "ms", base + ", \"k\": 5, \"candidates\": 100");
+    Print("extraction_ms_median", t.median, "ms", base + ", \"k\": 5, \"candidates\": 100");
+    Print("extraction_ms_cpu_median", t.cpu_median, "ms", base + ", \"clock\": \"process cpu\"");
   }
   return 0;
 }

@@ -104,7 +104,7 @@ int DeepestFullLayer(const std::array<int, kVoxels>& layer) {
   std::nth_element(occupied.begin(), occupied.begin() + occupied.size() / 2, occupied.end());
   const double need = kTipLayerFraction * occupied[occupied.size() / 2];
   for (int ix = kVoxels - 1; ix >= 0; --ix) {
-    if (layer[ix] > 0 && layer[ix] >= need) return ix;
+    if (layer[ix] >= need) return ix;  // need > 0: empty layers never qualify
   }
   return 0;  // unreachable: the median layer itself qualifies
 }

@@ -118,6 +118,14 @@ bool IsValidationEpisode(uint64_t episode, double fraction) {
   return static_cast<double>(SplitMix64(episode ^ 0x73706c6974ull) >> 11) * 0x1.0p-53 < fraction;
 }
 
+EpisodeSplit SplitEpisodes(const SampleSource& source, double val_fraction) {
+  EpisodeSplit split;
+  for (size_t i = 0; i < source.size(); ++i) {
+    (IsValidationEpisode(source.episode(i), val_fraction) ? split.validation : split.train).push_back(i);
+  }
+  return split;
+}
+
 std::string CheckpointPath(const std::string& out_dir) { return out_dir + "/checkpoint.vvckpt"; }
 
 torch::Device ParseDevice(const std::string& device) {
@@ -139,10 +147,9 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
   KeepTensorMemoryInHeap();
   if (options.threads > 0) torch::set_num_threads(options.threads);
 
-  std::vector<size_t> train, val;
-  for (size_t i = 0; i < source.size(); ++i) {
-    (IsValidationEpisode(source.episode(i), options.val_fraction) ? val : train).push_back(i);
-  }
+  const EpisodeSplit split = SplitEpisodes(source, options.val_fraction);
+  const std::vector<size_t>& train = split.train;
+  const std::vector<size_t>& val = split.validation;
   if (train.empty()) {
     ThrowInputError("command line", "--data", std::to_string(source.size()) + " episodes",
                     "no training episodes after the validation split (need more data or a "

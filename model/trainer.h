@@ -54,6 +54,12 @@ struct TrainCallbacks {
 /// Independent of the seed, so every run on a dataset shares its split.
 bool IsValidationEpisode(uint64_t episode, double fraction);
 
+/// The source's samples split by IsValidationEpisode: indices into `source`.
+struct EpisodeSplit {
+  std::vector<size_t> train, validation;
+};
+EpisodeSplit SplitEpisodes(const SampleSource& source, double val_fraction);
+
 /// out_dir + "/checkpoint.vvckpt".
 std::string CheckpointPath(const std::string& out_dir);
 
