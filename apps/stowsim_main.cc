@@ -9,6 +9,7 @@
 
 #include "apps/commands.h"
 #include "core/errors.h"
+#include "core/version.h"
 
 namespace stowsim::apps {
 
@@ -18,7 +19,7 @@ int RunStowsim(const std::vector<std::string>& args) {
       "Run `stowsim <command> --help` for each command's options.",
       "stowsim"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "stowsim 0.1.0");
+  app.set_version_flag("--version", std::string("stowsim ") + kVersion);
   const std::vector<Command> commands = {
       AddSceneCommand(app),    AddGenerateCommand(app), AddInspectCommand(app),
       AddExportEpisodeCommand(app), AddCostCommand(app),     AddVoxelizeCommand(app),

@@ -24,6 +24,15 @@ struct CameraIntrinsics {
     k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
     return k;
   }
+  /// Pixel (u, v) of the point p_C (camera frame, p_C.z() > 0: callers check
+  /// that the point is in front of the camera first): u = fx * x / z + cx,
+  /// v = fy * y / z + cy, computed in T (double, or float in hot loops).
+  template <typename T>
+  Eigen::Matrix<T, 2, 1> Project(const Eigen::Matrix<T, 3, 1>& p_C) const {
+    const T inv_z = T(1) / p_C.z();
+    return {static_cast<T>(fx) * p_C.x() * inv_z + static_cast<T>(cx),
+            static_cast<T>(fy) * p_C.y() * inv_z + static_cast<T>(cy)};
+  }
   /// Unit-z direction (x/z, y/z, 1) of the ray through pixel (u, v), in C.
   Eigen::Vector3d Ray(double u, double v) const {
     return Eigen::Vector3d((u - cx) / fx, (v - cy) / fy, 1.0);

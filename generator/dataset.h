@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/version.h"
 #include "generator/episode.h"
 
 namespace stowsim::generator {
@@ -26,7 +27,7 @@ struct ShardInfo {
   int shard_index = 0, shard_count = 1;
   uint64_t first_episode = 0;   ///< dataset index of the shard's first episode
   uint64_t episodes_total = 0;  ///< episodes in the whole dataset
-  std::string stowsim_version = "0.1.0";
+  std::string stowsim_version = kVersion;
 };
 
 /// The canonical content hash of an episode (XXH3-128 over every stored field

@@ -7,6 +7,7 @@
 // 640 x 480, with made-up but well-formed labels and affordance sets.
 #include "generator/dataset.h"
 
+#include "core/version.h"
 #include "core/voxel_grid.h"
 
 #include <hdf5.h>
@@ -83,7 +84,7 @@ ShardInfo MakeInfo() {
   info.shard_count = 4;
   info.first_episode = 10;
   info.episodes_total = 40;
-  info.stowsim_version = "0.1.0";
+  info.stowsim_version = kVersion;
   return info;
 }
 
