@@ -2,16 +2,13 @@
 // a prediction file's top-1 placements, per-episode verdicts, a summary and
 // the static-cost vs replay agreement report (validator/agreement.h).
 #include <algorithm>
-#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -19,6 +16,7 @@
 #include "apps/commands.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "generator/dataset.h"
 #include "generator/episode_builder.h"
 #include "generator/predictions.h"
@@ -147,36 +145,19 @@ int RunReplay(const ReplayOptionsCli& o) {
     }
     // Replays in parallel; results land in their task, so output order and
     // values do not depend on --threads.
-    std::atomic<size_t> next{0};
-    std::mutex error_mutex;
-    std::string error;
-    std::vector<validator::ReplayFrame> frames;
-    const auto worker = [&] {
-      try {
-        for (size_t k = next++; k < tasks.size(); k = next++) {
-          Task& t = tasks[k];
-          const Episode& ep = *t.episode;
-          const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
-          t.static_cost = validator::EvaluateCost(field, blade, t.critical, ep.strategy).total;
-          validator::ReplayOptions options;
-          if (!o.frames.empty()) {
-            options.on_frame = [&](const validator::ReplayFrame& f) { frames.push_back(f); };
-          }
-          t.result = validator::Replay(ep.scene, blade, t.steps, config,
-                                       "episode " + std::to_string(ep.index), options);
-        }
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = e.what();
-        next = tasks.size();
+    std::vector<validator::ReplayFrame> frames;  // only with --episode: one task
+    ParallelFor(tasks.size(), o.threads, [&](size_t k, int) {
+      Task& t = tasks[k];
+      const Episode& ep = *t.episode;
+      const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
+      t.static_cost = validator::EvaluateCost(field, blade, t.critical, ep.strategy).total;
+      validator::ReplayOptions options;
+      if (!o.frames.empty()) {
+        options.on_frame = [&](const validator::ReplayFrame& f) { frames.push_back(f); };
       }
-    };
-    std::vector<std::thread> pool;
-    for (int k = 1; k < std::min<int>(o.threads, static_cast<int>(tasks.size())); ++k)
-      pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (!error.empty()) throw InputError(error);
+      t.result = validator::Replay(ep.scene, blade, t.steps, config,
+                                   "episode " + std::to_string(ep.index), options);
+    });
 
     for (const Task& t : tasks) {
       const Episode& ep = *t.episode;

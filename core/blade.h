@@ -27,6 +27,10 @@ struct BladeSpec {
 /// maximum extension. Throws InputError naming the file and element on bad input.
 BladeSpec LoadBladeSpec(const std::string& urdf_path);
 
+/// Where every enumerated, executed and extracted blade root sits (m, x in B):
+/// 2 cm in front of the opening plane, so the plate crosses the lip.
+constexpr double kRootX = -0.02;
+
 /// A blade placement: root pose X_BP in B and extension b (m).
 struct BladePlacement {
   Eigen::Isometry3d X_BP = Eigen::Isometry3d::Identity();

@@ -22,10 +22,6 @@ namespace stowsim::generator {
 
 using validator::Strategy;
 
-/// Where every enumerated and executed blade root sits: 2 cm in front of the
-/// opening plane, so the plate crosses the lip.
-constexpr double kRootX = -0.02;
-
 /// One motion primitive of an executed trajectory (DESIGN.md §4) and the blade
 /// placement at its end.
 struct TrajectoryStep {
@@ -72,7 +68,7 @@ struct Episode {
   double production_cost = 0;  ///< C_total of the critical pose (cm)
   std::vector<Affordance> affordances;
   std::optional<EpisodePerception> perception;  ///< absent until perception has run
-  /// Outcome of replaying `trajectory` in physics (validator/replay.h, replay/);
+  /// Outcome of replaying `trajectory` in physics (validator/replay.h; the shard group replay/);
   /// absent when generated with --no-replay. Failed ones form the "challenging" split.
   std::optional<validator::ReplayResult> replay;
   std::string content_hash;  ///< 32 hex digits, XXH3-128 of the stored content

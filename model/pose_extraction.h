@@ -9,7 +9,7 @@
 ///     plate less than one voxel thick touches its neighbours through edges and
 ///     corners, so 6-connectivity would break it apart);
 ///  3. per component, a straight placement (core StraightPlacement: blade along
-///     +x of B): root x = kRootX (-0.02 m, the generator's root depth), root y
+///     +x of B): root x = kRootX (core/blade.h, -0.02 m), root y
 ///     and z = the mean of the component's voxel centres, extension
 ///     b = (x_max + 0.5) * voxel - kRootX with x_max the component's deepest
 ///     full voxel layer (the tip at the centre of that layer). "Full": holding
@@ -43,10 +43,6 @@
 #include "core/voxel_grid.h"
 
 namespace stowsim::model {
-
-/// Root depth of every extracted placement (m, in B): generator kRootX, copied
-/// here because model/ does not depend on generator/.
-constexpr double kRootX = -0.02;
 
 /// A component's x layer counts towards its extent when it holds at least this
 /// fraction of the median cross-section of its occupied layers (step 3 above).

@@ -81,7 +81,7 @@ std::vector<float> FootprintTops(const ObjectPoints& object, const ScalarGrid& g
 struct ObjectFusion::Impl {
   TsdfOptions options;
   int width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;
+  CameraIntrinsics intrinsics;
   Eigen::Isometry3d X_BC, X_CB;
   std::vector<float> depth;      ///< row-major, 0 = no return
   std::vector<uint8_t> ids;      ///< row-major instance ids
@@ -104,10 +104,7 @@ ObjectFusion::ObjectFusion(const Observation& observation, const PointCloud& clo
   const CameraIntrinsics& k = observation.intrinsics;
   m.width = observation.depth.cols;
   m.height = observation.depth.rows;
-  m.fx = k.fx;
-  m.fy = k.fy;
-  m.cx = k.cx;
-  m.cy = k.cy;
+  m.intrinsics = k;
   m.X_BC = observation.X_BC;
   m.X_CB = observation.X_BC.inverse();
   m.walls = internal::MakeWallFields(walls);
@@ -271,9 +268,11 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
   const Eigen::Vector3f dx = (h * R.col(0)).cast<float>();
   const Eigen::Vector3f dy = (h * R.col(1)).cast<float>();
   const Eigen::Vector3f dz = (h * R.col(2)).cast<float>();
-  const float fx = static_cast<float>(m.fx), fy = static_cast<float>(m.fy);
-  // +0.5: truncating fu >= 0 then rounds to the nearest pixel centre.
-  const float cx = static_cast<float>(m.cx) + 0.5f, cy = static_cast<float>(m.cy) + 0.5f;
+  // Principal point shifted by +0.5: truncating a projection >= 0 then rounds
+  // it to the nearest pixel centre.
+  CameraIntrinsics shifted = m.intrinsics;
+  shifted.cx += 0.5;
+  shifted.cy += 0.5;
   const float width = static_cast<float>(m.width), height = static_cast<float>(m.height);
   const float inv_trunc = static_cast<float>(1.0 / o.truncation);
   const float max_extent = static_cast<float>(o.max_depth_extent);
@@ -299,8 +298,8 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
         const Eigen::Vector3f p = pc + static_cast<float>(iz) * dz;
         float value = in_region ? -1.0f : 1.0f;  // unseen: the completion region decides
         if (p.z() > 1e-4f) {
-          const float inv = 1.0f / p.z();
-          const float fu = fx * p.x() * inv + cx, fv = fy * p.y() * inv + cy;
+          const Eigen::Vector2f uv = shifted.Project(p);
+          const float fu = uv.x(), fv = uv.y();
           if (fu >= 0 && fv >= 0 && fu < width && fv < height) {
             const int pix = static_cast<int>(fv) * m.width + static_cast<int>(fu);
             const float d = m.depth[pix];

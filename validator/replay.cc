@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 #include "core/errors.h"
 #include "validator/internal/replay_world.h"
@@ -260,6 +261,9 @@ std::vector<ReplayStep> ExpandTrajectory(Strategy strategy, const BladePlacement
 ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
                     const std::vector<ReplayStep>& trajectory, const ReplayConfig& cfg,
                     const std::string& context, const ReplayOptions& options) {
+  if (const std::string error = ValidateReplayConfig(cfg); !error.empty()) {
+    throw std::invalid_argument("ReplayConfig: " + error);
+  }
   if (trajectory.empty()) {
     ThrowInputError(context, "trajectory", "(empty)", "must hold at least one step");
   }

@@ -73,6 +73,13 @@ struct ReplayConfig {
   double topple_deg = 45.0;            ///< deg: item tilt counted as toppled
 };
 
+/// Checks every field of `config` against the rules the YAML reader applies
+/// (one rule table serves both; NaN fails every rule), so a config built in
+/// code is held to them too. Returns "" when all are valid, else a one-line
+/// message "<section>.<field> = <value>, <rule>" for the first bad field,
+/// e.g. "blade.mass = -1, must be > 0".
+std::string ValidateReplayConfig(const ReplayConfig& config);
+
 /// Loads and validates config/replay.yaml (every field optional; unknown keys
 /// refused). Throws InputError "file: field = value, rule" on the first bad field.
 ReplayConfig LoadReplayConfig(const std::string& path);
@@ -150,7 +157,8 @@ std::vector<ReplayStep> ExpandTrajectory(Strategy strategy, const BladePlacement
                                          const sim::PodGeometry& pod, const BladeSpec& blade,
                                          const std::string& context);
 
-/// Replays `trajectory` in `scene`. Every placement is checked first
+/// Replays `trajectory` in `scene`. Throws std::invalid_argument when
+/// ValidateReplayConfig(config) fails. Every placement is checked first
 /// (CheckPlacement, naming `context`); an empty trajectory is an InputError.
 /// A placement outside the pod is not an error: it is replayed (or refused
 /// as out of the workspace) and reported as a failure.

@@ -1,6 +1,10 @@
-// Loading and validating config/replay.yaml (validator/replay.h).
+// Loading and validating config/replay.yaml (validator/replay.h). One rule
+// table serves the YAML reader and ReplayConfig::Validate.
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "core/config_reader.h"
 #include "core/errors.h"
@@ -15,78 +19,111 @@ std::string Text(double v) {
   return out.str();
 }
 
-/// Reads `key` into *v when present and checks lo <= v <= hi.
-void Read(const ConfigNode& node, const std::string& key, double lo, double hi, double* v) {
-  if (!node.IsDefined()) return;
-  *v = node.Double(key, *v);
-  node.RequireInRange(key, *v, lo, hi);
+/// One field: where it sits in the YAML file, the member it fills and its
+/// range. `positive`: strictly above `lo` (which is then 0). `hi_per_timestep`:
+/// the upper bound is hi / timestep (the PD bandwidth must stay below the
+/// step rate).
+struct Rule {
+  const char* section;  ///< "" for the top level
+  const char* key;
+  double ReplayConfig::*field;
+  double lo, hi;
+  bool positive;
+  bool hi_per_timestep = false;
+};
+
+/// In reading order: the first bad field is the one reported.
+const std::vector<Rule>& Rules() {
+  using C = ReplayConfig;
+  static const std::vector<Rule> rules = {
+      {"", "timestep", &C::timestep, 0, 0.01, true},
+      {"blade", "mass", &C::blade_mass, 0, 100, true},
+      {"blade", "max_force", &C::blade_max_force, 0, 1e4, true},
+      {"blade", "max_torque", &C::blade_max_torque, 0, 1e3, true},
+      {"blade", "bandwidth", &C::blade_bandwidth, 0, 0.5, true, true},
+      {"blade", "approach_speed", &C::approach_speed, 0, 2, true},
+      {"blade", "extend_speed", &C::extend_speed, 0, 2, true},
+      {"blade", "seek_speed", &C::seek_speed, 0, 2, true},
+      {"blade", "push_speed", &C::push_speed, 0, 2, true},
+      {"blade", "angular_speed", &C::angular_speed, 0, 20, true},
+      {"blade", "approach_standoff", &C::approach_standoff, 0, 0.5, false},
+      {"blade", "position_tolerance", &C::position_tolerance, 0, 0.05, true},
+      {"blade", "stall_time", &C::stall_time, 0, 10, false},
+      {"blade", "presettle_time", &C::presettle_time, 0, 10, false},
+      {"blade", "settle_time", &C::settle_time, 0, 10, false},
+      {"seek", "wall_force", &C::wall_seek_force, 0, 1e3, true},
+      {"seek", "lip_force", &C::lip_seek_force, 0, 1e3, true},
+      {"seek", "overtravel", &C::seek_overtravel, 0, 0.2, false},
+      {"walls", "stiffness", &C::wall_stiffness, 0, 1e6, true},
+      {"walls", "item_stiffness", &C::wall_item_stiffness, 0, 1e6, true},
+      {"thresholds", "reach_tolerance", &C::reach_tolerance, 0, 0.3, false},
+      {"thresholds", "back_push_through", &C::back_push_through, 0, 0.2, true},
+      {"thresholds", "lateral_deflection", &C::lateral_deflection, 0, 0.2, true},
+      {"thresholds", "item_back_push_through", &C::item_back_push_through, 0, 0.2, true},
+      {"thresholds", "item_lateral_deflection", &C::item_lateral_deflection, 0, 0.2, true},
+      {"thresholds", "item_damage_force", &C::item_damage_force, 0, 1e5, true},
+      {"thresholds", "ejected_margin", &C::ejected_margin, 0, 0.3, false},
+      {"thresholds", "topple_deg", &C::topple_deg, 1, 180, false},
+  };
+  return rules;
 }
 
-/// A strictly positive value below `hi`.
-void ReadPositive(const ConfigNode& node, const std::string& key, double hi, double* v) {
-  if (!node.IsDefined()) return;
-  *v = node.Double(key, *v);
-  if (!(*v > 0)) node.Fail(key, Text(*v), "must be > 0");
-  node.RequireInRange(key, *v, 0, hi);
+const char* const kSections[] = {"blade", "seek", "walls", "thresholds"};
+
+double UpperBound(const Rule& r, const ReplayConfig& c) {
+  return r.hi_per_timestep ? r.hi / c.timestep : r.hi;
 }
+
+/// The broken rule as (value text, rule text), or ("", "") when `v` keeps it.
+std::pair<std::string, std::string> Check(const Rule& r, double v, double hi) {
+  if (r.positive && !(v > 0)) return {Text(v), "must be > 0"};
+  if (!(v >= r.lo && v <= hi)) return {Text(v), "must be in [" + Text(r.lo) + ", " + Text(hi) + "]"};
+  return {};
+}
+
+bool StallTimeTooShort(const ReplayConfig& c) { return !(c.stall_time >= 4 * c.timestep); }
 
 }  // namespace
+
+std::string ValidateReplayConfig(const ReplayConfig& c) {
+  for (const Rule& r : Rules()) {
+    const auto [value, rule] = Check(r, c.*r.field, UpperBound(r, c));
+    if (rule.empty()) continue;
+    const std::string section = r.section;
+    return (section.empty() ? "" : section + ".") + r.key + " = " + value + ", " + rule;
+  }
+  if (StallTimeTooShort(c)) {
+    return "blade.stall_time = " + Text(c.stall_time) + ", must be >= 4 timesteps";
+  }
+  return "";
+}
 
 ReplayConfig ParseReplayConfig(const std::string& text, const std::string& file) {
   const ConfigNode root = ConfigNode::LoadString(text, file);
   ReplayConfig c;
   if (!root.IsDefined()) return c;  // an empty file: all defaults
-  root.RequireKnownKeys({"timestep", "blade", "seek", "walls", "thresholds"});
-  ReadPositive(root, "timestep", 0.01, &c.timestep);
-
-  const ConfigNode blade = root.Child("blade", false);
-  if (blade.IsDefined()) {
-    blade.RequireKnownKeys({"mass", "max_force", "max_torque", "bandwidth", "approach_speed",
-                            "extend_speed", "seek_speed", "push_speed", "angular_speed",
-                            "approach_standoff", "position_tolerance", "stall_time",
-                            "presettle_time", "settle_time"});
+  std::set<std::string> top = {"timestep"};
+  for (const char* s : kSections) top.insert(s);
+  root.RequireKnownKeys(top);
+  for (const char* s : kSections) {
+    const ConfigNode node = root.Child(s, false);
+    if (!node.IsDefined()) continue;
+    std::set<std::string> keys;
+    for (const Rule& r : Rules()) {
+      if (std::string(r.section) == s) keys.insert(r.key);
+    }
+    node.RequireKnownKeys(keys);
   }
-  ReadPositive(blade, "mass", 100, &c.blade_mass);
-  ReadPositive(blade, "max_force", 1e4, &c.blade_max_force);
-  ReadPositive(blade, "max_torque", 1e3, &c.blade_max_torque);
-  ReadPositive(blade, "bandwidth", 0.5 / c.timestep, &c.blade_bandwidth);
-  ReadPositive(blade, "approach_speed", 2, &c.approach_speed);
-  ReadPositive(blade, "extend_speed", 2, &c.extend_speed);
-  ReadPositive(blade, "seek_speed", 2, &c.seek_speed);
-  ReadPositive(blade, "push_speed", 2, &c.push_speed);
-  ReadPositive(blade, "angular_speed", 20, &c.angular_speed);
-  Read(blade, "approach_standoff", 0, 0.5, &c.approach_standoff);
-  ReadPositive(blade, "position_tolerance", 0.05, &c.position_tolerance);
-  Read(blade, "stall_time", 0, 10, &c.stall_time);
-  Read(blade, "presettle_time", 0, 10, &c.presettle_time);
-  Read(blade, "settle_time", 0, 10, &c.settle_time);
-
-  const ConfigNode seek = root.Child("seek", false);
-  if (seek.IsDefined()) seek.RequireKnownKeys({"wall_force", "lip_force", "overtravel"});
-  ReadPositive(seek, "wall_force", 1e3, &c.wall_seek_force);
-  ReadPositive(seek, "lip_force", 1e3, &c.lip_seek_force);
-  Read(seek, "overtravel", 0, 0.2, &c.seek_overtravel);
-
-  const ConfigNode walls = root.Child("walls", false);
-  if (walls.IsDefined()) walls.RequireKnownKeys({"stiffness", "item_stiffness"});
-  ReadPositive(walls, "stiffness", 1e6, &c.wall_stiffness);
-  ReadPositive(walls, "item_stiffness", 1e6, &c.wall_item_stiffness);
-
-  const ConfigNode t = root.Child("thresholds", false);
-  if (t.IsDefined()) {
-    t.RequireKnownKeys({"reach_tolerance", "back_push_through", "lateral_deflection",
-                        "item_back_push_through", "item_lateral_deflection", "item_damage_force", "ejected_margin", "topple_deg"});
+  for (const Rule& r : Rules()) {
+    const ConfigNode node = *r.section ? root.Child(r.section, false) : root;
+    if (!node.IsDefined() || !node.Has(r.key)) continue;
+    double& v = c.*r.field;
+    v = node.Double(r.key, v);
+    const auto [value, rule] = Check(r, v, UpperBound(r, c));
+    if (!rule.empty()) node.Fail(r.key, value, rule);
   }
-  Read(t, "reach_tolerance", 0, 0.3, &c.reach_tolerance);
-  ReadPositive(t, "back_push_through", 0.2, &c.back_push_through);
-  ReadPositive(t, "lateral_deflection", 0.2, &c.lateral_deflection);
-  ReadPositive(t, "item_back_push_through", 0.2, &c.item_back_push_through);
-  ReadPositive(t, "item_lateral_deflection", 0.2, &c.item_lateral_deflection);
-  ReadPositive(t, "item_damage_force", 1e5, &c.item_damage_force);
-  Read(t, "ejected_margin", 0, 0.3, &c.ejected_margin);
-  Read(t, "topple_deg", 1, 180, &c.topple_deg);
-  if (c.stall_time < 4 * c.timestep) {
-    blade.Fail("stall_time", Text(c.stall_time), "must be >= 4 timesteps");
+  if (StallTimeTooShort(c)) {
+    root.Child("blade", false).Fail("stall_time", Text(c.stall_time), "must be >= 4 timesteps");
   }
   return c;
 }

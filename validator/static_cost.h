@@ -29,7 +29,8 @@ constexpr int kNumStrategies = 3;
 const char* StrategyName(Strategy s);
 
 /// The geometry the metric is evaluated against: true meshes from the simulator
-/// or meshes reconstructed from one view (later). Bin frame B.
+/// or meshes reconstructed from one view (generator::CostGeometryFromPerception).
+/// Bin frame B.
 struct CostGeometry {
   /// Wall surfaces in order left, right, top, bottom, back (as sim::WallFace):
   /// open surfaces whose triangles face into the bin; the solid is beyond them.

@@ -2,6 +2,8 @@
 // frame, default thresholds (config/replay.yaml).
 #include "validator/replay.h"
 
+#include <cmath>
+#include <stdexcept>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -260,6 +262,41 @@ TEST(ReplayConfigTest, BadFieldNamesFileFieldValueAndRule) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("replay.yaml: thresholds.backwall"), std::string::npos)
         << e.what();
+  }
+}
+
+TEST(ReplayConfigTest, ValidateAppliesTheYamlRulesToConfigsBuiltInCode) {
+  EXPECT_EQ(ValidateReplayConfig(ReplayConfig{}), "");
+  ReplayConfig c;
+  c.blade_max_force = -3;
+  EXPECT_EQ(ValidateReplayConfig(c), "blade.max_force = -3, must be > 0");
+  c = ReplayConfig{};
+  c.seek_overtravel = std::nan("");
+  EXPECT_EQ(ValidateReplayConfig(c), "seek.overtravel = nan, must be in [0, 0.2]");
+  c = ReplayConfig{};
+  c.blade_bandwidth = 200;  // above half the 240 Hz step rate
+  EXPECT_EQ(ValidateReplayConfig(c), "blade.bandwidth = 200, must be in [0, 120]");
+  c = ReplayConfig{};
+  c.stall_time = 2 * c.timestep;
+  EXPECT_EQ(ValidateReplayConfig(c).rfind("blade.stall_time = ", 0), 0u);
+  // The YAML reader breaks the same rule with the same words.
+  try {
+    ParseReplayConfig("blade:\n  bandwidth: 200\n", "replay.yaml");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "replay.yaml: blade.bandwidth = 200, must be in [0, 120]");
+  }
+}
+
+TEST(ReplayConfigTest, ReplayRefusesAnInvalidConfigBeforeAnyWork) {
+  const sim::Scene s = EmptyScene();
+  ReplayConfig c;
+  c.item_damage_force = 0;
+  try {
+    Replay(s, Blade(), Direct(s, 0, 0.2), c, "episode 3");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ReplayConfig: thresholds.item_damage_force = 0, must be > 0");
   }
 }
 
