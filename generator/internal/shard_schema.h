@@ -1,0 +1,44 @@
+#pragma once
+/// @file The schema of one episode group of a shard (docs/dataset.md), as
+/// field tables (field_table.h): one row per dataset, from which the group is
+/// written, read and content-hashed.
+///
+/// To add a field: add a member to StoredEpisode (or StoredPerception, or
+/// validator::ReplayResult), fill it in Store / use it in Rebuild
+/// (stored_episode.cc), and add one row to its table in shard_schema.cc. A row
+/// added anywhere changes the content-hash stream: bump kHashDomain with it.
+
+#include <string>
+#include <vector>
+
+#include "generator/internal/hdf5_file.h"
+#include "generator/internal/stored_episode.h"
+
+namespace stowsim::generator::internal {
+
+/// Image compression: gzip level 4, one chunk per image (docs/dataset.md). No
+/// shuffle filter: on rendered depth (many zero pixels) it compresses worse.
+constexpr Storage kImageStorage{true, 4, false};
+/// Tables (affordances, meshes): gzip with the shuffle filter (the affordance
+/// doubles sit on a 1 cm / 10 degree grid, so byte planes compress well).
+constexpr Storage kTableStorage{true, 4, true};
+
+/// Writes every dataset of `s` into the (new, empty) episode group `group`, in
+/// the schema's order. The caller sets the `content_hash` attribute.
+void WriteStored(const Node& group, const StoredEpisode& s);
+
+/// Reads the episode group `group` of `file` (images back in BGR order),
+/// checking every shape. `only` (paths relative to the group, e.g.
+/// "perception/voxels") restricts the read to those datasets and groups; an
+/// optional group that is absent stays empty. Throws InputError naming the
+/// file and dataset, or Hdf5Error for a missing or unreadable one.
+StoredEpisode ReadStored(const std::string& file, const Node& group,
+                         const std::vector<std::string>& only = {});
+
+/// The content hash of docs/dataset.md ("Content hash"), 32 hex digits.
+std::string HashStored(const StoredEpisode& s);
+
+/// The compound type of the `affordances` table (for reading single columns).
+CompoundType AffordanceCompoundType();
+
+}  // namespace stowsim::generator::internal
