@@ -1,70 +1,25 @@
 #include "generator/generate.h"
 
-#include <unistd.h>
-
-#include <atomic>
-#include <chrono>
-#include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
+#include <memory>
 #include <sstream>
-#include <thread>
-
-#include <opencv2/core.hpp>
+#include <stdexcept>
 
 #include "core/errors.h"
+#include "core/parallel.h"
+#include "core/progress.h"
 #include "generator/episode_builder.h"
+#include "sim/renderer.h"
 #include "sim/scene_config.h"
 
 namespace stowsim::generator {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-std::string FormatDuration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const long s = std::lround(seconds);
-  char buf[32];
-  if (s >= 3600) {
-    std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, (s / 60) % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
-  }
-  return buf;
-}
-
-/// A one-line progress bar on stderr: redrawn in place on a terminal, a line
-/// per 10 % otherwise (logs, CI, Slurm).
-class Progress {
- public:
-  Progress(uint64_t total, bool enabled) : total_(total), enabled_(enabled), tty_(isatty(2) != 0) {}
-  void Update(uint64_t done, double elapsed_s) {
-    if (!enabled_ || total_ == 0) return;
-    const double rate = elapsed_s > 0 ? done / elapsed_s : 0;
-    const double eta = rate > 0 ? (total_ - done) / rate : NAN;
-    const int width = 30;
-    const int filled = static_cast<int>(width * done / total_);
-    const int decile = static_cast<int>(10 * done / total_);
-    if (!tty_ && decile == last_decile_ && done != total_) return;
-    last_decile_ = decile;
-    std::string bar(filled, '#');
-    bar.resize(width, '.');
-    std::fprintf(stderr, "%s[%s] %llu/%llu episodes  %.2f eps/s  ETA %s%s", tty_ ? "\r" : "",
-                 bar.c_str(), static_cast<unsigned long long>(done),
-                 static_cast<unsigned long long>(total_), rate, FormatDuration(eta).c_str(),
-                 tty_ ? "   " : "\n");
-    if (tty_ && done == total_) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  uint64_t total_;
-  bool enabled_, tty_;
-  int last_decile_ = -1;
-};
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
@@ -163,20 +118,37 @@ std::string FormatSummary(const DatasetSummary& d) {
   return out.str();
 }
 
+void GenerateOptions::Validate() const {
+  if (episodes == 0) ThrowInputError("--episodes", "episodes", "0", "must be >= 1");
+  if (threads < 1) ThrowInputError("--threads", "threads", std::to_string(threads), "must be >= 1");
+  if (shard_count < 0) {
+    ThrowInputError("--shard", "N", std::to_string(shard_count), "must be >= 1");
+  }
+  if (shard_count == 0 && episodes_per_shard < 1) {
+    ThrowInputError("--episodes-per-shard", "episodes_per_shard",
+                    std::to_string(episodes_per_shard), "must be >= 1");
+  }
+  const int count = ShardCount();
+  if (static_cast<uint64_t>(count) > episodes) {
+    ThrowInputError("--shard", "N", std::to_string(count), "must be <= --episodes");
+  }
+  if (only_shard >= count) {
+    ThrowInputError("--shard", "i", std::to_string(only_shard),
+                    "must be < N = " + std::to_string(count));
+  }
+  if (out_dir.empty()) ThrowInputError("--out", "out_dir", "\"\"", "must name a directory");
+}
+
+int GenerateOptions::ShardCount() const {
+  if (shard_count > 0) return shard_count;
+  if (episodes_per_shard < 1) return 0;
+  return static_cast<int>((episodes + episodes_per_shard - 1) / episodes_per_shard);
+}
+
 DatasetSummary RunGenerate(const GenerateOptions& o) {
   const sim::SceneConfig config = sim::LoadSceneConfig(o.config_path);
-  if (o.episodes == 0) ThrowInputError("--episodes", "episodes", "0", "must be >= 1");
-  const int shard_count =
-      o.shard_count > 0
-          ? o.shard_count
-          : static_cast<int>((o.episodes + o.episodes_per_shard - 1) / o.episodes_per_shard);
-  if (static_cast<uint64_t>(shard_count) > o.episodes) {
-    ThrowInputError("--shard", "N", std::to_string(shard_count), "must be <= --episodes");
-  }
-  if (o.only_shard >= shard_count) {
-    ThrowInputError("--shard", "i", std::to_string(o.only_shard),
-                    "must be < N = " + std::to_string(shard_count));
-  }
+  o.Validate();
+  const int shard_count = o.ShardCount();
   EpisodeRecipe recipe;
   recipe.config = &config;
   recipe.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
@@ -208,11 +180,9 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   }
 
   std::vector<EpisodeSummary> all;
-  Progress progress(to_generate, o.progress);
-  const auto start = Clock::now();
-  std::atomic<uint64_t> done{0};
+  ProgressBar progress("generate", "episodes", to_generate, o.progress);
   DatasetSummary summary;
-  int replayed = 0;
+  int generated = 0, replayed = 0;
   std::map<std::string, int> replay_failures;
   for (int s : shards) {
     const std::string path = (fs::path(o.out_dir) / ShardFileName(s, shard_count)).string();
@@ -233,40 +203,31 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     }
     const uint64_t first = first_of(s), last = first_of(s + 1);
     std::vector<Episode> episodes(last - first);
-    std::atomic<uint64_t> next{first};
-    std::mutex error_mutex;
-    std::string error;
-    const auto worker = [&] {
+    // One renderer per worker thread, made on that thread (an OSMesa context
+    // is not thread-safe); ParallelFor's threads live for this shard only.
+    std::vector<std::unique_ptr<sim::Renderer>> renderers(
+        ParallelWorkers(episodes.size(), o.threads));
+    ParallelFor(episodes.size(), o.threads, [&](size_t k, int worker) {
+      std::unique_ptr<sim::Renderer>& renderer = renderers[worker];
+      const uint64_t i = first + k;
       try {
-        sim::Renderer renderer(config.intrinsics.width, config.intrinsics.height);
-        for (uint64_t i = next++; i < last; i = next++) {
-          episodes[i - first] = BuildEpisode(recipe, i, EpisodeSeed(o.seed, i), &renderer);
-          ++done;
+        if (!renderer) {
+          renderer =
+              std::make_unique<sim::Renderer>(config.intrinsics.width, config.intrinsics.height);
         }
+        episodes[k] = BuildEpisode(recipe, i, EpisodeSeed(o.seed, i), renderer.get());
+      } catch (const InputError&) {
+        throw;  // names its file, field, value and rule already; the CLI exits with 2
       } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = e.what();
-        next = last;
+        throw std::runtime_error("episode generation failed at episode " + std::to_string(i) +
+                                 ": " + e.what());
       }
-    };
-    const int threads = std::max(1, std::min<int>(o.threads, static_cast<int>(last - first)));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    // The calling thread works too and reports progress between episodes.
-    std::thread reporter([&] {
-      while (done < to_generate && next < last) {
-        progress.Update(done, std::chrono::duration<double>(Clock::now() - start).count());
-        std::this_thread::sleep_for(std::chrono::milliseconds(250));
-      }
+      progress.Advance();
     });
-    worker();
-    for (auto& t : pool) t.join();
-    reporter.join();
-    if (!error.empty()) throw std::runtime_error("episode generation failed: " + error);
     info.shard_index = s;
     info.first_episode = first;
     WriteShard(path, info, episodes);
-    progress.Update(done, std::chrono::duration<double>(Clock::now() - start).count());
+    generated += static_cast<int>(episodes.size());
     for (const Episode& ep : episodes) {
       all.push_back(SummaryOf(ep));
       if (!ep.replay) continue;
@@ -274,12 +235,13 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
       if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
     }
   }
+  progress.Finish();
   summary = Summarize(all);
   summary.shards = static_cast<int>(shards.size());
-  summary.generated = static_cast<int>(done.load());
+  summary.generated = generated;
   summary.replayed = replayed;
   summary.replay_failures = replay_failures;
-  summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  summary.seconds = progress.elapsed_s();
   return summary;
 }
 

@@ -30,6 +30,14 @@ struct GenerateOptions {
   bool perceive = true;  ///< store perception (reconstruction + voxels) with every episode
   bool replay = true;    ///< replay every production trajectory in physics (replay/)
   std::string replay_config_path;  ///< empty: config/replay.yaml of the stowsim tree
+
+  /// Throws InputError "<option>: <field> = <value>, <rule>" for options that
+  /// cannot run: no episodes, threads < 1, shard_count < 0, episodes_per_shard
+  /// < 1 (when shard_count is 0), more shards than episodes, only_shard >= the
+  /// shard count, an empty out_dir. RunGenerate calls it before any work.
+  void Validate() const;
+  /// The number of shards: shard_count, or ceil(episodes / episodes_per_shard).
+  int ShardCount() const;
 };
 
 /// Aggregates over episodes (what generate prints at the end and inspect prints).
@@ -54,7 +62,8 @@ DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes);
 std::string FormatSummary(const DatasetSummary& summary);
 
 /// Runs the generation. Throws InputError on a bad config or options (before
-/// any work starts).
+/// any work starts), and passes on the InputError of an episode (e.g. a bad
+/// replay config value met while replaying) with its type and message.
 DatasetSummary RunGenerate(const GenerateOptions& options);
 
 /// Summary of every complete shard in `dir`. Throws InputError if there is none.

@@ -4,7 +4,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -68,14 +71,54 @@ TEST(GenerateTest, OneMachinesShardPlusTheRestEqualsOneRun) {
   EXPECT_EQ(InspectDataset((base / "split").string()).episodes, 4);
 }
 
+/// The InputError message of `run`, or a note that it threw none.
+std::string InputErrorOf(const std::function<void()>& run) {
+  try {
+    run();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+/// The shards and temporaries in `dir` (none when it does not exist).
+std::vector<std::string> ShardsAndTemporaries(const fs::path& dir) {
+  std::vector<std::string> found;
+  if (!fs::exists(dir)) return found;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("shard-", 0) == 0 || name.rfind(".tmp-", 0) == 0) found.push_back(name);
+  }
+  return found;
+}
+
 TEST(GenerateTest, BadOptionsAreRefusedBeforeAnyWork) {
-  GenerateOptions o = Small((fs::path(::testing::TempDir()) / "generate_bad").string(), 1);
+  const fs::path out = fs::path(::testing::TempDir()) / "generate_bad";
+  fs::remove_all(out);
+  const auto refused = [&](const GenerateOptions& o) {
+    return InputErrorOf([&] { RunGenerate(o); });
+  };
+  GenerateOptions o = Small(out.string(), 1);
   o.only_shard = 5;
-  EXPECT_THROW(RunGenerate(o), InputError);
-  o.only_shard = -1;
+  EXPECT_EQ(refused(o), "--shard: i = 5, must be < N = 2");
+  o = Small(out.string(), 1);
   o.episodes = 0;
-  EXPECT_THROW(RunGenerate(o), InputError);
-  EXPECT_THROW(InspectDataset(::testing::TempDir() + "/no_such_dataset"), InputError);
+  EXPECT_EQ(refused(o), "--episodes: episodes = 0, must be >= 1");
+  o = Small(out.string(), 1);
+  o.shard_count = 5;  // more shards than the 4 episodes
+  EXPECT_EQ(refused(o), "--shard: N = 5, must be <= --episodes");
+  o = Small(out.string(), 0);
+  EXPECT_EQ(refused(o), "--threads: threads = 0, must be >= 1");
+  o = Small(out.string(), 1);
+  o.shard_count = 0;
+  o.episodes_per_shard = 0;
+  EXPECT_EQ(refused(o), "--episodes-per-shard: episodes_per_shard = 0, must be >= 1");
+  EXPECT_EQ(ShardsAndTemporaries(out), std::vector<std::string>{})
+      << "a refused run must not write a shard or a temporary";
+
+  const std::string missing = ::testing::TempDir() + "/no_such_dataset";
+  EXPECT_EQ(InputErrorOf([&] { InspectDataset(missing); }),
+            missing + ": directory = (missing), must be an existing directory of shards");
 }
 
 }  // namespace
