@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <regex>
 #include <set>
 #include <stdexcept>
@@ -36,6 +37,43 @@ std::string EpisodeName(uint64_t index) {
   char name[32];
   std::snprintf(name, sizeof(name), "%08" PRIu64, index);
   return name;
+}
+
+/// One ShardInfo member stored as a root attribute.
+struct InfoAttribute {
+  std::function<void(const ShardInfo&, const Node&)> write;
+  std::function<void(ShardInfo*, const Node&)> read;
+};
+
+template <typename FileT, typename M>
+InfoAttribute NumberAttribute(const char* name, M ShardInfo::*member) {
+  return {[=](const ShardInfo& info, const Node& root) {
+            root.SetAttribute(name, static_cast<FileT>(info.*member));
+          },
+          [=](ShardInfo* info, const Node& root) {
+            info->*member = static_cast<M>(root.Attribute<FileT>(name));
+          }};
+}
+
+InfoAttribute TextAttribute(const char* name, std::string ShardInfo::*member) {
+  return {[=](const ShardInfo& info, const Node& root) { root.SetAttribute(name, info.*member); },
+          [=](ShardInfo* info, const Node& root) { info->*member = root.StringAttribute(name); }};
+}
+
+/// The ShardInfo attributes, in file order (after stowsim_schema_version and
+/// format, before episode_count).
+const std::vector<InfoAttribute>& InfoAttributes() {
+  static const std::vector<InfoAttribute> attributes = {
+      TextAttribute("family", &ShardInfo::family),
+      TextAttribute("config_yaml", &ShardInfo::config_yaml),
+      NumberAttribute<uint64_t>("base_seed", &ShardInfo::base_seed),
+      NumberAttribute<int32_t>("shard_index", &ShardInfo::shard_index),
+      NumberAttribute<int32_t>("shard_count", &ShardInfo::shard_count),
+      NumberAttribute<uint64_t>("first_episode", &ShardInfo::first_episode),
+      NumberAttribute<uint64_t>("episodes_total", &ShardInfo::episodes_total),
+      TextAttribute("stowsim_version", &ShardInfo::stowsim_version),
+  };
+  return attributes;
 }
 
 /// Runs `body` and turns adapter failures into the standard InputError.
@@ -75,14 +113,7 @@ Node OpenShard(const std::string& file, ShardInfo* info, std::vector<std::string
                     "this stowsim reads version " + std::to_string(kDatasetSchemaVersion));
   }
   ShardInfo read;
-  read.family = root.StringAttribute("family");
-  read.config_yaml = root.StringAttribute("config_yaml");
-  read.base_seed = root.Attribute<uint64_t>("base_seed");
-  read.shard_index = static_cast<int>(root.Attribute<int32_t>("shard_index"));
-  read.shard_count = static_cast<int>(root.Attribute<int32_t>("shard_count"));
-  read.first_episode = root.Attribute<uint64_t>("first_episode");
-  read.episodes_total = root.Attribute<uint64_t>("episodes_total");
-  read.stowsim_version = root.StringAttribute("stowsim_version");
+  for (const InfoAttribute& a : InfoAttributes()) a.read(&read, root);
   const uint64_t count = root.Attribute<uint64_t>("episode_count");
 
   const Node episodes = root.OpenGroup("episodes");
@@ -148,14 +179,7 @@ void WriteShard(const std::string& path, const ShardInfo& info,
       const Node root = Node::CreateFile(tmp);
       root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kDatasetSchemaVersion));
       root.SetAttribute("format", kFormat);
-      root.SetAttribute("family", info.family);
-      root.SetAttribute("config_yaml", info.config_yaml);
-      root.SetAttribute("base_seed", info.base_seed);
-      root.SetAttribute("shard_index", static_cast<int32_t>(info.shard_index));
-      root.SetAttribute("shard_count", static_cast<int32_t>(info.shard_count));
-      root.SetAttribute("first_episode", info.first_episode);
-      root.SetAttribute("episodes_total", info.episodes_total);
-      root.SetAttribute("stowsim_version", info.stowsim_version);
+      for (const InfoAttribute& a : InfoAttributes()) a.write(info, root);
       root.SetAttribute("episode_count", static_cast<uint64_t>(episodes.size()));
       const Node group = root.CreateGroup("episodes");
       for (size_t i = 0; i < stored.size(); ++i) {
