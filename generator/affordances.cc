@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 
 #include "validator/dbscan.h"
@@ -197,9 +200,48 @@ StrategyDomain DomainOf(Strategy strategy, double pod_width, double pod_height) 
   return d;
 }
 
+namespace {
+
+std::string FieldMessage(const char* field, double value, const std::string& rule) {
+  std::ostringstream out;
+  out << field << " = " << value << ", " << rule;
+  return out.str();
+}
+
+void CheckOptions(const AffordanceOptions& o) {
+  if (const std::string error = ValidateAffordanceOptions(o); !error.empty()) {
+    throw std::invalid_argument("AffordanceOptions: " + error);
+  }
+}
+
+}  // namespace
+
+std::string ValidateAffordanceOptions(const AffordanceOptions& o) {
+  // Every comparison is written so that NaN fails it.
+  const std::pair<const char*, double> steps[] = {
+      {"lateral_step", o.lateral_step},     {"height_step", o.height_step},
+      {"roll_step_deg", o.roll_step_deg},   {"extension_step", o.extension_step},
+      {"sample_spacing", o.sample_spacing}, {"dbscan_eps", o.dbscan_eps}};
+  for (const auto& [name, value] : steps) {
+    if (!(value > 0) || !std::isfinite(value)) return FieldMessage(name, value, "must be > 0");
+  }
+  const double ratio = std::round(o.extension_step / o.sample_spacing);
+  if (!(ratio >= 1 &&
+        std::abs(ratio * o.sample_spacing - o.extension_step) <= 1e-9 * o.extension_step)) {
+    std::ostringstream rule;
+    rule << "must divide extension_step = " << o.extension_step;
+    return FieldMessage("sample_spacing", o.sample_spacing, rule.str());
+  }
+  if (o.dbscan_min_points < 1) {
+    return FieldMessage("dbscan_min_points", o.dbscan_min_points, "must be >= 1");
+  }
+  return "";
+}
+
 std::vector<Affordance> EnumerateAffordances(const CostField& field, const BladeSpec& blade,
                                              double pod_width, double pod_height,
                                              const AffordanceOptions& o) {
+  CheckOptions(o);
   const int K = NumExtensions(blade, o);
   const int n = field.num_elements();
   std::map<ProfileKey, ProfileCosts> cache;
@@ -245,6 +287,7 @@ std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field,
                                                        double pod_height,
                                                        const std::vector<Strategy>& strategies,
                                                        const AffordanceOptions& o) {
+  CheckOptions(o);
   const int K = NumExtensions(blade, o);
   std::vector<Affordance> out;
   for (Strategy strategy : strategies) {
@@ -276,6 +319,7 @@ std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field,
 }
 
 int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& o) {
+  CheckOptions(o);
   std::vector<Eigen::Vector3d> tips;
   tips.reserve(affordances->size());
   for (const Affordance& a : *affordances) {

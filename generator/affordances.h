@@ -42,6 +42,12 @@ struct AffordanceOptions {
   int dbscan_min_points = 5;
 };
 
+/// Checks every field of `options` (NaN fails every rule). Returns "" when all
+/// are valid, else "<field> = <value>, <rule>" for the first bad one, e.g.
+/// "lateral_step = 0, must be > 0". The enumeration and labelling functions
+/// below throw std::invalid_argument with this message.
+std::string ValidateAffordanceOptions(const AffordanceOptions& options);
+
 /// The valid lines of every strategy, with DBSCAN mode labels on the tip
 /// positions (all strategies together). Deterministic; ordered by strategy,
 /// then y, z, roll.

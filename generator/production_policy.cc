@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace stowsim::generator {
 namespace {
@@ -26,8 +29,37 @@ BladePlacement At(double y, double z, double roll, double extension, double root
 
 }  // namespace
 
+std::string ValidatePolicyOptions(const PolicyOptions& o) {
+  // Every comparison is written so that NaN fails it.
+  const std::pair<const char*, double> non_negative[] = {
+      {"direct_threshold", o.direct_threshold}, {"corner_threshold", o.corner_threshold},
+      {"noise_lateral", o.noise_lateral},       {"noise_height", o.noise_height},
+      {"noise_roll_deg", o.noise_roll_deg},     {"noise_extension", o.noise_extension}};
+  for (const auto& [name, value] : non_negative) {
+    if (!(value >= 0) || !std::isfinite(value)) {
+      std::ostringstream out;
+      out << name << " = " << value << ", must be finite and >= 0";
+      return out.str();
+    }
+  }
+  if (!std::isfinite(o.reach_beyond_items)) {
+    std::ostringstream out;
+    out << "reach_beyond_items = " << o.reach_beyond_items << ", must be finite";
+    return out.str();
+  }
+  if (!(o.direct_gap > 0) || !std::isfinite(o.direct_gap)) {
+    std::ostringstream out;
+    out << "direct_gap = " << o.direct_gap << ", must be finite and > 0";
+    return out.str();
+  }
+  return "";
+}
+
 ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::CostField& field,
                                     const BladeSpec& blade, Rng& rng, const PolicyOptions& o) {
+  if (const std::string error = ValidatePolicyOptions(o); !error.empty()) {
+    throw std::invalid_argument("PolicyOptions: " + error);
+  }
   const sim::PodGeometry& pod = scene.pod;
   const double w2 = pod.width / 2;
   const double target_extension =

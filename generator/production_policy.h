@@ -35,6 +35,13 @@ struct PolicyOptions {
   double noise_extension = 0.012;  ///< m
 };
 
+/// Checks every field of `options` (NaN fails every rule): thresholds and
+/// noise deviations finite and >= 0, reach_beyond_items finite, direct_gap > 0. Returns "" when all
+/// are valid, else
+/// "<field> = <value>, <rule>" for the first bad one. RunProductionPolicy
+/// throws std::invalid_argument with this message.
+std::string ValidatePolicyOptions(const PolicyOptions& options);
+
 struct ProductionLabel {
   Strategy strategy = Strategy::kDirect;
   std::vector<TrajectoryStep> trajectory;

@@ -3,6 +3,7 @@
 #include "generator/affordances.h"
 
 #include <map>
+#include <stdexcept>
 #include <tuple>
 
 #include <gtest/gtest.h>
@@ -88,6 +89,29 @@ TEST(AffordancesTest, DefaultScenesAffordSeveralModes) {
     modes += LabelModes(&set);
   }
   EXPECT_GE(modes / scenes, 2.0);
+}
+
+TEST(AffordancesTest, OptionsAreValidatedBeforeEnumerating) {
+  EXPECT_EQ(ValidateAffordanceOptions(AffordanceOptions()), "");
+  AffordanceOptions o;
+  o.lateral_step = 0;
+  EXPECT_EQ(ValidateAffordanceOptions(o), "lateral_step = 0, must be > 0");
+  o = AffordanceOptions();
+  o.sample_spacing = 0.003;
+  EXPECT_EQ(ValidateAffordanceOptions(o),
+            "sample_spacing = 0.003, must divide extension_step = 0.01");
+  o = AffordanceOptions();
+  o.dbscan_min_points = 0;
+  EXPECT_EQ(ValidateAffordanceOptions(o), "dbscan_min_points = 0, must be >= 1");
+  o.dbscan_min_points = 5;
+  o.height_step = -0.01;
+  Fixture f("sparse", 1);
+  try {
+    EnumerateAffordances(f.field, f.blade, f.scene.pod.width, f.scene.pod.height, o);
+    ADD_FAILURE() << "a negative height_step was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "AffordanceOptions: height_step = -0.01, must be > 0");
+  }
 }
 
 }  // namespace

@@ -63,5 +63,15 @@ TEST(ProductionPolicyTest, ExecutedPoseIsValidOnMostDefaultScenesAndDeterministi
   EXPECT_GE(valid, 0.8 * scenes);
 }
 
+TEST(ProductionPolicyTest, OptionsAreValidated) {
+  EXPECT_EQ(ValidatePolicyOptions(PolicyOptions()), "");
+  PolicyOptions o;
+  o.noise_roll_deg = -1;
+  EXPECT_EQ(ValidatePolicyOptions(o), "noise_roll_deg = -1, must be finite and >= 0");
+  o = PolicyOptions();
+  o.direct_gap = 0;
+  EXPECT_EQ(ValidatePolicyOptions(o), "direct_gap = 0, must be finite and > 0");
+}
+
 }  // namespace
 }  // namespace stowsim::generator
