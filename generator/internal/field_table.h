@@ -100,10 +100,13 @@ void HashFieldsInOrder(const FieldTable<S>& table, const std::vector<std::string
   size_t hashed = 0;
   for (const Field<S>& f : table) hashed += f.hash ? 1 : 0;
   if (hashed != order.size()) throw std::logic_error("hash order does not list every field");
-  for (const std::string& name : order) {
+  for (size_t k = 0; k < order.size(); ++k) {
     const auto it = std::find_if(table.begin(), table.end(),
-                                 [&](const Field<S>& f) { return f.name == name && f.hash; });
-    if (it == table.end()) throw std::logic_error("hash order names an unknown field " + name);
+                                 [&](const Field<S>& f) { return f.name == order[k] && f.hash; });
+    if (it == table.end() ||
+        std::find(order.begin(), order.begin() + k, order[k]) != order.begin() + k) {
+      throw std::logic_error("hash order names an unknown or repeated field " + order[k]);
+    }
     it->hash(s, h);
   }
 }

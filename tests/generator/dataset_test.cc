@@ -471,6 +471,53 @@ TEST_F(DatasetTest, PerceptionRoundTripsAndIsHashed) {
   EXPECT_NE(ContentHash(flipped), e.content_hash);
 }
 
+TEST_F(DatasetTest, VoxelsAreReadAloneAndRefusedWithoutPerception) {
+  Episode with = episodes()[0];
+  EpisodePerception p;
+  for (int f = 0; f < kNumWallFaces; ++f)
+    p.walls[f] = with.scene.pod.NominalWall(static_cast<WallFace>(f), 3);
+  p.occupy.assign(kVoxelCount, 0);
+  p.object.assign(kVoxelCount, 0);
+  p.blade.assign(kVoxelCount, 0);
+  p.occupy[VoxelIndex(1, 2, 3)] = 1;
+  p.blade[VoxelIndex(30, 16, 9)] = 1;
+  with.perception = p;
+  with.content_hash = ContentHash(with);
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(path, MakeInfo(), {with});
+  const std::vector<EpisodeVoxels> voxels = ReadShardVoxels(path);
+  ASSERT_EQ(voxels.size(), 1u);
+  EXPECT_EQ(voxels[0].index, with.index);
+  EXPECT_EQ(voxels[0].content_hash, with.content_hash);
+  EXPECT_EQ(voxels[0].occupy, p.occupy);
+  EXPECT_EQ(voxels[0].object, p.object);
+  EXPECT_EQ(voxels[0].blade, p.blade);
+
+  const std::string without = WriteTestShard();  // episodes 10 and 11, no perception
+  EXPECT_EQ(InputErrorOf([&] { ReadShardVoxels(without); }),
+            without + ": episodes/00000010/perception = (missing), training needs the " +
+                "perception voxels of every episode");
+}
+
+TEST_F(DatasetTest, DatasetOfTheWrongShapeIsRefusedByName) {
+  const std::string path = WriteTestShard();
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  ASSERT_GE(H5Ldelete(file, "episodes/00000011/items/scale", H5P_DEFAULT), 0);
+  const hsize_t dims[2] = {2, 4};
+  const hid_t space = H5Screate_simple(2, dims, nullptr);
+  const hid_t dataset = H5Dcreate2(file, "episodes/00000011/items/scale", H5T_IEEE_F64LE, space,
+                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(dataset, 0);
+  const double zeros[8] = {};
+  EXPECT_GE(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros), 0);
+  H5Dclose(dataset);
+  H5Sclose(space);
+  H5Fclose(file);
+  EXPECT_EQ(InputErrorOf([&] { ReadShard(path); }),
+            path + ": episodes/00000011/items/scale = shape [2, 4], must be N x 3 like items/pose");
+}
+
 TEST_F(DatasetTest, EmptyShardRoundTrips) {
   const std::string path = dir_ + "/" + ShardFileName(0, 1);
   WriteShard(path, MakeInfo(), {});
