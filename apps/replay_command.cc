@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
@@ -100,6 +101,21 @@ int RunReplay(const ReplayOptionsCli& o) {
   const std::vector<std::string> shards = generator::ListShards(o.data);
   if (shards.empty()) {
     ThrowInputError(o.data, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
+  }
+  // A prediction for an episode the dataset does not have is a file made for
+  // another dataset: refused before any replay, as `evaluate` does.
+  if (!predictions.empty()) {
+    std::set<uint64_t> indices;
+    for (const std::string& shard : shards) {
+      for (const auto& e : generator::ReadShardSummary(shard)) indices.insert(e.index);
+    }
+    for (const auto& [index, p] : predictions) {
+      if (indices.count(index) == 0) {
+        ThrowInputError(o.pred, "episode " + std::to_string(index), "(unknown)",
+                        "dataset " + o.data + " has no such episode (it has " +
+                            std::to_string(indices.size()) + " episodes)");
+      }
+    }
   }
 
   std::vector<validator::AgreementRow> rows;

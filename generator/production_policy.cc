@@ -32,7 +32,7 @@ BladePlacement At(double y, double z, double roll, double extension, double root
 std::string ValidatePolicyOptions(const PolicyOptions& o) {
   // Every comparison is written so that NaN fails it.
   const std::pair<const char*, double> non_negative[] = {
-      {"direct_threshold", o.direct_threshold}, {"corner_threshold", o.corner_threshold},
+      {"direct_threshold_cm", o.direct_threshold_cm}, {"corner_threshold_cm", o.corner_threshold_cm},
       {"noise_lateral", o.noise_lateral},       {"noise_height", o.noise_height},
       {"noise_roll_deg", o.noise_roll_deg},     {"noise_extension", o.noise_extension}};
   for (const auto& [name, value] : non_negative) {
@@ -80,7 +80,7 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
       scan.push_back(c);
     }
     for (size_t i = 0; i < scan.size(); ++i) {
-      run = scan[i].cost < o.direct_threshold ? run + 1 : 0;
+      run = scan[i].cost < o.direct_threshold_cm ? run + 1 : 0;
       if (run > widest) {
         widest = run;
         direct = scan[i - run / 2];
@@ -114,7 +114,7 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   if (widest * 0.01 >= o.direct_gap - 1e-9) {
     label.strategy = Strategy::kDirect;
     chosen = direct;
-  } else if (corner.cost < o.corner_threshold) {
+  } else if (corner.cost < o.corner_threshold_cm) {
     label.strategy = Strategy::kCorner;
     chosen = corner;
   } else {

@@ -5,10 +5,10 @@
 ///
 /// Rules, in order (all measured on the scene with the static cost metric):
 ///  1. Direct when a straight, vertical blade just above the lip (or a little
-///     higher) reaches past the items with cost below `direct_threshold` over a
+///     higher) reaches past the items with cost below `direct_threshold_cm` over a
 ///     lateral run at least `direct_gap` wide (a free gap): the run's centre.
 ///  2. Corner when the low corner against a side wall is clear enough (cost
-///     below `corner_threshold`): the better side.
+///     below `corner_threshold_cm`): the better side.
 ///  3. Wall otherwise: along the side wall with the lower Wall-variant cost,
 ///     pushing an item aside first when one blocks the approach.
 /// The executed critical pose is the rule's pose plus Gaussian execution noise.
@@ -25,9 +25,9 @@ namespace stowsim::generator {
 /// 51 % Direct, 30 % Corner, 19 % Wall (the paper's test set: 51/29/20), mean
 /// executed C_total 0.46, 87 % valid.
 struct PolicyOptions {
-  double direct_threshold = 0.3;     ///< cm: a lateral position counts as free below this
+  double direct_threshold_cm = 0.3;     ///< cm: a lateral position counts as free below this
   double direct_gap = 0.05;          ///< m: Direct needs a free run at least this wide
-  double corner_threshold = 0.15;    ///< cm
+  double corner_threshold_cm = 0.15;    ///< cm
   double reach_beyond_items = 0.03;  ///< m past the mean item depth
   double noise_lateral = 0.007;      ///< m (standard deviation)
   double noise_height = 0.007;       ///< m

@@ -1,6 +1,6 @@
 // Calibration aid for the production policy: runs it on N scenes of a family
 // and prints the strategy mix and the executed poses' cost.
-//   policy_probe CONFIG N [direct_threshold corner_threshold noise_scale]
+//   policy_probe CONFIG N [direct_threshold_cm corner_threshold_cm noise_scale]
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   const int n = std::atoi(argv[2]);
   generator::PolicyOptions o;
   if (argc > 3) o.direct_gap = std::atof(argv[3]);
-  if (argc > 4) o.corner_threshold = std::atof(argv[4]);
+  if (argc > 4) o.corner_threshold_cm = std::atof(argv[4]);
   if (argc > 5) {
     const double k = std::atof(argv[5]);
     o.noise_lateral *= k;
