@@ -1,5 +1,5 @@
 file(GLOB STOWSIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(stowsim ${STOWSIM_APP_SOURCES})
-target_link_libraries(stowsim PRIVATE stowsim::generator stowsim::model stowsim::opencv CLI11::CLI11)
+target_link_libraries(stowsim PRIVATE stowsim::eval stowsim::generator stowsim::model stowsim::opencv CLI11::CLI11)
 target_include_directories(stowsim PRIVATE ${PROJECT_SOURCE_DIR})
 stowsim_target_options(stowsim)

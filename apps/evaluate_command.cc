@@ -1,6 +1,6 @@
 // `stowsim evaluate`: the paper's evaluation protocol on test datasets, for
 // prediction files and the built-in Production and Oracle rows; writes the
-// report (validator/report.h) and prints the main table.
+// report (eval/report.h) and prints the main table.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -8,17 +8,17 @@
 
 #include "apps/commands.h"
 #include "core/errors.h"
-#include "generator/evaluate.h"
+#include "eval/evaluate.h"
+#include "eval/report.h"
 #include "generator/predictions.h"
 #include "sim/scene_config.h"
 #include "validator/replay.h"
-#include "validator/report.h"
 
 namespace stowsim::apps {
 
 Command AddEvaluateCommand(CLI::App& root) {
   struct Options {
-    generator::EvaluateOptions evaluate;
+    eval::EvaluateOptions evaluate;
     std::vector<std::string> predictions;
     std::string out = "report";
     std::string replay_config = sim::StowsimRoot() + "/config/replay.yaml";
@@ -38,8 +38,10 @@ Command AddEvaluateCommand(CLI::App& root) {
       "affordance set). A prediction file that misses episodes, names unknown ones, carries\n"
       "another dataset's content hash or a different K is refused. Writes OUT/index.html\n"
       "(self-contained), tables.md, metrics.json, main.csv, multimodal.csv and cov_k.csv;\n"
-      "prints the main table against reconstructed and true meshes. Each method's top 5\n"
-      "placements are replayed in physics (top-1 and best-of-5 success) unless --no-replay.");
+      "prints the main table against reconstructed and true meshes. Each method's top " +
+          std::to_string(eval::kReplayTopK) +
+          "\nplacements are replayed in physics (top-1 and best-of-" +
+          std::to_string(eval::kReplayTopK) + " success) unless --no-replay.");
   cmd->add_option("--data", opt->evaluate.data_dirs,
                   "test dataset directory (repeatable; must be voxelized)")
       ->required();
@@ -68,8 +70,10 @@ Command AddEvaluateCommand(CLI::App& root) {
                   "physics replay thresholds (docs/replay.md)")
       ->capture_default_str();
   cmd->add_flag("--no-replay", opt->no_replay,
-                "skip the physics replay of each method's top-5 placements (the replay columns "
-                "then show only Production's stored outcome)");
+                "skip the physics replay of each method's top-" +
+                    std::to_string(eval::kReplayTopK) +
+                    " placements (the replay columns "
+                    "then show only Production's stored outcome)");
   cmd->add_flag("--quiet", opt->quiet, "no progress lines on stderr");
   return {
       cmd, [opt] {
@@ -77,18 +81,17 @@ Command AddEvaluateCommand(CLI::App& root) {
         for (const std::string& path : opt->predictions)
           files.push_back(generator::ReadPredictions(path));
         opt->evaluate.progress = !opt->quiet;
-        if (!opt->no_replay) opt->evaluate.replay_config = validator::LoadReplayConfig(opt->replay_config);
-        const validator::Evaluation evaluation =
-            generator::Evaluate(opt->evaluate, files, opt->predictions);
-        const validator::ReportFiles report = validator::WriteReport(evaluation, opt->out);
+        if (!opt->no_replay) {
+          opt->evaluate.replay_config = validator::LoadReplayConfig(opt->replay_config);
+        }
+        const eval::Evaluation evaluation = eval::Evaluate(opt->evaluate, files, opt->predictions);
+        const eval::ReportFiles report = eval::WriteReport(evaluation, opt->out);
         std::printf(
             "Main split (%zu scenes), C_total (cm) against reconstructed meshes:\n%s\n",
             evaluation.splits.at(0).scenes.size(),
-            validator::FormatMainTableText(evaluation, 0, validator::CostAgainst::kReconstructed)
-                .c_str());
-        std::printf(
-            "Against true meshes:\n%s\n",
-            validator::FormatMainTableText(evaluation, 0, validator::CostAgainst::kTrue).c_str());
+            eval::FormatMainTableText(evaluation, 0, eval::CostAgainst::kReconstructed).c_str());
+        std::printf("Against true meshes:\n%s\n",
+                    eval::FormatMainTableText(evaluation, 0, eval::CostAgainst::kTrue).c_str());
         for (const std::string& note : evaluation.notes) std::printf("note: %s\n", note.c_str());
         std::printf("report: %s\n", report.index_html.c_str());
         return 0;

@@ -6,7 +6,7 @@
 /// placements and the candidates are scored with validator::EvaluateCost under
 /// the episode's strategy against the reconstructed meshes
 /// (CostGeometryFromPerception, the paper's protocol) and the true meshes
-/// (validator::CostGeometryFromScene). Built-in rows:
+/// (validator::CostGeometryFromScene). Built-in rows (RowKind):
 ///   Production  the episode's executed critical pose, as a K = 1 prediction
 ///               and the only candidate;
 ///   Oracle      the true affordance set of the episode's strategy: top-K =
@@ -29,11 +29,15 @@
 #include <utility>
 #include <vector>
 
+#include "eval/evaluation.h"
 #include "generator/predictions.h"
 #include "validator/replay.h"
-#include "validator/report.h"
 
-namespace stowsim::generator {
+namespace stowsim::eval {
+
+/// How many of a row's top placements the physics replay runs: the replay
+/// columns are the top-1 verdict and "best of" this many.
+constexpr int kReplayTopK = 5;
 
 /// (dataset index in EvaluateOptions::data_dirs, episode index).
 using EpisodeKey = std::pair<int, uint64_t>;
@@ -41,7 +45,7 @@ using EpisodeKey = std::pair<int, uint64_t>;
 /// Replay verdicts of one method on one episode (from the replay engine).
 struct ReplayVerdicts {
   std::optional<bool> top1;       ///< the top-1 placement succeeded
-  std::optional<bool> best_of_5;  ///< some of the top 5 succeeded
+  std::optional<bool> best_of_5;  ///< some of the top kReplayTopK succeeded
 };
 
 struct EvaluateOptions {
@@ -58,9 +62,10 @@ struct EvaluateOptions {
   /// Replay verdicts by method name, then episode (optional columns).
   std::map<std::string, std::map<EpisodeKey, ReplayVerdicts>> replay;
   /// When set, every row but Production (which keeps its stored outcome) has
-  /// its top 5 placements replayed in physics (validator/replay.h), each
-  /// expanded into the episode's strategy trajectory: the top-1 and best-of-5
-  /// replay columns. Verdicts supplied in `replay` take precedence.
+  /// its top kReplayTopK placements replayed in physics (validator/replay.h),
+  /// each expanded into the episode's strategy trajectory: the top-1 and
+  /// best-of-kReplayTopK replay columns. Verdicts supplied in `replay` take
+  /// precedence.
   std::optional<validator::ReplayConfig> replay_config;
   bool progress = false;  ///< a line per dataset on stderr
 };
@@ -73,11 +78,12 @@ struct EvaluateOptions {
 /// ("file: field = value, rule") for: no dataset or no complete shard, an
 /// episode without perception, a file whose k differs from options.k, an
 /// episode the dataset does not have, a content hash that disagrees, a file
-/// that matches no dataset or several, two files of one method for one
-/// dataset, and an episode no file of a method covers (unless allow_missing,
-/// which reports them in Evaluation::notes and scores them as failures).
-validator::Evaluation Evaluate(const EvaluateOptions& options,
-                               const std::vector<PredictionFile>& predictions,
-                               const std::vector<std::string>& sources);
+/// that matches no dataset or several, a file whose method is named like a
+/// built-in row, two files of one method for one dataset, and an episode no
+/// file of a method covers (unless allow_missing, which reports them in
+/// Evaluation::notes and scores them as failures).
+Evaluation Evaluate(const EvaluateOptions& options,
+                    const std::vector<generator::PredictionFile>& predictions,
+                    const std::vector<std::string>& sources);
 
-}  // namespace stowsim::generator
+}  // namespace stowsim::eval

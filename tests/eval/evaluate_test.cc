@@ -1,4 +1,4 @@
-// `stowsim evaluate`'s engine (generator/evaluate.h) on a tiny generated
+// `stowsim evaluate`'s engine (eval/evaluate.h) on a tiny generated
 // dataset (4 default-family episodes with perception, made once per run):
 //   - the Production row scores the executed critical pose: on true meshes its
 //     top-1 cost is the episode's stored production cost;
@@ -10,24 +10,74 @@
 //   - files that miss episodes, name unknown ones, carry another dataset's hash
 //     or the wrong K are refused with the rule in the message; --allow-missing
 //     scores missing episodes as failures and says so;
-//   - results do not depend on the thread count.
-#include "generator/evaluate.h"
+//   - a file may not take a built-in row's name;
+//   - with physics replay on, the Oracle's top-1 verdict is that of an
+//     independent validator::Replay of the same placement, and replay verdicts
+//     supplied by the caller fill the replay columns;
+//   - the report of a real evaluation holds its rows and gallery pictures;
+//   - results (replay verdicts included) do not depend on the thread count.
+#include "eval/evaluate.h"
 
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
+#include "eval/report.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
+#include "validator/replay.h"
 
-namespace stowsim::generator {
+namespace stowsim::eval {
 namespace {
 
 namespace fs = std::filesystem;
-using validator::CostAgainst;
+using generator::Affordance;
+using generator::Episode;
+using generator::EpisodePrediction;
+using generator::GenerateOptions;
+using generator::kDatasetSchemaVersion;
+using generator::ListShards;
+using generator::PredictionFile;
+using generator::ReadShard;
+using generator::RunGenerate;
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// HTML-escaped as the report escapes (only what a title here can hold).
+std::string Escape(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '&' ? std::string("&amp;") : std::string(1, c);
+  return out;
+}
+
+std::vector<uchar> DecodeBase64(const std::string& s) {
+  const std::string chars = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::vector<uchar> out;
+  uint32_t acc = 0;
+  int bits = 0;
+  for (char c : s) {
+    if (c == '=') break;
+    acc = (acc << 6) | static_cast<uint32_t>(chars.find(c));
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<uchar>((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
 
 class EvaluateTest : public ::testing::Test {
  protected:
@@ -111,7 +161,7 @@ std::string* EvaluateTest::dir_ = nullptr;
 std::vector<Episode>* EvaluateTest::episodes_ = nullptr;
 
 TEST_F(EvaluateTest, ProductionRowIsTheExecutedPose) {
-  const validator::Evaluation e = Evaluate(Options(), {}, {});
+  const Evaluation e = Evaluate(Options(), {}, {});
   ASSERT_EQ(e.methods.size(), 2u);
   ASSERT_EQ(e.methods[0].name, "Production");
   EXPECT_EQ(e.methods[0].k, 1);
@@ -146,7 +196,7 @@ TEST_F(EvaluateTest, ProductionRowIsTheExecutedPose) {
 }
 
 TEST_F(EvaluateTest, OracleTopOneIsValidOnTrueMeshes) {
-  const validator::Evaluation e = Evaluate(Options(), {}, {});
+  const Evaluation e = Evaluate(Options(), {}, {});
   ASSERT_EQ(e.methods[1].name, "Oracle");
   int with_lines = 0;
   for (size_t i = 0; i < episodes_->size(); ++i) {
@@ -165,16 +215,16 @@ TEST_F(EvaluateTest, OracleTopOneIsValidOnTrueMeshes) {
   }
   ASSERT_GT(with_lines, 0);
   if (with_lines == static_cast<int>(episodes_->size())) {
-    const validator::MetricsTable t = validator::TabulateSplit(e, 1, 0, CostAgainst::kTrue);
+    const validator::MetricsTable t = TabulateSplit(e, 1, 0, CostAgainst::kTrue);
     EXPECT_DOUBLE_EQ(t.overall.cov_k(1), 1.0);
   }
 }
 
 TEST_F(EvaluateTest, FileOfProductionPosesScoresLikeTheProductionRow) {
-  const validator::Evaluation e = Evaluate(Options(), {ProductionFile()}, {"preds.h5"});
+  const Evaluation e = Evaluate(Options(), {ProductionFile()}, {"preds.h5"});
   ASSERT_EQ(e.methods.size(), 3u);
   EXPECT_EQ(e.methods[2].name, "Replayed production");
-  for (int g = 0; g < validator::kNumCostAgainst; ++g) {
+  for (int g = 0; g < kNumCostAgainst; ++g) {
     for (size_t i = 0; i < e.scenes.size(); ++i) {
       EXPECT_EQ(e.methods[2].scenes[g][i].top1_cost, e.methods[0].scenes[g][i].top1_cost);
       EXPECT_EQ(e.methods[2].scenes[g][i].top1_violation, e.methods[0].scenes[g][i].top1_violation);
@@ -193,10 +243,10 @@ TEST_F(EvaluateTest, MissingEpisodesAreRefusedOrCountedAsFailures) {
 
   EvaluateOptions o = Options();
   o.allow_missing = true;
-  const validator::Evaluation e = Evaluate(o, {f}, {"preds.h5"});
+  const Evaluation e = Evaluate(o, {f}, {"preds.h5"});
   ASSERT_EQ(e.notes.size(), 1u);
   EXPECT_NE(e.notes[0].find("1 of 4 episodes"), std::string::npos) << e.notes[0];
-  const validator::MetricsTable t = validator::TabulateSplit(e, 2, 0, CostAgainst::kTrue);
+  const validator::MetricsTable t = TabulateSplit(e, 2, 0, CostAgainst::kTrue);
   EXPECT_EQ(t.overall.missing, 1);
   EXPECT_EQ(t.overall.scenes, 4);
   EXPECT_FALSE(e.methods[2].scenes[1][1].covered(5));
@@ -236,10 +286,10 @@ TEST_F(EvaluateTest, ResultsDoNotDependOnThreads) {
   EvaluateOptions one = Options(), two = Options();
   one.threads = 1;
   two.threads = 2;
-  const validator::Evaluation a = Evaluate(one, {ProductionFile()}, {"p"});
-  const validator::Evaluation b = Evaluate(two, {ProductionFile()}, {"p"});
+  const Evaluation a = Evaluate(one, {ProductionFile()}, {"p"});
+  const Evaluation b = Evaluate(two, {ProductionFile()}, {"p"});
   for (size_t m = 0; m < a.methods.size(); ++m) {
-    for (int g = 0; g < validator::kNumCostAgainst; ++g) {
+    for (int g = 0; g < kNumCostAgainst; ++g) {
       for (size_t i = 0; i < a.scenes.size(); ++i) {
         const validator::SceneMetrics &x = a.methods[m].scenes[g][i],
                                       &y = b.methods[m].scenes[g][i];
@@ -253,19 +303,160 @@ TEST_F(EvaluateTest, ResultsDoNotDependOnThreads) {
   }
 }
 
-TEST_F(EvaluateTest, ReportOfARealEvaluationIsWritten) {
-  const validator::Evaluation e = Evaluate(Options(), {ProductionFile()}, {"preds.h5"});
+TEST_F(EvaluateTest, ReportOfARealEvaluationHoldsItsRowsAndGallery) {
+  const Evaluation e = Evaluate(Options(), {ProductionFile()}, {"preds.h5"});
   const std::string out = ::testing::TempDir() + "/evaluate_test_report";
   fs::remove_all(out);
-  const validator::ReportFiles f = validator::WriteReport(e, out);
-  EXPECT_TRUE(fs::exists(f.index_html));
-  EXPECT_GT(fs::file_size(f.index_html), 10000u) << "gallery images embedded";
+  const ReportFiles f = WriteReport(e, out);
+  // metrics.json: every row, and the main split's numbers are TabulateSplit's.
+  const nlohmann::json j = nlohmann::json::parse(ReadText(f.metrics_json));
+  ASSERT_EQ(j["methods"].size(), 3u);
+  EXPECT_EQ(j["methods"][0]["name"], "Production");
+  EXPECT_EQ(j["methods"][1]["name"], "Oracle");
+  EXPECT_EQ(j["methods"][2]["name"], "Replayed production");
+  EXPECT_EQ(j["methods"][2]["source"], "preds.h5");
+  EXPECT_EQ(j["scenes"].get<size_t>(), episodes_->size());
+  for (int m = 0; m < 3; ++m) {
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      const auto against = static_cast<CostAgainst>(g);
+      const validator::MetricsTable t = TabulateSplit(e, m, 0, against);
+      const nlohmann::json& all =
+          j["splits"][0]["results"][CostAgainstName(against)][e.methods[m].name]["All"];
+      EXPECT_EQ(all["scenes"].get<int>(), t.overall.scenes);
+      EXPECT_DOUBLE_EQ(all["c_avg"].get<double>(), t.overall.c_avg) << e.methods[m].name;
+      EXPECT_EQ(all["violations"].get<int>(), t.overall.violations) << e.methods[m].name;
+    }
+  }
+  // The gallery: one RGB picture per gallery scene, a PNG of the observation's
+  // size that differs from the observation (the blades are drawn into it).
+  const std::string html = ReadText(f.index_html);
+  ASSERT_EQ(e.gallery.size(), 2u);
+  const std::string marker = "<img alt=\"RGB view with blades\" src=\"data:image/png;base64,";
+  size_t at = 0;
+  for (const GalleryScene& g : e.gallery) {
+    EXPECT_NE(html.find(Escape(g.title)), std::string::npos) << g.title;
+    at = html.find(marker, at);
+    ASSERT_NE(at, std::string::npos) << g.title;
+    at += marker.size();
+    const std::string b64 = html.substr(at, html.find('"', at) - at);
+    const cv::Mat png = cv::imdecode(DecodeBase64(b64), cv::IMREAD_COLOR);
+    ASSERT_FALSE(png.empty()) << g.title;
+    EXPECT_EQ(png.size(), g.rgb.size()) << g.title;
+    cv::Mat diff;
+    cv::absdiff(png, g.rgb, diff);
+    EXPECT_GT(cv::countNonZero(diff.reshape(1)), 0) << g.title << ": no blade drawn";
+  }
+  EXPECT_EQ(html.find(marker, at), std::string::npos) << "one RGB picture per gallery scene";
+}
+
+TEST_F(EvaluateTest, PhysicsReplayOfTheOracleMatchesAnIndependentReplay) {
+  const std::string root = STOWSIM_SOURCE_ROOT;
+  EvaluateOptions one = Options();
+  one.replay_config = validator::LoadReplayConfig(root + "/config/replay.yaml");
+  one.threads = 1;
+  EvaluateOptions two = one;
+  two.threads = 2;
+  const Evaluation a = Evaluate(one, {}, {});
+  const Evaluation b = Evaluate(two, {}, {});
+  ASSERT_EQ(a.methods.at(1).name, "Oracle");
+  ASSERT_EQ(a.methods.at(1).kind, RowKind::kOracle);
+  const BladeSpec blade = LoadBladeSpec(root + "/assets/blade.urdf");
+  int replayed = 0;
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    const Episode& ep = (*episodes_)[i];
+    // The Oracle's top-1: the lowest-cost affordance line of the episode's
+    // strategy (ties by set order).
+    int best = -1;
+    for (size_t l = 0; l < ep.affordances.size(); ++l) {
+      const Affordance& line = ep.affordances[l];
+      if (line.strategy != ep.strategy) continue;
+      if (best < 0 || line.cost < ep.affordances[best].cost) best = static_cast<int>(l);
+    }
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      const validator::SceneMetrics& m = a.methods[1].scenes[g][i];
+      // Production keeps its stored outcome, which this --no-replay dataset lacks.
+      EXPECT_FALSE(a.methods[0].scenes[g][i].replay_top1.has_value()) << "episode " << i;
+      if (best < 0) {
+        EXPECT_FALSE(m.replay_top1.has_value()) << "episode " << i << ": nothing to replay";
+        continue;
+      }
+      ASSERT_TRUE(m.replay_top1.has_value()) << "episode " << i;
+      ASSERT_TRUE(m.replay_best_of_5.has_value()) << "episode " << i;
+      EXPECT_TRUE(!*m.replay_top1 || *m.replay_best_of_5)
+          << "episode " << i << ": top-1 success is a best-of success";
+    }
+    if (best < 0) continue;
+    ++replayed;
+    const Affordance& line = ep.affordances[best];
+    const BladePlacement top1 =
+        StraightPlacement(generator::kRootX, line.y, line.z, line.roll, line.extension);
+    const std::string context = "episode " + std::to_string(ep.index);
+    const bool expected = validator::Replay(ep.scene, blade,
+                                            validator::ExpandTrajectory(
+                                                ep.strategy, top1, ep.scene.pod, blade, context),
+                                            *one.replay_config, context)
+                              .success();
+    EXPECT_EQ(a.methods[1].scenes[0][i].replay_top1, std::optional<bool>(expected))
+        << "episode " << i;
+    EXPECT_EQ(a.methods[1].scenes[1][i].replay_top1, std::optional<bool>(expected))
+        << "episode " << i;
+  }
+  ASSERT_GT(replayed, 0);
+  // The same verdicts whatever the thread count.
+  for (size_t m = 0; m < a.methods.size(); ++m) {
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      for (size_t i = 0; i < a.scenes.size(); ++i) {
+        EXPECT_EQ(a.methods[m].scenes[g][i].replay_top1, b.methods[m].scenes[g][i].replay_top1);
+        EXPECT_EQ(a.methods[m].scenes[g][i].replay_best_of_5,
+                  b.methods[m].scenes[g][i].replay_best_of_5);
+      }
+    }
+  }
+  // The gallery (the Oracle's blades here) shows the same verdict for rank 1.
+  ASSERT_EQ(a.gallery.size(), 2u);
+  for (const GalleryScene& g : a.gallery) {
+    ASSERT_EQ(g.method, "Oracle");
+    size_t scene = 0;
+    while (scene < a.scenes.size() &&
+           g.title != a.datasets[0] + " episode " + std::to_string(a.scenes[scene].episode)) {
+      ++scene;
+    }
+    ASSERT_LT(scene, a.scenes.size()) << g.title;
+    if (g.blades.empty()) continue;
+    EXPECT_EQ(g.blades[0].replay_success, a.methods[1].scenes[0][scene].replay_top1) << g.title;
+  }
+}
+
+TEST_F(EvaluateTest, SuppliedReplayVerdictsFillTheReplayColumns) {
+  EvaluateOptions o = Options();
+  const uint64_t episode = episodes_->front().index;
+  o.replay["Replayed production"][{0, episode}] = ReplayVerdicts{false, true};
+  const Evaluation e = Evaluate(o, {ProductionFile()}, {"preds.h5"});
+  ASSERT_EQ(e.methods.at(2).kind, RowKind::kFile);
+  for (int g = 0; g < kNumCostAgainst; ++g) {
+    EXPECT_EQ(e.methods[2].scenes[g][0].replay_top1, std::optional<bool>(false));
+    EXPECT_EQ(e.methods[2].scenes[g][0].replay_best_of_5, std::optional<bool>(true));
+    for (size_t i = 1; i < e.scenes.size(); ++i) {
+      EXPECT_FALSE(e.methods[2].scenes[g][i].replay_top1.has_value()) << "scene " << i;
+    }
+  }
+  const validator::MetricsTable t = TabulateSplit(e, 2, 0, CostAgainst::kReconstructed);
+  EXPECT_EQ(t.overall.replay_scenes, 1);
+  EXPECT_DOUBLE_EQ(t.overall.replay_top1, 0.0);
+  EXPECT_DOUBLE_EQ(t.overall.replay_best_of_5, 1.0);
+}
+
+TEST_F(EvaluateTest, AFileNamedLikeABuiltInRowIsRefused) {
+  PredictionFile f = ProductionFile();
+  f.method = "Oracle";
+  EXPECT_EQ(ErrorOf(Options(), f),
+            "preds.h5: method = Oracle, is the name of a built-in row; rename it");
 }
 
 TEST_F(EvaluateTest, CallerSuppliedChallengingSetOverridesStoredOutcomes) {
   EvaluateOptions o = Options();
   o.challenging = std::set<EpisodeKey>{{0, 2}, {0, 77}};
-  const validator::Evaluation e = Evaluate(o, {}, {});
+  const Evaluation e = Evaluate(o, {}, {});
   EXPECT_EQ(e.splits.at(3).scenes, std::vector<int>({2}));
 }
 
@@ -281,7 +472,7 @@ TEST_F(EvaluateTest, SeveralDatasetsAreMatchedByHashAndSplitByFamily) {
       std::string::npos)
       << message;
   o.allow_missing = true;
-  const validator::Evaluation e = Evaluate(o, {ProductionFile()}, {"preds.h5"});
+  const Evaluation e = Evaluate(o, {ProductionFile()}, {"preds.h5"});
   ASSERT_EQ(e.scenes.size(), 6u);
   EXPECT_EQ(e.splits.at(0).scenes, std::vector<int>({0, 1, 2, 3}));
   EXPECT_EQ(e.splits.at(2).name, "shifted");
@@ -319,4 +510,4 @@ TEST_F(EvaluateTest, BadOptionsAreRefused) {
 }
 
 }  // namespace
-}  // namespace stowsim::generator
+}  // namespace stowsim::eval

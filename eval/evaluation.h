@@ -1,10 +1,10 @@
 #pragma once
-/// @file The evaluation report: per-scene metrics of every method on every
-/// split, against reconstructed and true meshes, written as one self-contained
-/// HTML page plus Markdown, JSON and CSV (docs/metrics.md, docs/evaluating.md).
+/// @file What an evaluation holds: the evaluated scenes, one row per method
+/// with its per-scene metrics against reconstructed and true meshes, the
+/// splits and the gallery (docs/metrics.md, docs/evaluating.md).
 ///
-/// The inputs are plain data (generator/evaluate.h fills them from datasets and
-/// prediction files); this file aggregates with validator/metrics.h and draws.
+/// Plain data: eval/evaluate.h fills it from datasets and prediction files,
+/// eval/report.h aggregates it with validator/metrics.h and draws it.
 /// Frames: placements and meshes in the bin frame B; the camera follows
 /// core/camera.h with X_BC the pose of camera C in B.
 
@@ -21,8 +21,9 @@
 #include "core/camera.h"
 #include "core/geometry.h"
 #include "validator/metrics.h"
+#include "validator/static_cost.h"
 
-namespace stowsim::validator {
+namespace stowsim::eval {
 
 /// Which meshes the cost was evaluated against.
 enum class CostAgainst { kReconstructed = 0, kTrue = 1 };
@@ -30,12 +31,22 @@ constexpr int kNumCostAgainst = 2;
 /// "reconstructed" or "true".
 const char* CostAgainstName(CostAgainst g);
 
+/// Where a row's placements come from.
+enum class RowKind {
+  kProduction,  ///< built in: the episode's executed critical pose (K = 1)
+  kOracle,      ///< built in: the episode's true affordance set
+  kFile,        ///< the method's own prediction files
+};
+
+/// The most top-K blades a gallery scene shows (best first).
+constexpr int kGalleryBlades = 5;
+
 /// One evaluated episode.
 struct EvaluatedScene {
   int dataset = 0;  ///< index into Evaluation::datasets
   uint64_t episode = 0;
   std::string family;  ///< the dataset's scene family
-  Strategy strategy = Strategy::kDirect;
+  validator::Strategy strategy = validator::Strategy::kDirect;
   double gcu = 0;
 };
 
@@ -46,7 +57,8 @@ struct EvaluatedMethod {
   int k = 0;           ///< top-K the method was asked for (Cov_K beyond it is not shown)
   int candidates = 0;  ///< candidates per scene it was asked for (0: none)
   std::string source;  ///< where the rows came from (files, or "built in: ...")
-  std::array<std::vector<SceneMetrics>, kNumCostAgainst> scenes;
+  std::array<std::vector<validator::SceneMetrics>, kNumCostAgainst> scenes;
+  RowKind kind = RowKind::kFile;  ///< built-in row or prediction files
 };
 
 /// A subset of the scenes with its own tables.
@@ -67,7 +79,7 @@ struct GalleryBlade {
 /// One gallery scene: the observed view, the reconstruction, one method's top blades.
 struct GalleryScene {
   std::string title;  ///< e.g. "data-default episode 3"
-  Strategy strategy = Strategy::kDirect;
+  validator::Strategy strategy = validator::Strategy::kDirect;
   double gcu = 0;
   cv::Mat rgb;  ///< CV_8UC3 BGR, the episode's observation
   CameraIntrinsics intrinsics;
@@ -75,7 +87,7 @@ struct GalleryScene {
   std::vector<TriangleMesh> reconstruction;  ///< fitted walls then objects, in B; may be empty
   int wall_meshes = 5;               ///< how many of `reconstruction` are walls (WallFace order)
   std::string method;                ///< whose blades these are
-  std::vector<GalleryBlade> blades;  ///< best first (up to 5 are drawn)
+  std::vector<GalleryBlade> blades;  ///< best first (up to kGalleryBlades are drawn)
 };
 
 struct Evaluation {
@@ -88,32 +100,9 @@ struct Evaluation {
   BladeSpec blade;
 };
 
-/// The aggregate table of `method` on `split` against `against`.
-MetricsTable TabulateSplit(const Evaluation& evaluation, int method, int split,
-                           CostAgainst against);
+/// The aggregate table of `method` on `split` against `against`. Throws
+/// std::out_of_range for a method, split or scene index out of range.
+validator::MetricsTable TabulateSplit(const Evaluation& evaluation, int method, int split,
+                                      CostAgainst against);
 
-/// The main table as fixed-width text (what `stowsim evaluate` prints): rows
-/// methods, columns C_avg / Viol / Cov_5 per strategy and overall.
-std::string FormatMainTableText(const Evaluation& evaluation, int split, CostAgainst against);
-
-/// The paths WriteReport wrote, inside the output directory.
-struct ReportFiles {
-  std::string index_html, tables_md, metrics_json, main_csv, multimodal_csv, cov_k_csv;
-};
-
-/// Writes report/index.html (self-contained: inline SVG charts, PNG images as
-/// base64 data URIs, no external URL), tables.md, metrics.json, main.csv,
-/// multimodal.csv and cov_k.csv into `out_dir` (created if missing), each file
-/// atomically. The gallery's second picture renders the reconstruction with
-/// sim::Renderer (OSMesa) from the observation camera and draws the voxels
-/// (core/voxel_grid.h) the blades occupy as green dots; without an OSMesa
-/// context that picture is left out and the page says so.
-ReportFiles WriteReport(const Evaluation& evaluation, const std::string& out_dir);
-
-/// The blade plate's 8 corners projected into the image (pixels); false if any
-/// corner is behind the camera.
-bool ProjectPlate(const BladeSpec& blade, const BladePlacement& placement,
-                  const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_BC,
-                  std::vector<cv::Point2f>* corners);
-
-}  // namespace stowsim::validator
+}  // namespace stowsim::eval

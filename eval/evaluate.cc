@@ -1,0 +1,159 @@
+#include "eval/evaluate.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <stdexcept>
+
+#include "core/errors.h"
+#include "core/parallel.h"
+#include "eval/internal/matching.h"
+#include "eval/internal/rows.h"
+#include "eval/internal/scoring.h"
+#include "eval/internal/splits.h"
+#include "generator/dataset.h"
+#include "sim/scene_config.h"
+
+namespace stowsim::eval {
+namespace {
+
+using generator::Episode;
+
+void CheckOptions(const EvaluateOptions& options, size_t predictions, size_t sources) {
+  if (options.data_dirs.empty()) {
+    ThrowInputError("command line", "--data", "(none)", "give at least one test dataset");
+  }
+  if (options.k < 1 || options.k > 100) {
+    ThrowInputError("command line", "--k", std::to_string(options.k), "must be in [1, 100]");
+  }
+  if (options.threads < 1) {
+    ThrowInputError("command line", "--threads", std::to_string(options.threads), "must be >= 1");
+  }
+  if (options.gallery < 0) {
+    ThrowInputError("command line", "--gallery", std::to_string(options.gallery), "must be >= 0");
+  }
+  if (predictions != sources) {
+    throw std::invalid_argument("Evaluate: predictions and sources differ in length");
+  }
+}
+
+/// Refuses a shard with an episode that has no perception (before any scoring).
+void CheckPerception(const std::vector<Episode>& episodes, const std::string& shard,
+                     const std::string& dir) {
+  for (const Episode& ep : episodes) {
+    if (!ep.perception) {
+      ThrowInputError(shard, internal::EpisodeField(ep.index, "perception"), "(missing)",
+                      "the paper's protocol scores against the reconstruction; run `stowsim "
+                      "voxelize --data " +
+                          dir + "` first");
+    }
+  }
+}
+
+GalleryScene MakeGalleryScene(const Episode& ep, const std::string& dir, const std::string& method,
+                              std::vector<GalleryBlade> blades) {
+  GalleryScene gs;
+  gs.title = dir + " episode " + std::to_string(ep.index);
+  gs.strategy = ep.strategy;
+  gs.gcu = ep.scene.gcu;
+  gs.rgb = ep.rgb.clone();
+  gs.intrinsics = ep.scene.intrinsics;
+  gs.X_BC = ep.scene.X_BC;
+  for (const TriangleMesh& w : ep.perception->walls) gs.reconstruction.push_back(w);
+  for (const TriangleMesh& o : ep.perception->objects) gs.reconstruction.push_back(o);
+  gs.method = method;
+  gs.blades = std::move(blades);
+  return gs;
+}
+
+}  // namespace
+
+Evaluation Evaluate(const EvaluateOptions& options,
+                    const std::vector<generator::PredictionFile>& predictions,
+                    const std::vector<std::string>& sources) {
+  CheckOptions(options, predictions.size(), sources.size());
+  std::vector<internal::DatasetIndex> datasets;
+  for (const std::string& dir : options.data_dirs) datasets.push_back(internal::IndexDataset(dir));
+  const internal::MatchedFiles matched =
+      internal::MatchFiles(predictions, sources, datasets, options.k);
+
+  Evaluation out;
+  out.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  for (const internal::DatasetIndex& d : datasets) out.datasets.push_back(d.dir);
+  out.notes = internal::CheckMissing(matched, sources, datasets, options.allow_missing);
+
+  // Rows: built-in first, then the files' methods in order of appearance.
+  if (options.production) {
+    out.methods.push_back(
+        internal::BuiltInRow(RowKind::kProduction, options.k, options.oracle_candidates));
+  }
+  if (options.oracle) {
+    out.methods.push_back(
+        internal::BuiltInRow(RowKind::kOracle, options.k, options.oracle_candidates));
+  }
+  const int num_builtin = static_cast<int>(out.methods.size());
+  for (const internal::MethodFiles& f : matched.methods) {
+    EvaluatedMethod m;
+    m.name = f.name;
+    m.kind = RowKind::kFile;
+    m.k = f.k;
+    m.candidates = f.candidates;
+    for (int i : f.file_of_dataset) {
+      if (i < 0) continue;
+      m.source += (m.source.empty() ? "" : ", ") + sources[i];
+    }
+    out.methods.push_back(m);
+  }
+  const int num_methods = static_cast<int>(out.methods.size());
+  // Gallery blades come from the first file's method, else Oracle, else Production.
+  const int gallery_row = num_methods > num_builtin ? num_builtin : num_methods - 1;
+  const std::vector<EpisodeKey> gallery_keys =
+      gallery_row >= 0 ? internal::GalleryKeys(datasets, options.gallery)
+                       : std::vector<EpisodeKey>();
+  const auto in_gallery = [&gallery_keys](const EpisodeKey& key) {
+    return std::find(gallery_keys.begin(), gallery_keys.end(), key) != gallery_keys.end();
+  };
+
+  // Scenes in dataset order, then episode order.
+  std::vector<std::optional<bool>> production_failed;  ///< per scene, from the stored outcome
+  for (size_t d = 0; d < datasets.size(); ++d) {
+    const internal::DatasetIndex& ds = datasets[d];
+    if (options.progress) {
+      std::fprintf(stderr, "evaluate: %s (%zu episodes)\n", ds.dir.c_str(), ds.episodes.size());
+    }
+    std::vector<internal::ScoredRow> rows;
+    for (const EvaluatedMethod& m : out.methods) rows.push_back({m.kind, m.name, nullptr});
+    for (size_t f = 0; f < matched.methods.size(); ++f) {
+      const int file = matched.methods[f].file_of_dataset[d];
+      if (file >= 0) rows[num_builtin + f].predictions = &matched.lookup[file];
+    }
+    for (const std::string& shard : ds.shards) {
+      const std::vector<Episode> episodes = generator::ReadShard(shard);
+      CheckPerception(episodes, shard, ds.dir);
+      std::vector<internal::EpisodeResult> results(episodes.size());
+      ParallelFor(episodes.size(), options.threads, [&](size_t i, int /*worker*/) {
+        const EpisodeKey key{static_cast<int>(d), episodes[i].index};
+        results[i] = internal::ScoreEpisode(episodes[i], key, rows,
+                                            in_gallery(key) ? gallery_row : -1, out.blade, options);
+      });
+      for (size_t i = 0; i < episodes.size(); ++i) {
+        const Episode& ep = episodes[i];
+        out.scenes.push_back({static_cast<int>(d), ep.index, ds.family, ep.strategy, ep.scene.gcu});
+        production_failed.push_back(ep.replay ? std::optional<bool>(!ep.replay->success())
+                                              : std::nullopt);
+        for (int m = 0; m < num_methods; ++m) {
+          for (int g = 0; g < kNumCostAgainst; ++g) {
+            out.methods[m].scenes[g].push_back(results[i].methods[m][g]);
+          }
+        }
+        if (in_gallery({static_cast<int>(d), ep.index})) {
+          out.gallery.push_back(MakeGalleryScene(ep, ds.dir, out.methods[gallery_row].name,
+                                                 results[i].gallery_blades));
+        }
+      }
+    }
+  }
+  out.splits = internal::MakeSplits(out.scenes, production_failed, options.challenging);
+  return out;
+}
+
+}  // namespace stowsim::eval

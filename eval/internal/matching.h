@@ -1,0 +1,76 @@
+#pragma once
+/// @file Matching prediction files to the test datasets and refusing the files
+/// that do not fit them (the checks `stowsim evaluate` makes before scoring).
+/// Every refusal throws InputError naming the file, the field, the value and
+/// the rule.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "generator/dataset.h"
+#include "generator/predictions.h"
+
+namespace stowsim::eval::internal {
+
+/// What a dataset holds, read from its shard summaries (no images).
+struct DatasetIndex {
+  std::string dir;
+  std::string family;
+  std::vector<std::string> shards;
+  std::map<uint64_t, generator::EpisodeSummary> episodes;
+};
+
+/// Indexes the complete shards of `dir`. Throws InputError when it has none.
+DatasetIndex IndexDataset(const std::string& dir);
+
+/// "episode 7" or "episode 7.field": the field part of a message.
+std::string EpisodeField(uint64_t episode, const std::string& field = "");
+
+/// The rows' names a prediction file may not take.
+bool IsBuiltInRowName(const std::string& method);
+
+/// A method's prediction files: at most one per dataset.
+struct MethodFiles {
+  std::string name;
+  int k = 0, candidates = 0;
+  std::vector<int> file_of_dataset;  ///< index into the files per dataset; -1: none
+};
+
+/// The prediction files matched to the datasets and grouped into methods.
+struct MatchedFiles {
+  std::vector<MethodFiles> methods;  ///< in order of first appearance
+  /// Per file, its predictions by episode index (pointers into the files).
+  std::vector<std::map<uint64_t, const generator::EpisodePrediction*>> lookup;
+};
+
+/// Matches every file to its dataset (MatchDataset), checks it (CheckFile) and
+/// groups the files by method name. Throws InputError for a file that matches
+/// no dataset or several, does not fit its dataset, takes a built-in row's
+/// name, or is a second file of its method for one dataset. `predictions` must
+/// outlive the result.
+MatchedFiles MatchFiles(const std::vector<generator::PredictionFile>& predictions,
+                        const std::vector<std::string>& sources,
+                        const std::vector<DatasetIndex>& datasets, int k);
+
+/// The dataset a prediction file belongs to, by its content hashes (with one
+/// dataset: that one).
+int MatchDataset(const generator::PredictionFile& file, const std::string& source,
+                 const std::vector<DatasetIndex>& datasets);
+
+/// Refuses a file that does not fit its dataset (everything but missing
+/// episodes): a k other than `k`, an unknown episode, a content hash that
+/// disagrees, more than k top placements.
+void CheckFile(const generator::PredictionFile& file, const std::string& source,
+               const DatasetIndex& d, int k);
+
+/// The episodes of each dataset a method's files do not cover: refused with
+/// InputError, or (allow_missing) one note per method and dataset, in the
+/// order of `matched.methods` then datasets.
+std::vector<std::string> CheckMissing(const MatchedFiles& matched,
+                                      const std::vector<std::string>& sources,
+                                      const std::vector<DatasetIndex>& datasets,
+                                      bool allow_missing);
+
+}  // namespace stowsim::eval::internal

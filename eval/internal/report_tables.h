@@ -1,0 +1,38 @@
+#pragma once
+/// @file The report's tables of an Evaluation: main (cost and coverage),
+/// multi-modality, reconstructed − true gap and Cov_K, per strategy and overall.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "eval/evaluation.h"
+#include "eval/internal/report_format.h"
+#include "validator/metrics.h"
+
+namespace stowsim::eval::internal {
+
+/// The headline coverage Cov_K of the tables and charts (DESIGN.md §6).
+constexpr int kHeadlineK = 5;
+/// The per-strategy columns (validator::Strategy order), then overall.
+extern const char* const kColumnNames[validator::kNumStrategies + 1];
+
+/// Column `c` of a table: strategy c, or overall for c = kNumStrategies.
+const validator::MetricsSummary& Column(const validator::MetricsTable& t, int c);
+
+/// The strategy column groups of `split`, "Direct (n)", ..., each `span` wide,
+/// after an empty group over the method column.
+std::vector<std::pair<std::string, int>> StrategyGroups(const Evaluation& e, int split, int span);
+
+/// Some method has a replay verdict on some scene of `split`.
+bool AnyReplay(const Evaluation& e, int split);
+
+/// Cov_k of `s`, or "—" where the method gives fewer than k placements.
+std::string CovCell(const EvaluatedMethod& m, const validator::MetricsSummary& s, int k);
+
+Table MainTable(const Evaluation& e, int split, CostAgainst against);
+Table MultimodalTable(const Evaluation& e, int split, CostAgainst against);
+Table GapTable(const Evaluation& e, int split);
+Table CovKTable(const Evaluation& e, int split, CostAgainst against);
+
+}  // namespace stowsim::eval::internal

@@ -1,0 +1,92 @@
+#include "eval/internal/rows.h"
+
+#include <algorithm>
+#include <cassert>
+#include <limits>
+#include <map>
+
+namespace stowsim::eval::internal {
+
+using generator::Affordance;
+using generator::Episode;
+
+const char* RowName(RowKind kind) {
+  assert(kind != RowKind::kFile);
+  return kind == RowKind::kProduction ? "Production" : "Oracle";
+}
+
+EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates) {
+  EvaluatedMethod m;
+  m.name = RowName(kind);
+  m.kind = kind;
+  if (kind == RowKind::kProduction) {
+    m.k = 1;
+    m.candidates = 1;
+    m.source = "built in: the episode's executed critical pose";
+  } else {
+    m.k = k;
+    m.candidates = oracle_candidates;
+    m.source =
+        "built in: the true affordance set of the episode's strategy (lowest cost first; "
+        "candidates round-robin over modes)";
+  }
+  return m;
+}
+
+MethodPlacements ProductionPlacements(const Episode& ep) {
+  MethodPlacements m;
+  m.top_k = {ep.critical().placement};
+  m.candidates = m.top_k;
+  return m;
+}
+
+MethodPlacements OraclePlacements(const Episode& ep, int k, int max_candidates) {
+  std::vector<int> lines;
+  for (size_t i = 0; i < ep.affordances.size(); ++i) {
+    if (ep.affordances[i].strategy == ep.strategy) lines.push_back(static_cast<int>(i));
+  }
+  const auto by_cost = [&ep](int a, int b) {
+    const double ca = ep.affordances[a].cost, cb = ep.affordances[b].cost;
+    return ca != cb ? ca < cb : a < b;
+  };
+  std::sort(lines.begin(), lines.end(), by_cost);
+  const auto placement = [&ep](int i) {
+    const Affordance& a = ep.affordances[i];
+    return StraightPlacement(generator::kRootX, a.y, a.z, a.roll, a.extension);
+  };
+  MethodPlacements m;
+  for (int i = 0; i < std::min<int>(k, static_cast<int>(lines.size())); ++i) {
+    m.top_k.push_back(placement(lines[i]));
+  }
+  // Modes in ascending label, noise (-1) last; each in ascending cost.
+  std::map<int, std::vector<int>> modes;
+  for (int i : lines) {
+    const int mode = ep.affordances[i].mode;
+    modes[mode < 0 ? std::numeric_limits<int>::max() : mode].push_back(i);
+  }
+  for (size_t round = 0; static_cast<int>(m.candidates.size()) < max_candidates; ++round) {
+    bool any = false;
+    for (const auto& [mode, members] : modes) {
+      if (round >= members.size()) continue;
+      any = true;
+      if (static_cast<int>(m.candidates.size()) < max_candidates) {
+        m.candidates.push_back(placement(members[round]));
+      }
+    }
+    if (!any) break;
+  }
+  return m;
+}
+
+MethodPlacements FilePlacements(const generator::EpisodePrediction* p) {
+  MethodPlacements m;
+  if (p == nullptr) {
+    m.missing = true;
+    return m;
+  }
+  for (const generator::PredictedPlacement& q : p->top_k) m.top_k.push_back(q.placement);
+  for (const generator::PredictedPlacement& q : p->candidates) m.candidates.push_back(q.placement);
+  return m;
+}
+
+}  // namespace stowsim::eval::internal

@@ -1,0 +1,259 @@
+#include "eval/report.h"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "eval/internal/gallery.h"
+#include "eval/internal/report_charts.h"
+#include "eval/internal/report_format.h"
+#include "eval/internal/report_tables.h"
+#include "validator/metrics.h"
+
+namespace stowsim::eval {
+namespace {
+
+using internal::ClutterChart;
+using internal::Column;
+using internal::CovKChart;
+using internal::CovKTable;
+using internal::Csv;
+using internal::Escape;
+using internal::GapTable;
+using internal::HtmlTable;
+using internal::kColumnNames;
+using internal::kHeadlineK;
+using internal::MainTable;
+using internal::MarkdownTable;
+using internal::MultimodalTable;
+using internal::Table;
+using validator::kMaxCoverageK;
+using validator::kNumStrategies;
+using validator::MetricsSummary;
+using validator::MetricsTable;
+
+std::string SplitSection(const Evaluation& e, int split) {
+  const Split& s = e.splits[split];
+  std::ostringstream o;
+  o << "<section id=\"split-" << Escape(s.name) << "\">\n<h2>Split: " << Escape(s.name) << " ("
+    << s.scenes.size() << " scenes)</h2>\n<p>" << Escape(s.description) << ".</p>\n";
+  if (!s.note.empty()) o << "<p class=\"note\">" << Escape(s.note) << "</p>\n";
+  if (s.scenes.empty()) return o.str() + "</section>\n";
+  for (int g = 0; g < kNumCostAgainst; ++g) {
+    const auto against = static_cast<CostAgainst>(g);
+    o << "<h3>Cost and coverage against " << CostAgainstName(against) << " meshes"
+      << (against == CostAgainst::kReconstructed ? " (the paper's protocol)" : "") << "</h3>\n"
+      << HtmlTable(MainTable(e, split, against));
+  }
+  o << "<h3>Gap: reconstructed − true</h3>\n<p>Positive ΔC_avg: the reconstruction makes the "
+       "predictions look worse than they are on the true geometry.</p>\n"
+    << HtmlTable(GapTable(e, split));
+  for (int g = 0; g < kNumCostAgainst; ++g) {
+    const auto against = static_cast<CostAgainst>(g);
+    o << "<h3>Multi-modality against " << CostAgainstName(against) << " meshes</h3>\n"
+      << HtmlTable(MultimodalTable(e, split, against));
+  }
+  o << "<h3>Cov_K curves</h3>\n<div class=\"charts\">";
+  for (int g = 0; g < kNumCostAgainst; ++g) o << CovKChart(e, split, static_cast<CostAgainst>(g));
+  o << "</div>\n";
+  if (split == 0) {
+    o << "<h3>Clutter</h3>\n<div class=\"charts\">";
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      o << ClutterChart(e, split, static_cast<CostAgainst>(g), false);
+      o << ClutterChart(e, split, static_cast<CostAgainst>(g), true);
+    }
+    o << "</div>\n";
+  }
+  return o.str() + "</section>\n";
+}
+
+nlohmann::json SummaryJson(const EvaluatedMethod& m, const MetricsSummary& s) {
+  const auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  nlohmann::json cov = nlohmann::json::object();
+  for (int k = 1; k <= kMaxCoverageK; ++k)
+    cov[std::to_string(k)] = m.k < k ? nlohmann::json(nullptr) : num(s.cov_k(k));
+  return {{"scenes", s.scenes},
+          {"missing", s.missing},
+          {"scored", s.scored},
+          {"c_avg", num(s.c_avg)},
+          {"violations", s.violations},
+          {"viol", num(s.viol)},
+          {"cov_k", cov},
+          {"multimodal_scenes", s.multimodal_scenes},
+          {"sigma_tip_cm", num(s.sigma_tip_cm)},
+          {"n_m", num(s.modes)},
+          {"valid_fraction", num(s.valid_fraction)},
+          {"replay_scenes", s.replay_scenes},
+          {"replay_top1", num(s.replay_top1)},
+          {"replay_best_of_5", num(s.replay_best_of_5)}};
+}
+
+constexpr const char* kStyle = R"(
+body { font-family: sans-serif; margin: 1.5em; max-width: 1400px; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1.2em; font-size: 13px; }
+th, td { border: 1px solid #ccc; padding: 3px 7px; text-align: right; }
+th.row { text-align: left; }
+th.group { text-align: center; background: #f2f2f2; }
+thead th { background: #f8f8f8; }
+.note { color: #8a5300; }
+.charts svg { margin-right: 1em; }
+.scene img { max-width: 48%; margin-right: 1%; border: 1px solid #ccc; }
+code { background: #f4f4f4; }
+)";
+
+}  // namespace
+
+std::string FormatMainTableText(const Evaluation& evaluation, int split, CostAgainst against) {
+  return internal::TextTable(MainTable(evaluation, split, against));
+}
+
+bool ProjectPlate(const BladeSpec& blade, const BladePlacement& placement,
+                  const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_BC,
+                  std::vector<cv::Point2f>* corners) {
+  corners->clear();
+  const Eigen::Isometry3d X_CB = X_BC.inverse();
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d p_P((i & 1) ? placement.extension : 0.0,
+                              ((i & 2) ? 0.5 : -0.5) * blade.thickness,
+                              ((i & 4) ? 0.5 : -0.5) * blade.height);
+    cv::Point2f uv;
+    if (!internal::ProjectPoint(intrinsics, X_CB, placement.X_BP * p_P, &uv)) return false;
+    corners->push_back(uv);
+  }
+  return true;
+}
+
+ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  fs::create_directories(out_dir);
+  ReportFiles files;
+  const auto path = [&out_dir](const char* name) { return (fs::path(out_dir) / name).string(); };
+  files.index_html = path("index.html");
+  files.tables_md = path("tables.md");
+  files.metrics_json = path("metrics.json");
+  files.main_csv = path("main.csv");
+  files.multimodal_csv = path("multimodal.csv");
+  files.cov_k_csv = path("cov_k.csv");
+
+  // HTML.
+  std::vector<std::string> notes = e.notes;
+  const std::string gallery = internal::GallerySection(e, &notes);
+  std::ostringstream html;
+  html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+          "<title>stowsim evaluation report</title>\n<style>"
+       << kStyle << "</style>\n</head>\n<body>\n<h1>stowsim evaluation report</h1>\n";
+  html << "<p>" << e.scenes.size() << " scenes from";
+  for (const std::string& d : e.datasets) html << " <code>" << Escape(d) << "</code>";
+  html << ". C_total in cm; valid = C_total &lt; 1.0; Viol = fraction of scenes whose top-1 "
+          "penetrates some element deeper than its margin (count in brackets); Cov_5 = fraction "
+          "of scenes with a valid pose among the top 5 (— where a method gives fewer than 5); "
+          "σ_tip (cm), N_m (DBSCAN ε 3 cm, min 5) and Cov (mean valid fraction) over up to 100 "
+          "candidates. † Wall omits the reach cost and uses 5 cm side margins. Definitions: "
+          "docs/metrics.md.</p>\n";
+  if (!notes.empty()) {
+    html << "<ul class=\"note\">\n";
+    for (const std::string& n : notes) html << "<li>" << Escape(n) << "</li>\n";
+    html << "</ul>\n";
+  }
+  html << "<nav><p>";
+  for (const Split& s : e.splits)
+    html << "<a href=\"#split-" << Escape(s.name) << "\">" << Escape(s.name) << "</a> · ";
+  html << "<a href=\"#gallery\">gallery</a> · <a href=\"#methods\">methods</a></p></nav>\n";
+  for (size_t s = 0; s < e.splits.size(); ++s) html << SplitSection(e, static_cast<int>(s));
+  html << gallery;
+  html << "<section id=\"methods\">\n<h2>Methods</h2>\n";
+  Table methods;
+  methods.columns = {"Method", "K", "candidates", "source"};
+  for (const EvaluatedMethod& m : e.methods) {
+    methods.rows.push_back({m.name, std::to_string(m.k), std::to_string(m.candidates), m.source});
+  }
+  html << HtmlTable(methods) << "</section>\n</body>\n</html>\n";
+
+  // Markdown, JSON, CSV.
+  std::ostringstream md, main_csv, mm_csv, cov_csv;
+  md << "# stowsim evaluation\n\n"
+     << e.scenes.size() << " scenes. Definitions: docs/metrics.md.\n\n";
+  for (const std::string& n : notes) md << "- " << n << "\n";
+  main_csv << "split,against,method,strategy,scenes,missing,scored,c_avg,violations,viol,cov_5,"
+              "replay_scenes,replay_top1,replay_best_of_5\n";
+  mm_csv << "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,valid_fraction\n";
+  cov_csv << "split,against,method,k,cov\n";
+  nlohmann::json j;
+  j["datasets"] = e.datasets;
+  j["scenes"] = e.scenes.size();
+  j["notes"] = notes;
+  j["methods"] = nlohmann::json::array();
+  for (const EvaluatedMethod& m : e.methods) {
+    j["methods"].push_back(
+        {{"name", m.name}, {"k", m.k}, {"candidates", m.candidates}, {"source", m.source}});
+  }
+  j["splits"] = nlohmann::json::array();
+  for (size_t s = 0; s < e.splits.size(); ++s) {
+    const Split& split = e.splits[s];
+    md << "\n## Split: " << split.name << " (" << split.scenes.size() << " scenes)\n\n"
+       << split.description << ".\n";
+    if (!split.note.empty()) md << "\n" << split.note << "\n";
+    nlohmann::json js = {{"name", split.name},
+                         {"description", split.description},
+                         {"scenes", split.scenes.size()},
+                         {"note", split.note}};
+    js["results"] = nlohmann::json::object();
+    if (!split.scenes.empty()) {
+      for (int g = 0; g < kNumCostAgainst; ++g) {
+        const auto against = static_cast<CostAgainst>(g);
+        md << "\n### Cost and coverage against " << CostAgainstName(against) << " meshes\n\n"
+           << MarkdownTable(MainTable(e, static_cast<int>(s), against));
+        md << "\n### Multi-modality against " << CostAgainstName(against) << " meshes\n\n"
+           << MarkdownTable(MultimodalTable(e, static_cast<int>(s), against));
+        md << "\n### Cov_K against " << CostAgainstName(against) << " meshes\n\n"
+           << MarkdownTable(CovKTable(e, static_cast<int>(s), against));
+      }
+      md << "\n### Gap: reconstructed − true\n\n"
+         << MarkdownTable(GapTable(e, static_cast<int>(s)));
+    }
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      const auto against = static_cast<CostAgainst>(g);
+      nlohmann::json jg = nlohmann::json::object();
+      for (size_t m = 0; m < e.methods.size(); ++m) {
+        const EvaluatedMethod& method = e.methods[m];
+        const MetricsTable t = TabulateSplit(e, static_cast<int>(m), static_cast<int>(s), against);
+        nlohmann::json jm = nlohmann::json::object();
+        for (int c = 0; c <= kNumStrategies; ++c) {
+          const MetricsSummary& sum = Column(t, c);
+          jm[kColumnNames[c]] = SummaryJson(method, sum);
+          const std::string prefix = split.name + "," + CostAgainstName(against) + "," +
+                                     method.name + "," + kColumnNames[c] + ",";
+          main_csv << prefix << sum.scenes << "," << sum.missing << "," << sum.scored << ","
+                   << Csv(sum.c_avg) << "," << sum.violations << "," << Csv(sum.viol) << ","
+                   << (method.k < kHeadlineK ? "" : Csv(sum.cov_k(kHeadlineK))) << ","
+                   << sum.replay_scenes << "," << Csv(sum.replay_top1) << ","
+                   << Csv(sum.replay_best_of_5) << "\n";
+          mm_csv << prefix << sum.multimodal_scenes << "," << Csv(sum.sigma_tip_cm) << ","
+                 << Csv(sum.modes) << "," << Csv(sum.valid_fraction) << "\n";
+        }
+        for (int k = 1; k <= kMaxCoverageK && k <= method.k; ++k) {
+          cov_csv << split.name << "," << CostAgainstName(against) << "," << method.name << "," << k
+                  << "," << Csv(t.overall.cov_k(k)) << "\n";
+        }
+        jg[method.name] = jm;
+      }
+      js["results"][CostAgainstName(against)] = jg;
+    }
+    j["splits"].push_back(js);
+  }
+
+  WriteTextAtomically(files.index_html, html.str());
+  WriteTextAtomically(files.tables_md, md.str());
+  WriteTextAtomically(files.metrics_json, j.dump(1) + "\n");
+  WriteTextAtomically(files.main_csv, main_csv.str());
+  WriteTextAtomically(files.multimodal_csv, mm_csv.str());
+  WriteTextAtomically(files.cov_k_csv, cov_csv.str());
+  return files;
+}
+
+}  // namespace stowsim::eval

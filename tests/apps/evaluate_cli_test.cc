@@ -1,0 +1,183 @@
+// `stowsim evaluate` as a user runs it, on a tiny generated dataset (2 sparse
+// episodes with perception, no stored replay, made once per build tree):
+//   - a good prediction file gives exit code 0, the six report files and the
+//     main table on stdout, with the file's method as a row of metrics.json;
+//   - a refused prediction file (wrong k, unknown episode) gives exit code 2,
+//     exactly one line on stderr naming the file and the field, and no report
+//     directory at all.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "generator/dataset.h"
+#include "generator/predictions.h"
+
+namespace stowsim {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Result RunStowsim(const std::string& args) {
+  // One stderr file per test process: CTest runs the tests of this file in parallel.
+  const std::string err_path =
+      ::testing::TempDir() + "/evaluate_cli_stderr_" + std::to_string(getpid()) + ".txt";
+  const std::string cmd =
+      std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = ReadText(err_path);
+  return r;
+}
+
+class EvaluateCliTest : public ::testing::Test {
+ protected:
+  /// The dataset is shared by the test processes ctest starts (one per TEST):
+  /// made once in a private directory, then renamed into place (a rename onto
+  /// a directory another process completed first fails, and ours is dropped).
+  /// Prediction files and reports go to a directory of this process.
+  static void SetUpTestSuite() {
+    base_ = new std::string(::testing::TempDir() + "/evaluate_cli_" + std::to_string(getpid()));
+    fs::remove_all(*base_);
+    fs::create_directories(*base_);
+    data_ = new std::string(std::string(STOWSIM_BINARY_DIR) + "/test-data/evaluate_cli_sparse_v" +
+                            std::to_string(generator::kDatasetSchemaVersion) + "-noreplay");
+    if (fs::exists(*data_)) return;
+    const std::string tmp = *data_ + ".tmp-" + std::to_string(getpid());
+    fs::remove_all(tmp);
+    const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+    const Result r = RunStowsim("generate --config " + sparse + " --episodes 2 --seed 3 --out " +
+                                tmp + " --quiet --no-replay");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::error_code ec;
+    fs::rename(tmp, *data_, ec);
+    if (ec) fs::remove_all(tmp);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*base_);
+    delete base_;
+    delete data_;
+  }
+
+  static std::string Data() { return *data_; }
+
+  /// A file with each episode's production pose as its only prediction.
+  static generator::PredictionFile ProductionFile() {
+    generator::PredictionFile f;
+    f.method = "File production";
+    f.k = 5;
+    f.candidates = 1;
+    for (const generator::Episode& ep : generator::ReadShard(generator::ListShards(Data()).at(0))) {
+      generator::EpisodePrediction p;
+      p.episode = ep.index;
+      p.content_hash = ep.content_hash;
+      p.top_k = {{ep.critical().placement, 1.0}};
+      p.candidates = p.top_k;
+      f.episodes.push_back(p);
+    }
+    return f;
+  }
+
+  static std::string Write(const generator::PredictionFile& f, const std::string& name) {
+    const std::string path = *base_ + "/" + name;
+    generator::WritePredictions(path, f);
+    return path;
+  }
+
+  static std::string Evaluate(const std::string& pred, const std::string& out) {
+    return "evaluate --data " + Data() + " --pred " + pred + " --out " + out +
+           " --no-replay --quiet --threads 2 --gallery 1";
+  }
+
+  /// A refused file: exit 2, stderr exactly "error: <message>\n", no report.
+  static void ExpectRefused(const std::string& pred, const std::string& message) {
+    const std::string out = *base_ + "/refused-report";
+    fs::remove_all(out);
+    const Result r = RunStowsim(Evaluate(pred, out));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.substr(0, r.err.find('\n') + 1), "error: " + pred + ": " + message + "\n");
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << "nothing written for a refused file";
+  }
+
+  static std::string* base_;
+  static std::string* data_;
+};
+std::string* EvaluateCliTest::base_ = nullptr;
+std::string* EvaluateCliTest::data_ = nullptr;
+
+TEST_F(EvaluateCliTest, GoodRunWritesTheReportAndPrintsTheMainTable) {
+  const std::string pred = Write(ProductionFile(), "good.h5");
+  const std::string out = *base_ + "/report";
+  const Result r = RunStowsim(Evaluate(pred, out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "") << "--quiet";
+  EXPECT_THAT(r.out,
+              HasSubstr("Main split (2 scenes), C_total (cm) against reconstructed meshes:"));
+  EXPECT_THAT(r.out, HasSubstr("Against true meshes:"));
+  EXPECT_THAT(r.out, HasSubstr("File production"));
+  EXPECT_THAT(r.out, HasSubstr("report: " + out + "/index.html"));
+  for (const char* file :
+       {"index.html", "tables.md", "metrics.json", "main.csv", "multimodal.csv", "cov_k.csv"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
+  }
+  const nlohmann::json j = nlohmann::json::parse(ReadText(out + "/metrics.json"));
+  ASSERT_EQ(j["methods"].size(), 3u);
+  EXPECT_EQ(j["methods"][0]["name"], "Production");
+  EXPECT_EQ(j["methods"][1]["name"], "Oracle");
+  EXPECT_EQ(j["methods"][2]["name"], "File production");
+  EXPECT_EQ(j["methods"][2]["source"], pred);
+  EXPECT_EQ(j["scenes"].get<int>(), 2);
+  // The file holds the production poses: it scores like the Production row.
+  const nlohmann::json& results = j["splits"][0]["results"]["true"];
+  EXPECT_EQ(results["File production"]["All"]["c_avg"], results["Production"]["All"]["c_avg"]);
+  EXPECT_EQ(results["File production"]["All"]["violations"],
+            results["Production"]["All"]["violations"]);
+}
+
+TEST_F(EvaluateCliTest, WrongKIsRefusedWithOneLine) {
+  generator::PredictionFile f = ProductionFile();
+  f.k = 3;
+  const std::string pred = Write(f, "k3.h5");
+  ExpectRefused(pred, "k = 3, must be 5, the K this evaluation asks for (--k)");
+}
+
+TEST_F(EvaluateCliTest, UnknownEpisodeIsRefusedWithOneLine) {
+  generator::PredictionFile f = ProductionFile();
+  f.episodes.push_back(f.episodes.back());
+  f.episodes.back().episode = 99;
+  f.episodes.back().content_hash.clear();
+  const std::string pred = Write(f, "unknown.h5");
+  ExpectRefused(pred, "episode 99 = (unknown), dataset " + Data() +
+                          " has no such episode (it has 2 episodes)");
+}
+
+}  // namespace
+}  // namespace stowsim

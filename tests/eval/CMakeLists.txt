@@ -1,0 +1,1 @@
+stowsim_glob_tests(DEPS stowsim::eval)

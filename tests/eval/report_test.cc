@@ -1,0 +1,385 @@
+// The evaluation report (eval/report.h): every file is written, the page
+// is self-contained (no external URL, images inline), its tables carry the
+// hand-checkable numbers of a tiny synthetic evaluation, metrics.json and the
+// CSV files hold exactly TabulateSplit's numbers for every split, mesh set,
+// method and strategy (a method with K < 5, missing scenes and replay verdicts
+// included), and headless Chromium renders it (skipped, with a message, where
+// Chromium is not installed).
+#include "eval/report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace stowsim::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using validator::ComputeSceneMetrics;
+using validator::kMaxCoverageK;
+using validator::kNumStrategies;
+using validator::MetricsSummary;
+using validator::MetricsTable;
+using validator::RankedCost;
+using validator::SceneInput;
+using validator::Strategy;
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Two Direct scenes and one Wall scene; method "Good" (K 5) has a valid top-1
+/// everywhere (costs 0.2, 0.4, 0.6 -> C_avg 0.40), "Bad" (K 5) violates on
+/// scene 0 and is valid only at rank 2 of scene 1 (Cov_1 0, Cov_2 1/3).
+Evaluation TinyEvaluation() {
+  Evaluation e;
+  e.datasets = {"data-test"};
+  for (int i = 0; i < 3; ++i) {
+    EvaluatedScene s;
+    s.episode = i;
+    s.family = "default";
+    s.strategy = i < 2 ? Strategy::kDirect : Strategy::kWall;
+    s.gcu = 0.2 + 0.3 * i;
+    e.scenes.push_back(s);
+  }
+  const auto scene = [](Strategy st, std::vector<RankedCost> top_k) {
+    SceneInput in;
+    in.strategy = st;
+    in.top_k = std::move(top_k);
+    in.candidate_tips_B = {Eigen::Vector3d(0.1, 0, 0.05), Eigen::Vector3d(0.1, 0.04, 0.05)};
+    in.candidate_valid = {true, false};
+    return ComputeSceneMetrics(in);
+  };
+  EvaluatedMethod good{"Good", 5, 100, "good.h5", {}};
+  EvaluatedMethod bad{"Bad", 5, 100, "bad.h5", {}};
+  for (int g = 0; g < kNumCostAgainst; ++g) {
+    good.scenes[g] = {scene(Strategy::kDirect, {{0.2, false}}),
+                      scene(Strategy::kDirect, {{0.4, false}}),
+                      scene(Strategy::kWall, {{0.6, false}})};
+    bad.scenes[g] = {scene(Strategy::kDirect, {{5.0, true}, {3.0, false}}),
+                     scene(Strategy::kDirect, {{2.0, false}, {0.5, false}}),
+                     scene(Strategy::kWall, {{1.5, false}})};
+  }
+  e.methods = {good, bad};
+  e.splits = {{"main", "all three scenes", {0, 1, 2}, ""},
+              {"challenging", "none", {}, "not available in this test"}};
+  GalleryScene gs;
+  gs.title = "data-test episode 0";
+  gs.rgb = cv::Mat(480, 640, CV_8UC3, cv::Scalar(40, 40, 40));
+  gs.X_BC.translation() = Eigen::Vector3d(-0.4, 0, 0.15);
+  // Camera looking along +x of B: camera z = B x, camera x = -B y, camera y = -B z.
+  Eigen::Matrix3d R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  gs.X_BC.linear() = R;
+  gs.method = "Good";
+  GalleryBlade b;
+  b.placement = StraightPlacement(-0.02, 0.0, 0.1, 0.0, 0.2);
+  b.cost = {0.2, 0.1};
+  b.replay_success = true;
+  gs.blades = {b};
+  gs.wall_meshes = 0;  // no reconstruction: only the RGB picture
+  e.gallery = {gs};
+  return e;
+}
+
+TEST(ReportTest, WritesSelfContainedPageAndTables) {
+  const std::string dir = ::testing::TempDir() + "/report_test";
+  fs::remove_all(dir);
+  const ReportFiles f = WriteReport(TinyEvaluation(), dir);
+  for (const std::string& p :
+       {f.index_html, f.tables_md, f.metrics_json, f.main_csv, f.multimodal_csv, f.cov_k_csv}) {
+    EXPECT_TRUE(fs::exists(p)) << p;
+  }
+  const std::string html = Read(f.index_html);
+  EXPECT_EQ(html.find("http"), std::string::npos) << "no external URL";
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  EXPECT_NE(html.find("Cov_5"), std::string::npos);
+  EXPECT_NE(html.find("not available in this test"), std::string::npos);
+  const std::string md = Read(f.tables_md);
+  // Good: Direct C_avg (0.2 + 0.4) / 2 = 0.30, All 0.40; Bad: All C_avg 8.5 / 3 = 2.83.
+  EXPECT_NE(md.find("| Good | 0.30 | 0.00 (0) | 1.00 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("2.83"), std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(Read(f.metrics_json));
+  const nlohmann::json& bad = j["splits"][0]["results"]["reconstructed"]["Bad"]["All"];
+  EXPECT_DOUBLE_EQ(bad["viol"].get<double>(), 1.0 / 3);
+  EXPECT_DOUBLE_EQ(bad["cov_k"]["1"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(bad["cov_k"]["2"].get<double>(), 1.0 / 3);
+  EXPECT_TRUE(bad["cov_k"]["6"].is_null()) << "beyond the method's K";
+  EXPECT_NE(Read(f.cov_k_csv).find("main,true,Bad,2,0.333333"), std::string::npos);
+}
+
+/// TinyEvaluation plus "Short" (K 3, no candidates): scene 0 missing, scene 1
+/// valid at rank 1 with replay verdicts (top-1 failed, best-of-5 succeeded),
+/// scene 2 invalid; and a split with only the Wall scene.
+Evaluation EvaluationWithShortMethod() {
+  Evaluation e = TinyEvaluation();
+  EvaluatedMethod short_k{"Short", 3, 0, "short.h5", {}};
+  for (int g = 0; g < kNumCostAgainst; ++g) {
+    SceneInput missing;
+    missing.missing = true;
+    SceneInput valid;
+    valid.top_k = {{0.3 + g, false}};
+    valid.replay_top1 = false;
+    valid.replay_best_of_5 = true;
+    SceneInput invalid;
+    invalid.strategy = Strategy::kWall;
+    invalid.top_k = {{2.5, false}, {1.5, true}};
+    short_k.scenes[g] = {ComputeSceneMetrics(missing), ComputeSceneMetrics(valid),
+                         ComputeSceneMetrics(invalid)};
+  }
+  e.methods.push_back(short_k);
+  e.splits.insert(e.splits.begin() + 1, Split{"wall_only", "the Wall scene", {2}, ""});
+  return e;
+}
+
+std::vector<std::string> SplitOn(const std::string& s, char sep) {
+  std::vector<std::string> out(1);
+  for (char c : s) {
+    if (c == sep) {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+/// The rows of a CSV file without its header (asserted to be `header`).
+std::vector<std::vector<std::string>> CsvRows(const std::string& path, const std::string& header) {
+  std::vector<std::string> lines = SplitOn(Read(path), '\n');
+  EXPECT_EQ(lines.front(), header) << path;
+  EXPECT_EQ(lines.back(), "") << path << " ends with a newline";
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 1; i + 1 < lines.size(); ++i) rows.push_back(SplitOn(lines[i], ','));
+  return rows;
+}
+
+/// A JSON number or null is `v` (null for NaN).
+void ExpectJsonNumber(const nlohmann::json& j, double v, const std::string& what) {
+  if (!std::isfinite(v)) {
+    EXPECT_TRUE(j.is_null()) << what << " = " << j;
+  } else {
+    ASSERT_TRUE(j.is_number()) << what << " = " << j;
+    EXPECT_DOUBLE_EQ(j.get<double>(), v) << what;
+  }
+}
+
+/// A CSV cell is `v` to its 6 printed decimals (empty for NaN).
+void ExpectCsvNumber(const std::string& cell, double v, const std::string& what) {
+  if (!std::isfinite(v)) {
+    EXPECT_EQ(cell, "") << what;
+  } else {
+    ASSERT_FALSE(cell.empty()) << what;
+    EXPECT_NEAR(std::stod(cell), v, 5e-7) << what;
+  }
+}
+
+const char* const kColumns[kNumStrategies + 1] = {"Direct", "Corner", "Wall", "All"};
+
+const MetricsSummary& ColumnOf(const MetricsTable& t, int c) {
+  return c < kNumStrategies ? t.by_strategy[c] : t.overall;
+}
+
+TEST(ReportTest, MetricsJsonHoldsTabulateSplitOfEveryCell) {
+  const Evaluation e = EvaluationWithShortMethod();
+  const std::string dir = ::testing::TempDir() + "/report_json_test";
+  fs::remove_all(dir);
+  const nlohmann::json j = nlohmann::json::parse(Read(WriteReport(e, dir).metrics_json));
+  EXPECT_EQ(j["datasets"], nlohmann::json(e.datasets));
+  EXPECT_EQ(j["scenes"].get<size_t>(), e.scenes.size());
+  ASSERT_EQ(j["methods"].size(), e.methods.size());
+  for (size_t m = 0; m < e.methods.size(); ++m) {
+    EXPECT_EQ(j["methods"][m]["name"], e.methods[m].name);
+    EXPECT_EQ(j["methods"][m]["k"].get<int>(), e.methods[m].k);
+    EXPECT_EQ(j["methods"][m]["candidates"].get<int>(), e.methods[m].candidates);
+    EXPECT_EQ(j["methods"][m]["source"], e.methods[m].source);
+  }
+  ASSERT_EQ(j["splits"].size(), e.splits.size());
+  for (size_t s = 0; s < e.splits.size(); ++s) {
+    const nlohmann::json& js = j["splits"][s];
+    EXPECT_EQ(js["name"], e.splits[s].name);
+    EXPECT_EQ(js["scenes"].get<size_t>(), e.splits[s].scenes.size());
+    EXPECT_EQ(js["note"], e.splits[s].note);
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      const auto against = static_cast<CostAgainst>(g);
+      for (size_t m = 0; m < e.methods.size(); ++m) {
+        const MetricsTable t = TabulateSplit(e, static_cast<int>(m), static_cast<int>(s), against);
+        for (int c = 0; c <= kNumStrategies; ++c) {
+          const std::string what = e.splits[s].name + "/" + CostAgainstName(against) + "/" +
+                                   e.methods[m].name + "/" + kColumns[c];
+          const nlohmann::json& cell =
+              js["results"][CostAgainstName(against)][e.methods[m].name][kColumns[c]];
+          ASSERT_TRUE(cell.is_object()) << what;
+          const MetricsSummary& sum = ColumnOf(t, c);
+          EXPECT_EQ(cell["scenes"].get<int>(), sum.scenes) << what;
+          EXPECT_EQ(cell["missing"].get<int>(), sum.missing) << what;
+          EXPECT_EQ(cell["scored"].get<int>(), sum.scored) << what;
+          EXPECT_EQ(cell["violations"].get<int>(), sum.violations) << what;
+          EXPECT_EQ(cell["multimodal_scenes"].get<int>(), sum.multimodal_scenes) << what;
+          EXPECT_EQ(cell["replay_scenes"].get<int>(), sum.replay_scenes) << what;
+          ExpectJsonNumber(cell["c_avg"], sum.c_avg, what + " c_avg");
+          ExpectJsonNumber(cell["viol"], sum.viol, what + " viol");
+          ExpectJsonNumber(cell["sigma_tip_cm"], sum.sigma_tip_cm, what + " sigma_tip_cm");
+          ExpectJsonNumber(cell["n_m"], sum.modes, what + " n_m");
+          ExpectJsonNumber(cell["valid_fraction"], sum.valid_fraction, what + " valid_fraction");
+          ExpectJsonNumber(cell["replay_top1"], sum.replay_top1, what + " replay_top1");
+          ExpectJsonNumber(cell["replay_best_of_5"], sum.replay_best_of_5,
+                           what + " replay_best_of_5");
+          ASSERT_EQ(cell["cov_k"].size(), static_cast<size_t>(kMaxCoverageK)) << what;
+          for (int k = 1; k <= kMaxCoverageK; ++k) {
+            const nlohmann::json& cov = cell["cov_k"][std::to_string(k)];
+            if (k > e.methods[m].k) {
+              EXPECT_TRUE(cov.is_null()) << what << " Cov_" << k << " is beyond the method's K";
+            } else {
+              ExpectJsonNumber(cov, sum.cov_k(k), what + " Cov_" + std::to_string(k));
+            }
+          }
+        }
+      }
+    }
+  }
+  // Hand-checked cells of "Short" on main against reconstructed meshes: 3
+  // scenes, 1 missing, 2 scored (0.3 and 2.5 -> C_avg 1.4), violations: the
+  // missing scene (its top-1 counts as violating), Cov_1 = 1/3, one replayed
+  // scene (top-1 failed, best-of-5 succeeded).
+  const nlohmann::json& all = j["splits"][0]["results"]["reconstructed"]["Short"]["All"];
+  EXPECT_EQ(all["scenes"].get<int>(), 3);
+  EXPECT_EQ(all["missing"].get<int>(), 1);
+  EXPECT_EQ(all["scored"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(all["c_avg"].get<double>(), 1.4);
+  EXPECT_DOUBLE_EQ(all["cov_k"]["1"].get<double>(), 1.0 / 3);
+  EXPECT_TRUE(all["cov_k"]["4"].is_null());
+  EXPECT_EQ(all["replay_scenes"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(all["replay_top1"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(all["replay_best_of_5"].get<double>(), 1.0);
+}
+
+TEST(ReportTest, CsvFilesHoldTabulateSplitOfEveryCell) {
+  const Evaluation e = EvaluationWithShortMethod();
+  const std::string dir = ::testing::TempDir() + "/report_csv_test";
+  fs::remove_all(dir);
+  const ReportFiles f = WriteReport(e, dir);
+  const auto main_rows =
+      CsvRows(f.main_csv,
+              "split,against,method,strategy,scenes,missing,scored,c_avg,"
+              "violations,viol,cov_5,replay_scenes,replay_top1,replay_best_of_5");
+  const auto mm_rows =
+      CsvRows(f.multimodal_csv,
+              "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,valid_fraction");
+  const auto cov_rows = CsvRows(f.cov_k_csv, "split,against,method,k,cov");
+  // One row per split, mesh set, method and column, in that order.
+  ASSERT_EQ(main_rows.size(), e.splits.size() * kNumCostAgainst * e.methods.size() * 4);
+  ASSERT_EQ(mm_rows.size(), main_rows.size());
+  size_t row = 0, cov_row = 0;
+  for (size_t s = 0; s < e.splits.size(); ++s) {
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      const auto against = static_cast<CostAgainst>(g);
+      for (size_t m = 0; m < e.methods.size(); ++m) {
+        const MetricsTable t = TabulateSplit(e, static_cast<int>(m), static_cast<int>(s), against);
+        for (int c = 0; c <= kNumStrategies; ++c, ++row) {
+          const std::vector<std::string> key = {e.splits[s].name, CostAgainstName(against),
+                                                e.methods[m].name, kColumns[c]};
+          const std::string what = key[0] + "/" + key[1] + "/" + key[2] + "/" + key[3];
+          const std::vector<std::string>& r = main_rows[row];
+          ASSERT_EQ(r.size(), 14u) << what;
+          EXPECT_EQ(std::vector<std::string>(r.begin(), r.begin() + 4), key);
+          const MetricsSummary& sum = ColumnOf(t, c);
+          EXPECT_EQ(r[4], std::to_string(sum.scenes)) << what;
+          EXPECT_EQ(r[5], std::to_string(sum.missing)) << what;
+          EXPECT_EQ(r[6], std::to_string(sum.scored)) << what;
+          ExpectCsvNumber(r[7], sum.c_avg, what + " c_avg");
+          EXPECT_EQ(r[8], std::to_string(sum.violations)) << what;
+          ExpectCsvNumber(r[9], sum.viol, what + " viol");
+          if (e.methods[m].k < 5) {
+            EXPECT_EQ(r[10], "") << what << ": no Cov_5 for a method with K < 5";
+          } else {
+            ExpectCsvNumber(r[10], sum.cov_k(5), what + " cov_5");
+          }
+          EXPECT_EQ(r[11], std::to_string(sum.replay_scenes)) << what;
+          ExpectCsvNumber(r[12], sum.replay_top1, what + " replay_top1");
+          ExpectCsvNumber(r[13], sum.replay_best_of_5, what + " replay_best_of_5");
+
+          const std::vector<std::string>& q = mm_rows[row];
+          ASSERT_EQ(q.size(), 8u) << what;
+          EXPECT_EQ(std::vector<std::string>(q.begin(), q.begin() + 4), key);
+          EXPECT_EQ(q[4], std::to_string(sum.multimodal_scenes)) << what;
+          ExpectCsvNumber(q[5], sum.sigma_tip_cm, what + " sigma_tip_cm");
+          ExpectCsvNumber(q[6], sum.modes, what + " n_m");
+          ExpectCsvNumber(q[7], sum.valid_fraction, what + " valid_fraction");
+        }
+        // cov_k.csv: K = 1 .. min(method's K, kMaxCoverageK), overall.
+        for (int k = 1; k <= std::min(e.methods[m].k, kMaxCoverageK); ++k, ++cov_row) {
+          ASSERT_LT(cov_row, cov_rows.size());
+          const std::vector<std::string>& r = cov_rows[cov_row];
+          ASSERT_EQ(r.size(), 5u);
+          EXPECT_EQ(r[0], e.splits[s].name);
+          EXPECT_EQ(r[1], CostAgainstName(against));
+          EXPECT_EQ(r[2], e.methods[m].name);
+          EXPECT_EQ(r[3], std::to_string(k));
+          ExpectCsvNumber(r[4], t.overall.cov_k(k),
+                          r[0] + "/" + r[1] + "/" + r[2] + " Cov_" + r[3]);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cov_row, cov_rows.size()) << "no extra cov_k rows";
+}
+
+TEST(ReportTest, MainTableTextHasEveryMethodAndColumn) {
+  const Evaluation e = TinyEvaluation();
+  const std::string text = FormatMainTableText(e, 0, CostAgainst::kReconstructed);
+  EXPECT_NE(text.find("Direct (2)"), std::string::npos) << text;
+  EXPECT_NE(text.find("Wall† (1)"), std::string::npos) << text;
+  EXPECT_NE(text.find("Good"), std::string::npos);
+  EXPECT_NE(text.find("Bad"), std::string::npos);
+  EXPECT_NE(text.find("C_avg"), std::string::npos);
+}
+
+TEST(ReportTest, PlateProjectsInFrontOfTheCamera) {
+  const Evaluation e = TinyEvaluation();
+  std::vector<cv::Point2f> c;
+  ASSERT_TRUE(ProjectPlate(e.blade, e.gallery[0].blades[0].placement, e.gallery[0].intrinsics,
+                           e.gallery[0].X_BC, &c));
+  ASSERT_EQ(c.size(), 8u);
+  // The plate is centred on the optical axis's column (y = 0 -> u = cx) and above it (z 0.1 < 0.15
+  // is below).
+  for (const cv::Point2f& p : c) EXPECT_NEAR(p.x, 319.5, 10.0);
+  BladePlacement behind = e.gallery[0].blades[0].placement;
+  behind.X_BP.translation().x() = -1.0;
+  behind.extension = 0.1;
+  EXPECT_FALSE(ProjectPlate(e.blade, behind, e.gallery[0].intrinsics, e.gallery[0].X_BC, &c));
+}
+
+TEST(ReportTest, HeadlessChromiumShowsTheTables) {
+  if (std::system("command -v chromium > /dev/null 2>&1") != 0) {
+    GTEST_SKIP()
+        << "chromium is not installed (apt-get install chromium); the browser check is skipped";
+  }
+  const std::string dir = ::testing::TempDir() + "/report_browser_test";
+  fs::remove_all(dir);
+  const ReportFiles f = WriteReport(TinyEvaluation(), dir);
+  const std::string dom = dir + "/dom.html";
+  const std::string cmd =
+      "timeout 120 chromium --headless --no-sandbox --disable-gpu --dump-dom file://" +
+      fs::absolute(f.index_html).string() + " > " + dom + " 2> " + dir + "/chromium.log";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << Read(dir + "/chromium.log");
+  const std::string text = Read(dom);
+  EXPECT_NE(text.find("<table>"), std::string::npos);
+  EXPECT_NE(text.find("C_avg↓"), std::string::npos);
+  EXPECT_NE(text.find("Cov_5↑"), std::string::npos);
+  EXPECT_NE(text.find("σ_tip↑"), std::string::npos);
+  EXPECT_NE(text.find("Split: main"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace stowsim::eval
