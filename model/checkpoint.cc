@@ -1,5 +1,8 @@
 #include "model/checkpoint.h"
 
+#include <xxhash.h>
+
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
@@ -8,19 +11,16 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "model/internal/checkpoint_archive.h"
 
 namespace stowsim::model {
 namespace {
 
-constexpr char kMagic[] = "stowsim-vulcanvoxel-checkpoint";
-
-uint64_t Fnv1a64(const std::string& a, uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : a) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+constexpr char kFormat[] = "stowsim-vulcanvoxel-checkpoint";
+constexpr char kTrailerTag[] = "xxh3-64=";
+constexpr size_t kTagSize = sizeof kTrailerTag - 1;
+constexpr size_t kTrailerSize = kTagSize + 16 + 1;  // tag, 16 hex digits, '\n'
+constexpr char kZipMagic[] = "PK\x03\x04";
 
 std::string Hex(uint64_t v) {
   char buf[24];
@@ -28,68 +28,141 @@ std::string Hex(uint64_t v) {
   return buf;
 }
 
-std::string MetaText(const CheckpointMeta& m) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "epochs_done=" << m.epochs_done << "\nseed=" << m.seed << "\nbatch=" << m.batch
-      << "\nlr=" << m.lr << "\nval_fraction=" << m.val_fraction << "\n";
-  for (const EpochStats& e : m.history) {
-    out << "epoch=" << e.epoch << " " << e.train_loss << " " << e.val_loss << " "
-        << e.val_blade_dice << " " << e.val_blade_iou << " " << e.samples_per_s << "\n";
-  }
-  return out.str();
-}
+std::string Xxh3Hex(const char* data, size_t size) { return Hex(XXH3_64bits(data, size)); }
 
-CheckpointMeta ParseMeta(const std::string& path, const std::string& text) {
-  CheckpointMeta m;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    const size_t eq = line.find('=');
-    if (eq == std::string::npos) ThrowInputError(path, "meta", line, "must be key=value lines");
-    const std::string key = line.substr(0, eq);
-    std::istringstream value(line.substr(eq + 1));
-    bool ok = true;
-    if (key == "epochs_done") ok = static_cast<bool>(value >> m.epochs_done);
-    else if (key == "seed") ok = static_cast<bool>(value >> m.seed);
-    else if (key == "batch") ok = static_cast<bool>(value >> m.batch);
-    else if (key == "lr") ok = static_cast<bool>(value >> m.lr);
-    else if (key == "val_fraction") ok = static_cast<bool>(value >> m.val_fraction);
-    else if (key == "epoch") {
-      EpochStats e;
-      ok = static_cast<bool>(value >> e.epoch >> e.train_loss >> e.val_loss >> e.val_blade_dice >>
-                             e.val_blade_iou >> e.samples_per_s);
-      m.history.push_back(e);
+/// Typed reads of the archive's IValues; a missing or mistyped one is an InputError.
+class MetaReader {
+ public:
+  MetaReader(const std::string& path, torch::serialize::InputArchive* archive)
+      : path_(path), archive_(archive) {}
+
+  c10::IValue Get(const std::string& key) const {
+    c10::IValue v;
+    if (!archive_->try_read(key, v)) {
+      ThrowInputError(path_, key, "(missing)", "a format-2 checkpoint stores it");
     }
-    if (!ok) ThrowInputError(path, "meta." + key, line.substr(eq + 1), "must be a number");
+    return v;
   }
-  return m;
+  int64_t Int(const std::string& key) const {
+    const c10::IValue v = Get(key);
+    if (!v.isInt()) Mistyped(key, v, "an integer");
+    return v.toInt();
+  }
+  double Double(const std::string& key) const {
+    const c10::IValue v = Get(key);
+    if (!v.isDouble()) Mistyped(key, v, "a float");
+    return v.toDouble();
+  }
+  std::string String(const std::string& key) const {
+    const c10::IValue v = Get(key);
+    if (!v.isString()) Mistyped(key, v, "a string");
+    return v.toStringRef();
+  }
+  std::vector<int64_t> IntList(const std::string& key) const {
+    const c10::IValue v = Get(key);
+    if (!v.isIntList()) Mistyped(key, v, "a list of integers");
+    return v.toIntVector();
+  }
+  std::vector<double> DoubleList(const std::string& key, size_t size) const {
+    const c10::IValue v = Get(key);
+    if (!v.isDoubleList()) Mistyped(key, v, "a list of floats");
+    std::vector<double> list = v.toDoubleVector();
+    if (list.size() != size) {
+      ThrowInputError(path_, key, std::to_string(list.size()) + " entries",
+                      "must have one per epoch of history_epoch (" + std::to_string(size) + ")");
+    }
+    return list;
+  }
+
+ private:
+  [[noreturn]] void Mistyped(const std::string& key, const c10::IValue& v,
+                             const std::string& want) const {
+    ThrowInputError(path_, key, "(a " + std::string(v.tagKind()) + ")", "must be " + want);
+  }
+
+  const std::string& path_;
+  torch::serialize::InputArchive* archive_;
+};
+
+/// Refuses a format-1 file (text header, FNV-1a trailer) with one line that
+/// says what it is and what to do. Format 1 only existed in 0.1.0 development
+/// builds; reading it would mean keeping the hand-written parser that format 2
+/// replaces, for files that a rerun of `stowsim train` (or that older build)
+/// handles.
+void RefuseFormat1(const std::string& path, const std::string& data) {
+  std::istringstream head(data);
+  std::string magic, version = "1";
+  std::getline(head, magic);
+  std::string line;
+  if (std::getline(head, line) && line.rfind("format_version=", 0) == 0) {
+    version = line.substr(line.find('=') + 1, 8);
+  }
+  ThrowInputError(path, "format_version", version,
+                  "this is the pre-" + std::to_string(kCheckpointFormatVersion) +
+                      " checkpoint format (text header), which this stowsim no longer reads; "
+                      "retrain with `stowsim train`, or use a stowsim from before checkpoint "
+                      "format " +
+                      std::to_string(kCheckpointFormatVersion));
 }
 
 }  // namespace
 
+namespace internal {
+
+std::string CheckpointArchive(VulcanVoxel& net, const torch::optim::Adam* optimizer,
+                              const CheckpointMeta& meta, const std::string& architecture,
+                              int64_t format_version) {
+  torch::serialize::OutputArchive archive;
+  archive.write("format", c10::IValue(std::string(kFormat)));
+  archive.write("format_version", c10::IValue(format_version));
+  archive.write("architecture", c10::IValue(architecture));
+  archive.write("epochs_done", c10::IValue(static_cast<int64_t>(meta.epochs_done)));
+  archive.write("seed", c10::IValue(static_cast<int64_t>(meta.seed)));
+  archive.write("batch", c10::IValue(static_cast<int64_t>(meta.batch)));
+  archive.write("lr", c10::IValue(meta.lr));
+  archive.write("val_fraction", c10::IValue(meta.val_fraction));
+  std::vector<int64_t> epoch;
+  std::vector<double> train_loss, val_loss, dice, iou, rate;
+  for (const EpochStats& e : meta.history) {
+    epoch.push_back(e.epoch);
+    train_loss.push_back(e.train_loss);
+    val_loss.push_back(e.val_loss);
+    dice.push_back(e.val_blade_dice);
+    iou.push_back(e.val_blade_iou);
+    rate.push_back(e.samples_per_s);
+  }
+  archive.write("history_epoch", c10::IValue(epoch));
+  archive.write("history_train_loss", c10::IValue(train_loss));
+  archive.write("history_val_loss", c10::IValue(val_loss));
+  archive.write("history_val_blade_dice", c10::IValue(dice));
+  archive.write("history_val_blade_iou", c10::IValue(iou));
+  archive.write("history_samples_per_s", c10::IValue(rate));
+  torch::serialize::OutputArchive model;
+  net->save(model);
+  archive.write("model", model);
+  if (optimizer) {
+    torch::serialize::OutputArchive optim;
+    optimizer->save(optim);
+    archive.write("optimizer", optim);
+  }
+  std::ostringstream out;
+  archive.save_to(out);
+  return out.str();
+}
+
+std::string Sealed(const std::string& archive) {
+  return archive + kTrailerTag + Xxh3Hex(archive.data(), archive.size()) + "\n";
+}
+
+}  // namespace internal
+
 void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::optim::Adam* optimizer,
                     const CheckpointMeta& meta) {
-  const std::string meta_blob = MetaText(meta);
-  std::ostringstream model_out, optim_out;
-  {
-    torch::serialize::OutputArchive archive;
-    net->save(archive);
-    archive.save_to(model_out);
-  }
-  if (optimizer) {
-    torch::serialize::OutputArchive archive;
-    optimizer->save(archive);
-    archive.save_to(optim_out);
-  }
-  const std::string model_blob = model_out.str(), optim_blob = optim_out.str();
-  const uint64_t sum = Fnv1a64(optim_blob, Fnv1a64(model_blob, Fnv1a64(meta_blob)));
+  const std::string data = internal::Sealed(internal::CheckpointArchive(
+      net, optimizer, meta, VulcanVoxelImpl::Descriptor(), kCheckpointFormatVersion));
   WriteAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary);
-    out << kMagic << "\nformat_version=" << kCheckpointFormatVersion
-        << "\narchitecture=" << VulcanVoxelImpl::Descriptor() << "\nsizes=" << meta_blob.size()
-        << " " << model_blob.size() << " " << optim_blob.size() << "\n";
-    out << meta_blob << model_blob << optim_blob << "fnv1a64=" << Hex(sum) << "\n";
+    out.write(data.data(), static_cast<std::streamsize>(data.size()));
     out.close();
     if (!out) throw std::runtime_error("cannot write checkpoint " + tmp);
   });
@@ -100,64 +173,89 @@ CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInputError(path, "file", "(unreadable)", "must be a VulcanVoxel checkpoint file");
   const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::istringstream head(data);
-  std::string magic, version, arch, sizes;
-  std::getline(head, magic);
-  if (magic != kMagic) {
-    ThrowInputError(path, "header", "\"" + magic.substr(0, 40) + "\"",
-                    "not a VulcanVoxel checkpoint (must start with \"" + std::string(kMagic) + "\")");
+  if (data.rfind(std::string(kFormat) + "\n", 0) == 0) RefuseFormat1(path, data);
+  if (data.rfind(kZipMagic, 0) != 0) {
+    const std::string first = data.substr(0, std::min(data.find('\n'), size_t{40}));
+    ThrowInputError(path, "header", "\"" + first + "\"",
+                    "not a VulcanVoxel checkpoint (must be a torch archive followed by an "
+                    "\"xxh3-64=\" trailer)");
   }
-  std::getline(head, version);
-  const std::string want_version = "format_version=" + std::to_string(kCheckpointFormatVersion);
-  if (version != want_version) {
-    ThrowInputError(path, "format_version", version.substr(version.find('=') + 1),
-                    "this stowsim reads checkpoint format " +
-                        std::to_string(kCheckpointFormatVersion));
+
+  // The trailer, then the checksum over everything before it.
+  const size_t size = data.size();
+  if (size < kTrailerSize || data.compare(size - kTrailerSize, kTagSize, kTrailerTag) != 0 ||
+      data.back() != '\n') {
+    ThrowInputError(path, "size", std::to_string(size) + " bytes",
+                    "the file does not end with the \"xxh3-64=<16 hex digits>\" trailer: the "
+                    "checkpoint is truncated or damaged");
   }
-  std::getline(head, arch);
-  const std::string want_arch = "architecture=" + VulcanVoxelImpl::Descriptor();
-  if (arch != want_arch) {
-    ThrowInputError(path, "architecture", "\"" + arch.substr(arch.find('=') + 1) + "\"",
+  const size_t archive_size = size - kTrailerSize;
+  const std::string stored = data.substr(archive_size + kTagSize, 16);
+  const std::string computed = Xxh3Hex(data.data(), archive_size);
+  if (stored != computed) {
+    ThrowInputError(path, "xxh3-64", stored,
+                    "does not match the contents (" + computed + "): the checkpoint is damaged");
+  }
+
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(data.data(), archive_size);
+  } catch (const c10::Error& e) {
+    std::string what = e.what_without_backtrace();
+    ThrowInputError(path, "archive", "(unreadable)",
+                    "libtorch says: " + what.substr(0, what.find('\n')));
+  }
+  const MetaReader read(path, &archive);
+  c10::IValue format;
+  if (!archive.try_read("format", format) || !format.isString() ||
+      format.toStringRef() != kFormat) {
+    ThrowInputError(path, "format",
+                    format.isString() ? "\"" + format.toStringRef() + "\"" : "(none)",
+                    "not a VulcanVoxel checkpoint (must be \"" + std::string(kFormat) + "\")");
+  }
+  const int64_t version = read.Int("format_version");
+  if (version != kCheckpointFormatVersion) {
+    ThrowInputError(
+        path, "format_version", std::to_string(version),
+        "this stowsim reads checkpoint format " + std::to_string(kCheckpointFormatVersion));
+  }
+  const std::string architecture = read.String("architecture");
+  if (architecture != VulcanVoxelImpl::Descriptor()) {
+    ThrowInputError(path, "architecture", "\"" + architecture + "\"",
                     "another network architecture; this stowsim builds \"" +
                         VulcanVoxelImpl::Descriptor() + "\"");
   }
-  std::getline(head, sizes);
-  size_t n_meta = 0, n_model = 0, n_optim = 0;
-  if (std::sscanf(sizes.c_str(), "sizes=%zu %zu %zu", &n_meta, &n_model, &n_optim) != 3) {
-    ThrowInputError(path, "sizes", sizes, "must be \"sizes=<meta> <model> <optimizer>\"");
+
+  CheckpointMeta meta;
+  meta.epochs_done = static_cast<int>(read.Int("epochs_done"));
+  meta.seed = static_cast<uint64_t>(read.Int("seed"));
+  meta.batch = static_cast<int>(read.Int("batch"));
+  meta.lr = read.Double("lr");
+  meta.val_fraction = read.Double("val_fraction");
+  const std::vector<int64_t> epoch = read.IntList("history_epoch");
+  const size_t n = epoch.size();
+  const std::vector<double> train_loss = read.DoubleList("history_train_loss", n),
+                            val_loss = read.DoubleList("history_val_loss", n),
+                            dice = read.DoubleList("history_val_blade_dice", n),
+                            iou = read.DoubleList("history_val_blade_iou", n),
+                            rate = read.DoubleList("history_samples_per_s", n);
+  for (size_t i = 0; i < n; ++i) {
+    meta.history.push_back(
+        {static_cast<int>(epoch[i]), train_loss[i], val_loss[i], dice[i], iou[i], rate[i]});
   }
-  const size_t start = static_cast<size_t>(head.tellg());
-  const size_t need = start + n_meta + n_model + n_optim + 8 + 16 + 1;
-  if (data.size() != need) {
-    ThrowInputError(path, "size", std::to_string(data.size()) + " bytes",
-                    "the header declares " + std::to_string(need) +
-                        " bytes: the checkpoint is truncated or damaged");
-  }
-  const std::string meta_blob = data.substr(start, n_meta);
-  const std::string model_blob = data.substr(start + n_meta, n_model);
-  const std::string optim_blob = data.substr(start + n_meta + n_model, n_optim);
-  const std::string trailer = data.substr(start + n_meta + n_model + n_optim);
-  const uint64_t sum = Fnv1a64(optim_blob, Fnv1a64(model_blob, Fnv1a64(meta_blob)));
-  if (trailer != "fnv1a64=" + Hex(sum) + "\n") {
-    ThrowInputError(path, "fnv1a64", trailer.substr(8, 16),
-                    "does not match the contents (" + Hex(sum) + "): the checkpoint is damaged");
-  }
-  CheckpointMeta meta = ParseMeta(path, meta_blob);
+
   try {
-    std::istringstream model_in(model_blob);
-    torch::serialize::InputArchive archive;
-    archive.load_from(model_in);
-    net->load(archive);
-    if (optimizer && !optim_blob.empty()) {
-      std::istringstream optim_in(optim_blob);
-      torch::serialize::InputArchive optim_archive;
-      optim_archive.load_from(optim_in);
-      optimizer->load(optim_archive);
+    torch::serialize::InputArchive model;
+    if (!archive.try_read("model", model)) {
+      ThrowInputError(path, "model", "(missing)", "a format-2 checkpoint stores the weights");
     }
+    net->load(model);
+    torch::serialize::InputArchive optim;
+    if (optimizer && archive.try_read("optimizer", optim)) optimizer->load(optim);
   } catch (const c10::Error& e) {
     std::string what = e.what_without_backtrace();
-    what = what.substr(0, what.find('\n'));
-    ThrowInputError(path, "weights", "(unloadable)", "libtorch says: " + what);
+    ThrowInputError(path, "weights", "(unloadable)",
+                    "libtorch says: " + what.substr(0, what.find('\n')));
   }
   return meta;
 }

@@ -2,14 +2,24 @@
 /// @file VulcanVoxel checkpoints: one file holding the architecture descriptor,
 /// a format version, the training state and the network (and optimizer) weights.
 ///
-/// Layout (docs/model.md): four text header lines
-///   stowsim-vulcanvoxel-checkpoint
-///   format_version=1
-///   architecture=<VulcanVoxelImpl::Descriptor()>
-///   sizes=<meta bytes> <model bytes> <optimizer bytes>
-/// then the three blobs (meta: key=value text lines; model and optimizer:
-/// torch::serialize archives) and a trailer line "fnv1a64=<16 hex digits>"
-/// over the blobs. Written atomically (core/atomic_file.h).
+/// Layout (format 2, docs/model.md): one torch archive
+/// (torch::serialize::OutputArchive, a TorchScript zip file that
+/// InputArchive::load_from opens as it is) followed by a 25-byte trailer line
+/// "xxh3-64=<16 hex digits>\n", the XXH3-64 of every archive byte. The archive
+/// holds the IValues
+///   format          "stowsim-vulcanvoxel-checkpoint"
+///   format_version  2
+///   architecture    VulcanVoxelImpl::Descriptor()
+///   epochs_done, seed (uint64 stored as its int64 bit pattern), batch, lr,
+///   val_fraction
+///   history_epoch, history_train_loss, history_val_loss,
+///   history_val_blade_dice, history_val_blade_iou, history_samples_per_s
+///                   (one list entry per epoch)
+/// and the nested archives "model" (the weights) and, when saved with one,
+/// "optimizer" (the Adam state). Written atomically (core/atomic_file.h).
+///
+/// Format 1 (a text header "stowsim-vulcanvoxel-checkpoint", key=value meta and
+/// an FNV-1a trailer) is refused with a message saying so; see LoadCheckpoint.
 
 #include <cstdint>
 #include <string>
@@ -21,7 +31,7 @@
 
 namespace stowsim::model {
 
-constexpr int kCheckpointFormatVersion = 1;
+constexpr int kCheckpointFormatVersion = 2;
 
 /// One line of the training log.
 struct EpochStats {
@@ -40,14 +50,15 @@ struct CheckpointMeta {
   std::vector<EpochStats> history;
 };
 
-/// Writes `path` atomically. `optimizer` may be null (no optimizer blob).
+/// Writes `path` atomically. `optimizer` may be null (no optimizer state).
 void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::optim::Adam* optimizer,
                     const CheckpointMeta& meta);
 
 /// Loads the weights into `net` (and the optimizer state into `optimizer` if
 /// not null and stored). Throws InputError "<path>: <field> = <value>, <rule>"
-/// for a missing, truncated or damaged file, another format version or another
-/// architecture.
+/// for a missing, truncated or damaged file, a format-1 checkpoint (the rule
+/// says to retrain or to read it with a stowsim from before format 2), another
+/// format version or another architecture.
 CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
                               torch::optim::Adam* optimizer = nullptr);
 
