@@ -2,7 +2,6 @@
 // HDF5 shards (generator/dataset.h), predictions written in the format of
 // docs/predictions.md.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -14,6 +13,7 @@
 #include "apps/training_plot.h"
 #include "core/blade.h"
 #include "core/errors.h"
+#include "core/progress.h"
 #include "generator/dataset.h"
 #include "generator/predictions.h"
 #include "model/pose_extraction.h"
@@ -82,23 +82,6 @@ class ShardSampleSource : public model::SampleSource {
   mutable std::vector<generator::EpisodeVoxels> cached_;
 };
 
-std::string Duration(double seconds) {
-  const long s = static_cast<long>(std::max(0.0, seconds));
-  char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, (s / 60) % 60);
-  else std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
-  return buf;
-}
-
-void Bar(const std::string& head, size_t done, size_t total, const std::string& tail) {
-  const int width = 30;
-  const int filled = total ? static_cast<int>(width * done / total) : width;
-  std::string bar(filled, '#');
-  bar += std::string(width - filled, '-');
-  std::fprintf(stderr, "\r%s [%s] %zu/%zu %s   ", head.c_str(), bar.c_str(), done, total, tail.c_str());
-  std::fflush(stderr);
-}
-
 struct PredictOptions {
   std::string model, data, out, device = "cpu";
   int k = 5, candidates = 100, threads = 0;
@@ -147,21 +130,29 @@ Command AddTrainCommand(CLI::App& root) {
             std::printf("train: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
                         source.size(), data->size(), split.train.size(), split.validation.size());
             std::fflush(stdout);
+            // One bar, started over at each epoch; its tail carries the ETA of the whole run.
+            ProgressBar bar("", "samples", 0, !*quiet);
+            int bar_epoch = 0;
             model::TrainCallbacks callbacks;
             if (!*quiet) {
-              callbacks.progress = [](const model::TrainProgress& p) {
+              callbacks.progress = [&](const model::TrainProgress& p) {
+                if (p.epoch != bar_epoch) {
+                  bar.Reset("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs), p.total);
+                  bar_epoch = p.epoch;
+                }
                 char tail[128];
                 std::snprintf(tail, sizeof tail, "loss %.4f  %.1f samples/s  ETA %s", p.loss, p.samples_per_s,
-                              Duration(p.eta_s).c_str());
-                Bar("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs), p.done, p.total, tail);
+                              FormatDuration(p.eta_s).c_str());
+                bar.Update(p.done, tail);
               };
             }
             std::vector<model::EpochStats> history;
             callbacks.epoch_end = [&](const model::EpochStats& e) {
               history.push_back(e);
               if (!*quiet) {
+                bar.Finish();
                 std::fprintf(stderr,
-                             "\nepoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, IoU %.3f, "
+                             "epoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, IoU %.3f, "
                              "%.1f samples/s\n",
                              e.epoch, e.train_loss, e.val_loss, e.val_blade_dice, e.val_blade_iou,
                              e.samples_per_s);
@@ -210,7 +201,7 @@ Command AddPredictCommand(CLI::App& root) {
             extraction.k = opt->k;
             extraction.candidates = opt->candidates;
             const BladeSpec spec = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
-            const auto start = std::chrono::steady_clock::now();
+            ProgressBar bar("predict", "episodes", total, !opt->quiet);
             for (const std::string& shard : shards) {
               for (const generator::EpisodeVoxels& v : generator::ReadShardVoxels(shard)) {
                 const model::ExtractedPoses poses =
@@ -221,15 +212,14 @@ Command AddPredictCommand(CLI::App& root) {
                 for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});
                 for (const auto& p : poses.candidates) e.candidates.push_back({p.placement, p.score});
                 file.episodes.push_back(std::move(e));
-                if (!opt->quiet) {
-                  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-                  char tail[64];
-                  std::snprintf(tail, sizeof tail, "%.1f ms/episode", 1000 * s / file.episodes.size());
-                  Bar("predict", file.episodes.size(), total, tail);
-                }
+                const double s = bar.elapsed_s(), done = static_cast<double>(file.episodes.size());
+                char tail[96];
+                std::snprintf(tail, sizeof tail, "%.1f ms/episode  ETA %s", 1000 * s / done,
+                              FormatDuration(s / done * (static_cast<double>(total) - done)).c_str());
+                bar.Update(file.episodes.size(), tail);
               }
             }
-            if (!opt->quiet) std::fprintf(stderr, "\n");
+            bar.Finish();
             std::sort(file.episodes.begin(), file.episodes.end(),
                       [](const auto& a, const auto& b) { return a.episode < b.episode; });
             generator::WritePredictions(opt->out, file);

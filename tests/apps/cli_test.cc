@@ -17,44 +17,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/testing/run_stowsim.h"
+
 namespace stowsim {
 namespace {
 
 using ::testing::HasSubstr;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
-  std::string err;  // stderr alone
-};
-
-Result RunStowsim(const std::string& args) {
-  // One stderr file per test process: CTest runs the tests of this file in parallel.
-  const std::string err_path =
-      ::testing::TempDir() + "/cli_stderr_" + std::to_string(getpid()) + ".txt";
-  const std::string cmd =
-      std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_path);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.err = s.str();
-  r.out += r.err;
-  return r;
-}
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = testing::StowsimResult;
+using testing::ReadBytes;
+using testing::RunStowsim;
 
 const std::string kDefault = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
 

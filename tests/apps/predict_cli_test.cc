@@ -1,0 +1,119 @@
+// `stowsim predict` as a user runs it, on a tiny generated dataset and a
+// 1-epoch model: a prediction file with one entry per episode of the dataset;
+// a damaged checkpoint or a missing dataset gives one stderr line naming the
+// file, exit code 2, and leaves no prediction file behind.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "generator/dataset.h"
+#include "generator/predictions.h"
+#include "tests/testing/run_stowsim.h"
+
+namespace stowsim {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::EndsWith;
+using ::testing::HasSubstr;
+using testing::ReadBytes;
+using testing::RunStowsim;
+using ::testing::StartsWith;
+using testing::StowsimResult;
+
+size_t Lines(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
+
+/// Nothing in `dir` but what the test made: no prediction file, no temporary.
+void ExpectNoPredictionLeft(const std::string& dir, const std::string& out) {
+  EXPECT_FALSE(fs::exists(out)) << out;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos)
+        << "a failed run leaves no temporary: " << entry.path();
+  }
+}
+
+class PredictCliTest : public ::testing::Test {
+ protected:
+  /// A 2-episode dataset and a 1-epoch model in a directory of this test's own
+  /// (CTest runs the tests of a file in parallel).
+  void SetUp() override {
+    base_ = ::testing::TempDir() + "/predict_cli_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(base_);
+    const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+    const StowsimResult gen =
+        RunStowsim("generate --config " + sparse +
+                   " --episodes 2 --seed 3 --quiet --no-replay --out " + data());
+    ASSERT_EQ(gen.exit_code, 0) << gen.out;
+    // Not --quiet: the training progress is one bar per epoch on stderr.
+    train_ = RunStowsim("train --data " + data() + " --out " + base_ +
+                        "/run --epochs 1 --batch 2 --threads 1 --seed 1 --val-fraction 0");
+    ASSERT_EQ(train_.exit_code, 0) << train_.out;
+  }
+
+  std::string data() const { return base_ + "/data"; }
+  std::string out() const { return base_ + "/pred.h5"; }
+
+  std::string base_;
+  StowsimResult train_;
+};
+
+TEST_F(PredictCliTest, WritesOnePredictionPerEpisode) {
+  EXPECT_THAT(train_.err, HasSubstr("epoch 1/1 ["));
+  EXPECT_THAT(train_.err, HasSubstr("epoch 1: train loss"));
+  const StowsimResult r = RunStowsim("predict --model " + base_ + "/run --data " + data() +
+                                     " --out " + out() + " --k 3 --candidates 10 --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(out() + ": 2 episodes, top 3 and up to 10 candidates each"));
+  // stderr is not a terminal here, so the one bar prints a line per tenth.
+  EXPECT_THAT(r.err, StartsWith("predict ["));
+  EXPECT_THAT(r.err, HasSubstr("] 2/2 episodes"));
+
+  const generator::PredictionFile file = generator::ReadPredictions(out());
+  EXPECT_EQ(file.method, "VulcanVoxel");
+  EXPECT_EQ(file.k, 3);
+  std::set<uint64_t> dataset_episodes, predicted;
+  for (const std::string& shard : generator::ListShards(data())) {
+    for (const auto& e : generator::ReadShardSummary(shard)) dataset_episodes.insert(e.index);
+  }
+  for (const generator::EpisodePrediction& e : file.episodes) {
+    predicted.insert(e.episode);
+    EXPECT_FALSE(e.content_hash.empty()) << "episode " << e.episode;
+    EXPECT_LE(e.top_k.size(), 3u) << "episode " << e.episode;
+  }
+  EXPECT_EQ(file.episodes.size(), 2u);
+  EXPECT_EQ(predicted, dataset_episodes);
+}
+
+TEST_F(PredictCliTest, DamagedCheckpointIsOneLineExit2AndNoFile) {
+  std::string checkpoint = ReadBytes(base_ + "/run/checkpoint.vvckpt");
+  ASSERT_FALSE(checkpoint.empty());
+  checkpoint[checkpoint.size() / 2] ^= 0x40;
+  const std::string bad = base_ + "/damaged.vvckpt";
+  std::ofstream(bad, std::ios::binary) << checkpoint;
+  const StowsimResult r =
+      RunStowsim("predict --model " + bad + " --data " + data() + " --out " + out() + " --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, StartsWith("error: " + bad + ": xxh3-64 = "));
+  EXPECT_THAT(r.err, EndsWith("the checkpoint is damaged\n"));
+  EXPECT_EQ(Lines(r.err), 1u) << r.err;
+  ExpectNoPredictionLeft(base_, out());
+}
+
+TEST_F(PredictCliTest, MissingDatasetIsOneLineExit2AndNoFile) {
+  const std::string missing = base_ + "/no-such-dataset";
+  const StowsimResult r = RunStowsim("predict --model " + base_ + "/run --data " + missing +
+                                     " --out " + out() + " --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, StartsWith("error: " + missing + ": "));
+  EXPECT_EQ(Lines(r.err), 1u) << r.err;
+  ExpectNoPredictionLeft(base_, out());
+}
+
+}  // namespace
+}  // namespace stowsim
