@@ -4,11 +4,11 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "model/internal/conv_paths.h"
 
 namespace stowsim::model {
-namespace {
 
-constexpr int kEnc[5] = {6, 32, 64, 128, 256};
+namespace internal {
 
 torch::Tensor Conv3(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b,
                     int stride, ConvPath path) {
@@ -21,7 +21,6 @@ torch::Tensor Conv3(const torch::Tensor& x, const torch::Tensor& w, const torch:
   return at::conv3d(x, w, b, {stride, stride, stride}, {pad, pad, pad});
 }
 
-/// 2x2x2 stride-2 transposed convolution; w is [C_in, C_out, 2, 2, 2] (torch layout).
 torch::Tensor Up2(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b,
                   ConvPath path) {
   if (path == ConvPath::kReference || x.is_cuda()) return at::conv_transpose3d(x, w, b, {2, 2, 2});
@@ -31,6 +30,12 @@ torch::Tensor Up2(const torch::Tensor& x, const torch::Tensor& w, const torch::T
   y = y.view({n, d, h, wd, co, 2, 2, 2}).permute({0, 4, 1, 5, 2, 6, 3, 7});
   return y.reshape({n, co, 2 * d, 2 * h, 2 * wd}) + b.view({1, co, 1, 1, 1});
 }
+
+}  // namespace internal
+
+namespace {
+
+constexpr int kEnc[5] = {6, 32, 64, 128, 256};
 
 /// He-uniform weights of `shape` with fan-in `fan_in`, from `rng`.
 torch::Tensor HeUniform(Rng* rng, std::vector<int64_t> shape, int64_t fan_in) {
@@ -70,16 +75,16 @@ torch::Tensor VulcanVoxelImpl::forward(const torch::Tensor& x, ConvPath path) {
   torch::Tensor h = x;
   for (int i = 0; i < 4; ++i) {
     skips[i] = h;
-    h = torch::relu(Conv3(h, enc_[i].w, enc_[i].b, 2, path));
+    h = torch::relu(internal::Conv3(h, enc_[i].w, enc_[i].b, 2, path));
   }
   // skips[3] is at 4^3 (128 ch), skips[2] 8^3 (64), skips[1] 16^3 (32), skips[0] the input.
   for (int i = 0; i < 3; ++i) {
-    h = torch::relu(Up2(h, up_[i].w, up_[i].b, path) + skips[3 - i]);
-    h = torch::relu(Conv3(h, dec_[i].w, dec_[i].b, 1, path));
+    h = torch::relu(internal::Up2(h, up_[i].w, up_[i].b, path) + skips[3 - i]);
+    h = torch::relu(internal::Conv3(h, dec_[i].w, dec_[i].b, 1, path));
   }
-  h = torch::cat({Up2(h, up_[3].w, up_[3].b, path), x}, 1);
-  h = torch::relu(Conv3(h, head1_.w, head1_.b, 1, path));
-  return Conv3(h, head2_.w, head2_.b, 1, path);
+  h = torch::cat({internal::Up2(h, up_[3].w, up_[3].b, path), x}, 1);
+  h = torch::relu(internal::Conv3(h, head1_.w, head1_.b, 1, path));
+  return internal::Conv3(h, head2_.w, head2_.b, 1, path);
 }
 
 std::string VulcanVoxelImpl::Descriptor() {
