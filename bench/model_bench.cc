@@ -78,7 +78,7 @@ stowsim::model::VoxelSample Scene(uint64_t seed) {
       for (int iy = y0; iy < y0 + 8; ++iy)
         for (int iz = 1; iz < z1; ++iz) s.occupy[VoxelIndex(ix, iy, iz)] = s.object[VoxelIndex(ix, iy, iz)] = 1;
   }
-  const BladePlacement p = StraightPlacement(model::kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.05, 0.2),
+  const BladePlacement p = StraightPlacement(kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.05, 0.2),
                                              rng.Uniform(0, 3.14), rng.Uniform(0.1, 0.28));
   for (int v : model::StraightPlateFootprint(BladeSpec{}, p)) s.blade[v] = 1;
   return s;

@@ -52,7 +52,7 @@ MethodPlacements OraclePlacements(const Episode& ep, int k, int max_candidates) 
   std::sort(lines.begin(), lines.end(), by_cost);
   const auto placement = [&ep](int i) {
     const Affordance& a = ep.affordances[i];
-    return StraightPlacement(generator::kRootX, a.y, a.z, a.roll, a.extension);
+    return StraightPlacement(kRootX, a.y, a.z, a.roll, a.extension);
   };
   MethodPlacements m;
   for (int i = 0; i < std::min<int>(k, static_cast<int>(lines.size())); ++i) {

@@ -389,7 +389,7 @@ TEST_F(EvaluateTest, PhysicsReplayOfTheOracleMatchesAnIndependentReplay) {
     ++replayed;
     const Affordance& line = ep.affordances[best];
     const BladePlacement top1 =
-        StraightPlacement(generator::kRootX, line.y, line.z, line.roll, line.extension);
+        StraightPlacement(kRootX, line.y, line.z, line.roll, line.extension);
     const std::string context = "episode " + std::to_string(ep.index);
     const bool expected = validator::Replay(ep.scene, blade,
                                             validator::ExpandTrajectory(
