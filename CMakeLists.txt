@@ -37,3 +37,5 @@ endif()
 if(STOWSIM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# Every module links only what DESIGN.md §2 allows (configure fails otherwise).
+stowsim_check_module_dependencies()

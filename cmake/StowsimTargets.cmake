@@ -3,7 +3,10 @@
 function(stowsim_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Werror)
   if(STOWSIM_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE} -fno-omit-frame-pointer)
+    # Every sanitizer report is fatal, so a finding fails its test instead of
+    # scrolling past in the log (UBSan would otherwise print and carry on).
+    target_compile_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE}
+                                             -fno-sanitize-recover=all -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE})
   endif()
 endfunction()
@@ -17,6 +20,72 @@ function(stowsim_module name)
   target_include_directories(stowsim_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(stowsim_${name} PUBLIC ${ARG_DEPS})
   stowsim_target_options(stowsim_${name})
+  set_property(GLOBAL APPEND PROPERTY STOWSIM_MODULES ${name})
+endfunction()
+
+# Which stowsim modules each module may link (DESIGN.md §2). The direction is
+# core <- sim <- validator <- generator <- eval; perception and model sit on
+# core alone (model: "never sim, so it builds on a machine with only libtorch").
+# Third-party targets (stowsim::opencv, stowsim::torch, stowsim::hdf5, ...) are
+# not modules and are not checked here.
+set(STOWSIM_ALLOWED_DEPS_core "")
+set(STOWSIM_ALLOWED_DEPS_sim core)
+set(STOWSIM_ALLOWED_DEPS_perception core)
+set(STOWSIM_ALLOWED_DEPS_validator core sim)
+set(STOWSIM_ALLOWED_DEPS_generator core sim perception validator)
+set(STOWSIM_ALLOWED_DEPS_eval core validator generator)
+set(STOWSIM_ALLOWED_DEPS_model core)
+set(STOWSIM_CHECKED_MODULES core sim perception validator generator eval model)
+
+# stowsim_check_module_dependencies(): fails the configure step if a module
+# target links (PUBLIC, PRIVATE or INTERFACE) a stowsim module that the table
+# above does not allow, or if a module made with stowsim_module() is missing
+# from the table. Modules whose target does not exist (yet) are skipped. Call
+# once, after every module's add_subdirectory().
+function(stowsim_check_module_dependencies)
+  get_property(made GLOBAL PROPERTY STOWSIM_MODULES)
+  set(errors "")
+  foreach(module ${made})
+    if(NOT module IN_LIST STOWSIM_CHECKED_MODULES)
+      string(APPEND errors "  stowsim_${module}: not in the dependency table; add it to "
+             "STOWSIM_ALLOWED_DEPS_* in cmake/StowsimTargets.cmake as DESIGN.md §2 says\n")
+    endif()
+  endforeach()
+  foreach(module ${STOWSIM_CHECKED_MODULES})
+    if(NOT TARGET stowsim_${module})
+      continue()
+    endif()
+    get_target_property(direct stowsim_${module} LINK_LIBRARIES)
+    get_target_property(interface stowsim_${module} INTERFACE_LINK_LIBRARIES)
+    set(linked "")
+    foreach(lib IN LISTS direct interface)
+      # Entries may be aliases (stowsim::sim), real names (stowsim_sim) or
+      # wrapped in generator expressions ($<LINK_ONLY:stowsim::sim>).
+      string(REGEX MATCHALL "stowsim(::|_)[A-Za-z0-9_]+" names "${lib}")
+      foreach(name ${names})
+        string(REGEX REPLACE "^stowsim(::|_)" "" dep "${name}")
+        if(dep IN_LIST STOWSIM_CHECKED_MODULES AND NOT dep STREQUAL module)
+          list(APPEND linked ${dep})
+        endif()
+      endforeach()
+    endforeach()
+    list(REMOVE_DUPLICATES linked)
+    foreach(dep ${linked})
+      if(NOT dep IN_LIST STOWSIM_ALLOWED_DEPS_${module})
+        string(REPLACE ";" ", " allowed "${STOWSIM_ALLOWED_DEPS_${module}}")
+        if(allowed STREQUAL "")
+          set(allowed "no other stowsim module")
+        endif()
+        string(APPEND errors "  stowsim_${module} links stowsim::${dep}; ${module}/ may depend on "
+               "${allowed} only\n")
+      endif()
+    endforeach()
+  endforeach()
+  if(errors)
+    message(FATAL_ERROR "Module dependency check (DESIGN.md §2) failed:\n${errors}"
+            "An arrow that points the other way is a design bug: move the code, don't add "
+            "the dependency.")
+  endif()
 endfunction()
 
 # stowsim_test(path/to/x_test.cc DEPS ... [LABELS ...]): one GoogleTest file,

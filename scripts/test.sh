@@ -1,13 +1,53 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds everything (warnings are errors) and runs the
-# tests. CI runs exactly this (.ci/run). Tests labelled "slow" are skipped unless
-# STOWSIM_SLOW_TESTS=1.
+# The test command (README; CI runs exactly this through .ci/run):
+#   1. installs what is missing (scripts/setup.sh);
+#   2. checks the formatting of every tracked C++ file (scripts/check_format.sh),
+#      first, because it takes seconds;
+#   3. builds everything in Release (warnings are errors) in build/ and runs the
+#      tests; tests labelled "slow" are skipped unless STOWSIM_SLOW_TESTS=1;
+#   4. the sanitizer job: builds the libraries, the stowsim program and the tests
+#      again in build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer at
+#      -O1 with asserts on (Debug without NDEBUG), and runs the fast tests minus
+#      those in SANITIZER_EXCLUDE below. Any sanitizer report fails its test.
+#      STOWSIM_SANITIZER_JOB=0 skips it locally; CI always runs it.
+# Each step prints how long it took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
 JOBS=${JOBS:-$(nproc)}
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build -j "$JOBS"
 LABELS=(-LE slow)
 [ "${STOWSIM_SLOW_TESTS:-0}" = "1" ] && LABELS=()
-ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
+
+step_start=$SECONDS
+step() {  # step NAME COMMAND...: runs the command and reports its wall time
+  local name=$1 start=$SECONDS
+  shift
+  "$@"
+  echo "test.sh: $name took $((SECONDS - start)) s"
+}
+
+step setup bash scripts/setup.sh
+step format-check bash scripts/check_format.sh
+
+step release-build sh -c "cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null &&
+  cmake --build build -j $JOBS"
+step release-tests ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
+
+if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
+  # -O1: at -O0 the physics and perception tests run several times slower
+  # under ASan; -O1 keeps line-accurate reports. -g1 (line tables only) is
+  # enough for symbolized stack traces and links faster than -g. No bench/: it
+  # runs no test.
+  step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+    '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
+    -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF > /dev/null &&
+    cmake --build build-asan -j $JOBS"
+  # Leak reports from third-party libraries are suppressed one by one, each
+  # with its reason, in scripts/lsan.supp; reports from our code are never
+  # suppressed.
+  export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:detect_stack_use_after_return=0:abort_on_error=0:halt_on_error=1"
+  export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
+    --timeout 900 "${LABELS[@]}"
+fi
+echo "test.sh: all steps passed in $((SECONDS - step_start)) s"
