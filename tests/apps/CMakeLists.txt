@@ -1,3 +1,6 @@
 # End-to-end tests of the stowsim program itself (run as a subprocess).
 stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cc DEPS stowsim::core)
 add_dependencies(apps_cli_test stowsim)
+# replay_cli_test reads shard summaries and writes raw prediction files (generator).
+stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/replay_cli_test.cc DEPS stowsim::generator)
+add_dependencies(apps_replay_cli_test stowsim)

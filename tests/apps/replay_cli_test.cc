@@ -1,0 +1,248 @@
+// `stowsim replay` as a user runs it, on a tiny generated dataset: the
+// per-episode CSV and the agreement report it writes, and the one-line errors
+// with exit code 2 for a bad prediction file or a missing --episode.
+// Prediction files are written raw, the way a third-party writer (h5py) would,
+// so that the reader's own validation is what refuses them.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "generator/dataset.h"
+#include "generator/internal/hdf5_file.h"
+
+namespace stowsim {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+Result RunStowsim(const std::string& args) {
+  // One stderr file per test process: CTest runs the tests of this file in parallel.
+  const std::string err_path =
+      ::testing::TempDir() + "/replay_cli_stderr_" + std::to_string(getpid()) + ".txt";
+  const std::string cmd =
+      std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_path);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.err = s.str();
+  return r;
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+/// Splits one CSV line; a field in double quotes may hold commas.
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+/// A fresh directory per test (the tests of this file run in parallel).
+std::string TestDir() {
+  const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string dir = ::testing::TempDir() + "/replay_cli_" + name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+/// Generates `episodes` sparse episodes into DIR/data (no perception, no stored
+/// replay: `stowsim replay` needs neither) and returns their dataset indices.
+std::vector<uint64_t> Generate(const std::string& dir, int episodes) {
+  const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  const Result r =
+      RunStowsim("generate --config " + sparse + " --episodes " + std::to_string(episodes) +
+                 " --seed 4 --out " + dir + "/data --quiet --no-perception --no-replay");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::vector<uint64_t> indices;
+  for (const std::string& shard : generator::ListShards(dir + "/data")) {
+    for (const auto& s : generator::ReadShardSummary(shard)) indices.push_back(s.index);
+  }
+  return indices;
+}
+
+constexpr std::array<double, 7> kGoodPose = {-0.02, 0.0, 0.1, 1, 0, 0, 0};
+
+/// A prediction file (docs/predictions.md) with K = 1, no candidates and the
+/// same top-1 pose (extension 0.15 m) for each episode; content hashes "" (not
+/// checked).
+void WritePredictionFile(const std::string& path, const std::vector<uint64_t>& episodes,
+                         const std::vector<std::array<double, 7>>& poses) {
+  using generator::internal::Node;
+  generator::internal::Hdf5Session session;
+  const Node root = Node::CreateFile(path);
+  root.SetAttribute("format", "stowsim-predictions");
+  root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(1));
+  root.SetAttribute("method", "raw");
+  root.SetAttribute("dataset", "");
+  root.SetAttribute("k", static_cast<int32_t>(1));
+  root.SetAttribute("candidates", static_cast<int32_t>(0));
+  const hsize_t n = episodes.size();
+  root.WriteArray("episode", {n}, episodes.data());
+  root.WriteStrings("content_hash", std::vector<std::string>(n, ""));
+  std::vector<int32_t> ones(n, 1), zeros(n, 0);
+  std::vector<double> flat, ext(n, 0.15), score(n, 1.0);
+  for (const auto& pose : poses) flat.insert(flat.end(), pose.begin(), pose.end());
+  root.WriteArray("top_k_count", {n}, ones.data());
+  root.WriteArray("top_k_pose", {n, 1, 7}, flat.data());
+  root.WriteArray("top_k_extension", {n, 1}, ext.data());
+  root.WriteArray("top_k_score", {n, 1}, score.data());
+  root.WriteArray("candidate_count", {n}, zeros.data());
+  root.WriteArray("candidate_pose", {n, 0, 7}, flat.data());
+  root.WriteArray("candidate_extension", {n, 0}, ext.data());
+  root.WriteArray("candidate_score", {n, 0}, score.data());
+}
+
+TEST(ReplayCliTest, WritesOneCsvRowPerEpisodeAndTheAgreementReport) {
+  const std::string dir = TestDir();
+  const std::vector<uint64_t> indices = Generate(dir, 2);
+  ASSERT_EQ(indices.size(), 2u);
+  const Result r = RunStowsim("replay --data " + dir + "/data --out " + dir + "/results.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+
+  const std::vector<std::string> lines = ReadLines(dir + "/results.csv");
+  ASSERT_EQ(lines.size(), 1 + indices.size()) << "a header and one row per episode";
+  // The columns docs/replay.md lists for --out: static cost, verdict, detail,
+  // reach, forces, deflections, item motion.
+  const std::vector<std::string> columns = {"episode",
+                                            "strategy",
+                                            "static_cost",
+                                            "static_valid",
+                                            "verdict",
+                                            "detail",
+                                            "reached_extension",
+                                            "achieved_extension",
+                                            "commanded_extension",
+                                            "max_blade_force",
+                                            "max_back_deflection",
+                                            "max_side_deflection",
+                                            "items_ejected",
+                                            "items_toppled",
+                                            "max_item_displacement",
+                                            "steps"};
+  EXPECT_EQ(SplitCsv(lines[0]), columns);
+  for (size_t i = 0; i < indices.size(); ++i) {
+    const std::vector<std::string> row = SplitCsv(lines[1 + i]);
+    ASSERT_EQ(row.size(), columns.size()) << lines[1 + i];
+    EXPECT_EQ(row[0], std::to_string(indices[i]));
+    EXPECT_THAT(row[1], ::testing::AnyOf("Direct", "Corner", "Wall"));
+    EXPECT_THAT(row[3], ::testing::AnyOf("0", "1"));
+    EXPECT_TRUE(std::isfinite(std::stod(row[2]))) << row[2];
+    EXPECT_GT(std::stoi(row[15]), 0) << "steps";
+  }
+
+  // The confusion matrix counts every episode once, in the CSV and the JSON.
+  const std::vector<std::string> agreement = ReadLines(dir + "/results.agreement.csv");
+  ASSERT_EQ(agreement.size(), 5u);
+  EXPECT_EQ(agreement[0], "static,replay,count");
+  int total = 0;
+  for (size_t i = 1; i < agreement.size(); ++i) total += std::stoi(SplitCsv(agreement[i])[2]);
+  EXPECT_EQ(total, 2);
+  std::ifstream json_file(dir + "/results.agreement.json");
+  const nlohmann::json json = nlohmann::json::parse(json_file);
+  EXPECT_EQ(json.at("episodes").get<int>(), 2);
+}
+
+TEST(ReplayCliTest, PredictionWithANaNIsOneLineNamingFileAndField) {
+  const std::string dir = TestDir();
+  const std::vector<uint64_t> indices = Generate(dir, 1);
+  ASSERT_EQ(indices.size(), 1u);
+  std::array<double, 7> nan_pose = kGoodPose;
+  nan_pose[1] = std::numeric_limits<double>::quiet_NaN();
+  const std::string pred = dir + "/nan.h5";
+  WritePredictionFile(pred, indices, {nan_pose});
+  const Result r = RunStowsim("replay --data " + dir + "/data --pred " + pred + " --out " + dir +
+                              "/results.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: " + pred + ": episode " + std::to_string(indices[0]) +
+                       " top_k[0].pose[1] = nan, must be finite\n");
+  EXPECT_FALSE(fs::exists(dir + "/results.csv")) << "nothing may be written on bad input";
+}
+
+TEST(ReplayCliTest, PredictionForAnUnknownEpisodeIsOneLineNamingFileAndEpisode) {
+  const std::string dir = TestDir();
+  const std::vector<uint64_t> indices = Generate(dir, 1);
+  ASSERT_EQ(indices.size(), 1u);
+  const uint64_t unknown = indices[0] + 1000;
+  const std::string pred = dir + "/unknown.h5";
+  WritePredictionFile(pred, {indices[0], unknown}, {kGoodPose, kGoodPose});
+  const Result r = RunStowsim("replay --data " + dir + "/data --pred " + pred + " --out " + dir +
+                              "/results.csv");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("error: " + pred + ": "));
+  EXPECT_THAT(r.err, HasSubstr("episode " + std::to_string(unknown)));
+  EXPECT_FALSE(fs::exists(dir + "/results.csv")) << "nothing may be written on bad input";
+}
+
+TEST(ReplayCliTest, PredictionMissingAnEpisodeIsOneLineNamingFileAndEpisode) {
+  const std::string dir = TestDir();
+  const std::vector<uint64_t> indices = Generate(dir, 1);
+  ASSERT_EQ(indices.size(), 1u);
+  const std::string pred = dir + "/missing.h5";
+  WritePredictionFile(pred, {indices[0] + 1000}, {kGoodPose});
+  const Result r = RunStowsim("replay --data " + dir + "/data --pred " + pred);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: " + pred + ": episode " + std::to_string(indices[0]) +
+                       " = (missing), the prediction file has no top-1 placement for this "
+                       "episode\n");
+}
+
+TEST(ReplayCliTest, EpisodeNotInTheDatasetIsExitCode2) {
+  const std::string dir = TestDir();
+  const std::vector<uint64_t> indices = Generate(dir, 1);
+  ASSERT_EQ(indices.size(), 1u);
+  const uint64_t missing = indices[0] + 1000;
+  const Result r = RunStowsim("replay --data " + dir + "/data --episode " +
+                              std::to_string(missing) + " --out " + dir + "/results.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: " + dir + "/data: --episode = " + std::to_string(missing) +
+                       ", no such episode in the dataset's complete shards\n");
+  EXPECT_FALSE(fs::exists(dir + "/results.csv"));
+}
+
+}  // namespace
+}  // namespace stowsim
