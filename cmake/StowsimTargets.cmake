@@ -88,6 +88,14 @@ function(stowsim_check_module_dependencies)
   endif()
 endfunction()
 
+# Test folders (tests/<dir>) whose suites are left out of this build tree: not
+# built by default and not registered with CTest (their targets still exist, so
+# add_dependencies on them keeps working). The sanitizer job in scripts/test.sh
+# leaves out the libtorch-bound suites this way.
+set(STOWSIM_SKIP_TEST_DIRS "" CACHE STRING "tests/ folders whose suites are not built or run")
+# stowsim_tests builds every test that is not left out (and what it needs).
+add_custom_target(stowsim_tests)
+
 # stowsim_test(path/to/x_test.cc DEPS ... [LABELS ...]): one GoogleTest file,
 # registered with CTest through gtest_discover_tests.
 function(stowsim_test source)
@@ -95,7 +103,13 @@ function(stowsim_test source)
   get_filename_component(test_name ${source} NAME_WE)
   get_filename_component(dir ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   set(target ${dir}_${test_name})
+  if(dir IN_LIST STOWSIM_SKIP_TEST_DIRS)
+    add_executable(${target} EXCLUDE_FROM_ALL ${source})
+    target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+    return()
+  endif()
   add_executable(${target} ${source})
+  add_dependencies(stowsim_tests ${target})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
                                                STOWSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -5,11 +5,12 @@
 #      first, because it takes seconds;
 #   3. builds everything in Release (warnings are errors) in build/ and runs the
 #      tests; tests labelled "slow" are skipped unless STOWSIM_SLOW_TESTS=1;
-#   4. the sanitizer job: builds the libraries, the stowsim program and the tests
+#   4. the sanitizer job: builds the test suites and the libraries they need
 #      again in build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer at
-#      -O1 with asserts on (Debug without NDEBUG), and runs the fast tests minus
-#      those in SANITIZER_EXCLUDE below. Any sanitizer report fails its test.
-#      STOWSIM_SANITIZER_JOB=0 skips it locally; CI always runs it.
+#      -O1 with asserts on (Debug, no NDEBUG), and runs their fast tests. Any
+#      sanitizer report fails its test. The tests/ folders in
+#      STOWSIM_SANITIZER_SKIP (default "model;apps", see below) are left out.
+#      STOWSIM_SANITIZER_JOB=0 skips the job locally; CI always runs it.
 # Each step prints how long it took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,20 +34,27 @@ step release-build sh -c "cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Releas
 step release-tests ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
 
 if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
-  # -O1: at -O0 the physics and perception tests run several times slower
-  # under ASan; -O1 keeps line-accurate reports. -g1 (line tables only) is
-  # enough for symbolized stack traces and links faster than -g. No bench/: it
-  # runs no test.
-  step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-    '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
-    -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF > /dev/null &&
-    cmake --build build-asan -j $JOBS"
-  # Leak reports from third-party libraries are suppressed one by one, each
-  # with its reason, in scripts/lsan.supp; reports from our code are never
-  # suppressed.
-  export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:detect_stack_use_after_return=0:abort_on_error=0:halt_on_error=1"
+  # Sanitizer options; exported before the build because gtest_discover_tests
+  # runs each test binary (--gtest_list_tests) at build time. Leak reports from
+  # third-party libraries are suppressed one by one, each with its reason, in
+  # scripts/lsan.supp; reports from our code are never suppressed.
+  export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:halt_on_error=1:abort_on_error=0"
   export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  # -O1: at -O0 the physics and perception tests run several times slower
+  # under ASan; -O1 keeps line-accurate reports. -g1 (line tables only) is
+  # enough for symbolized stack traces and compiles and links faster than -g.
+  # Only the test suites are built (target stowsim_tests: no bench/, tools/),
+  # without the tests/ folders in STOWSIM_SANITIZER_SKIP: by default model/
+  # and apps/, whose libtorch-bound builds (model/, the stowsim program) would
+  # take most of the job's time while their heavy lifting runs inside
+  # uninstrumented libtorch.
+  SKIP=${STOWSIM_SANITIZER_SKIP-model;apps}
+  step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+    '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
+    -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF \
+    '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' > /dev/null &&
+    cmake --build build-asan -j $JOBS --target stowsim_tests"
   step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
     --timeout 900 "${LABELS[@]}"
 fi
