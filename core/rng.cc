@@ -17,7 +17,8 @@ double Rng::Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
 
 int64_t Rng::UniformInt(int64_t lo, int64_t hi) {
   assert(lo <= hi);
-  const uint64_t span = static_cast<uint64_t>(hi - lo) + 1;
+  // In uint64_t: hi - lo overflows int64_t for ranges wider than INT64_MAX.
+  const uint64_t span = static_cast<uint64_t>(hi) - static_cast<uint64_t>(lo) + 1;
   if (span == 0) return static_cast<int64_t>(engine_());  // full 64-bit range
   // Rejection sampling keeps the draw exactly uniform.
   const uint64_t limit = UINT64_MAX - UINT64_MAX % span;
@@ -25,7 +26,9 @@ int64_t Rng::UniformInt(int64_t lo, int64_t hi) {
   do {
     r = engine_();
   } while (r >= limit);
-  return lo + static_cast<int64_t>(r % span);
+  // lo + r % span <= hi, but the sum may pass through values outside int64_t;
+  // wrapping unsigned addition gives the same bits without undefined behaviour.
+  return static_cast<int64_t>(static_cast<uint64_t>(lo) + r % span);
 }
 
 double Rng::Normal() {

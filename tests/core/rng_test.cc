@@ -67,6 +67,20 @@ TEST(RngTest, UniformIntFullRangeGoldenSequence) {
   }
 }
 
+// Ranges wider than INT64_MAX: hi - lo does not fit int64_t (the sanitizer
+// job caught the signed overflow this once had).
+TEST(RngTest, UniformIntOverRangesWiderThanInt64MaxStaysInRange) {
+  Rng rng(kSeed);
+  for (int i = 0; i < 1000; ++i) {
+    const int64_t a = rng.UniformInt(-1, INT64_MAX);
+    EXPECT_GE(a, -1);
+    const int64_t b = rng.UniformInt(INT64_MIN, 1);
+    EXPECT_LE(b, 1);
+    const int64_t c = rng.UniformInt(INT64_MIN + 1, INT64_MAX);
+    EXPECT_GT(c, INT64_MIN);
+  }
+}
+
 // Normal goes through std::log and std::cos, which the C++ standard does not
 // require to be correctly rounded: another libm may differ in the last bit or
 // two, so these compare within 4 ulps (EXPECT_DOUBLE_EQ). On the reference
