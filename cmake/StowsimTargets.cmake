@@ -93,6 +93,11 @@ endfunction()
 # add_dependencies on them keeps working). The sanitizer job in scripts/test.sh
 # leaves out the libtorch-bound suites this way.
 set(STOWSIM_SKIP_TEST_DIRS "" CACHE STRING "tests/ folders whose suites are not built or run")
+# ON: one CTest test per test executable (all its TESTs in one process) instead
+# of one per TEST through gtest_discover_tests. The sanitizer job uses it: under
+# ASan every process start (loading Mesa, Bullet, OpenCV, HDF5 instrumented)
+# costs about a CPU second, which per TEST would be several minutes.
+option(STOWSIM_TEST_PER_EXECUTABLE "One CTest test per test executable" OFF)
 # stowsim_tests builds every test that is not left out (and what it needs).
 add_custom_target(stowsim_tests)
 
@@ -118,7 +123,12 @@ function(stowsim_test source)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
   endif()
-  gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  if(STOWSIM_TEST_PER_EXECUTABLE)
+    add_test(NAME ${target} COMMAND ${target})
+    set_tests_properties(${target} PROPERTIES LABELS "${labels}")
+  else()
+    gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 # stowsim_glob_tests(DEPS ... [SLOW name ...]): every *_test.cc in the calling

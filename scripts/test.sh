@@ -44,6 +44,8 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   # -O1: at -O0 the physics and perception tests run several times slower
   # under ASan; -O1 keeps line-accurate reports. -g1 (line tables only) is
   # enough for symbolized stack traces and compiles and links faster than -g.
+  # One CTest test per test executable (STOWSIM_TEST_PER_EXECUTABLE): ASan
+  # makes each process start cost about a CPU second.
   # Only the test suites are built (target stowsim_tests: no bench/, tools/),
   # without the tests/ folders in STOWSIM_SANITIZER_SKIP: by default model/
   # and apps/, whose libtorch-bound builds (model/, the stowsim program) would
@@ -53,7 +55,7 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
     '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
     -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF \
-    '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' > /dev/null &&
+    '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
     cmake --build build-asan -j $JOBS --target stowsim_tests"
   step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
     --timeout 900 "${LABELS[@]}"
