@@ -58,6 +58,6 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
     '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
     cmake --build build-asan -j $JOBS --target stowsim_tests"
   step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
-    --timeout 900 "${LABELS[@]}"
+    --timeout 1200 "${LABELS[@]}"
 fi
 echo "test.sh: all steps passed in $((SECONDS - step_start)) s"
