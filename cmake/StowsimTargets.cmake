@@ -5,8 +5,13 @@ function(stowsim_target_options target)
   if(STOWSIM_SANITIZE)
     # Every sanitizer report is fatal, so a finding fails its test instead of
     # scrolling past in the log (UBSan would otherwise print and carry on).
+    # -Wno-maybe-uninitialized: with -fsanitize=address GCC 12 reports false
+    # maybe-uninitialized warnings inside libstdc++ (std::regex's std::function
+    # moves, from generator/dataset.cc); GCC's manual warns that sanitizers raise
+    # this warning's false-positive rate. The Release build keeps it an error.
     target_compile_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE}
-                                             -fno-sanitize-recover=all -fno-omit-frame-pointer)
+                                             -fno-sanitize-recover=all -fno-omit-frame-pointer
+                                             -Wno-maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE})
   endif()
 endfunction()
