@@ -58,10 +58,11 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
     '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
     cmake --build build-asan -j $JOBS --target stowsim_tests"
   # Left out of the run by default (STOWSIM_SANITIZER_EXCLUDE, a ctest -E
-  # regex; "" runs all): the two statistical generator suites that loop over
-  # many scenes, 170 and 100 CPU seconds under ASan, the most of any suite;
-  # generate_test and dataset_test run the same affordance and policy code.
-  EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-^(generator_affordances_test|generator_production_policy_test)\$}
+  # regex; "" runs all) to keep the job inside CI's budget: the three heaviest
+  # suites under ASan, in CPU seconds: evaluate_test 394, affordances_test 169
+  # and production_policy_test 103 (generate_test and dataset_test run the same
+  # affordance and policy code; the rest of the run takes about 460 in all).
+  EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-^generator_(evaluate|affordances|production_policy)_test\$}
   EXCLUDE_ARGS=()
   [ -n "$EXCLUDE" ] && EXCLUDE_ARGS=(-E "$EXCLUDE")
   step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
