@@ -1,13 +1,71 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds everything (warnings are errors) and runs the
-# tests. CI runs exactly this (.ci/run). Tests labelled "slow" are skipped unless
-# STOWSIM_SLOW_TESTS=1.
+# The test command (README; CI runs exactly this through .ci/run):
+#   1. installs what is missing (scripts/setup.sh);
+#   2. checks the formatting of every tracked C++ file (scripts/check_format.sh),
+#      first, because it takes seconds;
+#   3. builds everything in Release (warnings are errors) in build/ and runs the
+#      tests; tests labelled "slow" are skipped unless STOWSIM_SLOW_TESTS=1;
+#   4. the sanitizer job: builds the test suites and the libraries they need
+#      again in build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer at
+#      -O1 with asserts on (Debug, no NDEBUG), and runs their fast tests. Any
+#      sanitizer report fails its test. The tests/ folders in
+#      STOWSIM_SANITIZER_SKIP (default "model;apps", see below) are left out.
+#      STOWSIM_SANITIZER_JOB=0 skips the job locally; CI always runs it.
+# Each step prints how long it took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
 JOBS=${JOBS:-$(nproc)}
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build -j "$JOBS"
 LABELS=(-LE slow)
 [ "${STOWSIM_SLOW_TESTS:-0}" = "1" ] && LABELS=()
-ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
+
+step_start=$SECONDS
+step() {  # step NAME COMMAND...: runs the command and reports its wall time
+  local name=$1 start=$SECONDS
+  shift
+  "$@"
+  echo "test.sh: $name took $((SECONDS - start)) s"
+}
+
+step setup bash scripts/setup.sh
+step format-check bash scripts/check_format.sh
+
+step release-build sh -c "cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null &&
+  cmake --build build -j $JOBS"
+step release-tests ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
+
+if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
+  # Sanitizer options; exported before the build because gtest_discover_tests
+  # runs each test binary (--gtest_list_tests) at build time. Leak reports from
+  # third-party libraries are suppressed one by one, each with its reason, in
+  # scripts/lsan.supp; reports from our code are never suppressed.
+  export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:halt_on_error=1:abort_on_error=0"
+  export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  # -O1: at -O0 the physics and perception tests run several times slower
+  # under ASan; -O1 keeps line-accurate reports. -g1 (line tables only) is
+  # enough for symbolized stack traces and compiles and links faster than -g.
+  # One CTest test per test executable (STOWSIM_TEST_PER_EXECUTABLE): ASan
+  # makes each process start cost about a CPU second.
+  # Only the test suites are built (target stowsim_tests: no bench/, tools/),
+  # without the tests/ folders in STOWSIM_SANITIZER_SKIP: by default model/
+  # and apps/, whose libtorch-bound builds (model/, the stowsim program) would
+  # take most of the job's time while their heavy lifting runs inside
+  # uninstrumented libtorch.
+  SKIP=${STOWSIM_SANITIZER_SKIP-model;apps}
+  step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+    '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
+    -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF \
+    '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
+    cmake --build build-asan -j $JOBS --target stowsim_tests"
+  # Left out of the run by default (STOWSIM_SANITIZER_EXCLUDE, a ctest -E
+  # regex; "" runs all) to keep the job inside CI's budget: the three heaviest
+  # suites under ASan, in CPU seconds: evaluate_test 394, affordances_test 169
+  # and production_policy_test 103 (generate_test and dataset_test run the same
+  # affordance and policy code; the rest of the run takes about 460 in all).
+  EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-^generator_(evaluate|affordances|production_policy)_test\$}
+  EXCLUDE_ARGS=()
+  [ -n "$EXCLUDE" ] && EXCLUDE_ARGS=(-E "$EXCLUDE")
+  step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
+    --timeout 1200 "${LABELS[@]}" "${EXCLUDE_ARGS[@]}"
+fi
+echo "test.sh: all steps passed in $((SECONDS - step_start)) s"
