@@ -84,7 +84,8 @@ Command AddGenerateCommand(CLI::App& root) {
       "Generate labelled episodes into HDF5 shards (docs/dataset.md).\n"
       "Each episode: a settled scene, its noisy RGB-D view and mask, the production policy's\n"
       "strategy and trajectory, the true affordance set and (unless --no-perception) the\n"
-      "reconstruction and voxel channels made from the view alone. Complete shards are skipped on a\n"
+      "reconstruction and voxel channels made from the view alone. Complete shards are skipped on "
+      "a\n"
       "rerun, so a killed run resumes where it stopped. The same options give byte-identical\n"
       "shards, whatever --threads is.");
   cmd->add_option("--config", opt->config_path, "scene family YAML")->capture_default_str();
@@ -104,8 +105,9 @@ Command AddGenerateCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_flag("--quiet", *quiet, "no progress bar");
   auto no_perception = std::make_shared<bool>(false);
-  cmd->add_flag("--no-perception", *no_perception,
-                "skip the reconstruction and voxel channels (add them later with `stowsim voxelize`)");
+  cmd->add_flag(
+      "--no-perception", *no_perception,
+      "skip the reconstruction and voxel channels (add them later with `stowsim voxelize`)");
   auto no_replay = std::make_shared<bool>(false);
   cmd->add_flag("--no-replay", *no_replay,
                 "skip the physics replay of the production trajectory (replay/ group)");
@@ -184,10 +186,11 @@ Command AddExportEpisodeCommand(CLI::App& root) {
             if (ep.perception) {
               const generator::EpisodePerception& p = *ep.perception;
               std::vector<sim::ColoredMesh> recon;
-              for (int f = 0; f < sim::kNumWallFaces; ++f) {
-                recon.push_back({&p.walls[f], sim::Scene::WallColor(static_cast<sim::WallFace>(f))});
+              for (int f = 0; f < kNumWallFaces; ++f) {
+                recon.push_back({&p.walls[f], sim::Scene::WallColor(static_cast<WallFace>(f))});
               }
-              for (const TriangleMesh& m : p.objects) recon.push_back({&m, Eigen::Vector3f(0.6f, 0.6f, 0.6f)});
+              for (const TriangleMesh& m : p.objects)
+                recon.push_back({&m, Eigen::Vector3f(0.6f, 0.6f, 0.6f)});
               sim::ExportPly(opt->out + "/reconstruction.ply", recon);
               const cv::Mat voxels = generator::VoxelChannelsImage(p);
               WriteAtomically(opt->out + "/voxels.png", [&](const std::string& tmp) {
@@ -219,7 +222,9 @@ Command AddVoxelizeCommand(CLI::App& root) {
   return {cmd, [opt] {
             const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
             const std::vector<std::string> shards = generator::ListShards(opt->data);
-            if (shards.empty()) ThrowInputError(opt->data, "shards", "none", "no complete shard-*-of-*.h5 in the directory");
+            if (shards.empty())
+              ThrowInputError(opt->data, "shards", "none",
+                              "no complete shard-*-of-*.h5 in the directory");
             int done = 0, skipped = 0;
             for (const std::string& path : shards) {
               generator::ShardInfo info;
@@ -238,7 +243,8 @@ Command AddVoxelizeCommand(CLI::App& root) {
               ++done;
               std::fprintf(stderr, "voxelize: %s (%zu episodes)\n", path.c_str(), episodes.size());
             }
-            std::printf("%s: voxelized %d shard(s), %d already done\n", opt->data.c_str(), done, skipped);
+            std::printf("%s: voxelized %d shard(s), %d already done\n", opt->data.c_str(), done,
+                        skipped);
             return 0;
           }};
 }
@@ -263,9 +269,10 @@ Command AddCostCommand(CLI::App& root) {
   cmd->add_option("--strategy", opt->strategy,
                   "direct, corner or wall (wall: side margins 5 cm, no reach)")
       ->capture_default_str();
-  cmd->add_option("--against", opt->against,
-                  "true: the simulator's meshes; reconstructed: the meshes perception built from the "
-                  "single view (the paper's protocol; needs --data on a voxelized dataset)")
+  cmd->add_option(
+         "--against", opt->against,
+         "true: the simulator's meshes; reconstructed: the meshes perception built from the "
+         "single view (the paper's protocol; needs --data on a voxelized dataset)")
       ->check(CLI::IsMember({"true", "reconstructed"}))
       ->capture_default_str();
   return {

@@ -33,8 +33,9 @@ struct DemoOptions {
 int RunDemo(const DemoOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  const int threads =
-      o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const std::string t = std::to_string(threads);
   const std::string train = o.out + "/data/train", test = o.out + "/data/test";
   const std::string run = o.out + "/runs/vulcanvoxel", preds = o.out + "/predictions.h5";
@@ -61,8 +62,8 @@ int RunDemo(const DemoOptions& o) {
   };
   for (size_t i = 0; i < steps.size(); ++i) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    std::printf("\n== [%zu/%zu] %s (%.0f s so far)\n   stowsim", i + 1, steps.size(),
-                steps[i].what, elapsed);
+    std::printf("\n== [%zu/%zu] %s (%.0f s so far)\n   stowsim", i + 1, steps.size(), steps[i].what,
+                elapsed);
     for (const std::string& a : steps[i].args) std::printf(" %s", a.c_str());
     std::printf("\n");
     std::fflush(stdout);
@@ -74,9 +75,10 @@ int RunDemo(const DemoOptions& o) {
     }
   }
   const double total = std::chrono::duration<double>(Clock::now() - start).count();
-  std::printf("\nDemo finished in %.1f min. Report: %s/index.html (also tables.md, metrics.json, "
-              "CSVs); training log: %s/log.csv and log.png.\n",
-              total / 60.0, report.c_str(), run.c_str());
+  std::printf(
+      "\nDemo finished in %.1f min. Report: %s/index.html (also tables.md, metrics.json, "
+      "CSVs); training log: %s/log.csv and log.png.\n",
+      total / 60.0, report.c_str(), run.c_str());
   return 0;
 }
 

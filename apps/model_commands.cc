@@ -99,25 +99,39 @@ Command AddTrainCommand(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "train",
       "Train VulcanVoxel on a dataset's perception voxels. Writes <out>/checkpoint.vvckpt after "
-      "every epoch and <out>/log.csv, and <out>/log.png when the run ends; continues from the checkpoint when <out> has one.");
-  cmd->add_option("--data", *data,
-                  "dataset directory (complete shards); repeat to train on several datasets together")
+      "every epoch and <out>/log.csv, and <out>/log.png when the run ends; continues from the "
+      "checkpoint when <out> has one.");
+  cmd->add_option(
+         "--data", *data,
+         "dataset directory (complete shards); repeat to train on several datasets together")
       ->required();
-  cmd->add_option("--out", opt->out_dir, "run directory (created if missing)")->capture_default_str();
+  cmd->add_option("--out", opt->out_dir, "run directory (created if missing)")
+      ->capture_default_str();
   cmd->add_option("--epochs", opt->epochs, "total epochs (a resumed run continues up to this)")
-      ->capture_default_str()->check(CLI::Range(1, 100000));
-  cmd->add_option("--batch", opt->batch, "batch size")->capture_default_str()->check(CLI::Range(1, 4096));
-  cmd->add_option("--lr", opt->lr, "Adam learning rate")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", opt->threads, "libtorch threads (0 = libtorch's default); results are "
-                                             "reproducible for a given seed and thread count")
-      ->capture_default_str()->check(CLI::Range(0, 256));
-  cmd->add_option("--device", opt->device, "cpu, or cuda when this libtorch has CUDA")->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--batch", opt->batch, "batch size")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--lr", opt->lr, "Adam learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", opt->threads,
+                  "libtorch threads (0 = libtorch's default); results are "
+                  "reproducible for a given seed and thread count")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  cmd->add_option("--device", opt->device, "cpu, or cuda when this libtorch has CUDA")
+      ->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed of the weights, the order, the masks and the flips")
       ->capture_default_str();
-  cmd->add_option("--val-fraction", opt->val_fraction,
-                  "fraction of episodes held out for validation (a fixed hash of the episode index)")
-      ->capture_default_str()->check(CLI::Range(0.0, 0.99));
-  cmd->add_flag("--no-resume", *fresh, "refuse to continue: fail if <out> already has a checkpoint");
+  cmd->add_option(
+         "--val-fraction", opt->val_fraction,
+         "fraction of episodes held out for validation (a fixed hash of the episode index)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.99));
+  cmd->add_flag("--no-resume", *fresh,
+                "refuse to continue: fail if <out> already has a checkpoint");
   cmd->add_flag("--quiet", *quiet, "no progress bar");
   return {cmd, [=] {
             if (*fresh && std::filesystem::exists(model::CheckpointPath(opt->out_dir))) {
@@ -127,8 +141,9 @@ Command AddTrainCommand(CLI::App& root) {
             model::ParseDevice(opt->device);
             const ShardSampleSource source(*data);
             const model::EpisodeSplit split = model::SplitEpisodes(source, opt->val_fraction);
-            std::printf("train: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
-                        source.size(), data->size(), split.train.size(), split.validation.size());
+            std::printf(
+                "train: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
+                source.size(), data->size(), split.train.size(), split.validation.size());
             std::fflush(stdout);
             // One bar, started over at each epoch; its tail carries the ETA of the whole run.
             ProgressBar bar("", "samples", 0, !*quiet);
@@ -137,12 +152,13 @@ Command AddTrainCommand(CLI::App& root) {
             if (!*quiet) {
               callbacks.progress = [&](const model::TrainProgress& p) {
                 if (p.epoch != bar_epoch) {
-                  bar.Reset("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs), p.total);
+                  bar.Reset("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs),
+                            p.total);
                   bar_epoch = p.epoch;
                 }
                 char tail[128];
-                std::snprintf(tail, sizeof tail, "loss %.4f  %.1f samples/s  ETA %s", p.loss, p.samples_per_s,
-                              FormatDuration(p.eta_s).c_str());
+                std::snprintf(tail, sizeof tail, "loss %.4f  %.1f samples/s  ETA %s", p.loss,
+                              p.samples_per_s, FormatDuration(p.eta_s).c_str());
                 bar.Update(p.done, tail);
               };
             }
@@ -151,11 +167,12 @@ Command AddTrainCommand(CLI::App& root) {
               history.push_back(e);
               if (!*quiet) {
                 bar.Finish();
-                std::fprintf(stderr,
-                             "epoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, IoU %.3f, "
-                             "%.1f samples/s\n",
-                             e.epoch, e.train_loss, e.val_loss, e.val_blade_dice, e.val_blade_iou,
-                             e.samples_per_s);
+                std::fprintf(
+                    stderr,
+                    "epoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, IoU %.3f, "
+                    "%.1f samples/s\n",
+                    e.epoch, e.train_loss, e.val_loss, e.val_blade_dice, e.val_blade_iou,
+                    e.samples_per_s);
               }
             };
             const auto all = model::Train(source, *opt, callbacks);
@@ -172,61 +189,71 @@ Command AddPredictCommand(CLI::App& root) {
       "predict",
       "Predict blade placements with a trained VulcanVoxel: blade channel masked, Ô_blade "
       "thresholded at 0.5, 26-connected components, 18 rolls at 20° scored by the predicted "
-      "occupancy inside the plate (docs/model.md). Writes a prediction file (docs/predictions.md).");
-  cmd->add_option("--model", opt->model, "run directory of `stowsim train`, or a checkpoint file")->required();
+      "occupancy inside the plate (docs/model.md). Writes a prediction file "
+      "(docs/predictions.md).");
+  cmd->add_option("--model", opt->model, "run directory of `stowsim train`, or a checkpoint file")
+      ->required();
   cmd->add_option("--data", opt->data, "dataset directory (complete shards)")->required();
   cmd->add_option("--out", opt->out, "prediction file to write (HDF5)")->required();
-  cmd->add_option("--k", opt->k, "top placements per episode")->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--candidates", opt->candidates, "candidate placements per episode (multi-modality metrics)")
-      ->capture_default_str()->check(CLI::Range(0, 10000));
+  cmd->add_option("--k", opt->k, "top placements per episode")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--candidates", opt->candidates,
+                  "candidate placements per episode (multi-modality metrics)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
   cmd->add_option("--threads", opt->threads, "libtorch threads (0 = libtorch's default)")
-      ->capture_default_str()->check(CLI::Range(0, 256));
-  cmd->add_option("--device", opt->device, "cpu, or cuda when this libtorch has CUDA")->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  cmd->add_option("--device", opt->device, "cpu, or cuda when this libtorch has CUDA")
+      ->capture_default_str();
   cmd->add_flag("--quiet", opt->quiet, "no progress bar");
-  return {cmd, [=] {
-            if (opt->threads > 0) torch::set_num_threads(opt->threads);
-            model::Predictor predictor(opt->model, opt->device);
-            const std::vector<std::string> shards = generator::ListShards(opt->data);
-            if (shards.empty()) {
-              ThrowInputError(opt->data, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
-            }
-            size_t total = 0;
-            for (const std::string& s : shards) total += generator::ReadShardSummary(s).size();
-            generator::PredictionFile file;
-            file.method = "VulcanVoxel";
-            file.k = opt->k;
-            file.candidates = opt->candidates;
-            file.dataset = opt->data;
-            model::ExtractionOptions extraction;
-            extraction.k = opt->k;
-            extraction.candidates = opt->candidates;
-            const BladeSpec spec = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
-            ProgressBar bar("predict", "episodes", total, !opt->quiet);
-            for (const std::string& shard : shards) {
-              for (const generator::EpisodeVoxels& v : generator::ReadShardVoxels(shard)) {
-                const model::ExtractedPoses poses =
-                    model::ExtractPoses(predictor.PredictBlade(v.occupy, v.object), spec, extraction);
-                generator::EpisodePrediction e;
-                e.episode = v.index;
-                e.content_hash = v.content_hash;
-                for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});
-                for (const auto& p : poses.candidates) e.candidates.push_back({p.placement, p.score});
-                file.episodes.push_back(std::move(e));
-                const double s = bar.elapsed_s(), done = static_cast<double>(file.episodes.size());
-                char tail[96];
-                std::snprintf(tail, sizeof tail, "%.1f ms/episode  ETA %s", 1000 * s / done,
-                              FormatDuration(s / done * (static_cast<double>(total) - done)).c_str());
-                bar.Update(file.episodes.size(), tail);
-              }
-            }
-            bar.Finish();
-            std::sort(file.episodes.begin(), file.episodes.end(),
-                      [](const auto& a, const auto& b) { return a.episode < b.episode; });
-            generator::WritePredictions(opt->out, file);
-            std::printf("%s: %zu episodes, top %d and up to %d candidates each\n", opt->out.c_str(),
-                        file.episodes.size(), opt->k, opt->candidates);
-            return 0;
-          }};
+  return {
+      cmd, [=] {
+        if (opt->threads > 0) torch::set_num_threads(opt->threads);
+        model::Predictor predictor(opt->model, opt->device);
+        const std::vector<std::string> shards = generator::ListShards(opt->data);
+        if (shards.empty()) {
+          ThrowInputError(opt->data, "shards", "(none)",
+                          "must hold at least one complete shard-*-of-*.h5");
+        }
+        size_t total = 0;
+        for (const std::string& s : shards) total += generator::ReadShardSummary(s).size();
+        generator::PredictionFile file;
+        file.method = "VulcanVoxel";
+        file.k = opt->k;
+        file.candidates = opt->candidates;
+        file.dataset = opt->data;
+        model::ExtractionOptions extraction;
+        extraction.k = opt->k;
+        extraction.candidates = opt->candidates;
+        const BladeSpec spec = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+        ProgressBar bar("predict", "episodes", total, !opt->quiet);
+        for (const std::string& shard : shards) {
+          for (const generator::EpisodeVoxels& v : generator::ReadShardVoxels(shard)) {
+            const model::ExtractedPoses poses =
+                model::ExtractPoses(predictor.PredictBlade(v.occupy, v.object), spec, extraction);
+            generator::EpisodePrediction e;
+            e.episode = v.index;
+            e.content_hash = v.content_hash;
+            for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});
+            for (const auto& p : poses.candidates) e.candidates.push_back({p.placement, p.score});
+            file.episodes.push_back(std::move(e));
+            const double s = bar.elapsed_s(), done = static_cast<double>(file.episodes.size());
+            char tail[96];
+            std::snprintf(tail, sizeof tail, "%.1f ms/episode  ETA %s", 1000 * s / done,
+                          FormatDuration(s / done * (static_cast<double>(total) - done)).c_str());
+            bar.Update(file.episodes.size(), tail);
+          }
+        }
+        bar.Finish();
+        std::sort(file.episodes.begin(), file.episodes.end(),
+                  [](const auto& a, const auto& b) { return a.episode < b.episode; });
+        generator::WritePredictions(opt->out, file);
+        std::printf("%s: %zu episodes, top %d and up to %d candidates each\n", opt->out.c_str(),
+                    file.episodes.size(), opt->k, opt->candidates);
+        return 0;
+      }};
 }
 
 }  // namespace stowsim::apps

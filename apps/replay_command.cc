@@ -68,9 +68,9 @@ void RenderFrames(const Episode& ep, const BladeSpec& blade,
   fs::create_directories(dir);
   const CameraIntrinsics& K = ep.scene.intrinsics;
   sim::Renderer renderer(K.width, K.height);
-  cv::VideoWriter video(
-      (fs::path(dir) / "replay.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
-      cv::Size(K.width, K.height));
+  cv::VideoWriter video((fs::path(dir) / "replay.avi").string(),
+                        cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+                        cv::Size(K.width, K.height));
   if (!video.isOpened()) throw std::runtime_error("cannot open " + dir + "/replay.avi for MJPG");
   sim::Scene scene = ep.scene;
   for (size_t k = 0; k < frames.size(); ++k) {
@@ -182,17 +182,17 @@ int RunReplay(const ReplayOptionsCli& o) {
                   validator::StrategyName(ep.strategy), t.static_cost,
                   validator::FormatReplayResult(r).c_str());
       rows.push_back({ep.index, ep.strategy, t.static_cost, r.verdict, r.detail});
-      const double side = std::max({r.max_wall_deflection[0], r.max_wall_deflection[1],
-                                    r.max_wall_deflection[2]});
+      const double side =
+          std::max({r.max_wall_deflection[0], r.max_wall_deflection[1], r.max_wall_deflection[2]});
       char buf[512];
-      std::snprintf(buf, sizeof buf, "%llu,%s,%.4f,%d,%s,%s,%d,%.4f,%.4f,%.3f,%.4f,%.4f,%d,%d,%.4f,%d\n",
-                    static_cast<unsigned long long>(ep.index),
-                    validator::StrategyName(ep.strategy), t.static_cost,
-                    t.static_cost < 1.0 ? 1 : 0, validator::VerdictName(r.verdict),
-                    CsvField(r.detail).c_str(), r.reached_extension ? 1 : 0,
-                    r.achieved_extension, r.commanded_extension, r.max_blade_force,
-                    r.max_wall_deflection[static_cast<int>(WallFace::kBack)], side,
-                    r.items_ejected, r.items_toppled, r.max_item_displacement, r.steps);
+      std::snprintf(buf, sizeof buf,
+                    "%llu,%s,%.4f,%d,%s,%s,%d,%.4f,%.4f,%.3f,%.4f,%.4f,%d,%d,%.4f,%d\n",
+                    static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
+                    t.static_cost, t.static_cost < 1.0 ? 1 : 0, validator::VerdictName(r.verdict),
+                    CsvField(r.detail).c_str(), r.reached_extension ? 1 : 0, r.achieved_extension,
+                    r.commanded_extension, r.max_blade_force,
+                    r.max_wall_deflection[static_cast<int>(WallFace::kBack)], side, r.items_ejected,
+                    r.items_toppled, r.max_item_displacement, r.steps);
       csv += buf;
       if (!o.frames.empty()) RenderFrames(ep, blade, frames, o.frames);
     }

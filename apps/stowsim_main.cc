@@ -21,10 +21,10 @@ int RunStowsim(const std::vector<std::string>& args) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("stowsim ") + kVersion);
   const std::vector<Command> commands = {
-      AddSceneCommand(app),    AddGenerateCommand(app), AddInspectCommand(app),
+      AddSceneCommand(app),         AddGenerateCommand(app), AddInspectCommand(app),
       AddExportEpisodeCommand(app), AddCostCommand(app),     AddVoxelizeCommand(app),
-      AddReplayCommand(app),   AddEvaluateCommand(app), AddTrainCommand(app),
-      AddPredictCommand(app),  AddDemoCommand(app),
+      AddReplayCommand(app),        AddEvaluateCommand(app), AddTrainCommand(app),
+      AddPredictCommand(app),       AddDemoCommand(app),
   };
   // CLI11 parses a reversed vector of the arguments after the program name.
   std::vector<std::string> reversed(args.rbegin(), args.rend());

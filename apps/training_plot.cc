@@ -22,7 +22,9 @@ void WriteTrainingPlot(const std::string& path, const std::vector<model::EpochSt
       if (std::isfinite(v)) max_loss = std::max(max_loss, v);
   }
   auto px = [&](int i) { return left + (n == 1 ? 0 : (w - left - right) * i / (n - 1)); };
-  auto py = [&](double v, double max) { return top + static_cast<int>((h - top - bottom) * (1 - v / max)); };
+  auto py = [&](double v, double max) {
+    return top + static_cast<int>((h - top - bottom) * (1 - v / max));
+  };
   cv::rectangle(img, {left, top}, {w - right, h - bottom}, cv::Scalar(0, 0, 0));
   struct Series {
     const char* name;
@@ -30,10 +32,11 @@ void WriteTrainingPlot(const std::string& path, const std::vector<model::EpochSt
     bool right_axis;
     cv::Scalar colour;
   };
-  const Series series[] = {{"train loss", &model::EpochStats::train_loss, false, {200, 80, 0}},
-                           {"val loss", &model::EpochStats::val_loss, false, {0, 140, 255}},
-                           {"val blade Dice", &model::EpochStats::val_blade_dice, true, {0, 160, 0}},
-                           {"val blade IoU", &model::EpochStats::val_blade_iou, true, {160, 0, 160}}};
+  const Series series[] = {
+      {"train loss", &model::EpochStats::train_loss, false, {200, 80, 0}},
+      {"val loss", &model::EpochStats::val_loss, false, {0, 140, 255}},
+      {"val blade Dice", &model::EpochStats::val_blade_dice, true, {0, 160, 0}},
+      {"val blade IoU", &model::EpochStats::val_blade_iou, true, {160, 0, 160}}};
   int legend_y = top + 18;
   for (const Series& s : series) {
     const double max = s.right_axis ? 1.0 : max_loss;
@@ -46,16 +49,18 @@ void WriteTrainingPlot(const std::string& path, const std::vector<model::EpochSt
       cv::circle(img, p, 3, s.colour, cv::FILLED, cv::LINE_AA);
       prev = p;
     }
-    cv::putText(img, s.name, {w - right - 170, legend_y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, s.colour, 1, cv::LINE_AA);
+    cv::putText(img, s.name, {w - right - 170, legend_y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, s.colour,
+                1, cv::LINE_AA);
     legend_y += 18;
   }
   char label[64];
   std::snprintf(label, sizeof label, "loss (max %.3g)", max_loss);
   cv::putText(img, label, {5, top - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, "Dice / IoU (0..1)", {w - right - 90, top - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
-              cv::LINE_AA);
+  cv::putText(img, "Dice / IoU (0..1)", {w - right - 90, top - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              {0, 0, 0}, 1, cv::LINE_AA);
   std::snprintf(label, sizeof label, "epoch 1 .. %d", history.back().epoch);
-  cv::putText(img, label, {w / 2 - 50, h - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, label, {w / 2 - 50, h - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
+              cv::LINE_AA);
   std::vector<uchar> png;
   cv::imencode(".png", img, png);
   WriteTextAtomically(path, std::string(png.begin(), png.end()));

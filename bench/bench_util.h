@@ -13,9 +13,13 @@
 namespace stowsim::bench {
 
 /// Repeats `b` `repetitions` times and adds a "min" statistic to the aggregates.
-inline benchmark::internal::Benchmark* WithMinAndMedian(benchmark::internal::Benchmark* b, int repetitions) {
-  return b->Repetitions(repetitions)->ReportAggregatesOnly(true)->ComputeStatistics(
-      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+inline benchmark::internal::Benchmark* WithMinAndMedian(benchmark::internal::Benchmark* b,
+                                                        int repetitions) {
+  return b->Repetitions(repetitions)
+      ->ReportAggregatesOnly(true)
+      ->ComputeStatistics("min", [](const std::vector<double>& v) {
+        return *std::min_element(v.begin(), v.end());
+      });
 }
 
 /// Calls f(run, aggregate_name) for the "min" and "median" aggregates among `runs`.
@@ -31,7 +35,8 @@ void ForMinAndMedian(const std::vector<benchmark::BenchmarkReporter::Run>& runs,
 /// Takes `--family PATH` and `--scenes N` (N >= 1) out of the command line
 /// into *family and *scenes; returns the other arguments, argv[0] first, for
 /// benchmark::Initialize.
-inline std::vector<char*> TakeFamilyAndScenes(int argc, char** argv, std::string* family, int* scenes) {
+inline std::vector<char*> TakeFamilyAndScenes(int argc, char** argv, std::string* family,
+                                              int* scenes) {
   std::vector<char*> args = {argv[0]};
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--family") == 0 && i + 1 < argc) {

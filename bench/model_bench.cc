@@ -8,10 +8,10 @@
 //   build/bench/model_bench [--threads 2] [--repeats 20] [--train-steps 3] [--no-train]
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <string>
 #include <vector>
@@ -56,7 +56,8 @@ Timing Time(int repeats, const std::function<void()>& f) {
   return {ms.front(), ms[ms.size() / 2], cpu[cpu.size() / 2]};
 }
 
-void Print(const std::string& name, double value, const std::string& unit, const std::string& conditions) {
+void Print(const std::string& name, double value, const std::string& unit,
+           const std::string& conditions) {
   std::printf("{\"name\": \"%s\", \"value\": %.4g, \"unit\": \"%s\", \"conditions\": {%s}}\n",
               name.c_str(), value, unit.c_str(), conditions.c_str());
   std::fflush(stdout);
@@ -76,7 +77,8 @@ stowsim::model::VoxelSample Scene(uint64_t seed) {
     const int x0 = rng.UniformInt(0, 24), y0 = rng.UniformInt(0, 24), z1 = rng.UniformInt(3, 12);
     for (int ix = x0; ix < x0 + 8; ++ix)
       for (int iy = y0; iy < y0 + 8; ++iy)
-        for (int iz = 1; iz < z1; ++iz) s.occupy[VoxelIndex(ix, iy, iz)] = s.object[VoxelIndex(ix, iy, iz)] = 1;
+        for (int iz = 1; iz < z1; ++iz)
+          s.occupy[VoxelIndex(ix, iy, iz)] = s.object[VoxelIndex(ix, iy, iz)] = 1;
   }
   const BladePlacement p = StraightPlacement(kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.05, 0.2),
                                              rng.Uniform(0, 3.14), rng.Uniform(0.1, 0.28));
@@ -85,10 +87,10 @@ stowsim::model::VoxelSample Scene(uint64_t seed) {
 }
 
 /// Forward ms at batch 1 (median) for one path.
-double ForwardMedian(stowsim::model::VulcanVoxel& net, ConvPath path, int repeats, const std::string& name,
-                     const std::string& cond) {
-  const stowsim::model::Batch one =
-      stowsim::model::MakeBatch({Scene(7)}, {stowsim::model::SampleAugment{stowsim::model::kBladeOnly, false}});
+double ForwardMedian(stowsim::model::VulcanVoxel& net, ConvPath path, int repeats,
+                     const std::string& name, const std::string& cond) {
+  const stowsim::model::Batch one = stowsim::model::MakeBatch(
+      {Scene(7)}, {stowsim::model::SampleAugment{stowsim::model::kBladeOnly, false}});
   torch::NoGradGuard no_grad;
   const Timing t = Time(repeats, [&] { net->forward(one.input, path); });
   Print(name + "_min", t.min, "ms", cond);
@@ -111,13 +113,16 @@ double TrainRate(ConvPath path, int steps, const std::string& name, const std::s
   const stowsim::model::Batch b = stowsim::model::MakeBatch(samples, augment);
   const Timing t = Time(steps, [&] {
     adam.zero_grad();
-    const torch::Tensor loss = stowsim::model::MaskedLoss(tnet->forward(b.input, path), b.target, b.mask);
+    const torch::Tensor loss =
+        stowsim::model::MaskedLoss(tnet->forward(b.input, path), b.target, b.mask);
     loss.backward();
     adam.step();
   });
-  Print(name + "_cpu", 32 * 1000.0 / t.cpu_median, "samples/cpu-s", cond + ", \"clock\": \"process cpu\"");
+  Print(name + "_cpu", 32 * 1000.0 / t.cpu_median, "samples/cpu-s",
+        cond + ", \"clock\": \"process cpu\"");
   Print(name, 32 * 1000.0 / t.median, "samples/s",
-        cond + ", \"batch\": 32, \"steps\": " + std::to_string(steps) + ", \"stat\": \"median step\"");
+        cond + ", \"batch\": 32, \"steps\": " + std::to_string(steps) +
+            ", \"stat\": \"median step\"");
   return 32 * 1000.0 / t.median;
 }
 
@@ -128,7 +133,8 @@ const char* PathName(ConvPath path) { return path == ConvPath::kOneDnn ? "onednn
 int main(int argc, char** argv) {
   int threads = 2, repeats = 20, train_steps = 3;
   bool skip_train = false;
-  for (int i = 1; i < argc; ++i) if (!std::strcmp(argv[i], "--no-train")) skip_train = true;
+  for (int i = 1; i < argc; ++i)
+    if (!std::strcmp(argv[i], "--no-train")) skip_train = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
@@ -150,19 +156,25 @@ int main(int argc, char** argv) {
     const std::string cond = base + ", \"heap\": \"" + heap + "\"";
     for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
       forward[kept][path == ConvPath::kOneDnn] = ForwardMedian(
-          net, path, repeats, std::string("forward_ms_batch1_") + PathName(path) + (kept ? "" : "_default_heap"), cond);
+          net, path, repeats,
+          std::string("forward_ms_batch1_") + PathName(path) + (kept ? "" : "_default_heap"), cond);
     }
     if (skip_train) continue;
     for (const ConvPath path : {ConvPath::kOneDnn, ConvPath::kReference}) {
       train[kept][path == ConvPath::kOneDnn] = TrainRate(
-          path, train_steps, std::string("train_samples_per_s_") + PathName(path) + (kept ? "" : "_default_heap"), cond);
+          path, train_steps,
+          std::string("train_samples_per_s_") + PathName(path) + (kept ? "" : "_default_heap"),
+          cond);
     }
   }
-  Print("forward_speedup_onednn_vs_reference", forward[1][0] / forward[1][1], "x", base + ", \"stat\": \"median\"");
+  Print("forward_speedup_onednn_vs_reference", forward[1][0] / forward[1][1], "x",
+        base + ", \"stat\": \"median\"");
   Print("forward_speedup_kept_vs_default_heap_onednn", forward[0][1] / forward[1][1], "x", base);
   if (!skip_train) {
-    Print("train_speedup_onednn_vs_reference", train[1][1] / train[1][0], "x", base + ", \"batch\": 32");
-    Print("train_speedup_kept_vs_default_heap_reference", train[1][0] / train[0][0], "x", base + ", \"batch\": 32");
+    Print("train_speedup_onednn_vs_reference", train[1][1] / train[1][0], "x",
+          base + ", \"batch\": 32");
+    Print("train_speedup_kept_vs_default_heap_reference", train[1][0] / train[0][0], "x",
+          base + ", \"batch\": 32");
   }
 
   // Pose extraction on a predicted-looking Ô: the plate at 0.9, a blurred halo at 0.3.
@@ -170,10 +182,13 @@ int main(int argc, char** argv) {
     const stowsim::model::VoxelSample s = Scene(11);
     std::vector<float> o(stowsim::kVoxelCount, 0.02f);
     for (int v = 0; v < stowsim::kVoxelCount; ++v) {
-      if (s.blade[v]) o[v] = 0.9f;
-      else if (v + 32 < stowsim::kVoxelCount && s.blade[v + 32]) o[v] = 0.3f;
+      if (s.blade[v])
+        o[v] = 0.9f;
+      else if (v + 32 < stowsim::kVoxelCount && s.blade[v + 32])
+        o[v] = 0.3f;
     }
-    const Timing t = Time(repeats * 5, [&] { stowsim::model::ExtractPoses(o, stowsim::BladeSpec{}); });
+    const Timing t =
+        Time(repeats * 5, [&] { stowsim::model::ExtractPoses(o, stowsim::BladeSpec{}); });
     Print("extraction_ms_min", t.min, "ms", base + ", \"k\": 5, \"candidates\": 100");
     Print("extraction_ms_median", t.median, "ms", base + ", \"k\": 5, \"candidates\": 100");
     Print("extraction_ms_cpu_median", t.cpu_median, "ms", base + ", \"clock\": \"process cpu\"");

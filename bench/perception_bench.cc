@@ -4,8 +4,8 @@
 // (cv::setNumThreads(1)), over default scenes with the depth-noise model; and
 // the reconstruction quality by family (the metrics of
 // tests/perception/reconstruct_test.cc): IoU of O_occupy over the whole grid
-// and inside the pod interior box only, and of O_object over the whole grid, noise-free and noisy, against the simulator's
-// true meshes. One JSON object per result (DESIGN.md §8); timings are the
+// and inside the pod interior box only, and of O_object over the whole grid, noise-free and noisy,
+// against the simulator's true meshes. One JSON object per result (DESIGN.md §8); timings are the
 // minimum over repetitions per scene, reported as min and median over scenes.
 //
 //   build/bench/perception_bench [--scenes 10] [--repetitions 3] [--seeds 5] [--no-iou]
@@ -168,9 +168,9 @@ int main(int argc, char** argv) {
         const OccupancyGrid ours = p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false);
         channel[noisy] += p::OccupancyIoU(ours, truth, all) / seeds;
         occupy[noisy] += p::OccupancyIoU(ours, truth, interior) / seeds;
-        object[noisy] +=
-            p::OccupancyIoU(p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true), truth_objects, all) /
-            seeds;
+        object[noisy] += p::OccupancyIoU(p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true),
+                                         truth_objects, all) /
+                         seeds;
       }
     }
     for (const int noisy : {0, 1}) {

@@ -1,13 +1,14 @@
 // Physics replay cost: milliseconds per replay of a production trajectory on
 // one core, by strategy, over default-family scenes (settled once, outside the
 // timing). Each replay is timed `--repeats` times; min and median over all
-// (scene, repeat) pairs are reported, as thread CPU time, one JSON object per result (DESIGN.md §8).
+// (scene, repeat) pairs are reported, as thread CPU time, one JSON object per result (DESIGN.md
+// §8).
 //   build/bench/replay_bench [--family scenes/default.yaml] [--scenes 12] [--repeats 3]
 #include <algorithm>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <string>
 #include <vector>

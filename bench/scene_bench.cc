@@ -87,8 +87,8 @@ int main(int argc, char** argv) {
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   // Each repetition of the scene benchmark settles one fresh seed.
-  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("settle_default_scene", BM_GenerateScene),
-                                   g_scenes)
+  stowsim::bench::WithMinAndMedian(
+      benchmark::RegisterBenchmark("settle_default_scene", BM_GenerateScene), g_scenes)
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
   for (auto* fn : {&BM_RenderView, &BM_RenderViewWithNoise}) {

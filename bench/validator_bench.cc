@@ -255,14 +255,14 @@ class JsonLinesReporter : public benchmark::BenchmarkReporter {
   }
 };
 
-
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<char*> args = stowsim::bench::TakeFamilyAndScenes(argc, argv, &g_family, &g_scenes);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
-  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("cost_field_build", BM_BuildCostField), 10)
+  stowsim::bench::WithMinAndMedian(
+      benchmark::RegisterBenchmark("cost_field_build", BM_BuildCostField), 10)
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
   stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("sdf_all", BM_SdfAll), 5)
@@ -271,7 +271,8 @@ int main(int argc, char** argv) {
       ->Arg(1)
       ->Iterations(3)
       ->Unit(benchmark::kMillisecond);
-  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("evaluate_cost", BM_EvaluateCost), 5)
+  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("evaluate_cost", BM_EvaluateCost),
+                                   5)
       ->ArgName("strategy")
       ->Arg(static_cast<int>(validator::Strategy::kDirect))
       ->Arg(static_cast<int>(validator::Strategy::kWall))
@@ -281,7 +282,8 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark("reference_bullet_gjk_point_sdf", BM_BulletGjkPointSdf), 5)
       ->Iterations(2)
       ->Unit(benchmark::kMillisecond);
-  stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark("cost_field_item_sdf", BM_CostFieldItemSdf), 5)
+  stowsim::bench::WithMinAndMedian(
+      benchmark::RegisterBenchmark("cost_field_item_sdf", BM_CostFieldItemSdf), 5)
       ->Iterations(5)
       ->Unit(benchmark::kMillisecond);
   JsonLinesReporter reporter;

@@ -64,7 +64,8 @@ std::vector<Eigen::Vector3d> BladeSamples(const BladeSpec& spec, const BladePlac
 
 TriangleMesh PlateMesh(const BladeSpec& spec, const BladePlacement& placement) {
   const Eigen::Vector3d lo(0, -spec.thickness / 2, -spec.height / 2);
-  const Eigen::Vector3d hi(std::max(placement.extension, 1e-4), spec.thickness / 2, spec.height / 2);
+  const Eigen::Vector3d hi(std::max(placement.extension, 1e-4), spec.thickness / 2,
+                           spec.height / 2);
   return BoxMesh(lo, hi).Transformed(placement.X_BP);
 }
 

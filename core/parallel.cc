@@ -20,8 +20,7 @@ int ParallelWorkers(size_t n, int threads) {
   return static_cast<int>(std::max<size_t>(1, std::min<size_t>(threads, n)));
 }
 
-void ParallelFor(size_t n, int threads,
-                 const std::function<void(size_t index, int worker)>& body) {
+void ParallelFor(size_t n, int threads, const std::function<void(size_t index, int worker)>& body) {
   const int workers = ParallelWorkers(n, threads);
   std::atomic<size_t> next{0};
   std::atomic<bool> stop{false};

@@ -15,7 +15,14 @@ constexpr int kVoxels = 32;
 constexpr int kVoxelCount = kVoxels * kVoxels * kVoxels;
 constexpr double kVoxelSize = 0.30 / kVoxels;
 constexpr int kTensorChannels = 6;
-enum VoxelChannel { kOccupy = 0, kObject = 1, kBlade = 2, kMaskOccupy = 3, kMaskObject = 4, kMaskBlade = 5 };
+enum VoxelChannel {
+  kOccupy = 0,
+  kObject = 1,
+  kBlade = 2,
+  kMaskOccupy = 3,
+  kMaskObject = 4,
+  kMaskBlade = 5
+};
 
 /// The grid's lower corner in B.
 inline Eigen::Vector3d VoxelGridOrigin() { return Eigen::Vector3d(0.0, -0.15, 0.0); }
@@ -31,7 +38,9 @@ inline Eigen::Vector3d VoxelCenter(int ix, int iy, int iz) {
 inline Eigen::Vector3d VoxelLower(int ix, int iy, int iz) {
   return VoxelGridOrigin() + kVoxelSize * Eigen::Vector3d(ix, iy, iz);
 }
-inline Eigen::Vector3d VoxelUpper(int ix, int iy, int iz) { return VoxelLower(ix + 1, iy + 1, iz + 1); }
+inline Eigen::Vector3d VoxelUpper(int ix, int iy, int iz) {
+  return VoxelLower(ix + 1, iy + 1, iz + 1);
+}
 
 /// Mirror in y (the paper's horizontal-flip augmentation): voxel iy <-> 31 - iy.
 inline int MirrorY(int iy) { return kVoxels - 1 - iy; }

@@ -52,7 +52,7 @@ struct EpisodePerception {
   std::vector<int> object_ids;                    ///< mask id of each object
   std::vector<uint8_t> occupy;                    ///< O_occupy: walls and objects
   std::vector<uint8_t> object;                    ///< O_object: objects only
-  std::vector<uint8_t> blade;                     ///< O_blade of the executed critical pose (the target)
+  std::vector<uint8_t> blade;  ///< O_blade of the executed critical pose (the target)
 };
 
 struct Episode {

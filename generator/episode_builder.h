@@ -19,7 +19,8 @@ struct EpisodeRecipe {
   PolicyOptions policy;
   AffordanceOptions affordances;
   bool perceive = true;  ///< also reconstruct from the observation and voxelize (perception/)
-  bool replay = true;    ///< also replay the production trajectory in physics (validator/replay.h; stored in the shard's replay/ group)
+  bool replay = true;    ///< also replay the production trajectory in physics (validator/replay.h;
+                         ///< stored in the shard's replay/ group)
   validator::ReplayConfig replay_config;
 };
 

@@ -28,7 +28,8 @@ struct GenerateOptions {
   int threads = 1;
   bool progress = true;  ///< progress bar on stderr
   bool perceive = true;  ///< store perception (reconstruction + voxels) with every episode
-  bool replay = true;    ///< replay every production trajectory in physics (stored as the replay/ group)
+  bool replay =
+      true;  ///< replay every production trajectory in physics (stored as the replay/ group)
   std::string replay_config_path;  ///< empty: config/replay.yaml of the stowsim tree
 
   /// Throws InputError "<option>: <field> = <value>, <rule>" for options that

@@ -20,14 +20,16 @@ EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade) {
   p.walls = recon.walls;
   p.objects = recon.objects;
   p.object_ids = recon.object_ids;
-  p.occupy = perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/false);
-  p.object = perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/true);
+  p.occupy =
+      perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/false);
+  p.object =
+      perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/true);
   p.blade = perception::VoxelizeBlade(blade, episode.critical().placement);
   return p;
 }
 
 validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,
-                                                   const sim::PodGeometry& pod) {
+                                                   const PodGeometry& pod) {
   validator::CostGeometry g;
   g.walls = perception.walls;
   g.lip = pod.LipMesh();
@@ -41,9 +43,12 @@ validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perc
 cv::Mat VoxelChannelsImage(const EpisodePerception& perception) {
   constexpr int kScale = 4, kGap = 3, kSlices = 8;
   const int tile = kVoxels * kScale;
-  cv::Mat out(3 * tile + 2 * kGap, kSlices * tile + (kSlices - 1) * kGap, CV_8UC3, cv::Scalar(90, 90, 90));
-  const std::vector<uint8_t>* channels[3] = {&perception.occupy, &perception.object, &perception.blade};
-  const cv::Scalar colors[3] = {cv::Scalar(200, 200, 200), cv::Scalar(60, 160, 240), cv::Scalar(60, 220, 60)};
+  cv::Mat out(3 * tile + 2 * kGap, kSlices * tile + (kSlices - 1) * kGap, CV_8UC3,
+              cv::Scalar(90, 90, 90));
+  const std::vector<uint8_t>* channels[3] = {&perception.occupy, &perception.object,
+                                             &perception.blade};
+  const cv::Scalar colors[3] = {cv::Scalar(200, 200, 200), cv::Scalar(60, 160, 240),
+                                cv::Scalar(60, 220, 60)};
   for (int c = 0; c < 3; ++c) {
     for (int k = 0; k < kSlices; ++k) {
       // Horizontal slice iz, seen from above: rows = x (the back wall at the top),
@@ -52,7 +57,8 @@ cv::Mat VoxelChannelsImage(const EpisodePerception& perception) {
       cv::Mat small(kVoxels, kVoxels, CV_8UC1, cv::Scalar(0));
       for (int ix = 0; ix < kVoxels; ++ix) {
         for (int iy = 0; iy < kVoxels; ++iy) {
-          if ((*channels[c])[VoxelIndex(ix, iy, iz)]) small.at<uint8_t>(kVoxels - 1 - ix, kVoxels - 1 - iy) = 255;
+          if ((*channels[c])[VoxelIndex(ix, iy, iz)])
+            small.at<uint8_t>(kVoxels - 1 - ix, kVoxels - 1 - iy) = 255;
         }
       }
       cv::Mat big;

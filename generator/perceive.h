@@ -18,7 +18,7 @@ EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade);
 
 /// The metric's geometry from the reconstruction (the paper's protocol).
 validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,
-                                                   const sim::PodGeometry& pod);
+                                                   const PodGeometry& pod);
 
 /// A picture of the voxel channels for people: rows O_occupy, O_object,
 /// O_blade; columns 8 horizontal slices (z index 2, 6, ..., 30) seen from

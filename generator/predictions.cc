@@ -34,13 +34,15 @@ void CheckList(const std::string& file, uint64_t episode, const std::string& lis
     const std::array<double, 7> pose = PoseToArray(p.placement.X_BP);
     for (int j = 0; j < 7; ++j) {
       if (!std::isfinite(pose[j]))
-        ThrowInputError(file, at + ".pose[" + std::to_string(j) + "]", Number(pose[j]), "must be finite");
+        ThrowInputError(file, at + ".pose[" + std::to_string(j) + "]", Number(pose[j]),
+                        "must be finite");
     }
     if (!std::isfinite(p.placement.extension))
       ThrowInputError(file, at + ".extension", Number(p.placement.extension), "must be finite");
     if (p.placement.extension < 0)
       ThrowInputError(file, at + ".extension", Number(p.placement.extension), "must be >= 0 (m)");
-    if (!std::isfinite(p.score)) ThrowInputError(file, at + ".score", Number(p.score), "must be finite");
+    if (!std::isfinite(p.score))
+      ThrowInputError(file, at + ".score", Number(p.score), "must be finite");
   }
 }
 
@@ -49,7 +51,8 @@ void CheckList(const std::string& file, uint64_t episode, const std::string& lis
 /// an Isometry3d).
 void Validate(const std::string& file, const PredictionFile& f) {
   if (f.k < 1) ThrowInputError(file, "k", std::to_string(f.k), "must be >= 1");
-  if (f.candidates < 0) ThrowInputError(file, "candidates", std::to_string(f.candidates), "must be >= 0");
+  if (f.candidates < 0)
+    ThrowInputError(file, "candidates", std::to_string(f.candidates), "must be >= 0");
   for (size_t i = 0; i < f.episodes.size(); ++i) {
     const EpisodePrediction& e = f.episodes[i];
     if (i > 0 && e.episode == f.episodes[i - 1].episode) {
@@ -101,7 +104,8 @@ Columns Pack(const PredictionFile& f, bool top, int width) {
   return c;
 }
 
-void WriteColumns(const Node& root, const std::string& prefix, const Columns& c, size_t n, int width) {
+void WriteColumns(const Node& root, const std::string& prefix, const Columns& c, size_t n,
+                  int width) {
   const hsize_t e = n, w = static_cast<hsize_t>(width);
   root.WriteArray(prefix + "_count", {e}, c.count.data());
   root.WriteArray(prefix + "_pose", {e, w, 7}, c.pose.data());
@@ -118,10 +122,9 @@ void ExpectDims(const std::string& file, const std::string& name, const std::vec
   }
 }
 
-void ReadList(const std::string& file, const Node& root,
-                                         const std::string& prefix, size_t n, int width,
-                                         const std::vector<uint64_t>& episodes,
-                                         std::vector<std::vector<PredictedPlacement>>* out) {
+void ReadList(const std::string& file, const Node& root, const std::string& prefix, size_t n,
+              int width, const std::vector<uint64_t>& episodes,
+              std::vector<std::vector<PredictedPlacement>>* out) {
   std::vector<hsize_t> dims;
   const auto count = root.ReadArray<int32_t>(prefix + "_count", &dims);
   ExpectDims(file, prefix + "_count", dims, {n}, "must hold one count per episode");
@@ -149,7 +152,8 @@ void ReadList(const std::string& file, const Node& root,
       for (int j = 0; j < 7; ++j) {
         a[j] = pose[(e * width + i) * 7 + j];
         if (!std::isfinite(a[j]))
-          ThrowInputError(file, at + ".pose[" + std::to_string(j) + "]", Number(a[j]), "must be finite");
+          ThrowInputError(file, at + ".pose[" + std::to_string(j) + "]", Number(a[j]),
+                          "must be finite");
       }
       const double norm = std::sqrt(a[3] * a[3] + a[4] * a[4] + a[5] * a[5] + a[6] * a[6]);
       if (std::abs(norm - 1) > 1e-3) {
@@ -207,14 +211,17 @@ PredictionFile ReadPredictions(const std::string& path) {
   try {
     const Node root = Node::OpenFile(path);
     if (!root.HasAttribute("format") || root.StringAttribute("format") != kFormat) {
-      ThrowInputError(path, "format",
-                      root.HasAttribute("format") ? "\"" + root.StringAttribute("format") + "\"" : "(missing)",
-                      "not a prediction file: the root attribute must be \"" + std::string(kFormat) + "\"");
+      ThrowInputError(
+          path, "format",
+          root.HasAttribute("format") ? "\"" + root.StringAttribute("format") + "\"" : "(missing)",
+          "not a prediction file: the root attribute must be \"" + std::string(kFormat) + "\"");
     }
-    const int64_t version =
-        root.HasAttribute("stowsim_schema_version") ? root.Attribute<int64_t>("stowsim_schema_version") : -1;
+    const int64_t version = root.HasAttribute("stowsim_schema_version")
+                                ? root.Attribute<int64_t>("stowsim_schema_version")
+                                : -1;
     if (version != kPredictionSchemaVersion) {
-      ThrowInputError(path, "stowsim_schema_version", version < 0 ? "(missing)" : std::to_string(version),
+      ThrowInputError(path, "stowsim_schema_version",
+                      version < 0 ? "(missing)" : std::to_string(version),
                       "this stowsim reads prediction schema version " +
                           std::to_string(kPredictionSchemaVersion));
     }
@@ -224,7 +231,8 @@ PredictionFile ReadPredictions(const std::string& path) {
     f.k = static_cast<int>(root.Attribute<int32_t>("k"));
     f.candidates = static_cast<int>(root.Attribute<int32_t>("candidates"));
     if (f.k < 1) ThrowInputError(path, "k", std::to_string(f.k), "must be >= 1");
-    if (f.candidates < 0) ThrowInputError(path, "candidates", std::to_string(f.candidates), "must be >= 0");
+    if (f.candidates < 0)
+      ThrowInputError(path, "candidates", std::to_string(f.candidates), "must be >= 0");
     std::vector<hsize_t> dims;
     const std::vector<uint64_t> episodes = root.ReadArray<uint64_t>("episode", &dims);
     if (dims.size() != 1) ExpectDims(path, "episode", dims, {episodes.size()}, "must be 1-D");

@@ -32,9 +32,12 @@ BladePlacement At(double y, double z, double roll, double extension, double root
 std::string ValidatePolicyOptions(const PolicyOptions& o) {
   // Every comparison is written so that NaN fails it.
   const std::pair<const char*, double> non_negative[] = {
-      {"direct_threshold_cm", o.direct_threshold_cm}, {"corner_threshold_cm", o.corner_threshold_cm},
-      {"noise_lateral", o.noise_lateral},       {"noise_height", o.noise_height},
-      {"noise_roll_deg", o.noise_roll_deg},     {"noise_extension", o.noise_extension}};
+      {"direct_threshold_cm", o.direct_threshold_cm},
+      {"corner_threshold_cm", o.corner_threshold_cm},
+      {"noise_lateral", o.noise_lateral},
+      {"noise_height", o.noise_height},
+      {"noise_roll_deg", o.noise_roll_deg},
+      {"noise_extension", o.noise_extension}};
   for (const auto& [name, value] : non_negative) {
     if (!(value >= 0) || !std::isfinite(value)) {
       std::ostringstream out;
@@ -60,7 +63,7 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   if (const std::string error = ValidatePolicyOptions(o); !error.empty()) {
     throw std::invalid_argument("PolicyOptions: " + error);
   }
-  const sim::PodGeometry& pod = scene.pod;
+  const PodGeometry& pod = scene.pod;
   const double w2 = pod.width / 2;
   const double target_extension =
       std::clamp(field.mean_item_x() + o.reach_beyond_items - kRootX, 0.05, blade.max_extension);

@@ -25,12 +25,12 @@ namespace stowsim::generator {
 /// 51 % Direct, 30 % Corner, 19 % Wall (the paper's test set: 51/29/20), mean
 /// executed C_total 0.46, 87 % valid.
 struct PolicyOptions {
-  double direct_threshold_cm = 0.3;     ///< cm: a lateral position counts as free below this
-  double direct_gap = 0.05;          ///< m: Direct needs a free run at least this wide
-  double corner_threshold_cm = 0.15;    ///< cm
-  double reach_beyond_items = 0.03;  ///< m past the mean item depth
-  double noise_lateral = 0.007;      ///< m (standard deviation)
-  double noise_height = 0.007;       ///< m
+  double direct_threshold_cm = 0.3;   ///< cm: a lateral position counts as free below this
+  double direct_gap = 0.05;           ///< m: Direct needs a free run at least this wide
+  double corner_threshold_cm = 0.15;  ///< cm
+  double reach_beyond_items = 0.03;   ///< m past the mean item depth
+  double noise_lateral = 0.007;       ///< m (standard deviation)
+  double noise_height = 0.007;        ///< m
   double noise_roll_deg = 3.5;
   double noise_extension = 0.012;  ///< m
 };

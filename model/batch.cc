@@ -15,7 +15,8 @@ SampleAugment DrawAugment(Rng* rng) {
   return a;
 }
 
-Batch MakeBatch(const std::vector<VoxelSample>& samples, const std::vector<SampleAugment>& augment) {
+Batch MakeBatch(const std::vector<VoxelSample>& samples,
+                const std::vector<SampleAugment>& augment) {
   const int64_t n = static_cast<int64_t>(samples.size());
   Batch b;
   b.input = torch::zeros({n, kTensorChannels, kVoxels, kVoxels, kVoxels});
@@ -30,8 +31,8 @@ Batch MakeBatch(const std::vector<VoxelSample>& samples, const std::vector<Sampl
     const std::vector<uint8_t>* channels[3] = {&s.occupy, &s.object, &s.blade};
     for (int c = 0; c < 3; ++c) {
       if (channels[c]->size() != static_cast<size_t>(kVoxelCount)) {
-        throw std::invalid_argument("MakeBatch: episode " + std::to_string(s.episode) + " channel " +
-                                    std::to_string(c) + " holds " +
+        throw std::invalid_argument("MakeBatch: episode " + std::to_string(s.episode) +
+                                    " channel " + std::to_string(c) + " holds " +
                                     std::to_string(channels[c]->size()) + " bytes, must hold 32^3");
       }
       const bool masked = (a.pattern >> c) & 1;

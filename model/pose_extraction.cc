@@ -23,8 +23,8 @@ struct Section {
 Section SectionOf(const BladeSpec& spec, const BladePlacement& p) {
   const Eigen::Matrix3d R = p.X_BP.linear();
   const Eigen::Vector3d t = p.X_BP.translation();
-  return {t.y(),   t.z(),   R(1, 1), R(2, 1), R(1, 2), R(2, 2), 0.5 * spec.thickness,
-          0.5 * spec.height};
+  return {
+      t.y(), t.z(), R(1, 1), R(2, 1), R(1, 2), R(2, 2), 0.5 * spec.thickness, 0.5 * spec.height};
 }
 
 /// Calls f(iy, iz) for every grid cell whose y-z square meets the section
@@ -36,9 +36,11 @@ void ForSectionCells(const Section& s, F f) {
   const double rz = std::abs(s.uz) * s.half_t + std::abs(s.wz) * s.half_h;
   const Eigen::Vector3d o = VoxelGridOrigin();
   const int y_lo = std::max(0, static_cast<int>(std::floor((s.cy - ry - o.y()) / kVoxelSize)));
-  const int y_hi = std::min(kVoxels - 1, static_cast<int>(std::floor((s.cy + ry - o.y()) / kVoxelSize)));
+  const int y_hi =
+      std::min(kVoxels - 1, static_cast<int>(std::floor((s.cy + ry - o.y()) / kVoxelSize)));
   const int z_lo = std::max(0, static_cast<int>(std::floor((s.cz - rz - o.z()) / kVoxelSize)));
-  const int z_hi = std::min(kVoxels - 1, static_cast<int>(std::floor((s.cz + rz - o.z()) / kVoxelSize)));
+  const int z_hi =
+      std::min(kVoxels - 1, static_cast<int>(std::floor((s.cz + rz - o.z()) / kVoxelSize)));
   constexpr double kEps = 1e-12;
   for (int iy = y_lo; iy <= y_hi; ++iy) {
     const double dy = o.y() + (iy + 0.5) * kVoxelSize - s.cy;
@@ -46,9 +48,11 @@ void ForSectionCells(const Section& s, F f) {
     for (int iz = z_lo; iz <= z_hi; ++iz) {
       const double dz = o.z() + (iz + 0.5) * kVoxelSize - s.cz;
       if (std::abs(dz) > hs + rz + kEps) continue;
-      if (std::abs(dy * s.uy + dz * s.uz) > s.half_t + hs * (std::abs(s.uy) + std::abs(s.uz)) + kEps)
+      if (std::abs(dy * s.uy + dz * s.uz) >
+          s.half_t + hs * (std::abs(s.uy) + std::abs(s.uz)) + kEps)
         continue;
-      if (std::abs(dy * s.wy + dz * s.wz) > s.half_h + hs * (std::abs(s.wy) + std::abs(s.wz)) + kEps)
+      if (std::abs(dy * s.wy + dz * s.wz) >
+          s.half_h + hs * (std::abs(s.wy) + std::abs(s.wz)) + kEps)
         continue;
       f(iy, iz);
     }
@@ -100,7 +104,8 @@ double Score(const BladeSpec& spec, const BladePlacement& p, const ColumnSums& s
 /// cross-section of the component's occupied layers (see the header).
 int DeepestFullLayer(const std::array<int, kVoxels>& layer) {
   std::vector<int> occupied;
-  for (int n : layer) if (n > 0) occupied.push_back(n);
+  for (int n : layer)
+    if (n > 0) occupied.push_back(n);
   std::nth_element(occupied.begin(), occupied.begin() + occupied.size() / 2, occupied.end());
   const double need = kTipLayerFraction * occupied[occupied.size() / 2];
   for (int ix = kVoxels - 1; ix >= 0; --ix) {
@@ -165,13 +170,14 @@ std::vector<int> StraightPlateFootprint(const BladeSpec& spec, const BladePlacem
 ExtractedPoses ExtractPoses(const std::vector<float>& occupancy, const BladeSpec& spec,
                             const ExtractionOptions& options) {
   if (occupancy.size() != static_cast<size_t>(kVoxelCount)) {
-    throw std::invalid_argument("ExtractPoses: occupancy holds " + std::to_string(occupancy.size()) +
-                                " values, must hold 32^3");
+    throw std::invalid_argument("ExtractPoses: occupancy holds " +
+                                std::to_string(occupancy.size()) + " values, must hold 32^3");
   }
   if (options.rolls < 2 || options.rolls % 2 != 0 || options.k < 0 || options.candidates < 0 ||
       !(options.threshold > 0 && options.threshold <= 1)) {
-    throw std::invalid_argument("ExtractPoses: need an even rolls >= 2, k >= 0, candidates >= 0, "
-                                "threshold in (0, 1]");
+    throw std::invalid_argument(
+        "ExtractPoses: need an even rolls >= 2, k >= 0, candidates >= 0, "
+        "threshold in (0, 1]");
   }
   ExtractedPoses out;
   double threshold = options.threshold;

@@ -55,7 +55,8 @@ std::vector<PlannedSample> PlanEpoch(const SampleSource& source, const std::vect
   for (auto& [block, members] : blocks) order.push_back(std::move(members));
   auto shuffle = [&](auto* v) {
     for (size_t i = v->size(); i > 1; --i) {
-      std::swap((*v)[i - 1], (*v)[static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(i) - 1))]);
+      std::swap((*v)[i - 1],
+                (*v)[static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(i) - 1))]);
     }
   };
   shuffle(&order);
@@ -121,7 +122,8 @@ bool IsValidationEpisode(uint64_t episode, double fraction) {
 EpisodeSplit SplitEpisodes(const SampleSource& source, double val_fraction) {
   EpisodeSplit split;
   for (size_t i = 0; i < source.size(); ++i) {
-    (IsValidationEpisode(source.episode(i), val_fraction) ? split.validation : split.train).push_back(i);
+    (IsValidationEpisode(source.episode(i), val_fraction) ? split.validation : split.train)
+        .push_back(i);
   }
   return split;
 }
@@ -214,9 +216,10 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
         const double secs = std::chrono::duration<double>(Clock::now() - start).count();
         p.samples_per_s = done / std::max(secs, 1e-9);
         const double run_rate =
-            run_samples / std::max(std::chrono::duration<double>(Clock::now() - run_start).count(), 1e-9);
-        const double left = (train.size() - done) +
-                            static_cast<double>(options.epochs - epoch) * (train.size() + val.size());
+            run_samples /
+            std::max(std::chrono::duration<double>(Clock::now() - run_start).count(), 1e-9);
+        const double left = (train.size() - done) + static_cast<double>(options.epochs - epoch) *
+                                                        (train.size() + val.size());
         p.eta_s = left / std::max(run_rate, 1e-9);
         callbacks.progress(p);
       }
@@ -227,7 +230,8 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     stats.samples_per_s =
         done / std::max(std::chrono::duration<double>(Clock::now() - start).count(), 1e-9);
     net->eval();
-    const ValResult v = Evaluate(net, source, val, static_cast<size_t>(options.batch), device, options.path);
+    const ValResult v =
+        Evaluate(net, source, val, static_cast<size_t>(options.batch), device, options.path);
     stats.val_loss = v.loss;
     stats.val_blade_dice = v.dice;
     stats.val_blade_iou = v.iou;

@@ -28,16 +28,16 @@ struct TrainOptions {
   int epochs = 10;      ///< total epochs (a resumed run continues up to this)
   int batch = 32;
   double lr = 1e-4;
-  int threads = 0;  ///< torch::set_num_threads; 0 = leave libtorch's default
+  int threads = 0;             ///< torch::set_num_threads; 0 = leave libtorch's default
   std::string device = "cpu";  ///< "cpu" or "cuda"
   uint64_t seed = 0;
-  double val_fraction = 0.1;  ///< of episodes, chosen by IsValidationEpisode
-  bool resume = true;         ///< continue from out_dir/checkpoint.vvckpt when it exists
+  double val_fraction = 0.1;             ///< of episodes, chosen by IsValidationEpisode
+  bool resume = true;                    ///< continue from out_dir/checkpoint.vvckpt when it exists
   ConvPath path = ConvPath::kReference;  // faster at batch 32 (vulcan_voxel.h)
 };
 
 struct TrainProgress {
-  int epoch = 0, epochs = 0;  ///< epoch is 1-based
+  int epoch = 0, epochs = 0;   ///< epoch is 1-based
   size_t done = 0, total = 0;  ///< training samples of this epoch
   double loss = 0;             ///< running mean of this epoch's batch losses
   double samples_per_s = 0;

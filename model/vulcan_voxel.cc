@@ -26,7 +26,8 @@ torch::Tensor Up2(const torch::Tensor& x, const torch::Tensor& w, const torch::T
   if (path == ConvPath::kReference || x.is_cuda()) return at::conv_transpose3d(x, w, b, {2, 2, 2});
   const int64_t n = x.size(0), ci = x.size(1), d = x.size(2), h = x.size(3), wd = x.size(4);
   const int64_t co = w.size(1);
-  torch::Tensor y = at::matmul(x.reshape({n, ci, d * h * wd}).transpose(1, 2), w.reshape({ci, co * 8}));
+  torch::Tensor y =
+      at::matmul(x.reshape({n, ci, d * h * wd}).transpose(1, 2), w.reshape({ci, co * 8}));
   y = y.view({n, d, h, wd, co, 2, 2, 2}).permute({0, 4, 1, 5, 2, 6, 3, 7});
   return y.reshape({n, co, 2 * d, 2 * h, 2 * wd}) + b.view({1, co, 1, 1, 1});
 }
@@ -64,8 +65,10 @@ VulcanVoxelImpl::VulcanVoxelImpl(uint64_t seed) {
     return c;
   };
   for (int i = 0; i < 4; ++i) enc_[i] = conv("enc" + std::to_string(i), kEnc[i + 1], kEnc[i], 3);
-  for (int i = 0; i < 4; ++i) up_[i] = up("up" + std::to_string(i), kEnc[4 - i], kEnc[3 - i] == 6 ? 16 : kEnc[3 - i]);
-  for (int i = 0; i < 3; ++i) dec_[i] = conv("dec" + std::to_string(i), kEnc[3 - i], kEnc[3 - i], 3);
+  for (int i = 0; i < 4; ++i)
+    up_[i] = up("up" + std::to_string(i), kEnc[4 - i], kEnc[3 - i] == 6 ? 16 : kEnc[3 - i]);
+  for (int i = 0; i < 3; ++i)
+    dec_[i] = conv("dec" + std::to_string(i), kEnc[3 - i], kEnc[3 - i], 3);
   head1_ = conv("head1", 16, 16 + 6, 1);
   head2_ = conv("head2", 3, 16, 1);
 }

@@ -59,10 +59,10 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
     cmake --build build-asan -j $JOBS --target stowsim_tests"
   # Left out of the run by default (STOWSIM_SANITIZER_EXCLUDE, a ctest -E
   # regex; "" runs all) to keep the job inside CI's budget: the three heaviest
-  # suites under ASan, in CPU seconds: evaluate_test 394, affordances_test 169
+  # suites under ASan, in CPU seconds: eval_evaluate_test 394, affordances_test 169
   # and production_policy_test 103 (generate_test and dataset_test run the same
   # affordance and policy code; the rest of the run takes about 460 in all).
-  EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-^generator_(evaluate|affordances|production_policy)_test\$}
+  EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-^(eval_evaluate|generator_affordances|generator_production_policy)_test\$}
   EXCLUDE_ARGS=()
   [ -n "$EXCLUDE" ] && EXCLUDE_ARGS=(-E "$EXCLUDE")
   step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \

@@ -29,9 +29,11 @@ std::array<StaticBox, 6> PodFrameBoxes(const PodGeometry& pod) {
       {{-pod.lip_thickness, -w2, 0}, {0, w2, pod.lip_height}, 0.6},
       {{0, w2 + stop, 0}, {pod.depth + stop, w2 + stop + t, pod.height + stop}, 0.5},
       {{0, -w2 - stop - t, 0}, {pod.depth + stop, -w2 - stop, pod.height + stop}, 0.5},
-      {{pod.depth + stop, -w2 - stop, 0}, {pod.depth + stop + t, w2 + stop, pod.height + stop},
+      {{pod.depth + stop, -w2 - stop, 0},
+       {pod.depth + stop + t, w2 + stop, pod.height + stop},
        0.5},
-      {{0, -w2 - stop, pod.height + stop}, {pod.depth + stop, w2 + stop, pod.height + stop + t},
+      {{0, -w2 - stop, pod.height + stop},
+       {pod.depth + stop, w2 + stop, pod.height + stop + t},
        0.5},
   }};
 }

@@ -20,8 +20,8 @@
 #include <BulletCollision/CollisionShapes/btCollisionShape.h>
 #include <BulletCollision/CollisionShapes/btTriangleMesh.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
-#include <Eigen/Geometry>
 #include <LinearMath/btTransform.h>
+#include <Eigen/Geometry>
 
 #include "core/geometry.h"
 #include "sim/pod.h"
@@ -56,7 +56,7 @@ std::array<StaticBox, 6> PodFrameBoxes(const PodGeometry& pod);
 /// A Bullet body with the objects it refers to. Destroy `body` (after removing
 /// it from its world) before `shape`, and `shape` before `mesh`.
 struct BulletBody {
-  std::unique_ptr<btTriangleMesh> mesh;      ///< the triangles (walls only; else null)
+  std::unique_ptr<btTriangleMesh> mesh;  ///< the triangles (walls only; else null)
   std::unique_ptr<btCollisionShape> shape;
   std::unique_ptr<btRigidBody> body;
 };

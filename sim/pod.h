@@ -14,15 +14,6 @@
 
 namespace stowsim::sim {
 
-using stowsim::kFirstItemId;
-using stowsim::kMaskBackground;
-using stowsim::kMaskLip;
-using stowsim::kNumWallFaces;
-using stowsim::PodGeometry;
-using stowsim::WallFace;
-using stowsim::WallFaceName;
-using stowsim::WallMaskId;
-
 /// What assets/pod.urdf says about the pod.
 struct PodDescription {
   double nominal_width = 0.26;

@@ -63,39 +63,60 @@ int main(int argc, char** argv) {
           const bool visible_free = d > 0 && d > p.z() + 0.005;
           if (t && !o) {
             ++fn;
-            if (truth_walls[i]) ++fn_wall;
-            else if (visible_free) ++fn_vis;
+            if (truth_walls[i])
+              ++fn_wall;
+            else if (visible_free)
+              ++fn_vis;
             else {
               // which item is the truth voxel in? approximate: mask id at pixel
               bool found = false;
-              for (size_t k = 0; k < rec.object_ids.size(); ++k) if (rec.object_ids[k] == id) found = true;
-              if (id >= kFirstItemId && !found) ++fn_unrec;
-              else if (id >= kFirstItemId) ++fn_self; else ++fn_other;
+              for (size_t k = 0; k < rec.object_ids.size(); ++k)
+                if (rec.object_ids[k] == id) found = true;
+              if (id >= kFirstItemId && !found)
+                ++fn_unrec;
+              else if (id >= kFirstItemId)
+                ++fn_self;
+              else
+                ++fn_other;
             }
           }
           if (!t && o) {
             ++fp;
-            if (ours_walls[i]) ++fp_wall;
-            else if (visible_free) ++fp_front;
-            else ++fp_hidden;
+            if (ours_walls[i])
+              ++fp_wall;
+            else if (visible_free)
+              ++fp_front;
+            else
+              ++fp_hidden;
           }
         }
-    whole += perception::OccupancyIoU(ours, truth, perception::OccupancyGrid(kVoxelCount, 1)) / seeds;
+    whole +=
+        perception::OccupancyIoU(ours, truth, perception::OccupancyGrid(kVoxelCount, 1)) / seeds;
     const double iou = double(tp) / (tp + fp + fn);
     mean += iou / seeds;
     // Misses per true item: its voxels not in ours, and its visible pixel count.
     for (size_t k = 0; k < scene.items.size(); ++k) {
       const auto g = perception::VoxelizeSolid(items[k]);
       int n = 0, miss = 0, extra_id = kFirstItemId + int(k);
-      for (int i = 0; i < kVoxelCount; ++i) { n += g[i]; miss += g[i] && !ours[i]; }
+      for (int i = 0; i < kVoxelCount; ++i) {
+        n += g[i];
+        miss += g[i] && !ours[i];
+      }
       const int px = cv::countNonZero(view.mask == extra_id);
-      if (std::getenv("ITEMS")) std::printf("   item %zu %-9s voxels %4d missed %4d pixels %6d size %.3f %.3f %.3f at %.3f %.3f %.3f\n", k, scene.items[k].family.c_str(), n, miss, px,
-                  scene.items[k].scale.x(), scene.items[k].scale.y(), scene.items[k].scale.z(),
-                  scene.items[k].X_BI.translation().x(), scene.items[k].X_BI.translation().y(), scene.items[k].X_BI.translation().z());
+      if (std::getenv("ITEMS"))
+        std::printf(
+            "   item %zu %-9s voxels %4d missed %4d pixels %6d size %.3f %.3f %.3f at %.3f %.3f "
+            "%.3f\n",
+            k, scene.items[k].family.c_str(), n, miss, px, scene.items[k].scale.x(),
+            scene.items[k].scale.y(), scene.items[k].scale.z(),
+            scene.items[k].X_BI.translation().x(), scene.items[k].X_BI.translation().y(),
+            scene.items[k].X_BI.translation().z());
     }
-    std::printf("seed %d items %zu rec %zu iou %.3f tp %d | fn %d (wall %d visible %d hidden-behind-item %d unrec %d other %d) | fp %d (wall %d front %d hidden %d)\n",
-                s, scene.items.size(), rec.objects.size(), iou, tp, fn, fn_wall, fn_vis, fn_self, fn_unrec, fn_other, fp,
-                fp_wall, fp_front, fp_hidden);
+    std::printf(
+        "seed %d items %zu rec %zu iou %.3f tp %d | fn %d (wall %d visible %d hidden-behind-item "
+        "%d unrec %d other %d) | fp %d (wall %d front %d hidden %d)\n",
+        s, scene.items.size(), rec.objects.size(), iou, tp, fn, fn_wall, fn_vis, fn_self, fn_unrec,
+        fn_other, fp, fp_wall, fp_front, fp_hidden);
   }
   std::printf("mean interior %.3f whole-grid %.3f\n", mean, whole);
 }

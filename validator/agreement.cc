@@ -44,8 +44,7 @@ std::string FormatAgreement(const AgreementReport& r) {
                 "  static valid        %14d  %14d\n"
                 "  static invalid      %14d  %14d\n"
                 "  agreement %.1f %%\n",
-                r.counts[1][1], r.counts[1][0], r.counts[0][1], r.counts[0][0],
-                100 * r.agreement);
+                r.counts[1][1], r.counts[1][0], r.counts[0][1], r.counts[0][0], 100 * r.agreement);
   out << buf;
   if (!r.disagreements.empty()) out << "disagreeing episodes:\n";
   for (const AgreementRow& row : r.disagreements) {

@@ -19,7 +19,7 @@ struct AgreementRow {
   Strategy strategy = Strategy::kDirect;
   double static_cost = 0;  ///< C_total (cm) against the true scene geometry
   ReplayVerdict verdict = ReplayVerdict::kSuccess;
-  std::string detail;      ///< the replay's failure detail
+  std::string detail;  ///< the replay's failure detail
   bool static_valid() const { return static_cost < 1.0; }
   bool replay_success() const { return verdict == ReplayVerdict::kSuccess; }
 };
@@ -29,9 +29,9 @@ struct AgreementReport {
   /// [static valid][replay success]: counts[1][1] valid and succeeded, …
   std::array<std::array<int, 2>, 2> counts{};
   std::array<int, kNumReplayVerdicts> verdicts{};  ///< by ReplayVerdict
-  std::vector<AgreementRow> disagreements;        ///< static validity != replay success
-  double success_rate = 0;  ///< replay successes / episodes
-  double agreement = 0;     ///< (both valid and success + both not) / episodes
+  std::vector<AgreementRow> disagreements;         ///< static validity != replay success
+  double success_rate = 0;                         ///< replay successes / episodes
+  double agreement = 0;  ///< (both valid and success + both not) / episodes
 };
 
 AgreementReport ComputeAgreement(const std::vector<AgreementRow>& rows);

@@ -65,8 +65,7 @@ class Reference {
     BladePlacement p;
     p.X_BP = Isometry3d::Identity();
     p.X_BP.linear() = q0_.slerp(s, q1_).toRotationMatrix();
-    p.X_BP.translation() =
-        (1 - s) * from_.X_BP.translation() + s * to_.X_BP.translation();
+    p.X_BP.translation() = (1 - s) * from_.X_BP.translation() + s * to_.X_BP.translation();
     p.extension = (1 - s) * from_.extension + s * to_.extension;
     return p;
   }
@@ -103,8 +102,9 @@ struct FabricWall {
     const int i = std::min(static_cast<int>(fu), nodes - 2);
     const int j = std::min(static_cast<int>(fv), nodes - 2);
     const double a = fu - i, b = fv - j;
-    const double d = (1 - a) * (1 - b) * disp[j * nodes + i] + a * (1 - b) * disp[j * nodes + i + 1] +
-                     (1 - a) * b * disp[(j + 1) * nodes + i] + a * b * disp[(j + 1) * nodes + i + 1];
+    const double d =
+        (1 - a) * (1 - b) * disp[j * nodes + i] + a * (1 - b) * disp[j * nodes + i + 1] +
+        (1 - a) * b * disp[(j + 1) * nodes + i] + a * b * disp[(j + 1) * nodes + i + 1];
     return q.dot(n) - d;
   }
 };
@@ -139,7 +139,8 @@ std::vector<Vector3d> PlateSamples(const BladeSpec& blade) {
   for (int i = 0; i < nx; ++i) {
     const double x = -L / 2 + L * i / (nx - 1);
     for (const double z : {-blade.height / 2, 0.0, blade.height / 2})
-      for (const double y : {-blade.thickness / 2, blade.thickness / 2}) samples.emplace_back(x, y, z);
+      for (const double y : {-blade.thickness / 2, blade.thickness / 2})
+        samples.emplace_back(x, y, z);
   }
   return samples;
 }
@@ -165,12 +166,18 @@ void CheckFinite(double v, const std::string& context, const std::string& field)
 
 const char* PrimitiveName(Primitive p) {
   switch (p) {
-    case Primitive::kApproach: return "Approach";
-    case Primitive::kExtendBlade: return "ExtendBlade";
-    case Primitive::kWallSeek: return "WallSeek";
-    case Primitive::kLipSeek: return "LipSeek";
-    case Primitive::kFollowWall: return "FollowWall";
-    case Primitive::kItemPush: return "ItemPush";
+    case Primitive::kApproach:
+      return "Approach";
+    case Primitive::kExtendBlade:
+      return "ExtendBlade";
+    case Primitive::kWallSeek:
+      return "WallSeek";
+    case Primitive::kLipSeek:
+      return "LipSeek";
+    case Primitive::kFollowWall:
+      return "FollowWall";
+    case Primitive::kItemPush:
+      return "ItemPush";
   }
   return "?";
 }
@@ -186,13 +193,20 @@ Primitive ParsePrimitive(const std::string& name, const std::string& context) {
 
 const char* VerdictName(ReplayVerdict v) {
   switch (v) {
-    case ReplayVerdict::kSuccess: return "success";
-    case ReplayVerdict::kBlocked: return "blocked";
-    case ReplayVerdict::kBackWallPushThrough: return "back-wall push-through";
-    case ReplayVerdict::kLateralWallCollision: return "lateral wall collision";
-    case ReplayVerdict::kItemDamageForce: return "item damage force";
-    case ReplayVerdict::kItemEjected: return "item ejected";
-    case ReplayVerdict::kInsufficientReach: return "insufficient reach";
+    case ReplayVerdict::kSuccess:
+      return "success";
+    case ReplayVerdict::kBlocked:
+      return "blocked";
+    case ReplayVerdict::kBackWallPushThrough:
+      return "back-wall push-through";
+    case ReplayVerdict::kLateralWallCollision:
+      return "lateral wall collision";
+    case ReplayVerdict::kItemDamageForce:
+      return "item damage force";
+    case ReplayVerdict::kItemEjected:
+      return "item ejected";
+    case ReplayVerdict::kInsufficientReach:
+      return "insufficient reach";
   }
   return "?";
 }
@@ -211,13 +225,12 @@ void CheckPlacement(const BladePlacement& placement, const std::string& context)
                     "must be a rotation (from a unit quaternion, norm within 1e-3 of 1)");
   }
   if (placement.extension < 0) {
-    ThrowInputError(context, "placement.extension", Fmt("%g", placement.extension),
-                    "must be >= 0");
+    ThrowInputError(context, "placement.extension", Fmt("%g", placement.extension), "must be >= 0");
   }
 }
 
 std::vector<ReplayStep> ExpandTrajectory(Strategy strategy, const BladePlacement& critical,
-                                         const sim::PodGeometry& pod, const BladeSpec& blade,
+                                         const PodGeometry& pod, const BladeSpec& blade,
                                          const std::string& context) {
   CheckPlacement(critical, context);
   const auto shifted = [](BladePlacement p, const Vector3d& d, double extension) {
@@ -268,10 +281,9 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
     ThrowInputError(context, "trajectory", "(empty)", "must hold at least one step");
   }
   for (size_t i = 0; i < trajectory.size(); ++i) {
-    CheckPlacement(trajectory[i].placement,
-                   context + " trajectory[" + std::to_string(i) + "]");
+    CheckPlacement(trajectory[i].placement, context + " trajectory[" + std::to_string(i) + "]");
   }
-  const sim::PodGeometry& pod = scene.pod;
+  const PodGeometry& pod = scene.pod;
   const double L = blade.max_extension, dt = cfg.timestep;
   const int n_items = static_cast<int>(scene.items.size());
   ReplayResult r;
@@ -289,8 +301,9 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
     if (b > L + 1e-9) {
       r.verdict = ReplayVerdict::kInsufficientReach;
       r.failed_step = static_cast<int>(i);
-      r.detail = "step " + std::to_string(i) + " (" + PrimitiveName(trajectory[i].primitive) +
-                 "): " + Fmt("extension %.1f cm exceeds the blade's stroke %.1f cm", 100 * b, 100 * L);
+      r.detail =
+          "step " + std::to_string(i) + " (" + PrimitiveName(trajectory[i].primitive) +
+          "): " + Fmt("extension %.1f cm exceeds the blade's stroke %.1f cm", 100 * b, 100 * L);
       return r;
     }
     if (!inside) {
@@ -356,10 +369,9 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
     const Vector3d demand = m * (wn * wn * e_p + 2 * wn * (v_ref - world.BladeVelocity()));
     saturated = demand.norm() >= cfg.blade_max_force;
     const Vector3d force = Clamp(demand, cfg.blade_max_force);
-    const Vector3d torque =
-        Clamp(world.BladeInertia() *
-                  (wn * wn * e_r + 2 * wn * (w_ref - world.BladeAngularVelocity())),
-              cfg.blade_max_torque);
+    const Vector3d torque = Clamp(
+        world.BladeInertia() * (wn * wn * e_r + 2 * wn * (w_ref - world.BladeAngularVelocity())),
+        cfg.blade_max_torque);
 
     // Fabric walls: a spring on the deepest penetration of the plate beyond
     // the settled surface, at the penetration-weighted centroid.
@@ -398,10 +410,10 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
       item.max_blade_force = std::max(item.max_blade_force, item_force[i]);
       pushing += item_force[i];
       if (item_force[i] > cfg.item_damage_force) {
-        report(ReplayVerdict::kItemDamageForce, time, current_step,
-               "item " + std::to_string(i) + " (" + scene.items[i].family + ")" +
-                   Fmt(": blade contact force %.1f N > %.1f N", item_force[i],
-                       cfg.item_damage_force));
+        report(
+            ReplayVerdict::kItemDamageForce, time, current_step,
+            "item " + std::to_string(i) + " (" + scene.items[i].family + ")" +
+                Fmt(": blade contact force %.1f N > %.1f N", item_force[i], cfg.item_damage_force));
       }
     }
     for (const FabricWall& w : walls) {
@@ -456,12 +468,18 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
     }
     double speed = cfg.extend_speed;
     switch (step.primitive) {
-      case Primitive::kApproach: speed = cfg.approach_speed; break;
-      case Primitive::kExtendBlade: speed = cfg.extend_speed; break;
+      case Primitive::kApproach:
+        speed = cfg.approach_speed;
+        break;
+      case Primitive::kExtendBlade:
+        speed = cfg.extend_speed;
+        break;
       case Primitive::kWallSeek:
       case Primitive::kLipSeek:
       case Primitive::kFollowWall:
-      case Primitive::kItemPush: speed = cfg.push_speed; break;
+      case Primitive::kItemPush:
+        speed = cfg.push_speed;
+        break;
     }
     const double threshold =
         step.primitive == Primitive::kLipSeek ? cfg.lip_seek_force : cfg.wall_seek_force;
@@ -506,8 +524,7 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
         }
         if (t + dt < ref.duration()) continue;
         const Isometry3d X = world.BladePose();
-        const double turn =
-            Eigen::AngleAxisd(X.rotation() * X_goal.rotation().transpose()).angle();
+        const double turn = Eigen::AngleAxisd(X.rotation() * X_goal.rotation().transpose()).angle();
         if (miss <= cfg.position_tolerance && turn <= 0.03) {
           held = goal;
           break;

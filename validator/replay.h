@@ -41,36 +41,38 @@ struct ReplayConfig {
   double timestep = 1.0 / 240.0;  ///< s, fixed
   // Blade controller: a dynamic plate tracking a velocity-limited reference
   // with a PD law whose force and torque are clamped (docs/replay.md).
-  double blade_mass = 0.5;         ///< kg
-  double blade_max_force = 30.0;   ///< N: the robot's force limit
-  double blade_max_torque = 2.0;   ///< N m
-  double blade_bandwidth = 40.0;   ///< rad/s: PD natural frequency (critically damped)
-  double approach_speed = 0.3;     ///< m/s
-  double extend_speed = 0.3;       ///< m/s
-  double seek_speed = 0.05;        ///< m/s: force seeking past the stored pose
-  double push_speed = 0.15;        ///< m/s: ItemPush, and seeks up to their stored pose
-  double angular_speed = 1.0;      ///< rad/s
-  double approach_standoff = 0.03; ///< m: the blade starts this far in front of the Approach pose
+  double blade_mass = 0.5;          ///< kg
+  double blade_max_force = 30.0;    ///< N: the robot's force limit
+  double blade_max_torque = 2.0;    ///< N m
+  double blade_bandwidth = 40.0;    ///< rad/s: PD natural frequency (critically damped)
+  double approach_speed = 0.3;      ///< m/s
+  double extend_speed = 0.3;        ///< m/s
+  double seek_speed = 0.05;         ///< m/s: force seeking past the stored pose
+  double push_speed = 0.15;         ///< m/s: ItemPush, and seeks up to their stored pose
+  double angular_speed = 1.0;       ///< rad/s
+  double approach_standoff = 0.03;  ///< m: the blade starts this far in front of the Approach pose
   double position_tolerance = 0.004;  ///< m: a primitive has arrived within this
-  double stall_time = 0.3;            ///< s: extra time a primitive gets before it counts as blocked
-  double presettle_time = 0.2;        ///< s: items relax before the blade moves; motion is measured from there
-  double settle_time = 0.25;          ///< s: items settle after the last primitive before measuring
+  double stall_time = 0.3;  ///< s: extra time a primitive gets before it counts as blocked
+  double presettle_time =
+      0.2;  ///< s: items relax before the blade moves; motion is measured from there
+  double settle_time = 0.25;  ///< s: items settle after the last primitive before measuring
   // Force seeking.
   double wall_seek_force = 3.0;   ///< N: WallSeek / FollowWall stop at this lateral force
   double lip_seek_force = 4.0;    ///< N: LipSeek stops at this downward force
   double seek_overtravel = 0.03;  ///< m: how far past its stored pose a seek may go
   // Fabric walls as the blade meets them (the items meet the settled shape).
-  double wall_stiffness = 1500.0;      ///< N/m: blade-edge load per metre of deflection
-  double wall_item_stiffness = 250.0;  ///< N/m: extra item load per metre (the scene's walls.stiffness)
+  double wall_stiffness = 1500.0;  ///< N/m: blade-edge load per metre of deflection
+  double wall_item_stiffness =
+      250.0;  ///< N/m: extra item load per metre (the scene's walls.stiffness)
   // Failure thresholds.
-  double reach_tolerance = 0.01;       ///< m: extension short by more is not reached
-  double back_push_through = 0.012;    ///< m: back-wall deflection counted as push-through
-  double lateral_deflection = 0.01;    ///< m: side/top wall deflection counted as a collision
+  double reach_tolerance = 0.01;          ///< m: extension short by more is not reached
+  double back_push_through = 0.012;       ///< m: back-wall deflection counted as push-through
+  double lateral_deflection = 0.01;       ///< m: side/top wall deflection counted as a collision
   double item_back_push_through = 0.03;   ///< m: back-wall bulge from items the blade pushes
   double item_lateral_deflection = 0.02;  ///< m: side/top-wall bulge from items the blade pushes
-  double item_damage_force = 50.0;     ///< N: blade-on-item force (20 ms mean) that damages
-  double ejected_margin = 0.01;        ///< m: an item centre this far outside the pod is ejected
-  double topple_deg = 45.0;            ///< deg: item tilt counted as toppled
+  double item_damage_force = 50.0;        ///< N: blade-on-item force (20 ms mean) that damages
+  double ejected_margin = 0.01;           ///< m: an item centre this far outside the pod is ejected
+  double topple_deg = 45.0;               ///< deg: item tilt counted as toppled
 };
 
 /// Checks every field of `config` against the rules the YAML reader applies
@@ -109,9 +111,9 @@ struct ItemReplay {
 
 struct ReplayResult {
   ReplayVerdict verdict = ReplayVerdict::kSuccess;
-  std::string detail;      ///< what failed, in words (empty on success)
-  int failed_step = -1;    ///< trajectory index where the first failure happened; -1 none
-  double failure_time = 0; ///< s into the replay
+  std::string detail;              ///< what failed, in words (empty on success)
+  int failed_step = -1;            ///< trajectory index where the first failure happened; -1 none
+  double failure_time = 0;         ///< s into the replay
   double commanded_extension = 0;  ///< m, of the last step
   double achieved_extension = 0;   ///< m, along the commanded blade axis from the commanded root
   bool reached_extension = false;  ///< achieved >= commanded - reach_tolerance
@@ -154,7 +156,7 @@ void CheckPlacement(const BladePlacement& placement, const std::string& context)
 /// critical pose), FollowWall to the nearer side wall, ExtendBlade 3 cm more.
 /// Checks the placement (CheckPlacement with `context`).
 std::vector<ReplayStep> ExpandTrajectory(Strategy strategy, const BladePlacement& critical,
-                                         const sim::PodGeometry& pod, const BladeSpec& blade,
+                                         const PodGeometry& pod, const BladeSpec& blade,
                                          const std::string& context);
 
 /// Replays `trajectory` in `scene`. Throws std::invalid_argument when

@@ -77,7 +77,8 @@ double UpperBound(const Rule& r, const ReplayConfig& c) {
 /// The broken rule as (value text, rule text), or ("", "") when `v` keeps it.
 std::pair<std::string, std::string> Check(const Rule& r, double v, double hi) {
   if (r.positive && !(v > 0)) return {Text(v), "must be > 0"};
-  if (!(v >= r.lo && v <= hi)) return {Text(v), "must be in [" + Text(r.lo) + ", " + Text(hi) + "]"};
+  if (!(v >= r.lo && v <= hi))
+    return {Text(v), "must be in [" + Text(r.lo) + ", " + Text(hi) + "]"};
   return {};
 }
 

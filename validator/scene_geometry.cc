@@ -4,7 +4,7 @@ namespace stowsim::validator {
 
 CostGeometry CostGeometryFromScene(const sim::Scene& scene) {
   CostGeometry geometry;
-  for (int f = 0; f < sim::kNumWallFaces; ++f) geometry.walls[f] = scene.walls[f];
+  for (int f = 0; f < kNumWallFaces; ++f) geometry.walls[f] = scene.walls[f];
   geometry.lip = scene.lip;
   geometry.items.reserve(scene.items.size());
   for (const sim::SceneItem& item : scene.items) geometry.items.push_back(item.MeshInB());

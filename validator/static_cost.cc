@@ -73,7 +73,7 @@ CostField::CostField(const CostGeometry& geometry) : impl_(std::make_unique<Impl
   for (int f = 0; f < kNumWalls; ++f) {
     internal::ElementField element(kExactBand);
     element.AddWall(geometry.walls[f]);
-    if (f == static_cast<int>(sim::WallFace::kBottom)) element.AddClosed(geometry.lip);
+    if (f == static_cast<int>(WallFace::kBottom)) element.AddClosed(geometry.lip);
     impl_->elements.push_back(std::move(element));
   }
   double sum_x = 0;
@@ -94,7 +94,7 @@ CostField& CostField::operator=(CostField&&) noexcept = default;
 int CostField::num_elements() const { return static_cast<int>(impl_->elements.size()); }
 
 std::string CostField::ElementName(int e) const {
-  if (e < kNumWalls) return sim::WallFaceName(static_cast<sim::WallFace>(e));
+  if (e < kNumWalls) return WallFaceName(static_cast<WallFace>(e));
   return "item " + std::to_string(e - kNumWalls);
 }
 
@@ -111,7 +111,7 @@ void CostField::SdfAll(const Eigen::Vector3d& p_B, double* phi) const {
 
 double ElementMargin(int e, Strategy strategy) {
   const bool side_wall =
-      e == static_cast<int>(sim::WallFace::kLeft) || e == static_cast<int>(sim::WallFace::kRight);
+      e == static_cast<int>(WallFace::kLeft) || e == static_cast<int>(WallFace::kRight);
   return strategy == Strategy::kWall && side_wall ? kWallSideMargin : kDefaultMargin;
 }
 

@@ -32,7 +32,7 @@ const char* StrategyName(Strategy s);
 /// or meshes reconstructed from one view (generator::CostGeometryFromPerception).
 /// Bin frame B.
 struct CostGeometry {
-  /// Wall surfaces in order left, right, top, bottom, back (as sim::WallFace):
+  /// Wall surfaces in order left, right, top, bottom, back (as WallFace):
   /// open surfaces whose triangles face into the bin; the solid is beyond them.
   std::array<TriangleMesh, 5> walls;
   /// The lip band (closed mesh), merged into the bottom element's solid.

@@ -94,7 +94,7 @@ cv::Mat DrawReconstruction(const GalleryScene& g, const BladeSpec& blade) {
     m.mesh = &g.reconstruction[i];
     m.id = static_cast<uint8_t>(std::min<size_t>(i + 1, 255));
     m.color = static_cast<int>(i) < g.wall_meshes && i < static_cast<size_t>(kNumWallFaces)
-                  ? sim::Scene::WallColor(static_cast<sim::WallFace>(i))
+                  ? sim::Scene::WallColor(static_cast<WallFace>(i))
                   : Eigen::Vector3f(0.75f, 0.72f, 0.68f);
     meshes.push_back(m);
   }

@@ -76,8 +76,8 @@ EpisodePerception RebuildPerception(const std::string& file, const std::string& 
                                     const sim::Scene& scene, StoredPerception s) {
   EpisodePerception p;
   const size_t n = s.wall_nodes.size() / (3 * kNumWallFaces);
-  for (int f = 0; f < sim::kNumWallFaces; ++f) {
-    p.walls[f] = scene.pod.NominalWall(static_cast<sim::WallFace>(f),
+  for (int f = 0; f < kNumWallFaces; ++f) {
+    p.walls[f] = scene.pod.NominalWall(static_cast<WallFace>(f),
                                        static_cast<int>(std::lround(std::sqrt(n))));
     if (p.walls[f].vertices.size() != n) {
       ThrowInputError(file, group + "/perception/walls/nodes", std::to_string(n),

@@ -221,8 +221,7 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   std::array<btRigidBody*, kNumWallFaces> wall_body{};
   const std::array<TriangleMesh, kNumWallFaces> rest = *walls;
   for (int f = 0; f < kNumWallFaces; ++f) {
-    if (IsFabric(static_cast<WallFace>(f)))
-      wall_body[f] = world.AddWall((*walls)[f]);
+    if (IsFabric(static_cast<WallFace>(f))) wall_body[f] = world.AddWall((*walls)[f]);
   }
   for (const SceneItem& item : *items) world.AddItem(item);
 

@@ -83,23 +83,30 @@ TEST(CliTest, VoxelizeAddsPerceptionToAnExistingDataset) {
   const std::string base = ::testing::TempDir() + "/cli_voxelize";
   std::filesystem::remove_all(base);
   const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
-  ASSERT_EQ(RunStowsim("generate --config " + sparse + " --episodes 2 --out " + base + "/data --quiet --no-perception")
+  ASSERT_EQ(RunStowsim("generate --config " + sparse + " --episodes 2 --out " + base +
+                       "/data --quiet --no-perception")
                 .exit_code,
             0);
   // Without perception, the reconstructed protocol is refused with a hint.
   const std::string pose = " --pose \"-0.02 0 0.1 1 0 0 0\" --extension 0.2";
-  const Result before = RunStowsim("cost --data " + base + "/data --episode 1 --against reconstructed" + pose);
+  const Result before =
+      RunStowsim("cost --data " + base + "/data --episode 1 --against reconstructed" + pose);
   EXPECT_EQ(before.exit_code, 2);
   EXPECT_THAT(before.err, HasSubstr("stowsim voxelize"));
   const Result first = RunStowsim("voxelize --data " + base + "/data");
   ASSERT_EQ(first.exit_code, 0) << first.out;
   EXPECT_THAT(first.out, HasSubstr("voxelized 1 shard(s), 0 already done"));
-  EXPECT_THAT(RunStowsim("voxelize --data " + base + "/data").out, HasSubstr("voxelized 0 shard(s), 1 already done"));
-  const Result cost = RunStowsim("cost --data " + base + "/data --episode 1 --against reconstructed" + pose);
+  EXPECT_THAT(RunStowsim("voxelize --data " + base + "/data").out,
+              HasSubstr("voxelized 0 shard(s), 1 already done"));
+  const Result cost =
+      RunStowsim("cost --data " + base + "/data --episode 1 --against reconstructed" + pose);
   EXPECT_EQ(cost.exit_code, 0) << cost.out;
   EXPECT_THAT(cost.out, HasSubstr("total"));
-  ASSERT_EQ(RunStowsim("export-episode --data " + base + "/data --episode 1 --out " + base + "/ep1").exit_code, 0);
-  for (const char* file : {"reconstruction.ply", "voxels.png", "blade.ply", "rgb.png", "trajectory.csv"}) {
+  ASSERT_EQ(RunStowsim("export-episode --data " + base + "/data --episode 1 --out " + base + "/ep1")
+                .exit_code,
+            0);
+  for (const char* file :
+       {"reconstruction.ply", "voxels.png", "blade.ply", "rgb.png", "trajectory.csv"}) {
     EXPECT_TRUE(std::filesystem::exists(base + "/ep1/" + file)) << file;
   }
 }
@@ -109,18 +116,22 @@ TEST(CliTest, TrainReadsEveryDatasetGiven) {
   std::filesystem::remove_all(base);
   const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
   for (const std::string seed : {"1", "2"}) {
-    ASSERT_EQ(RunStowsim("generate --config " + sparse + " --episodes 2 --seed " + seed + " --out " + base +
-                         "/d" + seed + " --quiet --no-replay")
+    ASSERT_EQ(RunStowsim("generate --config " + sparse + " --episodes 2 --seed " + seed +
+                         " --out " + base + "/d" + seed + " --quiet --no-replay")
                   .exit_code,
               0);
   }
-  const std::string train = "train --epochs 1 --batch 2 --threads 1 --val-fraction 0 --quiet --out ";
-  const Result two = RunStowsim(train + base + "/run2 --data " + base + "/d1 --data " + base + "/d2");
+  const std::string train =
+      "train --epochs 1 --batch 2 --threads 1 --val-fraction 0 --quiet --out ";
+  const Result two =
+      RunStowsim(train + base + "/run2 --data " + base + "/d1 --data " + base + "/d2");
   ASSERT_EQ(two.exit_code, 0) << two.err;
-  EXPECT_THAT(two.out, HasSubstr("train: 4 episodes from 2 dataset(s): 4 for training, 0 for validation"));
+  EXPECT_THAT(two.out,
+              HasSubstr("train: 4 episodes from 2 dataset(s): 4 for training, 0 for validation"));
   const Result one = RunStowsim(train + base + "/run1 --data " + base + "/d1");
   EXPECT_THAT(one.out, HasSubstr("train: 2 episodes from 1 dataset(s)"));
-  const Result missing = RunStowsim(train + base + "/run3 --data " + base + "/d1 --data " + base + "/nothing");
+  const Result missing =
+      RunStowsim(train + base + "/run3 --data " + base + "/d1 --data " + base + "/nothing");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_THAT(missing.err, HasSubstr(base + "/nothing"));
 }

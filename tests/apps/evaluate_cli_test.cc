@@ -20,6 +20,7 @@
 
 #include "generator/dataset.h"
 #include "generator/predictions.h"
+#include "tests/testing/run_stowsim.h"
 
 namespace stowsim {
 namespace {
@@ -27,35 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Result RunStowsim(const std::string& args) {
-  // One stderr file per test process: CTest runs the tests of this file in parallel.
-  const std::string err_path =
-      ::testing::TempDir() + "/evaluate_cli_stderr_" + std::to_string(getpid()) + ".txt";
-  const std::string cmd =
-      std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = ReadText(err_path);
-  return r;
-}
+using Result = testing::StowsimResult;
+using testing::RunStowsim;
 
 class EvaluateCliTest : public ::testing::Test {
  protected:
@@ -148,7 +122,7 @@ TEST_F(EvaluateCliTest, GoodRunWritesTheReportAndPrintsTheMainTable) {
        {"index.html", "tables.md", "metrics.json", "main.csv", "multimodal.csv", "cov_k.csv"}) {
     EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
   }
-  const nlohmann::json j = nlohmann::json::parse(ReadText(out + "/metrics.json"));
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadBytes(out + "/metrics.json"));
   ASSERT_EQ(j["methods"].size(), 3u);
   EXPECT_EQ(j["methods"][0]["name"], "Production");
   EXPECT_EQ(j["methods"][1]["name"], "Oracle");

@@ -23,6 +23,7 @@
 
 #include "generator/dataset.h"
 #include "generator/internal/hdf5_file.h"
+#include "tests/testing/run_stowsim.h"
 
 namespace stowsim {
 namespace {
@@ -30,31 +31,8 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-Result RunStowsim(const std::string& args) {
-  // One stderr file per test process: CTest runs the tests of this file in parallel.
-  const std::string err_path =
-      ::testing::TempDir() + "/replay_cli_stderr_" + std::to_string(getpid()) + ".txt";
-  const std::string cmd =
-      std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim " + args + " 2>" + err_path;
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_path);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.err = s.str();
-  return r;
-}
+using Result = testing::StowsimResult;
+using testing::RunStowsim;
 
 std::vector<std::string> ReadLines(const std::string& path) {
   std::ifstream in(path);

@@ -41,13 +41,12 @@ TEST(ProgressBarTest, LogGetsOneLinePerTenthAndTheTotal) {
   std::fclose(f);
   // done = 1 opens tenth 0, then every second episode opens the next tenth.
   ASSERT_EQ(lines.size(), 11u);
-  EXPECT_EQ(lines.front().rfind("generate [#.............................] 1/20 episodes  ", 0),
-            0u)
+  EXPECT_EQ(lines.front().rfind("generate [#.............................] 1/20 episodes  ", 0), 0u)
       << lines.front();
-  EXPECT_EQ(lines.back().rfind("generate [##############################] 20/20 episodes  ", 0),
-            0u)
+  EXPECT_EQ(lines.back().rfind("generate [##############################] 20/20 episodes  ", 0), 0u)
       << lines.back();
-  for (const std::string& line : lines) EXPECT_NE(line.find(" episodes/s  ETA "), std::string::npos);
+  for (const std::string& line : lines)
+    EXPECT_NE(line.find(" episodes/s  ETA "), std::string::npos);
 }
 
 TEST(ProgressBarTest, TailReplacesRateAndResetStartsOver) {

@@ -222,7 +222,7 @@ TEST_F(DatasetTest, RoundTripKeepsEveryField) {
                 fs::weakly_canonical(a.scene.items[k].mesh_path));
       ExpectPoseNear(b.scene.items[k].X_BI, a.scene.items[k].X_BI);
     }
-    for (int f = 0; f < sim::kNumWallFaces; ++f)
+    for (int f = 0; f < kNumWallFaces; ++f)
       EXPECT_EQ(b.scene.walls[f].vertices, a.scene.walls[f].vertices);
     // Label.
     EXPECT_EQ(b.strategy, a.strategy);
@@ -438,7 +438,8 @@ TEST_F(DatasetTest, EmptyAffordanceSetRoundTrips) {
 TEST_F(DatasetTest, PerceptionRoundTripsAndIsHashed) {
   Episode e = episodes()[0];
   EpisodePerception p;
-  for (int f = 0; f < kNumWallFaces; ++f) p.walls[f] = e.scene.pod.NominalWall(static_cast<WallFace>(f), 7);
+  for (int f = 0; f < kNumWallFaces; ++f)
+    p.walls[f] = e.scene.pod.NominalWall(static_cast<WallFace>(f), 7);
   p.walls[0].vertices[24].y() += 0.013;  // a fitted bulge
   p.objects.push_back(BoxMesh(Eigen::Vector3d(0.05, -0.03, 0), Eigen::Vector3d(0.12, 0.04, 0.08)));
   p.objects.push_back(BoxMesh(Eigen::Vector3d(0.15, 0.05, 0), Eigen::Vector3d(0.2, 0.1, 0.05)));

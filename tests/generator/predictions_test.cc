@@ -175,8 +175,9 @@ TEST(PredictionsTest, RefusesAShard) {
     internal::Hdf5Session session;
     internal::Node::CreateFile(path).SetAttribute("format", "stowsim-shard");
   }
-  EXPECT_EQ(ReadError(path), path + ": format = \"stowsim-shard\", not a prediction file: the root "
-                                    "attribute must be \"stowsim-predictions\"");
+  EXPECT_EQ(ReadError(path), path +
+                                 ": format = \"stowsim-shard\", not a prediction file: the root "
+                                 "attribute must be \"stowsim-predictions\"");
 }
 
 TEST(PredictionsTest, WriterRejectsInvalidInput) {

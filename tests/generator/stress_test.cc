@@ -24,7 +24,7 @@ TEST(StressTest, FiveHundredHighClutterEpisodes) {
   int escaped = 0;
   for (const std::string& shard : ListShards(dir)) {
     for (const Episode& ep : ReadShard(shard)) {
-      const sim::PodGeometry& pod = ep.scene.pod;
+      const PodGeometry& pod = ep.scene.pod;
       for (const sim::SceneItem& item : ep.scene.items) {
         const Eigen::AlignedBox3d box = item.MeshInB().Bounds();
         const bool inside = box.min().x() >= -0.02 && box.min().z() >= -0.002 &&

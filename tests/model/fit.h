@@ -15,7 +15,8 @@ namespace stowsim::model::testing {
 /// Thresholded blade Dice of net on `samples` (blade masked, no flip).
 inline double BladeDice(VulcanVoxel& net, const std::vector<VoxelSample>& samples) {
   torch::NoGradGuard no_grad;
-  const Batch b = MakeBatch(samples, std::vector<SampleAugment>(samples.size(), {kBladeOnly, false}));
+  const Batch b =
+      MakeBatch(samples, std::vector<SampleAugment>(samples.size(), {kBladeOnly, false}));
   const torch::Tensor pred = (net->forward(b.input).select(1, 2) > 0).to(torch::kFloat32);
   const torch::Tensor truth = b.target.select(1, 2);
   const double tp = (pred * truth).sum().item<double>();
@@ -24,7 +25,7 @@ inline double BladeDice(VulcanVoxel& net, const std::vector<VoxelSample>& sample
 
 /// Adam at lr 2e-3 on the blade-only pattern with random flips; returns the losses.
 inline std::vector<double> Fit(VulcanVoxel& net, const std::vector<VoxelSample>& samples, int steps,
-                        double stop_dice) {
+                               double stop_dice) {
   torch::set_num_threads(2);
   KeepTensorMemoryInHeap();
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(2e-3));

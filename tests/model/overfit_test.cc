@@ -45,7 +45,8 @@ TEST_F(OverfitSlowTest, MirroredSceneGivesMirroredPose) {
   Predictor predictor(path_);
   int checked = 0;
   for (const VoxelSample& s : *samples_) {
-    const ExtractedPoses plain = ExtractPoses(predictor.PredictBlade(s.occupy, s.object), BladeSpec{});
+    const ExtractedPoses plain =
+        ExtractPoses(predictor.PredictBlade(s.occupy, s.object), BladeSpec{});
     // Predict on the mirrored scene, undo the flip on Ô, extract.
     const std::vector<float> mirrored = testing::MirrorGrid(
         predictor.PredictBlade(testing::MirrorGrid(s.occupy), testing::MirrorGrid(s.object)));
@@ -57,8 +58,8 @@ TEST_F(OverfitSlowTest, MirroredSceneGivesMirroredPose) {
     EXPECT_LT(d.norm(), kVoxelSize) << "episode " << s.episode;
     EXPECT_LE(std::abs(plain.top_k[0].placement.extension - back.top_k[0].placement.extension),
               kVoxelSize + 1e-9)
-        << "episode " << s.episode << ": extensions " << plain.top_k[0].placement.extension << " and "
-        << back.top_k[0].placement.extension;
+        << "episode " << s.episode << ": extensions " << plain.top_k[0].placement.extension
+        << " and " << back.top_k[0].placement.extension;
     // Roll within one 20° step, modulo the plate's 180° symmetry.
     const double kPi = 3.14159265358979323846;
     double d_roll = std::fmod(std::abs(plain.top_k[0].roll - back.top_k[0].roll), kPi);

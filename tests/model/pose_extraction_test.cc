@@ -22,8 +22,9 @@ std::vector<float> AsOccupancy(const std::vector<uint8_t>& grid) {
 TEST(PoseExtractionTest, FootprintMatchesVoxelizeBlade) {
   Rng rng(7);
   for (int i = 0; i < 50; ++i) {
-    const BladePlacement p = StraightPlacement(kRootX, rng.Uniform(-0.12, 0.12), rng.Uniform(0.03, 0.27),
-                                               rng.Uniform(0, 2 * kPi), rng.Uniform(0.0, 0.3));
+    const BladePlacement p =
+        StraightPlacement(kRootX, rng.Uniform(-0.12, 0.12), rng.Uniform(0.03, 0.27),
+                          rng.Uniform(0, 2 * kPi), rng.Uniform(0.0, 0.3));
     const std::vector<uint8_t> truth = perception::VoxelizeBlade(BladeSpec{}, p);
     std::vector<uint8_t> ours(kVoxelCount, 0);
     for (int v : StraightPlateFootprint(BladeSpec{}, p)) ours[v] = 1;
@@ -53,8 +54,9 @@ double RollError(double a, double b) {
 TEST(PoseExtractionTest, RecoversAKnownPlacementFromItsOwnOccupancy) {
   Rng rng(11);
   for (int i = 0; i < 30; ++i) {
-    const BladePlacement truth = StraightPlacement(kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.06, 0.24),
-                                                   rng.Uniform(0, 2 * kPi), rng.Uniform(0.08, 0.28));
+    const BladePlacement truth =
+        StraightPlacement(kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.06, 0.24),
+                          rng.Uniform(0, 2 * kPi), rng.Uniform(0.08, 0.28));
     const ExtractedPoses poses =
         ExtractPoses(AsOccupancy(perception::VoxelizeBlade(BladeSpec{}, truth)), BladeSpec{});
     ASSERT_EQ(poses.components, 1);
@@ -64,15 +66,17 @@ TEST(PoseExtractionTest, RecoversAKnownPlacementFromItsOwnOccupancy) {
     EXPECT_LT(d.norm(), kVoxelSize) << "placement " << i;
     const double truth_roll = std::atan2(truth.X_BP.linear()(2, 1), truth.X_BP.linear()(1, 1));
     EXPECT_LE(RollError(best.roll, truth_roll), 20 * kPi / 180 + 1e-9) << "placement " << i;
-    EXPECT_LE(std::abs(best.placement.extension - truth.extension), 2 * kVoxelSize) << "placement " << i;
+    EXPECT_LE(std::abs(best.placement.extension - truth.extension), 2 * kVoxelSize)
+        << "placement " << i;
   }
 }
 
 TEST(PoseExtractionTest, AStrayTailPastTheTipDoesNotLengthenTheBlade) {
   Rng rng(13);
   for (int i = 0; i < 20; ++i) {
-    const BladePlacement truth = StraightPlacement(kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.06, 0.24),
-                                                   rng.Uniform(0, 2 * kPi), rng.Uniform(0.08, 0.2));
+    const BladePlacement truth =
+        StraightPlacement(kRootX, rng.Uniform(-0.1, 0.1), rng.Uniform(0.06, 0.24),
+                          rng.Uniform(0, 2 * kPi), rng.Uniform(0.08, 0.2));
     std::vector<float> o = AsOccupancy(perception::VoxelizeBlade(BladeSpec{}, truth));
     const double clean = ExtractPoses(o, BladeSpec{}).top_k.at(0).placement.extension;
     // One voxel per layer continuing the deepest layer's first voxel in x,
@@ -98,9 +102,11 @@ TEST(PoseExtractionTest, ReturnsTopKAndUpToOneHundredCandidatesBestFirst) {
   EXPECT_EQ(poses.components, 2);
   EXPECT_EQ(poses.top_k.size(), 5u);
   EXPECT_EQ(poses.candidates.size(), 100u);
-  for (size_t i = 1; i < poses.top_k.size(); ++i) EXPECT_GE(poses.top_k[i - 1].score, poses.top_k[i].score);
+  for (size_t i = 1; i < poses.top_k.size(); ++i)
+    EXPECT_GE(poses.top_k[i - 1].score, poses.top_k[i].score);
   // The primary list (9 distinct rolls per component) leads the candidates.
-  for (size_t i = 0; i + 1 < 18; ++i) EXPECT_GE(poses.candidates[i].score, poses.candidates[i + 1].score);
+  for (size_t i = 0; i + 1 < 18; ++i)
+    EXPECT_GE(poses.candidates[i].score, poses.candidates[i + 1].score);
   for (const ScoredPlacement& s : poses.candidates) EXPECT_GE(s.placement.extension, 0);
 }
 

@@ -33,7 +33,8 @@ inline SyntheticScene MakeScene(uint64_t seed) {
   for (int ix = 0; ix < kVoxels; ++ix)
     for (int iy = 0; iy < kVoxels; ++iy) s.sample.occupy[VoxelIndex(ix, iy, 0)] = 1;
   for (int b = 0; b < 6; ++b) {
-    const int x0 = static_cast<int>(rng.UniformInt(0, 24)), y0 = static_cast<int>(rng.UniformInt(0, 26));
+    const int x0 = static_cast<int>(rng.UniformInt(0, 24)),
+              y0 = static_cast<int>(rng.UniformInt(0, 26));
     const int z1 = static_cast<int>(rng.UniformInt(4, 20));
     for (int ix = x0; ix < x0 + 8; ++ix)
       for (int iy = y0; iy < y0 + 6; ++iy)
@@ -52,7 +53,8 @@ std::vector<T> MirrorGrid(const std::vector<T>& g) {
   std::vector<T> out(g.size());
   for (int ix = 0; ix < kVoxels; ++ix)
     for (int iy = 0; iy < kVoxels; ++iy)
-      for (int iz = 0; iz < kVoxels; ++iz) out[VoxelIndex(ix, MirrorY(iy), iz)] = g[VoxelIndex(ix, iy, iz)];
+      for (int iz = 0; iz < kVoxels; ++iz)
+        out[VoxelIndex(ix, MirrorY(iy), iz)] = g[VoxelIndex(ix, iy, iz)];
   return out;
 }
 

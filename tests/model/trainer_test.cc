@@ -86,9 +86,11 @@ TEST(TrainerTest, ResumedRunEqualsUninterruptedRun) {
   LoadCheckpoint(CheckpointPath(a), wa);
   LoadCheckpoint(CheckpointPath(b), wb);
   const auto pa = wa->parameters(), pb = wb->parameters();
-  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  for (size_t i = 0; i < pa.size(); ++i)
+    EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
   const std::string log = Slurp(a + "/log.csv");
-  EXPECT_EQ(log.substr(0, log.find('\n')), "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s");
+  EXPECT_EQ(log.substr(0, log.find('\n')),
+            "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);
 }
 
@@ -102,8 +104,9 @@ TEST(TrainerTest, RefusesToResumeWithAnotherSeed) {
     Train(source, other);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), CheckpointPath(dir) + ": seed = 4, the run in " + dir +
-                                         " was started with it, not 5; use the same options or a new --out");
+    EXPECT_EQ(std::string(e.what()),
+              CheckpointPath(dir) + ": seed = 4, the run in " + dir +
+                  " was started with it, not 5; use the same options or a new --out");
   }
 }
 
@@ -128,8 +131,9 @@ TEST(TrainerTest, BadOptionsAreInputErrors) {
       ParseDevice("cuda");
       FAIL();
     } catch (const InputError& e) {
-      EXPECT_STREQ(e.what(), "command line: --device = cuda, CUDA is not available to this libtorch "
-                             "build; use --device cpu");
+      EXPECT_STREQ(e.what(),
+                   "command line: --device = cuda, CUDA is not available to this libtorch "
+                   "build; use --device cpu");
     }
   }
 }

@@ -60,8 +60,8 @@ using testing::MakeObservation;
 struct SceneScore {
   double channel_iou = 0;  ///< O_occupy over the whole grid
   double occupy_iou = 0;   ///< O_occupy inside the interior box
-  double object_iou = 0;  ///< O_object over the whole grid
-  bool closed = true;     ///< every object mesh closed and consistently oriented
+  double object_iou = 0;   ///< O_object over the whole grid
+  bool closed = true;      ///< every object mesh closed and consistently oriented
   int objects = 0;
 };
 
@@ -118,9 +118,10 @@ constexpr double kInteriorNoisyFloor = 0.60;
 TEST(ReconstructTest, DefaultFamilyOccupancyIoUMeetsItsTargets) {
   sim::Renderer renderer(640, 480);
   const FamilyScore f = ScoreFamily("default", &renderer);
-  std::printf("default over %d seeds: O_occupy IoU %.3f noise-free, %.3f noisy; "
-              "interior only %.3f / %.3f\n",
-              f.scenes, f.channel_clean, f.channel_noisy, f.occupy_clean, f.occupy_noisy);
+  std::printf(
+      "default over %d seeds: O_occupy IoU %.3f noise-free, %.3f noisy; "
+      "interior only %.3f / %.3f\n",
+      f.scenes, f.channel_clean, f.channel_noisy, f.occupy_clean, f.occupy_noisy);
   EXPECT_GE(f.channel_clean, kChannelClean);
   EXPECT_GE(f.channel_noisy, kChannelNoisy);
   EXPECT_GE(f.occupy_clean, kInteriorCleanFloor);
@@ -130,8 +131,8 @@ TEST(ReconstructTest, DefaultFamilyOccupancyIoUMeetsItsTargets) {
 
 TEST(ReconstructTest, PrintsIoUTableByFamily) {
   sim::Renderer renderer(640, 480);
-  std::printf("%-13s %8s %8s %8s %8s %8s %8s\n", "family", "chan", "chan+n", "int", "int+n",
-              "obj", "obj+n");
+  std::printf("%-13s %8s %8s %8s %8s %8s %8s\n", "family", "chan", "chan+n", "int", "int+n", "obj",
+              "obj+n");
   for (const char* family : {"default", "sparse", "high_clutter", "deformed", "test_shift"}) {
     const FamilyScore f = ScoreFamily(family, &renderer);
     std::printf("%-13s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", family, f.channel_clean,

@@ -247,13 +247,14 @@ TEST(VoxelizeTensorTest, MaskedChannelMayBeEmptyButAnUnmaskedOneMustBeFull) {
 
 TEST(VoxelizeTest, OccupancyIoUCountsOnlyTheRegion) {
   OccupancyGrid a(kVoxelCount, 0), b(kVoxelCount, 0), region(kVoxelCount, 0);
-  a[0] = a[1] = 1;     // a = {0, 1}
-  b[0] = b[2] = 1;     // b = {0, 2}: intersection {0}, union {0, 1, 2}
-  a[5] = 1;            // outside the region below: ignored
+  a[0] = a[1] = 1;  // a = {0, 1}
+  b[0] = b[2] = 1;  // b = {0, 2}: intersection {0}, union {0, 1, 2}
+  a[5] = 1;         // outside the region below: ignored
   region[0] = region[1] = region[2] = region[3] = 1;
   EXPECT_DOUBLE_EQ(OccupancyIoU(a, b, region), 1.0 / 3.0);
   EXPECT_DOUBLE_EQ(OccupancyIoU(a, b, OccupancyGrid(kVoxelCount, 1)), 1.0 / 4.0);
-  EXPECT_DOUBLE_EQ(OccupancyIoU(OccupancyGrid(kVoxelCount, 0), OccupancyGrid(kVoxelCount, 0), region), 1.0);
+  EXPECT_DOUBLE_EQ(
+      OccupancyIoU(OccupancyGrid(kVoxelCount, 0), OccupancyGrid(kVoxelCount, 0), region), 1.0);
 }
 
 TEST(VoxelizeTest, PodInteriorRegionHoldsTheVoxelCentresInsideThePod) {

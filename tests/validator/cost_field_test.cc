@@ -37,8 +37,8 @@ constexpr double kBand = CostField::kExactBand;
 constexpr double kTolerance = 1e-3;  // the header's promise within the band
 constexpr int kLeft = 0, kRight = 1, kTop = 2, kBottom = 3, kBack = 4;
 
-sim::PodGeometry Pod() {
-  sim::PodGeometry pod;
+PodGeometry Pod() {
+  PodGeometry pod;
   pod.width = 0.26;
   pod.height = 0.25;
   pod.depth = 0.28;
@@ -46,10 +46,10 @@ sim::PodGeometry Pod() {
 }
 
 /// Flat nominal walls (13 x 13 nodes, as scenes/default.yaml) and the lip of `pod`.
-CostGeometry EmptyPod(const sim::PodGeometry& pod) {
+CostGeometry EmptyPod(const PodGeometry& pod) {
   CostGeometry g;
-  for (int f = 0; f < sim::kNumWallFaces; ++f) {
-    g.walls[f] = pod.NominalWall(static_cast<sim::WallFace>(f), 13);
+  for (int f = 0; f < kNumWallFaces; ++f) {
+    g.walls[f] = pod.NominalWall(static_cast<WallFace>(f), 13);
   }
   g.lip = pod.LipMesh();
   g.width = pod.width;
@@ -188,7 +188,7 @@ TEST(CostFieldTest, FarFromAnItemTheValueIsTheBand) {
 }
 
 TEST(CostFieldTest, FlatWallsGivePlaneDistances) {
-  const sim::PodGeometry pod = Pod();
+  const PodGeometry pod = Pod();
   const CostField field(EmptyPod(pod));
   ASSERT_EQ(field.num_elements(), CostField::kNumWalls);
   Rng rng(TestSeed() + 4);
@@ -214,7 +214,7 @@ TEST(CostFieldTest, FlatWallsGivePlaneDistances) {
 }
 
 TEST(CostFieldTest, BottomElementIncludesTheLip) {
-  const sim::PodGeometry pod = Pod();
+  const PodGeometry pod = Pod();
   const CostField field(EmptyPod(pod));
   const double t = pod.lip_thickness, h = pod.lip_height;
   // Inside the band, the middle of the lip, and just above and in front of it.
@@ -227,7 +227,7 @@ TEST(CostFieldTest, BottomElementIncludesTheLip) {
 
 /// A wall with one outward bulge (3 cm, like a worn fabric sag under load) and
 /// one inward dent (2 cm), windowed to zero on the sewn edges as sim's are.
-TriangleMesh BulgedWall(const sim::PodGeometry& pod, sim::WallFace face, int n) {
+TriangleMesh BulgedWall(const PodGeometry& pod, WallFace face, int n) {
   return testing::DisplacedWall(pod, face, n, [](double u, double v) {
     const double window = std::sin(M_PI * u) * std::sin(M_PI * v);
     const double out = 0.03 * std::exp(-((u - 0.35) * (u - 0.35) + (v - 0.6) * (v - 0.6)) / 0.02);
@@ -237,11 +237,11 @@ TriangleMesh BulgedWall(const sim::PodGeometry& pod, sim::WallFace face, int n) 
 }
 
 TEST(CostFieldTest, BulgedWallIsZeroOnItsSurfaceAndSignedOnBothSides) {
-  const sim::PodGeometry pod = Pod();
+  const PodGeometry pod = Pod();
   constexpr int kNodes = 13;
   for (const int face : {kLeft, kBack, kTop}) {
     CostGeometry g = EmptyPod(pod);
-    const TriangleMesh wall = BulgedWall(pod, static_cast<sim::WallFace>(face), kNodes);
+    const TriangleMesh wall = BulgedWall(pod, static_cast<WallFace>(face), kNodes);
     g.walls[face] = wall;
     const CostField field(g);
     Rng rng(TestSeed() + 5 + face);
@@ -270,11 +270,11 @@ TEST(CostFieldTest, BulgedWallIsZeroOnItsSurfaceAndSignedOnBothSides) {
 }
 
 TEST(CostFieldTest, BulgedWallMatchesABruteForceReference) {
-  const sim::PodGeometry pod = Pod();
+  const PodGeometry pod = Pod();
   constexpr int kNodes = 13;
   for (const int face : {kRight, kBack}) {
     CostGeometry g = EmptyPod(pod);
-    const auto wall_face = static_cast<sim::WallFace>(face);
+    const auto wall_face = static_cast<WallFace>(face);
     const TriangleMesh wall = BulgedWall(pod, wall_face, kNodes);
     g.walls[face] = wall;
     const CostField field(g);
@@ -299,9 +299,9 @@ TEST(CostFieldTest, BulgedWallMatchesABruteForceReference) {
 }
 
 TEST(CostFieldTest, SdfAllEqualsSdfElementByElement) {
-  const sim::PodGeometry pod = Pod();
+  const PodGeometry pod = Pod();
   CostGeometry g = EmptyPod(pod);
-  g.walls[kLeft] = BulgedWall(pod, sim::WallFace::kLeft, 13);
+  g.walls[kLeft] = BulgedWall(pod, WallFace::kLeft, 13);
   testing::Box box;
   box.size = Eigen::Vector3d(0.08, 0.06, 0.05);
   box.X_BS = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, 0.05, 0.025));

@@ -21,7 +21,8 @@ BladeSpec Blade() { return LoadBladeSpec(std::string(STOWSIM_SOURCE_ROOT) + "/as
 sim::Scene EmptyScene() {
   sim::Scene s;
   s.pod = PodGeometry{};  // 0.26 x 0.25 x 0.28
-  for (int f = 0; f < kNumWallFaces; ++f) s.walls[f] = s.pod.NominalWall(static_cast<WallFace>(f), 13);
+  for (int f = 0; f < kNumWallFaces; ++f)
+    s.walls[f] = s.pod.NominalWall(static_cast<WallFace>(f), 13);
   s.lip = s.pod.LipMesh();
   return s;
 }
@@ -49,7 +50,9 @@ sim::Scene GapScene() {
   return s;
 }
 
-double Low(const BladeSpec& b, const sim::Scene& s) { return s.pod.lip_height + b.height / 2 + 0.01; }
+double Low(const BladeSpec& b, const sim::Scene& s) {
+  return s.pod.lip_height + b.height / 2 + 0.01;
+}
 
 std::vector<ReplayStep> Direct(const sim::Scene& s, double y, double extension) {
   const BladeSpec b = Blade();
@@ -88,12 +91,12 @@ TEST(ReplayTest, BackWallIsPushedThroughAndStopsTheBlade) {
   const BladeSpec b = Blade();
   // Full stroke from a root inside the opening: tip commanded 5 cm beyond the back wall.
   const double root_x = s.pod.depth + 0.05 - b.max_extension;
-  const ReplayResult r = Replay(
-      s, b,
-      ExpandTrajectory(Strategy::kDirect,
-                       StraightPlacement(root_x, 0.0, Low(b, s), 0, b.max_extension), s.pod, b,
-                       "episode 1"),
-      ReplayConfig{}, "episode 1");
+  const ReplayResult r =
+      Replay(s, b,
+             ExpandTrajectory(Strategy::kDirect,
+                              StraightPlacement(root_x, 0.0, Low(b, s), 0, b.max_extension), s.pod,
+                              b, "episode 1"),
+             ReplayConfig{}, "episode 1");
   EXPECT_EQ(r.verdict, ReplayVerdict::kBackWallPushThrough) << FormatReplayResult(r);
   EXPECT_TRUE(r.back_push_through);
   EXPECT_FALSE(r.reached_extension);
@@ -236,8 +239,7 @@ TEST(ReplayTest, SettledSceneStaysAtRestWithoutTheBlade) {
 }
 
 TEST(ReplayConfigTest, ShippedFileEqualsDefaults) {
-  const ReplayConfig c =
-      LoadReplayConfig(std::string(STOWSIM_SOURCE_ROOT) + "/config/replay.yaml");
+  const ReplayConfig c = LoadReplayConfig(std::string(STOWSIM_SOURCE_ROOT) + "/config/replay.yaml");
   const ReplayConfig d;
   EXPECT_DOUBLE_EQ(c.timestep, d.timestep);
   EXPECT_EQ(c.blade_max_force, d.blade_max_force);

@@ -26,7 +26,7 @@ sim::Scene DefaultScene(uint64_t seed) {
 TEST(SceneGeometryTest, CopiesTheTrueMeshesInTheBinFrame) {
   const sim::Scene scene = DefaultScene(3);
   const CostGeometry g = CostGeometryFromScene(scene);
-  for (int f = 0; f < sim::kNumWallFaces; ++f) {
+  for (int f = 0; f < kNumWallFaces; ++f) {
     EXPECT_EQ(g.walls[f].vertices, scene.walls[f].vertices);
     EXPECT_EQ(g.walls[f].triangles, scene.walls[f].triangles);
   }
@@ -58,8 +58,8 @@ TEST(SceneGeometryTest, FieldMatchesBruteForceSdfsOfTheSettledScene) {
       double exact;
       if (e < CostField::kNumWalls) {
         if (e == 3) continue;  // the bottom is flat; its lip is checked in cost_field_test
-        exact = testing::ReferenceWallSdf(g.walls[e], scene.pod, static_cast<sim::WallFace>(e),
-                                          n_nodes, p);
+        exact =
+            testing::ReferenceWallSdf(g.walls[e], scene.pod, static_cast<WallFace>(e), n_nodes, p);
       } else {
         exact = testing::ReferenceClosedSdf(g.items[e - CostField::kNumWalls], p);
       }

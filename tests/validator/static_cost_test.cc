@@ -16,8 +16,8 @@ constexpr int kLeft = 0, kRight = 1, kBottom = 3, kBack = 4, kItem0 = 5;
 // SDFs are exact to 1 mm in the band (static_cost.h), so costs in cm to 0.1.
 constexpr double kCostTolerance = 0.1;
 
-sim::PodGeometry Pod() {
-  sim::PodGeometry pod;
+PodGeometry Pod() {
+  PodGeometry pod;
   pod.width = 0.26;
   pod.height = 0.25;
   pod.depth = 0.28;
@@ -34,10 +34,10 @@ BladeSpec Blade() {
 
 /// The pod's flat walls and lip plus axis-aligned boxes (centre, size).
 CostGeometry PodWithBoxes(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes) {
-  const sim::PodGeometry pod = Pod();
+  const PodGeometry pod = Pod();
   CostGeometry g;
-  for (int f = 0; f < sim::kNumWallFaces; ++f) {
-    g.walls[f] = pod.NominalWall(static_cast<sim::WallFace>(f), 13);
+  for (int f = 0; f < kNumWallFaces; ++f) {
+    g.walls[f] = pod.NominalWall(static_cast<WallFace>(f), 13);
   }
   g.lip = pod.LipMesh();
   g.width = pod.width;

@@ -87,8 +87,8 @@ ReplayWorld::ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double
   // The blade: a full-length plate box that slides along its own x as the
   // extension changes (replay.cc), gravity-compensated by the robot.
   const double length = blade.max_extension;
-  auto box = std::make_unique<btBoxShape>(
-      btVector3(length / 2, blade.thickness / 2, blade.height / 2));
+  auto box =
+      std::make_unique<btBoxShape>(btVector3(length / 2, blade.thickness / 2, blade.height / 2));
   box->setMargin(kBladeMargin);
   btVector3 inertia(0, 0, 0);
   box->calculateLocalInertia(blade_mass, inertia);

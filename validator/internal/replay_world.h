@@ -18,7 +18,7 @@ namespace stowsim::validator::internal {
 struct StepContacts {
   Eigen::Vector3d blade_force = Eigen::Vector3d::Zero();  ///< total on the blade, in B
   std::vector<double> blade_on_item;                      ///< |blade force| on each item
-  std::array<double, 5> item_on_wall{};                   ///< items' normal load on each fabric wall
+  std::array<double, 5> item_on_wall{};  ///< items' normal load on each fabric wall
 };
 
 class ReplayWorld {

@@ -68,10 +68,10 @@ inline double ReferenceClosedSdf(const TriangleMesh& mesh, const Eigen::Vector3d
 /// A pod wall made as sim does it: the nominal n x n grid with every node moved
 /// along the face's outward normal by `displacement(u, v)` (u, v in [0, 1]).
 template <typename Displacement>
-TriangleMesh DisplacedWall(const sim::PodGeometry& pod, sim::WallFace face, int n,
+TriangleMesh DisplacedWall(const PodGeometry& pod, WallFace face, int n,
                            Displacement displacement) {
   TriangleMesh wall = pod.NominalWall(face, n);
-  const Eigen::Vector3d normal = sim::PodGeometry::OutwardNormal(face);
+  const Eigen::Vector3d normal = PodGeometry::OutwardNormal(face);
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
       wall.vertices[j * n + i] +=
@@ -85,10 +85,10 @@ TriangleMesh DisplacedWall(const sim::PodGeometry& pod, sim::WallFace face, int 
 /// continues as the nominal plane outside its rectangle: distance to the
 /// triangles and to the plane with the rectangle cut out; sign from the side of
 /// the height field (positive toward the bin).
-inline double ReferenceWallSdf(const TriangleMesh& wall, const sim::PodGeometry& pod,
-                               sim::WallFace face, int n, const Eigen::Vector3d& p) {
+inline double ReferenceWallSdf(const TriangleMesh& wall, const PodGeometry& pod, WallFace face,
+                               int n, const Eigen::Vector3d& p) {
   const TriangleMesh nominal = pod.NominalWall(face, n);
-  const Eigen::Vector3d out = sim::PodGeometry::OutwardNormal(face);
+  const Eigen::Vector3d out = PodGeometry::OutwardNormal(face);
   const Eigen::Vector3d c00 = nominal.vertices[0];
   const Eigen::Vector3d du = nominal.vertices[n - 1] - c00;
   const Eigen::Vector3d dv = nominal.vertices[n * (n - 1)] - c00;
