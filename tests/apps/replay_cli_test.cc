@@ -22,7 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "generator/dataset.h"
-#include "generator/internal/hdf5_file.h"
+#include "tests/testing/raw_predictions.h"
 #include "tests/testing/run_stowsim.h"
 
 namespace stowsim {
@@ -83,34 +83,11 @@ std::vector<uint64_t> Generate(const std::string& dir, int episodes) {
 
 constexpr std::array<double, 7> kGoodPose = {-0.02, 0.0, 0.1, 1, 0, 0, 0};
 
-/// A prediction file (docs/predictions.md) with K = 1, no candidates and the
-/// same top-1 pose (extension 0.15 m) for each episode; content hashes "" (not
-/// checked).
+/// A prediction file with K = 1, no candidates and the top-1 pose poses[i]
+/// (extension 0.15 m) for episode i.
 void WritePredictionFile(const std::string& path, const std::vector<uint64_t>& episodes,
                          const std::vector<std::array<double, 7>>& poses) {
-  using generator::internal::Node;
-  generator::internal::Hdf5Session session;
-  const Node root = Node::CreateFile(path);
-  root.SetAttribute("format", "stowsim-predictions");
-  root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(1));
-  root.SetAttribute("method", "raw");
-  root.SetAttribute("dataset", "");
-  root.SetAttribute("k", static_cast<int32_t>(1));
-  root.SetAttribute("candidates", static_cast<int32_t>(0));
-  const hsize_t n = episodes.size();
-  root.WriteArray("episode", {n}, episodes.data());
-  root.WriteStrings("content_hash", std::vector<std::string>(n, ""));
-  std::vector<int32_t> ones(n, 1), zeros(n, 0);
-  std::vector<double> flat, ext(n, 0.15), score(n, 1.0);
-  for (const auto& pose : poses) flat.insert(flat.end(), pose.begin(), pose.end());
-  root.WriteArray("top_k_count", {n}, ones.data());
-  root.WriteArray("top_k_pose", {n, 1, 7}, flat.data());
-  root.WriteArray("top_k_extension", {n, 1}, ext.data());
-  root.WriteArray("top_k_score", {n, 1}, score.data());
-  root.WriteArray("candidate_count", {n}, zeros.data());
-  root.WriteArray("candidate_pose", {n, 0, 7}, flat.data());
-  root.WriteArray("candidate_extension", {n, 0}, ext.data());
-  root.WriteArray("candidate_score", {n, 0}, score.data());
+  testing::WriteRawPredictions(path, episodes, poses, 0.15);
 }
 
 TEST(ReplayCliTest, WritesOneCsvRowPerEpisodeAndTheAgreementReport) {

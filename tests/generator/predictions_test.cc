@@ -15,6 +15,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "generator/internal/hdf5_file.h"
+#include "tests/testing/raw_predictions.h"
 
 namespace stowsim::generator {
 namespace {
@@ -51,32 +52,12 @@ PredictionFile Example() {
   return f;
 }
 
-/// Writes a file with one episode and one top-k placement of raw numbers.
+/// Writes a file whose episodes all have the one top-k placement (pose,
+/// extension) of raw numbers.
 void WriteRaw(const std::string& path, const std::vector<uint64_t>& episodes,
               const std::array<double, 7>& pose, double extension) {
-  using internal::Node;
-  internal::Hdf5Session session;
-  const Node root = Node::CreateFile(path);
-  root.SetAttribute("format", "stowsim-predictions");
-  root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(1));
-  root.SetAttribute("method", "raw");
-  root.SetAttribute("dataset", "");
-  root.SetAttribute("k", static_cast<int32_t>(1));
-  root.SetAttribute("candidates", static_cast<int32_t>(0));
-  const hsize_t n = episodes.size();
-  root.WriteArray("episode", {n}, episodes.data());
-  root.WriteStrings("content_hash", std::vector<std::string>(n, ""));
-  std::vector<int32_t> ones(n, 1), zeros(n, 0);
-  std::vector<double> poses, ext(n, extension), score(n, 1.0);
-  for (size_t i = 0; i < n; ++i) poses.insert(poses.end(), pose.begin(), pose.end());
-  root.WriteArray("top_k_count", {n}, ones.data());
-  root.WriteArray("top_k_pose", {n, 1, 7}, poses.data());
-  root.WriteArray("top_k_extension", {n, 1}, ext.data());
-  root.WriteArray("top_k_score", {n, 1}, score.data());
-  root.WriteArray("candidate_count", {n}, zeros.data());
-  root.WriteArray("candidate_pose", {n, 0, 7}, poses.data());
-  root.WriteArray("candidate_extension", {n, 0}, ext.data());
-  root.WriteArray("candidate_score", {n, 0}, score.data());
+  testing::WriteRawPredictions(
+      path, episodes, std::vector<std::array<double, 7>>(episodes.size(), pose), extension);
 }
 
 std::string ReadError(const std::string& path) {
