@@ -69,6 +69,7 @@ uint64_t ProgressBar::done() const {
 }
 
 double ProgressBar::elapsed_s() const {
+  std::lock_guard<std::mutex> lock(mutex_);  // Reset may move start_ on another thread
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
