@@ -163,7 +163,7 @@ Command AddExportEpisodeCommand(CLI::App& root) {
             std::ostringstream traj, aff;
             traj << "step,primitive,x,y,z,qw,qx,qy,qz,extension,critical\n";
             for (size_t i = 0; i < ep.trajectory.size(); ++i) {
-              traj << i << "," << ep.trajectory[i].primitive << ","
+              traj << i << "," << validator::PrimitiveName(ep.trajectory[i].primitive) << ","
                    << PlacementText(ep.trajectory[i].placement) << ","
                    << (static_cast<int>(i) == ep.critical_step ? 1 : 0) << "\n";
             }

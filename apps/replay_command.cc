@@ -18,6 +18,8 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/parallel.h"
+#include "core/rng.h"
+#include "generator/affordances.h"
 #include "generator/dataset.h"
 #include "generator/episode_builder.h"
 #include "generator/predictions.h"
@@ -33,8 +35,10 @@ namespace {
 namespace fs = std::filesystem;
 using generator::Episode;
 
+constexpr uint64_t kOracleStream = 0x6f7261636c65ULL;  // "oracle": --oracle random
+
 struct ReplayOptionsCli {
-  std::string data, pred, frames, config, out;
+  std::string data, pred, oracle, frames, config, out;
   int64_t episode = -1;
   int threads = 1;
 };
@@ -42,7 +46,7 @@ struct ReplayOptionsCli {
 /// One replay to run: what to replay and what the static metric says of it.
 struct Task {
   const Episode* episode = nullptr;
-  std::vector<validator::ReplayStep> steps;
+  std::vector<validator::TrajectoryStep> steps;  ///< empty: expand `critical` when replaying
   BladePlacement critical;
   validator::ReplayResult result;
   double static_cost = 0;
@@ -140,8 +144,23 @@ int RunReplay(const ReplayOptionsCli& o) {
       const std::string context = "episode " + std::to_string(ep.index);
       Task task;
       task.episode = &ep;
-      if (o.pred.empty()) {
-        task.steps = generator::ReplayStepsOf(ep);
+      if (!o.oracle.empty()) {
+        const std::vector<int> lines = generator::LinesByCost(ep.affordances, ep.strategy);
+        if (lines.empty()) {
+          std::printf("%8llu  %-6s  %7s  skipped: no true %s line in the affordance set\n",
+                      static_cast<unsigned long long>(ep.index),
+                      validator::StrategyName(ep.strategy), "-",
+                      validator::StrategyName(ep.strategy));
+          continue;
+        }
+        Rng rng(Rng::DeriveSeed(ep.seed, kOracleStream));
+        const size_t pick =
+            o.oracle == "best"
+                ? 0
+                : static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(lines.size()) - 1));
+        task.critical = generator::PlacementOf(ep.affordances[lines[pick]]);
+      } else if (o.pred.empty()) {
+        task.steps = ep.trajectory;
         task.critical = ep.critical().placement;
       } else {
         const auto it = predictions.find(ep.index);
@@ -154,8 +173,6 @@ int RunReplay(const ReplayOptionsCli& o) {
                           "must match the dataset's episode (" + ep.content_hash + ")");
         }
         task.critical = it->second.top_k.front().placement;
-        task.steps =
-            validator::ExpandTrajectory(ep.strategy, task.critical, ep.scene.pod, blade, context);
       }
       tasks.push_back(std::move(task));
     }
@@ -167,12 +184,16 @@ int RunReplay(const ReplayOptionsCli& o) {
       const Episode& ep = *t.episode;
       const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
       t.static_cost = validator::EvaluateCost(field, blade, t.critical, ep.strategy).total;
+      const std::string context = "episode " + std::to_string(ep.index);
+      if (t.steps.empty()) {
+        t.steps = validator::ExpandTrajectory(ep.strategy, t.critical, field, ep.scene.pod, blade,
+                                              context);
+      }
       validator::ReplayOptions options;
       if (!o.frames.empty()) {
         options.on_frame = [&](const validator::ReplayFrame& f) { frames.push_back(f); };
       }
-      t.result = validator::Replay(ep.scene, blade, t.steps, config,
-                                   "episode " + std::to_string(ep.index), options);
+      t.result = validator::Replay(ep.scene, blade, t.steps, config, context, options);
     });
 
     for (const Task& t : tasks) {
@@ -202,8 +223,10 @@ int RunReplay(const ReplayOptionsCli& o) {
                     "no such episode in the dataset's complete shards");
   }
   const validator::AgreementReport report = validator::ComputeAgreement(rows);
-  std::printf("\n%s: %s\n%s", o.data.c_str(),
-              o.pred.empty() ? "production trajectories" : ("top-1 of " + o.pred).c_str(),
+  const std::string what = !o.oracle.empty() ? "the " + o.oracle + " true line per episode"
+                           : o.pred.empty()  ? "production trajectories"
+                                             : "top-1 of " + o.pred;
+  std::printf("\n%s: %s\n%s", o.data.c_str(), what.c_str(),
               validator::FormatAgreement(report).c_str());
   if (!o.out.empty()) {
     WriteText(o.out, csv);
@@ -226,10 +249,17 @@ Command AddReplayCommand(CLI::App& root) {
       "replay",
       "Replay blade insertions in physics (docs/replay.md): each episode's stored production\n"
       "trajectory, or with --pred each episode's top-1 prediction expanded into the episode's\n"
-      "production strategy. Prints per-episode verdicts, the success rate, failure reasons and\n"
+      "production strategy, or with --oracle a line of the true affordance set. Prints\n"
+      "per-episode verdicts, the success rate, failure reasons and\n"
       "the static-validity (C_total < 1) vs replay-success confusion matrix.");
   cmd->add_option("--data", o->data, "dataset directory")->required();
-  cmd->add_option("--pred", o->pred, "prediction file (docs/predictions.md)");
+  CLI::Option* pred = cmd->add_option("--pred", o->pred, "prediction file (docs/predictions.md)");
+  cmd->add_option("--oracle", o->oracle,
+                  "replay a line of the true affordance set instead, expanded into the episode's\n"
+                  "strategy: best = the lowest-cost line (the Oracle's top-1), random = a seeded\n"
+                  "random line (seed from the episode's)")
+      ->check(CLI::IsMember({"best", "random"}))
+      ->excludes(pred);
   cmd->add_option("--episode", o->episode, "replay only this episode (dataset index)");
   cmd->add_option("--frames", o->frames,
                   "with --episode: render the replay as PNG frames and replay.avi into this dir");

@@ -3,7 +3,11 @@
 // timing). Each replay is timed `--repeats` times; min and median over all
 // (scene, repeat) pairs are reported, as thread CPU time, one JSON object per result (DESIGN.md
 // §8).
+// Then item creep with the blade outside the pod (an Approach 15 cm in front
+// of the opening only): the largest item displacement per replay, p50/p90/max
+// over `--creep-scenes` scenes, and the median presettle time (items at rest).
 //   build/bench/replay_bench [--family scenes/default.yaml] [--scenes 12] [--repeats 3]
+//                            [--creep-scenes 24]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -25,11 +29,12 @@ using namespace stowsim;
 
 int main(int argc, char** argv) {
   std::string family = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
-  int scenes = 12, repeats = 3;
+  int scenes = 12, repeats = 3, creep_scenes = 24;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--family")) family = argv[i + 1];
     if (!std::strcmp(argv[i], "--scenes")) scenes = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--creep-scenes")) creep_scenes = std::atoi(argv[i + 1]);
   }
   const sim::SceneConfig config = sim::LoadSceneConfig(family);
   const BladeSpec blade = LoadBladeSpec(std::string(STOWSIM_SOURCE_ROOT) + "/assets/blade.urdf");
@@ -44,10 +49,7 @@ int main(int argc, char** argv) {
     Rng rng(Rng::DeriveSeed(seed, 0x706f6c696379ULL));
     const generator::ProductionLabel label =
         generator::RunProductionPolicy(scene, field, blade, rng);
-    generator::Episode ep;
-    ep.index = k;
-    ep.trajectory = label.trajectory;
-    const std::vector<validator::ReplayStep> t = generator::ReplayStepsOf(ep);
+    const std::vector<validator::TrajectoryStep>& t = label.trajectory;
     const std::string name = validator::StrategyName(label.strategy);
     for (int r = 0; r < repeats; ++r) {
       // Thread CPU time: robust to other processes sharing the core.
@@ -72,6 +74,33 @@ int main(int argc, char** argv) {
           "\"median_steps\": %.0f, \"timestep_s\": %.6f}}\n",
           name.c_str(), agg, value, family.c_str(), name.c_str(), v.size(), s[s.size() / 2],
           replay_config.timestep);
+    }
+  }
+  // Creep: the blade never enters.
+  std::vector<double> creep_mm, presettle_s;
+  for (int k = 0; k < creep_scenes; ++k) {
+    const sim::Scene scene = sim::GenerateScene(config, generator::EpisodeSeed(11, k));
+    const std::vector<validator::TrajectoryStep> outside = {
+        {validator::Primitive::kApproach,
+         StraightPlacement(-0.15, 0.0, scene.pod.height / 2, 0.0, 0.0)}};
+    const validator::ReplayResult r =
+        validator::Replay(scene, blade, outside, replay_config, "creep");
+    creep_mm.push_back(1000 * r.max_item_displacement);
+    presettle_s.push_back(r.presettle_time);
+  }
+  if (!creep_mm.empty()) {
+    std::sort(creep_mm.begin(), creep_mm.end());
+    std::sort(presettle_s.begin(), presettle_s.end());
+    const auto at = [&](double q) {
+      return creep_mm[std::min(creep_mm.size() - 1, static_cast<size_t>(q * creep_mm.size()))];
+    };
+    for (const auto& [agg, value] :
+         {std::pair{"p50", at(0.5)}, {"p90", at(0.9)}, {"max", creep_mm.back()}}) {
+      std::printf(
+          "{\"name\": \"replay_creep_mm_%s\", \"value\": %.3f, \"unit\": \"mm\", "
+          "\"conditions\": {\"family\": \"%s\", \"scenes\": %zu, \"blade\": \"outside\", "
+          "\"median_presettle_s\": %.3f}}\n",
+          agg, value, family.c_str(), creep_mm.size(), presettle_s[presettle_s.size() / 2]);
     }
   }
   return 0;

@@ -18,13 +18,18 @@ blade:                     # a dynamic plate driven by a force-limited PD contro
   approach_standoff: 0.03  # m: the blade starts this far in front of the Approach pose
   position_tolerance: 0.004  # m: a primitive has arrived within this
   stall_time: 0.3          # s: extra time a primitive gets before it counts as blocked
-  presettle_time: 0.2      # s: items relax before the blade moves (item motion is measured from there)
+  presettle_time: 0.2      # s: items relax with the blade outside at least this long (item motion is measured from there) ...
+  presettle_max_time: 1.0  # s: ... and at most this long, until at rest:
+  rest_speed: 0.01         # m/s: every item's fastest point slower than this on average (the settling criterion, scenes' rest_linear), or the item asleep ...
+  rest_time: 0.2           # s: ... for this long
   settle_time: 0.25        # s: items settle after the last primitive
 
 seek:                      # force seeking, as the production robot does
   wall_force: 3            # N: WallSeek / FollowWall stop at this force against the motion
   lip_force: 4             # N: LipSeek stops at this force
   overtravel: 0.03         # m: how far past its stored pose a seek may go
+  follow_force: 3          # N: the found side wall is then followed pressing it this hard
+  extend_stop_force: 6     # N: a force-feedback ExtendBlade (Wall, after the wall is found) stops at this resisting force (below the 7.5 N that bulges the back wall 30 mm through items)
 
 walls:                     # fabric walls as the blade meets them
   stiffness: 1500          # N/m: blade-edge load per metre of wall deflection

@@ -330,4 +330,20 @@ int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& o)
   return validator::CountClusters(labels);
 }
 
+BladePlacement PlacementOf(const Affordance& line) {
+  return StraightPlacement(kRootX, line.y, line.z, line.roll, line.extension);
+}
+
+std::vector<int> LinesByCost(const std::vector<Affordance>& affordances, Strategy strategy) {
+  std::vector<int> lines;
+  for (size_t i = 0; i < affordances.size(); ++i) {
+    if (affordances[i].strategy == strategy) lines.push_back(static_cast<int>(i));
+  }
+  std::sort(lines.begin(), lines.end(), [&affordances](int a, int b) {
+    const double ca = affordances[a].cost, cb = affordances[b].cost;
+    return ca != cb ? ca < cb : a < b;
+  });
+  return lines;
+}
+
 }  // namespace stowsim::generator

@@ -68,4 +68,12 @@ std::vector<Affordance> EnumerateAffordancesBruteForce(const validator::CostFiel
 /// returns the number of modes.
 int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& options = {});
 
+/// The blade placement of an affordance line: StraightPlacement(kRootX, y, z,
+/// roll, extension).
+BladePlacement PlacementOf(const Affordance& line);
+
+/// Indices of the lines of `strategy` in `affordances`, lowest cost first
+/// (ties: lower index first). The first is the Oracle's top-1 (eval/).
+std::vector<int> LinesByCost(const std::vector<Affordance>& affordances, Strategy strategy);
+
 }  // namespace stowsim::generator

@@ -23,12 +23,8 @@ namespace stowsim::generator {
 using validator::Strategy;
 
 /// One motion primitive of an executed trajectory (DESIGN.md §4) and the blade
-/// placement at its end.
-struct TrajectoryStep {
-  std::string
-      primitive;  ///< "Approach", "ExtendBlade", "WallSeek", "LipSeek", "FollowWall", "ItemPush"
-  BladePlacement placement;
-};
+/// placement at its end (validator/trajectory.h; stored by name, docs/dataset.md).
+using validator::TrajectoryStep;
 
 /// One valid blade line of the true affordance set: the placement
 /// StraightPlacement(kRootX, y, z, roll, extension) has C_total = cost < 1.0

@@ -18,15 +18,6 @@ uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index) {
   return Rng::DeriveSeed(base_seed, index);
 }
 
-std::vector<validator::ReplayStep> ReplayStepsOf(const Episode& episode) {
-  std::vector<validator::ReplayStep> steps;
-  const std::string context = "episode " + std::to_string(episode.index);
-  for (const TrajectoryStep& step : episode.trajectory) {
-    steps.push_back({validator::ParsePrimitive(step.primitive, context), step.placement});
-  }
-  return steps;
-}
-
 Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
                      sim::Renderer* renderer) {
   const sim::SceneConfig& config = *recipe.config;
@@ -52,7 +43,7 @@ Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
                                         ep.scene.pod.height, recipe.affordances);
   if (recipe.perceive) ep.perception = Perceive(ep, recipe.blade);
   if (recipe.replay) {
-    ep.replay = validator::Replay(ep.scene, recipe.blade, ReplayStepsOf(ep), recipe.replay_config,
+    ep.replay = validator::Replay(ep.scene, recipe.blade, ep.trajectory, recipe.replay_config,
                                   "episode " + std::to_string(index));
   }
   ep.content_hash = ContentHash(ep);

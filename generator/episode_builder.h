@@ -24,10 +24,6 @@ struct EpisodeRecipe {
   validator::ReplayConfig replay_config;
 };
 
-/// The episode's stored trajectory as replay steps. Throws InputError naming
-/// the episode for an unknown primitive name.
-std::vector<validator::ReplayStep> ReplayStepsOf(const Episode& episode);
-
 /// Builds episode `index` from `seed`: generates and settles the scene, renders
 /// the (noisy) view with `renderer`, runs the production policy (execution
 /// noise from a stream derived from the seed), enumerates the true affordance

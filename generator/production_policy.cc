@@ -23,8 +23,8 @@ double CostAt(const validator::CostField& field, const BladeSpec& blade, const C
       .total;
 }
 
-BladePlacement At(double y, double z, double roll, double extension, double root_x = kRootX) {
-  return StraightPlacement(root_x, y, z, roll, extension);
+BladePlacement At(double y, double z, double roll, double extension) {
+  return StraightPlacement(kRootX, y, z, roll, extension);
 }
 
 }  // namespace
@@ -132,38 +132,14 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   executed.roll += rng.Normal(0, o.noise_roll_deg * M_PI / 180.0);
   executed.extension =
       std::clamp(executed.extension + rng.Normal(0, o.noise_extension), 0.0, blade.max_extension);
-  const double side = executed.y >= 0 ? 1.0 : -1.0;
-  const double y_contact = side * (w2 - blade.thickness / 2);
-
-  auto& t = label.trajectory;
-  t.push_back({"Approach", At(executed.y, executed.z, executed.roll, 0.0, kRootX - 0.05)});
-  switch (label.strategy) {
-    case Strategy::kDirect:
-      t.push_back({"ExtendBlade", At(executed.y, executed.z, executed.roll, executed.extension)});
-      label.critical_step = 1;
-      break;
-    case Strategy::kCorner:
-      t.push_back({"ExtendBlade", At(executed.y, executed.z, executed.roll, executed.extension)});
-      label.critical_step = 1;
-      t.push_back({"WallSeek", At(y_contact, executed.z, executed.roll, executed.extension)});
-      t.push_back({"LipSeek", At(y_contact, pod.lip_height + blade.height / 2, executed.roll,
-                                 executed.extension)});
-      break;
-    case Strategy::kWall: {
-      // An item in the first centimetres of the wall band is pushed in first.
-      const Candidate shallow{executed.y, executed.z, executed.roll, 0.06};
-      if (CostAt(field, blade, shallow, Strategy::kWall) > 0) {
-        t.push_back({"ItemPush", At(executed.y, executed.z, executed.roll, 0.06)});
-      }
-      t.push_back({"WallSeek", At(executed.y, executed.z, executed.roll, executed.extension)});
-      label.critical_step = static_cast<int>(t.size()) - 1;
-      t.push_back({"FollowWall", At(y_contact, executed.z, executed.roll, executed.extension)});
-      t.push_back({"ExtendBlade", At(y_contact, executed.z, executed.roll,
-                                     std::min(blade.max_extension, executed.extension + 0.03))});
-      break;
-    }
-  }
-  label.cost = EvaluateCost(field, blade, t[label.critical_step].placement, label.strategy).total;
+  validator::TrajectoryOptions trajectory;
+  trajectory.reach_beyond_items = o.reach_beyond_items;
+  label.trajectory = validator::ExpandTrajectory(
+      label.strategy, At(executed.y, executed.z, executed.roll, executed.extension), field, pod,
+      blade, "production policy", trajectory, &label.critical_step);
+  label.cost =
+      EvaluateCost(field, blade, label.trajectory[label.critical_step].placement, label.strategy)
+          .total;
   return label;
 }
 

@@ -11,13 +11,16 @@
 ///     below `corner_threshold_cm`): the better side.
 ///  3. Wall otherwise: along the side wall with the lower Wall-variant cost,
 ///     pushing an item aside first when one blocks the approach.
-/// The executed critical pose is the rule's pose plus Gaussian execution noise.
+/// The executed critical pose is the rule's pose plus Gaussian execution noise;
+/// the trajectory around it is validator::ExpandTrajectory's, the same that
+/// the replay of any prediction uses.
 
 #include "core/blade.h"
 #include "core/rng.h"
 #include "generator/episode.h"
 #include "sim/scene.h"
 #include "validator/static_cost.h"
+#include "validator/trajectory.h"
 
 namespace stowsim::generator {
 

@@ -24,24 +24,35 @@ struct AgreementRow {
   bool replay_success() const { return verdict == ReplayVerdict::kSuccess; }
 };
 
+/// The 2 x 2 confusion matrix of one set of rows.
+struct Confusion {
+  int episodes = 0;
+  /// [static valid][replay success]: counts[1][1] valid and succeeded, …
+  std::array<std::array<int, 2>, 2> counts{};
+  double success_rate = 0;  ///< replay successes / episodes (0 without episodes)
+  double agreement = 0;     ///< (both valid and success + both not) / episodes
+};
+
 struct AgreementReport {
   int episodes = 0;
   /// [static valid][replay success]: counts[1][1] valid and succeeded, …
   std::array<std::array<int, 2>, 2> counts{};
-  std::array<int, kNumReplayVerdicts> verdicts{};  ///< by ReplayVerdict
-  std::vector<AgreementRow> disagreements;         ///< static validity != replay success
-  double success_rate = 0;                         ///< replay successes / episodes
+  std::array<Confusion, kNumStrategies> by_strategy{};  ///< the same per strategy
+  std::array<int, kNumReplayVerdicts> verdicts{};       ///< by ReplayVerdict
+  std::vector<AgreementRow> disagreements;              ///< static validity != replay success
+  double success_rate = 0;                              ///< replay successes / episodes
   double agreement = 0;  ///< (both valid and success + both not) / episodes
 };
 
 AgreementReport ComputeAgreement(const std::vector<AgreementRow>& rows);
 
 /// A human-readable table: success rate, failure reasons, the confusion matrix
-/// and the disagreeing episodes.
+/// (overall and per strategy) and the disagreeing episodes.
 std::string FormatAgreement(const AgreementReport& report);
-/// CSV of the confusion matrix: "static,replay,count" rows.
+/// CSV of the confusion matrix: "strategy,static,replay,count" rows, strategy
+/// "all" first, then each strategy.
 std::string AgreementCsv(const AgreementReport& report);
-/// The report as a JSON object (counts, rates, verdicts, disagreements).
+/// The report as a JSON object (counts, rates, verdicts, by_strategy, disagreements).
 std::string AgreementJson(const AgreementReport& report);
 
 }  // namespace stowsim::validator

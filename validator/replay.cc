@@ -85,6 +85,11 @@ class Reference {
   double duration_ = 0;
 };
 
+/// The rigid frame edge at the opening that the fabric of the side and top
+/// walls is mounted on (m, in front of x = 0): a blade just in front of the
+/// opening that moves sideways meets the wall's rim there.
+constexpr double kRimDepth = 0.02;
+
 /// A fabric wall as the blade meets it: its settled surface as the nominal
 /// plane plus a normal displacement field on the n x n grid.
 struct FabricWall {
@@ -92,9 +97,12 @@ struct FabricWall {
   Vector3d c00, du, dv, n;
   int nodes = 0;
   std::vector<double> disp;  // (j * nodes + i)
+  double rim = 0;            // m: the surface goes on this far in front of x = 0 (its edge)
 
-  /// Penetration (m) of p beyond the settled surface; -inf when p is not over the face.
-  double Penetration(const Vector3d& p) const {
+  /// Penetration (m) of p beyond the settled surface; -inf when p is not over
+  /// the face or its rim.
+  double Penetration(Vector3d p) const {
+    if (p.x() < 0 && p.x() >= -rim) p.x() = 0;  // on the rim: the wall's front edge
     const Vector3d q = p - c00;
     const double u = q.dot(du) / du.squaredNorm(), v = q.dot(dv) / dv.squaredNorm();
     if (u < 0 || u > 1 || v < 0 || v > 1) return -std::numeric_limits<double>::infinity();
@@ -117,6 +125,7 @@ std::vector<FabricWall> FabricWalls(const sim::Scene& scene) {
     const TriangleMesh& settled = scene.walls[f];
     FabricWall w;
     w.face = face;
+    w.rim = face == WallFace::kBack ? 0.0 : kRimDepth;
     w.nodes = static_cast<int>(std::lround(std::sqrt(settled.vertices.size())));
     if (w.nodes < 2 || static_cast<size_t>(w.nodes * w.nodes) != settled.vertices.size()) continue;
     const TriangleMesh nominal = scene.pod.NominalWall(face, w.nodes);
@@ -158,38 +167,7 @@ std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
   return buf;
 }
 
-void CheckFinite(double v, const std::string& context, const std::string& field) {
-  if (!std::isfinite(v)) ThrowInputError(context, field, Fmt("%g", v), "must be a finite number");
-}
-
 }  // namespace
-
-const char* PrimitiveName(Primitive p) {
-  switch (p) {
-    case Primitive::kApproach:
-      return "Approach";
-    case Primitive::kExtendBlade:
-      return "ExtendBlade";
-    case Primitive::kWallSeek:
-      return "WallSeek";
-    case Primitive::kLipSeek:
-      return "LipSeek";
-    case Primitive::kFollowWall:
-      return "FollowWall";
-    case Primitive::kItemPush:
-      return "ItemPush";
-  }
-  return "?";
-}
-
-Primitive ParsePrimitive(const std::string& name, const std::string& context) {
-  for (Primitive p : {Primitive::kApproach, Primitive::kExtendBlade, Primitive::kWallSeek,
-                      Primitive::kLipSeek, Primitive::kFollowWall, Primitive::kItemPush}) {
-    if (name == PrimitiveName(p)) return p;
-  }
-  ThrowInputError(context, "primitive", "\"" + name + "\"",
-                  "must be Approach, ExtendBlade, WallSeek, LipSeek, FollowWall or ItemPush");
-}
 
 const char* VerdictName(ReplayVerdict v) {
   switch (v) {
@@ -211,68 +189,8 @@ const char* VerdictName(ReplayVerdict v) {
   return "?";
 }
 
-void CheckPlacement(const BladePlacement& placement, const std::string& context) {
-  const Eigen::Matrix4d& M = placement.X_BP.matrix();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) CheckFinite(M(r, c), context, "placement.X_BP");
-  }
-  CheckFinite(placement.extension, context, "placement.extension");
-  // A rotation from a quaternion of norm s is s^2 times orthonormal.
-  const Eigen::Matrix3d R = placement.X_BP.linear();
-  const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (err > 2e-3 || R.determinant() < 0) {
-    ThrowInputError(context, "placement.X_BP.rotation", Fmt("|R^T R - I| = %.3g", err),
-                    "must be a rotation (from a unit quaternion, norm within 1e-3 of 1)");
-  }
-  if (placement.extension < 0) {
-    ThrowInputError(context, "placement.extension", Fmt("%g", placement.extension), "must be >= 0");
-  }
-}
-
-std::vector<ReplayStep> ExpandTrajectory(Strategy strategy, const BladePlacement& critical,
-                                         const PodGeometry& pod, const BladeSpec& blade,
-                                         const std::string& context) {
-  CheckPlacement(critical, context);
-  const auto shifted = [](BladePlacement p, const Vector3d& d, double extension) {
-    p.X_BP.translation() += d;
-    p.extension = extension;
-    return p;
-  };
-  const double y = critical.X_BP.translation().y();
-  const double side = y >= 0 ? 1.0 : -1.0;
-  const double y_contact = side * (pod.width / 2 - blade.thickness / 2);
-  const Vector3d to_wall(0, y_contact - y, 0);
-  std::vector<ReplayStep> t;
-  t.push_back({Primitive::kApproach, shifted(critical, Vector3d(-0.05, 0, 0), 0.0)});
-  switch (strategy) {
-    case Strategy::kDirect:
-      t.push_back({Primitive::kExtendBlade, critical});
-      break;
-    case Strategy::kCorner: {
-      t.push_back({Primitive::kExtendBlade, critical});
-      const BladePlacement at_wall = shifted(critical, to_wall, critical.extension);
-      t.push_back({Primitive::kWallSeek, at_wall});
-      const double z_lip = pod.lip_height + blade.height / 2;
-      t.push_back({Primitive::kLipSeek,
-                   shifted(at_wall, Vector3d(0, 0, z_lip - critical.X_BP.translation().z()),
-                           critical.extension)});
-      break;
-    }
-    case Strategy::kWall: {
-      t.push_back({Primitive::kWallSeek, critical});
-      const BladePlacement at_wall = shifted(critical, to_wall, critical.extension);
-      t.push_back({Primitive::kFollowWall, at_wall});
-      t.push_back({Primitive::kExtendBlade,
-                   shifted(at_wall, Vector3d::Zero(),
-                           std::min(blade.max_extension, critical.extension + 0.03))});
-      break;
-    }
-  }
-  return t;
-}
-
 ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
-                    const std::vector<ReplayStep>& trajectory, const ReplayConfig& cfg,
+                    const std::vector<TrajectoryStep>& trajectory, const ReplayConfig& cfg,
                     const std::string& context, const ReplayOptions& options) {
   if (const std::string error = ValidateReplayConfig(cfg); !error.empty()) {
     throw std::invalid_argument("ReplayConfig: " + error);
@@ -448,24 +366,94 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
   // The items relax in this world with the blade still outside (settling
   // ends on a mean-speed criterion, so some still creep); item motion is
   // measured from here, the wall-load baseline is taken here.
-  const int presettle_steps = std::max(12, static_cast<int>(std::lround(cfg.presettle_time / dt)));
-  for (int k = 0; k < presettle_steps; ++k) step_once(held, held);
+  // It runs until every item is at rest (each item's fastest point slower
+  // than rest_speed for rest_time, or asleep), at least presettle_time and at
+  // most presettle_max_time.
+  {
+    const int min_steps = std::max(12, static_cast<int>(std::lround(cfg.presettle_time / dt)));
+    const int max_steps =
+        std::max(min_steps, static_cast<int>(std::lround(cfg.presettle_max_time / dt)));
+    const int rest_steps = std::max(1, static_cast<int>(std::lround(cfg.rest_time / dt)));
+    // Speeds are means over windows of half the rest time (instantaneous
+    // contact jitter averages out): an item whose fastest point moved less
+    // than rest_speed * window in two windows running is at rest; Bullet
+    // may then put its island to sleep (jitter up to 4 rest_speed allowed).
+    const int window = std::max(1, rest_steps / 2);
+    std::vector<int> still_windows(n_items, 0);
+    std::vector<Isometry3d> window_start(n_items);
+    for (int i = 0; i < n_items; ++i) window_start[i] = world.ItemPose(i);
+    for (int k = 0; k < max_steps; ++k) {
+      step_once(held, held);
+      if ((k + 1) % window != 0) continue;
+      bool all = true;
+      for (int i = 0; i < n_items; ++i) {
+        const Isometry3d X = world.ItemPose(i);
+        const double moved =
+            (X.translation() - window_start[i].translation()).norm() +
+            Eigen::AngleAxisd(X.rotation() * window_start[i].rotation().transpose()).angle() *
+                world.ItemRadius(i);
+        window_start[i] = X;
+        still_windows[i] = moved < cfg.rest_speed * window * dt ? still_windows[i] + 1 : 0;
+        all = all && still_windows[i] >= 2;
+      }
+      if (k + 1 >= min_steps && all) break;
+    }
+    r.presettle_time = time;
+    // The settled scene is at rest (the generator's criterion): motion left
+    // now, in a fresh world without warm-started contacts, is numerical
+    // creep. Every item is held until the blade, or an item it moves,
+    // touches it.
+    world.FreezeItems();
+  }
   for (int i = 0; i < n_items; ++i) start_pose[i] = world.ItemPose(i);
   load_base = load_ema;
   baseline_set = true;
 
+  // Force feedback (DESIGN.md §4: everything after the critical pose). Once a
+  // WallSeek or FollowWall has found the side wall by force, the blade's
+  // coordinate toward that wall is force-controlled for the rest of the
+  // trajectory: an admittance law moves the reference so that the (20 ms
+  // mean) push-back along `wall_dir` stays at the seek force, whatever lateral
+  // position the later steps were stored with. So the blade follows the
+  // fabric's settled shape instead of being driven into it.
+  bool wall_contact = false;
+  Vector3d wall_dir = Vector3d::Zero();
+  double wall_lateral = 0;  // m: the contact's coordinate along wall_dir
+  double wall_bias = 0;     // m: the admittance law's offset from it
+  const double admittance = cfg.seek_speed / cfg.wall_seek_force;  // m/s per N of error
+  const auto on_wall = [&](BladePlacement p) {
+    if (!wall_contact) return p;
+    const Vector3d t = p.X_BP.translation();
+    p.X_BP.translation() = t + wall_dir * (wall_lateral + wall_bias - t.dot(wall_dir));
+    return p;
+  };
+  const auto regulate = [&] {
+    if (!wall_contact) return;
+    const double push_back = -blade_force.dot(wall_dir);
+    // Toward the wall at most at seek speed; away from it as fast as pushing.
+    const double v =
+        std::clamp(admittance * (cfg.follow_force - push_back), -cfg.push_speed, cfg.seek_speed);
+    wall_bias = std::clamp(wall_bias + v * dt, -cfg.seek_overtravel, cfg.seek_overtravel);
+  };
+
   double achieved = 0;
   bool have_extension_step = false;
+  bool force_limited_extension = false;  // the last ExtendBlade ran under force feedback
   for (size_t i = 0; i < trajectory.size(); ++i) {
     current_step = static_cast<int>(i);
-    const ReplayStep& step = trajectory[i];
+    const TrajectoryStep& step = trajectory[i];
     const bool seek = IsSeek(step.primitive);
+    // An ExtendBlade after the wall was found goes as deep as the force allows.
+    const bool force_feedback = wall_contact && step.primitive == Primitive::kExtendBlade;
     Vector3d dir = Vector3d::Zero();
     if (step.primitive == Primitive::kLipSeek) {
       dir = -Vector3d::UnitZ();
     } else if (seek) {
       dir = Vector3d(0, step.placement.X_BP.translation().y() >= 0 ? 1.0 : -1.0, 0);
     }
+    // A lateral seek while the wall is held already ends at once: the wall is found.
+    const bool lateral_seek = seek && step.primitive != Primitive::kLipSeek;
+    if (lateral_seek && wall_contact) continue;
     double speed = cfg.extend_speed;
     switch (step.primitive) {
       case Primitive::kApproach:
@@ -497,13 +485,15 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
     }
     bool blocked = false, contact = false;
     for (size_t ph = 0; ph < phases.size() && !blocked && !contact; ++ph) {
-      const BladePlacement& goal = phases[ph].goal;
+      // Under wall contact the goal keeps the wall coordinate (on_wall adds
+      // the regulated offset at every step).
+      const BladePlacement goal = on_wall(phases[ph].goal);
       const Reference ref(held, goal, phases[ph].speed, cfg.angular_speed, L);
-      const Isometry3d X_goal = BodyPose(goal, L);
       double stalled_for = 0;  // s at the force limit without moving
       for (double t = 0;; t += dt) {
-        frame_ref = ref.At(t);
-        const Vector3d external = step_once(frame_ref, ref.At(t + dt));
+        regulate();
+        frame_ref = on_wall(ref.At(t));
+        const Vector3d external = step_once(frame_ref, on_wall(ref.At(t + dt)));
         const bool stalled = saturated && world.BladeVelocity().norm() < 0.01;
         stalled_for = stalled ? stalled_for + dt : 0;
         if (seek && t > 2 * dt && -external.dot(dir) >= threshold) {
@@ -511,10 +501,17 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
           contact = true;  // found the wall or lip by force
           break;
         }
+        if (force_feedback && t > 2 * dt &&
+            -blade_force.dot(frame_ref.X_BP.linear().col(0)) >= cfg.extend_stop_force) {
+          held = PlacementFromBody(world.BladePose(), frame_ref.extension, L);
+          break;  // the items resist: as deep as the force allows
+        }
+        const Isometry3d X_goal = BodyPose(on_wall(goal), L);
         const double miss = (world.BladePose().translation() - X_goal.translation()).norm();
         if (stalled_for >= cfg.stall_time) {
-          blocked = true;
           held = PlacementFromBody(world.BladePose(), frame_ref.extension, L);
+          if (force_feedback) break;  // as deep as the force allows: reach decides
+          blocked = true;
           report(ReplayVerdict::kBlocked, time, current_step,
                  std::string(PrimitiveName(step.primitive)) +
                      Fmt(" stalled at the force limit (%.1f N on the blade), %.1f cm short of "
@@ -532,7 +529,7 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
         if (t + dt >= ref.duration() + cfg.stall_time) {
           // Soft resistance (fabric, light items) leaves a small residual: done.
           held = PlacementFromBody(world.BladePose(), frame_ref.extension, L);
-          if (miss <= cfg.reach_tolerance) break;
+          if (miss <= cfg.reach_tolerance || force_feedback) break;
           blocked = true;
           report(ReplayVerdict::kBlocked, time, current_step,
                  std::string(PrimitiveName(step.primitive)) +
@@ -542,28 +539,41 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
         }
       }
     }
+    // After a lateral seek the wall coordinate is force-controlled, also when
+    // the seek ran out of overtravel (the regulation keeps seeking then).
+    if (lateral_seek && !wall_contact) {
+      wall_contact = true;
+      wall_dir = dir;
+      wall_lateral = held.X_BP.translation().dot(wall_dir);
+      wall_bias = 0;
+    }
     if (step.primitive == Primitive::kExtendBlade || !have_extension_step) {
       // Extension reached: the actual tip along the commanded blade axis, from
-      // the commanded root (for a seek, the root where it stopped).
+      // the commanded root (for a seek or under wall contact, the root where
+      // it stopped).
       const Vector3d tip = world.BladePose() * Vector3d(L / 2, 0, 0);
-      const BladePlacement& cmd = seek ? held : step.placement;
+      const BladePlacement& cmd = seek || wall_contact ? held : step.placement;
       achieved = (tip - cmd.X_BP.translation()).dot(cmd.X_BP.linear().col(0));
       r.commanded_extension = step.placement.extension;
       have_extension_step = step.primitive == Primitive::kExtendBlade;
+      force_limited_extension = force_feedback;
     }
     if (blocked) break;
   }
 
-  // Hold the last pose while the items settle, then measure.
-  frame_ref = held;
+  // Hold the last pose (still pressing the wall when in contact) while the
+  // items settle, then measure.
   const int settle_steps = static_cast<int>(std::lround(cfg.settle_time / dt));
-  for (int k = 0; k < settle_steps; ++k) step_once(held, held);
+  for (int k = 0; k < settle_steps; ++k) {
+    regulate();
+    frame_ref = on_wall(held);
+    step_once(frame_ref, frame_ref);
+  }
   emit_frame();
 
   const Isometry3d X_end = world.BladePose();
   const double tip_x = (X_end * Vector3d(L / 2, 0, 0)).x();
   r.achieved_extension = achieved;
-  r.reached_extension = achieved >= r.commanded_extension - cfg.reach_tolerance;
   const double margin = cfg.ejected_margin;
   for (int i = 0; i < n_items; ++i) {
     const Isometry3d X = world.ItemPose(i);
@@ -589,14 +599,20 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
                  Fmt(" pushed out of the pod to (%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z()));
     }
   }
-  if (!r.reached_extension) {
-    report(ReplayVerdict::kInsufficientReach, time, current_step,
-           Fmt("extension %.1f cm of the commanded %.1f cm", 100 * achieved,
-               100 * r.commanded_extension));
-  } else if (n_items > 0 && tip_x < mean_item_x - cfg.reach_tolerance) {
-    report(ReplayVerdict::kInsufficientReach, time, current_step,
-           Fmt("blade tip at x = %.1f cm, short of the mean item depth %.1f cm", 100 * tip_x,
-               100 * mean_item_x));
+  // A force-limited extension (Wall, after the wall was found) goes as deep
+  // as the force allows: its depth is reported, not judged, as the static
+  // metric omits C_reach for Wall.
+  r.reached_extension = achieved >= r.commanded_extension - cfg.reach_tolerance;
+  if (!force_limited_extension) {
+    if (!r.reached_extension) {
+      report(ReplayVerdict::kInsufficientReach, time, current_step,
+             Fmt("extension %.1f cm of the commanded %.1f cm", 100 * achieved,
+                 100 * r.commanded_extension));
+    } else if (n_items > 0 && tip_x < mean_item_x - cfg.reach_tolerance) {
+      report(ReplayVerdict::kInsufficientReach, time, current_step,
+             Fmt("blade tip at x = %.1f cm, short of the mean item depth %.1f cm", 100 * tip_x,
+                 100 * mean_item_x));
+    }
   }
   if (first.step >= 0) {
     r.verdict = first.verdict;

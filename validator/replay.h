@@ -19,21 +19,9 @@
 #include "core/blade.h"
 #include "sim/scene.h"
 #include "validator/static_cost.h"
+#include "validator/trajectory.h"
 
 namespace stowsim::validator {
-
-/// The motion primitives of DESIGN.md §4.
-enum class Primitive { kApproach, kExtendBlade, kWallSeek, kLipSeek, kFollowWall, kItemPush };
-const char* PrimitiveName(Primitive p);
-/// "Approach", "ExtendBlade", ... (exact names); throws InputError naming
-/// `context` and the value for anything else.
-Primitive ParsePrimitive(const std::string& name, const std::string& context);
-
-/// One primitive and the blade placement it drives to.
-struct ReplayStep {
-  Primitive primitive = Primitive::kApproach;
-  BladePlacement placement;
-};
 
 /// Replay parameters and failure thresholds (config/replay.yaml). Defaults
 /// equal the shipped file.
@@ -53,13 +41,22 @@ struct ReplayConfig {
   double approach_standoff = 0.03;  ///< m: the blade starts this far in front of the Approach pose
   double position_tolerance = 0.004;  ///< m: a primitive has arrived within this
   double stall_time = 0.3;  ///< s: extra time a primitive gets before it counts as blocked
-  double presettle_time =
-      0.2;  ///< s: items relax before the blade moves; motion is measured from there
+  // Items relax with the blade outside until at rest; motion is measured from there.
+  double presettle_time = 0.2;      ///< s: at least this long
+  double presettle_max_time = 1.0;  ///< s: at most this long
+  double rest_speed = 0.01;   ///< m/s: an item's fastest point slower than this (mean) is at rest
+  double rest_time = 0.2;     ///< s: ... for this long
   double settle_time = 0.25;  ///< s: items settle after the last primitive before measuring
   // Force seeking.
   double wall_seek_force = 3.0;   ///< N: WallSeek / FollowWall stop at this lateral force
   double lip_seek_force = 4.0;    ///< N: LipSeek stops at this downward force
   double seek_overtravel = 0.03;  ///< m: how far past its stored pose a seek may go
+  /// N: once found, the side wall is followed pressing it with this force (the
+  /// blade slides inside the fabric's give, between the wall and the items)
+  double follow_force = 3.0;
+  /// N: a force-feedback ExtendBlade (after the wall was found) stops at this
+  /// force against its motion (20 ms mean)
+  double extend_stop_force = 6.0;
   // Fabric walls as the blade meets them (the items meet the settled shape).
   double wall_stiffness = 1500.0;  ///< N/m: blade-edge load per metre of deflection
   double wall_item_stiffness =
@@ -126,6 +123,7 @@ struct ReplayResult {
   double max_item_displacement = 0;  ///< m
   double max_item_tilt = 0;          ///< rad
   int steps = 0;                     ///< physics steps taken
+  double presettle_time = 0;         ///< s the items took to come to rest (bounded)
 
   bool success() const { return verdict == ReplayVerdict::kSuccess; }
 };
@@ -144,28 +142,13 @@ struct ReplayOptions {
   int frame_every = 8;
 };
 
-/// Throws InputError "<context>: <field> = <value>, <rule>" for a NaN or
-/// infinite number, a rotation that is not orthonormal (a non-unit quaternion)
-/// or a negative extension. `context` names the episode ("episode 12").
-void CheckPlacement(const BladePlacement& placement, const std::string& context);
-
-/// The strategy's full trajectory (DESIGN.md §4) around a critical placement,
-/// the way the production policy builds it: Approach 5 cm in front of the
-/// root with the blade retracted; Direct: ExtendBlade; Corner: ExtendBlade,
-/// WallSeek to the nearer side wall, LipSeek onto the lip; Wall: WallSeek (the
-/// critical pose), FollowWall to the nearer side wall, ExtendBlade 3 cm more.
-/// Checks the placement (CheckPlacement with `context`).
-std::vector<ReplayStep> ExpandTrajectory(Strategy strategy, const BladePlacement& critical,
-                                         const PodGeometry& pod, const BladeSpec& blade,
-                                         const std::string& context);
-
 /// Replays `trajectory` in `scene`. Throws std::invalid_argument when
 /// ValidateReplayConfig(config) fails. Every placement is checked first
 /// (CheckPlacement, naming `context`); an empty trajectory is an InputError.
 /// A placement outside the pod is not an error: it is replayed (or refused
 /// as out of the workspace) and reported as a failure.
 ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
-                    const std::vector<ReplayStep>& trajectory, const ReplayConfig& config,
+                    const std::vector<TrajectoryStep>& trajectory, const ReplayConfig& config,
                     const std::string& context, const ReplayOptions& options = {});
 
 /// One line: "success" or "blocked at step 1 (ExtendBlade): ...".

@@ -5,6 +5,8 @@
 #include <limits>
 #include <map>
 
+#include "generator/affordances.h"
+
 namespace stowsim::eval::internal {
 
 using generator::Affordance;
@@ -41,19 +43,8 @@ MethodPlacements ProductionPlacements(const Episode& ep) {
 }
 
 MethodPlacements OraclePlacements(const Episode& ep, int k, int max_candidates) {
-  std::vector<int> lines;
-  for (size_t i = 0; i < ep.affordances.size(); ++i) {
-    if (ep.affordances[i].strategy == ep.strategy) lines.push_back(static_cast<int>(i));
-  }
-  const auto by_cost = [&ep](int a, int b) {
-    const double ca = ep.affordances[a].cost, cb = ep.affordances[b].cost;
-    return ca != cb ? ca < cb : a < b;
-  };
-  std::sort(lines.begin(), lines.end(), by_cost);
-  const auto placement = [&ep](int i) {
-    const Affordance& a = ep.affordances[i];
-    return StraightPlacement(kRootX, a.y, a.z, a.roll, a.extension);
-  };
+  const std::vector<int> lines = generator::LinesByCost(ep.affordances, ep.strategy);
+  const auto placement = [&ep](int i) { return generator::PlacementOf(ep.affordances[i]); };
   MethodPlacements m;
   for (int i = 0; i < std::min<int>(k, static_cast<int>(lines.size())); ++i) {
     m.top_k.push_back(placement(lines[i]));

@@ -37,7 +37,8 @@ MethodPlacements PlacementsOf(const ScoredRow& row, const generator::Episode& ep
 }  // namespace
 
 RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const generator::Episode& ep,
-                    const EpisodeKey& key, const BladeSpec& blade, const EvaluateOptions& options) {
+                    const EpisodeKey& key, const validator::CostField& true_field,
+                    const BladeSpec& blade, const EvaluateOptions& options) {
   RowReplay r;
   if (row.kind == RowKind::kProduction && ep.replay) {
     r.top1 = r.best_of = ep.replay->success();  // K = 1: best-of is the top-1
@@ -51,8 +52,8 @@ RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const gener
   if (!options.replay_config || row.kind == RowKind::kProduction || p.missing || r.top1) return r;
   const std::string context = "episode " + std::to_string(ep.index);
   for (size_t b = 0; b < std::min<size_t>(kReplayTopK, p.top_k.size()); ++b) {
-    const std::vector<validator::ReplayStep> steps =
-        validator::ExpandTrajectory(ep.strategy, p.top_k[b], ep.scene.pod, blade, context);
+    const std::vector<validator::TrajectoryStep> steps = validator::ExpandTrajectory(
+        ep.strategy, p.top_k[b], true_field, ep.scene.pod, blade, context);
     r.replayed.push_back(
         validator::Replay(ep.scene, blade, steps, *options.replay_config, context).success());
   }
@@ -74,7 +75,8 @@ EpisodeResult ScoreEpisode(const generator::Episode& ep, const EpisodeKey& key,
   r.methods.resize(rows.size());
   for (size_t m = 0; m < rows.size(); ++m) {
     const MethodPlacements p = PlacementsOf(rows[m], ep, options);
-    const RowReplay replay = ReplayRow(rows[m], p, ep, key, blade, options);
+    const RowReplay replay = ReplayRow(
+        rows[m], p, ep, key, fields[static_cast<int>(CostAgainst::kTrue)], blade, options);
     for (int g = 0; g < kNumCostAgainst; ++g) {
       validator::SceneInput in;
       in.strategy = ep.strategy;

@@ -39,8 +39,11 @@ struct RowReplay {
   std::optional<bool> top1, best_of;
   std::vector<std::optional<bool>> replayed;  ///< per replayed top placement, best first
 };
+/// `true_field`: the episode's cost field on the true meshes (the trajectory
+/// builder's, validator/trajectory.h).
 RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const generator::Episode& ep,
-                    const EpisodeKey& key, const BladeSpec& blade, const EvaluateOptions& options);
+                    const EpisodeKey& key, const validator::CostField& true_field,
+                    const BladeSpec& blade, const EvaluateOptions& options);
 
 /// Scores every row on `ep` (episode of dataset `key.first`). `gallery_row`:
 /// the row whose top blades go to EpisodeResult::gallery_blades; -1: none.

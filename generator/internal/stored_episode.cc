@@ -148,7 +148,7 @@ StoredEpisode Store(const Episode& e) {
 
   s.strategy = static_cast<int32_t>(e.strategy);
   for (const TrajectoryStep& step : e.trajectory) {
-    s.primitive.push_back(step.primitive);
+    s.primitive.push_back(validator::PrimitiveName(step.primitive));
     AppendPose(step.placement.X_BP, &s.trajectory_pose);
     s.trajectory_extension.push_back(step.placement.extension);
   }
@@ -183,7 +183,9 @@ Episode Rebuild(const std::string& file, const std::string& group, StoredEpisode
   for (size_t t = 0; t < s.primitive.size(); ++t) {
     std::array<double, 7> pose;
     std::copy_n(s.trajectory_pose.begin() + 7 * t, 7, pose.begin());
-    e.trajectory.push_back({s.primitive[t], {PoseFromArray(pose), s.trajectory_extension[t]}});
+    const validator::Primitive primitive = validator::ParsePrimitive(
+        s.primitive[t], file + ": " + group + "/trajectory/primitive[" + std::to_string(t) + "]");
+    e.trajectory.push_back({primitive, {PoseFromArray(pose), s.trajectory_extension[t]}});
   }
   e.critical_step = s.critical_step;
   e.production_cost = s.production_cost;

@@ -131,11 +131,15 @@ TEST(ReplayCliTest, WritesOneCsvRowPerEpisodeAndTheAgreementReport) {
 
   // The confusion matrix counts every episode once, in the CSV and the JSON.
   const std::vector<std::string> agreement = ReadLines(dir + "/results.agreement.csv");
-  ASSERT_EQ(agreement.size(), 5u);
-  EXPECT_EQ(agreement[0], "static,replay,count");
-  int total = 0;
-  for (size_t i = 1; i < agreement.size(); ++i) total += std::stoi(SplitCsv(agreement[i])[2]);
+  ASSERT_EQ(agreement.size(), 17u);  // header, "all" and 3 strategies x 4 cells
+  EXPECT_EQ(agreement[0], "strategy,static,replay,count");
+  int total = 0, per_strategy = 0;
+  for (size_t i = 1; i < agreement.size(); ++i) {
+    const std::vector<std::string> row = SplitCsv(agreement[i]);
+    (row[0] == "all" ? total : per_strategy) += std::stoi(row[3]);
+  }
   EXPECT_EQ(total, 2);
+  EXPECT_EQ(per_strategy, 2);
   std::ifstream json_file(dir + "/results.agreement.json");
   const nlohmann::json json = nlohmann::json::parse(json_file);
   EXPECT_EQ(json.at("episodes").get<int>(), 2);
@@ -197,6 +201,42 @@ TEST(ReplayCliTest, EpisodeNotInTheDatasetIsExitCode2) {
   EXPECT_EQ(r.err, "error: " + dir + "/data: --episode = " + std::to_string(missing) +
                        ", no such episode in the dataset's complete shards\n");
   EXPECT_FALSE(fs::exists(dir + "/results.csv"));
+}
+
+TEST(ReplayCliTest, OracleReplaysTrueLinesWithoutAPredictionFileAndIsThreadIndependent) {
+  const std::string dir = TestDir();
+  const std::vector<uint64_t> indices = Generate(dir, 3);
+  ASSERT_EQ(indices.size(), 3u);
+  const std::string data = " --data " + dir + "/data";
+  const Result best = RunStowsim("replay" + data + " --oracle best --out " + dir + "/best.csv");
+  ASSERT_EQ(best.exit_code, 0) << best.err;
+  EXPECT_THAT(best.out, HasSubstr("the best true line per episode"));
+  // Each episode is replayed or skipped with a reason (no line of its strategy).
+  const std::vector<std::string> rows = ReadLines(dir + "/best.csv");
+  ASSERT_GE(rows.size(), 2u);
+  size_t skipped = 0;
+  for (size_t pos = 0; (pos = best.out.find("skipped: no true", pos)) != std::string::npos; ++pos)
+    ++skipped;
+  EXPECT_EQ(rows.size() - 1 + skipped, indices.size());
+  // The Oracle's top-1 line is valid on the true meshes: C_total < 1.
+  for (size_t i = 1; i < rows.size(); ++i) EXPECT_EQ(SplitCsv(rows[i])[3], "1") << rows[i];
+
+  const Result one =
+      RunStowsim("replay" + data + " --oracle random --threads 1 --out " + dir + "/r1.csv");
+  const Result two =
+      RunStowsim("replay" + data + " --oracle random --threads 2 --out " + dir + "/r2.csv");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_EQ(ReadLines(dir + "/r1.csv"), ReadLines(dir + "/r2.csv"));
+  // The same stdout up to the line naming the files written.
+  EXPECT_EQ(one.out.substr(0, one.out.find("wrote ")), two.out.substr(0, two.out.find("wrote ")));
+}
+
+TEST(ReplayCliTest, OracleAndPredAreExclusive) {
+  const std::string dir = TestDir();
+  const Result r = RunStowsim("replay --data " + dir + " --oracle best --pred x.h5");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.err, HasSubstr("excludes"));
 }
 
 }  // namespace

@@ -33,6 +33,7 @@
 #include "generator/dataset.h"
 #include "generator/generate.h"
 #include "validator/replay.h"
+#include "validator/scene_geometry.h"
 
 namespace stowsim::eval {
 namespace {
@@ -391,11 +392,13 @@ TEST_F(EvaluateTest, PhysicsReplayOfTheOracleMatchesAnIndependentReplay) {
     const BladePlacement top1 =
         StraightPlacement(kRootX, line.y, line.z, line.roll, line.extension);
     const std::string context = "episode " + std::to_string(ep.index);
-    const bool expected = validator::Replay(ep.scene, blade,
-                                            validator::ExpandTrajectory(
-                                                ep.strategy, top1, ep.scene.pod, blade, context),
-                                            *one.replay_config, context)
-                              .success();
+    const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
+    const bool expected =
+        validator::Replay(
+            ep.scene, blade,
+            validator::ExpandTrajectory(ep.strategy, top1, field, ep.scene.pod, blade, context),
+            *one.replay_config, context)
+            .success();
     EXPECT_EQ(a.methods[1].scenes[0][i].replay_top1, std::optional<bool>(expected))
         << "episode " << i;
     EXPECT_EQ(a.methods[1].scenes[1][i].replay_top1, std::optional<bool>(expected))

@@ -50,10 +50,10 @@ Episode MakeEpisode(const sim::Scene& scene, const sim::RenderOutput& view, uint
   e.strategy = Strategy::kCorner;
   const double y = 0.01 * static_cast<double>(index % 7) - 0.03;
   e.trajectory = {
-      {"Approach", StraightPlacement(kRootX, y, 0.05, 0.0, 0.0)},
-      {"ExtendBlade", StraightPlacement(kRootX, y, 0.05, 0.1, 0.21)},
-      {"WallSeek", StraightPlacement(kRootX, y + 0.02, 0.05, 0.1, 0.21)},
-      {"LipSeek", StraightPlacement(kRootX, y + 0.02, 0.04, 0.1, 0.23)},
+      {validator::Primitive::kApproach, StraightPlacement(kRootX, y, 0.05, 0.0, 0.0)},
+      {validator::Primitive::kExtendBlade, StraightPlacement(kRootX, y, 0.05, 0.1, 0.21)},
+      {validator::Primitive::kWallSeek, StraightPlacement(kRootX, y + 0.02, 0.05, 0.1, 0.21)},
+      {validator::Primitive::kLipSeek, StraightPlacement(kRootX, y + 0.02, 0.04, 0.1, 0.23)},
   };
   e.critical_step = 1;
   e.production_cost = 0.63 + 0.01 * static_cast<double>(index);
@@ -344,7 +344,8 @@ TEST_F(DatasetTest, ContentHashChangesWithAnySingleField) {
   EXPECT_TRUE(
       changed([](Episode* e) { e->trajectory[2].placement.X_BP.translation().y() += 1e-9; }));
   EXPECT_TRUE(changed([](Episode* e) { e->trajectory[3].placement.extension += 1e-9; }));
-  EXPECT_TRUE(changed([](Episode* e) { e->trajectory[0].primitive = "ItemPush"; }));
+  EXPECT_TRUE(
+      changed([](Episode* e) { e->trajectory[0].primitive = validator::Primitive::kItemPush; }));
   EXPECT_TRUE(changed([](Episode* e) { e->critical_step = 2; }));
   EXPECT_TRUE(changed([](Episode* e) { e->production_cost += 1e-9; }));
   EXPECT_TRUE(changed([](Episode* e) { e->affordances[1].cost += 1e-9; }));

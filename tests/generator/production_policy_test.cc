@@ -15,7 +15,7 @@ const std::string kRoot = STOWSIM_SOURCE_ROOT;
 
 std::vector<std::string> Primitives(const ProductionLabel& label) {
   std::vector<std::string> out;
-  for (const auto& step : label.trajectory) out.push_back(step.primitive);
+  for (const auto& step : label.trajectory) out.push_back(validator::PrimitiveName(step.primitive));
   return out;
 }
 
@@ -71,6 +71,34 @@ TEST(ProductionPolicyTest, OptionsAreValidated) {
   o = PolicyOptions();
   o.direct_gap = 0;
   EXPECT_EQ(ValidatePolicyOptions(o), "direct_gap = 0, must be finite and > 0");
+}
+
+TEST(ProductionPolicyTest, TrajectoryIsTheOneBuilderForItsCriticalPose) {
+  // The production label and the replay of a prediction (ExpandTrajectory)
+  // give the identical trajectory for the same critical pose and scene.
+  const sim::SceneConfig config = sim::LoadSceneConfig(kRoot + "/scenes/default.yaml");
+  const BladeSpec blade = LoadBladeSpec(kRoot + "/assets/blade.urdf");
+  std::map<Strategy, int> seen;
+  for (int seed = 600; seed < 625; ++seed) {
+    const sim::Scene scene = sim::GenerateScene(config, seed);
+    const validator::CostField field(validator::CostGeometryFromScene(scene));
+    Rng rng(seed);
+    const ProductionLabel label = RunProductionPolicy(scene, field, blade, rng);
+    ++seen[label.strategy];
+    int critical_step = -1;
+    const std::vector<TrajectoryStep> expanded = validator::ExpandTrajectory(
+        label.strategy, label.trajectory[label.critical_step].placement, field, scene.pod, blade,
+        "seed " + std::to_string(seed), {}, &critical_step);
+    EXPECT_EQ(critical_step, label.critical_step) << "seed " << seed;
+    ASSERT_EQ(expanded.size(), label.trajectory.size()) << "seed " << seed;
+    for (size_t i = 0; i < expanded.size(); ++i) {
+      EXPECT_EQ(expanded[i].primitive, label.trajectory[i].primitive) << "seed " << seed;
+      EXPECT_EQ(expanded[i].placement.X_BP.matrix(), label.trajectory[i].placement.X_BP.matrix())
+          << "seed " << seed << " step " << i;
+      EXPECT_EQ(expanded[i].placement.extension, label.trajectory[i].placement.extension);
+    }
+  }
+  EXPECT_EQ(seen.size(), 3u) << "the seeds cover every strategy";
 }
 
 }  // namespace

@@ -38,9 +38,9 @@ TEST(ReplaySlowTest, StaticAndReplayAgreeOnMostDefaultScenes) {
       if (c < best_cost) best_cost = c, best = p;
     }
     const std::string context = "scene " + std::to_string(k);
-    const ReplayResult r =
-        Replay(scene, blade, ExpandTrajectory(Strategy::kDirect, best, scene.pod, blade, context),
-               replay, context);
+    const ReplayResult r = Replay(
+        scene, blade, ExpandTrajectory(Strategy::kDirect, best, field, scene.pod, blade, context),
+        replay, context);
     rows.push_back({static_cast<uint64_t>(k), Strategy::kDirect, best_cost, r.verdict, r.detail});
   }
   const AgreementReport report = ComputeAgreement(rows);

@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
+#include "validator/scene_geometry.h"
 
 namespace stowsim::validator {
 namespace {
@@ -54,10 +55,16 @@ double Low(const BladeSpec& b, const sim::Scene& s) {
   return s.pod.lip_height + b.height / 2 + 0.01;
 }
 
-std::vector<ReplayStep> Direct(const sim::Scene& s, double y, double extension) {
-  const BladeSpec b = Blade();
-  return ExpandTrajectory(Strategy::kDirect, StraightPlacement(-0.02, y, Low(b, s), 0, extension),
-                          s.pod, b, "test");
+/// ExpandTrajectory against the scene's true cost field.
+std::vector<TrajectoryStep> Expand(Strategy strategy, const BladePlacement& critical,
+                                   const sim::Scene& s, const std::string& context) {
+  return ExpandTrajectory(strategy, critical, CostField(CostGeometryFromScene(s)), s.pod, Blade(),
+                          context);
+}
+
+std::vector<TrajectoryStep> Direct(const sim::Scene& s, double y, double extension) {
+  return Expand(Strategy::kDirect, StraightPlacement(-0.02, y, Low(Blade(), s), 0, extension), s,
+                "test");
 }
 
 void ExpectSameMetrics(const ReplayResult& a, const ReplayResult& b) {
@@ -93,9 +100,8 @@ TEST(ReplayTest, BackWallIsPushedThroughAndStopsTheBlade) {
   const double root_x = s.pod.depth + 0.05 - b.max_extension;
   const ReplayResult r =
       Replay(s, b,
-             ExpandTrajectory(Strategy::kDirect,
-                              StraightPlacement(root_x, 0.0, Low(b, s), 0, b.max_extension), s.pod,
-                              b, "episode 1"),
+             Expand(Strategy::kDirect,
+                    StraightPlacement(root_x, 0.0, Low(b, s), 0, b.max_extension), s, "episode 1"),
              ReplayConfig{}, "episode 1");
   EXPECT_EQ(r.verdict, ReplayVerdict::kBackWallPushThrough) << FormatReplayResult(r);
   EXPECT_TRUE(r.back_push_through);
@@ -120,7 +126,7 @@ TEST(ReplayTest, WallSeekStopsWithin5mmOfTheWall) {
   const sim::Scene s = EmptyScene();
   const BladeSpec b = Blade();
   const double w2 = s.pod.width / 2;
-  std::vector<ReplayStep> t = {
+  std::vector<TrajectoryStep> t = {
       {Primitive::kApproach, StraightPlacement(-0.07, 0.05, 0.12, 0, 0)},
       {Primitive::kExtendBlade, StraightPlacement(-0.02, 0.05, 0.12, 0, 0.15)},
       {Primitive::kWallSeek, StraightPlacement(-0.02, w2 - b.thickness / 2, 0.12, 0, 0.15)}};
@@ -155,7 +161,7 @@ TEST(ReplayTest, IdenticalMetricsTwiceAndIndependentOfOrderAndThread) {
 
 TEST(ReplayTest, RefusesNaNPlacementNamingTheEpisode) {
   const sim::Scene s = EmptyScene();
-  std::vector<ReplayStep> t = Direct(s, 0, 0.2);
+  std::vector<TrajectoryStep> t = Direct(s, 0, 0.2);
   t[1].placement.X_BP.translation().y() = std::nan("");
   try {
     Replay(s, Blade(), t, ReplayConfig{}, "episode 17");
@@ -166,43 +172,18 @@ TEST(ReplayTest, RefusesNaNPlacementNamingTheEpisode) {
   }
 }
 
-TEST(ReplayTest, RefusesNonUnitQuaternionNamingTheEpisode) {
-  BladePlacement p = StraightPlacement(-0.02, 0, 0.1, 0, 0.2);
-  // A quaternion of norm 1.1 turned into a matrix scales it by 1.21.
-  p.X_BP.linear() *= 1.21;
-  try {
-    ExpandTrajectory(Strategy::kDirect, p, PodGeometry{}, Blade(), "episode 4");
-    FAIL() << "no exception";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind("episode 4: placement.X_BP.rotation = |R^T R - I| = 0.464", 0), 0u)
-        << what;
-    EXPECT_NE(what.find("unit quaternion"), std::string::npos) << what;
-  }
-}
-
-TEST(ReplayTest, RefusesNegativeExtensionNamingTheEpisode) {
-  const BladePlacement p = StraightPlacement(-0.02, 0, 0.1, 0, -0.05);
-  try {
-    ExpandTrajectory(Strategy::kWall, p, PodGeometry{}, Blade(), "episode 9");
-    FAIL() << "no exception";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "episode 9: placement.extension = -0.05, must be >= 0");
-  }
-}
-
 TEST(ReplayTest, PoseOutsideThePodIsAFailureNotACrash) {
   const sim::Scene s = GapScene();
   const BladeSpec b = Blade();
   // Far to the side of the pod: out of the workspace.
-  const auto far = ExpandTrajectory(Strategy::kDirect, StraightPlacement(-0.02, 0.6, 0.1, 0, 0.2),
-                                    s.pod, b, "episode 5");
+  const auto far =
+      Expand(Strategy::kDirect, StraightPlacement(-0.02, 0.6, 0.1, 0, 0.2), s, "episode 5");
   const ReplayResult r1 = Replay(s, b, far, ReplayConfig{}, "episode 5");
   EXPECT_EQ(r1.verdict, ReplayVerdict::kInsufficientReach) << FormatReplayResult(r1);
   // Beside the pod, pointing in from outside the side wall.
-  const auto beside = ExpandTrajectory(
-      Strategy::kDirect, StraightPlacement(-0.02, s.pod.width / 2 + 0.03, 0.1, 0, 0.2), s.pod, b,
-      "episode 6");
+  const auto beside =
+      Expand(Strategy::kDirect, StraightPlacement(-0.02, s.pod.width / 2 + 0.03, 0.1, 0, 0.2), s,
+             "episode 6");
   const ReplayResult r2 = Replay(s, b, beside, ReplayConfig{}, "episode 6");
   EXPECT_FALSE(r2.success()) << FormatReplayResult(r2);
   // Longer than the blade's stroke.
@@ -216,8 +197,8 @@ TEST(ReplayTest, CornerTrajectorySeeksWallAndLip) {
   const sim::Scene s = GapScene();
   const BladeSpec b = Blade();
   const double y = -(s.pod.width / 2 - 0.02);
-  const auto t = ExpandTrajectory(Strategy::kCorner, StraightPlacement(-0.02, y, Low(b, s), 0, 0.2),
-                                  s.pod, b, "episode 7");
+  const auto t =
+      Expand(Strategy::kCorner, StraightPlacement(-0.02, y, Low(b, s), 0, 0.2), s, "episode 7");
   ASSERT_EQ(t.size(), 4u);
   EXPECT_EQ(t[2].primitive, Primitive::kWallSeek);
   EXPECT_EQ(t[3].primitive, Primitive::kLipSeek);
@@ -225,17 +206,70 @@ TEST(ReplayTest, CornerTrajectorySeeksWallAndLip) {
   EXPECT_TRUE(r.success()) << FormatReplayResult(r);
 }
 
-TEST(ReplayTest, SettledSceneStaysAtRestWithoutTheBlade) {
-  // A generated scene rebuilt in the replay world: items must not drift when
-  // the blade only approaches (the world matches settling's).
+TEST(ReplayTest, SettledItemsDoNotCreepWhileTheBladeStaysOutside) {
+  // Generated scenes rebuilt in the replay world: after the presettle no item
+  // may move while the blade only approaches (issue: p90 creep <= 1 mm; here
+  // every scene), and the presettle ends within its bound.
   const sim::SceneConfig config =
       sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml");
-  const sim::Scene s = sim::GenerateScene(config, 11);
-  const std::vector<ReplayStep> t = {
-      {Primitive::kApproach, StraightPlacement(-0.12, 0, 0.12, 0, 0)}};
-  const ReplayResult r = Replay(s, Blade(), t, ReplayConfig{}, "episode 8");
-  EXPECT_LT(r.max_item_displacement, 0.005) << FormatReplayResult(r);
-  EXPECT_EQ(r.items_ejected, 0);
+  const ReplayConfig c;
+  for (uint64_t seed = 11; seed < 19; ++seed) {
+    const sim::Scene s = sim::GenerateScene(config, seed);
+    const std::vector<TrajectoryStep> t = {
+        {Primitive::kApproach, StraightPlacement(-0.12, 0, 0.12, 0, 0)}};
+    const ReplayResult r = Replay(s, Blade(), t, c, "episode 8");
+    EXPECT_LT(r.max_item_displacement, 0.001) << "seed " << seed << ": " << FormatReplayResult(r);
+    EXPECT_EQ(r.items_ejected, 0);
+    EXPECT_GE(r.presettle_time, c.presettle_time - 1e-9);
+    EXPECT_LE(r.presettle_time, c.presettle_max_time + 1e-9);
+  }
+}
+
+TEST(ReplayTest, TheItemThePushedItemTouchesMovesTheOtherDoesNot) {
+  // Items are held after the presettle until touched: the blade pushes the
+  // light box at y = +8 cm; the box at y = -8 cm, which nothing touches, stays.
+  const sim::Scene s = GapScene();
+  const ReplayResult r = Replay(s, Blade(), Direct(s, 0.08, 0.25), ReplayConfig{}, "episode 9");
+  EXPECT_GT(r.items[0].displacement, 0.01) << FormatReplayResult(r);
+  EXPECT_LT(r.items[1].displacement, 1e-6);
+}
+
+TEST(ReplayTest, WallPlacementValidOnTheTrueMeshesSucceedsAndEndsDeeper) {
+  // One box mid-pod; a shallow Wall line 6 cm off the left wall, valid under
+  // the Wall variant of the static cost (5 cm side margins, no reach).
+  sim::Scene s = EmptyScene();
+  AddBox(&s, 0.14, 0.0, {0.10, 0.08, 0.12}, 0.5);
+  const BladeSpec b = Blade();
+  const CostField field(CostGeometryFromScene(s));
+  const BladePlacement critical =
+      StraightPlacement(kRootX, s.pod.width / 2 - 0.06, Low(b, s) + 0.03, 0, 0.04);
+  ASSERT_LT(EvaluateCost(field, b, critical, Strategy::kWall).total, 1.0);
+  const std::vector<TrajectoryStep> t = Expand(Strategy::kWall, critical, s, "episode 10");
+  EXPECT_GT(t.back().placement.extension, critical.extension + 0.1);
+  ReplayFrame last;
+  ReplayOptions options;
+  options.on_frame = [&](const ReplayFrame& f) { last = f; };
+  const ReplayResult r = Replay(s, b, t, ReplayConfig{}, "episode 10", options);
+  EXPECT_TRUE(r.success()) << FormatReplayResult(r);
+  // The blade went past the critical tip, along the wall, pressing it lightly.
+  const Eigen::Vector3d tip = last.blade.X_BP * Eigen::Vector3d(last.blade.extension, 0, 0);
+  EXPECT_GT(tip.x(), critical.TipInB().x() + 0.1);
+  const double left = r.max_wall_deflection[static_cast<int>(WallFace::kLeft)];
+  EXPECT_GT(left, 0.0);
+  EXPECT_LT(left, ReplayConfig{}.lateral_deflection / 2);
+}
+
+TEST(ReplayTest, WallPlacementThroughTheBackWallFailsWithPushThrough) {
+  const sim::Scene s = EmptyScene();
+  const BladeSpec b = Blade();
+  // Root well inside the opening, full stroke: the tip is driven 5 cm beyond the back wall.
+  const double root_x = s.pod.depth + 0.05 - b.max_extension;
+  const BladePlacement critical =
+      StraightPlacement(root_x, s.pod.width / 2 - 0.06, Low(b, s), 0, b.max_extension);
+  const ReplayResult r = Replay(s, b, Expand(Strategy::kWall, critical, s, "episode 11"),
+                                ReplayConfig{}, "episode 11");
+  EXPECT_EQ(r.verdict, ReplayVerdict::kBackWallPushThrough) << FormatReplayResult(r);
+  EXPECT_TRUE(r.back_push_through);
 }
 
 TEST(ReplayConfigTest, ShippedFileEqualsDefaults) {
@@ -249,6 +283,15 @@ TEST(ReplayConfigTest, ShippedFileEqualsDefaults) {
   EXPECT_EQ(c.lateral_deflection, d.lateral_deflection);
   EXPECT_EQ(c.item_damage_force, d.item_damage_force);
   EXPECT_EQ(c.approach_standoff, d.approach_standoff);
+  EXPECT_EQ(c.presettle_time, d.presettle_time);
+  EXPECT_EQ(c.presettle_max_time, d.presettle_max_time);
+  EXPECT_EQ(c.rest_speed, d.rest_speed);
+  EXPECT_EQ(c.rest_time, d.rest_time);
+  EXPECT_EQ(c.wall_seek_force, d.wall_seek_force);
+  EXPECT_EQ(c.follow_force, d.follow_force);
+  EXPECT_EQ(c.extend_stop_force, d.extend_stop_force);
+  EXPECT_EQ(c.item_back_push_through, d.item_back_push_through);
+  EXPECT_EQ(c.item_lateral_deflection, d.item_lateral_deflection);
 }
 
 TEST(ReplayConfigTest, BadFieldNamesFileFieldValueAndRule) {

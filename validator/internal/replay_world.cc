@@ -19,6 +19,7 @@ using sim::ToEigenPose;
 
 constexpr double kBladeMargin = 0.0005;
 constexpr double kBladeFriction = 0.3;  // steel sheet on cardboard and film
+constexpr double kTouch = 0.0005;       // m: a contact point this close wakes a frozen item
 
 // Collision groups: the blade meets the fabric walls through the compliant
 // model in replay.cc, not as rigid contacts.
@@ -41,6 +42,8 @@ struct ReplayWorld::Impl {
   std::vector<btRigidBody*> items;
   std::array<btRigidBody*, 5> walls{};
   btRigidBody* blade = nullptr;
+  std::vector<bool> frozen;  // empty until FreezeItems
+  std::vector<btTransform> frozen_pose;
 
   ~Impl() {
     for (auto& b : bodies) world.removeRigidBody(b.get());
@@ -112,6 +115,26 @@ int ReplayWorld::num_items() const { return static_cast<int>(impl_->items.size()
 Eigen::Isometry3d ReplayWorld::ItemPose(int i) const {
   return ToEigenPose(impl_->items[i]->getWorldTransform());
 }
+double ReplayWorld::ItemRadius(int i) const {
+  btVector3 centre;
+  btScalar radius = 0;
+  impl_->items[i]->getCollisionShape()->getBoundingSphere(centre, radius);
+  return radius;
+}
+
+void ReplayWorld::FreezeItems() {
+  Impl& w = *impl_;
+  w.frozen.assign(w.items.size(), true);
+  w.frozen_pose.clear();
+  for (btRigidBody* item : w.items) {
+    w.frozen_pose.push_back(item->getWorldTransform());
+    item->setLinearVelocity(btVector3(0, 0, 0));
+    item->setAngularVelocity(btVector3(0, 0, 0));
+  }
+}
+
+bool ReplayWorld::ItemFrozen(int i) const { return !impl_->frozen.empty() && impl_->frozen[i]; }
+
 Eigen::Isometry3d ReplayWorld::BladePose() const {
   return ToEigenPose(impl_->blade->getWorldTransform());
 }
@@ -136,6 +159,12 @@ void ReplayWorld::ApplyToBlade(const Eigen::Vector3d& force, const Eigen::Vector
 
 StepContacts ReplayWorld::Step(double dt) {
   Impl& w = *impl_;
+  // Frozen items enter the step asleep: Bullet then skips their pairs with
+  // static bodies and with each other (most of a step's collision work) and
+  // still tests them against the blade and moving items.
+  for (size_t i = 0; i < w.frozen.size(); ++i) {
+    w.items[i]->forceActivationState(w.frozen[i] ? ISLAND_SLEEPING : DISABLE_DEACTIVATION);
+  }
   w.world.stepSimulation(dt, 1, dt);
   StepContacts out;
   out.blade_on_item.assign(w.items.size(), 0.0);
@@ -144,10 +173,22 @@ StepContacts ReplayWorld::Step(double dt) {
       if (w.items[i] == obj) return static_cast<int>(i);
     return -1;
   };
+  std::vector<bool> wake(w.frozen.size(), false);
   for (int m = 0; m < w.dispatcher.getNumManifolds(); ++m) {
     const btPersistentManifold* manifold = w.dispatcher.getManifoldByIndexInternal(m);
     const btCollisionObject* a = manifold->getBody0();
     const btCollisionObject* b = manifold->getBody1();
+    if (!w.frozen.empty()) {
+      // A frozen item touched by the blade or a moving item moves from now on.
+      const int ia = item_index(a), ib = item_index(b);
+      const bool a_moves = a == w.blade || (ia >= 0 && !w.frozen[ia]);
+      const bool b_moves = b == w.blade || (ib >= 0 && !w.frozen[ib]);
+      bool touching = false;
+      for (int c = 0; c < manifold->getNumContacts() && !touching; ++c)
+        touching = manifold->getContactPoint(c).getDistance() <= kTouch;
+      if (touching && a_moves && ib >= 0 && w.frozen[ib]) wake[ib] = true;
+      if (touching && b_moves && ia >= 0 && w.frozen[ia]) wake[ia] = true;
+    }
     // Force on body A of the manifold: +impulse along the normal on B and the
     // friction directions (Bullet's convention); body B gets the opposite.
     btVector3 on_a(0, 0, 0);
@@ -172,6 +213,17 @@ StepContacts ReplayWorld::Step(double dt) {
       if (w.walls[f] == nullptr || (a != w.walls[f] && b != w.walls[f])) continue;
       out.item_on_wall[f] += normal_sum / dt;
     }
+  }
+  for (size_t i = 0; i < w.frozen.size(); ++i) {
+    if (wake[i]) w.frozen[i] = false;
+    if (!w.frozen[i]) continue;
+    btRigidBody* item = w.items[i];
+    item->setWorldTransform(w.frozen_pose[i]);
+    item->setInterpolationWorldTransform(w.frozen_pose[i]);
+    item->setLinearVelocity(btVector3(0, 0, 0));
+    item->setAngularVelocity(btVector3(0, 0, 0));
+    item->setInterpolationLinearVelocity(btVector3(0, 0, 0));
+    item->setInterpolationAngularVelocity(btVector3(0, 0, 0));
   }
   return out;
 }

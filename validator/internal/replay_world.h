@@ -33,6 +33,15 @@ class ReplayWorld {
 
   int num_items() const;
   Eigen::Isometry3d ItemPose(int i) const;
+  /// Radius of item i's bounding sphere (m).
+  double ItemRadius(int i) const;
+  /// Holds every item where it is (velocities zero) until the blade, or an
+  /// item that is moving again, touches it (a contact point within 0.5 mm):
+  /// then it moves freely for the rest of the replay. Unlike Bullet's island
+  /// sleeping, which every body whose (fattened) bounding box overlaps the
+  /// always-active blade's would leave, only touch wakes an item.
+  void FreezeItems();
+  bool ItemFrozen(int i) const;
   Eigen::Isometry3d BladePose() const;
   Eigen::Vector3d BladeVelocity() const;
   Eigen::Vector3d BladeAngularVelocity() const;
