@@ -250,8 +250,8 @@ Command AddReplayCommand(CLI::App& root) {
       "Replay blade insertions in physics (docs/replay.md): each episode's stored production\n"
       "trajectory, or with --pred each episode's top-1 prediction expanded into the episode's\n"
       "production strategy, or with --oracle a line of the true affordance set. Prints\n"
-      "per-episode verdicts, the success rate, failure reasons and\n"
-      "the static-validity (C_total < 1) vs replay-success confusion matrix.");
+      "per-episode verdicts, the success rate, failure reasons and the static-validity\n"
+      "(C_total < 1) vs replay-success confusion matrix, overall and per strategy.");
   cmd->add_option("--data", o->data, "dataset directory")->required();
   CLI::Option* pred = cmd->add_option("--pred", o->pred, "prediction file (docs/predictions.md)");
   cmd->add_option("--oracle", o->oracle,
