@@ -22,14 +22,17 @@ struct CellHash {
 
 std::vector<int> Dbscan(const std::vector<Eigen::Vector3d>& points, double eps, int min_points) {
   const int n = static_cast<int>(points.size());
-  const auto cell_of = [eps](const Eigen::Vector3d& p) {
-    return CellKey{static_cast<int64_t>(std::floor(p.x() / eps)),
-                   static_cast<int64_t>(std::floor(p.y() / eps)),
-                   static_cast<int64_t>(std::floor(p.z() / eps))};
+  // The neighbourhood radius, which is also the grid's cell size (so the 27
+  // cells around a point hold all its neighbours).
+  const double radius = eps + kDbscanSlack;
+  const auto cell_of = [radius](const Eigen::Vector3d& p) {
+    return CellKey{static_cast<int64_t>(std::floor(p.x() / radius)),
+                   static_cast<int64_t>(std::floor(p.y() / radius)),
+                   static_cast<int64_t>(std::floor(p.z() / radius))};
   };
   std::unordered_map<CellKey, std::vector<int>, CellHash> grid;
   for (int i = 0; i < n; ++i) grid[cell_of(points[i])].push_back(i);
-  const double eps2 = eps * eps;
+  const double eps2 = radius * radius;
   // Neighbours in index order, so the result does not depend on hash order.
   const auto neighbours = [&](int i) {
     std::vector<int> out;

@@ -69,5 +69,39 @@ TEST(DbscanTest, NoiseVisitedFirstBecomesBorderOfTheFirstClusterReachingIt) {
 
 TEST(DbscanTest, EmptyInput) { EXPECT_TRUE(Dbscan({}, 0.03, 5).empty()); }
 
+TEST(DbscanTest, LatticeLabelsDoNotDependOnRoundingAtExactlyEps) {
+  // Tips on a 1 cm lattice (as affordance tips are) have neighbours at exactly
+  // eps = 3 cm. A 1e-9 m jitter of the points or of eps must not change a label.
+  std::vector<V> lattice;
+  // Chains along each axis whose neighbours are 3 lattice steps (exactly eps)
+  // apart, the way tips at 1 cm steps of y, z and the extension fall: with
+  // min_points 3 a point is core only if both chain neighbours count.
+  for (int k = 0; k < 8; ++k) {
+    lattice.push_back(V(0.01 * (3 * k) - 0.02, 0.04, 0.11));
+    lattice.push_back(V(0.27, 0.01 * (3 * k) - 0.13, 0.05));
+    lattice.push_back(V(0.09, -0.03, 0.01 * (3 * k) + 0.02));
+  }
+  const std::vector<int> reference = Dbscan(lattice, 0.03, 3);
+  EXPECT_EQ(CountClusters(reference), 3) << "each chain is one cluster";
+  EXPECT_EQ(Dbscan(lattice, 0.03 + 1e-9, 3), reference);
+  EXPECT_EQ(Dbscan(lattice, 0.03 - 1e-9, 3), reference);
+  uint64_t state = 12345;  // a fixed LCG: the jitter is seeded, not global
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<V> jittered = lattice;
+    for (V& p : jittered) {
+      for (int a = 0; a < 3; ++a) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        p[a] += 1e-9 * (static_cast<double>(state >> 11) / 9007199254740992.0 * 2 - 1);
+      }
+    }
+    EXPECT_EQ(Dbscan(jittered, 0.03, 3), reference) << "trial " << trial;
+  }
+  // The slack is no wider than that: a point 3.001 cm away is not a neighbour.
+  const std::vector<V> pair = {V(0, 0, 0), V(0.03001, 0, 0)};
+  EXPECT_EQ(Dbscan(pair, 0.03, 2), (std::vector<int>{-1, -1}));
+  const std::vector<V> exact = {V(0, 0, 0), V(0.03, 0, 0)};
+  EXPECT_EQ(Dbscan(exact, 0.03, 2), (std::vector<int>{0, 0}));
+}
+
 }  // namespace
 }  // namespace stowsim::validator
