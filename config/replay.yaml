@@ -35,12 +35,13 @@ walls:                     # fabric walls as the blade meets them
   stiffness: 1500          # N/m: blade-edge load per metre of wall deflection
   item_stiffness: 250      # N/m: extra load from items per metre (scenes' walls.stiffness)
 
-thresholds:                # failure rules (first failure in time wins)
-  reach_tolerance: 0.01    # m: commanded extension (and mean item depth) missed by more: insufficient reach
-  back_push_through: 0.012 # m: back-wall deflection by the blade counted as push-through
-  lateral_deflection: 0.01  # m: side/top-wall deflection by the blade counted as a lateral wall collision
-  item_back_push_through: 0.03   # m: back-wall bulge (load / walls.item_stiffness) from items the blade pushes
-  item_lateral_deflection: 0.02  # m: the same for the side and top walls
-  item_damage_force: 50    # N: blade-on-item contact force (20 ms mean) that damages the item
-  ejected_margin: 0.01     # m: an item centre this far outside the pod is ejected
+thresholds:                # failure rules (first failure in time wins), each the same limit for
+                           # every strategy; what it protects and why this value: docs/replay.md
+  reach_tolerance: 0.01    # m, reach: commanded extension (and mean item depth) missed by more fails (not Wall's force-limited extension)
+  back_push_through: 0.012 # m, fabric tear: back wall pressed by the blade edge this far (18 N at walls.stiffness)
+  lateral_deflection: 0.01  # m, fabric tear: side/top wall pressed by the blade edge this far (15 N; seeks press 2 mm)
+  item_back_push_through: 0.03   # m, the bin behind: back-wall bulge (load / walls.item_stiffness, 7.5 N) from items the blade pushes
+  item_lateral_deflection: 0.02  # m, the bin beside: the same for the side and top walls (5 N)
+  item_damage_force: 50    # N, item damage: blade-on-item contact force (20 ms mean)
+  ejected_margin: 0.01     # m, item ejected: an item centre this far outside the pod
   topple_deg: 45           # deg: item tilt counted as toppled (reported, not a failure)
