@@ -1,5 +1,7 @@
 #include "generator/episode_builder.h"
 
+#include <ctime>
+
 #include "core/rng.h"
 #include "generator/dataset.h"
 #include "generator/perceive.h"
@@ -12,26 +14,69 @@ namespace {
 
 constexpr uint64_t kPolicyStream = 0x706f6c696379ULL;  // "policy"
 
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// Adds the thread CPU time since the last call to `*stage` (when timing).
+class StageClock {
+ public:
+  explicit StageClock(bool on) : on_(on), last_(on ? ThreadCpuSeconds() : 0) {}
+  void Charge(double* stage) {
+    if (!on_) return;
+    const double now = ThreadCpuSeconds();
+    *stage += now - last_;
+    last_ = now;
+  }
+
+ private:
+  bool on_;
+  double last_;
+};
+
 }  // namespace
+
+void EpisodeTimings::Add(const EpisodeTimings& o) {
+  scene += o.scene;
+  render += o.render;
+  cost_field += o.cost_field;
+  policy += o.policy;
+  affordances += o.affordances;
+  perception += o.perception;
+  replay += o.replay;
+  hash += o.hash;
+}
+
+double EpisodeTimings::total() const {
+  return scene + render + cost_field + policy + affordances + perception + replay + hash;
+}
 
 uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index) {
   return Rng::DeriveSeed(base_seed, index);
 }
 
 Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
-                     sim::Renderer* renderer) {
+                     sim::Renderer* renderer, EpisodeTimings* timings) {
+  EpisodeTimings unused;
+  EpisodeTimings& t = timings != nullptr ? *timings : unused;
+  StageClock clock(timings != nullptr);
   const sim::SceneConfig& config = *recipe.config;
   Episode ep;
   ep.index = index;
   ep.seed = seed;
   ep.scene = sim::GenerateScene(config, seed);
+  clock.Charge(&t.scene);
   const sim::RenderOutput view =
       sim::RenderScene(ep.scene, renderer, config.depth_noise, /*noisy=*/true);
   ep.rgb = view.rgb;
   ep.depth = view.depth;
   ep.mask = view.mask;
+  clock.Charge(&t.render);
 
   const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
+  clock.Charge(&t.cost_field);
   Rng policy_rng(Rng::DeriveSeed(seed, kPolicyStream));
   const ProductionLabel label =
       RunProductionPolicy(ep.scene, field, recipe.blade, policy_rng, recipe.policy);
@@ -39,14 +84,19 @@ Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
   ep.trajectory = label.trajectory;
   ep.critical_step = label.critical_step;
   ep.production_cost = label.cost;
+  clock.Charge(&t.policy);
   ep.affordances = EnumerateAffordances(field, recipe.blade, ep.scene.pod.width,
                                         ep.scene.pod.height, recipe.affordances);
+  clock.Charge(&t.affordances);
   if (recipe.perceive) ep.perception = Perceive(ep, recipe.blade);
+  clock.Charge(&t.perception);
   if (recipe.replay) {
     ep.replay = validator::Replay(ep.scene, recipe.blade, ep.trajectory, recipe.replay_config,
                                   "episode " + std::to_string(index));
   }
+  clock.Charge(&t.replay);
   ep.content_hash = ContentHash(ep);
+  clock.Charge(&t.hash);
   return ep;
 }
 

@@ -24,14 +24,30 @@ struct EpisodeRecipe {
   validator::ReplayConfig replay_config;
 };
 
+/// Thread CPU seconds spent in each stage of BuildEpisode (bench/generator_bench's
+/// per-stage split). `Add` sums another episode's.
+struct EpisodeTimings {
+  double scene = 0;        ///< generate and settle the scene
+  double render = 0;       ///< render the view and apply the sensor noise
+  double cost_field = 0;   ///< SDF fields of the true meshes
+  double policy = 0;       ///< the production policy
+  double affordances = 0;  ///< the true affordance set and its modes
+  double perception = 0;   ///< reconstruction and voxels from the view
+  double replay = 0;       ///< physics replay of the production trajectory
+  double hash = 0;         ///< content hash
+  void Add(const EpisodeTimings& o);
+  double total() const;
+};
+
 /// Builds episode `index` from `seed`: generates and settles the scene, renders
 /// the (noisy) view with `renderer`, runs the production policy (execution
 /// noise from a stream derived from the seed), enumerates the true affordance
 /// set against the true meshes, runs perception on the observation alone
 /// (when recipe.perceive), replays the production trajectory in physics (when
-/// recipe.replay), and sets the content hash. Deterministic.
+/// recipe.replay), and sets the content hash. Deterministic. `timings`, when
+/// given, receives each stage's thread CPU time.
 Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
-                     sim::Renderer* renderer);
+                     sim::Renderer* renderer, EpisodeTimings* timings = nullptr);
 
 /// The seed of episode `index` of a dataset with base seed `base_seed`.
 uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index);

@@ -1,6 +1,7 @@
 #include "generator/generate.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -184,6 +185,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   DatasetSummary summary;
   int generated = 0, replayed = 0;
   std::map<std::string, int> replay_failures;
+  EpisodeTimings stage_cpu;  // summed over the generated episodes
+  double write_seconds = 0;
   for (int s : shards) {
     const std::string path = (fs::path(o.out_dir) / ShardFileName(s, shard_count)).string();
     if (fs::exists(path)) {
@@ -203,6 +206,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     }
     const uint64_t first = first_of(s), last = first_of(s + 1);
     std::vector<Episode> episodes(last - first);
+    std::vector<EpisodeTimings> timings(episodes.size());
     // One renderer per worker thread, made on that thread (an OSMesa context
     // is not thread-safe); ParallelFor's threads live for this shard only.
     std::vector<std::unique_ptr<sim::Renderer>> renderers(
@@ -215,7 +219,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
           renderer =
               std::make_unique<sim::Renderer>(config.intrinsics.width, config.intrinsics.height);
         }
-        episodes[k] = BuildEpisode(recipe, i, EpisodeSeed(o.seed, i), renderer.get());
+        episodes[k] = BuildEpisode(recipe, i, EpisodeSeed(o.seed, i), renderer.get(), &timings[k]);
       } catch (const InputError&) {
         throw;  // names its file, field, value and rule already; the CLI exits with 2
       } catch (const std::exception& e) {
@@ -226,7 +230,11 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     });
     info.shard_index = s;
     info.first_episode = first;
+    for (const EpisodeTimings& t : timings) stage_cpu.Add(t);
+    const auto write_start = std::chrono::steady_clock::now();
     WriteShard(path, info, episodes);
+    write_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
     generated += static_cast<int>(episodes.size());
     for (const Episode& ep : episodes) {
       all.push_back(SummaryOf(ep));
@@ -237,6 +245,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   }
   progress.Finish();
   summary = Summarize(all);
+  summary.stage_cpu = stage_cpu;
+  summary.write_seconds = write_seconds;
   summary.shards = static_cast<int>(shards.size());
   summary.generated = generated;
   summary.replayed = replayed;

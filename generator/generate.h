@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "generator/dataset.h"
+#include "generator/episode_builder.h"
 
 namespace stowsim::generator {
 
@@ -57,6 +58,10 @@ struct DatasetSummary {
   int generated = 0;   ///< episodes generated in this run (not skipped)
   int replayed = 0;    ///< generated episodes whose production trajectory was replayed
   std::map<std::string, int> replay_failures;  ///< by verdict name: the "challenging" ones
+  /// Generate only: thread CPU seconds per stage summed over the generated
+  /// episodes, and the wall seconds spent writing shards.
+  EpisodeTimings stage_cpu;
+  double write_seconds = 0;
 };
 
 DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes);
