@@ -363,12 +363,9 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
     return external;
   };
 
-  // The items relax in this world with the blade still outside (settling
-  // ends on a mean-speed criterion, so some still creep); item motion is
-  // measured from here, the wall-load baseline is taken here.
-  // It runs until every item is at rest (each item's fastest point slower
-  // than rest_speed for rest_time, or asleep), at least presettle_time and at
-  // most presettle_max_time.
+  // The items relax in this world with the blade still outside until they are
+  // at rest, at least presettle_time and at most presettle_max_time; item
+  // motion is measured from here, the wall-load baseline is taken here.
   {
     const int min_steps = std::max(12, static_cast<int>(std::lround(cfg.presettle_time / dt)));
     const int max_steps =
@@ -376,8 +373,7 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
     const int rest_steps = std::max(1, static_cast<int>(std::lround(cfg.rest_time / dt)));
     // Speeds are means over windows of half the rest time (instantaneous
     // contact jitter averages out): an item whose fastest point moved less
-    // than rest_speed * window in two windows running is at rest; Bullet
-    // may then put its island to sleep (jitter up to 4 rest_speed allowed).
+    // than rest_speed * window in two windows running is at rest.
     const int window = std::max(1, rest_steps / 2);
     std::vector<int> still_windows(n_items, 0);
     std::vector<Isometry3d> window_start(n_items);
