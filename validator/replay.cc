@@ -409,7 +409,7 @@ ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
   // WallSeek or FollowWall has found the side wall by force, the blade's
   // coordinate toward that wall is force-controlled for the rest of the
   // trajectory: an admittance law moves the reference so that the (20 ms
-  // mean) push-back along `wall_dir` stays at the seek force, whatever lateral
+  // mean) push-back along `wall_dir` stays at follow_force, whatever lateral
   // position the later steps were stored with. So the blade follows the
   // fabric's settled shape instead of being driven into it.
   bool wall_contact = false;

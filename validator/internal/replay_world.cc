@@ -178,9 +178,9 @@ StepContacts ReplayWorld::Step(double dt) {
     const btPersistentManifold* manifold = w.dispatcher.getManifoldByIndexInternal(m);
     const btCollisionObject* a = manifold->getBody0();
     const btCollisionObject* b = manifold->getBody1();
+    const int ia = item_index(a), ib = item_index(b);
     if (!w.frozen.empty()) {
       // A frozen item touched by the blade or a moving item moves from now on.
-      const int ia = item_index(a), ib = item_index(b);
       const bool a_moves = a == w.blade || (ia >= 0 && !w.frozen[ia]);
       const bool b_moves = b == w.blade || (ib >= 0 && !w.frozen[ib]);
       bool touching = false;
@@ -205,7 +205,7 @@ StepContacts ReplayWorld::Step(double dt) {
     if (a == w.blade || b == w.blade) {
       const Eigen::Vector3d on_blade = a == w.blade ? force_a : Eigen::Vector3d(-force_a);
       out.blade_force += on_blade;
-      const int item = item_index(a == w.blade ? b : a);
+      const int item = a == w.blade ? ib : ia;
       if (item >= 0) out.blade_on_item[item] += on_blade.norm();
       continue;
     }
