@@ -20,6 +20,7 @@
 
 #include "generator/dataset.h"
 #include "generator/predictions.h"
+#include "tests/testing/production_predictions.h"
 #include "tests/testing/run_stowsim.h"
 
 namespace stowsim {
@@ -64,19 +65,8 @@ class EvaluateCliTest : public ::testing::Test {
 
   /// A file with each episode's production pose as its only prediction.
   static generator::PredictionFile ProductionFile() {
-    generator::PredictionFile f;
-    f.method = "File production";
-    f.k = 5;
-    f.candidates = 1;
-    for (const generator::Episode& ep : generator::ReadShard(generator::ListShards(Data()).at(0))) {
-      generator::EpisodePrediction p;
-      p.episode = ep.index;
-      p.content_hash = ep.content_hash;
-      p.top_k = {{ep.critical().placement, 1.0}};
-      p.candidates = p.top_k;
-      f.episodes.push_back(p);
-    }
-    return f;
+    return testing::ProductionPredictions(generator::ReadShard(generator::ListShards(Data()).at(0)),
+                                          "File production", 1);
   }
 
   static std::string Write(const generator::PredictionFile& f, const std::string& name) {

@@ -32,6 +32,7 @@
 #include "eval/report.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
+#include "tests/testing/production_predictions.h"
 #include "validator/replay.h"
 #include "validator/scene_geometry.h"
 
@@ -132,18 +133,7 @@ class EvaluateTest : public ::testing::Test {
 
   /// A valid file holding each episode's production pose as its only prediction.
   static PredictionFile ProductionFile() {
-    PredictionFile f;
-    f.method = "Replayed production";
-    f.k = 5;
-    for (const Episode& ep : *episodes_) {
-      EpisodePrediction p;
-      p.episode = ep.index;
-      p.content_hash = ep.content_hash;
-      p.top_k = {{ep.critical().placement, 1.0}};
-      p.candidates = p.top_k;
-      f.episodes.push_back(p);
-    }
-    return f;
+    return stowsim::testing::ProductionPredictions(*episodes_, "Replayed production", 100);
   }
 
   static std::string ErrorOf(const EvaluateOptions& o, const PredictionFile& f) {
