@@ -17,14 +17,13 @@ struct Candidate {
   double cost = std::numeric_limits<double>::infinity();
 };
 
-double CostAt(const validator::CostField& field, const BladeSpec& blade, const Candidate& c,
-              Strategy s) {
-  return EvaluateCost(field, blade, StraightPlacement(kRootX, c.y, c.z, c.roll, c.extension), s)
-      .total;
+BladePlacement Placement(const Candidate& c) {
+  return StraightPlacement(kRootX, c.y, c.z, c.roll, c.extension);
 }
 
-BladePlacement At(double y, double z, double roll, double extension) {
-  return StraightPlacement(kRootX, y, z, roll, extension);
+double CostAt(const validator::CostField& field, const BladeSpec& blade, const Candidate& c,
+              Strategy s) {
+  return EvaluateCost(field, blade, Placement(c), s).total;
 }
 
 }  // namespace
@@ -134,9 +133,9 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
       std::clamp(executed.extension + rng.Normal(0, o.noise_extension), 0.0, blade.max_extension);
   validator::TrajectoryOptions trajectory;
   trajectory.reach_beyond_items = o.reach_beyond_items;
-  label.trajectory = validator::ExpandTrajectory(
-      label.strategy, At(executed.y, executed.z, executed.roll, executed.extension), field, pod,
-      blade, "production policy", trajectory, &label.critical_step);
+  label.trajectory =
+      validator::ExpandTrajectory(label.strategy, Placement(executed), field, pod, blade,
+                                  "production policy", trajectory, &label.critical_step);
   label.cost =
       EvaluateCost(field, blade, label.trajectory[label.critical_step].placement, label.strategy)
           .total;
