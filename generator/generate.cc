@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -44,6 +46,16 @@ EpisodeSummary SummaryOf(const Episode& ep) {
   s.rejections = ep.scene.rejections.Total();
   s.content_hash = ep.content_hash;
   return s;
+}
+
+/// The process's peak resident set size in MB (VmHWM), 0 where /proc is absent.
+double PeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;  // kB
+  }
+  return 0;
 }
 
 }  // namespace
@@ -105,6 +117,23 @@ std::string FormatSummary(const DatasetSummary& d) {
     out << buf;
   }
   out << "\n";
+  if (!d.rejection_reasons.empty()) {
+    out << "  rejected scene attempts by reason (generated episodes):";
+    const char* separator = " ";
+    for (const auto& [reason, count] : d.rejection_reasons) {
+      out << separator << reason << " " << count;
+      separator = "; ";
+    }
+    out << "\n";
+  }
+  if (d.generated > 0 && d.peak_rss_mb > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "  memory: peak RSS %.0f MB after the first generated shard, %.0f MB at the "
+                  "end (%+.1f %%)\n",
+                  d.peak_rss_first_mb, d.peak_rss_mb,
+                  100.0 * (d.peak_rss_mb / d.peak_rss_first_mb - 1.0));
+    out << buf;
+  }
   if (d.replayed > 0) {
     int failed = 0;
     for (const auto& [reason, count] : d.replay_failures) failed += count;
@@ -152,6 +181,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   const int shard_count = o.ShardCount();
   EpisodeRecipe recipe;
   recipe.config = &config;
+  recipe.policy = PolicyOptionsFor(config.policy, config.file);
   recipe.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
   recipe.perceive = o.perceive;
   recipe.replay = o.replay;
@@ -184,7 +214,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   ProgressBar progress("generate", "episodes", to_generate, o.progress);
   DatasetSummary summary;
   int generated = 0, replayed = 0;
-  std::map<std::string, int> replay_failures;
+  std::map<std::string, int> replay_failures, rejection_reasons;
+  double peak_rss_first_mb = 0;
   EpisodeTimings stage_cpu;  // summed over the generated episodes
   double write_seconds = 0;
   for (int s : shards) {
@@ -235,9 +266,13 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     WriteShard(path, info, episodes);
     write_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+    if (generated == 0) peak_rss_first_mb = PeakRssMb();
     generated += static_cast<int>(episodes.size());
     for (const Episode& ep : episodes) {
       all.push_back(SummaryOf(ep));
+      for (const auto& [reason, count] : ep.scene.rejections.by_reason) {
+        rejection_reasons[reason] += count;
+      }
       if (!ep.replay) continue;
       ++replayed;
       if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
@@ -251,6 +286,9 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   summary.generated = generated;
   summary.replayed = replayed;
   summary.replay_failures = replay_failures;
+  summary.rejection_reasons = rejection_reasons;
+  summary.peak_rss_first_mb = peak_rss_first_mb;
+  summary.peak_rss_mb = generated > 0 ? PeakRssMb() : 0;
   summary.seconds = progress.elapsed_s();
   return summary;
 }

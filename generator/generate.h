@@ -58,6 +58,13 @@ struct DatasetSummary {
   int generated = 0;   ///< episodes generated in this run (not skipped)
   int replayed = 0;    ///< generated episodes whose production trajectory was replayed
   std::map<std::string, int> replay_failures;  ///< by verdict name: the "challenging" ones
+  /// Generate only: scene attempts thrown away, by reason (sim::RejectionCounts).
+  std::map<std::string, int> rejection_reasons;
+  /// Generate only: the process's peak resident memory (MB, Linux VmHWM; 0
+  /// elsewhere) after the first generated shard and at the end, so a long run
+  /// shows whether memory grows.
+  double peak_rss_first_mb = 0;
+  double peak_rss_mb = 0;
   /// Generate only: thread CPU seconds per stage summed over the generated
   /// episodes, and the wall seconds spent writing shards.
   EpisodeTimings stage_cpu;

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/errors.h"
+
 namespace stowsim::generator {
 namespace {
 
@@ -33,6 +35,7 @@ std::string ValidatePolicyOptions(const PolicyOptions& o) {
   const std::pair<const char*, double> non_negative[] = {
       {"direct_threshold_cm", o.direct_threshold_cm},
       {"corner_threshold_cm", o.corner_threshold_cm},
+      {"wall_threshold_cm", o.wall_threshold_cm},
       {"noise_lateral", o.noise_lateral},
       {"noise_height", o.noise_height},
       {"noise_roll_deg", o.noise_roll_deg},
@@ -49,12 +52,56 @@ std::string ValidatePolicyOptions(const PolicyOptions& o) {
     out << "reach_beyond_items = " << o.reach_beyond_items << ", must be finite";
     return out.str();
   }
+  if (!(o.wall_min_extension > 0) || !std::isfinite(o.wall_min_extension)) {
+    std::ostringstream out;
+    out << "wall_min_extension = " << o.wall_min_extension << ", must be finite and > 0";
+    return out.str();
+  }
+  if (!(o.direct_wall_clearance >= 0.0 && o.direct_wall_clearance <= 0.1)) {
+    std::ostringstream out;
+    out << "direct_wall_clearance = " << o.direct_wall_clearance << ", must be in [0, 0.1]";
+    return out.str();
+  }
   if (!(o.direct_gap > 0) || !std::isfinite(o.direct_gap)) {
     std::ostringstream out;
     out << "direct_gap = " << o.direct_gap << ", must be finite and > 0";
     return out.str();
   }
   return "";
+}
+
+PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
+                               const std::string& context) {
+  PolicyOptions o;
+  const std::map<std::string, double*> fields = {
+      {"direct_threshold_cm", &o.direct_threshold_cm},
+      {"direct_gap", &o.direct_gap},
+      {"direct_wall_clearance", &o.direct_wall_clearance},
+      {"corner_threshold_cm", &o.corner_threshold_cm},
+      {"wall_threshold_cm", &o.wall_threshold_cm},
+      {"wall_min_extension", &o.wall_min_extension},
+      {"reach_beyond_items", &o.reach_beyond_items},
+      {"noise_lateral", &o.noise_lateral},
+      {"noise_height", &o.noise_height},
+      {"noise_roll_deg", &o.noise_roll_deg},
+      {"noise_extension", &o.noise_extension}};
+  for (const auto& [name, value] : overrides) {
+    const auto it = fields.find(name);
+    if (it == fields.end()) {
+      std::ostringstream text;
+      text << value;
+      ThrowInputError(context, "policy." + name, text.str(), "is not a policy field");
+    }
+    *it->second = value;
+  }
+  if (const std::string error = ValidatePolicyOptions(o); !error.empty()) {
+    // error reads "<field> = <value>, <rule>".
+    const size_t eq = error.find(" = ");
+    const size_t comma = error.find(", ", eq);
+    ThrowInputError(context, "policy." + error.substr(0, eq), error.substr(eq + 3, comma - eq - 3),
+                    error.substr(comma + 2));
+  }
+  return o;
 }
 
 ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::CostField& field,
@@ -69,14 +116,17 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   const double z_low = pod.lip_height + blade.height / 2 + 0.01;  // just above the lip
 
   // Rule 1: the widest free gap for a straight vertical insertion: on a 1 cm
-  // lateral scan at three heights, the longest run of positions with cost
-  // below the threshold; its centre if the run is wide enough.
+  // lateral scan at heights from just above the lip up to the top in 3 cm
+  // steps, the longest run of positions with cost below the threshold; its
+  // centre if the run is wide enough (the lowest such run wins ties).
   Candidate direct;
   int widest = 0;
-  for (int level = 0; level < 3; ++level) {
+  const double z_high = pod.height - blade.height / 2 - 0.01;
+  for (int level = 0; z_low + 0.03 * level <= z_high + 1e-9 || level < 3; ++level) {
     int run = 0;
     std::vector<Candidate> scan;
-    for (double y = -w2 + 0.02; y <= w2 - 0.02 + 1e-9; y += 0.01) {
+    for (double y = -w2 + o.direct_wall_clearance; y <= w2 - o.direct_wall_clearance + 1e-9;
+         y += 0.01) {
       Candidate c{y, z_low + 0.03 * level, 0.0, target_extension};
       c.cost = CostAt(field, blade, c, Strategy::kDirect);
       scan.push_back(c);
@@ -99,14 +149,34 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
       if (c.cost < corner.cost - 1e-12) corner = c;
     }
   }
-  // Rule 3: along a side wall, just outside the Wall variant's 5 cm margin.
+  // Rule 3: along a side wall, just outside the Wall variant's 5 cm margin:
+  // the line the blade enters deepest before it meets an item (cost below
+  // wall_threshold_cm; the WallSeek there is the critical pose, FollowWall and
+  // the force-limited ExtendBlade then go on past the items), the lowest cost
+  // on ties; a line with no clear entry counts by its cost at the shallowest
+  // extension.
   Candidate wall;
+  double wall_depth = -1;
   for (const double side : {1.0, -1.0}) {
     for (const double offset : {0.055, 0.065, 0.075}) {
       for (int level = 1; level <= 3; ++level) {
-        Candidate c{side * (w2 - offset), z_low + 0.03 * level, 0.0, target_extension};
-        c.cost = CostAt(field, blade, c, Strategy::kWall);
-        if (c.cost < wall.cost - 1e-12) wall = c;
+        Candidate best_on_line;
+        double depth = -1;
+        for (double e = o.wall_min_extension; e <= target_extension + 1e-9; e += 0.01) {
+          Candidate c{side * (w2 - offset), z_low + 0.03 * level, 0.0, e};
+          c.cost = CostAt(field, blade, c, Strategy::kWall);
+          if (c.cost >= o.wall_threshold_cm) {
+            if (depth < 0) best_on_line = c;  // no clear entry: the shallowest
+            break;
+          }
+          best_on_line = c;
+          depth = e;
+        }
+        if (depth > wall_depth + 1e-9 ||
+            (std::abs(depth - wall_depth) <= 1e-9 && best_on_line.cost < wall.cost - 1e-12)) {
+          wall = best_on_line;
+          wall_depth = depth;
+        }
       }
     }
   }

@@ -15,6 +15,9 @@
 /// the trajectory around it is validator::ExpandTrajectory's, the same that
 /// the replay of any prediction uses.
 
+#include <map>
+#include <string>
+
 #include "core/blade.h"
 #include "core/rng.h"
 #include "generator/episode.h"
@@ -28,12 +31,19 @@ namespace stowsim::generator {
 /// 51 % Direct, 30 % Corner, 19 % Wall (the paper's test set: 51/29/20), mean
 /// executed C_total 0.46, 87 % valid.
 struct PolicyOptions {
-  double direct_threshold_cm = 0.3;   ///< cm: a lateral position counts as free below this
-  double direct_gap = 0.05;           ///< m: Direct needs a free run at least this wide
+  double direct_threshold_cm = 0.3;  ///< cm: a lateral position counts as free below this
+  double direct_gap = 0.05;          ///< m: Direct needs a free run at least this wide
+  /// m: the Direct scan keeps this far off the side walls (a gap between items,
+  /// not the corner)
+  double direct_wall_clearance = 0.02;
   double corner_threshold_cm = 0.15;  ///< cm
-  double reach_beyond_items = 0.03;   ///< m past the mean item depth
-  double noise_lateral = 0.007;       ///< m (standard deviation)
-  double noise_height = 0.007;        ///< m
+  /// cm: Wall enters its line as deep as the cost stays below this (at least
+  /// wall_min_extension)
+  double wall_threshold_cm = 0.5;
+  double wall_min_extension = 0.04;  ///< m
+  double reach_beyond_items = 0.03;  ///< m past the mean item depth
+  double noise_lateral = 0.007;      ///< m (standard deviation)
+  double noise_height = 0.007;       ///< m
   double noise_roll_deg = 3.5;
   double noise_extension = 0.012;  ///< m
 };
@@ -44,6 +54,12 @@ struct PolicyOptions {
 /// "<field> = <value>, <rule>" for the first bad one. RunProductionPolicy
 /// throws std::invalid_argument with this message.
 std::string ValidatePolicyOptions(const PolicyOptions& options);
+
+/// The defaults with a scene family's `policy:` overrides (sim::SceneConfig::policy)
+/// applied. Throws InputError "<context>: policy.<field> = <value>, <rule>" for
+/// an unknown field or a value ValidatePolicyOptions refuses.
+PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
+                               const std::string& context);
 
 struct ProductionLabel {
   Strategy strategy = Strategy::kDirect;

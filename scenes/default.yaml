@@ -20,7 +20,7 @@ walls:                           # left, right, back, top: compliant fabric (REA
   inward_fraction: 0.3           # chance a bulge points into the bin
 
 items:
-  count: [4, 9]
+  count: [7, 15]
   packing: random
   families:
     - {name: box,      mesh: assets/items/box.obj,      weight: 3, size: {x: [0.05, 0.14], y: [0.05, 0.14], z: [0.04, 0.14]}, orientation: upright}

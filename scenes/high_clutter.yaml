@@ -20,21 +20,31 @@ walls:                           # left, right, back, top: compliant fabric (REA
   inward_fraction: 0.3           # chance a bulge points into the bin
 
 items:
-  count: [20, 40]
+  count: [26, 44]                # what the packer tries to fit; it stops when the pod is full
   packing: dense                 # lowest, deepest spot first: items packed like a stowed pod
   gcu: [0.5, 1.0]                # scenes below 50 % GCU are resampled
-  families:                      # upright, depth-filling items side by side, small ones on top
-    - {name: book,      mesh: assets/items/book.obj, weight: 3, size: {x: [0.16, 0.24], y: [0.03, 0.06], z: [0.16, 0.205]}, orientation: upright, yaw_deg: 2, quarter_turns: false}
-    - {name: tall_box,  mesh: assets/items/box.obj,  weight: 3, size: {x: [0.14, 0.24], y: [0.05, 0.10], z: [0.14, 0.205]}, orientation: upright, yaw_deg: 2, quarter_turns: false}
-    - {name: slab,      mesh: assets/items/box.obj,  weight: 2, size: {x: [0.18, 0.25], y: [0.02, 0.04], z: [0.15, 0.205]}, orientation: upright, yaw_deg: 2, quarter_turns: false}
-    - {name: mid_box,   mesh: assets/items/box.obj,  weight: 3, size: {x: [0.07, 0.12], y: [0.06, 0.11], z: [0.08, 0.11]}, orientation: upright, yaw_deg: 2, quarter_turns: false}
-    - {name: small_box, mesh: assets/items/box.obj,  weight: 2, size: {x: [0.05, 0.10], y: [0.05, 0.10], z: [0.03, 0.07]}, orientation: upright, yaw_deg: 5}
-    - {name: polybag,   mesh: assets/items/polybag.obj, weight: 1, size: {x: [0.10, 0.16], y: [0.08, 0.14], z: [0.02, 0.04]}, orientation: upright, mass: [0.05, 0.5]}
+  # The room stowers leave between stacks: one gap, kept free of items through the whole
+  # depth up to a height, in 85 % of pods; 35 % of gaps lie flush with a side wall (a free
+  # corner), the rest between items.
+  gaps: {count: [1, 1], probability: 0.85, width: [0.022, 0.032], height: [0.13, 0.15], wall_fraction: 0.35}
+  # Sizes (m) of the goods a pod bin holds, item frame x = depth into the bin when
+  # upright, y = width, z = height (docs/generating.md gives their sources).
+  families:
+    - {name: book,      mesh: assets/items/book.obj,     weight: 3, size: {x: [0.10, 0.18], y: [0.015, 0.04], z: [0.13, 0.20]}, orientation: any, yaw_deg: 2, quarter_turns: false, lean_fraction: 0.6, lean_deg: [12, 25]}
+    - {name: slab,      mesh: assets/items/box.obj,      weight: 1, size: {x: [0.12, 0.19], y: [0.012, 0.02], z: [0.12, 0.19]}, orientation: upright, yaw_deg: 2, quarter_turns: false, lean_fraction: 0.6, lean_deg: [12, 25]}
+    - {name: boxed,     mesh: assets/items/box.obj,      weight: 3, size: {x: [0.07, 0.15], y: [0.04, 0.08], z: [0.05, 0.12]}, orientation: any, yaw_deg: 2}
+    - {name: mid_box,   mesh: assets/items/box.obj,      weight: 3, size: {x: [0.05, 0.09], y: [0.04, 0.08], z: [0.04, 0.08]}, orientation: any, yaw_deg: 3}
+    - {name: small_box, mesh: assets/items/box.obj,      weight: 2, size: {x: [0.03, 0.06], y: [0.03, 0.06], z: [0.02, 0.05]}, orientation: any, yaw_deg: 5}
+    - {name: polybag,   mesh: assets/items/polybag.obj,  weight: 2, size: {x: [0.10, 0.16], y: [0.08, 0.13], z: [0.02, 0.04]}, orientation: upright, yaw_deg: 3, mass: [0.05, 0.5]}
+    - {name: pouch,     mesh: assets/items/pouch.obj,    weight: 1, size: {x: [0.07, 0.11], y: [0.05, 0.09], z: [0.02, 0.04]}, orientation: upright, yaw_deg: 5, mass: [0.05, 0.4]}
+    - {name: bottle,    mesh: assets/items/bottle.obj,   weight: 1, size: {x: [0.04, 0.065], y: [0.04, 0.065], z: [0.10, 0.18]}, orientation: upright, yaw_deg: 5, lean_fraction: 0.2, lean_deg: [12, 20]}
+    - {name: cylinder,  mesh: assets/items/cylinder.obj, weight: 1, size: {x: [0.04, 0.07], y: [0.04, 0.07], z: [0.05, 0.11]}, orientation: any, yaw_deg: 5}
+    - {name: toy,       mesh: assets/items/rock.obj,     weight: 1, size: {x: [0.04, 0.07], y: [0.04, 0.07], z: [0.03, 0.06]}, orientation: upright, yaw_deg: 20}
 
 settle:
   timestep: 0.0041666666666666667   # 240 Hz
   max_steps: 720
-  max_attempts: 30
+  max_attempts: 150              # about 7 of 8 packings fall below 50 % GCU (cheap: no physics)
   max_penetration: 0.002
 
 camera:
@@ -47,3 +57,13 @@ camera:
 
 depth_noise:
   enabled: true
+
+# The production policy's calibration for this family (generator/production_policy.h;
+# docs/generating.md gives the measured mix): in a packed pod production tries any gap a
+# blade fits into, between items (Direct) or in a corner, before it falls back on Wall.
+policy:
+  direct_threshold_cm: 1.0
+  direct_gap: 0.01
+  direct_wall_clearance: 0.03
+  corner_threshold_cm: 0.3
+  wall_min_extension: 0.02

@@ -65,7 +65,10 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-^(eval_evaluate|generator_affordances|generator_production_policy)_test\$}
   EXCLUDE_ARGS=()
   [ -n "$EXCLUDE" ] && EXCLUDE_ARGS=(-E "$EXCLUDE")
-  step sanitizer-tests ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
+  # The scene-family property tests run 50 seeds per family in the release run
+  # and 10 here (STOWSIM_TEST_SEEDS): the same code, a fifth of the physics.
+  step sanitizer-tests env STOWSIM_TEST_SEEDS="${STOWSIM_SANITIZER_SEEDS:-10}" \
+    ctest --test-dir build-asan --output-on-failure -j "$JOBS" \
     --timeout 1200 "${LABELS[@]}" "${EXCLUDE_ARGS[@]}"
 fi
 echo "test.sh: all steps passed in $((SECONDS - step_start)) s"

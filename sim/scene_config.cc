@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 #include <sstream>
 
 #include "core/config_reader.h"
@@ -36,10 +38,19 @@ void RequirePositiveRange(const ConfigNode& node, const std::string& key, const 
   if (!(r.first > 0)) node.Fail(key, std::to_string(r.first), "min must be > 0");
 }
 
+}  // namespace
+
+const char* const kPolicyFields[11] = {
+    "direct_threshold_cm", "direct_gap",         "direct_wall_clearance", "corner_threshold_cm",
+    "wall_threshold_cm",   "wall_min_extension", "reach_beyond_items",    "noise_lateral",
+    "noise_height",        "noise_roll_deg",     "noise_extension"};
+
+namespace {
+
 ItemFamily ParseFamily(const ConfigNode& f, const SceneConfig& defaults,
                        const std::string& base_dir) {
   f.RequireKnownKeys({"name", "mesh", "weight", "size", "orientation", "yaw_deg", "quarter_turns",
-                      "mass", "friction"});
+                      "lean_fraction", "lean_deg", "mass", "friction"});
   ItemFamily fam;
   fam.name = f.String("name");
   fam.mesh_path = ResolvePath(f, "mesh", f.String("mesh"), base_dir);
@@ -67,6 +78,10 @@ ItemFamily ParseFamily(const ConfigNode& f, const SceneConfig& defaults,
   fam.yaw_deg = f.Double("yaw_deg", 15.0);
   f.RequireInRange("yaw_deg", fam.yaw_deg, 0.0, 90.0);
   fam.quarter_turns = f.Bool("quarter_turns", fam.quarter_turns);
+  fam.lean_fraction = f.Double("lean_fraction", fam.lean_fraction);
+  f.RequireInRange("lean_fraction", fam.lean_fraction, 0.0, 1.0);
+  fam.lean_deg = f.Range("lean_deg", fam.lean_deg);
+  f.RequireRangeWithin("lean_deg", fam.lean_deg, 0.0, 45.0);
   fam.mass = f.Range("mass", fam.mass);
   RequirePositiveRange(f, "mass", fam.mass);
   fam.friction = f.Range("friction", fam.friction);
@@ -119,7 +134,7 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
   const ConfigNode root = ConfigNode::LoadString(text, file);
   if (!root.IsDefined()) root.Fail("(document)", "empty", "must be a YAML map");
   root.RequireKnownKeys(
-      {"name", "pod", "walls", "items", "settle", "camera", "light", "depth_noise"});
+      {"name", "pod", "walls", "items", "settle", "camera", "light", "depth_noise", "policy"});
   SceneConfig cfg;
   cfg.file = file;
   cfg.name = root.String("name");
@@ -158,7 +173,7 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
   }
 
   const ConfigNode items = root.Child("items");
-  items.RequireKnownKeys({"count", "families", "packing", "gcu"});
+  items.RequireKnownKeys({"count", "families", "packing", "gcu", "gaps"});
   const Range count = items.Range("count");
   if (count.first != static_cast<int>(count.first) ||
       count.second != static_cast<int>(count.second)) {
@@ -174,6 +189,28 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
   }
   cfg.gcu = items.Range("gcu", cfg.gcu);
   items.RequireRangeWithin("gcu", cfg.gcu, 0.0, 1.0);
+  const ConfigNode gaps = items.Child("gaps", false);
+  if (gaps.IsDefined()) {
+    if (cfg.packing != "dense") items.Fail("gaps", "(set)", "needs packing: dense");
+    gaps.RequireKnownKeys({"count", "width", "height", "wall_fraction", "probability"});
+    const Range gap_count = gaps.Range("count");
+    if (gap_count.first != static_cast<int>(gap_count.first) ||
+        gap_count.second != static_cast<int>(gap_count.second)) {
+      gaps.Fail("count", std::to_string(gap_count.first), "must be integers");
+    }
+    gaps.RequireRangeWithin("count", gap_count, 0, 4);
+    cfg.gap_count = {static_cast<int>(gap_count.first), static_cast<int>(gap_count.second)};
+    cfg.gap_width = gaps.Range("width", cfg.gap_width);
+    RequirePositiveRange(gaps, "width", cfg.gap_width);
+    gaps.RequireRangeWithin("width", cfg.gap_width, 0.0, 0.15);
+    cfg.gap_height = gaps.Range("height", cfg.gap_height);
+    RequirePositiveRange(gaps, "height", cfg.gap_height);
+    gaps.RequireRangeWithin("height", cfg.gap_height, 0.0, 0.30);
+    cfg.gap_wall_fraction = gaps.Double("wall_fraction", cfg.gap_wall_fraction);
+    gaps.RequireInRange("wall_fraction", cfg.gap_wall_fraction, 0.0, 1.0);
+    cfg.gap_probability = gaps.Double("probability", cfg.gap_probability);
+    gaps.RequireInRange("probability", cfg.gap_probability, 0.0, 1.0);
+  }
   const ConfigNode families = items.Child("families");
   if (!families.IsSequence() || families.size() == 0) {
     items.Fail("families", "(empty)", "must be a non-empty list");
@@ -247,6 +284,14 @@ SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
   }
 
   ParseDepthNoise(root.Child("depth_noise", false), &cfg.depth_noise);
+  const ConfigNode policy = root.Child("policy", false);
+  if (policy.IsDefined()) {
+    policy.RequireKnownKeys(
+        std::set<std::string>(std::begin(kPolicyFields), std::end(kPolicyFields)));
+    for (const char* key : kPolicyFields) {
+      if (policy.Has(key)) cfg.policy[key] = policy.Double(key);
+    }
+  }
   return cfg;
 }
 

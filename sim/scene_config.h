@@ -6,6 +6,7 @@
 /// Relative paths (meshes, pod description) are resolved against the config
 /// file's directory first, then against the stowsim source root.
 
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,6 +32,11 @@ struct ItemFamily {
   Orientation orientation = Orientation::kUpright;
   double yaw_deg = 15.0;      ///< yaw drawn in [-yaw_deg, yaw_deg]
   bool quarter_turns = true;  ///< also turn by 90 deg about z half of the time
+  /// Chance that an item is spawned leaning: tilted sideways (about the
+  /// insertion axis x) by an angle drawn from lean_deg, to either side, so that
+  /// the settle lets it come to rest against a neighbour or a wall.
+  double lean_fraction = 0.0;
+  Range lean_deg{10.0, 25.0};
   Range mass{0.05, 1.5};
   Range friction{0.4, 0.9};
 };
@@ -58,6 +64,14 @@ struct SceneConfig {
   std::vector<ItemFamily> families;
   std::string packing = "random";  ///< "random" or "dense"
   Range gcu{0.0, 1.0};             ///< scenes outside are rejected and resampled
+  /// Dense packing only: gaps kept free of items through the whole depth, from
+  /// the floor up to a height, at a random lateral position (one flush with a
+  /// side wall is a free corner): how many, how wide and how high (m).
+  std::pair<int, int> gap_count{0, 0};
+  Range gap_width{0.03, 0.05};
+  Range gap_height{0.12, 0.17};
+  double gap_wall_fraction = 0.4;  ///< share of the gaps flush with a side wall
+  double gap_probability = 1.0;    ///< chance that a scene has its gaps at all
 
   // Settling.
   double timestep = 1.0 / 240.0;
@@ -79,7 +93,15 @@ struct SceneConfig {
   double light_jitter_deg = 25.0;
 
   DepthNoiseConfig depth_noise;
+
+  /// The family's calibration of the production policy: `policy:` fields that
+  /// override generator::PolicyOptions (kPolicyFields names them; the
+  /// generator checks their values).
+  std::map<std::string, double> policy;
 };
+
+/// The `policy:` fields a scene family may set.
+extern const char* const kPolicyFields[11];
 
 /// Loads and validates a scene family. Throws InputError naming the file, the
 /// field, its value and the rule for the first bad field; nothing is simulated

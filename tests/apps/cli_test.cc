@@ -53,7 +53,7 @@ TEST(CliTest, BadConfigIsOneLineWithFileFieldValueAndExitCode2) {
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  yaml.replace(yaml.find("count: [4, 9]"), 13, "count: [-3, 9]");
+  yaml.replace(yaml.find("count: [7, 15]"), 14, "count: [-3, 15]");
   const std::string path = ::testing::TempDir() + "/bad_family.yaml";
   std::ofstream(path) << yaml;
   const std::string out = ::testing::TempDir() + "/cli_bad";

@@ -1,1 +1,1 @@
-stowsim_glob_tests(DEPS stowsim::generator SLOW stress_test)
+stowsim_glob_tests(DEPS stowsim::generator SLOW stress_test policy_mix_slow_test)

@@ -52,7 +52,7 @@ TEST(SceneConfigTest, EveryShippedFamilyLoads) {
 }
 
 TEST(SceneConfigTest, NegativeCountNamesFileFieldValueAndRule) {
-  EXPECT_EQ(ErrorOf(DefaultWith("count: [4, 9]", "count: [-3, 9]")),
+  EXPECT_EQ(ErrorOf(DefaultWith("count: [7, 15]", "count: [-3, 15]")),
             "scenes/x.yaml: items.count = -3, must be >= 1");
 }
 

@@ -8,13 +8,22 @@
 //    exported meshes' hulls, zero margin);
 //  - no item vertex lies more than 2 mm beyond a wall surface (exact closest
 //    point on the wall triangles, signed by the face normal) or below the floor;
-//  - high_clutter scenes have GCU > 0.5 (recomputed from item meshes);
+//  - high_clutter scenes have GCU > 0.5 (recomputed from item meshes) and are
+//    cluttered like a stowed pod: median >= 12 items, >= 25 % of scenes with
+//    >= 18, >= 5 item families per scene on average, items standing, leaning
+//    and lying;
 //  - deformed scenes have a wall node >= 2 cm from its nominal plane;
-//  - a family's rejection rate stays below 50 %.
+//  - a family's physics rejection rate stays below 50 % (high_clutter's packings
+//    below 50 % GCU are resampled before any physics and not counted).
 // STOWSIM_TEST_SEEDS (default 50) and STOWSIM_TEST_SEED_BASE (default 1000)
 // set the seeds, so a failure can be replayed.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <set>
 #include <string>
+#include <vector>
 
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
@@ -72,8 +81,31 @@ double PairPenetration(const TriangleMesh& a, const TriangleMesh& b) {
 
 struct FamilyStats {
   int scenes = 0;
-  int attempts = 0;
+  int physics_rejections = 0;
+  std::vector<double> items;
+  double families = 0;
+  int standing = 0, leaning = 0, lying = 0;
 };
+
+/// Leaning when no item axis is within 10 deg of vertical; else lying when the
+/// vertical axis is the item's shortest, standing when it is not.
+void CountPose(const SceneItem& item, FamilyStats* stats) {
+  int up = 0;
+  double best = -1;
+  for (int a = 0; a < 3; ++a) {
+    const double c = std::abs(item.X_BI.linear().col(a).z());
+    if (c > best) best = c, up = a;
+  }
+  int shortest = 0;
+  item.scale.minCoeff(&shortest);
+  if (best < std::cos(10.0 * M_PI / 180.0)) {
+    ++stats->leaning;
+  } else if (up == shortest) {
+    ++stats->lying;
+  } else {
+    ++stats->standing;
+  }
+}
 
 void CheckFamily(const std::string& family) {
   const SceneConfig config =
@@ -86,7 +118,16 @@ void CheckFamily(const std::string& family) {
     const Scene generated = GenerateScene(config, seed);
     const Scene scene = SceneFromJson(SceneToJson(generated), "round trip");
     ++stats.scenes;
-    stats.attempts += scene.attempts;
+    for (const auto& [reason, count] : generated.rejections.by_reason) {
+      if (reason != "gcu outside range") stats.physics_rejections += count;
+    }
+    stats.items.push_back(static_cast<double>(scene.items.size()));
+    std::set<std::string> families;
+    for (const SceneItem& item : scene.items) {
+      families.insert(item.family);
+      CountPose(item, &stats);
+    }
+    stats.families += static_cast<double>(families.size());
     const PodGeometry& pod = scene.pod;
 
     std::vector<TriangleMesh> items;
@@ -132,10 +173,31 @@ void CheckFamily(const std::string& family) {
       EXPECT_GE(bulge, 0.02);
     }
   }
-  const double rejection_rate = 1.0 - static_cast<double>(stats.scenes) / stats.attempts;
+  const double rejection_rate =
+      static_cast<double>(stats.physics_rejections) / (stats.physics_rejections + stats.scenes);
   ::testing::Test::RecordProperty("rejection_rate", std::to_string(rejection_rate));
-  EXPECT_LT(rejection_rate, 0.5) << family << ": " << stats.attempts << " attempts for "
-                                 << stats.scenes << " scenes";
+  EXPECT_LT(rejection_rate, 0.5) << family << ": " << stats.physics_rejections
+                                 << " physics rejections for " << stats.scenes << " scenes";
+  if (family == "high_clutter") {
+    std::vector<double> items = stats.items;
+    std::sort(items.begin(), items.end());
+    const double median = items[items.size() / 2];
+    const double at_least_18 = static_cast<double>(std::count_if(
+                                   items.begin(), items.end(), [](double n) { return n >= 18; })) /
+                               items.size();
+    const int poses = stats.standing + stats.leaning + stats.lying;
+    std::printf(
+        "high_clutter over %d seeds: median %.0f items, %.0f %% with >= 18, %.1f families, "
+        "standing %d leaning %d lying %d\n",
+        stats.scenes, median, 100 * at_least_18, stats.families / stats.scenes, stats.standing,
+        stats.leaning, stats.lying);
+    EXPECT_GE(median, 12);
+    EXPECT_GE(at_least_18, 0.25);
+    EXPECT_GE(stats.families / stats.scenes, 5.0);
+    EXPECT_GE(stats.standing, 0.1 * poses);
+    EXPECT_GE(stats.lying, 0.1 * poses);
+    EXPECT_GE(stats.leaning, 0.01 * poses);
+  }
 }
 
 TEST(SceneGeneratorTest, DefaultScenesAreValid) { CheckFamily("default"); }
