@@ -1,7 +1,8 @@
 // Scene-layer benchmarks (Google Benchmark): settling a default scene, rendering
-// one 640x480 view, plus items per scene and the rejection rate. Prints one JSON
-// object per result: {"name", "value", "unit", "conditions"}, using the minimum
-// and the median over repetitions (timings on shared machines are noisy).
+// one 640x480 view (without and with depth noise, and the noise model alone),
+// plus items per scene and the rejection rate. Prints one JSON object per result: {"name", "value",
+// "unit", "conditions"}, using the minimum and the median over repetitions (timings on shared
+// machines are noisy).
 //
 //   build/bench/scene_bench [--family scenes/default.yaml] [--scenes 20]
 #include <algorithm>
@@ -9,12 +10,14 @@
 #include <cstring>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_util.h"
 
+#include "sim/depth_noise.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
@@ -64,6 +67,18 @@ void BM_RenderViewWithNoise(benchmark::State& state) {
   }
 }
 
+// The depth-noise model alone, on the clean depth of the same view.
+void BM_DepthNoise(benchmark::State& state) {
+  const sim::SceneConfig config = sim::LoadSceneConfig(g_family);
+  const sim::Scene scene = sim::GenerateScene(config, 7);
+  sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
+  const cv::Mat clean = sim::RenderScene(scene, &renderer, config.depth_noise, false).depth;
+  for (auto _ : state) {
+    const cv::Mat noisy = sim::ApplyDepthNoise(clean, scene.intrinsics, config.depth_noise, 7);
+    benchmark::DoNotOptimize(noisy.data);
+  }
+}
+
 /// Prints DESIGN.md §8 JSON lines instead of Google Benchmark's table.
 class JsonLinesReporter : public benchmark::BenchmarkReporter {
  public:
@@ -91,11 +106,12 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark("settle_default_scene", BM_GenerateScene), g_scenes)
       ->Iterations(1)
       ->Unit(benchmark::kMillisecond);
-  for (auto* fn : {&BM_RenderView, &BM_RenderViewWithNoise}) {
-    stowsim::bench::WithMinAndMedian(
-        benchmark::RegisterBenchmark(
-            fn == &BM_RenderView ? "render_view_640x480" : "render_view_640x480_with_noise", fn),
-        5)
+  const std::pair<const char*, void (*)(benchmark::State&)> views[] = {
+      {"render_view_640x480", &BM_RenderView},
+      {"depth_noise_640x480", &BM_DepthNoise},
+      {"render_view_640x480_with_noise", &BM_RenderViewWithNoise}};
+  for (const auto& [name, fn] : views) {
+    stowsim::bench::WithMinAndMedian(benchmark::RegisterBenchmark(name, fn), 5)
         ->Iterations(10)
         ->Unit(benchmark::kMillisecond);
   }
