@@ -8,58 +8,19 @@
 
 #include "sim/internal/gl_camera.h"
 #include "sim/internal/gl_context.h"
+#include "sim/internal/surface_shaders.h"
 
 namespace stowsim::sim {
 namespace {
 
 using internal::ThrowIfGlError;
 
-// One vertex of the flat-shaded triangle soup: every triangle gets its own
-// three vertices, all carrying the face normal, the element colour and its id.
+// One vertex of the triangle soup: every triangle gets its own three vertices,
+// all carrying the face normal. Per-mesh terms are uniforms, one draw per mesh.
 struct Vertex {
   float p_B[3];
   float n_B[3];
-  float color[3];
-  float id;
 };
-
-// Lighting is computed per vertex and passed `flat`, so each triangle takes
-// the values of its provoking vertex: shading is exactly constant per face.
-// The normal is flipped toward the camera (two-sided lighting); for a planar
-// face the flip test gives the same answer at every vertex.
-constexpr char kVertexShader[] = R"glsl(#version 330 core
-layout(location = 0) in vec3 p_B;
-layout(location = 1) in vec3 n_B;
-layout(location = 2) in vec3 color;
-layout(location = 3) in float id;
-uniform mat4 clip_from_B;
-uniform vec3 p_BC;
-uniform vec3 to_light_B;
-uniform float ambient;
-uniform float intensity;
-flat out vec3 shade;
-flat out float mask_value;
-void main() {
-  gl_Position = clip_from_B * vec4(p_B, 1.0);
-  vec3 n = dot(n_B, p_BC - p_B) < 0.0 ? -n_B : n_B;
-  shade = color * (ambient + intensity * max(dot(n, to_light_B), 0.0));
-  mask_value = id / 255.0;
-}
-)glsl";
-
-// Attachment 0 holds colour in B, G, R order so that reading it back as GL_RGB
-// gives OpenCV's BGR bytes; attachment 1 is the R8 mask (id / 255 converts
-// back to exactly id).
-constexpr char kFragmentShader[] = R"glsl(#version 330 core
-flat in vec3 shade;
-flat in float mask_value;
-layout(location = 0) out vec4 out_color;
-layout(location = 1) out vec4 out_mask;
-void main() {
-  out_color = vec4(shade.b, shade.g, shade.r, 1.0);
-  out_mask = vec4(mask_value, 0.0, 0.0, 1.0);
-}
-)glsl";
 
 // Dark grey background, in the shader's B, G, R, A channel order.
 constexpr GLfloat kBackground[4] = {0.1f, 0.1f, 0.1f, 1.0f};
@@ -104,6 +65,18 @@ void ValidateInputs(const std::vector<RenderMesh>& meshes, const CameraIntrinsic
       throw std::invalid_argument("Renderer::Render: meshes[" + std::to_string(m) +
                                   "].mesh is null");
     }
+    const int look = static_cast<int>(meshes[m].look);
+    if (look < static_cast<int>(SurfaceLook::kFlat) ||
+        look > static_cast<int>(SurfaceLook::kPlastic)) {
+      throw std::invalid_argument("Renderer::Render: meshes[" + std::to_string(m) + "].look = " +
+                                  std::to_string(look) + ", must be a SurfaceLook value");
+    }
+    if (!meshes[m].X_BO.matrix().allFinite() || !meshes[m].size_O.allFinite() ||
+        meshes[m].size_O.minCoeff() < 0.0f) {
+      throw std::invalid_argument("Renderer::Render: meshes[" + std::to_string(m) +
+                                  "] X_BO or size_O is non-finite or size_O negative, must be "
+                                  "finite with size_O >= 0");
+    }
     const int num_vertices = static_cast<int>(mesh->vertices.size());
     for (int i = 0; i < num_vertices; ++i) {
       if (!mesh->vertices[i].allFinite()) {
@@ -141,10 +114,16 @@ struct Renderer::Impl {
   GLuint vertex_array = 0;
   GLuint vertex_buffer = 0;
   GLint clip_from_B_location = -1;
+  GLint O_from_B_location = -1;
   GLint p_BC_location = -1;
   GLint to_light_B_location = -1;
   GLint ambient_location = -1;
   GLint intensity_location = -1;
+  GLint look_location = -1;
+  GLint seed_location = -1;
+  GLint base_color_location = -1;
+  GLint half_size_O_location = -1;
+  GLint mask_value_location = -1;
   // Scratch storage, fully rewritten by every Render (kept only to avoid
   // reallocating; it never carries data from one call to the next).
   std::vector<Vertex> vertices;
@@ -161,12 +140,19 @@ void Renderer::Impl::CreateGlObjects() {
                                 " exceeds GL_MAX_RENDERBUFFER_SIZE " + std::to_string(max_size));
   }
 
-  program = internal::CompileProgram(kVertexShader, kFragmentShader);
+  program =
+      internal::CompileProgram(internal::kSurfaceVertexShader, internal::kSurfaceFragmentShader);
   clip_from_B_location = glGetUniformLocation(program, "clip_from_B");
+  O_from_B_location = glGetUniformLocation(program, "O_from_B");
   p_BC_location = glGetUniformLocation(program, "p_BC");
   to_light_B_location = glGetUniformLocation(program, "to_light_B");
   ambient_location = glGetUniformLocation(program, "ambient");
   intensity_location = glGetUniformLocation(program, "intensity");
+  look_location = glGetUniformLocation(program, "look");
+  seed_location = glGetUniformLocation(program, "seed");
+  base_color_location = glGetUniformLocation(program, "base_color");
+  half_size_O_location = glGetUniformLocation(program, "half_size_O");
+  mask_value_location = glGetUniformLocation(program, "mask_value");
 
   glGenRenderbuffers(1, &color_buffer);
   glBindRenderbuffer(GL_RENDERBUFFER, color_buffer);
@@ -203,10 +189,6 @@ void Renderer::Impl::CreateGlObjects() {
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, p_B)));
   glEnableVertexAttribArray(1);
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, n_B)));
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, color)));
-  glEnableVertexAttribArray(3);
-  glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, kStride, offset(offsetof(Vertex, id)));
 
   // Fixed state: opaque, no culling (two-sided), no dithering, no multisampling.
   glViewport(0, 0, width, height);
@@ -264,13 +246,16 @@ RenderOutput Renderer::Render(const std::vector<RenderMesh>& meshes,
   ValidateInputs(meshes, intrinsics, impl.width, impl.height, X_BC, light, near_m, far_m);
   impl.context.MakeCurrent();
 
-  // Flat-shaded triangle soup of every mesh, in one vertex buffer.
+  // Triangle soup of every mesh, in one vertex buffer; mesh m is the range
+  // [first_vertex[m], first_vertex[m + 1]).
   size_t num_triangles = 0;
   for (const RenderMesh& m : meshes) num_triangles += m.mesh->triangles.size();
   impl.vertices.resize(3 * num_triangles);
+  std::vector<GLint> first_vertex(meshes.size() + 1, 0);
   Vertex* out = impl.vertices.data();
-  for (const RenderMesh& m : meshes) {
-    const float id = static_cast<float>(m.id);
+  for (size_t k = 0; k < meshes.size(); ++k) {
+    const RenderMesh& m = meshes[k];
+    first_vertex[k + 1] = first_vertex[k] + static_cast<GLint>(3 * m.mesh->triangles.size());
     for (const Eigen::Vector3i& tri : m.mesh->triangles) {
       const Eigen::Vector3d& a = m.mesh->vertices[tri[0]];
       const Eigen::Vector3d& b = m.mesh->vertices[tri[1]];
@@ -280,9 +265,7 @@ RenderOutput Renderer::Render(const std::vector<RenderMesh>& meshes,
       for (const Eigen::Vector3d* p : {&a, &b, &c}) {
         *out = Vertex{
             {static_cast<float>(p->x()), static_cast<float>(p->y()), static_cast<float>(p->z())},
-            {n.x(), n.y(), n.z()},
-            {m.color.x(), m.color.y(), m.color.z()},
-            id};
+            {n.x(), n.y(), n.z()}};
         ++out;
       }
     }
@@ -313,7 +296,19 @@ RenderOutput Renderer::Render(const std::vector<RenderMesh>& meshes,
     // Re-specifying the whole store every call: nothing from a previous scene survives.
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(impl.vertices.size() * sizeof(Vertex)),
                  impl.vertices.data(), GL_STREAM_DRAW);
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(impl.vertices.size()));
+    for (size_t k = 0; k < meshes.size(); ++k) {
+      const RenderMesh& m = meshes[k];
+      if (first_vertex[k + 1] == first_vertex[k]) continue;
+      const Eigen::Matrix4f O_from_B = m.X_BO.inverse().matrix().cast<float>();
+      const Eigen::Vector3f half_size_O = 0.5f * m.size_O;
+      glUniformMatrix4fv(impl.O_from_B_location, 1, GL_FALSE, O_from_B.data());
+      glUniform1i(impl.look_location, static_cast<GLint>(m.look));
+      glUniform1ui(impl.seed_location, m.texture_seed);
+      glUniform3fv(impl.base_color_location, 1, m.color.data());
+      glUniform3fv(impl.half_size_O_location, 1, half_size_O.data());
+      glUniform1f(impl.mask_value_location, static_cast<float>(m.id) / 255.0f);
+      glDrawArrays(GL_TRIANGLES, first_vertex[k], first_vertex[k + 1] - first_vertex[k]);
+    }
   }
 
   // Read back. GL rows come bottom-first, which is image row v = 0 first (see

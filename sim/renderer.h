@@ -18,11 +18,36 @@
 
 namespace stowsim::sim {
 
-/// One element to draw: its triangles in B, a base colour and its mask id.
+/// How a mesh's surface is shaded. kFlat is one colour with diffuse light only;
+/// the others are procedural textures (sim/internal/surface_shaders.h) drawn
+/// from RenderMesh::texture_seed, with a mild Blinn-Phong highlight.
+enum class SurfaceLook : int {
+  kFlat = 0,       ///< RenderMesh::color, diffuse only
+  kPrintedBox,     ///< coloured packaging: stripes, title lettering, a label with text and barcode
+  kCardboard,      ///< brown board with fibre noise, packing tape, a shipping label
+  kGlossyPlastic,  ///< polybag or pouch: wrinkled print under a glossy film
+  kBookCover,      ///< matte paper: a colour band, title and author lines
+  kPlainMatte,     ///< plain colour with faint mottling
+  kFabric,         ///< woven fabric: crossing threads and low-frequency mottling
+  kPlastic,        ///< smooth moulded plastic
+};
+
+/// One element to draw: its triangles in B, how its surface looks, its mask id.
+///
+/// Texture coordinates are positions p_O in the texture frame O (pose X_BO in
+/// B), so a texture moves with its mesh; each face reads the two axes of O other
+/// than its normal's dominant one, so faces differ. Depth and mask do not depend
+/// on the look.
 struct RenderMesh {
   const TriangleMesh* mesh = nullptr;       ///< not owned; vertices in B
-  Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  ///< linear RGB in [0, 1]
+  Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  ///< base colour, linear RGB in [0, 1]
   uint8_t id = 0;                           ///< written to the mask; 0 is reserved for background
+  SurfaceLook look = SurfaceLook::kFlat;
+  uint32_t texture_seed = 0;                               ///< draws the look's layout and noise
+  Eigen::Isometry3d X_BO = Eigen::Isometry3d::Identity();  ///< texture frame O in B
+  /// Size of the textured object along the axes of O (m), centred on O's
+  /// origin; labels are laid out on its faces. Zero for unbounded surfaces.
+  Eigen::Vector3f size_O = Eigen::Vector3f::Zero();
 };
 
 /// A directional light plus ambient term, directions in B.

@@ -1,6 +1,39 @@
 #include "sim/scene.h"
 
+#include "core/rng.h"
+
 namespace stowsim::sim {
+namespace {
+
+// Rng::DeriveSeed streams of the texture seeds: item i uses kItemTextureStream + i,
+// wall face f kWallTextureStream + f (far apart, so the ranges never meet).
+constexpr uint64_t kItemTextureStream = 0x7465780000000000ULL;  // "tex" << 40
+constexpr uint64_t kWallTextureStream = 0x7761000000000000ULL;  // "wa" << 48
+constexpr uint64_t kLipTextureStream = 0x6c69000000000000ULL;   // "li" << 48
+
+uint32_t TextureSeed(uint64_t scene_seed, uint64_t stream) {
+  return static_cast<uint32_t>(Rng::DeriveSeed(scene_seed, stream) >> 32);
+}
+
+// The look of an item family: books look like books, bags are glossy; boxes
+// are printed packaging or plain cardboard, as the seed picks.
+SurfaceLook ItemLook(const std::string& family, uint32_t seed) {
+  if (family == "book") return SurfaceLook::kBookCover;
+  if (family == "polybag" || family == "pouch") return SurfaceLook::kGlossyPlastic;
+  if (family == "box" || family == "flat_box") {
+    return (seed & 1u) != 0u ? SurfaceLook::kCardboard : SurfaceLook::kPrintedBox;
+  }
+  if (family == "bottle" || family == "cylinder") {
+    return (seed & 1u) != 0u ? SurfaceLook::kGlossyPlastic : SurfaceLook::kPrintedBox;
+  }
+  // Other families (rocks, wedges, families of other configs) take any item look.
+  constexpr SurfaceLook kAny[] = {SurfaceLook::kPrintedBox, SurfaceLook::kCardboard,
+                                  SurfaceLook::kGlossyPlastic, SurfaceLook::kPlainMatte,
+                                  SurfaceLook::kPlainMatte};
+  return kAny[seed % 5u];
+}
+
+}  // namespace
 
 int RejectionCounts::Total() const {
   int total = 0;
@@ -33,14 +66,27 @@ std::vector<RenderMesh> SceneRenderMeshes(const Scene& scene, std::vector<Triang
   std::vector<RenderMesh> out;
   for (int f = 0; f < kNumWallFaces; ++f) {
     storage->push_back(scene.walls[f]);
-    out.push_back({nullptr, Scene::WallColor(static_cast<WallFace>(f)),
-                   static_cast<uint8_t>(WallMaskId(static_cast<WallFace>(f)))});
+    const auto face = static_cast<WallFace>(f);
+    RenderMesh wall{nullptr, Scene::WallColor(face), static_cast<uint8_t>(WallMaskId(face))};
+    // The floor is moulded plastic; the other faces are fabric.
+    wall.look = face == WallFace::kBottom ? SurfaceLook::kPlastic : SurfaceLook::kFabric;
+    wall.texture_seed = TextureSeed(scene.seed, kWallTextureStream + f);
+    out.push_back(wall);
   }
   storage->push_back(scene.lip);
-  out.push_back({nullptr, Scene::LipColor(), static_cast<uint8_t>(kMaskLip)});
+  RenderMesh lip{nullptr, Scene::LipColor(), static_cast<uint8_t>(kMaskLip)};
+  lip.look = SurfaceLook::kPlastic;
+  lip.texture_seed = TextureSeed(scene.seed, kLipTextureStream);
+  out.push_back(lip);
   for (size_t i = 0; i < scene.items.size(); ++i) {
-    storage->push_back(scene.items[i].MeshInB());
-    out.push_back({nullptr, scene.items[i].color, static_cast<uint8_t>(kFirstItemId + i)});
+    const SceneItem& item = scene.items[i];
+    storage->push_back(item.MeshInB());
+    RenderMesh mesh{nullptr, item.color, static_cast<uint8_t>(kFirstItemId + i)};
+    mesh.texture_seed = TextureSeed(scene.seed, kItemTextureStream + i);
+    mesh.look = ItemLook(item.family, mesh.texture_seed);
+    mesh.X_BO = item.X_BI;
+    mesh.size_O = item.scale.cast<float>();
+    out.push_back(mesh);
   }
   for (size_t k = 0; k < out.size(); ++k) out[k].mesh = &(*storage)[k];
   return out;

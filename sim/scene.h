@@ -62,8 +62,12 @@ struct Scene {
   static Eigen::Vector3f LipColor();
 };
 
-/// The meshes of a scene in render order with their mask ids (walls, lip, items).
-/// The returned RenderMesh pointers point into `storage`.
+/// The meshes of a scene in render order with their mask ids (walls, lip, items)
+/// and their looks: fabric walls, a plastic floor and lip, and items textured
+/// by family (SurfaceLook) with texture frame I. Texture seeds derive from
+/// scene.seed (Rng::DeriveSeed, one stream per wall face and per item index),
+/// so a scene renders the same on every run. The returned RenderMesh pointers
+/// point into `storage`.
 std::vector<RenderMesh> SceneRenderMeshes(const Scene& scene, std::vector<TriangleMesh>* storage);
 
 }  // namespace stowsim::sim
