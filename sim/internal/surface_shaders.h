@@ -210,15 +210,15 @@ vec3 Albedo(out float specular, out float shininess) {
   if (look == kCardboard) {
     specular = 0.02;
     vec3 brown = vec3(0.58, 0.44, 0.30) * mix(0.85, 1.1, Unit(Hash(seed, 21)));
-    // Fibres: noise stretched along one axis, plus broad mottling.
-    float fibre = ValueNoise(vec2(uv.x * 900.0, uv.y * 70.0), seed);
-    vec3 c = brown * (0.88 + 0.12 * fibre) * (0.92 + 0.12 * mottle);
+    // Fibres: fine noise slightly stretched along one axis, plus broad mottling.
+    float fibre = ValueNoise(vec2(uv.x * 700.0, uv.y * 250.0), seed);
+    vec3 c = brown * (0.93 + 0.07 * fibre) * (0.9 + 0.14 * mottle);
     // Tape along the middle of one face pair.
     if ((s & 3u) == 0u && abs(uv.x) < 0.2 * extent.x) c = vec3(0.66, 0.55, 0.40);
     vec2 lo = vec2(mix(-0.8, 0.0, Unit(Hash(s, 22))), mix(-0.8, 0.0, Unit(Hash(s, 23))));
-    vec2 hi = lo + vec2(0.7, 0.75);
+    vec2 hi = min(lo + vec2(1.0, 0.8), vec2(0.9));
     vec3 label = Label(uv, lo * extent, hi * extent, 0.004, s, vec3(0.88, 0.87, 0.84), inside);
-    return inside && (s & 12u) == 0u ? label : c;
+    return inside && (s & 4u) == 0u ? label : c;
   }
   if (look == kGlossyPlastic) {
     specular = 0.35;
@@ -269,12 +269,12 @@ vec3 Albedo(out float specular, out float shininess) {
     uint thread_id = Hash(seed, warp_over ? int(cell.x) : int(cell.y) + 65536);
     float slub = 0.94 + 0.12 * Unit(thread_id);
     float low = ValueNoise(uv * 12.0, Hash(seed, 51));
-    return base_color * (0.78 + 0.22 * thread) * slub * (0.88 + 0.2 * low);
+    return base_color * (0.78 + 0.22 * thread) * slub * (0.84 + 0.3 * low);
   }
-  // kPlastic: smooth moulded plastic.
+  // kPlastic: smooth moulded plastic in a muted tone.
   specular = 0.12;
   shininess = 32.0;
-  return base_color * (0.97 + 0.05 * ValueNoise(uv * 25.0, seed));
+  return base * (0.97 + 0.05 * ValueNoise(uv * 25.0, seed));
 }
 
 void main() {
