@@ -106,24 +106,22 @@ struct Renderer::Impl {
   int width;
   int height;
   internal::OsMesaContext context;
-  GLuint program = 0;
+  // One program per SurfaceLook, the look a compile-time constant, so each
+  // fragment runs only its own look's code (llvmpipe evaluates both sides of
+  // a branch on a uniform).
+  struct Program {
+    GLuint id = 0;
+    GLint clip_from_B = -1, O_from_B = -1, p_BC = -1, to_light_B = -1, ambient = -1, intensity = -1,
+          seed = -1, base_color = -1, half_size_O = -1, mask_value = -1;
+  };
+  static constexpr int kNumLooks = static_cast<int>(SurfaceLook::kPlastic) + 1;
+  Program programs[kNumLooks];
   GLuint framebuffer = 0;
   GLuint color_buffer = 0;
   GLuint mask_buffer = 0;
   GLuint depth_buffer = 0;
   GLuint vertex_array = 0;
   GLuint vertex_buffer = 0;
-  GLint clip_from_B_location = -1;
-  GLint O_from_B_location = -1;
-  GLint p_BC_location = -1;
-  GLint to_light_B_location = -1;
-  GLint ambient_location = -1;
-  GLint intensity_location = -1;
-  GLint look_location = -1;
-  GLint seed_location = -1;
-  GLint base_color_location = -1;
-  GLint half_size_O_location = -1;
-  GLint mask_value_location = -1;
   // Scratch storage, fully rewritten by every Render (kept only to avoid
   // reallocating; it never carries data from one call to the next).
   std::vector<Vertex> vertices;
@@ -140,19 +138,24 @@ void Renderer::Impl::CreateGlObjects() {
                                 " exceeds GL_MAX_RENDERBUFFER_SIZE " + std::to_string(max_size));
   }
 
-  program =
-      internal::CompileProgram(internal::kSurfaceVertexShader, internal::kSurfaceFragmentShader);
-  clip_from_B_location = glGetUniformLocation(program, "clip_from_B");
-  O_from_B_location = glGetUniformLocation(program, "O_from_B");
-  p_BC_location = glGetUniformLocation(program, "p_BC");
-  to_light_B_location = glGetUniformLocation(program, "to_light_B");
-  ambient_location = glGetUniformLocation(program, "ambient");
-  intensity_location = glGetUniformLocation(program, "intensity");
-  look_location = glGetUniformLocation(program, "look");
-  seed_location = glGetUniformLocation(program, "seed");
-  base_color_location = glGetUniformLocation(program, "base_color");
-  half_size_O_location = glGetUniformLocation(program, "half_size_O");
-  mask_value_location = glGetUniformLocation(program, "mask_value");
+  const std::string fragment = internal::kSurfaceFragmentShader;
+  const size_t after_version = fragment.find('\n') + 1;
+  for (int look = 0; look < kNumLooks; ++look) {
+    const std::string source = fragment.substr(0, after_version) + "#define LOOK " +
+                               std::to_string(look) + "\n" + fragment.substr(after_version);
+    Program& p = programs[look];
+    p.id = internal::CompileProgram(internal::kSurfaceVertexShader, source.c_str());
+    p.clip_from_B = glGetUniformLocation(p.id, "clip_from_B");
+    p.O_from_B = glGetUniformLocation(p.id, "O_from_B");
+    p.p_BC = glGetUniformLocation(p.id, "p_BC");
+    p.to_light_B = glGetUniformLocation(p.id, "to_light_B");
+    p.ambient = glGetUniformLocation(p.id, "ambient");
+    p.intensity = glGetUniformLocation(p.id, "intensity");
+    p.seed = glGetUniformLocation(p.id, "seed");
+    p.base_color = glGetUniformLocation(p.id, "base_color");
+    p.half_size_O = glGetUniformLocation(p.id, "half_size_O");
+    p.mask_value = glGetUniformLocation(p.id, "mask_value");
+  }
 
   glGenRenderbuffers(1, &color_buffer);
   glBindRenderbuffer(GL_RENDERBUFFER, color_buffer);
@@ -210,9 +213,11 @@ void Renderer::Impl::ReleaseGlObjects() {
   if (color_buffer != 0) glDeleteRenderbuffers(1, &color_buffer);
   if (mask_buffer != 0) glDeleteRenderbuffers(1, &mask_buffer);
   if (depth_buffer != 0) glDeleteRenderbuffers(1, &depth_buffer);
-  if (program != 0) glDeleteProgram(program);
+  for (Program& p : programs) {
+    if (p.id != 0) glDeleteProgram(p.id);
+    p = Program{};
+  }
   vertex_buffer = vertex_array = framebuffer = color_buffer = mask_buffer = depth_buffer = 0;
-  program = 0;
 }
 
 Renderer::Renderer(int width, int height) {
@@ -277,12 +282,6 @@ RenderOutput Renderer::Render(const std::vector<RenderMesh>& meshes,
   const Eigen::Vector3f to_light_B = (-light.direction_B.normalized()).cast<float>();
 
   glBindFramebuffer(GL_FRAMEBUFFER, impl.framebuffer);
-  glUseProgram(impl.program);
-  glUniformMatrix4fv(impl.clip_from_B_location, 1, GL_FALSE, clip_from_B.data());
-  glUniform3fv(impl.p_BC_location, 1, p_BC.data());
-  glUniform3fv(impl.to_light_B_location, 1, to_light_B.data());
-  glUniform1f(impl.ambient_location, static_cast<float>(light.ambient));
-  glUniform1f(impl.intensity_location, static_cast<float>(light.intensity));
 
   const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   const GLfloat far_depth = 1.0f;
@@ -296,17 +295,25 @@ RenderOutput Renderer::Render(const std::vector<RenderMesh>& meshes,
     // Re-specifying the whole store every call: nothing from a previous scene survives.
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(impl.vertices.size() * sizeof(Vertex)),
                  impl.vertices.data(), GL_STREAM_DRAW);
-    for (size_t k = 0; k < meshes.size(); ++k) {
+    // Last mesh first: scenes list walls before the items in front of them, so
+    // the depth test rejects most hidden wall fragments before shading.
+    for (size_t k = meshes.size(); k-- > 0;) {
       const RenderMesh& m = meshes[k];
       if (first_vertex[k + 1] == first_vertex[k]) continue;
       const Eigen::Matrix4f O_from_B = m.X_BO.inverse().matrix().cast<float>();
       const Eigen::Vector3f half_size_O = 0.5f * m.size_O;
-      glUniformMatrix4fv(impl.O_from_B_location, 1, GL_FALSE, O_from_B.data());
-      glUniform1i(impl.look_location, static_cast<GLint>(m.look));
-      glUniform1ui(impl.seed_location, m.texture_seed);
-      glUniform3fv(impl.base_color_location, 1, m.color.data());
-      glUniform3fv(impl.half_size_O_location, 1, half_size_O.data());
-      glUniform1f(impl.mask_value_location, static_cast<float>(m.id) / 255.0f);
+      const Impl::Program& p = impl.programs[static_cast<int>(m.look)];
+      glUseProgram(p.id);
+      glUniformMatrix4fv(p.clip_from_B, 1, GL_FALSE, clip_from_B.data());
+      glUniform3fv(p.p_BC, 1, p_BC.data());
+      glUniform3fv(p.to_light_B, 1, to_light_B.data());
+      glUniform1f(p.ambient, static_cast<float>(light.ambient));
+      glUniform1f(p.intensity, static_cast<float>(light.intensity));
+      glUniformMatrix4fv(p.O_from_B, 1, GL_FALSE, O_from_B.data());
+      glUniform1ui(p.seed, m.texture_seed);
+      glUniform3fv(p.base_color, 1, m.color.data());
+      glUniform3fv(p.half_size_O, 1, half_size_O.data());
+      glUniform1f(p.mask_value, static_cast<float>(m.id) / 255.0f);
       glDrawArrays(GL_TRIANGLES, first_vertex[k], first_vertex[k + 1] - first_vertex[k]);
     }
   }

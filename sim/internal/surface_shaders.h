@@ -47,7 +47,7 @@ in vec3 p_B_fragment;
 flat in vec3 n_O;
 flat in vec3 n_toward_camera_B;
 flat in float diffuse;
-uniform int look;
+const int look = LOOK;  // #define LOOK is inserted by the renderer
 uniform uint seed;
 uniform vec3 base_color;
 uniform vec3 half_size_O;
