@@ -10,18 +10,23 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/counter_rng.h"
 #include "core/rng.h"
 
 namespace stowsim::sim {
 namespace {
 
-// One Rng stream per term (Rng::DeriveSeed), so that turning one term off
-// leaves the draws of the others as they were.
+// One CounterRng stream per term (keys from Rng::DeriveSeed), so that turning
+// one term off leaves the draws of the others as they were.
 constexpr uint64_t kAxialStream = 1;
 constexpr uint64_t kGrazingStream = 2;
 constexpr uint64_t kEdgeStream = 3;
-// Rows per block of Rng streams (and per unit of parallel work).
-constexpr int kRowsPerStream = 8;
+// Pixel i = v * cols + u owns positions [i, i + 1) * kDrawsPerPixel of each
+// stream; the ziggurat uses more than one only with probability ~1 %, so more
+// than 256 never happens in practice.
+constexpr uint64_t kDrawsPerPixel = 256;
+// Rows per unit of parallel work.
+constexpr int kRowsPerBlock = 8;
 
 constexpr double kDegPerRad = 180.0 / M_PI;
 
@@ -110,13 +115,14 @@ struct NoiseContext {
   const DepthNoiseConfig& config;
   std::vector<double> ray_x;  // x/z of the ray through each column
   std::vector<double> ray_y;  // y/z of the ray through each row
-  cv::Mat edge_mask;          // CV_8UC1, empty when edge dropout is off
+  cv::Mat edge_mask;          // CV_8UC1, all 0 when edge dropout is off
   double cos2_start;          // cos^2(grazing_start_deg)
   double grazing_slope;       // drop probability per degree beyond the start
   // QuantisedDepth(config, k) for k in [quant_k_min, quant_k_min + size); a k
   // outside the table gives 0 (out of range) unless the table is empty.
   int64_t quant_k_min;
   std::vector<float> quant_levels;
+  uint64_t axial_key, grazing_key, edge_key;  // CounterRng keys of the terms
 };
 
 // The output depth for disparity step count k: quant_bf / (k * quant_subpixel)
@@ -166,44 +172,93 @@ double GrazingDropProbability(const NoiseContext& ctx, int u, int v) {
                     ctx.config.grazing_dropout_max);
 }
 
-// Applies the model to row v, drawing from the given streams in column order.
-void NoiseRow(const NoiseContext& ctx, int v, Rng* axial_rng, Rng* grazing_rng, Rng* edge_rng,
-              float* out_row) {
+// Marks the pixels of row v that need GrazingDropProbability(): 0 where the
+// pixel is interior, its four neighbours have returns, neither second
+// difference exceeds edge_jump_m (so the normal is the central-difference one)
+// and that normal is within grazing_start_deg of the ray (p = 0); else 1. The
+// arithmetic is GrazingDropProbability's for that case, without its branches.
+void MarkGrazingCandidates(const NoiseContext& ctx, int v, uint8_t* candidate) {
+  const cv::Mat& depth = ctx.depth;
+  const int cols = depth.cols;
+  std::fill(candidate, candidate + cols, uint8_t{1});
+  if (v == 0 || v + 1 >= depth.rows || cols < 3) return;
+  const float* row = depth.ptr<float>(v);
+  const float* up = depth.ptr<float>(v - 1);
+  const float* down = depth.ptr<float>(v + 1);
+  const double* ray_x = ctx.ray_x.data();
+  const double r_y = ctx.ray_y[v], ry_up = ctx.ray_y[v - 1], ry_down = ctx.ray_y[v + 1];
+  const double jump = ctx.config.edge_jump_m, cos2_start = ctx.cos2_start;
+  const auto is_return = [](float z) {
+    return (z > 0.0f) & (z <= std::numeric_limits<float>::max());
+  };
+  for (int u = 1; u + 1 < cols; ++u) {
+    const float zf = row[u], zlf = row[u - 1], zrf = row[u + 1], zuf = up[u], zdf = down[u];
+    const double z = zf, zl = zlf, zr = zrf, zu = zuf, zd = zdf;
+    const bool smooth = is_return(zlf) & is_return(zrf) & is_return(zuf) & is_return(zdf) &
+                        (std::abs(zr - 2.0 * z + zl) <= jump) &
+                        (std::abs(zd - 2.0 * z + zu) <= jump);
+    const double r_x = ray_x[u];
+    const double tu_x = zr * ray_x[u + 1] - zl * ray_x[u - 1];
+    const double tu_y = (zr - zl) * r_y;
+    const double tu_z = zr - zl;
+    const double tv_x = (zd - zu) * r_x;
+    const double tv_y = zd * ry_down - zu * ry_up;
+    const double tv_z = zd - zu;
+    const double n_x = tu_y * tv_z - tu_z * tv_y;
+    const double n_y = tu_z * tv_x - tu_x * tv_z;
+    const double n_z = tu_x * tv_y - tu_y * tv_x;
+    const double n_dot_r = n_x * r_x + n_y * r_y + n_z;
+    const double n2_r2 = (n_x * n_x + n_y * n_y + n_z * n_z) * (r_x * r_x + r_y * r_y + 1.0);
+    const bool grazing = (n2_r2 > 0.0) & (n_dot_r * n_dot_r < cos2_start * n2_r2);
+    candidate[u] = static_cast<uint8_t>(!smooth | grazing);
+  }
+}
+
+// Applies the model to row v. Each pixel draws from its own positions of the
+// term streams (kDrawsPerPixel per pixel), so no draw depends on another
+// pixel's and a dropped pixel need not draw its axial noise.
+template <bool kAxial, bool kQuantize>
+void NoiseRow(const NoiseContext& ctx, int v, const uint8_t* grazing_candidate, float* out_row) {
   const DepthNoiseConfig& c = ctx.config;
-  const bool axial = c.sigma_base > 0.0 || c.sigma_quadratic > 0.0;
-  const bool grazing = c.grazing_dropout_max > 0.0;
+  const int cols = ctx.depth.cols;
   const float* row = ctx.depth.ptr<float>(v);
-  const uint8_t* edge_row = ctx.edge_mask.empty() ? nullptr : ctx.edge_mask.ptr<uint8_t>(v);
+  const uint8_t* edge_row = ctx.edge_mask.ptr<uint8_t>(v);
   const double bf_over_step = c.quant_bf / c.quant_subpixel;
-  for (int u = 0; u < ctx.depth.cols; ++u) {
+  const uint64_t first_pixel = static_cast<uint64_t>(v) * static_cast<uint64_t>(cols);
+  for (int u = 0; u < cols; ++u) {
     const float z = row[u];
     if (!IsReturn(z)) {
       out_row[u] = 0.0f;
       continue;
     }
-    // Dropout decisions come from the clean geometry, so the draws of each
-    // stream do not depend on the other terms.
+    const uint64_t first_draw = (first_pixel + static_cast<uint64_t>(u)) * kDrawsPerPixel;
+    // Dropout decisions come from the clean geometry.
     bool drop = false;
-    if (grazing) {
+    if (grazing_candidate[u] != 0) {
       const double p = GrazingDropProbability(ctx, u, v);
-      if (p > 0.0 && grazing_rng->Bernoulli(p)) drop = true;
+      drop = p > 0.0 && CounterRng(ctx.grazing_key, first_draw).Bernoulli(p);
     }
-    if (edge_row != nullptr && edge_row[u] != 0 && edge_rng->Bernoulli(c.edge_dropout)) {
+    if (edge_row[u] != 0 && CounterRng(ctx.edge_key, first_draw).Bernoulli(c.edge_dropout)) {
       drop = true;
+    }
+    if (drop) {
+      out_row[u] = 0.0f;
+      continue;
     }
 
     double z_out = z;
-    if (axial) {
+    if constexpr (kAxial) {
       const double dz = z - c.sigma_z0;
-      z_out += (c.sigma_base + c.sigma_quadratic * dz * dz) * axial_rng->Normal();
+      z_out += (c.sigma_base + c.sigma_quadratic * dz * dz) *
+               CounterRng(ctx.axial_key, first_draw).Normal();
     }
-    if (c.quantize) {
+    if constexpr (kQuantize) {
       // k = round(d / quant_subpixel) with d = quant_bf / z. A depth so small
       // that k passes 2^52 (where the int64 cast could overflow) is out of
       // any working range.
       const double steps = z_out > 0.0 ? bf_over_step / z_out : 0.0;
       float z_q = 0.0f;
-      if (!drop && steps > 0.0 && steps < 0x1.0p52) {
+      if (steps > 0.0 && steps < 0x1.0p52) {
         const int64_t k = static_cast<int64_t>(steps + 0.5);
         if (ctx.quant_levels.empty()) {
           z_q = QuantisedDepth(c, k);
@@ -213,10 +268,10 @@ void NoiseRow(const NoiseContext& ctx, int v, Rng* axial_rng, Rng* grazing_rng, 
         }
       }
       out_row[u] = z_q;
-      continue;
+    } else {
+      out_row[u] =
+          z_out >= c.min_range_m && z_out <= c.max_range_m ? static_cast<float>(z_out) : 0.0f;
     }
-    if (drop || !(z_out >= c.min_range_m && z_out <= c.max_range_m)) z_out = 0.0;
-    out_row[u] = static_cast<float>(z_out);
   }
 }
 
@@ -293,7 +348,7 @@ cv::Mat ApplyDepthNoise(const cv::Mat& depth, const CameraIntrinsics& intrinsics
   cv::Mat out(rows, cols, CV_32FC1);
   if (rows == 0 || cols == 0) return out;
 
-  NoiseContext ctx{depth, config, {}, {}, cv::Mat(), 0.0, 0.0, 0, {}};
+  NoiseContext ctx{depth, config, {}, {}, cv::Mat(), 0.0, 0.0, 0, {}, 0, 0, 0};
   ctx.ray_x.resize(cols);
   ctx.ray_y.resize(rows);
   for (int u = 0; u < cols; ++u) ctx.ray_x[u] = (u - intrinsics.cx) / intrinsics.fx;
@@ -315,23 +370,27 @@ cv::Mat ApplyDepthNoise(const cv::Mat& depth, const CameraIntrinsics& intrinsics
       }
     }
   }
-  if (config.edge_dropout > 0.0) {
-    ctx.edge_mask = EdgeMask(depth, config.edge_jump_m, config.edge_width_px);
-  }
+  ctx.edge_mask = config.edge_dropout > 0.0
+                      ? EdgeMask(depth, config.edge_jump_m, config.edge_width_px)
+                      : cv::Mat(rows, cols, CV_8UC1, cv::Scalar(0));
+  ctx.axial_key = Rng::DeriveSeed(seed, kAxialStream);
+  ctx.grazing_key = Rng::DeriveSeed(seed, kGrazingStream);
+  ctx.edge_key = Rng::DeriveSeed(seed, kEdgeStream);
 
-  // Each block of kRowsPerStream rows draws from its own streams, so the
+  const bool axial = config.sigma_base > 0.0 || config.sigma_quadratic > 0.0;
+  const auto noise_row = axial
+                             ? (config.quantize ? &NoiseRow<true, true> : &NoiseRow<true, false>)
+                             : (config.quantize ? &NoiseRow<false, true> : &NoiseRow<false, false>);
+  // Every pixel's draws sit at fixed positions of the term streams, so the
   // result does not depend on how the blocks are spread over threads.
-  const uint64_t axial_seed = Rng::DeriveSeed(seed, kAxialStream);
-  const uint64_t grazing_seed = Rng::DeriveSeed(seed, kGrazingStream);
-  const uint64_t edge_seed = Rng::DeriveSeed(seed, kEdgeStream);
-  const int blocks = (rows + kRowsPerStream - 1) / kRowsPerStream;
+  const int blocks = (rows + kRowsPerBlock - 1) / kRowsPerBlock;
   cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    std::vector<uint8_t> grazing_candidate(cols, 0);
     for (int b = range.start; b < range.end; ++b) {
-      Rng axial_rng(Rng::DeriveSeed(axial_seed, b));
-      Rng grazing_rng(Rng::DeriveSeed(grazing_seed, b));
-      Rng edge_rng(Rng::DeriveSeed(edge_seed, b));
-      for (int v = b * kRowsPerStream; v < std::min(rows, (b + 1) * kRowsPerStream); ++v) {
-        NoiseRow(ctx, v, &axial_rng, &grazing_rng, &edge_rng, out.ptr<float>(v));
+      for (int v = b * kRowsPerBlock; v < std::min(rows, (b + 1) * kRowsPerBlock); ++v) {
+        if (config.grazing_dropout_max > 0.0)
+          MarkGrazingCandidates(ctx, v, grazing_candidate.data());
+        noise_row(ctx, v, grazing_candidate.data(), out.ptr<float>(v));
       }
     }
   });

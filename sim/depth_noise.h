@@ -7,11 +7,11 @@
 /// working range. Depth images are CV_32FC1 in metres along the optical axis
 /// of camera frame C (core/camera.h); 0 means "no return".
 ///
-/// Determinism: every random draw comes from stowsim::Rng streams derived from
-/// the seed: one stream per term (so switching one term off leaves the draws of
-/// the others unchanged) and per block of 8 image rows, consumed in row-major
-/// order within the block. Blocks run in parallel (cv::parallel_for_), but the
-/// result does not depend on the thread count: the same depth, intrinsics,
+/// Determinism: every random draw comes from stowsim::CounterRng streams keyed
+/// by the seed, one stream per term (so switching one term off leaves the draws
+/// of the others unchanged); pixel (u, v) draws from its own fixed positions of
+/// each stream. Row blocks run in parallel (cv::parallel_for_), but no draw
+/// depends on the order or the thread count: the same depth, intrinsics,
 /// config and seed give a bit-identical image on every run.
 
 #include <cstdint>
