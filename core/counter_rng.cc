@@ -12,7 +12,9 @@ namespace {
 constexpr double kR = 3.6541528853610088;
 constexpr double kLayerArea = 0.00492867323399;
 
-ZigguratTables MakeTables() {
+}  // namespace
+
+ZigguratTables MakeNormalZiggurat() {
   ZigguratTables t;
   const auto pdf = [](double x) { return std::exp(-0.5 * x * x); };
   t.x[0] = kLayerArea / pdf(kR);
@@ -27,13 +29,6 @@ ZigguratTables MakeTables() {
   t.x[256] = 0.0;
   t.f[256] = 1.0;
   return t;
-}
-
-}  // namespace
-
-const ZigguratTables& NormalZiggurat() {
-  static const ZigguratTables tables = MakeTables();
-  return tables;
 }
 
 }  // namespace internal

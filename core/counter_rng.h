@@ -27,7 +27,12 @@ struct ZigguratTables {
   double x[257];
   double f[257];
 };
-const ZigguratTables& NormalZiggurat();
+ZigguratTables MakeNormalZiggurat();
+/// The tables, built on first use (the guard check inlines to a load and a branch).
+inline const ZigguratTables& NormalZiggurat() {
+  static const ZigguratTables tables = MakeNormalZiggurat();
+  return tables;
+}
 
 }  // namespace internal
 
