@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <opencv2/imgproc.hpp>
+
 #include "sim/internal/gl_camera.h"
 #include "sim/internal/gl_context.h"
 #include "sim/internal/surface_shaders.h"
@@ -125,6 +127,7 @@ struct Renderer::Impl {
   // Scratch storage, fully rewritten by every Render (kept only to avoid
   // reallocating; it never carries data from one call to the next).
   std::vector<Vertex> vertices;
+  cv::Mat rgba;  // CV_8UC4 readback of the colour buffer
 
   void CreateGlObjects();
   void ReleaseGlObjects();
@@ -325,17 +328,19 @@ RenderOutput Renderer::Render(const std::vector<RenderMesh>& meshes,
   result.mask.create(impl.height, impl.width, CV_8UC1);
   result.depth.create(impl.height, impl.width, CV_32FC1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, impl.width, impl.height, GL_RGB, GL_UNSIGNED_BYTE, result.rgb.data);
+  // The buffer's own RGBA layout reads back as a copy; OpenCV drops alpha
+  // faster than Mesa's generic RGBA -> RGB packing.
+  impl.rgba.create(impl.height, impl.width, CV_8UC4);
+  glReadPixels(0, 0, impl.width, impl.height, GL_RGBA, GL_UNSIGNED_BYTE, impl.rgba.data);
   glReadBuffer(GL_COLOR_ATTACHMENT1);
   glReadPixels(0, 0, impl.width, impl.height, GL_RED, GL_UNSIGNED_BYTE, result.mask.data);
   float* depth = result.depth.ptr<float>();
   glReadPixels(0, 0, impl.width, impl.height, GL_DEPTH_COMPONENT, GL_FLOAT, depth);
   ThrowIfGlError("Renderer::Render");
+  cv::cvtColor(impl.rgba, result.rgb, cv::COLOR_RGBA2RGB);
 
-  const size_t num_pixels = static_cast<size_t>(impl.width) * impl.height;
-  for (size_t i = 0; i < num_pixels; ++i) {
-    depth[i] = internal::MetricDepthFromWindow(depth[i], near_m, far_m);
-  }
+  internal::MetricDepthFromWindow(depth, static_cast<size_t>(impl.width) * impl.height, near_m,
+                                  far_m);
   return result;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 /// @file The camera maths between OpenCV intrinsics and OpenGL clip space.
 
+#include <cstddef>
+
 #include <Eigen/Core>
 
 #include "core/camera.h"
@@ -24,6 +26,18 @@ inline float MetricDepthFromWindow(float d, double near_m, double far_m) {
   if (d >= 1.0f) return 0.0f;
   const double z_ndc = 2.0 * static_cast<double>(d) - 1.0;
   return static_cast<float>(2.0 * far_m * near_m / ((far_m + near_m) - z_ndc * (far_m - near_m)));
+}
+
+/// MetricDepthFromWindow() over `count` values in place, bit-identical to it;
+/// written without a branch so that the compiler vectorises it.
+inline void MetricDepthFromWindow(float* d, size_t count, double near_m, double far_m) {
+  const double numerator = 2.0 * far_m * near_m, sum = far_m + near_m, span = far_m - near_m;
+  for (size_t i = 0; i < count; ++i) {
+    const float window = d[i];
+    const double z_ndc = 2.0 * static_cast<double>(window) - 1.0;
+    const float z = static_cast<float>(numerator / (sum - z_ndc * span));
+    d[i] = window >= 1.0f ? 0.0f : z;
+  }
 }
 
 }  // namespace stowsim::sim::internal
