@@ -151,20 +151,27 @@ TEST(DepthNoiseTest, AxialNoiseHasZeroMeanAndModelledSigmaGrowingWithDepth) {
     const cv::Mat depth = Plane(k, static_cast<float>(depths[i]));
     const cv::Mat out = ApplyDepthNoise(depth, k, config, TestSeed() + i);
     ASSERT_EQ(CountZeros(out), 0);
+    const double sigma = Sigma(config, depths[i]);
     double sum = 0.0, sum_sq = 0.0;
+    int beyond_2_sigma = 0;
     for (int v = 0; v < out.rows; ++v) {
       for (int u = 0; u < out.cols; ++u) {
         const double e = static_cast<double>(out.at<float>(v, u)) - depth.at<float>(v, u);
         sum += e;
         sum_sq += e * e;
+        beyond_2_sigma += std::abs(e) > 2.0 * sigma;
       }
     }
     const double n = out.rows * out.cols;
     const double mean = sum / n;
     measured_sigma[i] = std::sqrt((sum_sq - n * mean * mean) / (n - 1));
-    const double sigma = Sigma(config, depths[i]);
-    EXPECT_NEAR(measured_sigma[i], sigma, 0.1 * sigma) << "z = " << depths[i];
-    EXPECT_LT(std::abs(mean), 3.0 * sigma / std::sqrt(n)) << "z = " << depths[i];
+    // The standard error of the sigma estimate is sigma / sqrt(2 n) = 0.13 %.
+    EXPECT_NEAR(measured_sigma[i], sigma, 0.05 * sigma) << "z = " << depths[i];
+    EXPECT_LT(std::abs(mean), 4.0 * sigma / std::sqrt(n)) << "z = " << depths[i];
+    // Gaussian shape: P(|e| > 2 sigma) = 4.55 %, binomial sd 0.04 % at n = 307200.
+    const double p2 = std::erfc(2.0 / std::sqrt(2.0));
+    EXPECT_NEAR(beyond_2_sigma / n, p2, 5.0 * std::sqrt(p2 * (1.0 - p2) / n))
+        << "z = " << depths[i];
   }
   EXPECT_GT(measured_sigma[1], measured_sigma[0]);
 }
