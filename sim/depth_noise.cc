@@ -136,6 +136,13 @@ float QuantisedDepth(const DepthNoiseConfig& c, int64_t k) {
 // Most quantised depths are looked up in a table of the levels in range.
 constexpr int64_t kMaxQuantLevels = 1 << 16;
 
+// The drop probability at view angle theta = acos(cos_theta).
+double GrazingProbabilityFromCos(const NoiseContext& ctx, double cos_theta) {
+  const double theta_deg = std::acos(std::min(cos_theta, 1.0)) * kDegPerRad;
+  return std::clamp((theta_deg - ctx.config.grazing_start_deg) * ctx.grazing_slope, 0.0,
+                    ctx.config.grazing_dropout_max);
+}
+
 // Probability of a grazing-angle dropout at pixel (u, v), which has a return.
 double GrazingDropProbability(const NoiseContext& ctx, int u, int v) {
   const cv::Mat& depth = ctx.depth;
@@ -166,21 +173,30 @@ double GrazingDropProbability(const NoiseContext& ctx, int u, int v) {
   const double n2_r2 = (n_x * n_x + n_y * n_y + n_z * n_z) * (r_x * r_x + r_y * r_y + 1.0);
   // cos^2(theta) = (n.r)^2 / (|n|^2 |r|^2); most pixels stop at this test.
   if (!(n2_r2 > 0.0) || n_dot_r * n_dot_r >= ctx.cos2_start * n2_r2) return 0.0;
-  const double cos_theta = std::min(std::abs(n_dot_r) / std::sqrt(n2_r2), 1.0);
-  const double theta_deg = std::acos(cos_theta) * kDegPerRad;
-  return std::clamp((theta_deg - ctx.config.grazing_start_deg) * ctx.grazing_slope, 0.0,
-                    ctx.config.grazing_dropout_max);
+  return GrazingProbabilityFromCos(ctx, std::abs(n_dot_r) / std::sqrt(n2_r2));
 }
 
-// Marks the pixels of row v that need GrazingDropProbability(): 0 where the
-// pixel is interior, its four neighbours have returns, neither second
-// difference exceeds edge_jump_m (so the normal is the central-difference one)
-// and that normal is within grazing_start_deg of the ray (p = 0); else 1. The
-// arithmetic is GrazingDropProbability's for that case, without its branches.
-void MarkGrazingCandidates(const NoiseContext& ctx, int v, uint8_t* candidate) {
+// What MarkGrazingCandidates() finds for each pixel of a row.
+struct GrazingRow {
+  explicit GrazingRow(int cols) : smooth(cols, 1), cos2(cols, -1.0) {}
+  // 1: the pixel takes the central-difference normal; 0: it needs the general
+  // GrazingDropProbability() (border, step or hole).
+  std::vector<uint8_t> smooth;
+  // Where smooth: cos^2(theta) of that normal if theta is beyond
+  // grazing_start_deg, else -1 (p = 0).
+  std::vector<double> cos2;
+};
+
+// Sorts the pixels of row v: an interior pixel whose four neighbours have
+// returns and whose second differences are within edge_jump_m takes the
+// central-difference normal, computed here with GrazingDropProbability's
+// arithmetic but without its branches (so that the loop vectorises).
+void MarkGrazingCandidates(const NoiseContext& ctx, int v, GrazingRow* grazing) {
   const cv::Mat& depth = ctx.depth;
   const int cols = depth.cols;
-  std::fill(candidate, candidate + cols, uint8_t{1});
+  uint8_t* smooth_out = grazing->smooth.data();
+  double* cos2 = grazing->cos2.data();
+  std::fill(smooth_out, smooth_out + cols, uint8_t{0});
   if (v == 0 || v + 1 >= depth.rows || cols < 3) return;
   const float* row = depth.ptr<float>(v);
   const float* up = depth.ptr<float>(v - 1);
@@ -194,9 +210,9 @@ void MarkGrazingCandidates(const NoiseContext& ctx, int v, uint8_t* candidate) {
   for (int u = 1; u + 1 < cols; ++u) {
     const float zf = row[u], zlf = row[u - 1], zrf = row[u + 1], zuf = up[u], zdf = down[u];
     const double z = zf, zl = zlf, zr = zrf, zu = zuf, zd = zdf;
-    const bool smooth = is_return(zlf) & is_return(zrf) & is_return(zuf) & is_return(zdf) &
-                        (std::abs(zr - 2.0 * z + zl) <= jump) &
-                        (std::abs(zd - 2.0 * z + zu) <= jump);
+    const int smooth = is_return(zlf) & is_return(zrf) & is_return(zuf) & is_return(zdf) &
+                       (std::abs(zr - 2.0 * z + zl) <= jump) &
+                       (std::abs(zd - 2.0 * z + zu) <= jump);
     const double r_x = ray_x[u];
     const double tu_x = zr * ray_x[u + 1] - zl * ray_x[u - 1];
     const double tu_y = (zr - zl) * r_y;
@@ -209,8 +225,10 @@ void MarkGrazingCandidates(const NoiseContext& ctx, int v, uint8_t* candidate) {
     const double n_z = tu_x * tv_y - tu_y * tv_x;
     const double n_dot_r = n_x * r_x + n_y * r_y + n_z;
     const double n2_r2 = (n_x * n_x + n_y * n_y + n_z * n_z) * (r_x * r_x + r_y * r_y + 1.0);
-    const bool grazing = (n2_r2 > 0.0) & (n_dot_r * n_dot_r < cos2_start * n2_r2);
-    candidate[u] = static_cast<uint8_t>(!smooth | grazing);
+    // n2_r2 = 0 (no normal) gives NaN, which fails the test like theta = 0.
+    const double ratio = n_dot_r * n_dot_r / n2_r2;
+    cos2[u] = ratio < cos2_start ? ratio : -1.0;
+    smooth_out[u] = static_cast<uint8_t>(smooth);
   }
 }
 
@@ -218,7 +236,7 @@ void MarkGrazingCandidates(const NoiseContext& ctx, int v, uint8_t* candidate) {
 // term streams (kDrawsPerPixel per pixel), so no draw depends on another
 // pixel's and a dropped pixel need not draw its axial noise.
 template <bool kAxial, bool kQuantize>
-void NoiseRow(const NoiseContext& ctx, int v, const uint8_t* grazing_candidate, float* out_row) {
+void NoiseRow(const NoiseContext& ctx, int v, const GrazingRow& grazing, float* out_row) {
   const DepthNoiseConfig& c = ctx.config;
   const int cols = ctx.depth.cols;
   const float* row = ctx.depth.ptr<float>(v);
@@ -233,11 +251,13 @@ void NoiseRow(const NoiseContext& ctx, int v, const uint8_t* grazing_candidate, 
     }
     const uint64_t first_draw = (first_pixel + static_cast<uint64_t>(u)) * kDrawsPerPixel;
     // Dropout decisions come from the clean geometry.
-    bool drop = false;
-    if (grazing_candidate[u] != 0) {
-      const double p = GrazingDropProbability(ctx, u, v);
-      drop = p > 0.0 && CounterRng(ctx.grazing_key, first_draw).Bernoulli(p);
+    double p = 0.0;
+    if (grazing.smooth[u] == 0) {
+      p = GrazingDropProbability(ctx, u, v);
+    } else if (grazing.cos2[u] >= 0.0) {
+      p = GrazingProbabilityFromCos(ctx, std::sqrt(grazing.cos2[u]));
     }
+    bool drop = p > 0.0 && CounterRng(ctx.grazing_key, first_draw).Bernoulli(p);
     if (edge_row[u] != 0 && CounterRng(ctx.edge_key, first_draw).Bernoulli(c.edge_dropout)) {
       drop = true;
     }
@@ -385,12 +405,11 @@ cv::Mat ApplyDepthNoise(const cv::Mat& depth, const CameraIntrinsics& intrinsics
   // result does not depend on how the blocks are spread over threads.
   const int blocks = (rows + kRowsPerBlock - 1) / kRowsPerBlock;
   cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
-    std::vector<uint8_t> grazing_candidate(cols, 0);
+    GrazingRow grazing(cols);
     for (int b = range.start; b < range.end; ++b) {
       for (int v = b * kRowsPerBlock; v < std::min(rows, (b + 1) * kRowsPerBlock); ++v) {
-        if (config.grazing_dropout_max > 0.0)
-          MarkGrazingCandidates(ctx, v, grazing_candidate.data());
-        noise_row(ctx, v, grazing_candidate.data(), out.ptr<float>(v));
+        if (config.grazing_dropout_max > 0.0) MarkGrazingCandidates(ctx, v, &grazing);
+        noise_row(ctx, v, grazing, out.ptr<float>(v));
       }
     }
   });
