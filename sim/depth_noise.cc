@@ -51,19 +51,39 @@ cv::Mat EdgeMask(const cv::Mat& depth, double jump_m, int width_px) {
   const auto is_jump = [jump_m](float z, float zn) {
     return !IsReturn(zn) || std::abs(static_cast<double>(zn) - z) > jump_m;
   };
+  // The same test without branches, for the vectorised interior loop:
+  // 1 - (zn has a return and |zn - z| <= jump_m).
+  const auto jump_flag = [jump_m](double z, float zn) {
+    return 1 - ((zn > 0.0f) & (zn <= std::numeric_limits<float>::max()) &
+                (std::abs(static_cast<double>(zn) - z) <= jump_m));
+  };
   for (int v = 0; v < rows; ++v) {
     const float* row = depth.ptr<float>(v);
     const float* up = v > 0 ? depth.ptr<float>(v - 1) : nullptr;
     const float* down = v + 1 < rows ? depth.ptr<float>(v + 1) : nullptr;
     uint8_t* out = mask.ptr<uint8_t>(v);
-    for (int u = 0; u < cols; ++u) {
+    const auto general = [&](int u) {
       const float z = row[u];
-      if (!IsReturn(z)) continue;
+      if (!IsReturn(z)) return;
       const bool edge =
           (u > 0 && is_jump(z, row[u - 1])) || (u + 1 < cols && is_jump(z, row[u + 1])) ||
           (up != nullptr && is_jump(z, up[u])) || (down != nullptr && is_jump(z, down[u]));
       out[u] = edge ? 1 : 0;
+    };
+    if (up == nullptr || down == nullptr || cols < 3) {
+      for (int u = 0; u < cols; ++u) general(u);
+      continue;
     }
+    general(0);
+    for (int u = 1; u + 1 < cols; ++u) {
+      const float zf = row[u];
+      const double z = zf;
+      const int has_return = (zf > 0.0f) & (zf <= std::numeric_limits<float>::max());
+      const int jump = jump_flag(z, row[u - 1]) | jump_flag(z, row[u + 1]) | jump_flag(z, up[u]) |
+                       jump_flag(z, down[u]);
+      out[u] = static_cast<uint8_t>(has_return & jump);
+    }
+    general(cols - 1);
   }
   if (width_px > 0) {
     const cv::Mat kernel =
