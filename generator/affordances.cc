@@ -54,14 +54,22 @@ struct ProfileCosts {
 
 /// Marches one profile: the ray from (kRootX, y, z) along +x, samples every
 /// `spacing`, for extensions (k + 1) * extension_step, k = 0 .. K - 1.
+///
+/// Each element is evaluated only at the samples where it may be within its
+/// margin: after a query at distance phi from it, the next
+/// floor((phi - margin - kSdfTolerance) / spacing) samples are clear of it
+/// (exact SDFs are 1-Lipschitz; the grids are within kSdfTolerance of exact,
+/// so the bound keeps that much in reserve), and a sample where no element
+/// is due is skipped. A skipped query would have added a zero ReLU, so the
+/// costs are those of evaluating every element at every sample.
 ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& margins, double y,
                           double z, int K, const AffordanceOptions& o) {
   const int ratio = static_cast<int>(std::lround(o.extension_step / o.sample_spacing));
   const int last_sample = K * ratio;
   const int n = field.num_elements();
-  std::vector<double> phi(n);
   std::vector<double> running(n, 0.0);  // max over samples so far of ReLU(m - phi), cm
   std::vector<int> slot(n, -1);
+  std::vector<int> due(n, 0);  // the next sample at which each element is evaluated
   ProfileCosts out;
   int filled = 0;  // extension indices < filled are final
   const auto finalize_until = [&](int k_end) {
@@ -74,32 +82,32 @@ ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& mar
     const int k_first = std::max(0, (i + ratio - 1) / ratio - 1);
     finalize_until(k_first);
     const Eigen::Vector3d p(kRootX + i * o.sample_spacing, y, z);
-    field.SdfAll(p, phi.data());
-    double clearance = std::numeric_limits<double>::infinity();
     double own = 0;
+    int next = std::numeric_limits<int>::max();
     for (int e = 0; e < n; ++e) {
-      clearance = std::min(clearance, phi[e] - margins[e]);
-      if (phi[e] < margins[e]) {
-        const double c = (margins[e] - phi[e]) * 100.0;
-        if (slot[e] < 0) {
-          slot[e] = static_cast<int>(out.elements.size());
-          out.elements.emplace_back(e, std::vector<float>(K, 0.0f));
+      if (due[e] <= i) {
+        const double phi = field.Sdf(e, p);
+        if (phi < margins[e]) {
+          const double c = (margins[e] - phi) * 100.0;
+          if (slot[e] < 0) {
+            slot[e] = static_cast<int>(out.elements.size());
+            out.elements.emplace_back(e, std::vector<float>(K, 0.0f));
+          }
+          running[e] = std::max(running[e], c);
         }
-        running[e] = std::max(running[e], c);
+        const double reach = phi - margins[e] - kSdfTolerance;
+        const int skip = reach > 0 ? static_cast<int>(std::floor(reach / o.sample_spacing)) : 0;
+        due[e] = i + 1 + skip;
       }
       own += running[e];
+      next = std::min(next, due[e]);
     }
     if (own >= 1.0) {
       // Collision cost never decreases with extension: every longer one fails.
       out.stop = k_first;
       break;
     }
-    // Samples closer than `clearance` to this one are clear of every margin
-    // (exact SDFs are 1-Lipschitz; the grids are within kSdfTolerance of exact,
-    // so the bound keeps that much in reserve): skip them.
-    const double reach = clearance - kSdfTolerance;
-    const int skip = reach > 0 ? static_cast<int>(std::floor(reach / o.sample_spacing)) : 0;
-    i += 1 + skip;
+    i = next;
   }
   finalize_until(out.stop == std::numeric_limits<int>::max() ? K : out.stop);
   return out;
