@@ -33,9 +33,8 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3d>& points, double eps, 
   std::unordered_map<CellKey, std::vector<int>, CellHash> grid;
   for (int i = 0; i < n; ++i) grid[cell_of(points[i])].push_back(i);
   const double eps2 = radius * radius;
-  // Neighbours in index order, so the result does not depend on hash order.
-  const auto neighbours = [&](int i) {
-    std::vector<int> out;
+  const auto gather = [&](int i, std::vector<int>* out) {
+    out->clear();
     const CellKey c = cell_of(points[i]);
     for (int64_t dx = -1; dx <= 1; ++dx) {
       for (int64_t dy = -1; dy <= 1; ++dy) {
@@ -43,33 +42,44 @@ std::vector<int> Dbscan(const std::vector<Eigen::Vector3d>& points, double eps, 
           const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
           if (it == grid.end()) continue;
           for (int j : it->second) {
-            if ((points[j] - points[i]).squaredNorm() <= eps2) out.push_back(j);
+            if ((points[j] - points[i]).squaredNorm() <= eps2) out->push_back(j);
           }
         }
       }
     }
-    std::sort(out.begin(), out.end());
-    return out;
   };
+  // A cluster is every point density-reachable from its first core point that
+  // no earlier cluster holds, whatever order it is expanded in, so neighbours
+  // need no sorting and each point is claimed (and expanded) at most once.
   constexpr int kUnvisited = -2, kNoise = -1;
   std::vector<int> label(n, kUnvisited);
+  std::vector<int> near, frontier;
   int cluster = 0;
+  const auto claim = [&]() {
+    for (int j : near) {
+      if (label[j] == kNoise) {
+        label[j] = cluster;  // border point
+      } else if (label[j] == kUnvisited) {
+        label[j] = cluster;
+        frontier.push_back(j);
+      }
+    }
+  };
   for (int i = 0; i < n; ++i) {
     if (label[i] != kUnvisited) continue;
-    std::vector<int> seeds = neighbours(i);
-    if (static_cast<int>(seeds.size()) < min_points) {
+    gather(i, &near);
+    if (static_cast<int>(near.size()) < min_points) {
       label[i] = kNoise;
       continue;
     }
     label[i] = cluster;
-    for (size_t k = 0; k < seeds.size(); ++k) {
-      const int j = seeds[k];
-      if (label[j] == kNoise) label[j] = cluster;  // border point
-      if (label[j] != kUnvisited) continue;
-      label[j] = cluster;
-      const std::vector<int> more = neighbours(j);
-      if (static_cast<int>(more.size()) >= min_points)
-        seeds.insert(seeds.end(), more.begin(), more.end());
+    frontier.clear();
+    claim();
+    while (!frontier.empty()) {
+      const int j = frontier.back();
+      frontier.pop_back();
+      gather(j, &near);
+      if (static_cast<int>(near.size()) >= min_points) claim();
     }
     ++cluster;
   }
