@@ -1,6 +1,7 @@
 #include "generator/affordances.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -146,23 +147,46 @@ void SetRun(const std::vector<double>& total, int best, int lo, int hi, const Af
   out->cost = total[best];
 }
 
+/// Buffers BestRun reuses from line to line.
+struct LineScratch {
+  std::vector<int> elements;                       ///< ascending, each once
+  std::vector<std::array<const float*, 3>> costs;  ///< per element: its cost rows, or null
+  std::vector<double> total;
+};
+
 /// Combines the three profiles of a line into the best valid run, if any.
-bool BestRun(const std::vector<const ProfileCosts*>& profiles, Strategy strategy,
-             double mean_item_x, int K, const AffordanceOptions& o, Affordance* out) {
+/// An element's cost is its maximum over the profiles that see it; C_total sums
+/// those in ascending element order.
+bool BestRun(const std::array<const ProfileCosts*, 3>& profiles, Strategy strategy,
+             double mean_item_x, int K, const AffordanceOptions& o, LineScratch* scratch,
+             Affordance* out) {
   int stop = K;
   for (const ProfileCosts* p : profiles) stop = std::min(stop, p->stop);
-  std::map<int, std::vector<float>> per_element_max;  // element -> max over profiles
+  std::vector<int>& elements = scratch->elements;
+  elements.clear();
   for (const ProfileCosts* p : profiles) {
-    for (const auto& [e, costs] : p->elements) {
-      auto& m = per_element_max[e];
-      if (m.empty()) m.assign(K, 0.0f);
-      for (int k = 0; k < K; ++k) m[k] = std::max(m[k], costs[k]);
+    for (const auto& [e, costs] : p->elements) elements.push_back(e);
+  }
+  std::sort(elements.begin(), elements.end());
+  elements.erase(std::unique(elements.begin(), elements.end()), elements.end());
+  scratch->costs.assign(elements.size(), {nullptr, nullptr, nullptr});
+  for (int q = 0; q < 3; ++q) {
+    for (const auto& [e, costs] : profiles[q]->elements) {
+      const size_t at = std::lower_bound(elements.begin(), elements.end(), e) - elements.begin();
+      scratch->costs[at][q] = costs.data();
     }
   }
-  std::vector<double> total(K, std::numeric_limits<double>::infinity());
+  std::vector<double>& total = scratch->total;
+  total.assign(K, std::numeric_limits<double>::infinity());
   for (int k = 0; k < stop; ++k) {
     double c = 0;
-    for (const auto& [e, m] : per_element_max) c += m[k];
+    for (const std::array<const float*, 3>& rows : scratch->costs) {
+      float m = 0.0f;
+      for (const float* row : rows) {
+        if (row != nullptr) m = std::max(m, row[k]);
+      }
+      c += m;
+    }
     if (strategy != Strategy::kWall) {
       const double tip_x = kRootX + (k + 1) * o.extension_step;
       c += std::max(0.0, mean_item_x - tip_x) * 100.0;
@@ -253,6 +277,7 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
   const int K = NumExtensions(blade, o);
   const int n = field.num_elements();
   std::map<ProfileKey, ProfileCosts> cache;
+  LineScratch scratch;
   std::vector<Affordance> out;
   for (int s = 0; s < validator::kNumStrategies; ++s) {
     const auto strategy = static_cast<Strategy>(s);
@@ -274,10 +299,10 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
           // Profile z' = +h/2, 0, -h/2 in the blade frame, rolled about x.
           const double dy = -std::sin(roll) * blade.height / 2,
                        dz = std::cos(roll) * blade.height / 2;
-          const std::vector<const ProfileCosts*> profiles = {
+          const std::array<const ProfileCosts*, 3> profiles = {
               &profile(y + dy, z + dz), &profile(y, z), &profile(y - dy, z - dz)};
           Affordance a;
-          if (!BestRun(profiles, strategy, field.mean_item_x(), K, o, &a)) continue;
+          if (!BestRun(profiles, strategy, field.mean_item_x(), K, o, &scratch, &a)) continue;
           a.y = y;
           a.z = z;
           a.roll = roll;
