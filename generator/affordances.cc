@@ -87,7 +87,8 @@ ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& mar
     int next = std::numeric_limits<int>::max();
     for (int e = 0; e < n; ++e) {
       if (due[e] <= i) {
-        const double phi = field.Sdf(e, p);
+        // Exact below the margin; above it a lower bound is all the skip needs.
+        const double phi = field.SdfOrBound(e, p, margins[e]);
         if (phi < margins[e]) {
           const double c = (margins[e] - phi) * 100.0;
           if (slot[e] < 0) {

@@ -104,6 +104,10 @@ double CostField::Sdf(int e, const Eigen::Vector3d& p_B) const {
   return impl_->elements[e].Sdf(p_B);
 }
 
+double CostField::SdfOrBound(int e, const Eigen::Vector3d& p_B, double threshold) const {
+  return impl_->elements[e].SdfOrBound(p_B, threshold);
+}
+
 void CostField::SdfAll(const Eigen::Vector3d& p_B, double* phi) const {
   const std::vector<internal::ElementField>& elements = impl_->elements;
   for (size_t e = 0; e < elements.size(); ++e) phi[e] = elements[e].Sdf(p_B);

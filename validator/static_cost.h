@@ -83,6 +83,11 @@ class CostField {
   /// (0.06 m); farther away the value is a lower bound that is >= exact_band
   /// outside a solid (so every margin's ReLU is 0 there).
   double Sdf(int e, const Eigen::Vector3d& p_B) const;
+  /// Sdf(e, p_B) where that is below `threshold`; otherwise some value in
+  /// [threshold, Sdf(e, p_B)], which may spare an exact mesh query. For
+  /// callers that only need to know that an element is clear of `threshold`
+  /// (a margin) and a lower bound on how far.
+  double SdfOrBound(int e, const Eigen::Vector3d& p_B, double threshold) const;
   /// All elements at once into phi[0 .. num_elements()-1], skipping (writing
   /// +exact_band for) elements whose bounds are farther than exact_band.
   void SdfAll(const Eigen::Vector3d& p_B, double* phi) const;

@@ -22,6 +22,7 @@
 /// is below the band in magnitude (the surface itself is farther than the band).
 
 #include <algorithm>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -73,6 +74,9 @@ class ElementField {
 
   /// SDF (m) at p_B, clamped to <= band.
   double Sdf(const Eigen::Vector3d& p_B) const;
+  /// Sdf(p_B) where that is below `threshold`; otherwise some value in
+  /// [threshold, Sdf(p_B)] (SampledSdf::ValueOrBound).
+  double SdfOrBound(const Eigen::Vector3d& p_B, double threshold) const;
 
   /// Sampling statistics over the element's solids.
   int num_nodes() const;
@@ -91,11 +95,15 @@ class ElementField {
 };
 
 inline double ElementField::Sdf(const Eigen::Vector3d& p_B) const {
+  return SdfOrBound(p_B, std::numeric_limits<double>::infinity());
+}
+
+inline double ElementField::SdfOrBound(const Eigen::Vector3d& p_B, double threshold) const {
   double best = band_;
   for (const Solid& s : solids_) {
     double v;
     if (s.sdf.Contains(p_B)) {
-      v = s.sdf.Value(p_B);
+      v = s.sdf.ValueOrBound(p_B, threshold);
     } else if (s.wall) {
       v = s.normal.dot(p_B) - s.offset;
     } else {

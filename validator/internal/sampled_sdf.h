@@ -28,7 +28,9 @@
 /// centimetres thick and cells a few millimetres.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -42,6 +44,8 @@ namespace stowsim::validator::internal {
 /// is a bound only up to that sampling; 0.2 mm leaves a factor of five to the
 /// 1 mm contract, and the largest error measured is 0.17 mm (element_field.h).
 constexpr double kInterpolationTolerance = 2e-4;
+/// What ValueOrBound's corner bound gives away for the nodes' float storage (m).
+constexpr double kBoundSlack = 1e-6;
 
 class SampledSdf {
  public:
@@ -57,6 +61,10 @@ class SampledSdf {
   }
   /// Signed distance (m) at p, which must satisfy Contains(p).
   double Value(const Eigen::Vector3d& p) const;
+  /// Value(p), or, in an exact cell where the corners' exact distances bound
+  /// the SDF at p from below by at least `threshold`, that lower bound (which
+  /// spares the exact query). A result below `threshold` is Value(p) itself.
+  double ValueOrBound(const Eigen::Vector3d& p, double threshold) const;
 
   bool empty() const { return empty_; }
   const MeshDistance& mesh() const { return mesh_; }
@@ -80,15 +88,32 @@ class SampledSdf {
 };
 
 inline double SampledSdf::Value(const Eigen::Vector3d& p) const {
+  return ValueOrBound(p, std::numeric_limits<double>::infinity());
+}
+
+inline double SampledSdf::ValueOrBound(const Eigen::Vector3d& p, double threshold) const {
   const Eigen::Vector3d u = (p - lo_) * inv_h_;
   const int i = std::min(static_cast<int>(u.x()), nx_ - 2);
   const int j = std::min(static_cast<int>(u.y()), ny_ - 2);
   const int k = std::min(static_cast<int>(u.z()), nz_ - 2);
   const int n = Node(i, j, k);
-  if (exact_[i + (nx_ - 1) * (j + (ny_ - 1) * k)]) return mesh_.SignedDistance(p, hint_[n]);
   const double fx = u.x() - i, fy = u.y() - j, fz = u.z() - k;
   const int sy = nx_, sz = nx_ * ny_;
   const float* v = value_.data() + n;
+  if (exact_[i + (nx_ - 1) * (j + (ny_ - 1) * k)]) {
+    if (threshold < std::numeric_limits<double>::infinity()) {
+      // The exact SDF is 1-Lipschitz and exact at the nodes: SDF(p) >= v_c - |p - x_c|.
+      double bound = -std::numeric_limits<double>::infinity();
+      for (int c = 0; c < 8; ++c) {
+        const int di = c & 1, dj = (c >> 1) & 1, dk = c >> 2;
+        const double ex = fx - di, ey = fy - dj, ez = fz - dk;
+        bound = std::max(bound, v[di + sy * dj + sz * dk] -
+                                    h_ * std::sqrt(ex * ex + ey * ey + ez * ez) - kBoundSlack);
+      }
+      if (bound >= threshold) return bound;
+    }
+    return mesh_.SignedDistance(p, hint_[n]);
+  }
   const double c00 = v[0] + fx * (v[1] - v[0]);
   const double c10 = v[sy] + fx * (v[sy + 1] - v[sy]);
   const double c01 = v[sz] + fx * (v[sz + 1] - v[sz]);
