@@ -12,7 +12,9 @@
 //    extended); a bulged wall gives 0 on its surface, the right sign on both
 //    sides and distances within 1 mm of a brute-force reference;
 //  - the bottom element includes the lip;
-//  - SdfAll equals Sdf element by element, bit for bit.
+//  - SdfAll equals Sdf element by element, bit for bit;
+//  - SdfOrBound equals Sdf bit for bit below its threshold and otherwise lies
+//    between the threshold and Sdf.
 #include "validator/static_cost.h"
 
 #include <cmath>
@@ -322,6 +324,35 @@ TEST(CostFieldTest, SdfAllEqualsSdfElementByElement) {
       ASSERT_EQ(phi[e], field.Sdf(e, p)) << field.ElementName(e) << " at " << p.transpose();
     }
   }
+}
+
+TEST(CostFieldTest, SdfOrBoundIsSdfBelowThresholdAndALowerBoundAbove) {
+  const PodGeometry pod = Pod();
+  CostGeometry g = EmptyPod(pod);
+  g.walls[kLeft] = BulgedWall(pod, WallFace::kLeft, 13);
+  testing::Prism prism;
+  prism.X_BS = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.2, -0.06, 0.05));
+  testing::LShape l;
+  l.X_BS = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.12, -0.1, 0.15));
+  g.items = {prism.Mesh(), l.Mesh()};
+  const CostField field(g);
+  Rng rng(TestSeed() + 12);
+  int bounded = 0;
+  for (int n = 0; n < TestCount(5000); ++n) {
+    const Eigen::Vector3d p(rng.Uniform(-0.2, 0.45), rng.Uniform(-0.25, 0.25),
+                            rng.Uniform(-0.15, 0.4));
+    const double threshold = rng.Uniform(-0.01, 0.05);
+    for (int e = 0; e < field.num_elements(); ++e) {
+      const double exact = field.Sdf(e, p), answer = field.SdfOrBound(e, p, threshold);
+      if (answer < threshold) {
+        ASSERT_EQ(answer, exact) << field.ElementName(e) << " at " << p.transpose();
+      } else {
+        ASSERT_LE(answer, exact) << field.ElementName(e) << " at " << p.transpose();
+        bounded += answer != exact;
+      }
+    }
+  }
+  EXPECT_GT(bounded, 0);  // the corner bound was used somewhere
 }
 
 TEST(CostFieldTest, NamesElementsAndAveragesItemCentroids) {
