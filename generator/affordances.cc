@@ -1,6 +1,7 @@
 #include "generator/affordances.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -54,14 +55,22 @@ struct ProfileCosts {
 
 /// Marches one profile: the ray from (kRootX, y, z) along +x, samples every
 /// `spacing`, for extensions (k + 1) * extension_step, k = 0 .. K - 1.
+///
+/// Each element is evaluated only at the samples where it may be within its
+/// margin: after a query at distance phi from it, the next
+/// floor((phi - margin - kSdfTolerance) / spacing) samples are clear of it
+/// (exact SDFs are 1-Lipschitz; the grids are within kSdfTolerance of exact,
+/// so the bound keeps that much in reserve), and a sample where no element
+/// is due is skipped. A skipped query would have added a zero ReLU, so the
+/// costs are those of evaluating every element at every sample.
 ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& margins, double y,
                           double z, int K, const AffordanceOptions& o) {
   const int ratio = static_cast<int>(std::lround(o.extension_step / o.sample_spacing));
   const int last_sample = K * ratio;
   const int n = field.num_elements();
-  std::vector<double> phi(n);
   std::vector<double> running(n, 0.0);  // max over samples so far of ReLU(m - phi), cm
   std::vector<int> slot(n, -1);
+  std::vector<int> due(n, 0);  // the next sample at which each element is evaluated
   ProfileCosts out;
   int filled = 0;  // extension indices < filled are final
   const auto finalize_until = [&](int k_end) {
@@ -74,32 +83,33 @@ ProfileCosts MarchProfile(const CostField& field, const std::vector<double>& mar
     const int k_first = std::max(0, (i + ratio - 1) / ratio - 1);
     finalize_until(k_first);
     const Eigen::Vector3d p(kRootX + i * o.sample_spacing, y, z);
-    field.SdfAll(p, phi.data());
-    double clearance = std::numeric_limits<double>::infinity();
     double own = 0;
+    int next = std::numeric_limits<int>::max();
     for (int e = 0; e < n; ++e) {
-      clearance = std::min(clearance, phi[e] - margins[e]);
-      if (phi[e] < margins[e]) {
-        const double c = (margins[e] - phi[e]) * 100.0;
-        if (slot[e] < 0) {
-          slot[e] = static_cast<int>(out.elements.size());
-          out.elements.emplace_back(e, std::vector<float>(K, 0.0f));
+      if (due[e] <= i) {
+        // Exact below the margin; above it a lower bound is all the skip needs.
+        const double phi = field.SdfOrBound(e, p, margins[e]);
+        if (phi < margins[e]) {
+          const double c = (margins[e] - phi) * 100.0;
+          if (slot[e] < 0) {
+            slot[e] = static_cast<int>(out.elements.size());
+            out.elements.emplace_back(e, std::vector<float>(K, 0.0f));
+          }
+          running[e] = std::max(running[e], c);
         }
-        running[e] = std::max(running[e], c);
+        const double reach = phi - margins[e] - kSdfTolerance;
+        const int skip = reach > 0 ? static_cast<int>(std::floor(reach / o.sample_spacing)) : 0;
+        due[e] = i + 1 + skip;
       }
       own += running[e];
+      next = std::min(next, due[e]);
     }
     if (own >= 1.0) {
       // Collision cost never decreases with extension: every longer one fails.
       out.stop = k_first;
       break;
     }
-    // Samples closer than `clearance` to this one are clear of every margin
-    // (exact SDFs are 1-Lipschitz; the grids are within kSdfTolerance of exact,
-    // so the bound keeps that much in reserve): skip them.
-    const double reach = clearance - kSdfTolerance;
-    const int skip = reach > 0 ? static_cast<int>(std::floor(reach / o.sample_spacing)) : 0;
-    i += 1 + skip;
+    i = next;
   }
   finalize_until(out.stop == std::numeric_limits<int>::max() ? K : out.stop);
   return out;
@@ -138,23 +148,46 @@ void SetRun(const std::vector<double>& total, int best, int lo, int hi, const Af
   out->cost = total[best];
 }
 
+/// Buffers BestRun reuses from line to line.
+struct LineScratch {
+  std::vector<int> elements;                       ///< ascending, each once
+  std::vector<std::array<const float*, 3>> costs;  ///< per element: its cost rows, or null
+  std::vector<double> total;
+};
+
 /// Combines the three profiles of a line into the best valid run, if any.
-bool BestRun(const std::vector<const ProfileCosts*>& profiles, Strategy strategy,
-             double mean_item_x, int K, const AffordanceOptions& o, Affordance* out) {
+/// An element's cost is its maximum over the profiles that see it; C_total sums
+/// those in ascending element order.
+bool BestRun(const std::array<const ProfileCosts*, 3>& profiles, Strategy strategy,
+             double mean_item_x, int K, const AffordanceOptions& o, LineScratch* scratch,
+             Affordance* out) {
   int stop = K;
   for (const ProfileCosts* p : profiles) stop = std::min(stop, p->stop);
-  std::map<int, std::vector<float>> per_element_max;  // element -> max over profiles
+  std::vector<int>& elements = scratch->elements;
+  elements.clear();
   for (const ProfileCosts* p : profiles) {
-    for (const auto& [e, costs] : p->elements) {
-      auto& m = per_element_max[e];
-      if (m.empty()) m.assign(K, 0.0f);
-      for (int k = 0; k < K; ++k) m[k] = std::max(m[k], costs[k]);
+    for (const auto& [e, costs] : p->elements) elements.push_back(e);
+  }
+  std::sort(elements.begin(), elements.end());
+  elements.erase(std::unique(elements.begin(), elements.end()), elements.end());
+  scratch->costs.assign(elements.size(), {nullptr, nullptr, nullptr});
+  for (int q = 0; q < 3; ++q) {
+    for (const auto& [e, costs] : profiles[q]->elements) {
+      const size_t at = std::lower_bound(elements.begin(), elements.end(), e) - elements.begin();
+      scratch->costs[at][q] = costs.data();
     }
   }
-  std::vector<double> total(K, std::numeric_limits<double>::infinity());
+  std::vector<double>& total = scratch->total;
+  total.assign(K, std::numeric_limits<double>::infinity());
   for (int k = 0; k < stop; ++k) {
     double c = 0;
-    for (const auto& [e, m] : per_element_max) c += m[k];
+    for (const std::array<const float*, 3>& rows : scratch->costs) {
+      float m = 0.0f;
+      for (const float* row : rows) {
+        if (row != nullptr) m = std::max(m, row[k]);
+      }
+      c += m;
+    }
     if (strategy != Strategy::kWall) {
       const double tip_x = kRootX + (k + 1) * o.extension_step;
       c += std::max(0.0, mean_item_x - tip_x) * 100.0;
@@ -245,6 +278,7 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
   const int K = NumExtensions(blade, o);
   const int n = field.num_elements();
   std::map<ProfileKey, ProfileCosts> cache;
+  LineScratch scratch;
   std::vector<Affordance> out;
   for (int s = 0; s < validator::kNumStrategies; ++s) {
     const auto strategy = static_cast<Strategy>(s);
@@ -266,10 +300,10 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
           // Profile z' = +h/2, 0, -h/2 in the blade frame, rolled about x.
           const double dy = -std::sin(roll) * blade.height / 2,
                        dz = std::cos(roll) * blade.height / 2;
-          const std::vector<const ProfileCosts*> profiles = {
+          const std::array<const ProfileCosts*, 3> profiles = {
               &profile(y + dy, z + dz), &profile(y, z), &profile(y - dy, z - dz)};
           Affordance a;
-          if (!BestRun(profiles, strategy, field.mean_item_x(), K, o, &a)) continue;
+          if (!BestRun(profiles, strategy, field.mean_item_x(), K, o, &scratch, &a)) continue;
           a.y = y;
           a.z = z;
           a.roll = roll;
