@@ -55,8 +55,9 @@ int RunScene(const SceneOptions& opt) {
   }
   std::printf("\n  settled in %.0f ms (%d steps), rendered and written in %.0f ms%s\n", ms(t0, t1),
               scene.settle_steps, ms(t1, t2), opt.noise_free ? " (noise-free depth)" : "");
-  std::printf("  wrote %s/{rgb.png, depth.png, mask.png, scene.json, scene.ply}\n",
-              opt.out.c_str());
+  std::printf(
+      "  wrote %s/{rgb.png, depth.png, depth_preview.png, mask.png, scene.json, scene.ply}\n",
+      opt.out.c_str());
   return 0;
 }
 
@@ -75,7 +76,8 @@ Command AddSceneCommand(CLI::App& root) {
       "Generate one settled scene and render its camera view.\n"
       "Writes rgb.png (8-bit colour), depth.png (16-bit, 0.1 mm units, 0 = no return),\n"
       "mask.png (8-bit instance ids: 0 background, 1-5 walls left/right/top/bottom/back,\n"
-      "6 lip, 10+i item i), scene.json and scene.ply into --out.");
+      "6 lip, 10+i item i), depth_preview.png (depth in colour, near blue to far red),\n"
+      "scene.json and scene.ply into --out.");
   scene->add_option("--config", opt->config, "scene family YAML")->capture_default_str();
   scene->add_option("--seed", opt->seed, "random seed; the same seed gives the same scene")
       ->capture_default_str();

@@ -1,5 +1,7 @@
 #include "sim/scene.h"
 
+#include <filesystem>
+
 #include "core/rng.h"
 
 namespace stowsim::sim {
@@ -15,18 +17,21 @@ uint32_t TextureSeed(uint64_t scene_seed, uint64_t stream) {
   return static_cast<uint32_t>(Rng::DeriveSeed(scene_seed, stream) >> 32);
 }
 
-// The look of an item family: books look like books, bags are glossy; boxes
-// are printed packaging or plain cardboard, as the seed picks.
-SurfaceLook ItemLook(const std::string& family, uint32_t seed) {
-  if (family == "book") return SurfaceLook::kBookCover;
-  if (family == "polybag" || family == "pouch") return SurfaceLook::kGlossyPlastic;
-  if (family == "box" || family == "flat_box") {
+// The look of an item, by the mesh it is made from (so every family made of
+// a mesh looks alike, whatever the config calls it): books look like books,
+// bags are glossy; boxes are printed packaging or plain cardboard, as the
+// seed picks.
+SurfaceLook ItemLook(const std::string& mesh_path, uint32_t seed) {
+  const std::string mesh = std::filesystem::path(mesh_path).stem().string();
+  if (mesh == "book") return SurfaceLook::kBookCover;
+  if (mesh == "polybag" || mesh == "pouch") return SurfaceLook::kGlossyPlastic;
+  if (mesh == "box") {
     return (seed & 1u) != 0u ? SurfaceLook::kCardboard : SurfaceLook::kPrintedBox;
   }
-  if (family == "bottle" || family == "cylinder") {
+  if (mesh == "bottle" || mesh == "cylinder") {
     return (seed & 1u) != 0u ? SurfaceLook::kGlossyPlastic : SurfaceLook::kPrintedBox;
   }
-  // Other families (rocks, wedges, families of other configs) take any item look.
+  // Other meshes (rocks, wedges, meshes of other configs) take any item look.
   constexpr SurfaceLook kAny[] = {SurfaceLook::kPrintedBox, SurfaceLook::kCardboard,
                                   SurfaceLook::kGlossyPlastic, SurfaceLook::kPlainMatte,
                                   SurfaceLook::kPlainMatte};
@@ -83,7 +88,7 @@ std::vector<RenderMesh> SceneRenderMeshes(const Scene& scene, std::vector<Triang
     storage->push_back(item.MeshInB());
     RenderMesh mesh{nullptr, item.color, static_cast<uint8_t>(kFirstItemId + i)};
     mesh.texture_seed = TextureSeed(scene.seed, kItemTextureStream + i);
-    mesh.look = ItemLook(item.family, mesh.texture_seed);
+    mesh.look = ItemLook(item.mesh_path, mesh.texture_seed);
     mesh.X_BO = item.X_BI;
     mesh.size_O = item.scale.cast<float>();
     out.push_back(mesh);

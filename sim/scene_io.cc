@@ -1,10 +1,12 @@
 #include "sim/scene_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -284,6 +286,19 @@ cv::Mat DepthFromMillimetreTenths(const cv::Mat& depth_u16) {
   return out;
 }
 
+cv::Mat DepthPreview(const cv::Mat& depth) {
+  double near_m = 0, far_m = 0;
+  const cv::Mat valid = depth > 0;
+  cv::minMaxLoc(depth, &near_m, &far_m, nullptr, nullptr, valid);
+  cv::Mat scaled;
+  const double span = std::max(far_m - near_m, 1e-6);
+  depth.convertTo(scaled, CV_8U, 255.0 / span, -255.0 * near_m / span);
+  cv::Mat preview;
+  cv::applyColorMap(scaled, preview, cv::COLORMAP_TURBO);
+  preview.setTo(cv::Scalar(0, 0, 0), ~valid);
+  return preview;
+}
+
 void WriteSceneDirectory(const Scene& scene, const RenderOutput& view, const std::string& dir) {
   std::filesystem::create_directories(dir);
   const auto png = [&](const std::string& name, const cv::Mat& image) {
@@ -294,6 +309,7 @@ void WriteSceneDirectory(const Scene& scene, const RenderOutput& view, const std
   png("rgb.png", view.rgb);
   png("depth.png", DepthToMillimetreTenths(view.depth));
   png("mask.png", view.mask);
+  png("depth_preview.png", DepthPreview(view.depth));
   std::vector<ColoredMesh> elements;
   for (int f = 0; f < kNumWallFaces; ++f)
     elements.push_back({&scene.walls[f], Scene::WallColor(static_cast<WallFace>(f))});

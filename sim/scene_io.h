@@ -37,6 +37,10 @@ cv::Mat DepthFromMillimetreTenths(const cv::Mat& depth_u16);
 
 /// Writes rgb.png, depth.png, mask.png, scene.ply and, last, scene.json into
 /// `dir` (created if missing), each file atomically.
+/// An 8-bit colour view of metric depth for people: the TURBO colour map from
+/// the nearest (blue) to the farthest (red) return of the image, no return black.
+cv::Mat DepthPreview(const cv::Mat& depth);
+
 void WriteSceneDirectory(const Scene& scene, const RenderOutput& view, const std::string& dir);
 
 }  // namespace stowsim::sim

@@ -6,6 +6,7 @@
 // where field is a PolicyOptions field (direct_threshold_cm, direct_gap,
 // corner_threshold_cm, wall_threshold_cm, ...) overriding the family's policy.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -71,10 +72,15 @@ int main(int argc, char** argv) {
   std::map<std::string, int> rejections;
   std::vector<double> counts, family_counts, gcus;
   int standing = 0, leaning = 0, lying = 0, at_least_18 = 0;
+  double settle_steps = 0, scene_seconds = 0;
   double cost = 0;
   int valid = 0;
   for (int seed = 0; seed < n; ++seed) {
+    const auto start = std::chrono::steady_clock::now();
     const sim::Scene scene = sim::GenerateScene(config, seed);
+    scene_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    settle_steps += scene.settle_steps;
     for (const auto& [reason, k] : scene.rejections.by_reason) rejections[reason] += k;
     counts.push_back(static_cast<double>(scene.items.size()));
     at_least_18 += scene.items.size() >= 18;
@@ -106,6 +112,8 @@ int main(int argc, char** argv) {
       Quantile(counts, 1.0), 100.0 * at_least_18 / n, mean_families, Quantile(gcus, 0.0),
       Quantile(gcus, 0.5), 100.0 * standing / items, 100.0 * leaning / items,
       100.0 * lying / items);
+  std::printf("scene: %.0f ms and %.0f settle steps per scene\n", 1e3 * scene_seconds / n,
+              settle_steps / n);
   std::printf("rejected attempts:");
   for (const auto& [reason, k] : rejections) std::printf(" %s %d;", reason.c_str(), k);
   std::printf("\n");
