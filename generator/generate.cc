@@ -128,8 +128,8 @@ std::string FormatSummary(const DatasetSummary& d) {
   }
   if (d.generated > 0 && d.peak_rss_mb > 0) {
     std::snprintf(buf, sizeof buf,
-                  "  memory: peak RSS %.0f MB after the first generated shard, %.0f MB at the "
-                  "end (%+.1f %%)\n",
+                  "  memory: peak RSS %.0f MB after the first tenth of the shards, %.0f MB at "
+                  "the end (%+.1f %%)\n",
                   d.peak_rss_first_mb, d.peak_rss_mb,
                   100.0 * (d.peak_rss_mb / d.peak_rss_first_mb - 1.0));
     out << buf;
@@ -216,6 +216,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   int generated = 0, replayed = 0;
   std::map<std::string, int> replay_failures, rejection_reasons;
   double peak_rss_first_mb = 0;
+  size_t written = 0;
   EpisodeTimings stage_cpu;  // summed over the generated episodes
   double write_seconds = 0;
   for (int s : shards) {
@@ -266,7 +267,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     WriteShard(path, info, episodes);
     write_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
-    if (generated == 0) peak_rss_first_mb = PeakRssMb();
+    // The first tenth of the shards (at least one) sets the baseline.
+    if (++written == std::max<size_t>(1, shards.size() / 10)) peak_rss_first_mb = PeakRssMb();
     generated += static_cast<int>(episodes.size());
     for (const Episode& ep : episodes) {
       all.push_back(SummaryOf(ep));

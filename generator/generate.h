@@ -61,8 +61,8 @@ struct DatasetSummary {
   /// Generate only: scene attempts thrown away, by reason (sim::RejectionCounts).
   std::map<std::string, int> rejection_reasons;
   /// Generate only: the process's peak resident memory (MB, Linux VmHWM; 0
-  /// elsewhere) after the first generated shard and at the end, so a long run
-  /// shows whether memory grows.
+  /// elsewhere) after the first tenth of the generated shards (at least one)
+  /// and at the end, so a long run shows whether memory grows.
   double peak_rss_first_mb = 0;
   double peak_rss_mb = 0;
   /// Generate only: thread CPU seconds per stage summed over the generated

@@ -27,12 +27,14 @@
 
 namespace stowsim::generator {
 
-/// Defaults calibrated on 100 default scenes (tools/policy_probe): strategy mix
-/// 51 % Direct, 30 % Corner, 19 % Wall (the paper's test set: 51/29/20), mean
-/// executed C_total 0.46, 87 % valid.
+/// Defaults calibrated on the default family (tools/policy_probe, 100 scenes):
+/// strategy mix 50 % Direct, 33 % Corner, 17 % Wall on seeds 0-99 and 60 / 22 /
+/// 18 on seeds 7000-7099 (the paper's test set: 51 / 29 / 20), mean executed
+/// C_total 0.40, 82-88 % valid. A scene family overrides any field in its
+/// YAML's `policy:` section (PolicyOptionsFor).
 struct PolicyOptions {
   double direct_threshold_cm = 0.3;  ///< cm: a lateral position counts as free below this
-  double direct_gap = 0.05;          ///< m: Direct needs a free run at least this wide
+  double direct_gap = 0.06;          ///< m: Direct needs a free run at least this wide
   /// m: the Direct scan keeps this far off the side walls (a gap between items,
   /// not the corner)
   double direct_wall_clearance = 0.02;

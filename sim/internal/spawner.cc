@@ -223,9 +223,11 @@ class OccupancyGrid {
         }
       }
     }
-    for (int i = 1; i <= nx_; ++i) {
-      for (int j = 1; j <= ny_; ++j) {
-        for (int k = 1; k <= nz_; ++k) {
+    // Only sums over boxes that reach into the filled one change: those whose
+    // far corner lies beyond its near corner on every axis.
+    for (int i = std::max(0, i0) + 1; i <= nx_; ++i) {
+      for (int j = std::max(0, j0) + 1; j <= ny_; ++j) {
+        for (int k = std::max(0, k0) + 1; k <= nz_; ++k) {
           sum_[Prefix(i, j, k)] =
               occupied_[(static_cast<size_t>(i - 1) * ny_ + (j - 1)) * nz_ + (k - 1)] +
               sum_[Prefix(i - 1, j, k)] + sum_[Prefix(i, j - 1, k)] + sum_[Prefix(i, j, k - 1)] -
