@@ -178,7 +178,9 @@ void CheckFamily(const std::string& family) {
   ::testing::Test::RecordProperty("rejection_rate", std::to_string(rejection_rate));
   EXPECT_LT(rejection_rate, 0.5) << family << ": " << stats.physics_rejections
                                  << " physics rejections for " << stats.scenes << " scenes";
-  if (family == "high_clutter") {
+  // The clutter targets are statistics of the 50-seed sample; runs over
+  // fewer seeds (the sanitizer job's 10) check the per-scene invariants only.
+  if (family == "high_clutter" && seeds >= 50) {
     std::vector<double> items = stats.items;
     std::sort(items.begin(), items.end());
     const double median = items[items.size() / 2];
