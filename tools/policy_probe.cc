@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "generator/production_policy.h"
+#include "sim/item_pose.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
 #include "validator/scene_geometry.h"
@@ -25,23 +26,6 @@ namespace {
 double Quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
-}
-
-enum class Pose { kStanding, kLeaning, kLying };
-
-/// Leaning when no item axis is within 10 deg of vertical; else standing when
-/// the vertical axis is not the item's shortest, lying when it is.
-Pose PoseOf(const stowsim::sim::SceneItem& item) {
-  int up = 0;
-  double best = -1;
-  for (int a = 0; a < 3; ++a) {
-    const double c = std::abs(item.X_BI.linear().col(a).z());
-    if (c > best) best = c, up = a;
-  }
-  if (std::acos(std::min(1.0, best)) * 180.0 / M_PI > 10.0) return Pose::kLeaning;
-  int shortest = 0;
-  item.scale.minCoeff(&shortest);
-  return up == shortest ? Pose::kLying : Pose::kStanding;
 }
 
 }  // namespace
@@ -88,8 +72,10 @@ int main(int argc, char** argv) {
     std::set<std::string> families;
     for (const sim::SceneItem& item : scene.items) {
       families.insert(item.family);
-      const Pose pose = PoseOf(item);
-      (pose == Pose::kStanding ? standing : pose == Pose::kLeaning ? leaning : lying) += 1;
+      const sim::ItemPose pose = sim::PoseOf(item);
+      (pose == sim::ItemPose::kStanding  ? standing
+       : pose == sim::ItemPose::kLeaning ? leaning
+                                         : lying) += 1;
     }
     family_counts.push_back(static_cast<double>(families.size()));
     const validator::CostField field(validator::CostGeometryFromScene(scene));

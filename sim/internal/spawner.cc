@@ -12,11 +12,10 @@ namespace {
 constexpr double kWallClearance = 0.004;
 constexpr double kDropGap = 0.002;  // items start this far above their support
 
-/// Height-map resolution and the gap kept around each item's bounds (m).
-/// Dense packing packs tighter: a finer map wastes less room to rounding, and
-/// 1.5 mm still keeps neighbours' 1 mm collision margins apart.
-/// Stowing leaves items behind the opening (front clearance) and below the
-/// top; a densely stowed pod is filled closer to both.
+/// Grid resolution and the gap kept around each item's bounds (m). Dense
+/// packing packs tighter: 1.5 mm still keeps neighbours' 1 mm collision
+/// margins apart. Stowing leaves items behind the opening (front clearance)
+/// and below the top; a densely stowed pod is filled closer to both.
 struct Packing {
   double cell;
   double item_clearance;

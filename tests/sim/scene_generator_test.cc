@@ -29,6 +29,7 @@
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 #include <gtest/gtest.h>
 
+#include "sim/item_pose.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
 #include "sim/scene_io.h"
@@ -87,26 +88,6 @@ struct FamilyStats {
   int standing = 0, leaning = 0, lying = 0;
 };
 
-/// Leaning when no item axis is within 10 deg of vertical; else lying when the
-/// vertical axis is the item's shortest, standing when it is not.
-void CountPose(const SceneItem& item, FamilyStats* stats) {
-  int up = 0;
-  double best = -1;
-  for (int a = 0; a < 3; ++a) {
-    const double c = std::abs(item.X_BI.linear().col(a).z());
-    if (c > best) best = c, up = a;
-  }
-  int shortest = 0;
-  item.scale.minCoeff(&shortest);
-  if (best < std::cos(10.0 * M_PI / 180.0)) {
-    ++stats->leaning;
-  } else if (up == shortest) {
-    ++stats->lying;
-  } else {
-    ++stats->standing;
-  }
-}
-
 void CheckFamily(const std::string& family) {
   const SceneConfig config =
       LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
@@ -125,7 +106,17 @@ void CheckFamily(const std::string& family) {
     std::set<std::string> families;
     for (const SceneItem& item : scene.items) {
       families.insert(item.family);
-      CountPose(item, &stats);
+      switch (PoseOf(item)) {
+        case ItemPose::kStanding:
+          ++stats.standing;
+          break;
+        case ItemPose::kLeaning:
+          ++stats.leaning;
+          break;
+        case ItemPose::kLying:
+          ++stats.lying;
+          break;
+      }
     }
     stats.families += static_cast<double>(families.size());
     const PodGeometry& pod = scene.pod;
