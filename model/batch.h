@@ -32,11 +32,21 @@ SampleAugment DrawAugment(Rng* rng);
 /// unmasked channel copies the sample and its M channel is 0), target
 /// [N, 3, 32, 32, 32] (the unmasked truth, flipped like the input) and mask
 /// [N, 3] (1 = masked). Throws std::invalid_argument if a channel does not
-/// hold kVoxelCount bytes.
+/// hold kVoxelCount bytes, or if some samples carry a modality and others not.
+/// Beyond the voxels, where the samples carry them (else undefined tensors):
+/// rgb [N, 3, S, S] in [-0.5, 0.5] (flipped horizontally with the sample),
+/// points [N, P, 3] normalised by NormalisePoint (model/pose_codec.h, y negated
+/// with the flip), pose [N, kPoseDims] the encoded production pose (mirrored
+/// with the flip). With no voxel channels in any sample, input, target and
+/// mask are undefined too.
 struct Batch {
   torch::Tensor input, target, mask;
+  torch::Tensor rgb, points, pose;
 };
 Batch MakeBatch(const std::vector<VoxelSample>& samples, const std::vector<SampleAugment>& augment);
+
+/// The batch's defined tensors moved to `device`.
+Batch ToDevice(const Batch& batch, const torch::Device& device);
 
 /// Mirrors a [..., 32, 32, 32] tensor in y (dimension -2).
 torch::Tensor FlipY(const torch::Tensor& t);

@@ -109,7 +109,7 @@ void RefuseFormat1(const std::string& path, const std::string& data) {
 
 namespace internal {
 
-std::string CheckpointArchive(VulcanVoxel& net, const torch::optim::Adam* optimizer,
+std::string CheckpointArchive(torch::nn::Module& net, const torch::optim::Adam* optimizer,
                               const CheckpointMeta& meta, const std::string& architecture,
                               int64_t format_version) {
   torch::serialize::OutputArchive archive;
@@ -138,7 +138,7 @@ std::string CheckpointArchive(VulcanVoxel& net, const torch::optim::Adam* optimi
   archive.write("history_val_blade_iou", c10::IValue(iou));
   archive.write("history_samples_per_s", c10::IValue(rate));
   torch::serialize::OutputArchive model;
-  net->save(model);
+  net.save(model);
   archive.write("model", model);
   if (optimizer) {
     torch::serialize::OutputArchive optim;
@@ -156,10 +156,11 @@ std::string Sealed(const std::string& archive) {
 
 }  // namespace internal
 
-void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::optim::Adam* optimizer,
+void SaveCheckpoint(const std::string& path, torch::nn::Module& net,
+                    const std::string& architecture, const torch::optim::Adam* optimizer,
                     const CheckpointMeta& meta) {
-  const std::string data = internal::Sealed(internal::CheckpointArchive(
-      net, optimizer, meta, VulcanVoxelImpl::Descriptor(), kCheckpointFormatVersion));
+  const std::string data = internal::Sealed(
+      internal::CheckpointArchive(net, optimizer, meta, architecture, kCheckpointFormatVersion));
   WriteAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary);
     out.write(data.data(), static_cast<std::streamsize>(data.size()));
@@ -168,16 +169,25 @@ void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::opti
   });
 }
 
-CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
-                              torch::optim::Adam* optimizer) {
+void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::optim::Adam* optimizer,
+                    const CheckpointMeta& meta) {
+  SaveCheckpoint(path, *net, VulcanVoxelImpl::Descriptor(), optimizer, meta);
+}
+
+namespace {
+
+/// Opens a checkpoint's archive after checking its header, trailer, checksum,
+/// format and format version; returns its architecture descriptor.
+std::string OpenArchive(const std::string& path, torch::serialize::InputArchive* archive_out) {
+  torch::serialize::InputArchive& archive = *archive_out;
   std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInputError(path, "file", "(unreadable)", "must be a VulcanVoxel checkpoint file");
+  if (!in) ThrowInputError(path, "file", "(unreadable)", "must be a stowsim checkpoint file");
   const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (data.rfind(std::string(kFormat) + "\n", 0) == 0) RefuseFormat1(path, data);
   if (data.rfind(kZipMagic, 0) != 0) {
     const std::string first = data.substr(0, std::min(data.find('\n'), size_t{40}));
     ThrowInputError(path, "header", "\"" + first + "\"",
-                    "not a VulcanVoxel checkpoint (must be a torch archive followed by an "
+                    "not a stowsim checkpoint (must be a torch archive followed by an "
                     "\"xxh3-64=\" trailer)");
   }
 
@@ -197,7 +207,6 @@ CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
                     "does not match the contents (" + computed + "): the checkpoint is damaged");
   }
 
-  torch::serialize::InputArchive archive;
   try {
     archive.load_from(data.data(), archive_size);
   } catch (const c10::Error& e) {
@@ -211,7 +220,7 @@ CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
       format.toStringRef() != kFormat) {
     ThrowInputError(path, "format",
                     format.isString() ? "\"" + format.toStringRef() + "\"" : "(none)",
-                    "not a VulcanVoxel checkpoint (must be \"" + std::string(kFormat) + "\")");
+                    "not a stowsim checkpoint (must be \"" + std::string(kFormat) + "\")");
   }
   const int64_t version = read.Int("format_version");
   if (version != kCheckpointFormatVersion) {
@@ -219,11 +228,26 @@ CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
         path, "format_version", std::to_string(version),
         "this stowsim reads checkpoint format " + std::to_string(kCheckpointFormatVersion));
   }
-  const std::string architecture = read.String("architecture");
-  if (architecture != VulcanVoxelImpl::Descriptor()) {
-    ThrowInputError(path, "architecture", "\"" + architecture + "\"",
-                    "another network architecture; this stowsim builds \"" +
-                        VulcanVoxelImpl::Descriptor() + "\"");
+  return read.String("architecture");
+}
+
+}  // namespace
+
+std::string ReadCheckpointArchitecture(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  return OpenArchive(path, &archive);
+}
+
+CheckpointMeta LoadCheckpoint(const std::string& path, torch::nn::Module& net,
+                              const std::string& architecture_wanted,
+                              torch::optim::Adam* optimizer) {
+  torch::serialize::InputArchive archive;
+  const std::string architecture = OpenArchive(path, &archive);
+  const MetaReader read(path, &archive);
+  if (architecture != architecture_wanted) {
+    ThrowInputError(
+        path, "architecture", "\"" + architecture + "\"",
+        "another network architecture; this stowsim builds \"" + architecture_wanted + "\"");
   }
 
   CheckpointMeta meta;
@@ -249,7 +273,7 @@ CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
     if (!archive.try_read("model", model)) {
       ThrowInputError(path, "model", "(missing)", "a format-2 checkpoint stores the weights");
     }
-    net->load(model);
+    net.load(model);
     torch::serialize::InputArchive optim;
     if (optimizer && archive.try_read("optimizer", optim)) optimizer->load(optim);
   } catch (const c10::Error& e) {
@@ -258,6 +282,11 @@ CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
                     "libtorch says: " + what.substr(0, what.find('\n')));
   }
   return meta;
+}
+
+CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
+                              torch::optim::Adam* optimizer) {
+  return LoadCheckpoint(path, *net, VulcanVoxelImpl::Descriptor(), optimizer);
 }
 
 }  // namespace stowsim::model

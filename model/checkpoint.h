@@ -1,6 +1,6 @@
 #pragma once
-/// @file VulcanVoxel checkpoints: one file holding the architecture descriptor,
-/// a format version, the training state and the network (and optimizer) weights.
+/// @file Checkpoints of every method (model/method.h): one file holding the architecture
+/// descriptor, a format version, the training state and the network (and optimizer) weights.
 ///
 /// Layout (format 2, docs/model.md): one torch archive
 /// (torch::serialize::OutputArchive, a TorchScript zip file that
@@ -50,15 +50,31 @@ struct CheckpointMeta {
   std::vector<EpochStats> history;
 };
 
-/// Writes `path` atomically. `optimizer` may be null (no optimizer state).
+/// Writes `path` atomically: `net`'s parameters under the descriptor
+/// `architecture` (MethodModel::Descriptor, model/method.h). `optimizer` may be
+/// null (no optimizer state).
+void SaveCheckpoint(const std::string& path, torch::nn::Module& net,
+                    const std::string& architecture, const torch::optim::Adam* optimizer,
+                    const CheckpointMeta& meta);
+/// The same for VulcanVoxel (its descriptor).
 void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::optim::Adam* optimizer,
                     const CheckpointMeta& meta);
+
+/// The architecture descriptor of a checkpoint, after the same file checks as
+/// LoadCheckpoint (which method a run directory holds).
+std::string ReadCheckpointArchitecture(const std::string& path);
 
 /// Loads the weights into `net` (and the optimizer state into `optimizer` if
 /// not null and stored). Throws InputError "<path>: <field> = <value>, <rule>"
 /// for a missing, truncated or damaged file, a format-1 checkpoint (the rule
 /// says to retrain or to read it with a stowsim from before format 2), another
 /// format version or another architecture.
+/// `architecture` is the descriptor `net` was built as; a checkpoint of any
+/// other is refused.
+CheckpointMeta LoadCheckpoint(const std::string& path, torch::nn::Module& net,
+                              const std::string& architecture,
+                              torch::optim::Adam* optimizer = nullptr);
+/// The same for VulcanVoxel.
 CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
                               torch::optim::Adam* optimizer = nullptr);
 

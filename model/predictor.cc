@@ -21,23 +21,61 @@ Predictor::Predictor(const std::string& model, const std::string& device, ConvPa
     ThrowInputError(model, "checkpoint", "(missing)",
                     "must be a checkpoint file or a run directory holding checkpoint.vvckpt");
   }
-  LoadCheckpoint(file, net_);
-  net_->to(device_);
-  net_->eval();
+  const std::string architecture = ReadCheckpointArchitecture(file);
+  const MethodInfo* info = MethodOfDescriptor(architecture);
+  if (!info) {
+    ThrowInputError(file, "architecture", "\"" + architecture + "\"",
+                    "no method of this stowsim (" + MethodChoices() + ") has this architecture");
+  }
+  model_ = MakeMethodModel(info->id, 0);
+  LoadCheckpoint(file, model_->weights(), architecture);
+  model_->weights().to(device_);
+  model_->weights().eval();
+}
+
+Batch Predictor::SceneBatch(const VoxelSample& inputs) const {
+  const MethodInfo& info = model_->info();
+  VoxelSample s;
+  s.episode = inputs.episode;
+  if (info.voxels) {
+    s.occupy = inputs.occupy;
+    s.object = inputs.object;
+    s.blade.assign(kVoxelCount, 0);
+  }
+  if (info.rgb) {
+    if (inputs.rgb.empty()) throw std::invalid_argument("Predict: the method needs the RGB crop");
+    s.rgb = inputs.rgb;
+  }
+  if (info.points) {
+    if (inputs.points.empty()) throw std::invalid_argument("Predict: the method needs the points");
+    s.points = inputs.points;
+  }
+  return ToDevice(MakeBatch({s}, {SampleAugment{kBladeOnly, false}}), device_);
 }
 
 std::vector<float> Predictor::PredictBlade(const std::vector<uint8_t>& occupy,
                                            const std::vector<uint8_t>& object) {
+  if (!model_->info().voxels) {
+    throw std::logic_error(std::string("PredictBlade: ") + model_->info().name +
+                           " predicts no occupancy");
+  }
   VoxelSample s;
   s.occupy = occupy;
   s.object = object;
-  s.blade.assign(kVoxelCount, 0);
-  const Batch b = MakeBatch({s}, {SampleAugment{kBladeOnly, false}});
-  torch::NoGradGuard no_grad;
-  const torch::Tensor logits = net_->forward(b.input.to(device_), path_);
-  const torch::Tensor p = torch::sigmoid(logits.select(1, 2)).contiguous().to(torch::kCPU);
-  const float* data = p.data_ptr<float>();
-  return std::vector<float>(data, data + kVoxelCount);
+  InferenceOptions o;
+  o.path = path_;
+  std::vector<float> p = model_->BladeProbability(SceneBatch(s), o);
+  if (p.empty()) {
+    throw std::logic_error(std::string("PredictBlade: ") + model_->info().name +
+                           " predicts no occupancy");
+  }
+  return p;
+}
+
+ExtractedPoses Predictor::Predict(const VoxelSample& inputs, const BladeSpec& spec,
+                                  InferenceOptions options) {
+  options.path = path_;
+  return model_->Predict(SceneBatch(inputs), spec, options);
 }
 
 }  // namespace stowsim::model

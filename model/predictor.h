@@ -1,32 +1,50 @@
 #pragma once
-/// @file Inference: a trained VulcanVoxel, the blade channel masked (paper §3.2).
+/// @file Inference with a trained method (model/method.h): VulcanVoxel with the
+/// blade channel masked (paper §3.2), or a flow-matching baseline.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "core/blade.h"
+#include "model/method.h"
+#include "model/pose_extraction.h"
+#include "model/sample_source.h"
 #include "model/vulcan_voxel.h"
 
 namespace stowsim::model {
 
 class Predictor {
  public:
-  /// `model` is a checkpoint file or a run directory holding checkpoint.vvckpt.
-  /// Throws InputError when it is missing or not a loadable checkpoint of this
-  /// architecture, or for a bad device (see ParseDevice).
+  /// `model` is a checkpoint file or a run directory holding checkpoint.vvckpt;
+  /// the method is the one the checkpoint's architecture descriptor names.
+  /// Throws InputError when it is missing or not a loadable checkpoint of a
+  /// method this stowsim builds, or for a bad device (see ParseDevice).
   explicit Predictor(const std::string& model, const std::string& device = "cpu",
                      ConvPath path = ConvPath::kOneDnn);  // faster at batch 1 (vulcan_voxel.h)
 
-  /// Ô_blade = sigmoid(logits of the blade channel) for the input with O_blade
-  /// masked: kVoxelCount probabilities, VoxelIndex order. `occupy` and
-  /// `object` hold kVoxelCount bytes (0/1); throws std::invalid_argument otherwise.
+  const MethodInfo& method() const { return model_->info(); }
+
+  /// Ô_blade for the input with O_blade masked: kVoxelCount probabilities,
+  /// VoxelIndex order, for the occupancy methods (vulcanvoxel; voxel-fm-voxel
+  /// with its default sampling and noise seed 0). `occupy` and `object` hold
+  /// kVoxelCount bytes (0/1); throws std::invalid_argument otherwise, and
+  /// std::logic_error for a pose method.
   std::vector<float> PredictBlade(const std::vector<uint8_t>& occupy,
                                   const std::vector<uint8_t>& object);
 
-  VulcanVoxel& net() { return net_; }
+  /// Top-K and candidates for one scene. `inputs` carries what the method
+  /// reads (MethodInfo: voxels, rgb, points; blade and production are
+  /// ignored); options.path is replaced by this predictor's path. Throws
+  /// std::invalid_argument when a needed modality is missing or malformed.
+  ExtractedPoses Predict(const VoxelSample& inputs, const BladeSpec& spec,
+                         InferenceOptions options);
 
  private:
-  VulcanVoxel net_;
+  Batch SceneBatch(const VoxelSample& inputs) const;
+
+  std::unique_ptr<MethodModel> model_;
   torch::Device device_;
   ConvPath path_;
 };

@@ -9,14 +9,33 @@
 #include <string>
 #include <vector>
 
+#include "core/blade.h"
+
 namespace stowsim::model {
 
-/// The occupancy channels of one episode: kVoxelCount bytes each (0 or 1) in
-/// VoxelIndex order ([x][y][z], core/voxel_grid.h), in the bin frame B.
+/// Side of the square RGB crop the RGB baseline sees (pixels).
+constexpr int kRgbCropSize = 128;
+/// Points the point-cloud baseline sees per scene.
+constexpr int kPointCount = 2048;
+
+/// What a method learns from for one episode, in the bin frame B. A method
+/// reads only what it needs (MethodInfo, model/method.h); a source may leave
+/// the other fields empty.
+///  - occupy, object, blade: the occupancy channels, kVoxelCount bytes each (0
+///    or 1) in VoxelIndex order ([x][y][z], core/voxel_grid.h);
+///  - rgb: the field-of-view crop (perception/field_of_view.h), kRgbCropSize²
+///    pixels, row-major, 3 bytes each in R, G, B order; its columns run toward
+///    -y of B, so a horizontal flip mirrors B in y;
+///  - points: kPointCount back-projected points in B (m), x y z each;
+///  - production: the executed critical pose (the production label).
 struct VoxelSample {
   uint64_t episode = 0;      ///< dataset index
   std::string content_hash;  ///< the episode's content hash ("" if unknown)
   std::vector<uint8_t> occupy, object, blade;
+  std::vector<uint8_t> rgb;
+  std::vector<float> points;
+  BladePlacement production;
+  bool has_production = false;
 };
 
 /// A random-access list of samples. Get() may be slow (a file read) and is

@@ -15,7 +15,7 @@
 #include "model/batch.h"
 #include "model/heap.h"
 #include "model/internal/batch_loader.h"
-#include "model/loss.h"
+#include "model/method.h"
 
 namespace stowsim::model {
 namespace {
@@ -47,7 +47,7 @@ void Validate(const TrainOptions& o) {
 /// The epoch's sample order: blocks shuffled, the samples of each block
 /// shuffled and kept together; one augmentation per sample. All from Rng(seed, epoch).
 std::vector<PlannedSample> PlanEpoch(const SampleSource& source, const std::vector<size_t>& train,
-                                     uint64_t seed, int epoch) {
+                                     uint64_t seed, int epoch, bool all_patterns) {
   Rng rng(Rng::DeriveSeed(seed, 1000 + static_cast<uint64_t>(epoch)));
   std::map<size_t, std::vector<size_t>> blocks;
   for (size_t i : train) blocks[source.block(i)].push_back(i);
@@ -63,7 +63,11 @@ std::vector<PlannedSample> PlanEpoch(const SampleSource& source, const std::vect
   std::vector<PlannedSample> plan;
   for (auto& members : order) {
     shuffle(&members);
-    for (size_t i : members) plan.push_back({i, DrawAugment(&rng)});
+    for (size_t i : members) {
+      SampleAugment a = DrawAugment(&rng);
+      if (!all_patterns) a.pattern = kBladeOnly;
+      plan.push_back({i, a});
+    }
   }
   return plan;
 }
@@ -74,31 +78,34 @@ struct ValResult {
   double iou = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// Blade-only masking, no flip: loss (mean over samples) and thresholded blade
-/// Dice and IoU over all validation voxels together.
-ValResult Evaluate(VulcanVoxel& net, const SampleSource& source, const std::vector<size_t>& val,
-                   size_t batch, const torch::Device& device, ConvPath path) {
+/// Blade-only masking, no flip: loss (mean over samples) and, for the
+/// occupancy methods, thresholded blade Dice and IoU over all validation
+/// voxels together. Flow noise from one fixed stream, so epochs compare.
+ValResult Evaluate(MethodModel& method, const SampleSource& source, const std::vector<size_t>& val,
+                   size_t batch, const torch::Device& device, ConvPath path, uint64_t seed) {
   ValResult r;
   if (val.empty()) return r;
   std::vector<PlannedSample> plan;
   for (size_t i : val) plan.push_back({i, SampleAugment{kBladeOnly, false}});
   torch::NoGradGuard no_grad;
   BatchLoader loader(source, plan, batch);
+  Rng rng(Rng::DeriveSeed(seed, 0x76616c));
   Batch b;
   double loss_sum = 0, tp = 0, fp = 0, fn = 0;
+  bool blade = false;
   while (loader.Next(&b)) {
-    const torch::Tensor logits = net->forward(b.input.to(device), path);
-    const torch::Tensor target = b.target.to(device);
-    loss_sum += MaskedLoss(logits, target, b.mask.to(device)).item<double>() * b.input.size(0);
-    const torch::Tensor pred = (logits.select(1, 2) > 0).to(torch::kFloat32);
-    const torch::Tensor truth = target.select(1, 2);
-    tp += (pred * truth).sum().item<double>();
-    fp += (pred * (1 - truth)).sum().item<double>();
-    fn += ((1 - pred) * truth).sum().item<double>();
+    const ValidationTerms v = method.Validate(ToDevice(b, device), &rng, path);
+    loss_sum += v.loss_sum;
+    tp += v.tp;
+    fp += v.fp;
+    fn += v.fn;
+    blade = v.blade_metrics;
   }
   r.loss = loss_sum / val.size();
-  r.dice = (tp + fp + fn) > 0 ? 2 * tp / (2 * tp + fp + fn) : 1.0;
-  r.iou = (tp + fp + fn) > 0 ? tp / (tp + fp + fn) : 1.0;
+  if (blade) {
+    r.dice = (tp + fp + fn) > 0 ? 2 * tp / (2 * tp + fp + fn) : 1.0;
+    r.iou = (tp + fp + fn) > 0 ? tp / (tp + fp + fn) : 1.0;
+  }
   return r;
 }
 
@@ -158,9 +165,11 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
                     "smaller --val-fraction)");
   }
 
-  VulcanVoxel net(options.seed);
-  net->to(device);
-  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(options.lr));
+  const MethodInfo& info = Info(options.method);
+  const std::unique_ptr<MethodModel> method = MakeMethodModel(options.method, options.seed);
+  torch::nn::Module& net = method->weights();
+  net.to(device);
+  torch::optim::Adam optimizer(net.parameters(), torch::optim::AdamOptions(options.lr));
   CheckpointMeta meta;
   meta.seed = options.seed;
   meta.batch = options.batch;
@@ -169,7 +178,16 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
   std::filesystem::create_directories(options.out_dir);
   const std::string checkpoint = CheckpointPath(options.out_dir);
   if (options.resume && std::filesystem::exists(checkpoint)) {
-    const CheckpointMeta old = LoadCheckpoint(checkpoint, net, &optimizer);
+    const std::string architecture = ReadCheckpointArchitecture(checkpoint);
+    if (architecture != method->Descriptor()) {
+      const MethodInfo* was = MethodOfDescriptor(architecture);
+      ThrowInputError(checkpoint, "architecture",
+                      was ? std::string(was->cli) : "\"" + architecture + "\"",
+                      "the run in " + options.out_dir + " was trained with " +
+                          (was ? "--method " + std::string(was->cli) : "another stowsim") +
+                          ", not --method " + info.cli + "; use a new --out");
+    }
+    const CheckpointMeta old = LoadCheckpoint(checkpoint, net, architecture, &optimizer);
     auto differs = [&](const std::string& field, const std::string& was, const std::string& now) {
       if (was != now) {
         ThrowInputError(checkpoint, field, was,
@@ -183,29 +201,31 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     differs("val_fraction", std::to_string(old.val_fraction), std::to_string(options.val_fraction));
     meta.epochs_done = old.epochs_done;
     meta.history = old.history;
-    net->to(device);
+    net.to(device);
   }
 
   const Clock::time_point run_start = Clock::now();
   size_t run_samples = 0;
   for (int epoch = meta.epochs_done + 1; epoch <= options.epochs; ++epoch) {
-    net->train();
-    BatchLoader loader(source, PlanEpoch(source, train, options.seed, epoch),
+    net.train();
+    BatchLoader loader(source,
+                       PlanEpoch(source, train, options.seed, epoch, info.all_mask_patterns),
                        static_cast<size_t>(options.batch));
+    Rng noise(Rng::DeriveSeed(options.seed, 5000 + static_cast<uint64_t>(epoch)));
     const Clock::time_point start = Clock::now();
     double loss_sum = 0;
     size_t done = 0, batches = 0;
     Batch b;
     while (loader.Next(&b)) {
       optimizer.zero_grad();
-      const torch::Tensor logits = net->forward(b.input.to(device), options.path);
-      const torch::Tensor loss = MaskedLoss(logits, b.target.to(device), b.mask.to(device));
+      const torch::Tensor loss = method->Loss(ToDevice(b, device), &noise, options.path);
       loss.backward();
       optimizer.step();
       loss_sum += loss.item<double>();
       ++batches;
-      done += static_cast<size_t>(b.input.size(0));
-      run_samples += static_cast<size_t>(b.input.size(0));
+      const size_t n = static_cast<size_t>(b.mask.defined() ? b.mask.size(0) : b.pose.size(0));
+      done += n;
+      run_samples += n;
       if (callbacks.progress) {
         TrainProgress p;
         p.epoch = epoch;
@@ -229,15 +249,15 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     stats.train_loss = loss_sum / std::max<size_t>(batches, 1);
     stats.samples_per_s =
         done / std::max(std::chrono::duration<double>(Clock::now() - start).count(), 1e-9);
-    net->eval();
-    const ValResult v =
-        Evaluate(net, source, val, static_cast<size_t>(options.batch), device, options.path);
+    net.eval();
+    const ValResult v = Evaluate(*method, source, val, static_cast<size_t>(options.batch), device,
+                                 options.path, options.seed);
     stats.val_loss = v.loss;
     stats.val_blade_dice = v.dice;
     stats.val_blade_iou = v.iou;
     meta.history.push_back(stats);
     meta.epochs_done = epoch;
-    SaveCheckpoint(checkpoint, net, &optimizer, meta);
+    SaveCheckpoint(checkpoint, net, method->Descriptor(), &optimizer, meta);
     WriteTextAtomically(options.out_dir + "/log.csv", LogCsv(meta.history));
     if (callbacks.epoch_end) callbacks.epoch_end(stats);
   }

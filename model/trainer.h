@@ -1,8 +1,11 @@
 #pragma once
-/// @file Training VulcanVoxel (paper §3.2, DESIGN.md §5).
+/// @file Training any method of model/method.h: VulcanVoxel (paper §3.2,
+/// DESIGN.md §5) and the four flow-matching baselines (docs/baselines.md).
 ///
-/// Adam (lr 1e-4), batches of 32, one of the 7 mask patterns per sample drawn
-/// uniformly, a random y mirror per sample, loss MaskedLoss (model/loss.h).
+/// Adam (lr 1e-4), batches of 32, a random y mirror per sample. VulcanVoxel:
+/// one of the 7 mask patterns per sample drawn uniformly, loss MaskedLoss
+/// (model/loss.h). The baselines: the blade channel masked, the
+/// flow-matching loss of the method, noise and times from Rng(seed, epoch).
 /// Samples stream from a SampleSource through a background loader thread.
 /// Reproducible: every draw comes from core Rng seeded by (seed, epoch), the
 /// weights start from Rng(seed), so a run is repeated bit for bit given the
@@ -18,6 +21,7 @@
 #include <vector>
 
 #include "model/checkpoint.h"
+#include "model/method.h"
 #include "model/sample_source.h"
 #include "model/vulcan_voxel.h"
 
@@ -34,6 +38,7 @@ struct TrainOptions {
   double val_fraction = 0.1;             ///< of episodes, chosen by IsValidationEpisode
   bool resume = true;                    ///< continue from out_dir/checkpoint.vvckpt when it exists
   ConvPath path = ConvPath::kReference;  // faster at batch 32 (vulcan_voxel.h)
+  MethodId method = MethodId::kVulcanVoxel;
 };
 
 struct TrainProgress {
@@ -69,7 +74,7 @@ torch::Device ParseDevice(const std::string& device);
 
 /// Trains and returns the whole history (including resumed epochs). Throws
 /// InputError for bad options (named as command-line flags), an empty split,
-/// or a checkpoint in out_dir made with another seed, batch, lr or val_fraction.
+/// or a checkpoint in out_dir made with another method, seed, batch, lr or val_fraction.
 std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,
                               const TrainCallbacks& callbacks = {});
 

@@ -1,10 +1,10 @@
 #include "model/vulcan_voxel.h"
 
-#include <cmath>
 #include <vector>
 
 #include "core/rng.h"
 #include "model/internal/conv_paths.h"
+#include "model/internal/init.h"
 
 namespace stowsim::model {
 
@@ -36,17 +36,9 @@ torch::Tensor Up2(const torch::Tensor& x, const torch::Tensor& w, const torch::T
 
 namespace {
 
-constexpr int kEnc[5] = {6, 32, 64, 128, 256};
+using internal::HeUniform;
 
-/// He-uniform weights of `shape` with fan-in `fan_in`, from `rng`.
-torch::Tensor HeUniform(Rng* rng, std::vector<int64_t> shape, int64_t fan_in) {
-  int64_t count = 1;
-  for (int64_t s : shape) count *= s;
-  std::vector<float> values(count);
-  const double bound = std::sqrt(6.0 / fan_in);
-  for (float& v : values) v = static_cast<float>(rng->Uniform(-bound, bound));
-  return torch::from_blob(values.data(), shape, torch::kFloat32).clone();
-}
+constexpr int kEnc[5] = {6, 32, 64, 128, 256};
 
 }  // namespace
 

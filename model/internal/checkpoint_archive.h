@@ -12,7 +12,7 @@ namespace stowsim::model::internal {
 
 /// The bytes of the torch archive of a checkpoint, with `architecture` and
 /// `format_version` stored in place of the real ones.
-std::string CheckpointArchive(VulcanVoxel& net, const torch::optim::Adam* optimizer,
+std::string CheckpointArchive(torch::nn::Module& net, const torch::optim::Adam* optimizer,
                               const CheckpointMeta& meta, const std::string& architecture,
                               int64_t format_version);
 

@@ -99,7 +99,7 @@ TEST(CheckpointTest, FileIsATorchArchiveHoldingTheMetadata) {
 TEST(CheckpointTest, RefusesAnotherArchitecture) {
   const std::string path = TempPath("other.vvckpt");
   VulcanVoxel net(1);
-  Spit(path, internal::Sealed(internal::CheckpointArchive(net, nullptr, {}, "SomeOtherNet/v7",
+  Spit(path, internal::Sealed(internal::CheckpointArchive(*net, nullptr, {}, "SomeOtherNet/v7",
                                                           kCheckpointFormatVersion)));
   EXPECT_EQ(LoadError(path), path +
                                  ": architecture = \"SomeOtherNet/v7\", another network "
@@ -111,7 +111,7 @@ TEST(CheckpointTest, RefusesALaterFormatVersion) {
   const std::string path = TempPath("v3.vvckpt");
   VulcanVoxel net(1);
   Spit(path, internal::Sealed(
-                 internal::CheckpointArchive(net, nullptr, {}, VulcanVoxelImpl::Descriptor(), 3)));
+                 internal::CheckpointArchive(*net, nullptr, {}, VulcanVoxelImpl::Descriptor(), 3)));
   EXPECT_EQ(LoadError(path), path + ": format_version = 3, this stowsim reads checkpoint format 2");
 }
 
@@ -159,7 +159,7 @@ TEST(CheckpointTest, RefusesAnotherFile) {
   const std::string path = TempPath("text.vvckpt");
   Spit(path, "hello\n");
   EXPECT_EQ(LoadError(path), path +
-                                 ": header = \"hello\", not a VulcanVoxel checkpoint (must be a "
+                                 ": header = \"hello\", not a stowsim checkpoint (must be a "
                                  "torch archive followed by an \"xxh3-64=\" trailer)");
 }
 

@@ -58,4 +58,65 @@ std::vector<T> MirrorGrid(const std::vector<T>& g) {
   return out;
 }
 
+/// The first occupied layer ix along +x of column (iy, iz), or kVoxels if none.
+inline int FirstOccupied(const VoxelSample& s, int iy, int iz) {
+  for (int ix = 0; ix < kVoxels; ++ix) {
+    if (s.occupy[VoxelIndex(ix, iy, iz)]) return ix;
+  }
+  return kVoxels;
+}
+
+/// What the RGB and point-cloud baselines see of a synthetic scene, drawn from
+/// its voxels so that mirroring the voxels in y mirrors the views exactly:
+///  - rgb: the front view of the field of view as model/sample_source.h lays
+///    it out (column c at y = 0.15 - 0.30 (c + 0.5) / S, row r at z = 0.30 -
+///    0.30 (r + 0.5) / S), coloured by the depth of the first occupied voxel
+///    and whether it is an object;
+///  - points: the front-face centre of the first occupied voxel of every
+///    column, cycled to kPointCount in column order;
+///  - production: the scene's plate placement.
+inline void AddViews(SyntheticScene* scene) {
+  VoxelSample& s = scene->sample;
+  const int size = kRgbCropSize;
+  s.rgb.assign(static_cast<size_t>(size * size * 3), 0);
+  for (int r = 0; r < size; ++r) {
+    for (int c = 0; c < size; ++c) {
+      const double y = 0.15 - 0.30 * (c + 0.5) / size, z = 0.30 - 0.30 * (r + 0.5) / size;
+      const int iy = static_cast<int>((y + 0.15) / kVoxelSize),
+                iz = static_cast<int>(z / kVoxelSize);
+      const int ix = FirstOccupied(s, iy, iz);
+      uint8_t* px = &s.rgb[(r * size + c) * 3];
+      if (ix == kVoxels) continue;
+      const bool object = s.object[VoxelIndex(ix, iy, iz)];
+      px[0] = object ? 220 : 120;
+      px[1] = static_cast<uint8_t>(40 + 6 * ix);
+      px[2] = object ? 60 : 120;
+    }
+  }
+  std::vector<float> front;
+  for (int iy = 0; iy < kVoxels; ++iy) {
+    for (int iz = 0; iz < kVoxels; ++iz) {
+      const int ix = FirstOccupied(s, iy, iz);
+      if (ix == kVoxels) continue;
+      const Eigen::Vector3d c = VoxelCenter(ix, iy, iz);
+      front.insert(front.end(), {static_cast<float>(ix * kVoxelSize), static_cast<float>(c.y()),
+                                 static_cast<float>(c.z())});
+    }
+  }
+  s.points.clear();
+  for (size_t i = 0; s.points.size() < static_cast<size_t>(kPointCount * 3);
+       i = (i + 3) % front.size()) {
+    s.points.insert(s.points.end(), front.begin() + i, front.begin() + i + 3);
+  }
+  s.production = scene->placement;
+  s.has_production = true;
+}
+
+/// MakeScene with AddViews.
+inline SyntheticScene MakeSceneWithViews(uint64_t seed) {
+  SyntheticScene s = MakeScene(seed);
+  AddViews(&s);
+  return s;
+}
+
 }  // namespace stowsim::model::testing

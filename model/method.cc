@@ -1,0 +1,338 @@
+#include "model/method.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <tuple>
+
+#include "core/errors.h"
+#include "core/voxel_grid.h"
+#include "model/flow_matching.h"
+#include "model/flow_nets.h"
+#include "model/internal/init.h"
+#include "model/loss.h"
+#include "model/pose_codec.h"
+
+namespace stowsim::model {
+namespace {
+
+// Seeds of the weights by method (any fixed distinct streams).
+constexpr uint64_t kWeightStream = 0x666d;
+/// KDE bandwidth of the pose methods' density score, in pose_codec units
+/// (0.2 = 3 cm of translation, about 11° of rotation, 3 cm of extension).
+constexpr double kDensityBandwidth = 0.2;
+
+const std::vector<MethodInfo> kMethods = {
+    {MethodId::kVulcanVoxel, "vulcanvoxel", "VulcanVoxel",
+     "6 × 32³ voxels → O_blade (masked autoencoder) → pose", true, false, false, false, true, 0, 0},
+    {MethodId::kRgbFm, "rgb-fm", "RGB FM", "RGB (128² crop) → pose (flow matching)", false, true,
+     false, true, false, 100, 100},
+    {MethodId::kPcFm, "pc-fm", "PC FM", "point cloud (2,048 points) → pose (flow matching)", false,
+     false, true, true, false, 100, 100},
+    {MethodId::kVoxelFmPose, "voxel-fm-pose", "Voxel FM Pose",
+     "6 × 32³ voxels → pose (flow matching)", true, false, false, true, false, 100, 100},
+    {MethodId::kVoxelFmVoxel, "voxel-fm-voxel", "Voxel FM Voxel",
+     "6 × 32³ voxels → O_blade (flow matching) → pose", true, false, false, false, false, 16, 20},
+};
+
+std::vector<float> ToVector(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kCPU, torch::kFloat32).contiguous();
+  const float* d = c.data_ptr<float>();
+  return std::vector<float>(d, d + c.numel());
+}
+
+int SamplesOf(const MethodInfo& info, const InferenceOptions& o) {
+  return o.samples > 0 ? o.samples : info.samples;
+}
+int StepsOf(const MethodInfo& info, const InferenceOptions& o) {
+  return o.steps > 0 ? o.steps : info.steps;
+}
+
+ExtractionOptions ExtractionOf(const InferenceOptions& o) {
+  ExtractionOptions e;
+  e.k = o.k;
+  e.candidates = o.candidates;
+  return e;
+}
+
+/// The architecture descriptor of each method, stored in its checkpoints.
+std::string DescriptorOf(MethodId id) {
+  const std::string pose_velocity =
+      " | pose10(t3,r6,b1) velocity mlp-unet(film,silu,skip-add)256-128-64-128-256 t-emb64 "
+      "cond256 rectified-flow";
+  switch (id) {
+    case MethodId::kVulcanVoxel:
+      return VulcanVoxelImpl::Descriptor();
+    case MethodId::kRgbFm:
+      return "RGB-FM/v1 rgb128 enc2d(k3s2,relu)32-64-128-128-128 fc2048-256" + pose_velocity;
+    case MethodId::kPcFm:
+      return "PC-FM/v1 points2048 pointnet(mlp)64-128-256 max fc256" + pose_velocity;
+    case MethodId::kVoxelFmPose:
+      return "Voxel-FM-Pose/v1 in6 enc3d(k3s2,relu)32-64-128-128 fc1024-256" + pose_velocity;
+    case MethodId::kVoxelFmVoxel:
+      return "Voxel-FM-Voxel/v1 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
+             "velocity unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input head(k1)23-16-1 "
+             "rectified-flow target 2*O_blade-1";
+  }
+  throw std::logic_error("DescriptorOf: unknown MethodId");
+}
+
+// ---------------------------------------------------------------- VulcanVoxel
+
+class VulcanVoxelMethod : public MethodModel {
+ public:
+  explicit VulcanVoxelMethod(uint64_t seed) : net_(seed) {}
+  const MethodInfo& info() const override { return Info(MethodId::kVulcanVoxel); }
+  std::string Descriptor() const override { return DescriptorOf(MethodId::kVulcanVoxel); }
+  torch::nn::Module& weights() override { return *net_; }
+
+  torch::Tensor Loss(const Batch& b, Rng*, ConvPath path) override {
+    return MaskedLoss(net_->forward(b.input, path), b.target, b.mask);
+  }
+
+  ValidationTerms Validate(const Batch& b, Rng*, ConvPath path) override {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor logits = net_->forward(b.input, path);
+    ValidationTerms v;
+    v.loss_sum = MaskedLoss(logits, b.target, b.mask).item<double>() * b.input.size(0);
+    const torch::Tensor pred = (logits.select(1, 2) > 0).to(torch::kFloat32);
+    const torch::Tensor truth = b.target.select(1, 2);
+    v.tp = (pred * truth).sum().item<double>();
+    v.fp = (pred * (1 - truth)).sum().item<double>();
+    v.fn = ((1 - pred) * truth).sum().item<double>();
+    v.blade_metrics = true;
+    return v;
+  }
+
+  std::vector<float> BladeProbability(const Batch& scene, const InferenceOptions& o) override {
+    torch::NoGradGuard no_grad;
+    return ToVector(torch::sigmoid(net_->forward(scene.input, o.path).select(1, 2)));
+  }
+
+  ExtractedPoses Predict(const Batch& scene, const BladeSpec& spec,
+                         const InferenceOptions& o) override {
+    return ExtractPoses(BladeProbability(scene, o), spec, ExtractionOf(o));
+  }
+
+  VulcanVoxel net_;
+};
+
+// ------------------------------------------------------- flow-matching poses
+
+class PoseFlowNetImpl : public torch::nn::Module {
+ public:
+  explicit PoseFlowNetImpl(MethodId id) : id_(id) {
+    if (id == MethodId::kRgbFm) rgb_ = register_module("encoder", RgbEncoder());
+    if (id == MethodId::kPcFm) points_ = register_module("encoder", PointEncoder());
+    if (id == MethodId::kVoxelFmPose) voxels_ = register_module("encoder", VoxelEncoder());
+    velocity_ = register_module("velocity", PoseVelocityNet());
+  }
+  torch::Tensor Encode(const Batch& b) {
+    if (id_ == MethodId::kRgbFm) return rgb_(b.rgb);
+    if (id_ == MethodId::kPcFm) return points_(b.points);
+    return voxels_(b.input);
+  }
+  MethodId id_;
+  RgbEncoder rgb_{nullptr};
+  PointEncoder points_{nullptr};
+  VoxelEncoder voxels_{nullptr};
+  PoseVelocityNet velocity_{nullptr};
+};
+TORCH_MODULE(PoseFlowNet);
+
+class PoseFlowMethod : public MethodModel {
+ public:
+  PoseFlowMethod(MethodId id, uint64_t seed) : id_(id), net_(id) {
+    internal::InitParameters(*net_, Rng::DeriveSeed(seed, kWeightStream + static_cast<int>(id)));
+  }
+  const MethodInfo& info() const override { return Info(id_); }
+  std::string Descriptor() const override { return DescriptorOf(id_); }
+  torch::nn::Module& weights() override { return *net_; }
+
+  torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath) override {
+    const FlowPair pair = DrawFlowPair(b.pose, rng);
+    return torch::mse_loss(net_->velocity_(pair.xt, pair.t, net_->Encode(b)), pair.velocity);
+  }
+
+  ValidationTerms Validate(const Batch& b, Rng* rng, ConvPath path) override {
+    torch::NoGradGuard no_grad;
+    ValidationTerms v;
+    v.loss_sum = Loss(b, rng, path).item<double>() * b.pose.size(0);
+    return v;
+  }
+
+  std::vector<float> BladeProbability(const Batch&, const InferenceOptions&) override { return {}; }
+
+  ExtractedPoses Predict(const Batch& scene, const BladeSpec&, const InferenceOptions& o) override {
+    torch::NoGradGuard no_grad;
+    const int n = SamplesOf(info(), o);
+    const torch::Tensor condition = net_->Encode(scene).expand({n, kConditionDims});
+    Rng rng(o.seed);
+    const torch::Tensor x0 = GaussianNoise({n, kPoseDims}, &rng).to(condition.device());
+    const torch::Tensor x1 =
+        IntegrateEuler([&](const torch::Tensor& x,
+                           const torch::Tensor& t) { return net_->velocity_(x, t, condition); },
+                       x0, StepsOf(info(), o));
+    const std::vector<double> density = KernelDensityScores(x1, kDensityBandwidth);
+    const torch::Tensor poses = x1.to(torch::kCPU).contiguous();
+    std::vector<int> order(n);
+    for (int i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return density[a] > density[b]; });
+    ExtractedPoses out;
+    for (int i : order) {
+      ScoredPlacement p;
+      p.placement = DecodePose(poses.data_ptr<float>() + i * kPoseDims);
+      p.score = density[i];
+      if (static_cast<int>(out.top_k.size()) < o.k) out.top_k.push_back(p);
+      if (static_cast<int>(out.candidates.size()) < o.candidates) out.candidates.push_back(p);
+    }
+    return out;
+  }
+
+  MethodId id_;
+  PoseFlowNet net_;
+};
+
+// ------------------------------------------------------ flow-matching voxels
+
+class VoxelFlowNetImpl : public torch::nn::Module {
+ public:
+  VoxelFlowNetImpl() {
+    encoder_ = register_module("encoder", VoxelEncoder());
+    velocity_ = register_module("velocity", VoxelVelocityNet());
+  }
+  VoxelEncoder encoder_{nullptr};
+  VoxelVelocityNet velocity_{nullptr};
+};
+TORCH_MODULE(VoxelFlowNet);
+
+class VoxelFlowMethod : public MethodModel {
+ public:
+  explicit VoxelFlowMethod(uint64_t seed) {
+    internal::InitParameters(
+        *net_, Rng::DeriveSeed(seed, kWeightStream + static_cast<int>(MethodId::kVoxelFmVoxel)));
+  }
+  const MethodInfo& info() const override { return Info(MethodId::kVoxelFmVoxel); }
+  std::string Descriptor() const override { return DescriptorOf(MethodId::kVoxelFmVoxel); }
+  torch::nn::Module& weights() override { return *net_; }
+
+  torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath) override {
+    const torch::Tensor x1 = 2 * b.target.select(1, 2).unsqueeze(1) - 1;
+    const FlowPair pair = DrawFlowPair(x1, rng);
+    const torch::Tensor v = net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input));
+    return torch::mse_loss(v, pair.velocity);
+  }
+
+  ValidationTerms Validate(const Batch& b, Rng* rng, ConvPath path) override {
+    torch::NoGradGuard no_grad;
+    ValidationTerms v;
+    v.loss_sum = Loss(b, rng, path).item<double>() * b.input.size(0);
+    return v;
+  }
+
+  /// The final flow samples [S, 1, 32, 32, 32] for the scene.
+  torch::Tensor Sample(const Batch& scene, const InferenceOptions& o) {
+    torch::NoGradGuard no_grad;
+    const int n = SamplesOf(info(), o);
+    const torch::Tensor obs = scene.input.expand({n, kTensorChannels, kVoxels, kVoxels, kVoxels});
+    const torch::Tensor features = net_->encoder_(scene.input).expand({n, kConditionDims});
+    Rng rng(o.seed);
+    const torch::Tensor x0 =
+        GaussianNoise({n, 1, kVoxels, kVoxels, kVoxels}, &rng).to(scene.input.device());
+    return IntegrateEuler(
+        [&](const torch::Tensor& x, const torch::Tensor& t) {
+          return net_->velocity_(x, t, obs, features);
+        },
+        x0, StepsOf(info(), o));
+  }
+
+  std::vector<float> BladeProbability(const Batch& scene, const InferenceOptions& o) override {
+    return ToVector((Sample(scene, o) > 0).to(torch::kFloat32).mean(0));
+  }
+
+  /// Every sample's own extraction (its x mapped to [0, 1]), pooled and
+  /// rescored by the fraction of samples occupying the plate's voxels.
+  ExtractedPoses Predict(const Batch& scene, const BladeSpec& spec,
+                         const InferenceOptions& o) override {
+    const torch::Tensor x = Sample(scene, o).to(torch::kCPU);
+    const int n = static_cast<int>(x.size(0));
+    const std::vector<float> agreement = ToVector((x > 0).to(torch::kFloat32).mean(0));
+    ExtractionOptions per_sample = ExtractionOf(o);
+    per_sample.candidates = std::max(o.k, (o.candidates + n - 1) / n);
+    std::vector<ScoredPlacement> pool;
+    std::set<std::tuple<long, long, long, long>> seen;
+    for (int s = 0; s < n; ++s) {
+      const std::vector<float> p = ToVector(((x[s][0] + 1) / 2).clamp(0, 1));
+      const ExtractedPoses e = ExtractPoses(p, spec, per_sample);
+      for (const auto* list : {&e.top_k, &e.candidates}) {
+        for (ScoredPlacement c : *list) {
+          const Eigen::Vector3d tip = c.placement.TipInB();
+          const auto key = std::make_tuple(std::lround(tip.y() * 1e5), std::lround(tip.z() * 1e5),
+                                           std::lround(tip.x() * 1e5), std::lround(c.roll * 1e5));
+          if (!seen.insert(key).second) continue;
+          double score = 0;
+          for (int v : StraightPlateFootprint(spec, c.placement)) score += agreement[v];
+          c.score = score;
+          c.component = -1;
+          pool.push_back(c);
+        }
+      }
+    }
+    std::stable_sort(
+        pool.begin(), pool.end(),
+        [](const ScoredPlacement& a, const ScoredPlacement& b) { return a.score > b.score; });
+    ExtractedPoses out;
+    for (const ScoredPlacement& p : pool) {
+      if (static_cast<int>(out.top_k.size()) < o.k) out.top_k.push_back(p);
+      if (static_cast<int>(out.candidates.size()) < o.candidates) out.candidates.push_back(p);
+    }
+    return out;
+  }
+
+  VoxelFlowNet net_;
+};
+
+}  // namespace
+
+const std::vector<MethodInfo>& Methods() { return kMethods; }
+
+const MethodInfo& Info(MethodId id) {
+  for (const MethodInfo& m : kMethods) {
+    if (m.id == id) return m;
+  }
+  throw std::logic_error("Info: unknown MethodId");
+}
+
+std::string MethodChoices() {
+  std::string out;
+  for (const MethodInfo& m : kMethods) out += (out.empty() ? "" : "|") + std::string(m.cli);
+  return out;
+}
+
+const MethodInfo& MethodByCli(const std::string& cli) {
+  for (const MethodInfo& m : kMethods) {
+    if (cli == m.cli) return m;
+  }
+  ThrowInputError("command line", "--method", cli, "must be one of " + MethodChoices());
+}
+
+std::unique_ptr<MethodModel> MakeMethodModel(MethodId id, uint64_t seed) {
+  switch (id) {
+    case MethodId::kVulcanVoxel:
+      return std::make_unique<VulcanVoxelMethod>(seed);
+    case MethodId::kVoxelFmVoxel:
+      return std::make_unique<VoxelFlowMethod>(seed);
+    default:
+      return std::make_unique<PoseFlowMethod>(id, seed);
+  }
+}
+
+const MethodInfo* MethodOfDescriptor(const std::string& descriptor) {
+  for (const MethodInfo& m : kMethods) {
+    if (DescriptorOf(m.id) == descriptor) return &m;
+  }
+  return nullptr;
+}
+
+}  // namespace stowsim::model

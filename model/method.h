@@ -1,0 +1,102 @@
+#pragma once
+/// @file The five learned methods behind one interface (paper §4 "Methods",
+/// docs/baselines.md): VulcanVoxel and the four flow-matching baselines. The
+/// trainer (model/trainer.h), checkpoints (model/checkpoint.h) and the
+/// predictor (model/predictor.h) work through it, so every method shares them.
+///
+///   vulcanvoxel    6 x 32^3 voxels -> O_blade (masked autoencoder) -> pose
+///   rgb-fm         RGB crop -> pose by flow matching
+///   pc-fm          point cloud -> pose by flow matching
+///   voxel-fm-pose  6 x 32^3 voxels (blade masked) -> pose by flow matching
+///   voxel-fm-voxel 6 x 32^3 voxels (blade masked) -> O_blade by flow matching
+///                  -> pose (VulcanVoxel's extraction, model/pose_extraction.h)
+///
+/// Pose targets are the production label (the executed critical pose),
+/// encoded by model/pose_codec.h; the voxel methods learn O_blade, the
+/// perception voxelisation of that same pose.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "core/blade.h"
+#include "core/rng.h"
+#include "model/batch.h"
+#include "model/pose_extraction.h"
+#include "model/vulcan_voxel.h"
+
+namespace stowsim::model {
+
+enum class MethodId { kVulcanVoxel, kRgbFm, kPcFm, kVoxelFmPose, kVoxelFmVoxel };
+
+struct MethodInfo {
+  MethodId id;
+  const char* cli;           ///< --method value, e.g. "rgb-fm"
+  const char* name;          ///< the report's row name, e.g. "RGB FM"
+  const char* inputs;        ///< "input → output" for the methods table
+  bool voxels, rgb, points;  ///< which modalities of a VoxelSample it reads
+  bool pose_target;          ///< learns the encoded production pose
+  bool all_mask_patterns;    ///< trains on the 7 mask patterns (else blade-only)
+  int samples, steps;        ///< default samples per scene and Euler steps (0: no sampling)
+};
+
+/// All five, in the order of the tables.
+const std::vector<MethodInfo>& Methods();
+const MethodInfo& Info(MethodId id);
+/// The method of a --method value; throws InputError("command line",
+/// "--method", value, "must be one of …").
+const MethodInfo& MethodByCli(const std::string& cli);
+/// "vulcanvoxel|rgb-fm|…".
+std::string MethodChoices();
+
+/// How a method turns one scene into placements.
+struct InferenceOptions {
+  int k = 5;
+  int candidates = 100;
+  int samples = 0;    ///< flow samples per scene; 0 = the method's default
+  int steps = 0;      ///< Euler steps; 0 = the method's default
+  uint64_t seed = 0;  ///< noise seed of this scene (the predictor derives it per episode)
+  ConvPath path = ConvPath::kOneDnn;
+};
+
+/// Per-batch validation terms.
+struct ValidationTerms {
+  double loss_sum = 0;            ///< the batch loss times the batch size
+  double tp = 0, fp = 0, fn = 0;  ///< blade voxels at threshold 0.5 (occupancy methods only)
+  bool blade_metrics = false;
+};
+
+class MethodModel {
+ public:
+  virtual ~MethodModel() = default;
+  virtual const MethodInfo& info() const = 0;
+  /// The architecture descriptor stored in checkpoints.
+  virtual std::string Descriptor() const = 0;
+  /// The module whose parameters are trained and stored.
+  virtual torch::nn::Module& weights() = 0;
+  /// The training loss of a batch (already on the model's device); flow
+  /// methods draw noise and times from `rng`.
+  virtual torch::Tensor Loss(const Batch& batch, Rng* rng, ConvPath path) = 0;
+  /// Loss (and blade counts where the method predicts occupancy) without gradients.
+  virtual ValidationTerms Validate(const Batch& batch, Rng* rng, ConvPath path) = 0;
+  /// Top-K and candidates for the single scene of `scene` (a batch of 1 on
+  /// the model's device, no flip, blade masked).
+  virtual ExtractedPoses Predict(const Batch& scene, const BladeSpec& spec,
+                                 const InferenceOptions& options) = 0;
+  /// Ô_blade of that scene as kVoxelCount probabilities (VoxelIndex order) for
+  /// the occupancy methods (for voxel-fm-voxel: the fraction of flow samples
+  /// occupying each voxel); an empty vector for the pose methods.
+  virtual std::vector<float> BladeProbability(const Batch& scene,
+                                              const InferenceOptions& options) = 0;
+};
+
+/// A fresh model with weights from `seed`.
+std::unique_ptr<MethodModel> MakeMethodModel(MethodId id, uint64_t seed);
+
+/// The method whose descriptor is `descriptor`, or nullptr.
+const MethodInfo* MethodOfDescriptor(const std::string& descriptor);
+
+}  // namespace stowsim::model
