@@ -2,6 +2,7 @@
 // HDF5 shards (generator/dataset.h), predictions written in the format of
 // docs/predictions.md.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -224,6 +225,8 @@ Command AddPredictCommand(CLI::App& root) {
         file.k = opt->k;
         file.candidates = opt->candidates;
         file.dataset = opt->data;
+        file.inputs = "6 × 32³ voxels → O_blade (masked autoencoder) → pose";
+        double inference_s = 0;  // PredictBlade + ExtractPoses, no shard reads or writing
         model::ExtractionOptions extraction;
         extraction.k = opt->k;
         extraction.candidates = opt->candidates;
@@ -231,8 +234,11 @@ Command AddPredictCommand(CLI::App& root) {
         ProgressBar bar("predict", "episodes", total, !opt->quiet);
         for (const std::string& shard : shards) {
           for (const generator::EpisodeVoxels& v : generator::ReadShardVoxels(shard)) {
+            const auto start = std::chrono::steady_clock::now();
             const model::ExtractedPoses poses =
                 model::ExtractPoses(predictor.PredictBlade(v.occupy, v.object), spec, extraction);
+            inference_s +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             generator::EpisodePrediction e;
             e.episode = v.index;
             e.content_hash = v.content_hash;
@@ -247,6 +253,8 @@ Command AddPredictCommand(CLI::App& root) {
           }
         }
         bar.Finish();
+        if (!file.episodes.empty())
+          file.inference_ms = 1000 * inference_s / static_cast<double>(file.episodes.size());
         std::sort(file.episodes.begin(), file.episodes.end(),
                   [](const auto& a, const auto& b) { return a.episode < b.episode; });
         generator::WritePredictions(opt->out, file);

@@ -97,10 +97,13 @@ Evaluation Evaluate(const EvaluateOptions& options,
     m.kind = RowKind::kFile;
     m.k = f.k;
     m.candidates = f.candidates;
+    std::vector<const generator::PredictionFile*> files;
     for (int i : f.file_of_dataset) {
       if (i < 0) continue;
       m.source += (m.source.empty() ? "" : ", ") + sources[i];
+      files.push_back(&predictions[i]);
     }
+    internal::DescribeFileRow(files, &m);
     out.methods.push_back(m);
   }
   const int num_methods = static_cast<int>(out.methods.size());

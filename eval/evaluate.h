@@ -13,6 +13,9 @@
 ///               the K lowest-cost lines (ties by set order); candidates = up
 ///               to 100 lines taken round-robin over the DBSCAN modes (each
 ///               mode in ascending cost; noise lines last).
+/// A file row's `inputs` and `inference_ms` are its files' (for several
+/// datasets: their distinct `inputs` joined with "; " and the episode-weighted
+/// mean of the known times); the built-in rows state their inputs, and no time.
 /// Splits: main (episodes of every dataset whose family is not test_shift),
 /// high_clutter (main episodes with GCU > 0.5), shifted (family test_shift),
 /// challenging (episodes whose stored production replay outcome, Episode::replay,

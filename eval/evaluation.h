@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,11 @@ struct EvaluatedMethod {
   std::string source;  ///< where the rows came from (files, or "built in: ...")
   std::array<std::vector<validator::SceneMetrics>, kNumCostAgainst> scenes;
   RowKind kind = RowKind::kFile;  ///< built-in row or prediction files
+  /// What the row takes and gives, e.g. "RGB → pose" ("" = unknown).
+  std::string inputs;
+  /// Mean wall time of inference per scene as its files state it (ms; NaN =
+  /// unknown, and for the built-in rows).
+  double inference_ms = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A subset of the scenes with its own tables.

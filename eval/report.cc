@@ -28,6 +28,7 @@ using internal::kColumnNames;
 using internal::kHeadlineK;
 using internal::MainTable;
 using internal::MarkdownTable;
+using internal::MethodsTable;
 using internal::MultimodalTable;
 using internal::Table;
 using validator::kMaxCoverageK;
@@ -160,25 +161,28 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
     for (const std::string& n : notes) html << "<li>" << Escape(n) << "</li>\n";
     html << "</ul>\n";
   }
-  html << "<nav><p>";
+  html << "<nav><p><a href=\"#methods\">methods</a> · ";
   for (const Split& s : e.splits)
     html << "<a href=\"#split-" << Escape(s.name) << "\">" << Escape(s.name) << "</a> · ";
-  html << "<a href=\"#gallery\">gallery</a> · <a href=\"#methods\">methods</a></p></nav>\n";
+  html << "<a href=\"#gallery\">gallery</a> · <a href=\"#sources\">sources</a></p></nav>\n";
+  html << "<section id=\"methods\">\n<h2>Methods</h2>\n<p>Inference: the method's own "
+          "measured mean wall time per scene (network + pose extraction, no file I/O), as its "
+          "prediction files state it; — where unknown.</p>\n"
+       << HtmlTable(MethodsTable(e)) << "</section>\n";
   for (size_t s = 0; s < e.splits.size(); ++s) html << SplitSection(e, static_cast<int>(s));
   html << gallery;
-  html << "<section id=\"methods\">\n<h2>Methods</h2>\n";
-  Table methods;
-  methods.columns = {"Method", "K", "candidates", "source"};
-  for (const EvaluatedMethod& m : e.methods) {
-    methods.rows.push_back({m.name, std::to_string(m.k), std::to_string(m.candidates), m.source});
-  }
-  html << HtmlTable(methods) << "</section>\n</body>\n</html>\n";
+  html << "<section id=\"sources\">\n<h2>Sources</h2>\n";
+  Table sources;
+  sources.columns = {"Method", "source"};
+  for (const EvaluatedMethod& m : e.methods) sources.rows.push_back({m.name, m.source});
+  html << HtmlTable(sources) << "</section>\n</body>\n</html>\n";
 
   // Markdown, JSON, CSV.
   std::ostringstream md, main_csv, mm_csv, cov_csv;
   md << "# stowsim evaluation\n\n"
      << e.scenes.size() << " scenes. Definitions: docs/metrics.md.\n\n";
   for (const std::string& n : notes) md << "- " << n << "\n";
+  md << (notes.empty() ? "" : "\n") << "## Methods\n\n" << MarkdownTable(MethodsTable(e));
   main_csv << "split,against,method,strategy,scenes,missing,scored,c_avg,violations,viol,cov_5,"
               "replay_scenes,replay_top1,replay_best_of_5\n";
   mm_csv << "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,valid_fraction\n";
@@ -190,7 +194,13 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
   j["methods"] = nlohmann::json::array();
   for (const EvaluatedMethod& m : e.methods) {
     j["methods"].push_back(
-        {{"name", m.name}, {"k", m.k}, {"candidates", m.candidates}, {"source", m.source}});
+        {{"name", m.name},
+         {"inputs", m.inputs},
+         {"k", m.k},
+         {"candidates", m.candidates},
+         {"inference_ms",
+          std::isfinite(m.inference_ms) ? nlohmann::json(m.inference_ms) : nlohmann::json(nullptr)},
+         {"source", m.source}});
   }
   j["splits"] = nlohmann::json::array();
   for (size_t s = 0; s < e.splits.size(); ++s) {

@@ -46,6 +46,16 @@ void CheckList(const std::string& file, uint64_t episode, const std::string& lis
   }
 }
 
+/// Refuses an inference time that is not a finite number >= 0 (ms). In memory
+/// NaN means unknown; in a file an unknown time is an absent attribute.
+void CheckInferenceMs(const std::string& file, double ms) {
+  if (!std::isfinite(ms)) {
+    ThrowInputError(file, "inference_ms", Number(ms),
+                    "must be finite (ms); leave the attribute out when unknown");
+  }
+  if (ms < 0) ThrowInputError(file, "inference_ms", Number(ms), "must be >= 0 (ms)");
+}
+
 /// Validates the rules of ReadPredictions on an in-memory file (quaternion
 /// norms are checked on the stored numbers while reading; in memory a pose is
 /// an Isometry3d).
@@ -53,6 +63,7 @@ void Validate(const std::string& file, const PredictionFile& f) {
   if (f.k < 1) ThrowInputError(file, "k", std::to_string(f.k), "must be >= 1");
   if (f.candidates < 0)
     ThrowInputError(file, "candidates", std::to_string(f.candidates), "must be >= 0");
+  if (!std::isnan(f.inference_ms)) CheckInferenceMs(file, f.inference_ms);
   for (size_t i = 0; i < f.episodes.size(); ++i) {
     const EpisodePrediction& e = f.episodes[i];
     if (i > 0 && e.episode == f.episodes[i - 1].episode) {
@@ -169,6 +180,24 @@ void ReadList(const std::string& file, const Node& root, const std::string& pref
   }
 }
 
+/// The optional root attributes `inputs` and `inference_ms`: absent reads as
+/// unknown ("" and NaN); present, they must be a string and a finite number >= 0.
+void ReadOptionalAttributes(const std::string& file, const Node& root, PredictionFile* f) {
+  try {
+    if (root.HasAttribute("inputs")) f->inputs = root.StringAttribute("inputs");
+  } catch (const Hdf5Error& e) {
+    ThrowInputError(file, "inputs", e.what(), "must be a string, or absent when unknown");
+  }
+  if (!root.HasAttribute("inference_ms")) return;
+  try {
+    f->inference_ms = root.Attribute<double>("inference_ms");
+  } catch (const Hdf5Error& e) {
+    ThrowInputError(file, "inference_ms", e.what(),
+                    "must be one number (ms), or absent when unknown");
+  }
+  CheckInferenceMs(file, f->inference_ms);
+}
+
 }  // namespace
 
 void WritePredictions(const std::string& path, const PredictionFile& predictions) {
@@ -194,6 +223,9 @@ void WritePredictions(const std::string& path, const PredictionFile& predictions
       root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kPredictionSchemaVersion));
       root.SetAttribute("method", predictions.method);
       root.SetAttribute("dataset", predictions.dataset);
+      if (!predictions.inputs.empty()) root.SetAttribute("inputs", predictions.inputs);
+      if (!std::isnan(predictions.inference_ms))
+        root.SetAttribute("inference_ms", predictions.inference_ms);
       root.SetAttribute("k", static_cast<int32_t>(predictions.k));
       root.SetAttribute("candidates", static_cast<int32_t>(predictions.candidates));
       root.WriteArray("episode", {static_cast<hsize_t>(n)}, episodes.data());
@@ -228,6 +260,7 @@ PredictionFile ReadPredictions(const std::string& path) {
     PredictionFile f;
     f.method = root.StringAttribute("method");
     f.dataset = root.HasAttribute("dataset") ? root.StringAttribute("dataset") : "";
+    ReadOptionalAttributes(path, root, &f);
     f.k = static_cast<int>(root.Attribute<int32_t>("k"));
     f.candidates = static_cast<int>(root.Attribute<int32_t>("candidates"));
     if (f.k < 1) ThrowInputError(path, "k", std::to_string(f.k), "must be >= 1");

@@ -8,6 +8,7 @@
 /// episode they were made from, so a file made for another dataset is caught.
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,11 @@ struct PredictionFile {
   int k = 5;           ///< the K of top_k every episode was asked for
   int candidates = 100;
   std::string dataset;  ///< free text: the dataset the predictions were made for
+  /// Free text: what the method takes and gives, e.g. "RGB → pose" ("" = unknown).
+  std::string inputs;
+  /// The writer's measured mean wall time of inference per episode (network
+  /// and pose extraction, no file I/O), in ms; NaN = unknown.
+  double inference_ms = std::numeric_limits<double>::quiet_NaN();
   std::vector<EpisodePrediction> episodes;  ///< sorted by episode index, no duplicates
 };
 
@@ -45,11 +51,13 @@ struct PredictionFile {
 /// in the sense of ReadPredictions.
 void WritePredictions(const std::string& path, const PredictionFile& predictions);
 
-/// Reads and validates a prediction file. Throws InputError naming the file,
-/// the episode and the field for: not HDF5 or truncated, not a prediction file,
-/// an unknown schema version, a NaN or infinite number, a quaternion whose norm
-/// is not within 1e-3 of 1, a negative extension, more than k top placements or
-/// more candidates than declared, or a duplicate episode.
+/// Reads and validates a prediction file. The optional root attributes
+/// `inputs` and `inference_ms` read as "" and NaN (unknown) when absent.
+/// Throws InputError naming the file, the episode and the field for: not HDF5
+/// or truncated, not a prediction file, an unknown schema version, a NaN or
+/// infinite number, a quaternion whose norm is not within 1e-3 of 1, a negative
+/// extension, more than k top placements or more candidates than declared, a
+/// duplicate episode, or an `inference_ms` that is not a finite number >= 0.
 PredictionFile ReadPredictions(const std::string& path);
 
 }  // namespace stowsim::generator

@@ -87,9 +87,21 @@ std::string MarkdownTable(const Table& t) {
   o << "\n|";
   for (size_t i = 0; i < names.size(); ++i) o << (i == 0 ? ":---|" : "---:|");
   o << "\n";
+  // Free text (a file's method name or inputs) may hold a pipe or a line break.
+  const auto cell = [](const std::string& c) {
+    std::string out;
+    for (char ch : c) {
+      if (ch == '|') {
+        out += "\\|";
+      } else {
+        out += ch == '\n' ? ' ' : ch;
+      }
+    }
+    return out;
+  };
   for (const auto& row : t.rows) {
     o << "|";
-    for (const std::string& c : row) o << " " << c << " |";
+    for (const std::string& c : row) o << " " << cell(c) << " |";
     o << "\n";
   }
   return o.str();

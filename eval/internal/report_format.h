@@ -26,7 +26,8 @@ struct Table {
 
 /// An HTML <table>; the first cell of each row is its header.
 std::string HtmlTable(const Table& t);
-/// A GitHub Markdown table; group labels prefix the column names.
+/// A GitHub Markdown table; group labels prefix the column names. In cells a
+/// "|" is escaped and a line break becomes a space.
 std::string MarkdownTable(const Table& t);
 /// Fixed-width text (widths in UTF-8 code points), first column left-aligned.
 std::string TextTable(const Table& t);

@@ -44,6 +44,16 @@ std::string CovCell(const EvaluatedMethod& m, const MetricsSummary& s, int k) {
   return m.k < k ? "—" : Fixed(s.cov_k(k));
 }
 
+Table MethodsTable(const Evaluation& e) {
+  Table t;
+  t.columns = {"Method", "Input → output", "K", "Candidates", "Inference (ms / scene)"};
+  for (const EvaluatedMethod& m : e.methods) {
+    t.rows.push_back({m.name, m.inputs.empty() ? "—" : m.inputs, std::to_string(m.k),
+                      std::to_string(m.candidates), Fixed(m.inference_ms, 1)});
+  }
+  return t;
+}
+
 Table MainTable(const Evaluation& e, int split, CostAgainst against) {
   Table t;
   t.groups = StrategyGroups(e, split, 3);

@@ -30,6 +30,9 @@ bool AnyReplay(const Evaluation& e, int split);
 /// Cov_k of `s`, or "—" where the method gives fewer than k placements.
 std::string CovCell(const EvaluatedMethod& m, const validator::MetricsSummary& s, int k);
 
+/// One line per row: Method | Input → output | K | Candidates | Inference
+/// (ms / scene), "—" where the inputs or the time are unknown.
+Table MethodsTable(const Evaluation& e);
 Table MainTable(const Evaluation& e, int split, CostAgainst against);
 Table MultimodalTable(const Evaluation& e, int split, CostAgainst against);
 Table GapTable(const Evaluation& e, int split);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <limits>
 #include <map>
 
@@ -25,14 +26,35 @@ EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates) {
     m.k = 1;
     m.candidates = 1;
     m.source = "built in: the episode's executed critical pose";
+    m.inputs = "executed critical pose (from the dataset)";
   } else {
     m.k = k;
     m.candidates = oracle_candidates;
     m.source =
         "built in: the true affordance set of the episode's strategy (lowest cost first; "
         "candidates round-robin over modes)";
+    m.inputs = "true affordance set (simulator)";
   }
   return m;
+}
+
+void DescribeFileRow(const std::vector<const generator::PredictionFile*>& files,
+                     EvaluatedMethod* row) {
+  std::vector<std::string> texts;
+  double weighted_ms = 0, episodes = 0;
+  for (const generator::PredictionFile* f : files) {
+    if (!f->inputs.empty() && std::find(texts.begin(), texts.end(), f->inputs) == texts.end()) {
+      texts.push_back(f->inputs);
+    }
+    if (!std::isnan(f->inference_ms)) {
+      weighted_ms += f->inference_ms * static_cast<double>(f->episodes.size());
+      episodes += static_cast<double>(f->episodes.size());
+    }
+  }
+  row->inputs.clear();
+  for (const std::string& t : texts) row->inputs += (row->inputs.empty() ? "" : "; ") + t;
+  row->inference_ms =
+      episodes > 0 ? weighted_ms / episodes : std::numeric_limits<double>::quiet_NaN();
 }
 
 MethodPlacements ProductionPlacements(const Episode& ep) {

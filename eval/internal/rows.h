@@ -20,6 +20,13 @@ const char* RowName(RowKind kind);
 /// scenes yet. `k` and `oracle_candidates` are the Oracle's K and candidates.
 EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates);
 
+/// The `inputs` and `inference_ms` of a method's row from its prediction files
+/// (at most one per dataset): the distinct non-empty `inputs` texts in file
+/// order joined with "; ", and the mean of the known inference times weighted
+/// by each file's episode count (NaN when no file with episodes states one).
+void DescribeFileRow(const std::vector<const generator::PredictionFile*>& files,
+                     EvaluatedMethod* row);
+
 /// The placements one row offers for one episode, in the bin frame B.
 struct MethodPlacements {
   bool missing = false;  ///< the row has no prediction for the episode

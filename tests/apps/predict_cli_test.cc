@@ -1,5 +1,6 @@
 // `stowsim predict` as a user runs it, on a tiny generated dataset and a
-// 1-epoch model: a prediction file with one entry per episode of the dataset;
+// 1-epoch model: a prediction file with one entry per episode of the dataset,
+// its inputs text and a measured inference time;
 // a damaged checkpoint or a missing dataset gives one stderr line naming the
 // file, exit code 2, and leaves no prediction file behind.
 #include <algorithm>
@@ -77,6 +78,8 @@ TEST_F(PredictCliTest, WritesOnePredictionPerEpisode) {
   const generator::PredictionFile file = generator::ReadPredictions(out());
   EXPECT_EQ(file.method, "VulcanVoxel");
   EXPECT_EQ(file.k, 3);
+  EXPECT_EQ(file.inputs, "6 × 32³ voxels → O_blade (masked autoencoder) → pose");
+  EXPECT_GT(file.inference_ms, 0) << "a measured time per episode (NaN fails too)";
   std::set<uint64_t> dataset_episodes, predicted;
   for (const std::string& shard : generator::ListShards(data())) {
     for (const auto& e : generator::ReadShardSummary(shard)) dataset_episodes.insert(e.index);

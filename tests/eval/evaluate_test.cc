@@ -15,13 +15,18 @@
 //     independent validator::Replay of the same placement, and replay verdicts
 //     supplied by the caller fill the replay columns;
 //   - the report of a real evaluation holds its rows and gallery pictures;
+//   - each row carries its inputs text and inference time: the built-in rows
+//     their fixed texts and no time, a method with files for two datasets the
+//     distinct texts joined and the episode-weighted mean of the known times;
 //   - results (replay verdicts included) do not depend on the thread count.
 #include "eval/evaluate.h"
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -473,6 +478,42 @@ TEST_F(EvaluateTest, SeveralDatasetsAreMatchedByHashAndSplitByFamily) {
   EXPECT_EQ(e.scenes[4].family, "test_shift");
   EXPECT_TRUE(e.methods.at(2).scenes[0][4].missing);
   EXPECT_FALSE(e.methods.at(2).scenes[0][0].missing);
+}
+
+TEST_F(EvaluateTest, RowsCarryInputsAndEpisodeWeightedInferenceTime) {
+  const std::string shift = CachedDataset("test_shift", 2, 6);
+  const std::vector<Episode> shifted = ReadShard(ListShards(shift).at(0));
+  EvaluateOptions o = Options();
+  o.data_dirs = {*dir_, shift};
+  o.gallery = 0;
+  // "Two texts": 4 episodes at 10 ms and 2 at 40 ms, inputs that differ.
+  // "One text": the same inputs twice, the time known for one file only.
+  PredictionFile a = ProductionFile(),
+                 b = stowsim::testing::ProductionPredictions(shifted, "Replayed production", 100);
+  a.method = b.method = "Two texts";
+  a.inputs = "RGB → pose";
+  a.inference_ms = 10;
+  b.inputs = "point cloud → pose";
+  b.inference_ms = 40;
+  PredictionFile c = a, d = b;
+  c.method = d.method = "One text";
+  c.inputs = d.inputs = "6 × 32³ voxels → pose";
+  c.inference_ms = std::numeric_limits<double>::quiet_NaN();
+  d.inference_ms = 7;
+  const Evaluation e = Evaluate(o, {a, b, c, d}, {"a.h5", "b.h5", "c.h5", "d.h5"});
+  ASSERT_EQ(e.methods.size(), 4u);
+  EXPECT_EQ(e.methods[0].inputs, "executed critical pose (from the dataset)");
+  EXPECT_TRUE(std::isnan(e.methods[0].inference_ms));
+  EXPECT_EQ(e.methods[1].inputs, "true affordance set (simulator)");
+  EXPECT_TRUE(std::isnan(e.methods[1].inference_ms));
+  ASSERT_EQ(a.episodes.size(), 4u);
+  ASSERT_EQ(b.episodes.size(), 2u);
+  EXPECT_EQ(e.methods[2].name, "Two texts");
+  EXPECT_EQ(e.methods[2].inputs, "RGB → pose; point cloud → pose");
+  EXPECT_DOUBLE_EQ(e.methods[2].inference_ms, (4 * 10.0 + 2 * 40.0) / 6);
+  EXPECT_EQ(e.methods[3].name, "One text");
+  EXPECT_EQ(e.methods[3].inputs, "6 × 32³ voxels → pose");
+  EXPECT_DOUBLE_EQ(e.methods[3].inference_ms, 7.0);
 }
 
 TEST_F(EvaluateTest, AFileMatchingSeveralDatasetsOrNoneIsRefused) {

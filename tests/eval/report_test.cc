@@ -3,8 +3,9 @@
 // hand-checkable numbers of a tiny synthetic evaluation, metrics.json and the
 // CSV files hold exactly TabulateSplit's numbers for every split, mesh set,
 // method and strategy (a method with K < 5, missing scenes and replay verdicts
-// included), and headless Chromium renders it (skipped, with a message, where
-// Chromium is not installed).
+// included), the Methods table comes first with each row's inputs and
+// inference time ("—" / null where unknown), and headless Chromium renders it (skipped, with a
+// message, where Chromium is not installed).
 #include "eval/report.h"
 
 #include <cmath>
@@ -37,6 +38,16 @@ std::string Read(const std::string& path) {
   return s.str();
 }
 
+/// A file row with no scenes yet (inputs and inference time unknown).
+EvaluatedMethod Row(const std::string& name, int k, int candidates, const std::string& source) {
+  EvaluatedMethod m;
+  m.name = name;
+  m.k = k;
+  m.candidates = candidates;
+  m.source = source;
+  return m;
+}
+
 /// Two Direct scenes and one Wall scene; method "Good" (K 5) has a valid top-1
 /// everywhere (costs 0.2, 0.4, 0.6 -> C_avg 0.40), "Bad" (K 5) violates on
 /// scene 0 and is valid only at rank 2 of scene 1 (Cov_1 0, Cov_2 1/3).
@@ -59,8 +70,8 @@ Evaluation TinyEvaluation() {
     in.candidate_valid = {true, false};
     return ComputeSceneMetrics(in);
   };
-  EvaluatedMethod good{"Good", 5, 100, "good.h5", {}};
-  EvaluatedMethod bad{"Bad", 5, 100, "bad.h5", {}};
+  EvaluatedMethod good = Row("Good", 5, 100, "good.h5");
+  EvaluatedMethod bad = Row("Bad", 5, 100, "bad.h5");
   for (int g = 0; g < kNumCostAgainst; ++g) {
     good.scenes[g] = {scene(Strategy::kDirect, {{0.2, false}}),
                       scene(Strategy::kDirect, {{0.4, false}}),
@@ -123,7 +134,7 @@ TEST(ReportTest, WritesSelfContainedPageAndTables) {
 /// scene 2 invalid; and a split with only the Wall scene.
 Evaluation EvaluationWithShortMethod() {
   Evaluation e = TinyEvaluation();
-  EvaluatedMethod short_k{"Short", 3, 0, "short.h5", {}};
+  EvaluatedMethod short_k = Row("Short", 3, 0, "short.h5");
   for (int g = 0; g < kNumCostAgainst; ++g) {
     SceneInput missing;
     missing.missing = true;
@@ -333,6 +344,88 @@ TEST(ReportTest, CsvFilesHoldTabulateSplitOfEveryCell) {
     }
   }
   EXPECT_EQ(cov_row, cov_rows.size()) << "no extra cov_k rows";
+}
+
+/// The cells of a Markdown table line: "| a | b \| c |" holds "a" and "b | c".
+std::vector<std::string> MarkdownCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  for (size_t i = 1; i < line.size(); ++i) {
+    if (line[i] == '\\' && i + 1 < line.size() && line[i + 1] == '|') {
+      cell += '|';
+      ++i;
+    } else if (line[i] == '|') {
+      // Drop the padding spaces.
+      cells.push_back(cell.size() >= 2 ? cell.substr(1, cell.size() - 2) : cell);
+      cell.clear();
+    } else {
+      cell += line[i];
+    }
+  }
+  return cells;
+}
+
+TEST(ReportTest, MethodsTableComesFirstWithInputsAndTimes) {
+  Evaluation e = EvaluationWithShortMethod();
+  e.methods[0].inputs = "RGB → pose";
+  e.methods[0].inference_ms = 37.5;
+  e.methods[1].inputs = "point cloud | 2048 points → pose";  // unknown time
+  e.methods[2].inference_ms = 0;                             // unknown inputs, known time
+  const std::string dir = ::testing::TempDir() + "/report_methods_test";
+  fs::remove_all(dir);
+  const ReportFiles f = WriteReport(e, dir);
+
+  // tables.md: the Methods table precedes the first split, one line per row.
+  const std::string md = Read(f.tables_md);
+  const size_t methods_at = md.find("\n## Methods\n"), split_at = md.find("\n## Split: ");
+  ASSERT_NE(methods_at, std::string::npos) << md;
+  ASSERT_NE(split_at, std::string::npos) << md;
+  EXPECT_LT(methods_at, split_at);
+  std::vector<std::vector<std::string>> lines;
+  for (const std::string& l : SplitOn(md.substr(methods_at, split_at - methods_at), '\n')) {
+    if (!l.empty() && l[0] == '|') lines.push_back(MarkdownCells(l));
+  }
+  ASSERT_EQ(lines.size(), 2 + e.methods.size()) << "header, rule, one line per row";
+  EXPECT_EQ(lines[0], std::vector<std::string>({"Method", "Input → output", "K", "Candidates",
+                                                "Inference (ms / scene)"}));
+  for (size_t m = 0; m < e.methods.size(); ++m) {
+    const EvaluatedMethod& method = e.methods[m];
+    const std::vector<std::string>& row = lines[2 + m];
+    ASSERT_EQ(row.size(), 5u) << method.name;
+    EXPECT_EQ(row[0], method.name);
+    EXPECT_EQ(row[1], method.inputs.empty() ? "—" : method.inputs) << method.name;
+    EXPECT_EQ(row[2], std::to_string(method.k)) << method.name;
+    EXPECT_EQ(row[3], std::to_string(method.candidates)) << method.name;
+    if (std::isnan(method.inference_ms)) {
+      EXPECT_EQ(row[4], "—") << method.name;
+    } else {
+      EXPECT_NEAR(std::stod(row[4]), method.inference_ms, 0.05) << method.name;
+    }
+  }
+
+  // metrics.json: the same per row, null for an unknown time.
+  const nlohmann::json j = nlohmann::json::parse(Read(f.metrics_json));
+  ASSERT_EQ(j["methods"].size(), e.methods.size());
+  for (size_t m = 0; m < e.methods.size(); ++m) {
+    const nlohmann::json& jm = j["methods"][m];
+    EXPECT_EQ(jm["name"], e.methods[m].name);
+    EXPECT_EQ(jm["inputs"], e.methods[m].inputs);
+    EXPECT_EQ(jm["k"], e.methods[m].k);
+    EXPECT_EQ(jm["candidates"], e.methods[m].candidates);
+    EXPECT_EQ(jm["source"], e.methods[m].source);
+    ExpectJsonNumber(jm["inference_ms"], e.methods[m].inference_ms, e.methods[m].name);
+  }
+  EXPECT_TRUE(j["methods"][1]["inference_ms"].is_null());
+
+  // index.html: the Methods section precedes the splits and holds the inputs.
+  const std::string html = Read(f.index_html);
+  const size_t html_methods = html.find("<section id=\"methods\">");
+  ASSERT_NE(html_methods, std::string::npos);
+  EXPECT_LT(html_methods, html.find("<section id=\"split-"));
+  const std::string section =
+      html.substr(html_methods, html.find("</section>", html_methods) - html_methods);
+  EXPECT_NE(section.find("RGB → pose"), std::string::npos) << section;
+  EXPECT_NE(section.find("37.5"), std::string::npos) << section;
 }
 
 TEST(ReportTest, MainTableTextHasEveryMethodAndColumn) {

@@ -1,5 +1,6 @@
 // Prediction files (generator/predictions.h, docs/predictions.md): a round
-// trip, and each refused input with its message. Bad files are written the way
+// trip (the optional inputs and inference_ms included; absent, they read as
+// unknown), and each refused input with its message. Bad files are written the way
 // a third-party writer (h5py) would, through the raw HDF5 adapter.
 #include "generator/predictions.h"
 
@@ -98,6 +99,75 @@ TEST(PredictionsTest, RoundTrip) {
     }
   }
   EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST(PredictionsTest, RoundTripOfInputsAndInferenceTime) {
+  const std::string path = TempPath("round_trip_methods.h5");
+  PredictionFile f = Example();
+  f.inputs = "6 × 32³ voxels → O_blade (masked autoencoder) → pose";
+  f.inference_ms = 12.375;
+  WritePredictions(path, f);
+  const PredictionFile r = ReadPredictions(path);
+  EXPECT_EQ(r.inputs, f.inputs);
+  EXPECT_EQ(r.inference_ms, 12.375);
+  // Zero is a known time, not unknown.
+  f.inference_ms = 0;
+  WritePredictions(path, f);
+  EXPECT_EQ(ReadPredictions(path).inference_ms, 0.0);
+}
+
+TEST(PredictionsTest, AbsentInputsAndInferenceTimeReadAsUnknown) {
+  // A file written without them (schema 1 as before) and one with unknown
+  // values in memory: no attributes on disk, "" and NaN when read.
+  const std::string raw = TempPath("raw_unknown.h5"), written = TempPath("written_unknown.h5");
+  WriteRaw(raw, {4}, kGoodPose, 0.1);
+  WritePredictions(written, Example());
+  for (const std::string& path : {raw, written}) {
+    const PredictionFile r = ReadPredictions(path);
+    EXPECT_EQ(r.inputs, "") << path;
+    EXPECT_TRUE(std::isnan(r.inference_ms)) << path;
+  }
+  internal::Hdf5Session session;
+  const internal::Node root = internal::Node::OpenFile(written);
+  EXPECT_FALSE(root.HasAttribute("inputs"));
+  EXPECT_FALSE(root.HasAttribute("inference_ms"));
+}
+
+TEST(PredictionsTest, RefusesNegativeInferenceTime) {
+  const std::string path = TempPath("negative_ms.h5");
+  testing::WriteRawPredictions(path, {4}, {kGoodPose}, 0.1, [](const internal::Node& root) {
+    root.SetAttribute("inference_ms", -3.5);
+  });
+  EXPECT_EQ(ReadError(path), path + ": inference_ms = -3.5, must be >= 0 (ms)");
+}
+
+TEST(PredictionsTest, RefusesNaNInferenceTime) {
+  const std::string path = TempPath("nan_ms.h5");
+  testing::WriteRawPredictions(path, {4}, {kGoodPose}, 0.1, [](const internal::Node& root) {
+    root.SetAttribute("inference_ms", std::numeric_limits<double>::quiet_NaN());
+  });
+  EXPECT_EQ(
+      ReadError(path),
+      path + ": inference_ms = nan, must be finite (ms); leave the attribute out when unknown");
+}
+
+TEST(PredictionsTest, RefusesInferenceTimeThatIsNotANumber) {
+  const std::string path = TempPath("text_ms.h5");
+  testing::WriteRawPredictions(path, {4}, {kGoodPose}, 0.1, [](const internal::Node& root) {
+    root.SetAttribute("inference_ms", "fast");
+  });
+  EXPECT_EQ(ReadError(path), path +
+                                 ": inference_ms = (not a number), must be one number (ms), or "
+                                 "absent when unknown");
+}
+
+TEST(PredictionsTest, WriterRejectsNegativeOrInfiniteInferenceTime) {
+  for (double ms : {-1.0, std::numeric_limits<double>::infinity()}) {
+    PredictionFile f = Example();
+    f.inference_ms = ms;
+    EXPECT_THROW(WritePredictions(TempPath("never_ms.h5"), f), std::invalid_argument) << ms;
+    EXPECT_FALSE(fs::exists(TempPath("never_ms.h5")));
+  }
 }
 
 TEST(PredictionsTest, RawWriterIsReadable) {

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,9 +17,12 @@ namespace stowsim::testing {
 
 /// K = 1, no candidates, method "raw", empty content hashes (not checked);
 /// episode i gets the top-1 pose poses[i] ([x, y, z, qw, qx, qy, qz] in B)
-/// with extension `extension` (m) and score 1.
-inline void WriteRawPredictions(const std::string& path, const std::vector<uint64_t>& episodes,
-                                const std::vector<std::array<double, 7>>& poses, double extension) {
+/// with extension `extension` (m) and score 1. `more_root`, when given, adds
+/// to the root (e.g. the optional attributes) before the file is closed.
+inline void WriteRawPredictions(
+    const std::string& path, const std::vector<uint64_t>& episodes,
+    const std::vector<std::array<double, 7>>& poses, double extension,
+    const std::function<void(const generator::internal::Node& root)>& more_root = nullptr) {
   if (poses.size() != episodes.size()) {
     throw std::invalid_argument("WriteRawPredictions: one pose per episode");
   }
@@ -45,6 +49,7 @@ inline void WriteRawPredictions(const std::string& path, const std::vector<uint6
   root.WriteArray("candidate_pose", {n, 0, 7}, flat.data());
   root.WriteArray("candidate_extension", {n, 0}, ext.data());
   root.WriteArray("candidate_score", {n, 0}, score.data());
+  if (more_root) more_root(root);
 }
 
 }  // namespace stowsim::testing
