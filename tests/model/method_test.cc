@@ -4,8 +4,6 @@
 #include "model/method.h"
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -228,9 +226,11 @@ TEST(MethodTest, TrainerTrainsEveryBaselineAndRefusesToMixMethods) {
   }
 }
 
-TEST(MethodTest, SameSeedSameCheckpoint) {
+TEST(MethodTest, SameSeedSameWeightsAndLosses) {
+  // The checkpoint bytes differ by the measured samples/s; everything learnt must not.
   const MemorySampleSource source(Samples(4));
-  std::string bytes[2];
+  std::vector<EpochStats> history[2];
+  std::unique_ptr<MethodModel> models[2];
   for (int run = 0; run < 2; ++run) {
     TrainOptions o;
     o.out_dir = FreshDir("repeat" + std::to_string(run));
@@ -239,12 +239,13 @@ TEST(MethodTest, SameSeedSameCheckpoint) {
     o.threads = 2;
     o.val_fraction = 0;
     o.method = MethodId::kVoxelFmPose;
-    Train(source, o);
-    std::ifstream in(CheckpointPath(o.out_dir), std::ios::binary);
-    bytes[run] = std::string(std::istreambuf_iterator<char>(in), {});
+    history[run] = Train(source, o);
+    models[run] = MakeMethodModel(o.method, 99);
+    LoadCheckpoint(CheckpointPath(o.out_dir), models[run]->weights(), models[run]->Descriptor());
   }
-  EXPECT_FALSE(bytes[0].empty());
-  EXPECT_EQ(bytes[0], bytes[1]);
+  EXPECT_EQ(history[0].at(0).train_loss, history[1].at(0).train_loss);
+  const auto pa = models[0]->weights().parameters(), pb = models[1]->weights().parameters();
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << i;
 }
 
 }  // namespace
