@@ -13,6 +13,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/voxel_grid.h"
 #include "generator/internal/field_table.h"
 #include "generator/internal/hdf5_file.h"
@@ -308,6 +309,88 @@ std::vector<EpisodeVoxels> ReadShardVoxels(const std::string& path, ShardInfo* i
       v.object = std::move(stored.perception->object);
       v.blade = std::move(stored.perception->blade);
       out.push_back(std::move(v));
+    }
+    return out;
+  });
+}
+
+namespace {
+
+/// fx, fy, cx, cy from the stored K (row-major; Store writes intrinsics.K(), so
+/// the entries are the scene's own numbers) and the image size.
+CameraIntrinsics IntrinsicsFromK(const std::string& file, const Node& g,
+                                 const std::array<double, 9>& K, int width, int height) {
+  if (K[1] != 0 || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1) {
+    std::string value = "[";
+    for (size_t i = 0; i < K.size(); ++i) value += (i ? ", " : "") + std::to_string(K[i]);
+    ThrowInputError(file, g.Child("K"), value + "]",
+                    "must be [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+  }
+  CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = K[0];
+  k.cx = K[2];
+  k.fy = K[4];
+  k.cy = K[5];
+  return k;
+}
+
+}  // namespace
+
+std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts parts,
+                                           ShardInfo* info) {
+  Hdf5Session session;
+  return Guarded(path, [&] {
+    std::vector<std::string> groups;
+    const Node root = OpenShard(path, info, &groups);
+    const Node episodes = root.OpenGroup("episodes");
+    std::vector<std::string> only = {
+        "index",        "K", "X_BC", "strategy", "trajectory/pose", "trajectory/extension",
+        "critical_step"};
+    if (parts.images) only.insert(only.end(), {"rgb", "depth", "mask"});
+    if (parts.voxels) only.push_back("perception/voxels");
+    std::vector<EpisodeInputs> out;
+    out.reserve(groups.size());
+    for (const std::string& name : groups) {
+      const Node g = episodes.OpenGroup(name);
+      StoredEpisode stored = ReadStored(path, g, only);
+      if (EpisodeName(stored.index) != name) {
+        ThrowInputError(path, g.Child("index"), std::to_string(stored.index),
+                        "must equal the group name " + name);
+      }
+      const size_t steps = stored.trajectory_extension.size();
+      if (stored.critical_step < 0 || static_cast<size_t>(stored.critical_step) >= steps) {
+        ThrowInputError(path, g.Child("critical_step"), std::to_string(stored.critical_step),
+                        "must index trajectory (" + std::to_string(steps) + " steps)");
+      }
+      if (parts.voxels && !stored.perception) {
+        ThrowInputError(path, g.Child("perception"), "(missing)",
+                        "training needs the perception voxels of every episode");
+      }
+      // The image size without reading the images: the shape of rgb.
+      internal::ReadContext context;
+      context.file = path;
+      const std::vector<hsize_t> dims = g.Dims("rgb");
+      internal::CheckShape(&context, g, "rgb", dims, {"H", "W", 3}, "must be H x W x 3");
+
+      EpisodeInputs e;
+      e.index = stored.index;
+      e.content_hash = g.StringAttribute("content_hash");
+      e.strategy = static_cast<Strategy>(stored.strategy);
+      e.critical = internal::StoredPlacement(stored, static_cast<size_t>(stored.critical_step));
+      e.rgb = std::move(stored.rgb);
+      e.depth = std::move(stored.depth);
+      e.mask = std::move(stored.mask);
+      e.intrinsics =
+          IntrinsicsFromK(path, g, stored.K, static_cast<int>(dims[1]), static_cast<int>(dims[0]));
+      e.X_BC = PoseFromArray(stored.X_BC);
+      if (stored.perception) {
+        e.occupy = std::move(stored.perception->occupy);
+        e.object = std::move(stored.perception->object);
+        e.blade = std::move(stored.perception->blade);
+      }
+      out.push_back(std::move(e));
     }
     return out;
   });

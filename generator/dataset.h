@@ -9,6 +9,11 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "core/blade.h"
+#include "core/camera.h"
 #include "core/version.h"
 #include "generator/episode.h"
 
@@ -76,5 +81,39 @@ struct EpisodeVoxels {
 /// InputError naming the file and dataset like ReadShard, and for an episode
 /// stored without perception ("generate" without perception voxels).
 std::vector<EpisodeVoxels> ReadShardVoxels(const std::string& path, ShardInfo* info = nullptr);
+
+}  // namespace stowsim::generator
+
+namespace stowsim::generator {
+
+/// What the flow-matching baselines read per episode (RGB FM, PC FM and the
+/// voxel model), without scene JSON, meshes or affordances. Bin frame B.
+struct EpisodeInputs {
+  uint64_t index = 0;
+  std::string content_hash;  ///< as stored (not recomputed, like EpisodeVoxels)
+  Strategy strategy = Strategy::kDirect;
+  BladePlacement critical;   ///< the executed critical pose (production label), in B
+  cv::Mat rgb, depth, mask;  ///< as Episode (BGR); empty unless images were asked for
+  /// fx, fy, cx, cy from K; width and height from the shape of `rgb` (read even
+  /// without the images; 0 for an episode stored without images).
+  CameraIntrinsics intrinsics;
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  ///< camera pose in B
+  std::vector<uint8_t> occupy, object, blade;  ///< perception voxels; empty unless asked for
+};
+
+/// Which of the large parts ReadShardInputs reads.
+struct InputParts {
+  bool images = false;  ///< rgb, depth, mask
+  bool voxels = false;  ///< perception/voxels (occupy, object, blade)
+};
+
+/// Reads the baseline inputs of every episode of a shard, in index order. The
+/// values equal ReadShard's: `critical` is Episode::critical().placement,
+/// `intrinsics` and `X_BC` are Episode::scene's. Throws InputError naming the
+/// file and dataset like ReadShard, when K is not [[fx, 0, cx], [0, fy, cy],
+/// [0, 0, 1]], when critical_step does not index the trajectory, and, with
+/// `parts.voxels`, for an episode stored without perception.
+std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts parts,
+                                           ShardInfo* info = nullptr);
 
 }  // namespace stowsim::generator

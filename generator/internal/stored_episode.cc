@@ -1,6 +1,7 @@
 #include "generator/internal/stored_episode.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 
@@ -114,6 +115,13 @@ EpisodePerception RebuildPerception(const std::string& file, const std::string& 
 
 }  // namespace
 
+BladePlacement StoredPlacement(const StoredEpisode& s, size_t t) {
+  assert(7 * (t + 1) <= s.trajectory_pose.size() && t < s.trajectory_extension.size());
+  std::array<double, 7> pose;
+  std::copy_n(s.trajectory_pose.begin() + 7 * t, 7, pose.begin());
+  return {PoseFromArray(pose), s.trajectory_extension[t]};
+}
+
 StoredEpisode Store(const Episode& e) {
   StoredEpisode s;
   s.index = e.index;
@@ -181,11 +189,9 @@ Episode Rebuild(const std::string& file, const std::string& group, StoredEpisode
   e.mask = std::move(s.mask);
   e.strategy = static_cast<Strategy>(s.strategy);
   for (size_t t = 0; t < s.primitive.size(); ++t) {
-    std::array<double, 7> pose;
-    std::copy_n(s.trajectory_pose.begin() + 7 * t, 7, pose.begin());
     const validator::Primitive primitive = validator::ParsePrimitive(
         s.primitive[t], file + ": " + group + "/trajectory/primitive[" + std::to_string(t) + "]");
-    e.trajectory.push_back({primitive, {PoseFromArray(pose), s.trajectory_extension[t]}});
+    e.trajectory.push_back({primitive, StoredPlacement(s, t)});
   }
   e.critical_step = s.critical_step;
   e.production_cost = s.production_cost;

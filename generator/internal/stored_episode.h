@@ -62,6 +62,11 @@ struct StoredEpisode {
   std::optional<validator::ReplayResult> replay;  ///< stored member by member
 };
 
+/// Trajectory step `t` of `s` as a placement: trajectory/pose row t
+/// ([x, y, z, qw, qx, qy, qz], PoseFromArray) and trajectory/extension[t].
+/// `t` must be < the number of steps (an assert).
+BladePlacement StoredPlacement(const StoredEpisode& s, size_t t);
+
 /// The stored form of an episode. Throws std::invalid_argument when the
 /// episode cannot be stored (wrong image types, ragged wall grids, …).
 StoredEpisode Store(const Episode& episode);

@@ -501,6 +501,99 @@ TEST_F(DatasetTest, VoxelsAreReadAloneAndRefusedWithoutPerception) {
                 "perception voxels of every episode");
 }
 
+/// A copy of `e` with a made-up perception group whose voxels depend on `salt`.
+Episode WithPerception(Episode e, int salt) {
+  EpisodePerception p;
+  for (int f = 0; f < kNumWallFaces; ++f)
+    p.walls[f] = e.scene.pod.NominalWall(static_cast<WallFace>(f), 3);
+  p.occupy.assign(kVoxelCount, 0);
+  p.object.assign(kVoxelCount, 0);
+  p.blade.assign(kVoxelCount, 0);
+  p.occupy[VoxelIndex(1, 2, 3 + salt)] = 1;
+  p.object[VoxelIndex(4, 5 + salt, 6)] = 1;
+  p.blade[VoxelIndex(30 - salt, 16, 9)] = 1;
+  e.perception = p;
+  e.content_hash = ContentHash(e);
+  return e;
+}
+
+TEST_F(DatasetTest, InputsAgreeWithReadShard) {
+  // The second episode gets another strategy and critical step, so neither
+  // can agree by coincidence.
+  Episode second = episodes()[1];
+  second.strategy = Strategy::kWall;
+  second.critical_step = 3;
+  second.content_hash = ContentHash(second);
+  const std::vector<Episode> written = {WithPerception(episodes()[0], 0),
+                                        WithPerception(second, 1)};
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(path, MakeInfo(), written);
+  const std::vector<Episode> full = ReadShard(path);
+  ShardInfo info;
+  const std::vector<EpisodeInputs> all = ReadShardInputs(path, {true, true}, &info);
+  const std::vector<EpisodeInputs> bare = ReadShardInputs(path, {});
+  EXPECT_EQ(info.family, "sparse");
+  ASSERT_EQ(full.size(), 2u);
+  ASSERT_EQ(all.size(), 2u);
+  ASSERT_EQ(bare.size(), 2u);
+  for (size_t i = 0; i < full.size(); ++i) {
+    SCOPED_TRACE("episode " + std::to_string(i));
+    const Episode& e = full[i];
+    for (const EpisodeInputs* in : {&all[i], &bare[i]}) {
+      EXPECT_EQ(in->index, e.index);
+      EXPECT_EQ(in->content_hash, e.content_hash);
+      EXPECT_EQ(in->strategy, e.strategy);
+      EXPECT_EQ(in->critical.X_BP.matrix(), e.critical().placement.X_BP.matrix());
+      EXPECT_EQ(in->critical.extension, e.critical().placement.extension);
+      EXPECT_EQ(in->intrinsics.K(), e.scene.intrinsics.K());
+      EXPECT_EQ(in->intrinsics.width, e.scene.intrinsics.width);
+      EXPECT_EQ(in->intrinsics.height, e.scene.intrinsics.height);
+      EXPECT_EQ(in->X_BC.matrix(), e.scene.X_BC.matrix());
+    }
+    EXPECT_EQ(all[i].strategy, i == 0 ? Strategy::kCorner : Strategy::kWall);
+    EXPECT_TRUE(SameBytes(all[i].rgb, e.rgb));
+    EXPECT_TRUE(SameBytes(all[i].depth, e.depth));
+    EXPECT_TRUE(SameBytes(all[i].mask, e.mask));
+    EXPECT_EQ(all[i].occupy, e.perception->occupy);
+    EXPECT_EQ(all[i].object, e.perception->object);
+    EXPECT_EQ(all[i].blade, e.perception->blade);
+    // Without the parts: no images, no voxels.
+    EXPECT_TRUE(bare[i].rgb.empty());
+    EXPECT_TRUE(bare[i].depth.empty());
+    EXPECT_TRUE(bare[i].mask.empty());
+    EXPECT_TRUE(bare[i].occupy.empty());
+    EXPECT_TRUE(bare[i].object.empty());
+    EXPECT_TRUE(bare[i].blade.empty());
+  }
+  // Images without voxels, and the other way round.
+  const std::vector<EpisodeInputs> images = ReadShardInputs(path, {true, false});
+  EXPECT_TRUE(SameBytes(images[1].rgb, full[1].rgb));
+  EXPECT_TRUE(images[1].blade.empty());
+  const std::vector<EpisodeInputs> voxels = ReadShardInputs(path, {false, true});
+  EXPECT_TRUE(voxels[1].rgb.empty());
+  EXPECT_EQ(voxels[1].blade, full[1].perception->blade);
+}
+
+TEST_F(DatasetTest, InputsRefuseMissingVoxelsOnlyWhenAskedFor) {
+  const std::string without = WriteTestShard();  // episodes 10 and 11, no perception
+  EXPECT_EQ(ReadShardInputs(without, {true, false}).size(), 2u);
+  EXPECT_EQ(InputErrorOf([&] {
+              ReadShardInputs(without, {false, true});
+            }),
+            without + ": episodes/00000010/perception = (missing), training needs the " +
+                "perception voxels of every episode");
+}
+
+TEST_F(DatasetTest, InputsRefuseACriticalStepOutsideTheTrajectory) {
+  Episode e = episodes()[0];
+  e.critical_step = 4;  // the trajectory has steps 0..3
+  e.content_hash = ContentHash(e);
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(path, MakeInfo(), {e});
+  EXPECT_EQ(InputErrorOf([&] { ReadShardInputs(path, {}); }),
+            path + ": episodes/00000010/critical_step = 4, must index trajectory (4 steps)");
+}
+
 TEST_F(DatasetTest, DatasetOfTheWrongShapeIsRefusedByName) {
   const std::string path = WriteTestShard();
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
