@@ -1,22 +1,25 @@
-// `stowsim train` and `stowsim predict`: VulcanVoxel (model/) on a dataset of
-// HDF5 shards (generator/dataset.h), predictions written in the format of
-// docs/predictions.md.
+// `stowsim train` and `stowsim predict`: VulcanVoxel and the flow-matching
+// baselines (model/method.h) on a dataset of HDF5 shards (generator/dataset.h),
+// predictions written in the format of docs/predictions.md.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/method_inputs.h"
 #include "apps/training_plot.h"
 #include "core/blade.h"
 #include "core/errors.h"
 #include "core/progress.h"
+#include "core/rng.h"
 #include "generator/dataset.h"
 #include "generator/predictions.h"
+#include "model/method.h"
 #include "model/pose_extraction.h"
 #include "model/predictor.h"
 #include "model/sample_source.h"
@@ -26,68 +29,17 @@
 namespace stowsim::apps {
 namespace {
 
-/// The episodes of one or more dataset directories as a model::SampleSource:
-/// indexed once with ReadShardSummary, read one shard at a time with
-/// ReadShardVoxels (the last shard read is cached; the trainer visits a
-/// shard's samples together). Datasets made with different seeds reuse episode
-/// indices; the validation split hashes the index, so such episodes share
-/// their side of the split, and the split stays disjoint.
-class ShardSampleSource : public model::SampleSource {
- public:
-  explicit ShardSampleSource(const std::vector<std::string>& dirs) {
-    for (const std::string& dir : dirs) {
-      const std::vector<std::string> shards = generator::ListShards(dir);
-      if (shards.empty()) {
-        ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
-      }
-      shards_.insert(shards_.end(), shards.begin(), shards.end());
-    }
-    for (size_t s = 0; s < shards_.size(); ++s) {
-      const auto summary = generator::ReadShardSummary(shards_[s]);
-      for (size_t j = 0; j < summary.size(); ++j) entries_.push_back({s, j, summary[j].index});
-    }
-  }
-  size_t size() const override { return entries_.size(); }
-  uint64_t episode(size_t i) const override { return entries_.at(i).episode; }
-  size_t block(size_t i) const override { return entries_.at(i).shard; }
-  model::VoxelSample Get(size_t i) const override {
-    const Entry& e = entries_.at(i);
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (cached_shard_ != e.shard) {
-      cached_ = generator::ReadShardVoxels(shards_[e.shard]);
-      cached_shard_ = e.shard;
-    }
-    if (e.position >= cached_.size() || cached_[e.position].index != e.episode) {
-      ThrowInputError(shards_[e.shard], "episodes", std::to_string(e.episode),
-                      "the shard changed while training read it");
-    }
-    const generator::EpisodeVoxels& v = cached_[e.position];
-    model::VoxelSample s;
-    s.episode = v.index;
-    s.content_hash = v.content_hash;
-    s.occupy = v.occupy;
-    s.object = v.object;
-    s.blade = v.blade;
-    return s;
-  }
-
- private:
-  struct Entry {
-    size_t shard, position;
-    uint64_t episode;
-  };
-  std::vector<std::string> shards_;
-  std::vector<Entry> entries_;
-  mutable std::mutex mutex_;
-  mutable size_t cached_shard_ = static_cast<size_t>(-1);
-  mutable std::vector<generator::EpisodeVoxels> cached_;
-};
-
 struct PredictOptions {
   std::string model, data, out, device = "cpu";
-  int k = 5, candidates = 100, threads = 0;
+  int k = 5, candidates = 100, threads = 0, samples = 0, steps = 0;
+  uint64_t seed = 0;
   bool quiet = false;
 };
+
+/// "runs/vv" for VulcanVoxel, "runs/<method>" for a baseline.
+std::string DefaultRunDir(const model::MethodInfo& method) {
+  return method.id == model::MethodId::kVulcanVoxel ? "runs/vv" : "runs/" + std::string(method.cli);
+}
 
 }  // namespace
 
@@ -96,18 +48,24 @@ Command AddTrainCommand(CLI::App& root) {
   auto data = std::make_shared<std::vector<std::string>>();
   auto quiet = std::make_shared<bool>(false);
   auto fresh = std::make_shared<bool>(false);
-  opt->out_dir = "runs/vv";
+  auto method = std::make_shared<std::string>("vulcanvoxel");
   CLI::App* cmd = root.add_subcommand(
       "train",
-      "Train VulcanVoxel on a dataset's perception voxels. Writes <out>/checkpoint.vvckpt after "
-      "every epoch and <out>/log.csv, and <out>/log.png when the run ends; continues from the "
-      "checkpoint when <out> has one.");
+      "Train VulcanVoxel, or one of the paper's flow-matching baselines, on a dataset (the "
+      "voxel methods read the perception voxels, RGB FM the image, PC FM the depth; the "
+      "baselines learn the production pose, docs/baselines.md). Writes "
+      "<out>/checkpoint.vvckpt after every epoch and <out>/log.csv, and <out>/log.png when the "
+      "run ends; continues from the checkpoint when <out> has one.");
+  cmd->add_option("--method", *method,
+                  "vulcanvoxel, rgb-fm, pc-fm, voxel-fm-pose or voxel-fm-voxel")
+      ->capture_default_str();
   cmd->add_option(
          "--data", *data,
          "dataset directory (complete shards); repeat to train on several datasets together")
       ->required();
-  cmd->add_option("--out", opt->out_dir, "run directory (created if missing)")
-      ->capture_default_str();
+  cmd->add_option("--out", opt->out_dir,
+                  "run directory (created if missing; default runs/vv for vulcanvoxel, "
+                  "runs/<method> for a baseline)");
   cmd->add_option("--epochs", opt->epochs, "total epochs (a resumed run continues up to this)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -135,16 +93,21 @@ Command AddTrainCommand(CLI::App& root) {
                 "refuse to continue: fail if <out> already has a checkpoint");
   cmd->add_flag("--quiet", *quiet, "no progress bar");
   return {cmd, [=] {
+            const model::MethodInfo& info = model::MethodByCli(*method);
+            opt->method = info.id;
+            if (opt->out_dir.empty()) opt->out_dir = DefaultRunDir(info);
             if (*fresh && std::filesystem::exists(model::CheckpointPath(opt->out_dir))) {
               ThrowInputError(model::CheckpointPath(opt->out_dir), "checkpoint", "(exists)",
                               "--no-resume given; use another --out or drop the flag to continue");
             }
             model::ParseDevice(opt->device);
-            const ShardSampleSource source(*data);
+            const ShardSampleSource source(*data, info);
             const model::EpisodeSplit split = model::SplitEpisodes(source, opt->val_fraction);
             std::printf(
-                "train: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
-                source.size(), data->size(), split.train.size(), split.validation.size());
+                "train %s: %zu episodes from %zu dataset(s): %zu for training, %zu for "
+                "validation\n",
+                info.name, source.size(), data->size(), split.train.size(),
+                split.validation.size());
             std::fflush(stdout);
             // One bar, started over at each epoch; its tail carries the ETA of the whole run.
             ProgressBar bar("", "samples", 0, !*quiet);
@@ -168,12 +131,16 @@ Command AddTrainCommand(CLI::App& root) {
               history.push_back(e);
               if (!*quiet) {
                 bar.Finish();
-                std::fprintf(
-                    stderr,
-                    "epoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, IoU %.3f, "
-                    "%.1f samples/s\n",
-                    e.epoch, e.train_loss, e.val_loss, e.val_blade_dice, e.val_blade_iou,
-                    e.samples_per_s);
+                if (std::isnan(e.val_blade_dice)) {
+                  std::fprintf(stderr, "epoch %d: train loss %.4f, val loss %.4f, %.1f samples/s\n",
+                               e.epoch, e.train_loss, e.val_loss, e.samples_per_s);
+                } else {
+                  std::fprintf(stderr,
+                               "epoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, "
+                               "IoU %.3f, %.1f samples/s\n",
+                               e.epoch, e.train_loss, e.val_loss, e.val_blade_dice, e.val_blade_iou,
+                               e.samples_per_s);
+                }
               }
             };
             const auto all = model::Train(source, *opt, callbacks);
@@ -188,10 +155,12 @@ Command AddPredictCommand(CLI::App& root) {
   auto opt = std::make_shared<PredictOptions>();
   CLI::App* cmd = root.add_subcommand(
       "predict",
-      "Predict blade placements with a trained VulcanVoxel: blade channel masked, Ô_blade "
-      "thresholded at 0.5, 26-connected components, 18 rolls at 20° scored by the predicted "
-      "occupancy inside the plate (docs/model.md). Writes a prediction file "
-      "(docs/predictions.md).");
+      "Predict blade placements with a trained method (the checkpoint says which). "
+      "VulcanVoxel: blade channel masked, Ô_blade thresholded at 0.5, 26-connected components, "
+      "18 rolls at 20° scored by the predicted occupancy inside the plate (docs/model.md). The "
+      "flow-matching baselines: noise-initialised samples integrated by Euler steps, ranked by "
+      "their own score (docs/baselines.md). Writes a prediction file (docs/predictions.md) "
+      "named after the method, with its mean inference time per episode.");
   cmd->add_option("--model", opt->model, "run directory of `stowsim train`, or a checkpoint file")
       ->required();
   cmd->add_option("--data", opt->data, "dataset directory (complete shards)")->required();
@@ -203,6 +172,19 @@ Command AddPredictCommand(CLI::App& root) {
                   "candidate placements per episode (multi-modality metrics)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10000));
+  cmd->add_option("--samples", opt->samples,
+                  "flow samples per episode (0 = the method's default: 100, or 16 for "
+                  "voxel-fm-voxel; ignored by vulcanvoxel)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
+  cmd->add_option("--steps", opt->steps,
+                  "Euler steps per sample (0 = the method's default: 100, or 20 for "
+                  "voxel-fm-voxel; ignored by vulcanvoxel)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
+  cmd->add_option("--seed", opt->seed,
+                  "noise seed of the flow samples (each episode's derives from it and its index)")
+      ->capture_default_str();
   cmd->add_option("--threads", opt->threads, "libtorch threads (0 = libtorch's default)")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
@@ -213,6 +195,7 @@ Command AddPredictCommand(CLI::App& root) {
       cmd, [=] {
         if (opt->threads > 0) torch::set_num_threads(opt->threads);
         model::Predictor predictor(opt->model, opt->device);
+        const model::MethodInfo& info = predictor.method();
         const std::vector<std::string> shards = generator::ListShards(opt->data);
         if (shards.empty()) {
           ThrowInputError(opt->data, "shards", "(none)",
@@ -220,28 +203,37 @@ Command AddPredictCommand(CLI::App& root) {
         }
         size_t total = 0;
         for (const std::string& s : shards) total += generator::ReadShardSummary(s).size();
+        model::InferenceOptions inference;
+        inference.k = opt->k;
+        inference.candidates = opt->candidates;
+        inference.samples = opt->samples;
+        inference.steps = opt->steps;
         generator::PredictionFile file;
-        file.method = "VulcanVoxel";
+        file.method = info.name;
+        file.inputs = info.inputs;
+        if (info.samples > 0) {
+          file.inputs += ", " + std::to_string(opt->samples > 0 ? opt->samples : info.samples) +
+                         " samples × " + std::to_string(opt->steps > 0 ? opt->steps : info.steps) +
+                         " Euler steps";
+        }
         file.k = opt->k;
         file.candidates = opt->candidates;
         file.dataset = opt->data;
-        file.inputs = "6 × 32³ voxels → O_blade (masked autoencoder) → pose";
-        double inference_s = 0;  // PredictBlade + ExtractPoses, no shard reads or writing
-        model::ExtractionOptions extraction;
-        extraction.k = opt->k;
-        extraction.candidates = opt->candidates;
         const BladeSpec spec = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
-        ProgressBar bar("predict", "episodes", total, !opt->quiet);
+        ProgressBar bar("predict " + std::string(info.cli), "episodes", total, !opt->quiet);
+        double inference_s = 0;
         for (const std::string& shard : shards) {
-          for (const generator::EpisodeVoxels& v : generator::ReadShardVoxels(shard)) {
+          for (const generator::EpisodeInputs& in :
+               generator::ReadShardInputs(shard, PartsFor(info))) {
+            const model::VoxelSample sample = SampleFor(in, info);
+            inference.seed = Rng::DeriveSeed(opt->seed, in.index);
             const auto start = std::chrono::steady_clock::now();
-            const model::ExtractedPoses poses =
-                model::ExtractPoses(predictor.PredictBlade(v.occupy, v.object), spec, extraction);
+            const model::ExtractedPoses poses = predictor.Predict(sample, spec, inference);
             inference_s +=
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             generator::EpisodePrediction e;
-            e.episode = v.index;
-            e.content_hash = v.content_hash;
+            e.episode = in.index;
+            e.content_hash = in.content_hash;
             for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});
             for (const auto& p : poses.candidates) e.candidates.push_back({p.placement, p.score});
             file.episodes.push_back(std::move(e));
@@ -253,13 +245,13 @@ Command AddPredictCommand(CLI::App& root) {
           }
         }
         bar.Finish();
-        if (!file.episodes.empty())
-          file.inference_ms = 1000 * inference_s / static_cast<double>(file.episodes.size());
+        file.inference_ms = 1000 * inference_s / std::max<size_t>(file.episodes.size(), 1);
         std::sort(file.episodes.begin(), file.episodes.end(),
                   [](const auto& a, const auto& b) { return a.episode < b.episode; });
         generator::WritePredictions(opt->out, file);
-        std::printf("%s: %zu episodes, top %d and up to %d candidates each\n", opt->out.c_str(),
-                    file.episodes.size(), opt->k, opt->candidates);
+        std::printf("%s: %s, %zu episodes, top %d and up to %d candidates each, %.1f ms/episode\n",
+                    opt->out.c_str(), info.name, file.episodes.size(), opt->k, opt->candidates,
+                    file.inference_ms);
         return 0;
       }};
 }

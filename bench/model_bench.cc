@@ -5,7 +5,10 @@
 // at::conv_transpose3d, what torch::nn::Conv3d / ConvTranspose3d call) in the
 // same run, same weights, plus their ratio. One JSON object per result
 // (DESIGN.md §8); timings are min and median of several repetitions.
+// Then every method of model/method.h (VulcanVoxel and the four flow-matching
+// baselines): training samples/s at batch 32 and inference ms per scene.
 //   build/bench/model_bench [--threads 2] [--repeats 20] [--train-steps 3] [--no-train]
+//                           [--no-methods]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -21,6 +24,7 @@
 #include "model/batch.h"
 #include "model/heap.h"
 #include "model/loss.h"
+#include "model/method.h"
 #include "model/pose_extraction.h"
 #include "model/vulcan_voxel.h"
 
@@ -126,15 +130,84 @@ double TrainRate(ConvPath path, int steps, const std::string& name, const std::s
   return 32 * 1000.0 / t.median;
 }
 
+/// A VoxelSample with every modality: Scene's voxels, a random RGB crop,
+/// random points in the voxel box and the plate as the production pose.
+stowsim::model::VoxelSample FullScene(uint64_t seed) {
+  using namespace stowsim;
+  model::VoxelSample s = Scene(seed);
+  Rng rng(seed + 1);
+  s.rgb.resize(model::kRgbCropSize * model::kRgbCropSize * 3);
+  for (uint8_t& b : s.rgb) b = static_cast<uint8_t>(rng.UniformInt(0, 255));
+  for (int i = 0; i < model::kPointCount * 3; ++i) {
+    s.points.push_back(static_cast<float>(rng.Uniform(0, 0.3) - (i % 3 == 1 ? 0.15 : 0)));
+  }
+  s.production = StraightPlacement(kRootX, 0.02, 0.1, 0.3, 0.2);
+  s.has_production = true;
+  return s;
+}
+
+/// Per method: training samples/s at batch 32 (median Adam step) and inference
+/// ms per scene with the method's default sampling (median), plus the
+/// baselines' training rate relative to VulcanVoxel's. Voxel FM Voxel at the
+/// paper's 100 samples x 100 steps is estimated from one Euler step at batch 100.
+void BenchMethods(int repeats, int train_steps, const std::string& base) {
+  using namespace stowsim;
+  std::vector<model::VoxelSample> samples;
+  std::vector<model::SampleAugment> augment;
+  Rng rng(5);
+  for (int i = 0; i < 32; ++i) {
+    samples.push_back(FullScene(100 + i));
+    augment.push_back({model::kBladeOnly, rng.Bernoulli(0.5)});
+  }
+  const model::Batch batch = model::MakeBatch(samples, augment);
+  const model::Batch one = model::MakeBatch({FullScene(7)}, {{model::kBladeOnly, false}});
+  double vv_rate = 0;
+  for (const model::MethodInfo& info : model::Methods()) {
+    const std::string name = info.cli;
+    const std::string cond = base + ", \"method\": \"" + name + "\"";
+    auto m = model::MakeMethodModel(info.id, 1);
+    torch::optim::Adam adam(m->weights().parameters(), torch::optim::AdamOptions(1e-4));
+    Rng noise(9);
+    const Timing t = Time(train_steps, [&] {
+      adam.zero_grad();
+      const torch::Tensor loss = m->Loss(batch, &noise, ConvPath::kReference);
+      loss.backward();
+      adam.step();
+    });
+    const double rate = 32 * 1000.0 / t.median;
+    if (info.id == model::MethodId::kVulcanVoxel) vv_rate = rate;
+    Print("method_train_samples_per_s", rate, "samples/s",
+          cond + ", \"batch\": 32, \"steps\": " + std::to_string(train_steps));
+    Print("method_train_rate_vs_vulcanvoxel", rate / vv_rate, "x", cond + ", \"batch\": 32");
+    m->weights().eval();
+    torch::NoGradGuard no_grad;
+    model::InferenceOptions o;
+    const int reps = info.id == model::MethodId::kVoxelFmVoxel ? std::max(3, repeats / 5) : repeats;
+    const Timing p = Time(reps, [&] { m->Predict(one, BladeSpec{}, o); });
+    Print("method_inference_ms_per_scene", p.median, "ms",
+          cond + ", \"samples\": " + std::to_string(info.samples) +
+              ", \"steps\": " + std::to_string(info.steps) + ", \"k\": 5, \"candidates\": 100");
+    if (info.id == model::MethodId::kVoxelFmVoxel) {
+      o.samples = 100;
+      o.steps = 1;
+      const Timing step = Time(3, [&] { m->BladeProbability(one, o); });
+      Print("method_inference_ms_per_scene_100x100_estimated", 100 * step.median, "ms",
+            cond + ", \"samples\": 100, \"steps\": 100, \"from\": \"one step at batch 100\"");
+    }
+  }
+}
+
 const char* PathName(ConvPath path) { return path == ConvPath::kOneDnn ? "onednn" : "reference"; }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   int threads = 2, repeats = 20, train_steps = 3;
-  bool skip_train = false;
-  for (int i = 1; i < argc; ++i)
+  bool skip_train = false, skip_methods = false;
+  for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--no-train")) skip_train = true;
+    if (!std::strcmp(argv[i], "--no-methods")) skip_methods = true;
+  }
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
@@ -193,5 +266,6 @@ int main(int argc, char** argv) {
     Print("extraction_ms_median", t.median, "ms", base + ", \"k\": 5, \"candidates\": 100");
     Print("extraction_ms_cpu_median", t.cpu_median, "ms", base + ", \"clock\": \"process cpu\"");
   }
+  if (!skip_methods) BenchMethods(repeats, std::max(train_steps, 3), base);
   return 0;
 }

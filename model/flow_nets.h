@@ -97,7 +97,8 @@ TORCH_MODULE(TimeCondition);
 class PoseVelocityNetImpl : public torch::nn::Module {
  public:
   PoseVelocityNetImpl();
-  /// v [N, kPoseDims] for x [N, kPoseDims], t [N] and observation features [N, kConditionDims].
+  /// v [N, kPoseDims] for x [N, kPoseDims], t [N] and observation features
+  /// [N, kConditionDims]; t and the features may also have one row for all.
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& t,
                         const torch::Tensor& observation);
 
@@ -113,7 +114,8 @@ class VoxelVelocityNetImpl : public torch::nn::Module {
  public:
   VoxelVelocityNetImpl();
   /// v [N, 1, 32, 32, 32] for x_t [N, 1, 32^3], t [N], the masked observation
-  /// [N, 6, 32^3] and its features [N, kConditionDims].
+  /// [N, 6, 32^3] and its features [N, kConditionDims] (t and the features
+  /// may also have one row for all).
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& t,
                         const torch::Tensor& observation, const torch::Tensor& features);
 

@@ -166,13 +166,16 @@ class PoseFlowMethod : public MethodModel {
   ExtractedPoses Predict(const Batch& scene, const BladeSpec&, const InferenceOptions& o) override {
     torch::NoGradGuard no_grad;
     const int n = SamplesOf(info(), o);
-    const torch::Tensor condition = net_->Encode(scene).expand({n, kConditionDims});
+    // Every sample shares the observation and, at a step, t: the condition
+    // (and each FiLM's gamma and beta) is computed once and broadcast.
+    const torch::Tensor condition = net_->Encode(scene);
     Rng rng(o.seed);
     const torch::Tensor x0 = GaussianNoise({n, kPoseDims}, &rng).to(condition.device());
-    const torch::Tensor x1 =
-        IntegrateEuler([&](const torch::Tensor& x,
-                           const torch::Tensor& t) { return net_->velocity_(x, t, condition); },
-                       x0, StepsOf(info(), o));
+    const torch::Tensor x1 = IntegrateEuler(
+        [&](const torch::Tensor& x, const torch::Tensor& t) {
+          return net_->velocity_(x, t.slice(0, 0, 1), condition);
+        },
+        x0, StepsOf(info(), o));
     const std::vector<double> density = KernelDensityScores(x1, kDensityBandwidth);
     const torch::Tensor poses = x1.to(torch::kCPU).contiguous();
     std::vector<int> order(n);
@@ -236,13 +239,13 @@ class VoxelFlowMethod : public MethodModel {
     torch::NoGradGuard no_grad;
     const int n = SamplesOf(info(), o);
     const torch::Tensor obs = scene.input.expand({n, kTensorChannels, kVoxels, kVoxels, kVoxels});
-    const torch::Tensor features = net_->encoder_(scene.input).expand({n, kConditionDims});
+    const torch::Tensor features = net_->encoder_(scene.input);  // broadcast, like t
     Rng rng(o.seed);
     const torch::Tensor x0 =
         GaussianNoise({n, 1, kVoxels, kVoxels, kVoxels}, &rng).to(scene.input.device());
     return IntegrateEuler(
         [&](const torch::Tensor& x, const torch::Tensor& t) {
-          return net_->velocity_(x, t, obs, features);
+          return net_->velocity_(x, t.slice(0, 0, 1), obs, features);
         },
         x0, StepsOf(info(), o));
   }

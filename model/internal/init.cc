@@ -20,7 +20,8 @@ void InitParameters(torch::nn::Module& module, uint64_t seed) {
     torch::Tensor& p = item.value();
     if (p.dim() >= 2) {
       std::vector<int64_t> shape(p.sizes().begin(), p.sizes().end());
-      p.copy_(HeUniform(&rng, shape, p.numel() / p.size(0)));
+      // HeUniform's bound is sqrt(6 / fan_in); 6 * fan_in gives 1 / sqrt(fan_in).
+      p.copy_(HeUniform(&rng, shape, 6 * (p.numel() / p.size(0))));
     } else {
       p.zero_();
     }

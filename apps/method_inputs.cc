@@ -1,0 +1,93 @@
+#include "apps/method_inputs.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/errors.h"
+#include "core/rng.h"
+#include "perception/backproject.h"
+#include "perception/field_of_view.h"
+
+namespace stowsim::apps {
+
+generator::InputParts PartsFor(const model::MethodInfo& method) {
+  generator::InputParts parts;
+  parts.images = method.rgb || method.points;
+  parts.voxels = method.voxels;
+  return parts;
+}
+
+model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::MethodInfo& method) {
+  model::VoxelSample s;
+  s.episode = e.index;
+  s.content_hash = e.content_hash;
+  s.production = e.critical;
+  s.has_production = true;
+  if (method.voxels) {
+    s.occupy = e.occupy;
+    s.object = e.object;
+    s.blade = e.blade;
+  }
+  if (method.rgb) {
+    cv::Mat crop = perception::FieldOfViewCrop(e.rgb, e.intrinsics, e.X_BC, model::kRgbCropSize),
+            rgb;
+    cv::cvtColor(crop, rgb, cv::COLOR_BGR2RGB);
+    s.rgb.assign(rgb.data, rgb.data + rgb.total() * 3);
+  }
+  if (method.points) {
+    perception::Observation obs;
+    obs.depth = e.depth;
+    obs.mask = e.mask;
+    obs.intrinsics = e.intrinsics;
+    obs.X_BC = e.X_BC;
+    const std::vector<Eigen::Vector3f> points = perception::FieldOfViewPoints(
+        perception::BackProject(obs), model::kPointCount, Rng::DeriveSeed(e.index, 0x7063));
+    s.points.reserve(model::kPointCount * 3);
+    for (int i = 0; i < model::kPointCount; ++i) {
+      const Eigen::Vector3f p = points.empty() ? Eigen::Vector3f(0.15f, 0.0f, 0.15f) : points[i];
+      s.points.insert(s.points.end(), {p.x(), p.y(), p.z()});
+    }
+  }
+  return s;
+}
+
+ShardSampleSource::ShardSampleSource(const std::vector<std::string>& dirs,
+                                     const model::MethodInfo& method)
+    : method_(method) {
+  for (const std::string& dir : dirs) {
+    const std::vector<std::string> shards = generator::ListShards(dir);
+    if (shards.empty()) {
+      ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
+    }
+    shards_.insert(shards_.end(), shards.begin(), shards.end());
+  }
+  for (size_t s = 0; s < shards_.size(); ++s) {
+    const auto summary = generator::ReadShardSummary(shards_[s]);
+    for (size_t j = 0; j < summary.size(); ++j) entries_.push_back({s, j, summary[j].index});
+  }
+}
+
+model::VoxelSample ShardSampleSource::Get(size_t i) const {
+  const Entry& e = entries_.at(i);
+  const bool keep = method_.rgb || method_.points;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (keep) {
+    const auto it = kept_.find(i);
+    if (it != kept_.end()) return it->second;
+  }
+  if (cached_shard_ != e.shard) {
+    cached_.clear();
+    for (const generator::EpisodeInputs& in :
+         generator::ReadShardInputs(shards_[e.shard], PartsFor(method_))) {
+      cached_.push_back(SampleFor(in, method_));
+    }
+    cached_shard_ = e.shard;
+  }
+  if (e.position >= cached_.size() || cached_[e.position].episode != e.episode) {
+    ThrowInputError(shards_[e.shard], "episodes", std::to_string(e.episode),
+                    "the shard changed while training read it");
+  }
+  if (keep) kept_[i] = cached_[e.position];
+  return cached_[e.position];
+}
+
+}  // namespace stowsim::apps

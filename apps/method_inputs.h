@@ -1,0 +1,61 @@
+#pragma once
+// What each method of model/method.h reads from a dataset: the apps layer
+// turns stored episodes (generator/dataset.h) into model::VoxelSample, since
+// model/ reads no HDF5 and links no perception (DESIGN.md §2).
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "generator/dataset.h"
+#include "model/method.h"
+#include "model/sample_source.h"
+
+namespace stowsim::apps {
+
+/// The dataset parts `method` needs: images for the RGB and point-cloud
+/// methods, perception voxels for the voxel methods.
+generator::InputParts PartsFor(const model::MethodInfo& method);
+
+/// One episode as `method` sees it: the voxel channels (voxel methods); the
+/// 128² field-of-view crop in RGB order (perception::FieldOfViewCrop); the
+/// kPointCount back-projected points in the voxel box
+/// (perception::FieldOfViewPoints, drawn with a seed derived from the episode
+/// index; a view with no point in the box gives the box centre repeated);
+/// always the production label.
+model::VoxelSample SampleFor(const generator::EpisodeInputs& episode,
+                             const model::MethodInfo& method);
+
+/// The episodes of one or more dataset directories as a model::SampleSource:
+/// indexed once with ReadShardSummary, read one shard at a time with
+/// ReadShardInputs (the last shard read is cached; the trainer visits a
+/// shard's samples together). The image methods keep every sample once made
+/// (a crop and points are ~75 kB; recomputing them each epoch would cost more
+/// than training on them). Datasets made with different seeds reuse episode
+/// indices; the validation split hashes the index, so such episodes share
+/// their side of the split, and the split stays disjoint.
+class ShardSampleSource : public model::SampleSource {
+ public:
+  ShardSampleSource(const std::vector<std::string>& dirs, const model::MethodInfo& method);
+  size_t size() const override { return entries_.size(); }
+  uint64_t episode(size_t i) const override { return entries_.at(i).episode; }
+  size_t block(size_t i) const override { return entries_.at(i).shard; }
+  model::VoxelSample Get(size_t i) const override;
+
+ private:
+  struct Entry {
+    size_t shard, position;
+    uint64_t episode;
+  };
+  const model::MethodInfo& method_;
+  std::vector<std::string> shards_;
+  std::vector<Entry> entries_;
+  mutable std::mutex mutex_;
+  mutable size_t cached_shard_ = static_cast<size_t>(-1);
+  mutable std::vector<model::VoxelSample> cached_;
+  mutable std::map<size_t, model::VoxelSample> kept_;  ///< by entry, image methods only
+};
+
+}  // namespace stowsim::apps

@@ -1,0 +1,155 @@
+// Learning checks of the four flow-matching baselines (docs/baselines.md):
+//  - each overfits 8 synthetic scenes: its top-1 placement lies within 1 cm
+//    (root and tip) and 10° of the scene's production pose;
+//  - the voxel methods, given a y-mirrored scene, predict the mirrored pose;
+//  - each pose method learns a known two-mode target (one observation, two
+//    equally likely poses): its samples split between both modes.
+// Minutes on 2 cores, so labelled slow (CI skips it; docs/baselines.md runs it).
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "model/heap.h"
+#include "model/method.h"
+#include "model/pose_codec.h"
+#include "tests/model/synthetic.h"
+
+namespace stowsim::model {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Adam on `samples` (blade masked, random flips, each sample `repeat` times
+/// per step); returns the last loss.
+double Fit(MethodModel* m, const std::vector<VoxelSample>& samples, int steps, int repeat) {
+  torch::set_num_threads(2);
+  KeepTensorMemoryInHeap();
+  torch::optim::Adam adam(m->weights().parameters(), torch::optim::AdamOptions(1e-3));
+  Rng rng(3), noise(4);
+  double last = 0;
+  std::vector<VoxelSample> batch;
+  for (int r = 0; r < repeat; ++r) batch.insert(batch.end(), samples.begin(), samples.end());
+  for (int step = 0; step < steps; ++step) {
+    std::vector<SampleAugment> augment;
+    for (size_t i = 0; i < batch.size(); ++i) augment.push_back({kBladeOnly, rng.Bernoulli(0.5)});
+    adam.zero_grad();
+    const torch::Tensor loss = m->Loss(MakeBatch(batch, augment), &noise, ConvPath::kReference);
+    loss.backward();
+    adam.step();
+    last = loss.item<double>();
+  }
+  return last;
+}
+
+/// Rotation angle between two placements' roots, modulo the plate's 180° roll symmetry.
+double AngleDeg(const BladePlacement& a, const BladePlacement& b) {
+  const Eigen::Matrix3d flip = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d ra = a.X_BP.linear(), rb = b.X_BP.linear();
+  const double d1 = Eigen::AngleAxisd(ra.transpose() * rb).angle();
+  const double d2 = Eigen::AngleAxisd(ra.transpose() * rb * flip).angle();
+  return std::min(d1, d2) * 180 / kPi;
+}
+
+double Distance(const BladePlacement& a, const BladePlacement& b) {
+  return std::max((a.X_BP.translation() - b.X_BP.translation()).norm(),
+                  (a.TipInB() - b.TipInB()).norm());
+}
+
+/// The scene mirrored in y (voxels and the production pose).
+VoxelSample Mirrored(const VoxelSample& s) {
+  VoxelSample m = s;
+  m.occupy = testing::MirrorGrid(s.occupy);
+  m.object = testing::MirrorGrid(s.object);
+  m.blade = testing::MirrorGrid(s.blade);
+  m.production = MirrorPlacementY(s.production);
+  return m;
+}
+
+BladePlacement TopOne(MethodModel* m, const VoxelSample& s) {
+  torch::NoGradGuard no_grad;
+  InferenceOptions o;
+  o.seed = 11;
+  const ExtractedPoses p = m->Predict(MakeBatch({s}, {{kBladeOnly, false}}), BladeSpec{}, o);
+  EXPECT_FALSE(p.top_k.empty());
+  return p.top_k.empty() ? BladePlacement{} : p.top_k[0].placement;
+}
+
+std::vector<VoxelSample> Scenes() {
+  std::vector<VoxelSample> out;
+  for (int i = 0; i < 8; ++i) out.push_back(testing::MakeSceneWithViews(200 + i).sample);
+  return out;
+}
+
+class BaselineOverfitSlowTest : public ::testing::TestWithParam<MethodId> {
+ protected:
+  MethodModel* Trained() {
+    static std::map<MethodId, std::unique_ptr<MethodModel>> trained;
+    auto& m = trained[GetParam()];
+    if (!m) {
+      m = MakeMethodModel(GetParam(), 1);
+      const bool voxel_flow = GetParam() == MethodId::kVoxelFmVoxel;
+      Fit(m.get(), Scenes(), voxel_flow ? 1500 : 2500, voxel_flow ? 1 : 4);
+    }
+    return m.get();
+  }
+};
+
+TEST_P(BaselineOverfitSlowTest, TopOneIsTheProductionPose) {
+  MethodModel* m = Trained();
+  for (const VoxelSample& s : Scenes()) {
+    const BladePlacement p = TopOne(m, s);
+    EXPECT_LT(Distance(p, s.production), 0.01) << m->info().cli << " scene " << s.episode;
+    EXPECT_LT(AngleDeg(p, s.production), 10.0) << m->info().cli << " scene " << s.episode;
+  }
+}
+
+TEST_P(BaselineOverfitSlowTest, MirroredSceneGivesMirroredPose) {
+  if (!Info(GetParam()).voxels) GTEST_SKIP() << "the y-flip check is for the voxel methods";
+  MethodModel* m = Trained();
+  for (const VoxelSample& s : Scenes()) {
+    const BladePlacement plain = TopOne(m, s);
+    const BladePlacement back = MirrorPlacementY(TopOne(m, Mirrored(s)));
+    EXPECT_LT(Distance(plain, back), 0.01) << m->info().cli << " scene " << s.episode;
+    EXPECT_LT(AngleDeg(plain, back), 10.0) << m->info().cli << " scene " << s.episode;
+  }
+}
+
+TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
+  if (!Info(GetParam()).pose_target) GTEST_SKIP() << "a pose distribution test";
+  // One observation, two production poses 8 cm apart, equally often.
+  const VoxelSample a = testing::MakeSceneWithViews(400).sample;
+  VoxelSample b = a;
+  b.production.X_BP.translation().y() += a.production.X_BP.translation().y() > 0 ? -0.08 : 0.08;
+  const auto m = MakeMethodModel(GetParam(), 2);
+  Fit(m.get(), {a, b}, 2000, 8);
+  torch::NoGradGuard no_grad;
+  InferenceOptions o;
+  o.samples = 200;
+  o.candidates = 200;
+  o.seed = 5;
+  const ExtractedPoses p = m->Predict(MakeBatch({a}, {{kBladeOnly, false}}), BladeSpec{}, o);
+  ASSERT_EQ(p.candidates.size(), 200u);
+  int near_a = 0, near_b = 0;
+  for (const ScoredPlacement& c : p.candidates) {
+    near_a += Distance(c.placement, a.production) < 0.02;
+    near_b += Distance(c.placement, b.production) < 0.02;
+  }
+  EXPECT_GE(near_a + near_b, 180) << Info(GetParam()).cli;
+  EXPECT_GE(near_a, 60) << Info(GetParam()).cli;
+  EXPECT_GE(near_b, 60) << Info(GetParam()).cli;
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, BaselineOverfitSlowTest,
+                         ::testing::Values(MethodId::kRgbFm, MethodId::kPcFm,
+                                           MethodId::kVoxelFmPose, MethodId::kVoxelFmVoxel),
+                         [](const ::testing::TestParamInfo<MethodId>& param) {
+                           std::string name = Info(param.param).cli;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
+
+}  // namespace
+}  // namespace stowsim::model
