@@ -220,7 +220,7 @@ Command AddPredictCommand(CLI::App& root) {
         file.candidates = opt->candidates;
         file.dataset = opt->data;
         const BladeSpec spec = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
-        ProgressBar bar("predict " + std::string(info.cli), "episodes", total, !opt->quiet);
+        ProgressBar bar("predict", "episodes", total, !opt->quiet);
         double inference_s = 0;
         for (const std::string& shard : shards) {
           for (const generator::EpisodeInputs& in :
@@ -249,8 +249,8 @@ Command AddPredictCommand(CLI::App& root) {
         std::sort(file.episodes.begin(), file.episodes.end(),
                   [](const auto& a, const auto& b) { return a.episode < b.episode; });
         generator::WritePredictions(opt->out, file);
-        std::printf("%s: %s, %zu episodes, top %d and up to %d candidates each, %.1f ms/episode\n",
-                    opt->out.c_str(), info.name, file.episodes.size(), opt->k, opt->candidates,
+        std::printf("%s: %zu episodes, top %d and up to %d candidates each (%s, %.1f ms/episode)\n",
+                    opt->out.c_str(), file.episodes.size(), opt->k, opt->candidates, info.name,
                     file.inference_ms);
         return 0;
       }};

@@ -118,5 +118,45 @@ TEST_F(PredictCliTest, MissingDatasetIsOneLineExit2AndNoFile) {
   ExpectNoPredictionLeft(base_, out());
 }
 
+TEST_F(PredictCliTest, EveryBaselineTrainsPredictsAndEvaluates) {
+  // One epoch and a few flow samples each: the files must read and evaluate,
+  // one row per method beside VulcanVoxel's.
+  std::string preds = " --pred " + out();
+  ASSERT_EQ(RunStowsim("predict --model " + base_ + "/run --data " + data() + " --out " + out() +
+                       " --threads 1 --quiet")
+                .exit_code,
+            0);
+  const std::pair<const char*, const char*> methods[] = {{"rgb-fm", "RGB FM"},
+                                                         {"pc-fm", "PC FM"},
+                                                         {"voxel-fm-pose", "Voxel FM Pose"},
+                                                         {"voxel-fm-voxel", "Voxel FM Voxel"}};
+  for (const auto& [cli, name] : methods) {
+    const std::string run = base_ + "/run_" + cli, file = base_ + "/pred_" + cli + ".h5";
+    const StowsimResult t =
+        RunStowsim("train --method " + std::string(cli) + " --data " + data() + " --out " + run +
+                   " --epochs 1 --batch 2 --threads 1 --val-fraction 0 --quiet");
+    ASSERT_EQ(t.exit_code, 0) << t.out;
+    EXPECT_THAT(t.out, HasSubstr(std::string("train ") + name + ": 2 episodes"));
+    const StowsimResult p = RunStowsim("predict --model " + run + " --data " + data() + " --out " +
+                                       file + " --samples 6 --steps 3 --threads 1 --quiet");
+    ASSERT_EQ(p.exit_code, 0) << p.out;
+    EXPECT_THAT(p.out, HasSubstr(std::string("(") + name + ", "));
+    const generator::PredictionFile f = generator::ReadPredictions(file);
+    EXPECT_EQ(f.method, name);
+    EXPECT_THAT(f.inputs, HasSubstr("6 samples × 3 Euler steps"));
+    ASSERT_EQ(f.episodes.size(), 2u);
+    for (const auto& e : f.episodes) EXPECT_EQ(e.top_k.size(), 5u) << cli;
+    preds += " --pred " + file;
+  }
+  const StowsimResult e = RunStowsim("evaluate --data " + data() + preds + " --out " + base_ +
+                                     "/report --no-replay --quiet");
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  const std::string tables = ReadBytes(base_ + "/report/tables.md");
+  for (const char* row :
+       {"| VulcanVoxel |", "| RGB FM |", "| PC FM |", "| Voxel FM Pose |", "| Voxel FM Voxel |"}) {
+    EXPECT_THAT(tables, HasSubstr(row));
+  }
+}
+
 }  // namespace
 }  // namespace stowsim
