@@ -64,6 +64,23 @@ TEST(CliTest, BadConfigIsOneLineWithFileFieldValueAndExitCode2) {
       << "nothing may be written on bad input";
 }
 
+TEST(CliTest, UnknownMethodIsOneLineExit2BeforeAnyWork) {
+  const std::string out = ::testing::TempDir() + "/cli_bad_method";
+  const std::string choices = "vulcanvoxel|rgb-fm|pc-fm|voxel-fm-pose|voxel-fm-voxel";
+  const Result demo = RunStowsim("demo --methods vulcanvoxel,diffusion --out " + out);
+  EXPECT_EQ(demo.exit_code, 2);
+  EXPECT_EQ(demo.err,
+            "error: command line: --methods = vulcanvoxel,diffusion, must be all or a "
+            "comma-separated list of " +
+                choices + "\n");
+  EXPECT_FALSE(std::filesystem::exists(out)) << "nothing may be written on bad input";
+  const Result train = RunStowsim("train --method diffusion --data " + out + " --out " + out);
+  EXPECT_EQ(train.exit_code, 2);
+  EXPECT_EQ(train.err,
+            "error: command line: --method = diffusion, must be one of " + choices + "\n");
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(CliTest, UsageErrorsExitWith2) {
   EXPECT_EQ(RunStowsim("scene --seed 1").exit_code, 2);  // --out is required
   EXPECT_EQ(RunStowsim("frobnicate").exit_code, 2);

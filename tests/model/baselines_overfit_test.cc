@@ -27,7 +27,7 @@ constexpr double kPi = 3.14159265358979323846;
 double Fit(MethodModel* m, const std::vector<VoxelSample>& samples, int steps, int repeat) {
   torch::set_num_threads(2);
   KeepTensorMemoryInHeap();
-  torch::optim::Adam adam(m->weights().parameters(), torch::optim::AdamOptions(1e-3));
+  torch::optim::Adam adam(m->weights().parameters(), torch::optim::AdamOptions(2e-3));
   Rng rng(3), noise(4);
   double last = 0;
   std::vector<VoxelSample> batch;
@@ -91,7 +91,7 @@ class BaselineOverfitSlowTest : public ::testing::TestWithParam<MethodId> {
     if (!m) {
       m = MakeMethodModel(GetParam(), 1);
       const bool voxel_flow = GetParam() == MethodId::kVoxelFmVoxel;
-      Fit(m.get(), Scenes(), voxel_flow ? 1500 : 2500, voxel_flow ? 1 : 4);
+      Fit(m.get(), Scenes(), voxel_flow ? 800 : 1500, voxel_flow ? 1 : 2);
     }
     return m.get();
   }
@@ -124,7 +124,7 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
   VoxelSample b = a;
   b.production.X_BP.translation().y() += a.production.X_BP.translation().y() > 0 ? -0.08 : 0.08;
   const auto m = MakeMethodModel(GetParam(), 2);
-  Fit(m.get(), {a, b}, 2000, 8);
+  Fit(m.get(), {a, b}, 1000, 8);
   torch::NoGradGuard no_grad;
   InferenceOptions o;
   o.samples = 200;
