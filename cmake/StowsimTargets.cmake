@@ -139,14 +139,19 @@ function(stowsim_test source)
 endfunction()
 
 # stowsim_glob_tests(DEPS ... [SLOW name ...]): every *_test.cc in the calling
-# directory; those named in SLOW get the "slow" label that CI skips.
+# directory; those named in SLOW get the "slow" label that CI skips, and are
+# not even built with STOWSIM_BUILD_SLOW_TESTS=OFF (scripts/test.sh sets it
+# unless STOWSIM_SLOW_TESTS=1: their libtorch and physics builds cost CI minutes).
+option(STOWSIM_BUILD_SLOW_TESTS "Build the tests labelled slow" ON)
 function(stowsim_glob_tests)
   cmake_parse_arguments(ARG "" "" "DEPS;SLOW" ${ARGN})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
   foreach(t ${tests})
     get_filename_component(name ${t} NAME_WE)
     if(name IN_LIST ARG_SLOW)
-      stowsim_test(${t} DEPS ${ARG_DEPS} LABELS slow)
+      if(STOWSIM_BUILD_SLOW_TESTS)
+        stowsim_test(${t} DEPS ${ARG_DEPS} LABELS slow)
+      endif()
     else()
       stowsim_test(${t} DEPS ${ARG_DEPS})
     endif()

@@ -4,7 +4,8 @@
 #   2. checks the formatting of every tracked C++ file (scripts/check_format.sh),
 #      first, because it takes seconds;
 #   3. builds everything in Release (warnings are errors) in build/ and runs the
-#      tests; tests labelled "slow" are skipped unless STOWSIM_SLOW_TESTS=1;
+#      tests; tests labelled "slow" are neither built nor run unless
+#      STOWSIM_SLOW_TESTS=1;
 #   4. the sanitizer job: builds the test suites and the libraries they need
 #      again in build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer at
 #      -O1 with asserts on (Debug, no NDEBUG), and runs their fast tests. Any
@@ -16,7 +17,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${JOBS:-$(nproc)}
 LABELS=(-LE slow)
-[ "${STOWSIM_SLOW_TESTS:-0}" = "1" ] && LABELS=()
+SLOW_BUILD=OFF  # the slow tests are not even built unless they run (CI minutes)
+[ "${STOWSIM_SLOW_TESTS:-0}" = "1" ] && LABELS=() && SLOW_BUILD=ON
 
 step_start=$SECONDS
 step() {  # step NAME COMMAND...: runs the command and reports its wall time
@@ -29,7 +31,8 @@ step() {  # step NAME COMMAND...: runs the command and reports its wall time
 step setup bash scripts/setup.sh
 step format-check bash scripts/check_format.sh
 
-step release-build sh -c "cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null &&
+step release-build sh -c "cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD > /dev/null &&
   cmake --build build -j $JOBS"
 step release-tests ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
 
@@ -55,6 +58,7 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
     '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
     -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF \
+    -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD \
     '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
     cmake --build build-asan -j $JOBS --target stowsim_tests"
   # Left out of the run by default (STOWSIM_SANITIZER_EXCLUDE, a ctest -E
