@@ -188,6 +188,11 @@ void BenchMethods(int repeats, int train_steps, const std::string& base) {
           cond + ", \"samples\": " + std::to_string(info.samples) +
               ", \"steps\": " + std::to_string(info.steps) + ", \"k\": 5, \"candidates\": 100");
     if (info.id == model::MethodId::kVoxelFmVoxel) {
+      o.path = ConvPath::kReference;
+      const Timing r = Time(reps, [&] { m->Predict(one, BladeSpec{}, o); });
+      Print("method_inference_ms_per_scene_reference_path", r.median, "ms",
+            cond + ", \"samples\": 16, \"steps\": 20");
+      o.path = ConvPath::kOneDnn;
       o.samples = 100;
       o.steps = 1;
       const Timing step = Time(3, [&] { m->BladeProbability(one, o); });

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "model/internal/conv_paths.h"
 #include "model/pose_codec.h"
 
 namespace stowsim::model {
@@ -68,14 +69,19 @@ torch::Tensor PointEncoderImpl::forward(const torch::Tensor& points) {
 }
 
 VoxelEncoderImpl::VoxelEncoderImpl() {
-  convs_ = register_module(
-      "convs", nn::Sequential(Conv3(6, 32, 3, 2), nn::ReLU(), Conv3(32, 64, 3, 2), nn::ReLU(),
-                              Conv3(64, 128, 3, 2), nn::ReLU(), Conv3(128, 128, 3, 2), nn::ReLU()));
+  constexpr int64_t widths[5] = {6, 32, 64, 128, 128};
+  for (int i = 0; i < 4; ++i) {
+    convs_[i] = register_module("conv" + std::to_string(i), Conv3(widths[i], widths[i + 1], 3, 2));
+  }
   out_ = register_module("out", nn::Linear(128 * 2 * 2 * 2, kConditionDims));
 }
 
-torch::Tensor VoxelEncoderImpl::forward(const torch::Tensor& voxels) {
-  return out_(convs_->forward(voxels).flatten(1));
+torch::Tensor VoxelEncoderImpl::forward(const torch::Tensor& voxels, ConvPath path) {
+  torch::Tensor h = voxels;
+  for (const nn::Conv3d& c : convs_) {
+    h = torch::relu(internal::Conv3(h, c->weight, c->bias, 2, path));
+  }
+  return out_(h.flatten(1));
 }
 
 TimeConditionImpl::TimeConditionImpl() {
@@ -136,21 +142,27 @@ VoxelVelocityNetImpl::VoxelVelocityNetImpl() {
 
 torch::Tensor VoxelVelocityNetImpl::forward(const torch::Tensor& x, const torch::Tensor& t,
                                             const torch::Tensor& observation,
-                                            const torch::Tensor& features) {
+                                            const torch::Tensor& features, ConvPath path) {
+  auto conv = [&](const nn::Conv3d& c, const torch::Tensor& h, int stride) {
+    return internal::Conv3(h, c->weight, c->bias, stride, path);
+  };
+  auto up = [&](const nn::ConvTranspose3d& u, const torch::Tensor& h) {
+    return internal::Up2(h, u->weight, u->bias, path);
+  };
   const torch::Tensor c = condition_(features, t);
   const torch::Tensor in = torch::cat({x, observation}, 1);
   torch::Tensor skips[4];
   torch::Tensor h = in;
   for (int i = 0; i < 4; ++i) {
     skips[i] = h;
-    h = torch::relu(films_[i](enc_[i](h), c));
+    h = torch::relu(films_[i](conv(enc_[i], h, 2), c));
   }
   for (int i = 0; i < 3; ++i) {
-    h = torch::relu(up_[i](h) + skips[3 - i]);
-    h = torch::relu(films_[4 + i](dec_[i](h), c));
+    h = torch::relu(up(up_[i], h) + skips[3 - i]);
+    h = torch::relu(films_[4 + i](conv(dec_[i], h, 1), c));
   }
-  h = torch::cat({up_[3](h), in}, 1);
-  return head2_(torch::relu(head1_(h)));
+  h = torch::cat({up(up_[3], h), in}, 1);
+  return conv(head2_, torch::relu(conv(head1_, h, 1)), 1);
 }
 
 }  // namespace stowsim::model

@@ -29,6 +29,8 @@
 
 #include <torch/torch.h>
 
+#include "model/vulcan_voxel.h"
+
 namespace stowsim::model {
 
 constexpr int kConditionDims = 256;
@@ -74,10 +76,11 @@ TORCH_MODULE(PointEncoder);
 class VoxelEncoderImpl : public torch::nn::Module {
  public:
   VoxelEncoderImpl();
-  torch::Tensor forward(const torch::Tensor& voxels);
+  /// `path` as VulcanVoxel's (model/vulcan_voxel.h): the same numbers either way.
+  torch::Tensor forward(const torch::Tensor& voxels, ConvPath path = ConvPath::kReference);
 
  private:
-  torch::nn::Sequential convs_{nullptr};
+  torch::nn::Conv3d convs_[4] = {nullptr, nullptr, nullptr, nullptr};
   torch::nn::Linear out_{nullptr};
 };
 TORCH_MODULE(VoxelEncoder);
@@ -117,7 +120,8 @@ class VoxelVelocityNetImpl : public torch::nn::Module {
   /// [N, 6, 32^3] and its features [N, kConditionDims] (t and the features
   /// may also have one row for all).
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& t,
-                        const torch::Tensor& observation, const torch::Tensor& features);
+                        const torch::Tensor& observation, const torch::Tensor& features,
+                        ConvPath path = ConvPath::kReference);
 
  private:
   TimeCondition condition_{nullptr};

@@ -127,10 +127,10 @@ class PoseFlowNetImpl : public torch::nn::Module {
     if (id == MethodId::kVoxelFmPose) voxels_ = register_module("encoder", VoxelEncoder());
     velocity_ = register_module("velocity", PoseVelocityNet());
   }
-  torch::Tensor Encode(const Batch& b) {
+  torch::Tensor Encode(const Batch& b, ConvPath path) {
     if (id_ == MethodId::kRgbFm) return rgb_(b.rgb);
     if (id_ == MethodId::kPcFm) return points_(b.points);
-    return voxels_(b.input);
+    return voxels_(b.input, path);
   }
   MethodId id_;
   RgbEncoder rgb_{nullptr};
@@ -149,9 +149,9 @@ class PoseFlowMethod : public MethodModel {
   std::string Descriptor() const override { return DescriptorOf(id_); }
   torch::nn::Module& weights() override { return *net_; }
 
-  torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath) override {
+  torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
     const FlowPair pair = DrawFlowPair(b.pose, rng);
-    return torch::mse_loss(net_->velocity_(pair.xt, pair.t, net_->Encode(b)), pair.velocity);
+    return torch::mse_loss(net_->velocity_(pair.xt, pair.t, net_->Encode(b, path)), pair.velocity);
   }
 
   ValidationTerms Validate(const Batch& b, Rng* rng, ConvPath path) override {
@@ -168,7 +168,7 @@ class PoseFlowMethod : public MethodModel {
     const int n = SamplesOf(info(), o);
     // Every sample shares the observation and, at a step, t: the condition
     // (and each FiLM's gamma and beta) is computed once and broadcast.
-    const torch::Tensor condition = net_->Encode(scene);
+    const torch::Tensor condition = net_->Encode(scene, o.path);
     Rng rng(o.seed);
     const torch::Tensor x0 = GaussianNoise({n, kPoseDims}, &rng).to(condition.device());
     const torch::Tensor x1 = IntegrateEuler(
@@ -220,10 +220,11 @@ class VoxelFlowMethod : public MethodModel {
   std::string Descriptor() const override { return DescriptorOf(MethodId::kVoxelFmVoxel); }
   torch::nn::Module& weights() override { return *net_; }
 
-  torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath) override {
+  torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
     const torch::Tensor x1 = 2 * b.target.select(1, 2).unsqueeze(1) - 1;
     const FlowPair pair = DrawFlowPair(x1, rng);
-    const torch::Tensor v = net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input));
+    const torch::Tensor v =
+        net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input, path), path);
     return torch::mse_loss(v, pair.velocity);
   }
 
@@ -239,13 +240,13 @@ class VoxelFlowMethod : public MethodModel {
     torch::NoGradGuard no_grad;
     const int n = SamplesOf(info(), o);
     const torch::Tensor obs = scene.input.expand({n, kTensorChannels, kVoxels, kVoxels, kVoxels});
-    const torch::Tensor features = net_->encoder_(scene.input);  // broadcast, like t
+    const torch::Tensor features = net_->encoder_(scene.input, o.path);  // broadcast, like t
     Rng rng(o.seed);
     const torch::Tensor x0 =
         GaussianNoise({n, 1, kVoxels, kVoxels, kVoxels}, &rng).to(scene.input.device());
     return IntegrateEuler(
         [&](const torch::Tensor& x, const torch::Tensor& t) {
-          return net_->velocity_(x, t.slice(0, 0, 1), obs, features);
+          return net_->velocity_(x, t.slice(0, 0, 1), obs, features, o.path);
         },
         x0, StepsOf(info(), o));
   }

@@ -126,6 +126,13 @@ TEST(MethodTest, VelocityNetworksHaveTheirShapesAndFilmConditionsThem) {
   EXPECT_EQ(w1.sizes(), torch::IntArrayRef({2, 1, kVoxels, kVoxels, kVoxels}));
   EXPECT_GT((w1 - voxel(xv, tv, obs, f2)).abs().max().item<double>(), 1e-4);
 
+  // The oneDNN path (Predictor's) gives the reference path's numbers.
+  const torch::Tensor w2 = voxel(xv, tv, obs, f1, ConvPath::kOneDnn);
+  EXPECT_LT((w1 - w2).abs().max().item<double>(), 1e-4 * (1 + w1.abs().max().item<double>()));
+  VoxelEncoder encoder;
+  const torch::Tensor o1 = torch::rand({2, kTensorChannels, kVoxels, kVoxels, kVoxels});
+  EXPECT_LT((encoder(o1) - encoder(o1, ConvPath::kOneDnn)).abs().max().item<double>(), 1e-4);
+
   EXPECT_EQ(RgbEncoder()(torch::zeros({2, 3, kRgbCropSize, kRgbCropSize})).sizes(),
             torch::IntArrayRef({2, kConditionDims}));
   EXPECT_EQ(PointEncoder()(torch::zeros({2, kPointCount, 3})).sizes(),
