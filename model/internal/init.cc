@@ -18,10 +18,9 @@ void InitParameters(torch::nn::Module& module, uint64_t seed) {
   torch::NoGradGuard no_grad;
   for (auto& item : module.named_parameters(true)) {
     torch::Tensor& p = item.value();
-    if (p.dim() >= 2) {
+    if (p.dim() >= 2 && item.key().find("affine.") == std::string::npos) {
       std::vector<int64_t> shape(p.sizes().begin(), p.sizes().end());
-      // HeUniform's bound is sqrt(6 / fan_in); 6 * fan_in gives 1 / sqrt(fan_in).
-      p.copy_(HeUniform(&rng, shape, 6 * (p.numel() / p.size(0))));
+      p.copy_(HeUniform(&rng, shape, p.numel() / p.size(0)));
     } else {
       p.zero_();
     }

@@ -7,6 +7,7 @@
 // Minutes on 2 cores, so labelled slow (CI skips it; docs/baselines.md runs it).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -22,8 +23,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// Adam on `samples` (blade masked, random flips, each sample `repeat` times
-/// per step); returns the last loss.
+/// Adam from lr 2e-3 with a cosine decay to 0 over `steps` on `samples`
+/// (blade masked, random flips, each sample `repeat` times per step); returns
+/// the last loss.
 double Fit(MethodModel* m, const std::vector<VoxelSample>& samples, int steps, int repeat) {
   torch::set_num_threads(2);
   KeepTensorMemoryInHeap();
@@ -35,6 +37,10 @@ double Fit(MethodModel* m, const std::vector<VoxelSample>& samples, int steps, i
   for (int step = 0; step < steps; ++step) {
     std::vector<SampleAugment> augment;
     for (size_t i = 0; i < batch.size(); ++i) augment.push_back({kBladeOnly, rng.Bernoulli(0.5)});
+    for (auto& group : adam.param_groups()) {
+      static_cast<torch::optim::AdamOptions&>(group.options())
+          .lr(2e-3 * 0.5 * (1 + std::cos(kPi * step / steps)));
+    }
     adam.zero_grad();
     const torch::Tensor loss = m->Loss(MakeBatch(batch, augment), &noise, ConvPath::kReference);
     loss.backward();
@@ -91,7 +97,8 @@ class BaselineOverfitSlowTest : public ::testing::TestWithParam<MethodId> {
     if (!m) {
       m = MakeMethodModel(GetParam(), 1);
       const bool voxel_flow = GetParam() == MethodId::kVoxelFmVoxel;
-      Fit(m.get(), Scenes(), voxel_flow ? 800 : 1500, voxel_flow ? 1 : 2);
+      const double loss = Fit(m.get(), Scenes(), voxel_flow ? 1000 : 3000, voxel_flow ? 1 : 2);
+      std::printf("%s: last training loss %.4f\n", m->info().cli, loss);
     }
     return m.get();
   }
@@ -124,7 +131,7 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
   VoxelSample b = a;
   b.production.X_BP.translation().y() += a.production.X_BP.translation().y() > 0 ? -0.08 : 0.08;
   const auto m = MakeMethodModel(GetParam(), 2);
-  Fit(m.get(), {a, b}, 1000, 8);
+  Fit(m.get(), {a, b}, 1500, 8);
   torch::NoGradGuard no_grad;
   InferenceOptions o;
   o.samples = 200;
