@@ -143,10 +143,12 @@ TEST(CliTest, TrainReadsEveryDatasetGiven) {
   const Result two =
       RunStowsim(train + base + "/run2 --data " + base + "/d1 --data " + base + "/d2");
   ASSERT_EQ(two.exit_code, 0) << two.err;
-  EXPECT_THAT(two.out,
-              HasSubstr("train: 4 episodes from 2 dataset(s): 4 for training, 0 for validation"));
+  EXPECT_THAT(
+      two.out,
+      HasSubstr(
+          "train VulcanVoxel: 4 episodes from 2 dataset(s): 4 for training, 0 for validation"));
   const Result one = RunStowsim(train + base + "/run1 --data " + base + "/d1");
-  EXPECT_THAT(one.out, HasSubstr("train: 2 episodes from 1 dataset(s)"));
+  EXPECT_THAT(one.out, HasSubstr("train VulcanVoxel: 2 episodes from 1 dataset(s)"));
   const Result missing =
       RunStowsim(train + base + "/run3 --data " + base + "/d1 --data " + base + "/nothing");
   EXPECT_EQ(missing.exit_code, 2);
