@@ -212,9 +212,8 @@ Command AddPredictCommand(CLI::App& root) {
         file.method = info.name;
         file.inputs = info.inputs;
         if (info.samples > 0) {
-          file.inputs += ", " + std::to_string(opt->samples > 0 ? opt->samples : info.samples) +
-                         " samples × " + std::to_string(opt->steps > 0 ? opt->steps : info.steps) +
-                         " Euler steps";
+          file.inputs += ", " + std::to_string(model::SamplesOf(info, inference)) + " samples × " +
+                         std::to_string(model::StepsOf(info, inference)) + " Euler steps";
         }
         file.k = opt->k;
         file.candidates = opt->candidates;

@@ -210,13 +210,24 @@ int main(int argc, char** argv) {
   int threads = 2, repeats = 20, train_steps = 3;
   bool skip_train = false, skip_methods = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--no-train")) skip_train = true;
-    if (!std::strcmp(argv[i], "--no-methods")) skip_methods = true;
-  }
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--train-steps")) train_steps = std::atoi(argv[i + 1]);
+    const bool has_value = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--no-train")) {
+      skip_train = true;
+    } else if (!std::strcmp(argv[i], "--no-methods")) {
+      skip_methods = true;
+    } else if (has_value && !std::strcmp(argv[i], "--threads")) {
+      threads = std::atoi(argv[++i]);
+    } else if (has_value && !std::strcmp(argv[i], "--repeats")) {
+      repeats = std::atoi(argv[++i]);
+    } else if (has_value && !std::strcmp(argv[i], "--train-steps")) {
+      train_steps = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr,
+                   "model_bench: unknown argument %s (flags: --threads N, --repeats N, "
+                   "--train-steps N, --no-train, --no-methods)\n",
+                   argv[i]);
+      return 2;
+    }
   }
   torch::set_num_threads(threads);
   const std::string base = "\"threads\": " + std::to_string(threads) + ", \"torch\": \"" +

@@ -41,13 +41,6 @@ std::vector<float> ToVector(const torch::Tensor& t) {
   return std::vector<float>(d, d + c.numel());
 }
 
-int SamplesOf(const MethodInfo& info, const InferenceOptions& o) {
-  return o.samples > 0 ? o.samples : info.samples;
-}
-int StepsOf(const MethodInfo& info, const InferenceOptions& o) {
-  return o.steps > 0 ? o.steps : info.steps;
-}
-
 ExtractionOptions ExtractionOf(const InferenceOptions& o) {
   ExtractionOptions e;
   e.k = o.k;
@@ -312,6 +305,14 @@ std::string MethodChoices() {
   std::string out;
   for (const MethodInfo& m : kMethods) out += (out.empty() ? "" : "|") + std::string(m.cli);
   return out;
+}
+
+int SamplesOf(const MethodInfo& info, const InferenceOptions& o) {
+  return o.samples > 0 ? o.samples : info.samples;
+}
+
+int StepsOf(const MethodInfo& info, const InferenceOptions& o) {
+  return o.steps > 0 ? o.steps : info.steps;
 }
 
 const MethodInfo& MethodByCli(const std::string& cli) {

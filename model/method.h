@@ -62,6 +62,11 @@ struct InferenceOptions {
   ConvPath path = ConvPath::kOneDnn;
 };
 
+/// The flow samples and Euler steps `o` asks of the method: its own default
+/// where `o` says 0 (0 for VulcanVoxel, which samples nothing).
+int SamplesOf(const MethodInfo& info, const InferenceOptions& o);
+int StepsOf(const MethodInfo& info, const InferenceOptions& o);
+
 /// Per-batch validation terms.
 struct ValidationTerms {
   double loss_sum = 0;            ///< the batch loss times the batch size
