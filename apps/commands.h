@@ -24,6 +24,7 @@ Command AddVoxelizeCommand(CLI::App& root);
 Command AddReplayCommand(CLI::App& root);
 Command AddEvaluateCommand(CLI::App& root);
 Command AddTrainCommand(CLI::App& root);
+Command AddDistillCommand(CLI::App& root);
 Command AddPredictCommand(CLI::App& root);
 Command AddDemoCommand(CLI::App& root);
 

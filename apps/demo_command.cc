@@ -57,6 +57,10 @@ std::vector<const model::MethodInfo*> ParseMethods(const std::string& list) {
       begin = end + 1;
     }
   }
+  // A student needs its teacher: VulcanVoxel (first in the tables' order).
+  for (size_t i = 0; i < wanted.size(); ++i) {
+    if (wanted[i] && model::Methods()[i].teacher) wanted[0] = true;
+  }
   std::vector<const model::MethodInfo*> out;
   for (size_t i = 0; i < wanted.size(); ++i) {
     if (wanted[i]) out.push_back(&model::Methods()[i]);
@@ -94,10 +98,17 @@ int RunDemo(const DemoOptions& o) {
     const std::string preds = o.out + (vv ? std::string("/predictions.h5")
                                           : "/predictions_" + std::string(m->cli) + ".h5");
     if (first_run.empty()) first_run = run;
-    steps.push_back({"training " + std::string(m->name) + " on the CPU",
-                     {"train", "--method", m->cli, "--data", train, "--out", run, "--epochs",
-                      std::to_string(vv ? o.epochs : o.baseline_epochs), "--lr",
-                      std::to_string(o.lr), "--threads", t, "--seed", std::to_string(o.seed)}});
+    if (m->teacher) {
+      steps.push_back({"distilling " + std::string(m->name) + " from VulcanVoxel on the CPU",
+                       {"distill", "--teacher", o.out + "/runs/vulcanvoxel", "--data", train,
+                        "--out", run, "--epochs", std::to_string(o.baseline_epochs), "--lr",
+                        std::to_string(o.lr), "--threads", t, "--seed", std::to_string(o.seed)}});
+    } else {
+      steps.push_back({"training " + std::string(m->name) + " on the CPU",
+                       {"train", "--method", m->cli, "--data", train, "--out", run, "--epochs",
+                        std::to_string(vv ? o.epochs : o.baseline_epochs), "--lr",
+                        std::to_string(o.lr), "--threads", t, "--seed", std::to_string(o.seed)}});
+    }
     steps.push_back({"predicting blade poses on the test set with " + std::string(m->name),
                      {"predict", "--model", run, "--data", test, "--k", "5", "--candidates", "100",
                       "--out", preds, "--threads", t}});
@@ -165,10 +176,11 @@ Command AddDemoCommand(CLI::App& root) {
   cmd->add_option("--methods", o->methods,
                   "the methods to train and compare: all, or a comma-separated list of " +
                       model::MethodChoices() +
-                      " (each more adds a few minutes; all: about 30 min on 2 cores)")
+                      " (each more adds a few minutes; all: about 30 min on 2 cores; vv-distill "
+                      "brings vulcanvoxel, its teacher)")
       ->capture_default_str();
   cmd->add_option("--baseline-epochs", o->baseline_epochs,
-                  "training epochs of each flow-matching baseline")
+                  "training epochs of each flow-matching baseline and of the student")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   return {cmd, [o] { return RunDemo(*o); }};

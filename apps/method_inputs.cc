@@ -9,20 +9,25 @@
 
 namespace stowsim::apps {
 
-generator::InputParts PartsFor(const model::MethodInfo& method) {
+generator::InputParts PartsFor(const model::MethodInfo& method, bool training) {
   generator::InputParts parts;
   parts.images = method.rgb || method.points;
-  parts.voxels = method.voxels;
+  parts.voxels = method.voxels || (training && method.teacher);
   return parts;
 }
 
-model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::MethodInfo& method) {
+model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::MethodInfo& method,
+                             bool training) {
   model::VoxelSample s;
   s.episode = e.index;
   s.content_hash = e.content_hash;
   s.production = e.critical;
   s.has_production = true;
-  if (method.voxels) {
+  if (method.camera) {
+    s.camera_B = e.X_BC.translation();
+    s.has_camera = true;
+  }
+  if (PartsFor(method, training).voxels) {
     s.occupy = e.occupy;
     s.object = e.object;
     s.blade = e.blade;
@@ -51,8 +56,8 @@ model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::Met
 }
 
 ShardSampleSource::ShardSampleSource(const std::vector<std::string>& dirs,
-                                     const model::MethodInfo& method)
-    : method_(method) {
+                                     const model::MethodInfo& method, bool training)
+    : method_(method), training_(training) {
   for (const std::string& dir : dirs) {
     const std::vector<std::string> shards = generator::ListShards(dir);
     if (shards.empty()) {
@@ -77,8 +82,8 @@ model::VoxelSample ShardSampleSource::Get(size_t i) const {
   if (cached_shard_ != e.shard) {
     cached_.clear();
     for (const generator::EpisodeInputs& in :
-         generator::ReadShardInputs(shards_[e.shard], PartsFor(method_))) {
-      cached_.push_back(SampleFor(in, method_));
+         generator::ReadShardInputs(shards_[e.shard], PartsFor(method_, training_))) {
+      cached_.push_back(SampleFor(in, method_, training_));
     }
     cached_shard_ = e.shard;
   }

@@ -16,17 +16,19 @@
 namespace stowsim::apps {
 
 /// The dataset parts `method` needs: images for the RGB and point-cloud
-/// methods, perception voxels for the voxel methods.
-generator::InputParts PartsFor(const model::MethodInfo& method);
+/// methods, perception voxels for the voxel methods, and for training a
+/// student (MethodInfo::teacher) the voxels too (its true O_blade).
+generator::InputParts PartsFor(const model::MethodInfo& method, bool training = false);
 
 /// One episode as `method` sees it: the voxel channels (voxel methods); the
 /// 128² field-of-view crop in RGB order (perception::FieldOfViewCrop); the
 /// kPointCount back-projected points in the voxel box
 /// (perception::FieldOfViewPoints, drawn with a seed derived from the episode
 /// index; a view with no point in the box gives the box centre repeated);
-/// always the production label.
+/// the camera centre (the translation of X_BC) for the methods that read it;
+/// always the production label. `training` as for PartsFor.
 model::VoxelSample SampleFor(const generator::EpisodeInputs& episode,
-                             const model::MethodInfo& method);
+                             const model::MethodInfo& method, bool training = false);
 
 /// The episodes of one or more dataset directories as a model::SampleSource:
 /// indexed once with ReadShardSummary, read one shard at a time with
@@ -38,7 +40,9 @@ model::VoxelSample SampleFor(const generator::EpisodeInputs& episode,
 /// their side of the split, and the split stays disjoint.
 class ShardSampleSource : public model::SampleSource {
  public:
-  ShardSampleSource(const std::vector<std::string>& dirs, const model::MethodInfo& method);
+  /// `training`: the samples a trainer needs (PartsFor).
+  ShardSampleSource(const std::vector<std::string>& dirs, const model::MethodInfo& method,
+                    bool training = true);
   size_t size() const override { return entries_.size(); }
   uint64_t episode(size_t i) const override { return entries_.at(i).episode; }
   size_t block(size_t i) const override { return entries_.at(i).shard; }
@@ -50,6 +54,7 @@ class ShardSampleSource : public model::SampleSource {
     uint64_t episode;
   };
   const model::MethodInfo& method_;
+  bool training_;
   std::vector<std::string> shards_;
   std::vector<Entry> entries_;
   mutable std::mutex mutex_;

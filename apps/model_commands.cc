@@ -13,6 +13,7 @@
 #include "apps/commands.h"
 #include "apps/method_inputs.h"
 #include "apps/training_plot.h"
+#include "apps/training_run.h"
 #include "core/blade.h"
 #include "core/errors.h"
 #include "core/progress.h"
@@ -43,29 +44,7 @@ std::string DefaultRunDir(const model::MethodInfo& method) {
 
 }  // namespace
 
-Command AddTrainCommand(CLI::App& root) {
-  auto opt = std::make_shared<model::TrainOptions>();
-  auto data = std::make_shared<std::vector<std::string>>();
-  auto quiet = std::make_shared<bool>(false);
-  auto fresh = std::make_shared<bool>(false);
-  auto method = std::make_shared<std::string>("vulcanvoxel");
-  CLI::App* cmd = root.add_subcommand(
-      "train",
-      "Train VulcanVoxel, or one of the paper's flow-matching baselines, on a dataset (the "
-      "voxel methods read the perception voxels, RGB FM the image, PC FM the depth; the "
-      "baselines learn the production pose, docs/baselines.md). Writes "
-      "<out>/checkpoint.vvckpt after every epoch and <out>/log.csv, and <out>/log.png when the "
-      "run ends; continues from the checkpoint when <out> has one.");
-  cmd->add_option("--method", *method,
-                  "vulcanvoxel, rgb-fm, pc-fm, voxel-fm-pose or voxel-fm-voxel")
-      ->capture_default_str();
-  cmd->add_option(
-         "--data", *data,
-         "dataset directory (complete shards); repeat to train on several datasets together")
-      ->required();
-  cmd->add_option("--out", opt->out_dir,
-                  "run directory (created if missing; default runs/vv for vulcanvoxel, "
-                  "runs/<method> for a baseline)");
+void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* flags) {
   cmd->add_option("--epochs", opt->epochs, "total epochs (a resumed run continues up to this)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -89,65 +68,99 @@ Command AddTrainCommand(CLI::App& root) {
          "fraction of episodes held out for validation (a fixed hash of the episode index)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));
-  cmd->add_flag("--no-resume", *fresh,
+  cmd->add_flag("--no-resume", flags->fresh,
                 "refuse to continue: fail if <out> already has a checkpoint");
-  cmd->add_flag("--quiet", *quiet, "no progress bar");
+  cmd->add_flag("--quiet", flags->quiet, "no progress bar");
+}
+
+void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& flags) {
+  if (flags.fresh && std::filesystem::exists(model::CheckpointPath(opt.out_dir))) {
+    ThrowInputError(model::CheckpointPath(opt.out_dir), "checkpoint", "(exists)",
+                    "--no-resume given; use another --out or drop the flag to continue");
+  }
+  model::ParseDevice(opt.device);
+}
+
+int RunTraining(const model::SampleSource& source, const model::MethodInfo& info,
+                const model::TrainOptions& opt, size_t datasets, const TrainingFlags& flags) {
+  const model::EpisodeSplit split = model::SplitEpisodes(source, opt.val_fraction);
+  std::printf("train %s: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
+              info.name, source.size(), datasets, split.train.size(), split.validation.size());
+  std::fflush(stdout);
+  // One bar, started over at each epoch; its tail carries the ETA of the whole run.
+  ProgressBar bar("", "samples", 0, !flags.quiet);
+  int bar_epoch = 0;
+  model::TrainCallbacks callbacks;
+  if (!flags.quiet) {
+    callbacks.progress = [&](const model::TrainProgress& p) {
+      if (p.epoch != bar_epoch) {
+        bar.Reset("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs), p.total);
+        bar_epoch = p.epoch;
+      }
+      char tail[128];
+      std::snprintf(tail, sizeof tail, "loss %.4f  %.1f samples/s  ETA %s", p.loss, p.samples_per_s,
+                    FormatDuration(p.eta_s).c_str());
+      bar.Update(p.done, tail);
+    };
+  }
+  callbacks.epoch_end = [&](const model::EpochStats& e) {
+    if (flags.quiet) return;
+    bar.Finish();
+    if (std::isnan(e.val_blade_dice)) {
+      std::fprintf(stderr, "epoch %d: train loss %.4f, val loss %.4f, %.1f samples/s\n", e.epoch,
+                   e.train_loss, e.val_loss, e.samples_per_s);
+    } else {
+      std::fprintf(stderr,
+                   "epoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, IoU %.3f, "
+                   "%.1f samples/s\n",
+                   e.epoch, e.train_loss, e.val_loss, e.val_blade_dice, e.val_blade_iou,
+                   e.samples_per_s);
+    }
+  };
+  model::TrainOptions run = opt;
+  run.method = info.id;
+  const auto all = model::Train(source, run, callbacks);
+  WriteTrainingPlot(opt.out_dir + "/log.png", all);
+  std::printf("%s: %zu epochs, checkpoint %s\n", opt.out_dir.c_str(), all.size(),
+              model::CheckpointPath(opt.out_dir).c_str());
+  return 0;
+}
+
+Command AddTrainCommand(CLI::App& root) {
+  auto opt = std::make_shared<model::TrainOptions>();
+  auto data = std::make_shared<std::vector<std::string>>();
+  auto flags = std::make_shared<TrainingFlags>();
+  auto method = std::make_shared<std::string>("vulcanvoxel");
+  CLI::App* cmd = root.add_subcommand(
+      "train",
+      "Train VulcanVoxel, or one of the paper's flow-matching baselines, on a dataset (the "
+      "voxel methods read the perception voxels, RGB FM the image, PC FM the depth; the "
+      "baselines learn the production pose, docs/baselines.md). Writes "
+      "<out>/checkpoint.vvckpt after every epoch and <out>/log.csv, and <out>/log.png when the "
+      "run ends; continues from the checkpoint when <out> has one. The VV Distill student is "
+      "trained by `stowsim distill`.");
+  cmd->add_option("--method", *method,
+                  "vulcanvoxel, rgb-fm, pc-fm, voxel-fm-pose or voxel-fm-voxel")
+      ->capture_default_str();
+  cmd->add_option(
+         "--data", *data,
+         "dataset directory (complete shards); repeat to train on several datasets together")
+      ->required();
+  cmd->add_option("--out", opt->out_dir,
+                  "run directory (created if missing; default runs/vv for vulcanvoxel, "
+                  "runs/<method> for a baseline)");
+  AddTrainingOptions(cmd, opt.get(), flags.get());
   return {cmd, [=] {
             const model::MethodInfo& info = model::MethodByCli(*method);
-            opt->method = info.id;
+            if (info.teacher) {
+              ThrowInputError("command line", "--method", *method,
+                              "is trained by stowsim distill --teacher <VulcanVoxel run>, which "
+                              "supplies its teacher");
+            }
             if (opt->out_dir.empty()) opt->out_dir = DefaultRunDir(info);
-            if (*fresh && std::filesystem::exists(model::CheckpointPath(opt->out_dir))) {
-              ThrowInputError(model::CheckpointPath(opt->out_dir), "checkpoint", "(exists)",
-                              "--no-resume given; use another --out or drop the flag to continue");
-            }
-            model::ParseDevice(opt->device);
+            CheckTrainingStart(*opt, *flags);
             const ShardSampleSource source(*data, info);
-            const model::EpisodeSplit split = model::SplitEpisodes(source, opt->val_fraction);
-            std::printf(
-                "train %s: %zu episodes from %zu dataset(s): %zu for training, %zu for "
-                "validation\n",
-                info.name, source.size(), data->size(), split.train.size(),
-                split.validation.size());
-            std::fflush(stdout);
-            // One bar, started over at each epoch; its tail carries the ETA of the whole run.
-            ProgressBar bar("", "samples", 0, !*quiet);
-            int bar_epoch = 0;
-            model::TrainCallbacks callbacks;
-            if (!*quiet) {
-              callbacks.progress = [&](const model::TrainProgress& p) {
-                if (p.epoch != bar_epoch) {
-                  bar.Reset("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs),
-                            p.total);
-                  bar_epoch = p.epoch;
-                }
-                char tail[128];
-                std::snprintf(tail, sizeof tail, "loss %.4f  %.1f samples/s  ETA %s", p.loss,
-                              p.samples_per_s, FormatDuration(p.eta_s).c_str());
-                bar.Update(p.done, tail);
-              };
-            }
-            std::vector<model::EpochStats> history;
-            callbacks.epoch_end = [&](const model::EpochStats& e) {
-              history.push_back(e);
-              if (!*quiet) {
-                bar.Finish();
-                if (std::isnan(e.val_blade_dice)) {
-                  std::fprintf(stderr, "epoch %d: train loss %.4f, val loss %.4f, %.1f samples/s\n",
-                               e.epoch, e.train_loss, e.val_loss, e.samples_per_s);
-                } else {
-                  std::fprintf(stderr,
-                               "epoch %d: train loss %.4f, val loss %.4f, val blade Dice %.3f, "
-                               "IoU %.3f, %.1f samples/s\n",
-                               e.epoch, e.train_loss, e.val_loss, e.val_blade_dice, e.val_blade_iou,
-                               e.samples_per_s);
-                }
-              }
-            };
-            const auto all = model::Train(source, *opt, callbacks);
-            WriteTrainingPlot(opt->out_dir + "/log.png", all);
-            std::printf("%s: %zu epochs, checkpoint %s\n", opt->out_dir.c_str(), all.size(),
-                        model::CheckpointPath(opt->out_dir).c_str());
-            return 0;
+            return RunTraining(source, info, *opt, data->size(), *flags);
           }};
 }
 

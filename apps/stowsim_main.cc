@@ -24,7 +24,7 @@ int RunStowsim(const std::vector<std::string>& args) {
       AddSceneCommand(app),         AddGenerateCommand(app), AddInspectCommand(app),
       AddExportEpisodeCommand(app), AddCostCommand(app),     AddVoxelizeCommand(app),
       AddReplayCommand(app),        AddEvaluateCommand(app), AddTrainCommand(app),
-      AddPredictCommand(app),       AddDemoCommand(app),
+      AddDistillCommand(app),       AddPredictCommand(app),  AddDemoCommand(app),
   };
   // CLI11 parses a reversed vector of the arguments after the program name.
   std::vector<std::string> reversed(args.rbegin(), args.rend());

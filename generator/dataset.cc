@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -325,6 +326,15 @@ CameraIntrinsics IntrinsicsFromK(const std::string& file, const Node& g,
     for (size_t i = 0; i < K.size(); ++i) value += (i ? ", " : "") + std::to_string(K[i]);
     ThrowInputError(file, g.Child("K"), value + "]",
                     "must be [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+  }
+  // An image of another size than K was made for (say half or double) puts
+  // the principal point far from the image centre.
+  const double dx = std::abs(K[2] - (width - 1) / 2.0), dy = std::abs(K[5] - (height - 1) / 2.0);
+  if (dx > 0.2 * width || dy > 0.2 * height) {
+    ThrowInputError(file, g.Child("rgb"), std::to_string(width) + " x " + std::to_string(height),
+                    "must be the size K was made for: its principal point (" +
+                        std::to_string(K[2]) + ", " + std::to_string(K[5]) +
+                        ") must lie within 20% of the image size from its centre");
   }
   CameraIntrinsics k;
   k.width = width;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/voxel_grid.h"
+#include "model/lifting.h"
 #include "model/pose_codec.h"
 
 namespace stowsim::model {
@@ -130,6 +131,47 @@ void FillPose(const std::vector<VoxelSample>& samples, const std::vector<SampleA
   }
 }
 
+void FillTeacher(const std::vector<VoxelSample>& samples, const std::vector<SampleAugment>& augment,
+                 Batch* b) {
+  const int64_t n = static_cast<int64_t>(samples.size());
+  b->teacher = torch::empty({n, 1, kVoxels, kVoxels, kVoxels});
+  float* out = b->teacher.data_ptr<float>();
+  for (int64_t i = 0; i < n; ++i) {
+    const VoxelSample& s = samples[i];
+    if (s.teacher.size() != static_cast<size_t>(kVoxelCount)) {
+      throw std::invalid_argument("MakeBatch: episode " + std::to_string(s.episode) +
+                                  " teacher holds " + std::to_string(s.teacher.size()) +
+                                  " bytes, must hold 32^3");
+    }
+    const bool flip = augment.at(i).flip;
+    float* t = out + i * kVoxelCount;
+    for (int ix = 0; ix < kVoxels; ++ix) {
+      for (int iy = 0; iy < kVoxels; ++iy) {
+        const int sy = flip ? MirrorY(iy) : iy;
+        for (int iz = 0; iz < kVoxels; ++iz) {
+          t[VoxelIndex(ix, iy, iz)] = s.teacher[VoxelIndex(ix, sy, iz)] / 255.0f;
+        }
+      }
+    }
+  }
+}
+
+void FillLifting(const std::vector<VoxelSample>& samples, const std::vector<SampleAugment>& augment,
+                 Batch* b) {
+  const int64_t n = static_cast<int64_t>(samples.size());
+  b->lift = torch::empty({n, kLiftCells}, torch::kInt64);
+  b->lift_features = torch::empty({n, kLiftFeatures, kLiftGrid, kLiftGrid, kLiftGrid});
+  int64_t* patch = b->lift.data_ptr<int64_t>();
+  float* features = b->lift_features.data_ptr<float>();
+  for (int64_t i = 0; i < n; ++i) {
+    Eigen::Vector3d o = samples[i].camera_B;
+    if (augment.at(i).flip) o.y() = -o.y();
+    const Lifting l = LiftVoxelBox(o);
+    std::copy(l.patch.begin(), l.patch.end(), patch + i * kLiftCells);
+    std::copy(l.features.begin(), l.features.end(), features + i * kLiftFeatures * kLiftCells);
+  }
+}
+
 }  // namespace
 
 Batch MakeBatch(const std::vector<VoxelSample>& samples,
@@ -154,13 +196,20 @@ Batch MakeBatch(const std::vector<VoxelSample>& samples,
                 [](const VoxelSample& s) { return s.has_production; })) {
     FillPose(samples, augment, &b);
   }
+  if (AllOrNone(samples, "teacher", [](const VoxelSample& s) { return !s.teacher.empty(); })) {
+    FillTeacher(samples, augment, &b);
+  }
+  if (AllOrNone(samples, "camera", [](const VoxelSample& s) { return s.has_camera; })) {
+    FillLifting(samples, augment, &b);
+  }
   return b;
 }
 
 Batch ToDevice(const Batch& batch, const torch::Device& device) {
   auto to = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : t; };
-  return {to(batch.input), to(batch.target), to(batch.mask),
-          to(batch.rgb),   to(batch.points), to(batch.pose)};
+  return {to(batch.input),   to(batch.target), to(batch.mask),
+          to(batch.rgb),     to(batch.points), to(batch.pose),
+          to(batch.teacher), to(batch.lift),   to(batch.lift_features)};
 }
 
 torch::Tensor FlipY(const torch::Tensor& t) { return torch::flip(t, {-2}); }

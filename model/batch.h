@@ -38,10 +38,16 @@ SampleAugment DrawAugment(Rng* rng);
 /// points [N, P, 3] normalised by NormalisePoint (model/pose_codec.h, y negated
 /// with the flip), pose [N, kPoseDims] the encoded production pose (mirrored
 /// with the flip). With no voxel channels in any sample, input, target and
-/// mask are undefined too.
+/// mask are undefined too. For the student (model/student.h): teacher
+/// [N, 1, 32, 32, 32] the teacher's Ô_blade in [0, 1] (flipped with the
+/// sample), and, from each sample's camera centre, lift [N, kLiftCells] (int64)
+/// and lift_features [N, kLiftFeatures, 16, 16, 16] (model/lifting.h; a
+/// flipped sample's camera is mirrored in y, which mirrors the lifting exactly
+/// as the flip mirrors the crop).
 struct Batch {
   torch::Tensor input, target, mask;
   torch::Tensor rgb, points, pose;
+  torch::Tensor teacher, lift, lift_features;
 };
 Batch MakeBatch(const std::vector<VoxelSample>& samples, const std::vector<SampleAugment>& augment);
 

@@ -12,6 +12,7 @@
 #include "model/internal/init.h"
 #include "model/loss.h"
 #include "model/pose_codec.h"
+#include "model/student.h"
 
 namespace stowsim::model {
 namespace {
@@ -33,6 +34,9 @@ const std::vector<MethodInfo> kMethods = {
      "6 × 32³ voxels → pose (flow matching)", true, false, false, true, false, 100, 100},
     {MethodId::kVoxelFmVoxel, "voxel-fm-voxel", "Voxel FM Voxel",
      "6 × 32³ voxels → O_blade (flow matching) → pose", true, false, false, false, false, 16, 20},
+    {MethodId::kVvDistill, "vv-distill", "VV Distill",
+     "RGB (128² crop) → O_blade (geometric lifting, distilled) → pose", false, true, false, false,
+     false, 0, 0, true, true},
 };
 
 std::vector<float> ToVector(const torch::Tensor& t) {
@@ -66,6 +70,10 @@ std::string DescriptorOf(MethodId id) {
       return "Voxel-FM-Voxel/v1 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
              "velocity unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input head(k1)23-16-1 "
              "rectified-flow target 2*O_blade-1";
+    case MethodId::kVvDistill:
+      return "VV-Distill/v1 rgb128 enc2d(k3,relu)32s2-32-64s2-64-96s2-96-k1:32 tokens16x16 "
+             "lift16^3(ray-patch,outside-token)+geometry16(k1) dec3d(k3,relu)32-64s2-64 "
+             "up2+skip-add 32 up2:16 head(k1)1 loss 0.7*teacher+0.3*truth focal+3dice";
   }
   throw std::logic_error("DescriptorOf: unknown MethodId");
 }
@@ -290,6 +298,62 @@ class VoxelFlowMethod : public MethodModel {
   VoxelFlowNet net_;
 };
 
+// ------------------------------------------------------------ the student
+
+class StudentMethod : public MethodModel {
+ public:
+  explicit StudentMethod(uint64_t seed) {
+    internal::InitParameters(*net_, Rng::DeriveSeed(seed, kWeightStream + 0x5d));
+  }
+  const MethodInfo& info() const override { return Info(MethodId::kVvDistill); }
+  std::string Descriptor() const override { return DescriptorOf(MethodId::kVvDistill); }
+  torch::nn::Module& weights() override { return *net_; }
+
+  torch::Tensor Logits(const Batch& b, ConvPath path) {
+    if (!b.rgb.defined() || !b.lift.defined()) {
+      throw std::invalid_argument("VV Distill: the batch needs the RGB crop and the camera");
+    }
+    return net_->forward(b.rgb, b.lift, b.lift_features, path);
+  }
+
+  torch::Tensor Loss(const Batch& b, Rng*, ConvPath path) override {
+    if (!b.teacher.defined() || !b.target.defined()) {
+      throw std::invalid_argument(
+          "VV Distill: training needs the teacher's Ô_blade and the true O_blade (stowsim "
+          "distill supplies both)");
+    }
+    return DistillLoss(Logits(b, path), b.teacher, b.target.select(1, 2).unsqueeze(1));
+  }
+
+  ValidationTerms Validate(const Batch& b, Rng*, ConvPath path) override {
+    torch::NoGradGuard no_grad;
+    ValidationTerms v;
+    const torch::Tensor logits = Logits(b, path);
+    v.loss_sum = DistillLoss(logits, b.teacher, b.target.select(1, 2).unsqueeze(1)).item<double>() *
+                 b.rgb.size(0);
+    const torch::Tensor pred = (logits.select(1, 0) > 0).to(torch::kFloat32);
+    const torch::Tensor truth = b.target.select(1, 2);
+    v.tp = (pred * truth).sum().item<double>();
+    v.fp = (pred * (1 - truth)).sum().item<double>();
+    v.fn = ((1 - pred) * truth).sum().item<double>();
+    v.blade_metrics = true;
+    return v;
+  }
+
+  std::vector<float> BladeProbability(const Batch& scene, const InferenceOptions& o) override {
+    torch::NoGradGuard no_grad;
+    return ToVector(torch::sigmoid(Logits(scene, o.path)));
+  }
+
+  ExtractedPoses Predict(const Batch& scene, const BladeSpec& spec,
+                         const InferenceOptions& o) override {
+    return ExtractPoses(BladeProbability(scene, o), spec, ExtractionOf(o));
+  }
+
+ private:
+  StudentNet net_;
+};
+
 }  // namespace
 
 const std::vector<MethodInfo>& Methods() { return kMethods; }
@@ -328,6 +392,8 @@ std::unique_ptr<MethodModel> MakeMethodModel(MethodId id, uint64_t seed) {
       return std::make_unique<VulcanVoxelMethod>(seed);
     case MethodId::kVoxelFmVoxel:
       return std::make_unique<VoxelFlowMethod>(seed);
+    case MethodId::kVvDistill:
+      return std::make_unique<StudentMethod>(seed);
     default:
       return std::make_unique<PoseFlowMethod>(id, seed);
   }

@@ -10,6 +10,8 @@
 ///   voxel-fm-pose  6 x 32^3 voxels (blade masked) -> pose by flow matching
 ///   voxel-fm-voxel 6 x 32^3 voxels (blade masked) -> O_blade by flow matching
 ///                  -> pose (VulcanVoxel's extraction, model/pose_extraction.h)
+///   vv-distill     RGB crop -> O_blade (the student distilled from VulcanVoxel,
+///                  model/student.h) -> pose (the same extraction)
 ///
 /// Pose targets are the production label (the executed critical pose),
 /// encoded by model/pose_codec.h; the voxel methods learn O_blade, the
@@ -30,7 +32,7 @@
 
 namespace stowsim::model {
 
-enum class MethodId { kVulcanVoxel, kRgbFm, kPcFm, kVoxelFmPose, kVoxelFmVoxel };
+enum class MethodId { kVulcanVoxel, kRgbFm, kPcFm, kVoxelFmPose, kVoxelFmVoxel, kVvDistill };
 
 struct MethodInfo {
   MethodId id;
@@ -41,9 +43,13 @@ struct MethodInfo {
   bool pose_target;          ///< learns the encoded production pose
   bool all_mask_patterns;    ///< trains on the 7 mask patterns (else blade-only)
   int samples, steps;        ///< default samples per scene and Euler steps (0: no sampling)
+  bool camera = false;       ///< reads the camera centre (the student's lifting)
+  /// Learns from a teacher's Ô_blade (and the true O_blade): trained by
+  /// `stowsim distill`, which supplies both, not by `stowsim train`.
+  bool teacher = false;
 };
 
-/// All five, in the order of the tables.
+/// All six, in the order of the tables.
 const std::vector<MethodInfo>& Methods();
 const MethodInfo& Info(MethodId id);
 /// The method of a --method value; throws InputError("command line",

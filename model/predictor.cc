@@ -1,6 +1,8 @@
 #include "model/predictor.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "core/errors.h"
@@ -29,6 +31,19 @@ Predictor::Predictor(const std::string& model, const std::string& device, ConvPa
   }
   model_ = MakeMethodModel(info->id, 0);
   LoadCheckpoint(file, model_->weights(), architecture);
+  {
+    // The sealed file ends with its checksum line (model/checkpoint.h).
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    const std::streamoff size = in.tellg();
+    const std::streamoff tail = std::min<std::streamoff>(size, 64);
+    std::string last(static_cast<size_t>(tail), '\0');
+    in.seekg(size - tail);
+    in.read(last.data(), tail);
+    const size_t at = last.rfind("xxh3-64=");
+    fingerprint_ = architecture + " " +
+                   (at == std::string::npos ? std::string("(no checksum)")
+                                            : last.substr(at, last.find('\n', at) - at));
+  }
   model_->weights().to(device_);
   model_->weights().eval();
 }
@@ -50,6 +65,11 @@ Batch Predictor::SceneBatch(const VoxelSample& inputs) const {
     if (inputs.points.empty()) throw std::invalid_argument("Predict: the method needs the points");
     s.points = inputs.points;
   }
+  if (info.camera) {
+    if (!inputs.has_camera) throw std::invalid_argument("Predict: the method needs the camera");
+    s.camera_B = inputs.camera_B;
+    s.has_camera = true;
+  }
   return ToDevice(MakeBatch({s}, {SampleAugment{kBladeOnly, false}}), device_);
 }
 
@@ -70,6 +90,12 @@ std::vector<float> Predictor::PredictBlade(const std::vector<uint8_t>& occupy,
                            " predicts no occupancy");
   }
   return p;
+}
+
+std::vector<float> Predictor::BladeProbability(const VoxelSample& inputs,
+                                               InferenceOptions options) {
+  options.path = path_;
+  return model_->BladeProbability(SceneBatch(inputs), options);
 }
 
 ExtractedPoses Predictor::Predict(const VoxelSample& inputs, const BladeSpec& spec,

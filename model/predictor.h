@@ -25,6 +25,9 @@ class Predictor {
                      ConvPath path = ConvPath::kOneDnn);  // faster at batch 1 (vulcan_voxel.h)
 
   const MethodInfo& method() const { return model_->info(); }
+  /// The checkpoint's architecture descriptor and checksum, one line: what
+  /// the teacher cache of `stowsim distill` is keyed by.
+  const std::string& fingerprint() const { return fingerprint_; }
 
   /// Ô_blade for the input with O_blade masked: kVoxelCount probabilities,
   /// VoxelIndex order, for the occupancy methods (vulcanvoxel; voxel-fm-voxel
@@ -41,12 +44,19 @@ class Predictor {
   ExtractedPoses Predict(const VoxelSample& inputs, const BladeSpec& spec,
                          InferenceOptions options);
 
+  /// Ô_blade of one scene for the occupancy methods (kVoxelCount
+  /// probabilities, VoxelIndex order), empty for the pose methods; inputs as
+  /// for Predict. For VulcanVoxel and VV Distill, Predict's poses are
+  /// ExtractPoses of exactly this.
+  std::vector<float> BladeProbability(const VoxelSample& inputs, InferenceOptions options);
+
  private:
   Batch SceneBatch(const VoxelSample& inputs) const;
 
   std::unique_ptr<MethodModel> model_;
   torch::Device device_;
   ConvPath path_;
+  std::string fingerprint_;
 };
 
 }  // namespace stowsim::model

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "core/blade.h"
 
 namespace stowsim::model {
@@ -27,7 +29,11 @@ constexpr int kPointCount = 2048;
 ///    pixels, row-major, 3 bytes each in R, G, B order; its columns run toward
 ///    -y of B, so a horizontal flip mirrors B in y;
 ///  - points: kPointCount back-projected points in B (m), x y z each;
-///  - production: the executed critical pose (the production label).
+///  - production: the executed critical pose (the production label);
+///  - camera_B: the camera centre in B (the translation of X_BC), which
+///    places the RGB crop's rays in the voxel box (model/lifting.h);
+///  - teacher: a teacher's Ô_blade for the student (model/student.h),
+///    kVoxelCount bytes in VoxelIndex order, probability × 255 rounded.
 struct VoxelSample {
   uint64_t episode = 0;      ///< dataset index
   std::string content_hash;  ///< the episode's content hash ("" if unknown)
@@ -36,6 +42,9 @@ struct VoxelSample {
   std::vector<float> points;
   BladePlacement production;
   bool has_production = false;
+  Eigen::Vector3d camera_B = Eigen::Vector3d::Zero();
+  bool has_camera = false;
+  std::vector<uint8_t> teacher;
 };
 
 /// A random-access list of samples. Get() may be slow (a file read) and is

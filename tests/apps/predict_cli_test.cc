@@ -158,5 +158,56 @@ TEST_F(PredictCliTest, EveryBaselineTrainsPredictsAndEvaluates) {
   }
 }
 
+TEST_F(PredictCliTest, DistillTeachesAStudentThatPredictsFromRgb) {
+  const std::string student = base_ + "/student";
+  const std::string distill = "distill --teacher " + base_ + "/run --data " + data() + " --out " +
+                              student + " --batch 2 --threads 1 --val-fraction 0 --quiet";
+  const StowsimResult first = RunStowsim(distill + " --epochs 1");
+  ASSERT_EQ(first.exit_code, 0) << first.out << first.err;
+  EXPECT_THAT(first.out, HasSubstr("Ô_blade of 2 episodes into " + student + "/teacher.h5"));
+  EXPECT_THAT(first.out, HasSubstr("train VV Distill: 2 episodes"));
+  // Resumed: the cache is reused, training continues to epoch 2.
+  const StowsimResult second = RunStowsim(distill + " --epochs 2");
+  ASSERT_EQ(second.exit_code, 0) << second.out << second.err;
+  EXPECT_THAT(second.out, HasSubstr("cached Ô_blade of 2 episodes"));
+  EXPECT_THAT(second.out, HasSubstr("2 epochs"));
+  const StowsimResult p = RunStowsim("predict --model " + student + " --data " + data() +
+                                     " --out " + out() + " --threads 1 --quiet");
+  ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
+  const generator::PredictionFile f = generator::ReadPredictions(out());
+  EXPECT_EQ(f.method, "VV Distill");
+  ASSERT_EQ(f.episodes.size(), 2u);
+  for (const auto& e : f.episodes) EXPECT_FALSE(e.top_k.empty());
+}
+
+TEST_F(PredictCliTest, DistillRefusesAnotherTeacherAndDataWithoutPerception) {
+  const std::string pose = base_ + "/run_pose";
+  ASSERT_EQ(RunStowsim("train --method voxel-fm-pose --data " + data() + " --out " + pose +
+                       " --epochs 1 --batch 2 --threads 1 --val-fraction 0 --quiet")
+                .exit_code,
+            0);
+  const StowsimResult r = RunStowsim("distill --teacher " + pose + " --data " + data() + " --out " +
+                                     base_ + "/s1 --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(Lines(r.err), 1u) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(pose + "/checkpoint.vvckpt: architecture = Voxel FM Pose, the "
+                                      "teacher must be a VulcanVoxel checkpoint"));
+  EXPECT_FALSE(fs::exists(base_ + "/s1/checkpoint.vvckpt"));
+
+  const std::string bare = base_ + "/bare";
+  const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  ASSERT_EQ(RunStowsim("generate --config " + sparse +
+                       " --episodes 1 --seed 4 --quiet --no-replay --no-perception --out " + bare)
+                .exit_code,
+            0);
+  const StowsimResult n = RunStowsim("distill --teacher " + base_ + "/run --data " + bare +
+                                     " --out " + base_ + "/s2 --quiet");
+  EXPECT_EQ(n.exit_code, 2);
+  EXPECT_EQ(Lines(n.err), 1u) << n.err;
+  EXPECT_THAT(n.err, HasSubstr("perception"));
+  EXPECT_THAT(n.err, HasSubstr(bare + "/shard-"));
+  EXPECT_FALSE(fs::exists(base_ + "/s2/checkpoint.vvckpt"));
+}
+
 }  // namespace
 }  // namespace stowsim

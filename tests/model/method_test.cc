@@ -1,4 +1,4 @@
-// The five methods behind model/method.h: shapes, FiLM conditioning,
+// The six methods behind model/method.h: shapes, FiLM conditioning,
 // checkpoints (round trip, refusal of another method), predictions and the
 // trainer on each, on tiny synthetic scenes (seconds).
 #include "model/method.h"
@@ -32,7 +32,9 @@ std::string FreshDir(const std::string& name) {
 std::vector<VoxelSample> Samples(int n, uint64_t first = 300) {
   std::vector<VoxelSample> out;
   for (int i = 0; i < n; ++i) {
-    VoxelSample s = testing::MakeSceneWithViews(first + i).sample;
+    testing::SyntheticScene scene = testing::MakeSceneWithViews(first + i);
+    testing::AddStudentInputs(&scene);
+    VoxelSample s = scene.sample;
     s.episode = static_cast<uint64_t>(i);
     out.push_back(s);
   }
@@ -59,7 +61,7 @@ std::vector<MethodId> AllMethods() {
 }
 
 TEST(MethodTest, NamesAreUniqueAndParsed) {
-  EXPECT_EQ(Methods().size(), 5u);
+  EXPECT_EQ(Methods().size(), 6u);
   for (const MethodInfo& m : Methods()) {
     EXPECT_EQ(&MethodByCli(m.cli), &Info(m.id));
     EXPECT_EQ(MethodOfDescriptor(MakeMethodModel(m.id, 0)->Descriptor()), &Info(m.id));
@@ -70,7 +72,7 @@ TEST(MethodTest, NamesAreUniqueAndParsed) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(),
                  "command line: --method = diffusion, must be one of "
-                 "vulcanvoxel|rgb-fm|pc-fm|voxel-fm-pose|voxel-fm-voxel");
+                 "vulcanvoxel|rgb-fm|pc-fm|voxel-fm-pose|voxel-fm-voxel|vv-distill");
   }
 }
 
@@ -97,7 +99,8 @@ TEST(MethodTest, EveryMethodGivesAFiniteLossAndPlacements) {
     EXPECT_LE(p.candidates.size(), 20u) << m->info().cli;
     for (size_t i = 1; i < p.top_k.size(); ++i) EXPECT_GE(p.top_k[i - 1].score, p.top_k[i].score);
     const std::vector<float> blade = m->BladeProbability(one, Quick());
-    const bool occupancy = id == MethodId::kVulcanVoxel || id == MethodId::kVoxelFmVoxel;
+    const bool occupancy =
+        id == MethodId::kVulcanVoxel || id == MethodId::kVoxelFmVoxel || id == MethodId::kVvDistill;
     EXPECT_EQ(blade.size(), occupancy ? static_cast<size_t>(kVoxelCount) : 0u) << m->info().cli;
   }
 }
@@ -202,8 +205,8 @@ TEST(MethodTest, FlowPredictionsRepeatForASeedAndDifferAcrossSeeds) {
 TEST(MethodTest, TrainerTrainsEveryBaselineAndRefusesToMixMethods) {
   std::vector<VoxelSample> samples = Samples(6);
   const MemorySampleSource source(samples);
-  for (MethodId id :
-       {MethodId::kRgbFm, MethodId::kPcFm, MethodId::kVoxelFmPose, MethodId::kVoxelFmVoxel}) {
+  for (MethodId id : {MethodId::kRgbFm, MethodId::kPcFm, MethodId::kVoxelFmPose,
+                      MethodId::kVoxelFmVoxel, MethodId::kVvDistill}) {
     TrainOptions o;
     o.out_dir = FreshDir(std::string("train_") + Info(id).cli);
     o.epochs = 1;
@@ -215,7 +218,8 @@ TEST(MethodTest, TrainerTrainsEveryBaselineAndRefusesToMixMethods) {
     const auto history = Train(source, o);
     ASSERT_EQ(history.size(), 1u);
     EXPECT_TRUE(std::isfinite(history[0].train_loss)) << Info(id).cli;
-    EXPECT_TRUE(std::isnan(history[0].val_blade_dice)) << Info(id).cli;
+    // Only the occupancy methods that reconstruct (not sample) O_blade report Dice.
+    EXPECT_EQ(std::isnan(history[0].val_blade_dice), id != MethodId::kVvDistill) << Info(id).cli;
     EXPECT_EQ(Predictor(o.out_dir).method().id, id);
 
     TrainOptions vv = o;

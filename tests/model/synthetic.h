@@ -112,6 +112,17 @@ inline void AddViews(SyntheticScene* scene) {
   s.has_production = true;
 }
 
+/// The student's inputs (model/student.h) for a scene with AddViews: a camera
+/// centred 0.45 m in front of the face, level with its middle, and a teacher
+/// that puts 0.9 on the blade and 0.05 elsewhere.
+inline void AddStudentInputs(SyntheticScene* scene) {
+  VoxelSample& s = scene->sample;
+  s.camera_B = Eigen::Vector3d(-0.45, 0.0, 0.15);
+  s.has_camera = true;
+  s.teacher.resize(s.blade.size());
+  for (size_t v = 0; v < s.blade.size(); ++v) s.teacher[v] = s.blade[v] ? 230 : 13;
+}
+
 /// MakeScene with AddViews.
 inline SyntheticScene MakeSceneWithViews(uint64_t seed) {
   SyntheticScene s = MakeScene(seed);

@@ -1,0 +1,34 @@
+#pragma once
+// What `stowsim train` and `stowsim distill` share: the training options, the
+// checks before any work, and the run with its progress bar and log.
+
+#include <cstddef>
+
+#include <CLI/CLI.hpp>
+
+#include "model/method.h"
+#include "model/sample_source.h"
+#include "model/trainer.h"
+
+namespace stowsim::apps {
+
+struct TrainingFlags {
+  bool quiet = false;  ///< no progress bar
+  bool fresh = false;  ///< --no-resume
+};
+
+/// --epochs, --batch, --lr, --threads, --device, --seed, --val-fraction,
+/// --no-resume and --quiet on `cmd`.
+void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* flags);
+
+/// Throws InputError for --no-resume with an existing checkpoint in
+/// opt.out_dir, or for a bad --device.
+void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& flags);
+
+/// Trains `info` on `source` (from `datasets` directories) with `opt`,
+/// printing the split, a progress bar and per-epoch lines; writes
+/// <out>/log.png at the end. Returns the exit code (0).
+int RunTraining(const model::SampleSource& source, const model::MethodInfo& info,
+                const model::TrainOptions& opt, size_t datasets, const TrainingFlags& flags);
+
+}  // namespace stowsim::apps
