@@ -1,5 +1,6 @@
 #include "generator/internal/hdf5_file.h"
 
+#include <algorithm>
 #include <cassert>
 
 namespace stowsim::generator::internal {
@@ -305,8 +306,10 @@ void Node::WriteArray(const std::string& name, const std::vector<hsize_t>& dims,
   Hid dcpl = CreationList(H5P_DATASET_CREATE, object);
   const hsize_t n = Elements(dims);
   if (storage.compress && !dims.empty() && n > 0) {
-    // One chunk holding the whole dataset: a fixed, size-independent layout.
-    Check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()), object,
+    // One chunk holding the whole dataset, or whole rows: a fixed layout.
+    std::vector<hsize_t> chunk = dims;
+    if (storage.chunk_rows > 0) chunk[0] = std::min(storage.chunk_rows, dims[0]);
+    Check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), object,
           "cannot chunk");
     if (storage.shuffle) Check(H5Pset_shuffle(dcpl.get()), object, "cannot shuffle");
     Check(H5Pset_deflate(dcpl.get(), storage.gzip_level), object, "gzip is not available");

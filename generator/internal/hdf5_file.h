@@ -112,12 +112,17 @@ struct ScalarOf<double> {
 hid_t NativeType(Scalar s);
 hid_t FileType(Scalar s);
 
-/// How a dataset is laid out: contiguous, or one chunk holding the whole
-/// dataset, optionally byte-shuffled and gzip-compressed.
+/// How a dataset is laid out: contiguous, or chunked (one chunk holding the
+/// whole dataset, or `chunk_rows` rows of the first dimension per chunk),
+/// optionally byte-shuffled and gzip-compressed.
 struct Storage {
   bool compress = false;
   int gzip_level = 4;
   bool shuffle = false;
+  /// With `compress`: rows of the first dimension per chunk (the other
+  /// dimensions whole), so one row reads without the rest; 0 = one chunk.
+  /// WriteArray only (WriteCompound always writes one chunk).
+  hsize_t chunk_rows = 0;
 };
 
 /// One member of a compound type, in memory at `offset` in a struct.
