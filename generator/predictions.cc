@@ -7,6 +7,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/voxel_grid.h"
 #include "generator/internal/hdf5_file.h"
 
 namespace stowsim::generator {
@@ -15,8 +16,14 @@ namespace {
 using internal::Hdf5Error;
 using internal::Hdf5Session;
 using internal::Node;
+using internal::Storage;
 
 constexpr char kFormat[] = "stowsim-predictions";
+constexpr char kOccupancy[] = "blade_occupancy";
+/// One gzip-compressed chunk per episode: a blade grid is almost all zeros, so
+/// it shrinks to a small fraction of its 32 KiB, and h5py reads one episode's
+/// grid without decompressing the others.
+constexpr Storage kOccupancyStorage{true, 4, false, 1};
 
 std::string Number(double v) {
   char buf[32];
@@ -56,6 +63,42 @@ void CheckInferenceMs(const std::string& file, double ms) {
   if (ms < 0) ThrowInputError(file, "inference_ms", Number(ms), "must be >= 0 (ms)");
 }
 
+/// Checks the episodes' blade occupancy: every episode has kVoxelCount values
+/// of 0 or 1, or no episode has any.
+void CheckOccupancy(const std::string& file, const PredictionFile& f) {
+  const EpisodePrediction* with = nullptr;     // the first episode with occupancy
+  const EpisodePrediction* without = nullptr;  // the first without
+  for (const EpisodePrediction& e : f.episodes) {
+    const std::string field = "episode " + std::to_string(e.episode) + " " + kOccupancy;
+    if (e.blade_occupancy.empty()) {
+      if (without == nullptr) without = &e;
+      continue;
+    }
+    if (with == nullptr) with = &e;
+    if (e.blade_occupancy.size() != static_cast<size_t>(kVoxelCount)) {
+      ThrowInputError(file, field, std::to_string(e.blade_occupancy.size()) + " values",
+                      "must hold " + std::to_string(kVoxelCount) +
+                          " (32 x 32 x 32 voxels, core/voxel_grid.h) or be empty");
+    }
+    for (int v = 0; v < kVoxelCount; ++v) {
+      if (e.blade_occupancy[v] > 1) {
+        const int ix = v / (kVoxels * kVoxels), iy = (v / kVoxels) % kVoxels, iz = v % kVoxels;
+        ThrowInputError(file,
+                        field + "[" + std::to_string(ix) + ", " + std::to_string(iy) + ", " +
+                            std::to_string(iz) + "]",
+                        std::to_string(e.blade_occupancy[v]),
+                        "must be 0 or 1 (O_blade thresholded at 0.5)");
+      }
+    }
+  }
+  if (with != nullptr && without != nullptr) {
+    ThrowInputError(file, "episode " + std::to_string(without->episode) + " " + kOccupancy,
+                    "(empty)",
+                    "every episode needs one when any has one (episode " +
+                        std::to_string(with->episode) + " has); give all episodes or none");
+  }
+}
+
 /// Validates the rules of ReadPredictions on an in-memory file (quaternion
 /// norms are checked on the stored numbers while reading; in memory a pose is
 /// an Isometry3d).
@@ -64,6 +107,11 @@ void Validate(const std::string& file, const PredictionFile& f) {
   if (f.candidates < 0)
     ThrowInputError(file, "candidates", std::to_string(f.candidates), "must be >= 0");
   if (!std::isnan(f.inference_ms)) CheckInferenceMs(file, f.inference_ms);
+  if (!f.teacher.empty() && f.teacher == f.method) {
+    ThrowInputError(file, "teacher", "\"" + f.teacher + "\"",
+                    "must name another method than the file's own (the student's teacher)");
+  }
+  CheckOccupancy(file, f);
   for (size_t i = 0; i < f.episodes.size(); ++i) {
     const EpisodePrediction& e = f.episodes[i];
     if (i > 0 && e.episode == f.episodes[i - 1].episode) {
@@ -180,13 +228,21 @@ void ReadList(const std::string& file, const Node& root, const std::string& pref
   }
 }
 
-/// The optional root attributes `inputs` and `inference_ms`: absent reads as
-/// unknown ("" and NaN); present, they must be a string and a finite number >= 0.
+/// The optional root attributes `inputs`, `teacher` and `inference_ms`:
+/// absent reads as unknown ("", "" and NaN); present, they must be strings and
+/// a finite number >= 0.
 void ReadOptionalAttributes(const std::string& file, const Node& root, PredictionFile* f) {
   try {
     if (root.HasAttribute("inputs")) f->inputs = root.StringAttribute("inputs");
   } catch (const Hdf5Error& e) {
     ThrowInputError(file, "inputs", e.what(), "must be a string, or absent when unknown");
+  }
+  try {
+    if (root.HasAttribute("teacher")) f->teacher = root.StringAttribute("teacher");
+  } catch (const Hdf5Error& e) {
+    ThrowInputError(file, "teacher", e.what(),
+                    "must be a string (the teacher's method name), or absent when the method "
+                    "is not a distilled student");
   }
   if (!root.HasAttribute("inference_ms")) return;
   try {
@@ -198,7 +254,28 @@ void ReadOptionalAttributes(const std::string& file, const Node& root, Predictio
   CheckInferenceMs(file, f->inference_ms);
 }
 
+/// The optional `blade_occupancy` dataset (E x 32 x 32 x 32 uint8) split into
+/// the episodes; absent, every episode's occupancy stays empty. Values are
+/// checked by Validate.
+void ReadOccupancy(const std::string& file, const Node& root, std::vector<EpisodePrediction>* eps) {
+  if (!root.Has(kOccupancy)) return;
+  std::vector<hsize_t> dims;
+  const std::vector<uint8_t> all = root.ReadArray<uint8_t>(kOccupancy, &dims);
+  const hsize_t g = kVoxels;
+  ExpectDims(file, kOccupancy, dims, {eps->size(), g, g, g},
+             "must be episodes (" + std::to_string(eps->size()) +
+                 ") x 32 x 32 x 32: one voxel grid per episode (core/voxel_grid.h)");
+  for (size_t e = 0; e < eps->size(); ++e) {
+    (*eps)[e].blade_occupancy.assign(all.begin() + e * kVoxelCount,
+                                     all.begin() + (e + 1) * kVoxelCount);
+  }
+}
+
 }  // namespace
+
+bool HasBladeOccupancy(const PredictionFile& predictions) {
+  return !predictions.episodes.empty() && !predictions.episodes.front().blade_occupancy.empty();
+}
 
 void WritePredictions(const std::string& path, const PredictionFile& predictions) {
   try {
@@ -215,6 +292,13 @@ void WritePredictions(const std::string& path, const PredictionFile& predictions
     episodes.push_back(e.episode);
     hashes.push_back(e.content_hash);
   }
+  std::vector<uint8_t> occupancy;  // episodes x kVoxelCount, when the file has it
+  if (HasBladeOccupancy(predictions)) {
+    occupancy.reserve(n * kVoxelCount);
+    for (const EpisodePrediction& e : predictions.episodes) {
+      occupancy.insert(occupancy.end(), e.blade_occupancy.begin(), e.blade_occupancy.end());
+    }
+  }
   WriteAtomically(path, [&](const std::string& tmp) {
     Hdf5Session session;
     try {
@@ -226,12 +310,18 @@ void WritePredictions(const std::string& path, const PredictionFile& predictions
       if (!predictions.inputs.empty()) root.SetAttribute("inputs", predictions.inputs);
       if (!std::isnan(predictions.inference_ms))
         root.SetAttribute("inference_ms", predictions.inference_ms);
+      if (!predictions.teacher.empty()) root.SetAttribute("teacher", predictions.teacher);
       root.SetAttribute("k", static_cast<int32_t>(predictions.k));
       root.SetAttribute("candidates", static_cast<int32_t>(predictions.candidates));
       root.WriteArray("episode", {static_cast<hsize_t>(n)}, episodes.data());
       root.WriteStrings("content_hash", hashes);
       WriteColumns(root, "top_k", top, n, predictions.k);
       WriteColumns(root, "candidate", cand, n, predictions.candidates);
+      if (HasBladeOccupancy(predictions)) {
+        const hsize_t g = kVoxels;
+        root.WriteArray(kOccupancy, {static_cast<hsize_t>(n), g, g, g}, occupancy.data(),
+                        kOccupancyStorage);
+      }
     } catch (const Hdf5Error& e) {
       throw std::runtime_error("cannot write " + tmp + ": " + e.object() + " " + e.what());
     }
@@ -286,6 +376,7 @@ PredictionFile ReadPredictions(const std::string& path) {
       ep.candidates = std::move(cand[e]);
       f.episodes.push_back(std::move(ep));
     }
+    ReadOccupancy(path, root, &f.episodes);
     Validate(path, f);
     return f;
   } catch (const Hdf5Error& e) {

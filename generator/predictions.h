@@ -25,13 +25,19 @@ struct PredictedPlacement {
   double score = 0;
 };
 
-/// A method's output for one episode: the top K placements, best first, and
-/// (optionally) up to 100 candidates for the multi-modality metrics.
+/// A method's output for one episode: the top K placements, best first,
+/// (optionally) up to 100 candidates for the multi-modality metrics, and
+/// (optionally) the method's predicted blade occupancy.
 struct EpisodePrediction {
   uint64_t episode = 0;      ///< dataset index of the episode
   std::string content_hash;  ///< the episode's content hash (dataset.h); empty = not checked
   std::vector<PredictedPlacement> top_k;       ///< size <= PredictionFile::k, best first
   std::vector<PredictedPlacement> candidates;  ///< size <= PredictionFile::candidates
+  /// The predicted blade occupancy Ô_blade thresholded at 0.5: kVoxelCount
+  /// values, each 0 or 1, in the voxel order of core/voxel_grid.h (the layout
+  /// of the dataset's perception/voxels/blade channel). Empty = the method
+  /// gives none. Within one file every episode has it or none does.
+  std::vector<uint8_t> blade_occupancy;
 };
 
 struct PredictionFile {
@@ -44,20 +50,33 @@ struct PredictionFile {
   /// The writer's measured mean wall time of inference per episode (network
   /// and pose extraction, no file I/O), in ms; NaN = unknown.
   double inference_ms = std::numeric_limits<double>::quiet_NaN();
+  /// For a distilled student: the method name of its teacher, e.g.
+  /// "VulcanVoxel" ("" = not a student). Must differ from `method`.
+  std::string teacher;
   std::vector<EpisodePrediction> episodes;  ///< sorted by episode index, no duplicates
 };
 
-/// Writes atomically (temporary name, then rename). Asserts the file is valid
-/// in the sense of ReadPredictions.
+/// Whether the file's episodes carry blade occupancy (then all of them do; a
+/// file without episodes has none).
+bool HasBladeOccupancy(const PredictionFile& predictions);
+
+/// Writes atomically (temporary name, then rename). Throws
+/// std::invalid_argument unless the file is valid in the sense of
+/// ReadPredictions, and when some episodes have blade occupancy and others
+/// none or an occupancy is not kVoxelCount values.
 void WritePredictions(const std::string& path, const PredictionFile& predictions);
 
 /// Reads and validates a prediction file. The optional root attributes
-/// `inputs` and `inference_ms` read as "" and NaN (unknown) when absent.
-/// Throws InputError naming the file, the episode and the field for: not HDF5
-/// or truncated, not a prediction file, an unknown schema version, a NaN or
-/// infinite number, a quaternion whose norm is not within 1e-3 of 1, a negative
-/// extension, more than k top placements or more candidates than declared, a
-/// duplicate episode, or an `inference_ms` that is not a finite number >= 0.
+/// `inputs`, `inference_ms` and `teacher` read as "", NaN (unknown) and ""
+/// when absent; an absent `blade_occupancy` dataset reads as empty occupancy
+/// in every episode. Throws InputError naming the file, the episode and the
+/// field for: not HDF5 or truncated, not a prediction file, an unknown schema
+/// version, a NaN or infinite number, a quaternion whose norm is not within
+/// 1e-3 of 1, a negative extension, more than k top placements or more
+/// candidates than declared, a duplicate episode, an `inference_ms` that is
+/// not a finite number >= 0, a `teacher` that is not a string or names the
+/// file's own method, a `blade_occupancy` that is not episodes x 32 x 32 x 32
+/// integers, or an occupancy value other than 0 or 1.
 PredictionFile ReadPredictions(const std::string& path);
 
 }  // namespace stowsim::generator

@@ -1,6 +1,7 @@
 // Prediction files (generator/predictions.h, docs/predictions.md): a round
-// trip (the optional inputs and inference_ms included; absent, they read as
-// unknown), and each refused input with its message. Bad files are written the way
+// trip (the optional inputs, inference_ms, teacher and blade occupancy
+// included; absent, they read as unknown / empty), and each refused input with
+// its message. Bad files are written the way
 // a third-party writer (h5py) would, through the raw HDF5 adapter.
 #include "generator/predictions.h"
 
@@ -15,6 +16,7 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/voxel_grid.h"
 #include "generator/internal/hdf5_file.h"
 #include "tests/testing/raw_predictions.h"
 
@@ -131,6 +133,122 @@ TEST(PredictionsTest, AbsentInputsAndInferenceTimeReadAsUnknown) {
   const internal::Node root = internal::Node::OpenFile(written);
   EXPECT_FALSE(root.HasAttribute("inputs"));
   EXPECT_FALSE(root.HasAttribute("inference_ms"));
+}
+
+/// A 32³ grid with the voxels (ix, iy, iz) of `cells` set to 1.
+std::vector<uint8_t> Grid(const std::vector<std::array<int, 3>>& cells) {
+  std::vector<uint8_t> g(kVoxelCount, 0);
+  for (const auto& [ix, iy, iz] : cells) g[VoxelIndex(ix, iy, iz)] = 1;
+  return g;
+}
+
+TEST(PredictionsTest, RoundTripOfOccupancyAndTeacher) {
+  const std::string path = TempPath("round_trip_occupancy.h5");
+  PredictionFile f = Example();
+  f.method = "VV Distill";
+  f.teacher = "VulcanVoxel";
+  f.episodes[0].blade_occupancy = Grid({{0, 0, 0}, {3, 16, 7}, {31, 31, 31}});
+  f.episodes[1].blade_occupancy = Grid({});  // an empty prediction is still a prediction
+  WritePredictions(path, f);
+  const PredictionFile r = ReadPredictions(path);
+  EXPECT_EQ(r.teacher, "VulcanVoxel");
+  ASSERT_EQ(r.episodes.size(), 2u);
+  EXPECT_TRUE(HasBladeOccupancy(r));
+  for (size_t e = 0; e < 2; ++e) {
+    EXPECT_EQ(r.episodes[e].blade_occupancy, f.episodes[e].blade_occupancy) << e;
+  }
+  // On disk: one grid per episode in the dataset's voxel shape.
+  internal::Hdf5Session session;
+  const internal::Node root = internal::Node::OpenFile(path);
+  EXPECT_EQ(root.Dims("blade_occupancy"), (std::vector<hsize_t>{2, 32, 32, 32}));
+  EXPECT_EQ(root.StringAttribute("teacher"), "VulcanVoxel");
+}
+
+TEST(PredictionsTest, FileWithoutOccupancyOrTeacherReadsEmpty) {
+  // A file written before occupancy existed (the raw writer) and one written
+  // now without it: no dataset or attribute on disk, empty when read.
+  const std::string raw = TempPath("raw_no_occupancy.h5"), written = TempPath("no_occupancy.h5");
+  WriteRaw(raw, {4, 6}, kGoodPose, 0.1);
+  WritePredictions(written, Example());
+  for (const std::string& path : {raw, written}) {
+    const PredictionFile r = ReadPredictions(path);
+    EXPECT_EQ(r.teacher, "") << path;
+    EXPECT_FALSE(HasBladeOccupancy(r)) << path;
+    for (const EpisodePrediction& e : r.episodes) EXPECT_TRUE(e.blade_occupancy.empty()) << path;
+  }
+  internal::Hdf5Session session;
+  const internal::Node root = internal::Node::OpenFile(written);
+  EXPECT_FALSE(root.Has("blade_occupancy"));
+  EXPECT_FALSE(root.HasAttribute("teacher"));
+}
+
+TEST(PredictionsTest, RefusesOccupancyOfTheWrongShape) {
+  const std::string path = TempPath("occupancy_shape.h5");
+  testing::WriteRawPredictions(path, {4}, {kGoodPose}, 0.1, [](const internal::Node& root) {
+    const std::vector<uint8_t> small(16 * 16 * 16, 0);
+    root.WriteArray("blade_occupancy", {1, 16, 16, 16}, small.data());
+  });
+  EXPECT_EQ(ReadError(path), path +
+                                 ": blade_occupancy = shape 1 x 16 x 16 x 16, must be episodes (1) "
+                                 "x 32 x 32 x 32: one voxel grid per episode (core/voxel_grid.h)");
+}
+
+TEST(PredictionsTest, RefusesOccupancyValuesOtherThanZeroOrOne) {
+  const std::string path = TempPath("occupancy_value.h5");
+  testing::WriteRawPredictions(
+      path, {4, 8}, {kGoodPose, kGoodPose}, 0.1, [](const internal::Node& root) {
+        std::vector<uint8_t> grids(2 * kVoxelCount, 0);
+        grids[VoxelIndex(5, 5, 5)] = 1;                // episode 4: fine
+        grids[kVoxelCount + VoxelIndex(1, 2, 3)] = 2;  // episode 8: neither 0 nor 1
+        root.WriteArray("blade_occupancy", {2, 32, 32, 32}, grids.data());
+      });
+  EXPECT_EQ(ReadError(path),
+            path +
+                ": episode 8 blade_occupancy[1, 2, 3] = 2, must be 0 or 1 (O_blade thresholded "
+                "at 0.5)");
+}
+
+TEST(PredictionsTest, RefusesTeacherThatIsNotAString) {
+  const std::string path = TempPath("teacher_number.h5");
+  testing::WriteRawPredictions(path, {4}, {kGoodPose}, 0.1, [](const internal::Node& root) {
+    root.SetAttribute("teacher", 3.0);
+  });
+  EXPECT_THAT(ReadError(path), HasSubstr(path + ": teacher = "));
+  EXPECT_THAT(ReadError(path), HasSubstr("must be a string (the teacher's method name)"));
+}
+
+/// The message WritePredictions refuses `f` with.
+std::string WriteError(const PredictionFile& f) {
+  try {
+    WritePredictions(TempPath("never_occupancy.h5"), f);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(PredictionsTest, WriterRejectsMixedMissizedOrBadOccupancyAndSelfTeacher) {
+  const std::string at = "WritePredictions: " + TempPath("never_occupancy.h5") + ": ";
+  PredictionFile mixed = Example();
+  mixed.episodes[0].blade_occupancy = Grid({{1, 1, 1}});
+  EXPECT_EQ(WriteError(mixed), at + "episode 9 blade_occupancy = (empty), every episode needs one "
+                                    "when any has one (episode 3 has); give all episodes or none");
+  PredictionFile size = Example();
+  size.episodes[0].blade_occupancy.assign(100, 0);
+  size.episodes[1].blade_occupancy = Grid({});
+  EXPECT_EQ(WriteError(size), at + "episode 3 blade_occupancy = 100 values, must hold 32768 (32 x "
+                                   "32 x 32 voxels, core/voxel_grid.h) or be empty");
+  PredictionFile value = Example();
+  value.episodes[0].blade_occupancy = Grid({});
+  value.episodes[1].blade_occupancy = Grid({});
+  value.episodes[1].blade_occupancy[VoxelIndex(31, 0, 2)] = 255;
+  EXPECT_EQ(WriteError(value), at + "episode 9 blade_occupancy[31, 0, 2] = 255, must be 0 or 1 "
+                                    "(O_blade thresholded at 0.5)");
+  PredictionFile self = Example();
+  self.teacher = self.method;
+  EXPECT_EQ(WriteError(self), at + "teacher = \"VulcanVoxel\", must name another method than the "
+                                   "file's own (the student's teacher)");
+  EXPECT_FALSE(fs::exists(TempPath("never_occupancy.h5")));
 }
 
 TEST(PredictionsTest, RefusesNegativeInferenceTime) {
