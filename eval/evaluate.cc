@@ -6,6 +6,8 @@
 
 #include "core/errors.h"
 #include "core/parallel.h"
+#include "core/voxel_grid.h"
+#include "eval/internal/distillation.h"
 #include "eval/internal/matching.h"
 #include "eval/internal/rows.h"
 #include "eval/internal/scoring.h"
@@ -98,15 +100,33 @@ Evaluation Evaluate(const EvaluateOptions& options,
     m.k = f.k;
     m.candidates = f.candidates;
     std::vector<const generator::PredictionFile*> files;
+    std::vector<std::string> file_sources;
     for (int i : f.file_of_dataset) {
       if (i < 0) continue;
       m.source += (m.source.empty() ? "" : ", ") + sources[i];
       files.push_back(&predictions[i]);
+      file_sources.push_back(sources[i]);
     }
     internal::DescribeFileRow(files, &m);
+    m.teacher = internal::TeacherOf(files, file_sources);
     out.methods.push_back(m);
   }
   const int num_methods = static_cast<int>(out.methods.size());
+  // Blade occupancy: which file rows give it for which dataset.
+  std::vector<std::vector<bool>> occupancy_file(num_methods,
+                                                std::vector<bool>(datasets.size(), false));
+  std::vector<bool> gives_occupancy(num_methods, false);
+  for (size_t f = 0; f < matched.methods.size(); ++f) {
+    for (size_t d = 0; d < datasets.size(); ++d) {
+      const int file = matched.methods[f].file_of_dataset[d];
+      if (file >= 0 && generator::HasBladeOccupancy(predictions[file])) {
+        occupancy_file[num_builtin + f][d] = true;
+        gives_occupancy[num_builtin + f] = true;
+      }
+    }
+  }
+  internal::OccupancyScores occupancy(gives_occupancy, internal::TeacherRows(out.methods));
+  const std::vector<uint8_t> no_occupancy(kVoxelCount, 0);  // an episode a file misses
   // Gallery blades come from the first file's method, else Oracle, else Production.
   const int gallery_row = num_methods > num_builtin ? num_builtin : num_methods - 1;
   const std::vector<EpisodeKey> gallery_keys =
@@ -148,6 +168,14 @@ Evaluation Evaluate(const EvaluateOptions& options,
             out.methods[m].scenes[g].push_back(results[i].methods[m][g]);
           }
         }
+        std::vector<const std::vector<uint8_t>*> grids(num_methods, nullptr);
+        for (int m = num_builtin; m < num_methods; ++m) {
+          if (!occupancy_file[m][d]) continue;
+          const auto it = rows[m].predictions->find(ep.index);
+          grids[m] =
+              it != rows[m].predictions->end() ? &it->second->blade_occupancy : &no_occupancy;
+        }
+        occupancy.Add(grids, ep.perception->blade);
         if (in_gallery({static_cast<int>(d), ep.index})) {
           out.gallery.push_back(MakeGalleryScene(ep, ds.dir, out.methods[gallery_row].name,
                                                  results[i].gallery_blades));
@@ -155,6 +183,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
       }
     }
   }
+  occupancy.MoveInto(&out.methods);
   out.splits = internal::MakeSplits(out.scenes, production_failed, options.challenging);
   return out;
 }

@@ -21,6 +21,10 @@
 /// challenging (episodes whose stored production replay outcome, Episode::replay,
 /// is a failure; or the caller's EvaluateOptions::challenging set instead).
 /// The Production row carries the stored replay verdict as its replay columns.
+/// A file row whose files have `blade_occupancy` gets per-scene voxel IoUs
+/// (EvaluatedMethod::iou_gt against the episode's perception blade channel,
+/// ::iou_teacher against the row its files' `teacher` names), for the
+/// report's Distillation table.
 ///
 /// Deterministic: the same inputs give the same Evaluation whatever `threads` is.
 
@@ -82,7 +86,8 @@ struct EvaluateOptions {
 /// episode without perception, a file whose k differs from options.k, an
 /// episode the dataset does not have, a content hash that disagrees, a file
 /// that matches no dataset or several, a file whose method is named like a
-/// built-in row, two files of one method for one dataset, and an episode no
+/// built-in row, two files of one method for one dataset, two files of one
+/// method that name different teachers, and an episode no
 /// file of a method covers (unless allow_missing, which reports them in
 /// Evaluation::notes and scores them as failures).
 Evaluation Evaluate(const EvaluateOptions& options,

@@ -65,6 +65,21 @@ struct EvaluatedMethod {
   /// Mean wall time of inference per scene as its files state it (ms; NaN =
   /// unknown, and for the built-in rows).
   double inference_ms = std::numeric_limits<double>::quiet_NaN();
+  /// For a distilled student: its teacher's method name, as its files'
+  /// `teacher` attribute gives it ("" = not a student, and for the built-in rows).
+  std::string teacher;
+  /// When the row gives blade occupancy (some file of it has
+  /// `blade_occupancy`; else empty): per scene, parallel to Evaluation::scenes,
+  /// the VoxelIoU of its occupancy with the episode's perception blade channel
+  /// (O_blade of the executed critical pose, the VulcanVoxel training target).
+  /// NaN for a scene whose dataset's file of the row has no occupancy (or
+  /// which has no file of the row). An episode the file misses (allow_missing)
+  /// counts as an empty occupancy.
+  std::vector<double> iou_gt;
+  /// When `teacher` names an evaluated row that gives blade occupancy and this
+  /// row gives it too (else empty): per scene, the VoxelIoU of this row's
+  /// occupancy with the teacher's; NaN where either has none for the scene.
+  std::vector<double> iou_teacher;
 };
 
 /// A subset of the scenes with its own tables.
@@ -110,5 +125,24 @@ struct Evaluation {
 /// std::out_of_range for a method, split or scene index out of range.
 validator::MetricsTable TabulateSplit(const Evaluation& evaluation, int method, int split,
                                       CostAgainst against);
+
+/// Intersection over union |a ∩ b| / |a ∪ b| of two occupancy grids (a voxel
+/// is occupied where its value is non-zero); 1 when both are empty (they
+/// agree exactly). Throws std::invalid_argument when the sizes differ.
+double VoxelIoU(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b);
+
+/// The occupancy agreement of one row on one split: the means of
+/// EvaluatedMethod::iou_gt and ::iou_teacher over the split's scenes where
+/// they are defined (not NaN), and over how many. A mean over no scene is NaN.
+struct OccupancySummary {
+  int gt_scenes = 0;
+  double iou_gt = std::numeric_limits<double>::quiet_NaN();
+  int teacher_scenes = 0;
+  double iou_teacher = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The OccupancySummary of `method` on `split`. Throws std::out_of_range for a
+/// method, split or scene index out of range.
+OccupancySummary SummarizeOccupancy(const Evaluation& evaluation, int method, int split);
 
 }  // namespace stowsim::eval

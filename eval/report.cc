@@ -21,6 +21,10 @@ using internal::Column;
 using internal::CovKChart;
 using internal::CovKTable;
 using internal::Csv;
+using internal::DistillationNotes;
+using internal::DistillationSplitNotes;
+using internal::DistillationSplits;
+using internal::DistillationTable;
 using internal::Escape;
 using internal::GapTable;
 using internal::HtmlTable;
@@ -71,6 +75,57 @@ std::string SplitSection(const Evaluation& e, int split) {
   return o.str() + "</section>\n";
 }
 
+/// What the Distillation table shows (HTML and Markdown).
+constexpr const char* kDistillationText =
+    "One line per method whose prediction files give blade occupancy (Ô_blade thresholded at "
+    "0.5). IoU vs GT: mean over the split's scenes of the voxel IoU with the episode's "
+    "perception blade channel (O_blade of the executed critical pose, the VulcanVoxel training "
+    "target). IoU vs teacher: for a distilled student (its files' teacher attribute), the mean "
+    "voxel IoU with the teacher's occupancy, episode by episode. Two empty grids have IoU 1. "
+    "N_m, σ_tip (all strategies) and Cov_5 per strategy are the split's numbers against "
+    "reconstructed meshes (the paper's protocol), as in its tables; inference is the files' "
+    "own time per scene.";
+
+std::string DistillationSection(const Evaluation& e) {
+  std::ostringstream o;
+  o << "<section id=\"distillation\">\n<h2>Distillation</h2>\n<p>" << Escape(kDistillationText)
+    << "</p>\n";
+  const std::vector<std::string> notes = DistillationNotes(e);
+  for (const std::string& n : notes) o << "<p class=\"note\">" << Escape(n) << "</p>\n";
+  for (int s : DistillationSplits(e)) {
+    const Split& split = e.splits[s];
+    o << "<h3>Split: " << Escape(split.name) << " (" << split.scenes.size() << " scenes)</h3>\n";
+    if (split.scenes.empty()) {
+      o << "<p class=\"note\">" << Escape(split.note) << "</p>\n";
+      continue;
+    }
+    for (const std::string& n : DistillationSplitNotes(e, s))
+      o << "<p class=\"note\">" << Escape(n) << "</p>\n";
+    o << HtmlTable(DistillationTable(e, s));
+  }
+  return o.str() + "</section>\n";
+}
+
+std::string DistillationMarkdown(const Evaluation& e) {
+  std::ostringstream o;
+  o << "\n## Distillation\n\n" << kDistillationText << "\n";
+  const std::vector<std::string> notes = DistillationNotes(e);
+  if (!notes.empty()) o << "\n";
+  for (const std::string& n : notes) o << "- " << n << "\n";
+  for (int s : DistillationSplits(e)) {
+    const Split& split = e.splits[s];
+    o << "\n### Distillation: " << split.name << " (" << split.scenes.size() << " scenes)\n\n";
+    if (split.scenes.empty()) {
+      o << split.note << "\n";
+      continue;
+    }
+    const std::vector<std::string> split_notes = DistillationSplitNotes(e, s);
+    for (const std::string& n : split_notes) o << "- " << n << "\n";
+    o << (split_notes.empty() ? "" : "\n") << MarkdownTable(DistillationTable(e, s));
+  }
+  return o.str();
+}
+
 nlohmann::json SummaryJson(const EvaluatedMethod& m, const MetricsSummary& s) {
   const auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
@@ -92,6 +147,47 @@ nlohmann::json SummaryJson(const EvaluatedMethod& m, const MetricsSummary& s) {
           {"replay_scenes", s.replay_scenes},
           {"replay_top1", num(s.replay_top1)},
           {"replay_best_of_5", num(s.replay_best_of_5)}};
+}
+
+/// metrics.json's "distillation": per split (main, shifted) one entry per row
+/// that gives blade occupancy, with the numbers of DistillationTable.
+nlohmann::json DistillationJson(const Evaluation& e) {
+  const auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  nlohmann::json j = {{"against", CostAgainstName(CostAgainst::kReconstructed)},
+                      {"notes", DistillationNotes(e)},
+                      {"splits", nlohmann::json::array()}};
+  for (int s : DistillationSplits(e)) {
+    const Split& split = e.splits[s];
+    nlohmann::json js = {{"name", split.name},
+                         {"scenes", split.scenes.size()},
+                         {"notes", DistillationSplitNotes(e, s)},
+                         {"rows", nlohmann::json::array()}};
+    for (size_t m = 0; m < e.methods.size(); ++m) {
+      const EvaluatedMethod& method = e.methods[m];
+      if (method.iou_gt.empty()) continue;
+      const OccupancySummary o = SummarizeOccupancy(e, static_cast<int>(m), s);
+      const MetricsTable t = TabulateSplit(e, static_cast<int>(m), s, CostAgainst::kReconstructed);
+      nlohmann::json cov = nlohmann::json::object();
+      for (int c = 0; c < kNumStrategies; ++c) {
+        cov[kColumnNames[c]] =
+            method.k < kHeadlineK ? nlohmann::json(nullptr) : num(Column(t, c).cov_k(kHeadlineK));
+      }
+      js["rows"].push_back({{"method", method.name},
+                            {"teacher", method.teacher},
+                            {"iou_gt", num(o.iou_gt)},
+                            {"iou_gt_scenes", o.gt_scenes},
+                            {"iou_teacher", num(o.iou_teacher)},
+                            {"iou_teacher_scenes", o.teacher_scenes},
+                            {"n_m", num(t.overall.modes)},
+                            {"sigma_tip_cm", num(t.overall.sigma_tip_cm)},
+                            {"cov_5", cov},
+                            {"inference_ms", num(method.inference_ms)}});
+    }
+    j["splits"].push_back(js);
+  }
+  return j;
 }
 
 constexpr const char* kStyle = R"(
@@ -161,7 +257,9 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
     for (const std::string& n : notes) html << "<li>" << Escape(n) << "</li>\n";
     html << "</ul>\n";
   }
+  const bool distillation = internal::AnyOccupancy(e);
   html << "<nav><p><a href=\"#methods\">methods</a> · ";
+  if (distillation) html << "<a href=\"#distillation\">distillation</a> · ";
   for (const Split& s : e.splits)
     html << "<a href=\"#split-" << Escape(s.name) << "\">" << Escape(s.name) << "</a> · ";
   html << "<a href=\"#gallery\">gallery</a> · <a href=\"#sources\">sources</a></p></nav>\n";
@@ -169,6 +267,7 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
           "measured mean wall time per scene (network + pose extraction, no file I/O), as its "
           "prediction files state it; — where unknown.</p>\n"
        << HtmlTable(MethodsTable(e)) << "</section>\n";
+  if (distillation) html << DistillationSection(e);
   for (size_t s = 0; s < e.splits.size(); ++s) html << SplitSection(e, static_cast<int>(s));
   html << gallery;
   html << "<section id=\"sources\">\n<h2>Sources</h2>\n";
@@ -183,6 +282,7 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
      << e.scenes.size() << " scenes. Definitions: docs/metrics.md.\n\n";
   for (const std::string& n : notes) md << "- " << n << "\n";
   md << (notes.empty() ? "" : "\n") << "## Methods\n\n" << MarkdownTable(MethodsTable(e));
+  if (distillation) md << DistillationMarkdown(e);
   main_csv << "split,against,method,strategy,scenes,missing,scored,c_avg,violations,viol,cov_5,"
               "replay_scenes,replay_top1,replay_best_of_5\n";
   mm_csv << "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,valid_fraction\n";
@@ -202,6 +302,7 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
           std::isfinite(m.inference_ms) ? nlohmann::json(m.inference_ms) : nlohmann::json(nullptr)},
          {"source", m.source}});
   }
+  if (distillation) j["distillation"] = DistillationJson(e);
   j["splits"] = nlohmann::json::array();
   for (size_t s = 0; s < e.splits.size(); ++s) {
     const Split& split = e.splits[s];

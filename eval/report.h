@@ -32,8 +32,10 @@ struct ReportFiles {
 /// Writes report/index.html (self-contained: inline SVG charts, PNG images as
 /// base64 data URIs, no external URL), tables.md, metrics.json, main.csv,
 /// multimodal.csv and cov_k.csv into `out_dir` (created if missing), each file
-/// atomically. The gallery's second picture renders the reconstruction with
-/// sim::Renderer (OSMesa) from the observation camera and draws the voxels
+/// atomically. When some row gives blade occupancy (EvaluatedMethod::iou_gt),
+/// the first three also hold the Distillation table (docs/metrics.md) after
+/// the Methods table; otherwise they are as without occupancy. The gallery's second picture renders
+/// the reconstruction with sim::Renderer (OSMesa) from the observation camera and draws the voxels
 /// (core/voxel_grid.h) the blades occupy as green dots; without an OSMesa
 /// context that picture is left out and the page says so.
 ReportFiles WriteReport(const Evaluation& evaluation, const std::string& out_dir);

@@ -1,5 +1,7 @@
 #include "eval/internal/report_tables.h"
 
+#include <algorithm>
+
 namespace stowsim::eval::internal {
 
 using validator::kMaxCoverageK;
@@ -136,6 +138,89 @@ Table CovKTable(const Evaluation& e, int split, CostAgainst against) {
     t.rows.push_back(row);
   }
   return t;
+}
+
+bool AnyOccupancy(const Evaluation& e) {
+  for (const EvaluatedMethod& m : e.methods) {
+    if (!m.iou_gt.empty()) return true;
+  }
+  return false;
+}
+
+std::vector<int> DistillationSplits(const Evaluation& e) {
+  std::vector<int> splits;
+  for (size_t s = 0; s < e.splits.size(); ++s) {
+    if (e.splits[s].name == "main" || e.splits[s].name == "shifted") {
+      splits.push_back(static_cast<int>(s));
+    }
+  }
+  return splits;
+}
+
+Table DistillationTable(const Evaluation& e, int split) {
+  Table t;
+  t.columns = {"Method", "Teacher", "IoU vs GT↑", "IoU vs teacher↑", "N_m↑", "σ_tip (cm)↑"};
+  const auto groups = StrategyGroups(e, split, 1);  // "", "Direct (n)", ..., "All (n)"
+  for (int c = 0; c < kNumStrategies; ++c)
+    t.columns.push_back("Cov_5 " + groups[1 + c].first + "↑");
+  t.columns.push_back("Inference (ms / scene)");
+  for (size_t m = 0; m < e.methods.size(); ++m) {
+    const EvaluatedMethod& method = e.methods[m];
+    if (method.iou_gt.empty()) continue;
+    const OccupancySummary o = SummarizeOccupancy(e, static_cast<int>(m), split);
+    const MetricsTable mt =
+        TabulateSplit(e, static_cast<int>(m), split, CostAgainst::kReconstructed);
+    std::vector<std::string> row = {method.name,
+                                    method.teacher.empty() ? "—" : method.teacher,
+                                    Fixed(o.iou_gt, 3),
+                                    Fixed(o.iou_teacher, 3),
+                                    Fixed(mt.overall.modes, 1),
+                                    Fixed(mt.overall.sigma_tip_cm, 1)};
+    for (int c = 0; c < kNumStrategies; ++c)
+      row.push_back(CovCell(method, Column(mt, c), kHeadlineK));
+    row.push_back(Fixed(method.inference_ms, 1));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+std::vector<std::string> DistillationNotes(const Evaluation& e) {
+  std::vector<std::string> notes;
+  for (const EvaluatedMethod& m : e.methods) {
+    if (m.iou_gt.empty() || m.teacher.empty()) continue;
+    const auto t = std::find_if(e.methods.begin(), e.methods.end(),
+                                [&m](const EvaluatedMethod& x) { return x.name == m.teacher; });
+    if (t == e.methods.end()) {
+      notes.push_back(m.name + ": its teacher " + m.teacher +
+                      " was not evaluated (no prediction file of method \"" + m.teacher +
+                      "\" was given), so IoU vs teacher is —; evaluate with " + m.teacher +
+                      "'s prediction files, with blade_occupancy, to compare");
+    } else if (t->iou_gt.empty()) {
+      notes.push_back(m.name + ": its teacher " + m.teacher + " gives no blade occupancy (" +
+                      t->source + "), so IoU vs teacher is —");
+    }
+  }
+  return notes;
+}
+
+std::vector<std::string> DistillationSplitNotes(const Evaluation& e, int split) {
+  std::vector<std::string> notes;
+  const int n = static_cast<int>(e.splits.at(split).scenes.size());
+  for (size_t m = 0; m < e.methods.size(); ++m) {
+    const EvaluatedMethod& method = e.methods[m];
+    if (method.iou_gt.empty()) continue;
+    const OccupancySummary o = SummarizeOccupancy(e, static_cast<int>(m), split);
+    const std::string of = " of " + std::to_string(n) + " scenes";
+    if (o.gt_scenes < n) {
+      notes.push_back(method.name + ": IoU vs GT over " + std::to_string(o.gt_scenes) + of +
+                      " (the others' prediction files have no blade_occupancy)");
+    }
+    if (!method.iou_teacher.empty() && o.teacher_scenes < n) {
+      notes.push_back(method.name + ": IoU vs teacher over " + std::to_string(o.teacher_scenes) +
+                      of + " (the scenes where both it and " + method.teacher + " give occupancy)");
+    }
+  }
+  return notes;
 }
 
 }  // namespace stowsim::eval::internal

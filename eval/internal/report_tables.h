@@ -1,6 +1,7 @@
 #pragma once
 /// @file The report's tables of an Evaluation: main (cost and coverage),
-/// multi-modality, reconstructed − true gap and Cov_K, per strategy and overall.
+/// multi-modality, reconstructed − true gap and Cov_K, per strategy and
+/// overall, and the Distillation table of the rows that give blade occupancy.
 
 #include <string>
 #include <utility>
@@ -37,5 +38,22 @@ Table MainTable(const Evaluation& e, int split, CostAgainst against);
 Table MultimodalTable(const Evaluation& e, int split, CostAgainst against);
 Table GapTable(const Evaluation& e, int split);
 Table CovKTable(const Evaluation& e, int split, CostAgainst against);
+
+/// Whether some row gives blade occupancy (the report shows the Distillation
+/// table only then).
+bool AnyOccupancy(const Evaluation& e);
+/// The splits the Distillation table is shown for: main and shifted, in split order.
+std::vector<int> DistillationSplits(const Evaluation& e);
+/// One line per row that gives blade occupancy: Method | Teacher | IoU vs GT |
+/// IoU vs teacher | N_m | σ_tip | Cov_5 Direct / Corner / Wall | Inference
+/// (ms / scene). IoUs from SummarizeOccupancy ("—" where no scene has one);
+/// N_m, σ_tip (all strategies) and Cov_5 from TabulateSplit against
+/// reconstructed meshes, the numbers of the multi-modality and main tables.
+Table DistillationTable(const Evaluation& e, int split);
+/// The table's footnotes for every split: a student whose teacher was not
+/// evaluated (no file of that method was given) or gives no occupancy.
+std::vector<std::string> DistillationNotes(const Evaluation& e);
+/// The footnotes of one split: rows whose IoUs cover fewer scenes than the split.
+std::vector<std::string> DistillationSplitNotes(const Evaluation& e, int split);
 
 }  // namespace stowsim::eval::internal

@@ -18,7 +18,14 @@
 //   - each row carries its inputs text and inference time: the built-in rows
 //     their fixed texts and no time, a method with files for two datasets the
 //     distinct texts joined and the episode-weighted mean of the known times;
-//   - results (replay verdicts included) do not depend on the thread count.
+//   - results (replay verdicts included) do not depend on the thread count;
+//   - a file row with blade occupancy is scored per scene by voxel IoU against
+//     the episode's perception blade channel and against the occupancy of the
+//     row its `teacher` names (hand-made grids whose IoUs follow from set
+//     sizes); a missing episode counts as an empty grid; a student whose
+//     teacher was not evaluated has no teacher IoU and the report says so;
+//     files of one method that name different teachers are refused, and a
+//     dataset whose file has no occupancy has no IoU.
 #include "eval/evaluate.h"
 
 #include <unistd.h>
@@ -34,6 +41,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/errors.h"
+#include "core/voxel_grid.h"
 #include "eval/report.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
@@ -527,6 +535,194 @@ TEST_F(EvaluateTest, AFileMatchingSeveralDatasetsOrNoneIsRefused) {
   message = ErrorOf(o, f);
   EXPECT_NE(message.find("preds.h5: content_hash = (empty in every episode)"), std::string::npos)
       << message;
+}
+
+/// Occupied voxel indices of a grid, ascending.
+std::vector<int> Occupied(const std::vector<uint8_t>& grid) {
+  std::vector<int> out;
+  for (int v = 0; v < static_cast<int>(grid.size()); ++v) {
+    if (grid[v]) out.push_back(v);
+  }
+  return out;
+}
+
+/// The grids of the occupancy tests, per episode, from the ground truth G (the
+/// episode's perception blade channel): the teacher predicts T = G plus two
+/// voxels outside G, the student S = G without its first half of voxels. So
+/// S ⊂ G ⊂ T and IoU(S, G) = |S| / |G|, IoU(S, T) = |S| / |T|, IoU(T, G) = |G| / |T|.
+struct OccupancyCase {
+  std::vector<uint8_t> teacher, student;
+  int g = 0, s = 0, t = 0;  ///< |G|, |S|, |T|
+};
+
+OccupancyCase MakeOccupancyCase(const Episode& ep) {
+  OccupancyCase c;
+  const std::vector<uint8_t>& gt = ep.perception->blade;
+  const std::vector<int> occupied = Occupied(gt);
+  c.g = static_cast<int>(occupied.size());
+  c.teacher = gt;
+  int added = 0;
+  for (int v = 0; v < kVoxelCount && added < 2; ++v) {
+    if (!gt[v]) {
+      c.teacher[v] = 1;
+      ++added;
+    }
+  }
+  c.t = c.g + added;
+  c.student = gt;
+  for (int i = 0; i < c.g / 2; ++i) c.student[occupied[i]] = 0;
+  c.s = c.g - c.g / 2;
+  return c;
+}
+
+TEST_F(EvaluateTest, OccupancyIsScoredAgainstTheBladeChannelAndTheTeacher) {
+  PredictionFile teacher = ProductionFile(), student = ProductionFile();
+  teacher.method = "Teacher";
+  student.method = "Student";
+  student.teacher = "Teacher";
+  student.inference_ms = 3.5;
+  std::vector<OccupancyCase> cases;
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    const Episode& ep = (*episodes_)[i];
+    ASSERT_TRUE(ep.perception);
+    ASSERT_EQ(ep.perception->blade.size(), static_cast<size_t>(kVoxelCount));
+    cases.push_back(MakeOccupancyCase(ep));
+    ASSERT_GT(cases.back().g, 1) << "episode " << i << ": the blade channel should be occupied";
+    teacher.episodes[i].blade_occupancy = cases.back().teacher;
+    student.episodes[i].blade_occupancy = cases.back().student;
+  }
+  EvaluateOptions o = Options();
+  o.gallery = 0;
+  const Evaluation e = Evaluate(o, {teacher, student}, {"teacher.h5", "student.h5"});
+  ASSERT_EQ(e.methods.size(), 4u);
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_TRUE(e.methods[m].iou_gt.empty()) << e.methods[m].name << ": built-in, no occupancy";
+  }
+  const EvaluatedMethod &t = e.methods[2], &s = e.methods[3];
+  ASSERT_EQ(t.name, "Teacher");
+  ASSERT_EQ(s.name, "Student");
+  EXPECT_EQ(s.teacher, "Teacher");
+  EXPECT_TRUE(t.iou_teacher.empty()) << "the teacher has no teacher";
+  ASSERT_EQ(t.iou_gt.size(), e.scenes.size());
+  ASSERT_EQ(s.iou_gt.size(), e.scenes.size());
+  ASSERT_EQ(s.iou_teacher.size(), e.scenes.size());
+  double student_gt = 0, student_teacher = 0;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const OccupancyCase& c = cases[i];
+    EXPECT_DOUBLE_EQ(s.iou_gt[i], static_cast<double>(c.s) / c.g) << "scene " << i;
+    EXPECT_DOUBLE_EQ(s.iou_teacher[i], static_cast<double>(c.s) / c.t) << "scene " << i;
+    EXPECT_DOUBLE_EQ(t.iou_gt[i], static_cast<double>(c.g) / c.t) << "scene " << i;
+    student_gt += static_cast<double>(c.s) / c.g / cases.size();
+    student_teacher += static_cast<double>(c.s) / c.t / cases.size();
+  }
+  // The report's Distillation table: the split means, and the N_m / σ_tip /
+  // Cov_5 of the reconstructed-mesh tables.
+  const std::string out = ::testing::TempDir() + "/evaluate_test_distillation";
+  fs::remove_all(out);
+  const ReportFiles f = WriteReport(e, out);
+  const nlohmann::json j = nlohmann::json::parse(ReadText(f.metrics_json));
+  ASSERT_TRUE(j.contains("distillation"));
+  const nlohmann::json& main = j["distillation"]["splits"].at(0);
+  EXPECT_EQ(main["name"], "main");
+  ASSERT_EQ(main["rows"].size(), 2u);
+  const nlohmann::json& row = main["rows"][1];
+  EXPECT_EQ(row["method"], "Student");
+  EXPECT_EQ(row["teacher"], "Teacher");
+  EXPECT_NEAR(row["iou_gt"].get<double>(), student_gt, 1e-12);
+  EXPECT_NEAR(row["iou_teacher"].get<double>(), student_teacher, 1e-12);
+  EXPECT_EQ(row["iou_gt_scenes"].get<size_t>(), cases.size());
+  EXPECT_EQ(row["inference_ms"].get<double>(), 3.5);
+  const validator::MetricsTable mt = TabulateSplit(e, 3, 0, CostAgainst::kReconstructed);
+  EXPECT_DOUBLE_EQ(row["n_m"].get<double>(), mt.overall.modes);
+  EXPECT_DOUBLE_EQ(row["sigma_tip_cm"].get<double>(), mt.overall.sigma_tip_cm);
+  EXPECT_TRUE(main["rows"][0]["iou_teacher"].is_null());
+  EXPECT_TRUE(j["distillation"]["notes"].empty());
+  const std::string md = ReadText(f.tables_md);
+  EXPECT_NE(md.find("## Distillation"), std::string::npos);
+  EXPECT_NE(md.find("| Student | Teacher |"), std::string::npos) << md;
+}
+
+TEST_F(EvaluateTest, AMissingEpisodeOfAnOccupancyFileCountsAsAnEmptyGrid) {
+  PredictionFile f = ProductionFile();
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    f.episodes[i].blade_occupancy = (*episodes_)[i].perception->blade;
+  }
+  f.episodes.erase(f.episodes.begin() + 1);
+  EvaluateOptions o = Options();
+  o.gallery = 0;
+  o.allow_missing = true;
+  const Evaluation e = Evaluate(o, {f}, {"preds.h5"});
+  const EvaluatedMethod& m = e.methods.at(2);
+  ASSERT_EQ(m.iou_gt.size(), episodes_->size());
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    // The blade channel is not empty, so an empty grid has IoU 0 with it.
+    EXPECT_EQ(m.iou_gt[i], i == 1 ? 0.0 : 1.0) << "scene " << i;
+  }
+}
+
+TEST_F(EvaluateTest, AStudentWhoseTeacherWasNotEvaluatedHasNoTeacherIoU) {
+  PredictionFile student = ProductionFile();
+  student.method = "Student";
+  student.teacher = "VulcanVoxel";
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    student.episodes[i].blade_occupancy = (*episodes_)[i].perception->blade;
+  }
+  EvaluateOptions o = Options();
+  o.gallery = 0;
+  const Evaluation e = Evaluate(o, {student}, {"student.h5"});
+  const EvaluatedMethod& s = e.methods.at(2);
+  EXPECT_EQ(s.iou_gt.size(), episodes_->size());
+  EXPECT_TRUE(s.iou_teacher.empty());
+  const std::string out = ::testing::TempDir() + "/evaluate_test_no_teacher";
+  fs::remove_all(out);
+  const ReportFiles f = WriteReport(e, out);
+  const std::string note =
+      "Student: its teacher VulcanVoxel was not evaluated (no prediction file of method "
+      "\"VulcanVoxel\" was given), so IoU vs teacher is —";
+  EXPECT_NE(ReadText(f.tables_md).find(note), std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(ReadText(f.metrics_json));
+  ASSERT_EQ(j["distillation"]["notes"].size(), 1u);
+  EXPECT_NE(j["distillation"]["notes"][0].get<std::string>().find(note), std::string::npos);
+  EXPECT_TRUE(j["distillation"]["splits"][0]["rows"][0]["iou_teacher"].is_null());
+}
+
+TEST_F(EvaluateTest, OccupancyPerDatasetAndOneTeacherPerMethod) {
+  const std::string shift = CachedDataset("test_shift", 2, 6);
+  const std::vector<Episode> shifted = ReadShard(ListShards(shift).at(0));
+  EvaluateOptions o = Options();
+  o.data_dirs = {*dir_, shift};
+  o.gallery = 0;
+  PredictionFile a = ProductionFile(),
+                 b = stowsim::testing::ProductionPredictions(shifted, "Student", 100);
+  a.method = "Student";
+  a.teacher = "VulcanVoxel";
+  b.teacher = "RGB FM";
+  try {
+    Evaluate(o, {a, b}, {"a.h5", "b.h5"});
+    ADD_FAILURE() << "two teachers were accepted";
+  } catch (const InputError& err) {
+    EXPECT_EQ(std::string(err.what()),
+              "b.h5: teacher = \"RGB FM\", must agree with the other files of method Student "
+              "(a.h5 names \"VulcanVoxel\")");
+  }
+  // The default dataset's file has occupancy, the shifted one's has none (and
+  // names no teacher): IoUs on the main scenes only.
+  b.teacher.clear();
+  for (size_t i = 0; i < episodes_->size(); ++i) {
+    a.episodes[i].blade_occupancy = (*episodes_)[i].perception->blade;
+  }
+  const Evaluation e = Evaluate(o, {a, b}, {"a.h5", "b.h5"});
+  const EvaluatedMethod& s = e.methods.at(2);
+  EXPECT_EQ(s.teacher, "VulcanVoxel");
+  ASSERT_EQ(s.iou_gt.size(), 6u);
+  ASSERT_EQ(e.splits.at(2).name, "shifted");
+  const OccupancySummary main = SummarizeOccupancy(e, 2, 0),
+                         shift_summary = SummarizeOccupancy(e, 2, 2);
+  EXPECT_EQ(main.gt_scenes, 4);
+  EXPECT_DOUBLE_EQ(main.iou_gt, 1.0);
+  EXPECT_EQ(shift_summary.gt_scenes, 0);
+  EXPECT_TRUE(std::isnan(shift_summary.iou_gt));
+  for (int i : e.splits[2].scenes) EXPECT_TRUE(std::isnan(s.iou_gt[i])) << "scene " << i;
 }
 
 TEST_F(EvaluateTest, BadOptionsAreRefused) {

@@ -5,7 +5,11 @@
 // method and strategy (a method with K < 5, missing scenes and replay verdicts
 // included), the Methods table comes first with each row's inputs and
 // inference time ("—" / null where unknown), and headless Chromium renders it (skipped, with a
-// message, where Chromium is not installed).
+// message, where Chromium is not installed). VoxelIoU is |A ∩ B| / |A ∪ B| on hand-made grids
+// (1 for two empty ones); the Distillation table appears only when some row has blade
+// occupancy, one line per such row on main and shifted, with the means of the per-scene IoUs
+// over the scenes that have one, the student's teacher, and the reconstructed-mesh N_m, σ_tip
+// and Cov_5 of TabulateSplit; a teacher that was not evaluated gets a footnote.
 #include "eval/report.h"
 
 #include <cmath>
@@ -13,11 +17,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/voxel_grid.h"
 namespace stowsim::eval {
 namespace {
 
@@ -426,6 +432,170 @@ TEST(ReportTest, MethodsTableComesFirstWithInputsAndTimes) {
       html.substr(html_methods, html.find("</section>", html_methods) - html_methods);
   EXPECT_NE(section.find("RGB → pose"), std::string::npos) << section;
   EXPECT_NE(section.find("37.5"), std::string::npos) << section;
+}
+
+TEST(ReportTest, VoxelIoUIsIntersectionOverUnion) {
+  std::vector<uint8_t> a(kVoxelCount, 0), b(kVoxelCount, 0);
+  EXPECT_EQ(VoxelIoU(a, b), 1.0) << "two empty grids agree";
+  for (int v : {0, 1, 2, 3}) a[v] = 1;
+  EXPECT_EQ(VoxelIoU(a, b), 0.0);
+  for (int v : {2, 3, 4}) b[v] = 1;
+  EXPECT_DOUBLE_EQ(VoxelIoU(a, b), 2.0 / 5.0);  // A ∩ B = {2, 3}, A ∪ B = {0 … 4}
+  EXPECT_DOUBLE_EQ(VoxelIoU(b, a), 2.0 / 5.0);
+  EXPECT_EQ(VoxelIoU(a, a), 1.0);
+  EXPECT_THROW(VoxelIoU(a, std::vector<uint8_t>(8, 0)), std::invalid_argument);
+}
+
+/// The lines of the Markdown table that follows `heading` in `md`, as cells.
+std::vector<std::vector<std::string>> MarkdownTableAfter(const std::string& md,
+                                                         const std::string& heading) {
+  const size_t at = md.find(heading);
+  if (at == std::string::npos) return {};
+  std::vector<std::vector<std::string>> lines;
+  bool in_table = false;
+  for (const std::string& l : SplitOn(md.substr(at + heading.size()), '\n')) {
+    const bool row = !l.empty() && l[0] == '|';
+    if (in_table && !row) break;
+    if (row) lines.push_back(MarkdownCells(l));
+    in_table = row;
+  }
+  return lines;
+}
+
+/// TinyEvaluation with a main split of scenes 0 and 1 and a shifted split of
+/// scene 2. "Good" is the teacher; "Bad" its student (occupancy on every
+/// scene); "Lone" a student whose teacher "Absent" is not evaluated.
+Evaluation DistillationEvaluation() {
+  Evaluation e = TinyEvaluation();
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  e.splits = {{"main", "scenes 0 and 1", {0, 1}, ""},
+              {"shifted", "scene 2", {2}, ""},
+              {"challenging", "none", {}, "not available in this test"}};
+  e.methods[0].iou_gt = {0.5, none, 0.9};  // scene 1: its file for that dataset has none
+  e.methods[0].inference_ms = 20;
+  e.methods[1].teacher = "Good";
+  e.methods[1].iou_gt = {0.25, 0.75, 0.6};
+  e.methods[1].iou_teacher = {0.2, none, 0.4};
+  e.methods[1].inference_ms = 2.5;
+  EvaluatedMethod lone = e.methods[0];
+  lone.name = "Lone";
+  lone.teacher = "Absent";
+  lone.iou_gt = {1.0, 0.0, 0.5};
+  e.methods.push_back(lone);
+  EvaluatedMethod pose_only = e.methods[0];  // no occupancy: no line
+  pose_only.name = "Pose only";
+  pose_only.iou_gt.clear();
+  e.methods.push_back(pose_only);
+  return e;
+}
+
+TEST(ReportTest, DistillationTableHasTheMeanIoUsAndTheSplitsMetrics) {
+  const Evaluation e = DistillationEvaluation();
+  const OccupancySummary good = SummarizeOccupancy(e, 0, 0), bad = SummarizeOccupancy(e, 1, 0);
+  EXPECT_EQ(good.gt_scenes, 1);
+  EXPECT_DOUBLE_EQ(good.iou_gt, 0.5);
+  EXPECT_EQ(good.teacher_scenes, 0);
+  EXPECT_TRUE(std::isnan(good.iou_teacher));
+  EXPECT_EQ(bad.gt_scenes, 2);
+  EXPECT_DOUBLE_EQ(bad.iou_gt, (0.25 + 0.75) / 2);
+  EXPECT_EQ(bad.teacher_scenes, 1);
+  EXPECT_DOUBLE_EQ(bad.iou_teacher, 0.2);
+
+  const std::string dir = ::testing::TempDir() + "/report_distillation_test";
+  fs::remove_all(dir);
+  const ReportFiles f = WriteReport(e, dir);
+  const std::string md = Read(f.tables_md);
+  // After the Methods table, before the splits.
+  const size_t at = md.find("\n## Distillation\n");
+  ASSERT_NE(at, std::string::npos) << md;
+  EXPECT_LT(md.find("\n## Methods\n"), at);
+  EXPECT_LT(at, md.find("\n## Split: "));
+  const auto main = MarkdownTableAfter(md, "### Distillation: main (2 scenes)");
+  ASSERT_EQ(main.size(), 2u + 3u) << "header, rule, Good, Bad, Lone (not Pose only)\n" << md;
+  EXPECT_EQ(main[0],
+            std::vector<std::string>({"Method", "Teacher", "IoU vs GT↑", "IoU vs teacher↑", "N_m↑",
+                                      "σ_tip (cm)↑", "Cov_5 Direct (2)↑", "Cov_5 Corner (0)↑",
+                                      "Cov_5 Wall† (0)↑", "Inference (ms / scene)"}));
+  EXPECT_EQ(main[2][0], "Good");
+  EXPECT_EQ(main[2][1], "—");
+  EXPECT_EQ(main[2][2], "0.500");
+  EXPECT_EQ(main[2][3], "—");
+  EXPECT_EQ(main[3][0], "Bad");
+  EXPECT_EQ(main[3][1], "Good");
+  EXPECT_EQ(main[3][2], "0.500");  // (0.25 + 0.75) / 2
+  EXPECT_EQ(main[3][3], "0.200");  // scene 1 has no teacher IoU
+  EXPECT_EQ(main[3][9], "2.5");
+  EXPECT_EQ(main[4][0], "Lone");
+  EXPECT_EQ(main[4][3], "—");
+  const auto shifted = MarkdownTableAfter(md, "### Distillation: shifted (1 scenes)");
+  ASSERT_EQ(shifted.size(), 5u) << md;
+  EXPECT_EQ(shifted[3][2], "0.600");
+  EXPECT_EQ(shifted[3][3], "0.400");
+  // The other numbers are the reconstructed-mesh tables' (the main table's
+  // Cov_5, the multi-modality table's N_m and σ_tip).
+  for (int s = 0; s < 2; ++s) {
+    const auto& table = s == 0 ? main : shifted;
+    for (int m = 0; m < 2; ++m) {
+      const MetricsTable t = TabulateSplit(e, m, s, CostAgainst::kReconstructed);
+      const std::vector<std::string>& row = table[2 + m];
+      EXPECT_NEAR(std::stod(row[4]), t.overall.modes, 0.05) << row[0];
+      EXPECT_NEAR(std::stod(row[5]), t.overall.sigma_tip_cm, 0.05) << row[0];
+      for (int c = 0; c < kNumStrategies; ++c) {
+        const MetricsSummary& sum = t.by_strategy[c];
+        if (sum.scenes == 0) {
+          EXPECT_EQ(row[6 + c], "—") << row[0];
+        } else {
+          EXPECT_NEAR(std::stod(row[6 + c]), sum.cov_k(5), 0.005) << row[0];
+        }
+      }
+    }
+  }
+  // Footnotes: the teacher that was not evaluated, and the partial IoU.
+  EXPECT_NE(md.find("- Lone: its teacher Absent was not evaluated (no prediction file of method "
+                    "\"Absent\" was given), so IoU vs teacher is —"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("- Good: IoU vs GT over 1 of 2 scenes"), std::string::npos) << md;
+  EXPECT_NE(md.find("- Bad: IoU vs teacher over 1 of 2 scenes"), std::string::npos) << md;
+
+  // metrics.json: the same numbers, null where undefined.
+  const nlohmann::json j = nlohmann::json::parse(Read(f.metrics_json));
+  ASSERT_TRUE(j.contains("distillation"));
+  const nlohmann::json& d = j["distillation"];
+  EXPECT_EQ(d["against"], "reconstructed");
+  ASSERT_EQ(d["splits"].size(), 2u);
+  EXPECT_EQ(d["splits"][0]["name"], "main");
+  EXPECT_EQ(d["splits"][1]["name"], "shifted");
+  const nlohmann::json& rows = d["splits"][0]["rows"];
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1]["method"], "Bad");
+  EXPECT_EQ(rows[1]["teacher"], "Good");
+  EXPECT_DOUBLE_EQ(rows[1]["iou_gt"].get<double>(), bad.iou_gt);
+  EXPECT_EQ(rows[1]["iou_gt_scenes"], 2);
+  EXPECT_DOUBLE_EQ(rows[1]["iou_teacher"].get<double>(), bad.iou_teacher);
+  EXPECT_EQ(rows[1]["iou_teacher_scenes"], 1);
+  EXPECT_TRUE(rows[0]["iou_teacher"].is_null());
+  const MetricsTable t = TabulateSplit(e, 1, 0, CostAgainst::kReconstructed);
+  ExpectJsonNumber(rows[1]["n_m"], t.overall.modes, "Bad");
+  ExpectJsonNumber(rows[1]["cov_5"]["Direct"], t.by_strategy[0].cov_k(5), "Bad");
+  EXPECT_TRUE(rows[1]["cov_5"]["Corner"].is_null()) << "no Corner scene";
+  EXPECT_EQ(rows[1]["inference_ms"], 2.5);
+
+  // index.html: a section of its own, linked from the navigation.
+  const std::string html = Read(f.index_html);
+  EXPECT_NE(html.find("<section id=\"distillation\">"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"#distillation\">"), std::string::npos);
+}
+
+TEST(ReportTest, NoDistillationTableWithoutOccupancy) {
+  Evaluation e = TinyEvaluation();
+  e.methods[1].teacher = "Good";  // a teacher alone does not make the table
+  const std::string dir = ::testing::TempDir() + "/report_no_distillation_test";
+  fs::remove_all(dir);
+  const ReportFiles f = WriteReport(e, dir);
+  EXPECT_EQ(Read(f.tables_md).find("Distillation"), std::string::npos);
+  EXPECT_EQ(Read(f.index_html).find("distillation"), std::string::npos);
+  EXPECT_FALSE(nlohmann::json::parse(Read(f.metrics_json)).contains("distillation"));
 }
 
 TEST(ReportTest, MainTableTextHasEveryMethodAndColumn) {
