@@ -231,6 +231,12 @@ Command AddPredictCommand(CLI::App& root) {
         file.k = opt->k;
         file.candidates = opt->candidates;
         file.dataset = opt->data;
+        if (info.teacher) file.teacher = model::Info(model::MethodId::kVulcanVoxel).name;
+        const bool occupancy =
+            info.id == model::MethodId::kVulcanVoxel || info.id == model::MethodId::kVvDistill;
+        model::ExtractionOptions extraction;
+        extraction.k = opt->k;
+        extraction.candidates = opt->candidates;
         const BladeSpec spec = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
         ProgressBar bar("predict", "episodes", total, !opt->quiet);
         double inference_s = 0;
@@ -240,10 +246,20 @@ Command AddPredictCommand(CLI::App& root) {
             const model::VoxelSample sample = SampleFor(in, info);
             inference.seed = Rng::DeriveSeed(opt->seed, in.index);
             const auto start = std::chrono::steady_clock::now();
-            const model::ExtractedPoses poses = predictor.Predict(sample, spec, inference);
+            // VulcanVoxel's and the student's poses are the extraction of their Ô_blade,
+            // which the file keeps thresholded (the distillation table's IoUs).
+            std::vector<float> blade;
+            model::ExtractedPoses poses;
+            if (occupancy) {
+              blade = predictor.BladeProbability(sample, inference);
+              poses = model::ExtractPoses(blade, spec, extraction);
+            } else {
+              poses = predictor.Predict(sample, spec, inference);
+            }
             inference_s +=
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             generator::EpisodePrediction e;
+            for (float p : blade) e.blade_occupancy.push_back(p >= 0.5f ? 1 : 0);
             e.episode = in.index;
             e.content_hash = in.content_hash;
             for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});

@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "core/voxel_grid.h"
 #include "generator/dataset.h"
 #include "generator/predictions.h"
 #include "tests/testing/run_stowsim.h"
@@ -176,8 +177,26 @@ TEST_F(PredictCliTest, DistillTeachesAStudentThatPredictsFromRgb) {
   ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
   const generator::PredictionFile f = generator::ReadPredictions(out());
   EXPECT_EQ(f.method, "VV Distill");
+  EXPECT_EQ(f.teacher, "VulcanVoxel");
   ASSERT_EQ(f.episodes.size(), 2u);
-  for (const auto& e : f.episodes) EXPECT_FALSE(e.top_k.empty());
+  for (const auto& e : f.episodes) {
+    EXPECT_FALSE(e.top_k.empty());
+    EXPECT_EQ(e.blade_occupancy.size(), static_cast<size_t>(kVoxelCount));
+  }
+  // With the teacher's file beside it, the report has the distillation table.
+  const std::string teacher = base_ + "/teacher.h5";
+  ASSERT_EQ(RunStowsim("predict --model " + base_ + "/run --data " + data() + " --out " + teacher +
+                       " --threads 1 --quiet")
+                .exit_code,
+            0);
+  const StowsimResult e = RunStowsim("evaluate --data " + data() + " --pred " + teacher +
+                                     " --pred " + out() + " --out " + base_ +
+                                     "/report --no-replay --quiet");
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  const std::string tables = ReadBytes(base_ + "/report/tables.md");
+  const size_t at = tables.find("## Distillation");
+  ASSERT_NE(at, std::string::npos) << tables;
+  EXPECT_NE(tables.find("| VV Distill |", at), std::string::npos);
 }
 
 TEST_F(PredictCliTest, DistillRefusesAnotherTeacherAndDataWithoutPerception) {
