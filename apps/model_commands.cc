@@ -172,8 +172,11 @@ Command AddPredictCommand(CLI::App& root) {
       "VulcanVoxel: blade channel masked, Ô_blade thresholded at 0.5, 26-connected components, "
       "18 rolls at 20° scored by the predicted occupancy inside the plate (docs/model.md). The "
       "flow-matching baselines: noise-initialised samples integrated by Euler steps, ranked by "
-      "their own score (docs/baselines.md). Writes a prediction file (docs/predictions.md) "
-      "named after the method, with its mean inference time per episode.");
+      "their own score (docs/baselines.md). VV Distill: Ô_blade from the RGB image alone, then "
+      "VulcanVoxel's extraction (docs/distill.md). Writes a prediction file "
+      "(docs/predictions.md) named after the method, with its mean inference time per episode "
+      "and, for VulcanVoxel and VV Distill, the thresholded Ô_blade of each episode (the "
+      "report's distillation table).");
   cmd->add_option("--model", opt->model, "run directory of `stowsim train`, or a checkpoint file")
       ->required();
   cmd->add_option("--data", opt->data, "dataset directory (complete shards)")->required();

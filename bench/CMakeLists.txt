@@ -23,7 +23,8 @@ target_include_directories(perception_bench PRIVATE ${PROJECT_SOURCE_DIR})
 stowsim_target_options(perception_bench)
 
 add_executable(model_bench model_bench.cc)
-target_link_libraries(model_bench PRIVATE stowsim::model)
+target_link_libraries(model_bench PRIVATE stowsim::model stowsim::perception stowsim::sim stowsim::opencv)
+target_compile_definitions(model_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 target_include_directories(model_bench PRIVATE ${PROJECT_SOURCE_DIR})
 stowsim_target_options(model_bench)
 

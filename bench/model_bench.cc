@@ -5,10 +5,12 @@
 // at::conv_transpose3d, what torch::nn::Conv3d / ConvTranspose3d call) in the
 // same run, same weights, plus their ratio. One JSON object per result
 // (DESIGN.md §8); timings are min and median of several repetitions.
-// Then every method of model/method.h (VulcanVoxel and the four flow-matching
-// baselines): training samples/s at batch 32 and inference ms per scene.
+// Then every method of model/method.h (VulcanVoxel, the four flow-matching
+// baselines and the VV Distill student): training samples/s at batch 32 and
+// inference ms per scene; and the student's pipeline from the RGB image against
+// its teacher's from the depth image, stage by stage (BenchDistill).
 //   build/bench/model_bench [--threads 2] [--repeats 20] [--train-steps 3] [--no-train]
-//                           [--no-methods]
+//                           [--no-methods] [--no-distill] [--student CKPT] [--teacher CKPT]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,14 +21,27 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+
+#include <opencv2/imgproc.hpp>
+
 #include "core/blade.h"
 #include "core/rng.h"
 #include "model/batch.h"
+#include "model/checkpoint.h"
 #include "model/heap.h"
 #include "model/loss.h"
 #include "model/method.h"
 #include "model/pose_extraction.h"
+#include "model/predictor.h"
 #include "model/vulcan_voxel.h"
+#include "perception/field_of_view.h"
+#include "perception/reconstruct.h"
+#include "perception/voxelize.h"
+#include "sim/renderer.h"
+#include "sim/scene_config.h"
+#include "sim/scene_generator.h"
+#include "sim/scene_io.h"
 
 namespace {
 
@@ -143,7 +158,99 @@ stowsim::model::VoxelSample FullScene(uint64_t seed) {
   }
   s.production = StraightPlacement(kRootX, 0.02, 0.1, 0.3, 0.2);
   s.has_production = true;
+  s.camera_B = Eigen::Vector3d(-0.45, 0.0, 0.2);
+  s.has_camera = true;
+  for (uint8_t b : s.blade) s.teacher.push_back(b ? 240 : 8);
   return s;
+}
+
+/// VV Distill against its teacher on a rendered default scene, batch 1, one
+/// stage at a time (median ms): the student from the RGB image (the
+/// field-of-view crop, the batch with its lifting, the network, pose
+/// extraction) and the teacher from the depth image (reconstruction and
+/// voxelisation, VulcanVoxel, extraction); then their ratio. The networks are
+/// the given checkpoints, or fresh weights (extraction then sees an untrained
+/// Ô, so its time is not a trained model's).
+void BenchDistill(int repeats, const std::string& base, const std::string& student_ckpt,
+                  const std::string& teacher_ckpt) {
+  using namespace stowsim;
+  namespace p = stowsim::perception;
+  const std::string dir = std::filesystem::temp_directory_path() / "stowsim_model_bench";
+  std::filesystem::create_directories(dir);
+  auto checkpoint = [&](const std::string& given, model::MethodId id) {
+    if (!given.empty()) return given;
+    const auto m = model::MakeMethodModel(id, 1);
+    const std::string path = dir + "/" + model::Info(id).cli + ".vvckpt";
+    model::SaveCheckpoint(path, m->weights(), m->Descriptor(), nullptr, {});
+    return path;
+  };
+  model::Predictor student(checkpoint(student_ckpt, model::MethodId::kVvDistill));
+  model::Predictor teacher(checkpoint(teacher_ckpt, model::MethodId::kVulcanVoxel));
+  const std::string weights = student_ckpt.empty() ? "fresh" : "trained";
+  const sim::SceneConfig config =
+      sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml");
+  const sim::Scene scene = sim::GenerateScene(config, 3);
+  sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
+  const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, true);
+  const BladeSpec spec;
+
+  model::VoxelSample rgb_in;
+  rgb_in.camera_B = scene.X_BC.translation();
+  rgb_in.has_camera = true;
+  auto crop = [&] {
+    cv::Mat c = p::FieldOfViewCrop(view.rgb, scene.intrinsics, scene.X_BC, model::kRgbCropSize), r;
+    cv::cvtColor(c, r, cv::COLOR_BGR2RGB);
+    rgb_in.rgb.assign(r.data, r.data + r.total() * 3);
+  };
+  crop();
+  std::vector<float> o_student = student.BladeProbability(rgb_in, {});
+  const Timing t_crop = Time(repeats, crop);
+  const Timing t_batch = Time(repeats, [&] {
+    model::MakeBatch({rgb_in}, {{model::kBladeOnly, false}});
+  });
+  const Timing t_net = Time(repeats, [&] { o_student = student.BladeProbability(rgb_in, {}); });
+  const Timing t_extract = Time(repeats, [&] { model::ExtractPoses(o_student, spec); });
+  const Timing t_student = Time(repeats, [&] {
+    crop();
+    model::ExtractPoses(student.BladeProbability(rgb_in, {}), spec);
+  });
+
+  p::Observation obs;
+  obs.depth = view.depth;
+  obs.mask = view.mask;
+  obs.intrinsics = scene.intrinsics;
+  obs.X_BC = scene.X_BC;
+  obs.pod = scene.pod;
+  p::OccupancyGrid occupy, object;
+  auto perceive = [&] {
+    const p::Reconstruction rec = p::Reconstruct(obs);
+    occupy = p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, false);
+    object = p::VoxelizeMeshes(rec.walls, rec.lip, rec.objects, true);
+  };
+  perceive();
+  std::vector<float> o_teacher = teacher.PredictBlade(occupy, object);
+  const Timing t_perceive = Time(std::max(3, repeats / 2), perceive);
+  const Timing t_vv = Time(repeats, [&] { o_teacher = teacher.PredictBlade(occupy, object); });
+  const Timing t_vv_extract = Time(repeats, [&] { model::ExtractPoses(o_teacher, spec); });
+  const double teacher_total = t_perceive.median + t_vv.median + t_vv_extract.median;
+
+  const std::string cond = base + ", \"weights\": \"" + weights + "\", \"batch\": 1";
+  Print("distill_student_crop_ms", t_crop.median, "ms",
+        cond + ", \"stage\": \"field-of-view crop 128\"");
+  Print("distill_student_batch_ms", t_batch.median, "ms",
+        cond + ", \"stage\": \"tensor and lifting\"");
+  Print("distill_student_network_ms", t_net.median - t_batch.median, "ms",
+        cond + ", \"stage\": \"network (student forward and sigmoid)\"");
+  Print("distill_student_extraction_ms", t_extract.median, "ms",
+        cond + ", \"stage\": \"top-5 and 100 candidates\"");
+  Print("distill_student_total_ms", t_student.median, "ms", cond + ", \"from\": \"RGB image\"");
+  Print("distill_teacher_perception_ms", t_perceive.median, "ms",
+        cond + ", \"stage\": \"depth to reconstruction to voxels\"");
+  Print("distill_teacher_network_ms", t_vv.median, "ms", cond + ", \"stage\": \"VulcanVoxel\"");
+  Print("distill_teacher_extraction_ms", t_vv_extract.median, "ms",
+        cond + ", \"stage\": \"top-5 and 100 candidates\"");
+  Print("distill_teacher_total_ms", teacher_total, "ms", cond + ", \"from\": \"depth image\"");
+  Print("distill_teacher_vs_student_time", teacher_total / t_student.median, "x", cond);
 }
 
 /// Per method: training samples/s at batch 32 (median Adam step) and inference
@@ -208,13 +315,20 @@ const char* PathName(ConvPath path) { return path == ConvPath::kOneDnn ? "onednn
 
 int main(int argc, char** argv) {
   int threads = 2, repeats = 20, train_steps = 3;
-  bool skip_train = false, skip_methods = false;
+  bool skip_train = false, skip_methods = false, skip_distill = false;
+  std::string student_ckpt, teacher_ckpt;
   for (int i = 1; i < argc; ++i) {
     const bool has_value = i + 1 < argc;
     if (!std::strcmp(argv[i], "--no-train")) {
       skip_train = true;
     } else if (!std::strcmp(argv[i], "--no-methods")) {
       skip_methods = true;
+    } else if (!std::strcmp(argv[i], "--no-distill")) {
+      skip_distill = true;
+    } else if (has_value && !std::strcmp(argv[i], "--student")) {
+      student_ckpt = argv[++i];
+    } else if (has_value && !std::strcmp(argv[i], "--teacher")) {
+      teacher_ckpt = argv[++i];
     } else if (has_value && !std::strcmp(argv[i], "--threads")) {
       threads = std::atoi(argv[++i]);
     } else if (has_value && !std::strcmp(argv[i], "--repeats")) {
@@ -224,7 +338,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "model_bench: unknown argument %s (flags: --threads N, --repeats N, "
-                   "--train-steps N, --no-train, --no-methods)\n",
+                   "--train-steps N, --no-train, --no-methods, --no-distill, --student CKPT, "
+                   "--teacher CKPT)\n",
                    argv[i]);
       return 2;
     }
@@ -283,5 +398,6 @@ int main(int argc, char** argv) {
     Print("extraction_ms_cpu_median", t.cpu_median, "ms", base + ", \"clock\": \"process cpu\"");
   }
   if (!skip_methods) BenchMethods(repeats, std::max(train_steps, 3), base);
+  if (!skip_distill) BenchDistill(repeats, base, student_ckpt, teacher_ckpt);
   return 0;
 }
