@@ -111,7 +111,9 @@ struct InputParts {
 /// values equal ReadShard's: `critical` is Episode::critical().placement,
 /// `intrinsics` and `X_BC` are Episode::scene's. Throws InputError naming the
 /// file and dataset like ReadShard, when K is not [[fx, 0, cx], [0, fy, cy],
-/// [0, 0, 1]], when critical_step does not index the trajectory, and, with
+/// [0, 0, 1]], when rgb is not H x W x 3 or not the size K was made for (its
+/// principal point more than 20% of the image size from the image centre),
+/// when critical_step does not index the trajectory, and, with
 /// `parts.voxels`, for an episode stored without perception.
 std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts parts,
                                            ShardInfo* info = nullptr);

@@ -78,6 +78,16 @@ std::string DescriptorOf(MethodId id) {
   throw std::logic_error("DescriptorOf: unknown MethodId");
 }
 
+/// The blade voxels of predicted logits [N, 32, 32, 32] thresholded at 0
+/// against the truth (0/1, same shape), into v.
+void CountBladeVoxels(const torch::Tensor& logits, const torch::Tensor& truth, ValidationTerms* v) {
+  const torch::Tensor pred = (logits > 0).to(torch::kFloat32);
+  v->tp = (pred * truth).sum().item<double>();
+  v->fp = (pred * (1 - truth)).sum().item<double>();
+  v->fn = ((1 - pred) * truth).sum().item<double>();
+  v->blade_metrics = true;
+}
+
 // ---------------------------------------------------------------- VulcanVoxel
 
 class VulcanVoxelMethod : public MethodModel {
@@ -96,12 +106,7 @@ class VulcanVoxelMethod : public MethodModel {
     const torch::Tensor logits = net_->forward(b.input, path);
     ValidationTerms v;
     v.loss_sum = MaskedLoss(logits, b.target, b.mask).item<double>() * b.input.size(0);
-    const torch::Tensor pred = (logits.select(1, 2) > 0).to(torch::kFloat32);
-    const torch::Tensor truth = b.target.select(1, 2);
-    v.tp = (pred * truth).sum().item<double>();
-    v.fp = (pred * (1 - truth)).sum().item<double>();
-    v.fn = ((1 - pred) * truth).sum().item<double>();
-    v.blade_metrics = true;
+    CountBladeVoxels(logits.select(1, 2), b.target.select(1, 2), &v);
     return v;
   }
 
@@ -331,12 +336,7 @@ class StudentMethod : public MethodModel {
     const torch::Tensor logits = Logits(b, path);
     v.loss_sum = DistillLoss(logits, b.teacher, b.target.select(1, 2).unsqueeze(1)).item<double>() *
                  b.rgb.size(0);
-    const torch::Tensor pred = (logits.select(1, 0) > 0).to(torch::kFloat32);
-    const torch::Tensor truth = b.target.select(1, 2);
-    v.tp = (pred * truth).sum().item<double>();
-    v.fp = (pred * (1 - truth)).sum().item<double>();
-    v.fn = ((1 - pred) * truth).sum().item<double>();
-    v.blade_metrics = true;
+    CountBladeVoxels(logits.select(1, 0), b.target.select(1, 2), &v);
     return v;
   }
 

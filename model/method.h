@@ -1,6 +1,7 @@
 #pragma once
-/// @file The five learned methods behind one interface (paper §4 "Methods",
-/// docs/baselines.md): VulcanVoxel and the four flow-matching baselines. The
+/// @file The six learned methods behind one interface (paper §4 "Methods",
+/// docs/baselines.md, docs/distill.md): VulcanVoxel, the four flow-matching
+/// baselines and the VV Distill student. The
 /// trainer (model/trainer.h), checkpoints (model/checkpoint.h) and the
 /// predictor (model/predictor.h) work through it, so every method shares them.
 ///

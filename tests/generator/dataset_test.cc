@@ -25,6 +25,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -592,6 +593,26 @@ TEST_F(DatasetTest, InputsRefuseACriticalStepOutsideTheTrajectory) {
   WriteShard(path, MakeInfo(), {e});
   EXPECT_EQ(InputErrorOf([&] { ReadShardInputs(path, {}); }),
             path + ": episodes/00000010/critical_step = 4, must index trajectory (4 steps)");
+}
+
+TEST_F(DatasetTest, InputsRefuseImagesOfAnotherSizeThanK) {
+  // Half-size images with the full-size K: the image methods would crop the
+  // wrong part of the view, so the reader refuses them by name.
+  Episode e = episodes()[0];
+  for (cv::Mat* m : {&e.rgb, &e.depth, &e.mask}) {
+    cv::Mat half;
+    cv::resize(*m, half, cv::Size(m->cols / 2, m->rows / 2), 0, 0, cv::INTER_NEAREST);
+    *m = half;
+  }
+  e.content_hash = ContentHash(e);
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  WriteShard(path, MakeInfo(), {e});
+  const std::string error = InputErrorOf([&] { ReadShardInputs(path, {true, false}); });
+  EXPECT_EQ(error.rfind(path + ": episodes/00000010/rgb = " + std::to_string(e.rgb.cols) + " x " +
+                            std::to_string(e.rgb.rows) + ", must be the size K was made for",
+                        0),
+            0u)
+      << error;
 }
 
 TEST_F(DatasetTest, DatasetOfTheWrongShapeIsRefusedByName) {

@@ -30,15 +30,7 @@ std::string FreshDir(const std::string& name) {
 }
 
 std::vector<VoxelSample> Samples(int n, uint64_t first = 300) {
-  std::vector<VoxelSample> out;
-  for (int i = 0; i < n; ++i) {
-    testing::SyntheticScene scene = testing::MakeSceneWithViews(first + i);
-    testing::AddStudentInputs(&scene);
-    VoxelSample s = scene.sample;
-    s.episode = static_cast<uint64_t>(i);
-    out.push_back(s);
-  }
-  return out;
+  return testing::StudentScenes(n, first);
 }
 
 Batch TrainBatch(const std::vector<VoxelSample>& samples) {

@@ -21,16 +21,7 @@
 namespace stowsim::model {
 namespace {
 
-std::vector<VoxelSample> StudentScenes(int n, uint64_t first) {
-  std::vector<VoxelSample> out;
-  for (int i = 0; i < n; ++i) {
-    testing::SyntheticScene s = testing::MakeSceneWithViews(first + i);
-    testing::AddStudentInputs(&s);
-    s.sample.episode = static_cast<uint64_t>(i);
-    out.push_back(s.sample);
-  }
-  return out;
-}
+using testing::StudentScenes;
 
 Batch Plain(const std::vector<VoxelSample>& samples, bool flip = false) {
   return MakeBatch(samples, std::vector<SampleAugment>(samples.size(), {kBladeOnly, flip}));

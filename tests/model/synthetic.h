@@ -130,4 +130,17 @@ inline SyntheticScene MakeSceneWithViews(uint64_t seed) {
   return s;
 }
 
+/// `n` scenes with views and the student's inputs (seeds first, first + 1, …),
+/// episodes 0..n-1.
+inline std::vector<VoxelSample> StudentScenes(int n, uint64_t first) {
+  std::vector<VoxelSample> out;
+  for (int i = 0; i < n; ++i) {
+    SyntheticScene s = MakeSceneWithViews(first + i);
+    AddStudentInputs(&s);
+    s.sample.episode = static_cast<uint64_t>(i);
+    out.push_back(s.sample);
+  }
+  return out;
+}
+
 }  // namespace stowsim::model::testing
