@@ -189,9 +189,9 @@ TEST_F(PredictCliTest, DistillTeachesAStudentThatPredictsFromRgb) {
                        " --threads 1 --quiet")
                 .exit_code,
             0);
-  const StowsimResult e = RunStowsim("evaluate --data " + data() + " --pred " + teacher +
-                                     " --pred " + out() + " --out " + base_ +
-                                     "/report --no-replay --quiet");
+  const StowsimResult e =
+      RunStowsim("evaluate --data " + data() + " --pred " + teacher + " --pred " + out() +
+                 " --out " + base_ + "/report --no-replay --quiet");
   ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
   const std::string tables = ReadBytes(base_ + "/report/tables.md");
   const size_t at = tables.find("## Distillation");
