@@ -193,6 +193,9 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
   sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
   const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, true);
   const BladeSpec spec;
+  // The crop takes 0.1 ms on one thread; OpenCV's own pool woken beside
+  // libtorch's still-spinning OpenMP workers cost several ms per scene.
+  cv::setNumThreads(1);
 
   model::VoxelSample rgb_in;
   rgb_in.camera_B = scene.X_BC.translation();
