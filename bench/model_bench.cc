@@ -213,6 +213,8 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
   });
   const Timing t_net = Time(repeats, [&] { o_student = student.BladeProbability(rgb_in, {}); });
   const Timing t_extract = Time(repeats, [&] { model::ExtractPoses(o_student, spec); });
+  const Timing t_no_crop =
+      Time(repeats, [&] { model::ExtractPoses(student.BladeProbability(rgb_in, {}), spec); });
   const Timing t_student = Time(repeats, [&] {
     crop();
     model::ExtractPoses(student.BladeProbability(rgb_in, {}), spec);
@@ -246,6 +248,8 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
         cond + ", \"stage\": \"network (student forward and sigmoid)\"");
   Print("distill_student_extraction_ms", t_extract.median, "ms",
         cond + ", \"stage\": \"top-5 and 100 candidates\"");
+  Print("distill_student_after_crop_ms", t_no_crop.median, "ms",
+        cond + ", \"from\": \"the crop (network and extraction)\"");
   Print("distill_student_total_ms", t_student.median, "ms", cond + ", \"from\": \"RGB image\"");
   Print("distill_teacher_perception_ms", t_perceive.median, "ms",
         cond + ", \"stage\": \"depth to reconstruction to voxels\"");

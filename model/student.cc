@@ -53,9 +53,18 @@ torch::Tensor StudentNetImpl::forward(const torch::Tensor& rgb, const torch::Ten
   auto up = [&](const nn::ConvTranspose3d& u, const torch::Tensor& h) {
     return internal::Up2(h, u->weight, u->bias, path);
   };
+  // The image convolutions on the same two paths as the volume's
+  // (model/vulcan_voxel.h): oneDNN direct on CPU for kOneDnn.
+  auto conv2 = [&](nn::Conv2d& c, const torch::Tensor& x) {
+    if (path == ConvPath::kOneDnn && !x.is_cuda()) {
+      const int64_t s = c->options.stride()->at(0), p = c->weight.size(2) / 2;
+      return at::mkldnn_convolution(x.contiguous(), c->weight, c->bias, {p, p}, {s, s}, {1, 1}, 1);
+    }
+    return c->forward(x);
+  };
   const int64_t n = rgb.size(0);
   torch::Tensor h = rgb;
-  for (int i = 0; i < 7; ++i) h = torch::relu(image_[i](h));
+  for (int i = 0; i < 7; ++i) h = torch::relu(conv2(image_[i], h));
   // Tokens [N, C, 256] and the outside token as patch kPatchCount.
   const torch::Tensor tokens =
       torch::cat({h.flatten(2), outside_.view({1, kTokenDims, 1}).expand({n, kTokenDims, 1})}, 2);
