@@ -98,6 +98,7 @@ endfunction()
 # add_dependencies on them keeps working). The sanitizer job in scripts/test.sh
 # leaves out the libtorch-bound suites this way.
 set(STOWSIM_SKIP_TEST_DIRS "" CACHE STRING "tests/ folders whose suites are not built or run")
+set(STOWSIM_SKIP_TESTS "" CACHE STRING "test executables (e.g. eval_evaluate_test) not built or run")
 # ON: one CTest test per test executable (all its TESTs in one process) instead
 # of one per TEST through gtest_discover_tests. The sanitizer job uses it: under
 # ASan every process start (loading Mesa, Bullet, OpenCV, HDF5 instrumented)
@@ -113,7 +114,11 @@ function(stowsim_test source)
   get_filename_component(test_name ${source} NAME_WE)
   get_filename_component(dir ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   set(target ${dir}_${test_name})
-  if(dir IN_LIST STOWSIM_SKIP_TEST_DIRS)
+  set(skipped FALSE)
+  if(dir IN_LIST STOWSIM_SKIP_TEST_DIRS OR target IN_LIST STOWSIM_SKIP_TESTS)
+    set(skipped TRUE)
+  endif()
+  if(skipped)
     add_executable(${target} EXCLUDE_FROM_ALL ${source})  # still buildable by name
   else()
     add_executable(${target} ${source})
@@ -123,7 +128,7 @@ function(stowsim_test source)
   target_compile_definitions(${target} PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
                                                STOWSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   stowsim_target_options(${target})
-  if(dir IN_LIST STOWSIM_SKIP_TEST_DIRS)
+  if(skipped)
     return()
   endif()
   set(labels unit)

@@ -3,14 +3,15 @@
 #   1. installs what is missing (scripts/setup.sh);
 #   2. checks the formatting of every tracked C++ file (scripts/check_format.sh),
 #      first, because it takes seconds;
-#   3. builds everything in Release (warnings are errors) in build/ and runs the
-#      tests; tests labelled "slow" are neither built nor run unless
-#      STOWSIM_SLOW_TESTS=1;
+#   3. builds everything but bench/ in Release (warnings are errors) in build/
+#      and runs the tests; tests labelled "slow" are neither built nor run unless
+#      STOWSIM_SLOW_TESTS=1, bench/ is built with STOWSIM_BUILD_BENCH=ON;
 #   4. the sanitizer job: builds the test suites and the libraries they need
 #      again in build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer at
 #      -O1 with asserts on (Debug, no NDEBUG), and runs their fast tests. Any
 #      sanitizer report fails its test. The tests/ folders in
-#      STOWSIM_SANITIZER_SKIP (default "model;apps", see below) are left out.
+#      STOWSIM_SANITIZER_SKIP (default "model;apps") and the three heaviest
+#      suites (STOWSIM_SANITIZER_SKIP_TESTS, see below) are left out.
 #      STOWSIM_SANITIZER_JOB=0 skips the job locally; CI always runs it.
 # Each step prints how long it took.
 set -euo pipefail
@@ -31,8 +32,11 @@ step() {  # step NAME COMMAND...: runs the command and reports its wall time
 step setup bash scripts/setup.sh
 step format-check bash scripts/check_format.sh
 
+# bench/ measures speed and holds no test: it is built only with
+# STOWSIM_BUILD_BENCH=ON (a plain cmake build builds it), which keeps this
+# command inside CI's 30 minutes.
 step release-build sh -c "cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD > /dev/null &&
+  -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD -DSTOWSIM_BUILD_BENCH=${STOWSIM_BUILD_BENCH:-OFF} > /dev/null &&
   cmake --build build -j $JOBS"
 step release-tests ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
 
@@ -55,18 +59,21 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   # take most of the job's time while their heavy lifting runs inside
   # uninstrumented libtorch.
   SKIP=${STOWSIM_SANITIZER_SKIP-model;apps}
+  # Not built either (STOWSIM_SANITIZER_SKIP_TESTS, test executables): the three
+  # heaviest suites under ASan, in CPU seconds: eval_evaluate_test 394,
+  # affordances_test 169 and production_policy_test 103 (generate_test and
+  # dataset_test run the same affordance and policy code; the rest of the run
+  # takes about 460 in all). They run in the release job.
+  SKIP_TESTS=${STOWSIM_SANITIZER_SKIP_TESTS-eval_evaluate_test;generator_affordances_test;generator_production_policy_test}
   step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
     '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
     -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF \
     -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD \
-    '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
+    '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' '-DSTOWSIM_SKIP_TESTS=$SKIP_TESTS' \
+    -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
     cmake --build build-asan -j $JOBS --target stowsim_tests"
-  # Left out of the run by default (STOWSIM_SANITIZER_EXCLUDE, a ctest -E
-  # regex; "" runs all) to keep the job inside CI's budget: the three heaviest
-  # suites under ASan, in CPU seconds: eval_evaluate_test 394, affordances_test 169
-  # and production_policy_test 103 (generate_test and dataset_test run the same
-  # affordance and policy code; the rest of the run takes about 460 in all).
-  EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-^(eval_evaluate|generator_affordances|generator_production_policy)_test\$}
+  # STOWSIM_SANITIZER_EXCLUDE: a ctest -E regex of further tests to leave out.
+  EXCLUDE=${STOWSIM_SANITIZER_EXCLUDE-}
   EXCLUDE_ARGS=()
   [ -n "$EXCLUDE" ] && EXCLUDE_ARGS=(-E "$EXCLUDE")
   # The scene-family property tests run 50 seeds per family in the release run
