@@ -3,9 +3,9 @@
 #   1. installs what is missing (scripts/setup.sh);
 #   2. checks the formatting of every tracked C++ file (scripts/check_format.sh),
 #      first, because it takes seconds;
-#   3. builds everything but bench/ in Release (warnings are errors) in build/
-#      and runs the tests; tests labelled "slow" are neither built nor run unless
-#      STOWSIM_SLOW_TESTS=1, bench/ is built with STOWSIM_BUILD_BENCH=ON;
+#   3. builds everything in Release (warnings are errors) in build/ and runs the
+#      tests; tests labelled "slow" are neither built nor run unless
+#      STOWSIM_SLOW_TESTS=1;
 #   4. the sanitizer job: builds the test suites and the libraries they need
 #      again in build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer at
 #      -O1 with asserts on (Debug, no NDEBUG), and runs their fast tests. Any
@@ -32,11 +32,8 @@ step() {  # step NAME COMMAND...: runs the command and reports its wall time
 step setup bash scripts/setup.sh
 step format-check bash scripts/check_format.sh
 
-# bench/ measures speed and holds no test: it is built only with
-# STOWSIM_BUILD_BENCH=ON (a plain cmake build builds it), which keeps this
-# command inside CI's 30 minutes.
 step release-build sh -c "cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD -DSTOWSIM_BUILD_BENCH=${STOWSIM_BUILD_BENCH:-OFF} > /dev/null &&
+  -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD > /dev/null &&
   cmake --build build -j $JOBS"
 step release-tests ctest --test-dir build --output-on-failure -j "$JOBS" "${LABELS[@]}"
 
