@@ -16,6 +16,19 @@ function(stowsim_target_options target)
   endif()
 endfunction()
 
+# ON: the libtorch-bound targets (model/, the stowsim program and the model
+# tests) compile as unity builds, a few sources per translation unit, so the
+# libtorch headers (about 16 s per translation unit) are parsed a few times
+# instead of once per source. The test command (scripts/test.sh) turns it on
+# for CI's clean builds; it is off by default because one edited source then
+# recompiles its whole batch.
+option(STOWSIM_UNITY_TORCH "Unity-build the libtorch-bound targets" OFF)
+function(stowsim_unity_torch target batch)
+  if(STOWSIM_UNITY_TORCH)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
+  endif()
+endfunction()
+
 # stowsim_module(name SOURCES ... DEPS ...): one library per module,
 # aliased as stowsim::<name>, public headers at the module root.
 function(stowsim_module name)
@@ -107,21 +120,26 @@ option(STOWSIM_TEST_PER_EXECUTABLE "One CTest test per test executable" OFF)
 # stowsim_tests builds every test that is not left out (and what it needs).
 add_custom_target(stowsim_tests)
 
-# stowsim_test(path/to/x_test.cc DEPS ... [LABELS ...]): one GoogleTest file,
-# registered with CTest through gtest_discover_tests.
+# stowsim_test(path/to/x_test.cc ... DEPS ... [LABELS ...] [NAME target]): one
+# test executable from one or more GoogleTest files (named after the first
+# unless NAME is given), registered with CTest through gtest_discover_tests.
 function(stowsim_test source)
-  cmake_parse_arguments(ARG "" "" "DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME" "DEPS;LABELS" ${ARGN})
+  set(sources ${source} ${ARG_UNPARSED_ARGUMENTS})
   get_filename_component(test_name ${source} NAME_WE)
   get_filename_component(dir ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   set(target ${dir}_${test_name})
+  if(ARG_NAME)
+    set(target ${ARG_NAME})
+  endif()
   set(skipped FALSE)
   if(dir IN_LIST STOWSIM_SKIP_TEST_DIRS OR target IN_LIST STOWSIM_SKIP_TESTS)
     set(skipped TRUE)
   endif()
   if(skipped)
-    add_executable(${target} EXCLUDE_FROM_ALL ${source})  # still buildable by name
+    add_executable(${target} EXCLUDE_FROM_ALL ${sources})  # still buildable by name
   else()
-    add_executable(${target} ${source})
+    add_executable(${target} ${sources})
     add_dependencies(stowsim_tests ${target})
   endif()
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
@@ -143,22 +161,34 @@ function(stowsim_test source)
   endif()
 endfunction()
 
-# stowsim_glob_tests(DEPS ... [SLOW name ...]): every *_test.cc in the calling
-# directory; those named in SLOW get the "slow" label that CI skips, and are
-# not even built with STOWSIM_BUILD_SLOW_TESTS=OFF (scripts/test.sh sets it
-# unless STOWSIM_SLOW_TESTS=1: their libtorch and physics builds cost CI minutes).
+# stowsim_glob_tests(DEPS ... [SLOW name ...] [UNITY batch]): every *_test.cc in
+# the calling directory; those named in SLOW get the "slow" label that CI
+# skips, and are not even built with STOWSIM_BUILD_SLOW_TESTS=OFF
+# (scripts/test.sh sets it unless STOWSIM_SLOW_TESTS=1: their libtorch and
+# physics builds cost CI minutes). With UNITY and STOWSIM_UNITY_TORCH on, the
+# fast ones form one executable <dir>_tests, unity-built `batch` files per
+# translation unit (libtorch-bound suites: one link and a few header parses
+# instead of one per file); otherwise one executable per file.
 option(STOWSIM_BUILD_SLOW_TESTS "Build the tests labelled slow" ON)
 function(stowsim_glob_tests)
-  cmake_parse_arguments(ARG "" "" "DEPS;SLOW" ${ARGN})
+  cmake_parse_arguments(ARG "" "UNITY" "DEPS;SLOW" ${ARGN})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  set(fast)
   foreach(t ${tests})
     get_filename_component(name ${t} NAME_WE)
     if(name IN_LIST ARG_SLOW)
       if(STOWSIM_BUILD_SLOW_TESTS)
         stowsim_test(${t} DEPS ${ARG_DEPS} LABELS slow)
       endif()
+    elseif(ARG_UNITY AND STOWSIM_UNITY_TORCH)
+      list(APPEND fast ${t})
     else()
       stowsim_test(${t} DEPS ${ARG_DEPS})
     endif()
   endforeach()
+  if(fast)
+    get_filename_component(dir ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+    stowsim_test(${fast} NAME ${dir}_tests DEPS ${ARG_DEPS})
+    stowsim_unity_torch(${dir}_tests ${ARG_UNITY})
+  endif()
 endfunction()

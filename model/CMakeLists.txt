@@ -5,3 +5,4 @@ file(GLOB STOWSIM_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 stowsim_module(model
   SOURCES ${STOWSIM_MODEL_SOURCES}
   DEPS stowsim::core stowsim::torch PkgConfig::XXHASH Threads::Threads)
+stowsim_unity_torch(stowsim_model 8)
