@@ -71,9 +71,9 @@ std::string DescriptorOf(MethodId id) {
              "velocity unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input head(k1)23-16-1 "
              "rectified-flow target 2*O_blade-1";
     case MethodId::kVvDistill:
-      return "VV-Distill/v1 rgb128 enc2d(k3,relu)32s2-32-64s2-64-96s2-96-k1:32 tokens16x16 "
-             "lift16^3(ray-patch,outside-token)+geometry16(k1) dec3d(k3,relu)32-64s2-64 "
-             "up2+skip-add 32 up2:16 head(k1)1 loss 0.7*teacher+0.3*truth focal+3dice";
+      return "VV-Distill/v2 rgb128 enc2d(k3,relu)24s2-48s2-48-96s2-96-k1:32 tokens16x16 "
+             "lift16^3(ray-patch,outside-token)+geometry16(k1) dec3d(k3,relu)64s2-64 "
+             "up2+skip-add(lifted) 32 up2:16 head(k1)1 loss 0.7*teacher+0.3*truth focal+3dice";
   }
   throw std::logic_error("DescriptorOf: unknown MethodId");
 }

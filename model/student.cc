@@ -12,6 +12,7 @@ namespace {
 namespace nn = torch::nn;
 
 constexpr int64_t kTokenDims = 32;
+constexpr int kImageLayers = 6;
 
 }  // namespace
 
@@ -19,9 +20,9 @@ StudentNetImpl::StudentNetImpl() {
   struct Layer {
     int64_t in, out, k, stride;
   };
-  constexpr Layer image[7] = {{3, 32, 3, 2},  {32, 32, 3, 1}, {32, 64, 3, 2},        {64, 64, 3, 1},
-                              {64, 96, 3, 2}, {96, 96, 3, 1}, {96, kTokenDims, 1, 1}};
-  for (int i = 0; i < 7; ++i) {
+  constexpr Layer image[kImageLayers] = {{3, 24, 3, 2},  {24, 48, 3, 2}, {48, 48, 3, 1},
+                                         {48, 96, 3, 2}, {96, 96, 3, 1}, {96, kTokenDims, 1, 1}};
+  for (int i = 0; i < kImageLayers; ++i) {
     const Layer& l = image[i];
     image_[i] = register_module(
         "image" + std::to_string(i),
@@ -30,16 +31,15 @@ StudentNetImpl::StudentNetImpl() {
   outside_ = register_parameter("outside", torch::zeros({kTokenDims}));
   geometry_ =
       register_module("geometry", nn::Conv3d(nn::Conv3dOptions(kLiftFeatures, kTokenDims, 1)));
-  constexpr Layer volume[4] = {
-      {kTokenDims, 32, 3, 1}, {32, 64, 3, 2}, {64, 64, 3, 1}, {32, 32, 3, 1}};
-  for (int i = 0; i < 4; ++i) {
+  constexpr Layer volume[3] = {{kTokenDims, 64, 3, 2}, {64, 64, 3, 1}, {kTokenDims, 32, 3, 1}};
+  for (int i = 0; i < 3; ++i) {
     const Layer& l = volume[i];
     conv_[i] = register_module(
         "conv" + std::to_string(i),
         nn::Conv3d(nn::Conv3dOptions(l.in, l.out, l.k).stride(l.stride).padding(l.k / 2)));
   }
-  up_[0] =
-      register_module("up0", nn::ConvTranspose3d(nn::ConvTranspose3dOptions(64, 32, 2).stride(2)));
+  up_[0] = register_module(
+      "up0", nn::ConvTranspose3d(nn::ConvTranspose3dOptions(64, kTokenDims, 2).stride(2)));
   up_[1] =
       register_module("up1", nn::ConvTranspose3d(nn::ConvTranspose3dOptions(32, 16, 2).stride(2)));
   head_ = register_module("head", nn::Conv3d(nn::Conv3dOptions(16, 1, 1)));
@@ -64,7 +64,7 @@ torch::Tensor StudentNetImpl::forward(const torch::Tensor& rgb, const torch::Ten
   };
   const int64_t n = rgb.size(0);
   torch::Tensor h = rgb;
-  for (int i = 0; i < 7; ++i) h = torch::relu(conv2(image_[i], h));
+  for (int i = 0; i < kImageLayers; ++i) h = torch::relu(conv2(image_[i], h));
   // Tokens [N, C, 256] and the outside token as patch kPatchCount.
   const torch::Tensor tokens =
       torch::cat({h.flatten(2), outside_.view({1, kTokenDims, 1}).expand({n, kTokenDims, 1})}, 2);
@@ -72,11 +72,10 @@ torch::Tensor StudentNetImpl::forward(const torch::Tensor& rgb, const torch::Ten
   const torch::Tensor lifted =
       torch::gather(tokens, 2, index).view({n, kTokenDims, kLiftGrid, kLiftGrid, kLiftGrid});
   const torch::Tensor v0 = torch::relu(lifted + conv(geometry_, features, 1));
-  const torch::Tensor d1 = torch::relu(conv(conv_[0], v0, 1));
-  torch::Tensor e = torch::relu(conv(conv_[1], d1, 2));
-  e = torch::relu(conv(conv_[2], e, 1));
-  torch::Tensor u = torch::relu(up(up_[0], e) + d1);
-  u = torch::relu(conv(conv_[3], u, 1));
+  torch::Tensor e = torch::relu(conv(conv_[0], v0, 2));
+  e = torch::relu(conv(conv_[1], e, 1));
+  torch::Tensor u = torch::relu(up(up_[0], e) + v0);
+  u = torch::relu(conv(conv_[2], u, 1));
   return conv(head_, torch::relu(up(up_[1], u)), 1);
 }
 

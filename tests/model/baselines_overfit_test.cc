@@ -131,7 +131,8 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
   VoxelSample b = a;
   b.production.X_BP.translation().y() += a.production.X_BP.translation().y() > 0 ? -0.08 : 0.08;
   const auto m = MakeMethodModel(GetParam(), 2);
-  Fit(m.get(), {a, b}, 1500, 8);
+  const double loss = Fit(m.get(), {a, b}, 1500, 8);
+  std::printf("%s two-mode: last training loss %.4f\n", Info(GetParam()).cli, loss);
   torch::NoGradGuard no_grad;
   InferenceOptions o;
   o.samples = 200;
@@ -144,6 +145,23 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
     near_a += Distance(c.placement, a.production) < 0.02;
     near_b += Distance(c.placement, b.production) < 0.02;
   }
+  // How sharp the samples are, whatever the counts: percentiles of each
+  // sample's root and tip distance and angle to its nearer mode.
+  std::vector<double> root, tip, angle;
+  for (const ScoredPlacement& c : p.candidates) {
+    const BladePlacement& mode =
+        Distance(c.placement, a.production) < Distance(c.placement, b.production) ? a.production
+                                                                                  : b.production;
+    root.push_back((c.placement.X_BP.translation() - mode.X_BP.translation()).norm());
+    tip.push_back((c.placement.TipInB() - mode.TipInB()).norm());
+    angle.push_back(AngleDeg(c.placement, mode));
+  }
+  for (auto* v : {&root, &tip, &angle}) std::sort(v->begin(), v->end());
+  std::printf(
+      "%s two-mode samples to the nearer mode: root p50 %.2f p90 %.2f cm, tip p50 %.2f "
+      "p90 %.2f cm, angle p50 %.1f p90 %.1f deg\n",
+      Info(GetParam()).cli, 100 * root[100], 100 * root[180], 100 * tip[100], 100 * tip[180],
+      angle[100], angle[180]);
   EXPECT_GE(near_a + near_b, 180) << Info(GetParam()).cli;
   EXPECT_GE(near_a, 60) << Info(GetParam()).cli;
   EXPECT_GE(near_b, 60) << Info(GetParam()).cli;
