@@ -615,6 +615,36 @@ TEST_F(DatasetTest, InputsRefuseImagesOfAnotherSizeThanK) {
       << error;
 }
 
+TEST_F(DatasetTest, InputsRefuseAnRgbImageWithoutThreeChannels) {
+  // An RGBA image (4 channels) where the format has RGB: the image methods'
+  // crop would read it as something else, so the reader refuses it by name.
+  const std::string path = WriteTestShard();
+  const Episode& e = episodes()[1];
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  char group[32];
+  std::snprintf(group, sizeof(group), "episodes/%08llu/rgb",
+                static_cast<unsigned long long>(e.index));
+  const std::string name = group;
+  ASSERT_GE(H5Ldelete(file, name.c_str(), H5P_DEFAULT), 0);
+  const hsize_t dims[3] = {static_cast<hsize_t>(e.rgb.rows), static_cast<hsize_t>(e.rgb.cols), 4};
+  const hid_t space = H5Screate_simple(3, dims, nullptr);
+  const hid_t dataset =
+      H5Dcreate2(file, name.c_str(), H5T_STD_U8LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(dataset, 0);
+  const std::vector<uint8_t> zeros(dims[0] * dims[1] * dims[2], 0);
+  EXPECT_GE(H5Dwrite(dataset, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros.data()), 0);
+  H5Dclose(dataset);
+  H5Sclose(space);
+  H5Fclose(file);
+  const std::string want = path + ": " + name + " = shape [" + std::to_string(dims[0]) + ", " +
+                           std::to_string(dims[1]) + ", 4], must be H x W x 3";
+  // With the images (the schema's check) and without them (the size check,
+  // which reads only the shape).
+  EXPECT_EQ(InputErrorOf([&] { ReadShardInputs(path, {true, false}); }), want);
+  EXPECT_EQ(InputErrorOf([&] { ReadShardInputs(path, {false, false}); }), want);
+}
+
 TEST_F(DatasetTest, DatasetOfTheWrongShapeIsRefusedByName) {
   const std::string path = WriteTestShard();
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
