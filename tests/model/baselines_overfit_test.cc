@@ -131,7 +131,9 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
   VoxelSample b = a;
   b.production.X_BP.translation().y() += a.production.X_BP.translation().y() > 0 ? -0.08 : 0.08;
   const auto m = MakeMethodModel(GetParam(), 2);
-  const double loss = Fit(m.get(), {a, b}, 1500, 8);
+  // 7,500 steps: at 1,500 and 4,500 the samples were still spread (Voxel FM
+  // Pose: 98 and 170 of 200 within 2 cm; docs/baselines.md "Checks").
+  const double loss = Fit(m.get(), {a, b}, 7500, 8);
   std::printf("%s two-mode: last training loss %.4f\n", Info(GetParam()).cli, loss);
   torch::NoGradGuard no_grad;
   InferenceOptions o;
