@@ -12,7 +12,6 @@ namespace {
 namespace nn = torch::nn;
 
 constexpr int64_t kTokenDims = 32;
-constexpr int kImageLayers = 6;
 
 }  // namespace
 

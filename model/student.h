@@ -37,7 +37,8 @@ class StudentNetImpl : public torch::nn::Module {
                         const torch::Tensor& features, ConvPath path = ConvPath::kReference);
 
  private:
-  torch::nn::Conv2d image_[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+  static constexpr int kImageLayers = 6;
+  torch::nn::Conv2d image_[kImageLayers] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
   torch::Tensor outside_;
   torch::nn::Conv3d geometry_{nullptr};
   torch::nn::Conv3d conv_[3] = {nullptr, nullptr, nullptr};

@@ -7,7 +7,7 @@
 #      tests; tests labelled "slow" are neither built nor run unless
 #      STOWSIM_SLOW_TESTS=1. The libtorch-bound targets are unity-built
 #      (STOWSIM_UNITY_TORCH, cmake/StowsimTargets.cmake): on the 2-core machine
-#      that cut model/, the stowsim program and the model tests from 426 s to
+#      that cut model/, the stowsim program and the model tests from 425 s to
 #      168 s of the clean build;
 #   4. the sanitizer job: builds the test suites and the libraries they need
 #      again in build-asan/ with AddressSanitizer + UndefinedBehaviorSanitizer at

@@ -132,6 +132,23 @@ void OverwriteDouble(const std::string& path, const std::string& dataset, double
   H5Fclose(file);
 }
 
+/// Replaces `dataset` of the HDF5 file at `path` by one of shape `dims` and
+/// file type `type`, written from `data` (memory type `memory`).
+void ReplaceDataset(const std::string& path, const std::string& dataset,
+                    const std::vector<hsize_t>& dims, hid_t type, hid_t memory, const void* data) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  ASSERT_GE(H5Ldelete(file, dataset.c_str(), H5P_DEFAULT), 0);
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t d =
+      H5Dcreate2(file, dataset.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  EXPECT_GE(H5Dwrite(d, memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), 0);
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Fclose(file);
+}
+
 class DatasetTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -619,26 +636,13 @@ TEST_F(DatasetTest, InputsRefuseAnRgbImageWithoutThreeChannels) {
   // An RGBA image (4 channels) where the format has RGB: the image methods'
   // crop would read it as something else, so the reader refuses it by name.
   const std::string path = WriteTestShard();
-  const Episode& e = episodes()[1];
-  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  ASSERT_GE(file, 0);
-  char group[32];
-  std::snprintf(group, sizeof(group), "episodes/%08llu/rgb",
-                static_cast<unsigned long long>(e.index));
-  const std::string name = group;
-  ASSERT_GE(H5Ldelete(file, name.c_str(), H5P_DEFAULT), 0);
-  const hsize_t dims[3] = {static_cast<hsize_t>(e.rgb.rows), static_cast<hsize_t>(e.rgb.cols), 4};
-  const hid_t space = H5Screate_simple(3, dims, nullptr);
-  const hid_t dataset =
-      H5Dcreate2(file, name.c_str(), H5T_STD_U8LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  ASSERT_GE(dataset, 0);
+  const cv::Mat& rgb = episodes()[1].rgb;
+  const std::vector<hsize_t> dims = {static_cast<hsize_t>(rgb.rows), static_cast<hsize_t>(rgb.cols),
+                                     4};
   const std::vector<uint8_t> zeros(dims[0] * dims[1] * dims[2], 0);
-  EXPECT_GE(H5Dwrite(dataset, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros.data()), 0);
-  H5Dclose(dataset);
-  H5Sclose(space);
-  H5Fclose(file);
-  const std::string want = path + ": " + name + " = shape [" + std::to_string(dims[0]) + ", " +
-                           std::to_string(dims[1]) + ", 4], must be H x W x 3";
+  ReplaceDataset(path, "episodes/00000011/rgb", dims, H5T_STD_U8LE, H5T_NATIVE_UINT8, zeros.data());
+  const std::string want = path + ": episodes/00000011/rgb = shape [" + std::to_string(dims[0]) +
+                           ", " + std::to_string(dims[1]) + ", 4], must be H x W x 3";
   // With the images (the schema's check) and without them (the size check,
   // which reads only the shape).
   EXPECT_EQ(InputErrorOf([&] { ReadShardInputs(path, {true, false}); }), want);
@@ -647,19 +651,9 @@ TEST_F(DatasetTest, InputsRefuseAnRgbImageWithoutThreeChannels) {
 
 TEST_F(DatasetTest, DatasetOfTheWrongShapeIsRefusedByName) {
   const std::string path = WriteTestShard();
-  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  ASSERT_GE(file, 0);
-  ASSERT_GE(H5Ldelete(file, "episodes/00000011/items/scale", H5P_DEFAULT), 0);
-  const hsize_t dims[2] = {2, 4};
-  const hid_t space = H5Screate_simple(2, dims, nullptr);
-  const hid_t dataset = H5Dcreate2(file, "episodes/00000011/items/scale", H5T_IEEE_F64LE, space,
-                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  ASSERT_GE(dataset, 0);
   const double zeros[8] = {};
-  EXPECT_GE(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros), 0);
-  H5Dclose(dataset);
-  H5Sclose(space);
-  H5Fclose(file);
+  ReplaceDataset(path, "episodes/00000011/items/scale", {2, 4}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                 zeros);
   EXPECT_EQ(InputErrorOf([&] { ReadShard(path); }),
             path + ": episodes/00000011/items/scale = shape [2, 4], must be N x 3 like items/pose");
 }

@@ -142,18 +142,17 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
   o.seed = 5;
   const ExtractedPoses p = m->Predict(MakeBatch({a}, {{kBladeOnly, false}}), BladeSpec{}, o);
   ASSERT_EQ(p.candidates.size(), 200u);
+  // The counts, and how sharp the samples are whatever the counts:
+  // percentiles of each sample's root and tip distance and angle to its
+  // nearer mode.
   int near_a = 0, near_b = 0;
-  for (const ScoredPlacement& c : p.candidates) {
-    near_a += Distance(c.placement, a.production) < 0.02;
-    near_b += Distance(c.placement, b.production) < 0.02;
-  }
-  // How sharp the samples are, whatever the counts: percentiles of each
-  // sample's root and tip distance and angle to its nearer mode.
   std::vector<double> root, tip, angle;
   for (const ScoredPlacement& c : p.candidates) {
-    const BladePlacement& mode =
-        Distance(c.placement, a.production) < Distance(c.placement, b.production) ? a.production
-                                                                                  : b.production;
+    const double to_a = Distance(c.placement, a.production);
+    const double to_b = Distance(c.placement, b.production);
+    near_a += to_a < 0.02;
+    near_b += to_b < 0.02;
+    const BladePlacement& mode = to_a < to_b ? a.production : b.production;
     root.push_back((c.placement.X_BP.translation() - mode.X_BP.translation()).norm());
     tip.push_back((c.placement.TipInB() - mode.TipInB()).norm());
     angle.push_back(AngleDeg(c.placement, mode));
