@@ -71,6 +71,25 @@ void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* 
   cmd->add_flag("--no-resume", flags->fresh,
                 "refuse to continue: fail if <out> already has a checkpoint");
   cmd->add_flag("--quiet", flags->quiet, "no progress bar");
+  // Data-parallel training (docs/training.md), torchrun's names and variables.
+  opt->distributed.world_size = 0;  // unset: WORLD_SIZE, else 1
+  opt->distributed.rank = -1;       // unset: RANK, else 0
+  cmd->add_option("--world-size", opt->distributed.world_size,
+                  "processes training together, data-parallel (default: $WORLD_SIZE, else 1); "
+                  "--batch is the global batch, split over them")
+      ->check(CLI::Range(1, 1 << 16));
+  cmd->add_option("--rank", opt->distributed.rank,
+                  "this process's rank in [0, world size) (default: $RANK, else 0); rank 0 "
+                  "validates and writes <out>")
+      ->check(CLI::Range(0, 1 << 16));
+  cmd->add_option("--rendezvous", opt->distributed.rendezvous,
+                  "where the ranks meet: tcp://HOST:PORT (rank 0 listens there) or "
+                  "file:///PATH on a shared file system, a new file per run (default: "
+                  "tcp://$MASTER_ADDR:$MASTER_PORT)");
+  cmd->add_option("--timeout", opt->distributed.timeout_s,
+                  "seconds any rank waits for the others (joining, each all-reduce, rank 0's "
+                  "validation) before it exits with an error")
+      ->capture_default_str();
 }
 
 void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& flags) {
@@ -79,19 +98,37 @@ void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& fla
                     "--no-resume given; use another --out or drop the flag to continue");
   }
   model::ParseDevice(opt.device);
+  const model::DistributedOptions d = model::ResolveDistributed(opt.distributed);
+  model::CheckGlobalBatch(opt.batch, d.world_size);
+  if (d.world_size > 1 && !model::DistributedAvailable()) {
+    ThrowInputError("command line", "--world-size", std::to_string(d.world_size),
+                    "this stowsim was built without Gloo (apt-get install libgloo-dev, then "
+                    "rebuild) and trains in one process only");
+  }
 }
 
 int RunTraining(const model::SampleSource& source, const model::MethodInfo& info,
                 const model::TrainOptions& opt, size_t datasets, const TrainingFlags& flags) {
   const model::EpisodeSplit split = model::SplitEpisodes(source, opt.val_fraction);
-  std::printf("train %s: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
-              info.name, source.size(), datasets, split.train.size(), split.validation.size());
+  const model::DistributedOptions dist = model::ResolveDistributed(opt.distributed);
+  const bool lead = dist.rank == 0;
+  if (lead) {
+    std::printf(
+        "train %s: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
+        info.name, source.size(), datasets, split.train.size(), split.validation.size());
+  }
+  if (dist.world_size > 1) {
+    std::printf("rank %d of %d: joining %s (batch %d over %d ranks)\n", dist.rank, dist.world_size,
+                dist.rendezvous.c_str(), opt.batch, dist.world_size);
+  }
   std::fflush(stdout);
+  TrainingFlags shown = flags;
+  if (!lead) shown.quiet = true;
   // One bar, started over at each epoch; its tail carries the ETA of the whole run.
-  ProgressBar bar("", "samples", 0, !flags.quiet);
+  ProgressBar bar("", "samples", 0, !shown.quiet);
   int bar_epoch = 0;
   model::TrainCallbacks callbacks;
-  if (!flags.quiet) {
+  if (!shown.quiet) {
     callbacks.progress = [&](const model::TrainProgress& p) {
       if (p.epoch != bar_epoch) {
         bar.Reset("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs), p.total);
@@ -104,7 +141,7 @@ int RunTraining(const model::SampleSource& source, const model::MethodInfo& info
     };
   }
   callbacks.epoch_end = [&](const model::EpochStats& e) {
-    if (flags.quiet) return;
+    if (shown.quiet) return;
     bar.Finish();
     if (std::isnan(e.val_blade_dice)) {
       std::fprintf(stderr, "epoch %d: train loss %.4f, val loss %.4f, %.1f samples/s\n", e.epoch,
@@ -117,9 +154,19 @@ int RunTraining(const model::SampleSource& source, const model::MethodInfo& info
                    e.samples_per_s);
     }
   };
+  if (dist.world_size > 1) {
+    callbacks.ranks_agree = [&](int epoch, uint64_t digest) {
+      bar.Finish();
+      std::printf("rank %d of %d: epoch %d, weights digest %016llx (all ranks agree)\n", dist.rank,
+                  dist.world_size, epoch, static_cast<unsigned long long>(digest));
+      std::fflush(stdout);
+    };
+  }
   model::TrainOptions run = opt;
   run.method = info.id;
+  run.distributed = dist;
   const auto all = model::Train(source, run, callbacks);
+  if (!lead) return 0;
   WriteTrainingPlot(opt.out_dir + "/log.png", all);
   std::printf("%s: %zu epochs, checkpoint %s\n", opt.out_dir.c_str(), all.size(),
               model::CheckpointPath(opt.out_dir).c_str());

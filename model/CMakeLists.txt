@@ -6,3 +6,13 @@ stowsim_module(model
   SOURCES ${STOWSIM_MODEL_SOURCES}
   DEPS stowsim::core stowsim::torch PkgConfig::XXHASH Threads::Threads)
 stowsim_unity_torch(stowsim_model 8)
+# Data-parallel training (model/distributed.h) uses libtorch's c10d Gloo
+# process group, whose headers include Gloo's (Debian libgloo-dev). Without
+# them stowsim trains in one process and --world-size > 1 is refused.
+find_path(STOWSIM_GLOO_INCLUDE_DIR gloo/config.h)
+if(STOWSIM_GLOO_INCLUDE_DIR)
+  target_compile_definitions(stowsim_model PRIVATE STOWSIM_HAVE_GLOO USE_C10D_GLOO)
+  target_include_directories(stowsim_model PRIVATE ${STOWSIM_GLOO_INCLUDE_DIR})
+else()
+  message(STATUS "Gloo headers not found (apt-get install libgloo-dev): training runs in one process only")
+endif()

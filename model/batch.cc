@@ -207,9 +207,16 @@ Batch MakeBatch(const std::vector<VoxelSample>& samples,
 
 Batch ToDevice(const Batch& batch, const torch::Device& device) {
   auto to = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : t; };
-  return {to(batch.input),   to(batch.target), to(batch.mask),
-          to(batch.rgb),     to(batch.points), to(batch.pose),
-          to(batch.teacher), to(batch.lift),   to(batch.lift_features)};
+  return {to(batch.input),         to(batch.target), to(batch.mask),    to(batch.rgb),
+          to(batch.points),        to(batch.pose),   to(batch.teacher), to(batch.lift),
+          to(batch.lift_features), batch.first_row,  batch.global_rows};
+}
+
+int64_t BatchRows(const Batch& batch) {
+  for (const torch::Tensor* t : {&batch.mask, &batch.pose, &batch.rgb, &batch.points}) {
+    if (t->defined()) return t->size(0);
+  }
+  return 0;
 }
 
 torch::Tensor FlipY(const torch::Tensor& t) { return torch::flip(t, {-2}); }

@@ -44,11 +44,19 @@ SampleAugment DrawAugment(Rng* rng);
 /// and lift_features [N, kLiftFeatures, 16, 16, 16] (model/lifting.h; a
 /// flipped sample's camera is mirrored in y, which mirrors the lifting exactly
 /// as the flip mirrors the crop).
+/// In data-parallel training (model/distributed.h) a rank's batch is rows
+/// [first_row, first_row + N) of a global batch of global_rows samples; the
+/// flow methods draw the whole global batch's noise and take their rows, so
+/// the ranks together draw what one process would. global_rows 0: the batch is whole.
 struct Batch {
   torch::Tensor input, target, mask;
   torch::Tensor rgb, points, pose;
   torch::Tensor teacher, lift, lift_features;
+  int64_t first_row = 0, global_rows = 0;
 };
+
+/// The batch's sample count (0 for an empty Batch).
+int64_t BatchRows(const Batch& batch);
 Batch MakeBatch(const std::vector<VoxelSample>& samples, const std::vector<SampleAugment>& augment);
 
 /// The batch's defined tensors moved to `device`.

@@ -13,13 +13,19 @@ torch::Tensor GaussianNoise(const std::vector<int64_t>& shape, Rng* rng) {
   return out;
 }
 
-FlowPair DrawFlowPair(const torch::Tensor& x1, Rng* rng) {
+FlowPair DrawFlowPair(const torch::Tensor& x1, Rng* rng, int64_t first_row, int64_t global_rows) {
   const int64_t n = x1.size(0);
+  const int64_t total = global_rows > 0 ? global_rows : n;
+  if (first_row < 0 || first_row + n > total) {
+    throw std::invalid_argument("DrawFlowPair: rows outside the global batch");
+  }
   std::vector<int64_t> shape(x1.sizes().begin(), x1.sizes().end());
-  const torch::Tensor x0 = GaussianNoise(shape, rng).to(x1.device());
-  torch::Tensor t = torch::empty({n}, torch::kFloat32);
-  for (int64_t i = 0; i < n; ++i) t[i] = static_cast<float>(rng->Uniform());
-  t = t.to(x1.device());
+  shape[0] = total;
+  const torch::Tensor x0 =
+      GaussianNoise(shape, rng).slice(0, first_row, first_row + n).to(x1.device());
+  torch::Tensor t = torch::empty({total}, torch::kFloat32);
+  for (int64_t i = 0; i < total; ++i) t[i] = static_cast<float>(rng->Uniform());
+  t = t.slice(0, first_row, first_row + n).to(x1.device());
   std::vector<int64_t> view(x1.dim(), 1);
   view[0] = n;
   const torch::Tensor tv = t.view(view);

@@ -22,11 +22,15 @@ namespace stowsim::model {
 torch::Tensor GaussianNoise(const std::vector<int64_t>& shape, Rng* rng);
 
 /// One training pair per row of x1 ([N, ...]): t [N] uniform in [0, 1),
-/// x_t and the velocity target x1 - x0 (both like x1).
+/// x_t and the velocity target x1 - x0 (both like x1). With global_rows > 0,
+/// x1 is rows [first_row, first_row + N) of a batch of global_rows: the noise
+/// and times of the whole batch are drawn and those rows taken, so the ranks
+/// of a data-parallel step together draw exactly what one process would.
 struct FlowPair {
   torch::Tensor xt, t, velocity;
 };
-FlowPair DrawFlowPair(const torch::Tensor& x1, Rng* rng);
+FlowPair DrawFlowPair(const torch::Tensor& x1, Rng* rng, int64_t first_row = 0,
+                      int64_t global_rows = 0);
 
 /// v(x, t) with x [N, ...] and t [N].
 using VelocityField = std::function<torch::Tensor(const torch::Tensor& x, const torch::Tensor& t)>;

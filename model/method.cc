@@ -100,6 +100,8 @@ class VulcanVoxelMethod : public MethodModel {
   torch::Tensor Loss(const Batch& b, Rng*, ConvPath path) override {
     return MaskedLoss(net_->forward(b.input, path), b.target, b.mask);
   }
+  // MaskedLoss averages over the masked (sample, channel) pairs.
+  double LossWeight(const Batch& b) const override { return b.mask.sum().item<double>(); }
 
   ValidationTerms Validate(const Batch& b, Rng*, ConvPath path) override {
     torch::NoGradGuard no_grad;
@@ -156,7 +158,7 @@ class PoseFlowMethod : public MethodModel {
   torch::nn::Module& weights() override { return *net_; }
 
   torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
-    const FlowPair pair = DrawFlowPair(b.pose, rng);
+    const FlowPair pair = DrawFlowPair(b.pose, rng, b.first_row, b.global_rows);
     return torch::mse_loss(net_->velocity_(pair.xt, pair.t, net_->Encode(b, path)), pair.velocity);
   }
 
@@ -228,7 +230,7 @@ class VoxelFlowMethod : public MethodModel {
 
   torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
     const torch::Tensor x1 = 2 * b.target.select(1, 2).unsqueeze(1) - 1;
-    const FlowPair pair = DrawFlowPair(x1, rng);
+    const FlowPair pair = DrawFlowPair(x1, rng, b.first_row, b.global_rows);
     const torch::Tensor v =
         net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input, path), path);
     return torch::mse_loss(v, pair.velocity);

@@ -92,6 +92,13 @@ class MethodModel {
   /// The training loss of a batch (already on the model's device); flow
   /// methods draw noise and times from `rng`.
   virtual torch::Tensor Loss(const Batch& batch, Rng* rng, ConvPath path) = 0;
+  /// What Loss averages over: the loss is a sum over units divided by their
+  /// count, and this returns the count (samples; VulcanVoxel: masked
+  /// (sample, channel) pairs). Data-parallel training weights each rank's
+  /// gradient by it, which makes the step the whole batch's.
+  virtual double LossWeight(const Batch& batch) const {
+    return static_cast<double>(BatchRows(batch));
+  }
   /// Loss (and blade counts where the method predicts occupancy) without gradients.
   virtual ValidationTerms Validate(const Batch& batch, Rng* rng, ConvPath path) = 0;
   /// Top-K and candidates for the single scene of `scene` (a batch of 1 on

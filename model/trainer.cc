@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include <xxhash.h>
+
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/rng.h"
@@ -109,6 +111,61 @@ ValResult Evaluate(MethodModel& method, const SampleSource& source, const std::v
   return r;
 }
 
+/// One rank's share of the epoch: its rows of each global batch (a rank
+/// takes rows [m r / W, m (r + 1) / W) of a batch of m), in order.
+struct RankPlan {
+  std::vector<PlannedSample> samples;
+  std::vector<size_t> sizes;
+  std::vector<int64_t> first_row, global_rows;
+};
+
+RankPlan SliceForRank(const std::vector<PlannedSample>& plan, size_t batch, int rank, int world) {
+  RankPlan out;
+  for (size_t start = 0; start < plan.size(); start += batch) {
+    const size_t m = std::min(batch, plan.size() - start);
+    const size_t lo = m * static_cast<size_t>(rank) / static_cast<size_t>(world);
+    const size_t hi = m * static_cast<size_t>(rank + 1) / static_cast<size_t>(world);
+    out.samples.insert(out.samples.end(), plan.begin() + static_cast<long>(start + lo),
+                       plan.begin() + static_cast<long>(start + hi));
+    out.sizes.push_back(hi - lo);
+    out.first_row.push_back(static_cast<int64_t>(lo));
+    out.global_rows.push_back(world > 1 ? static_cast<int64_t>(m) : 0);
+  }
+  return out;
+}
+
+/// Replaces every gradient by the ranks' loss-weighted mean: sum_r w_r g_r /
+/// sum_r w_r, in one bucketed all-reduce that also carries w_r and w_r loss_r.
+/// Returns the global batch's loss.
+double AllReduceGradients(torch::nn::Module& net, double weight, double weighted_loss,
+                          ProcessGroup& group, const std::string& what) {
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> parts;
+  const std::vector<torch::Tensor> params = net.parameters();
+  for (const torch::Tensor& p : params) {
+    const torch::Tensor g = p.grad().defined() ? p.grad() : torch::zeros_like(p);
+    parts.push_back((g.to(torch::kCPU, torch::kFloat32) * weight).reshape({-1}));
+  }
+  parts.push_back(torch::tensor({static_cast<float>(weight), static_cast<float>(weighted_loss)}));
+  torch::Tensor flat = torch::cat(parts).contiguous();
+  group.AllReduceSum(flat, what);
+  const int64_t n = flat.numel();
+  const double total = flat[n - 2].item<double>();
+  if (!(total > 0)) throw std::logic_error("data-parallel step with no samples on any rank");
+  int64_t offset = 0;
+  for (const torch::Tensor& p : params) {
+    const torch::Tensor mean =
+        (flat.slice(0, offset, offset + p.numel()) / total).view(p.sizes()).to(p.options());
+    offset += p.numel();
+    if (p.grad().defined()) {
+      p.mutable_grad().copy_(mean);
+    } else {
+      p.mutable_grad() = mean.clone();
+    }
+  }
+  return flat[n - 1].item<double>() / total;
+}
+
 std::string LogCsv(const std::vector<EpochStats>& history) {
   std::ostringstream out;
   out.precision(6);
@@ -135,6 +192,28 @@ EpisodeSplit SplitEpisodes(const SampleSource& source, double val_fraction) {
   return split;
 }
 
+uint64_t WeightsDigest(torch::nn::Module& net) {
+  XXH64_state_t* state = XXH64_createState();
+  XXH64_reset(state, 0);
+  auto add = [&](const torch::Tensor& t) {
+    const torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
+    XXH64_update(state, c.data_ptr(), c.numel() * c.element_size());
+  };
+  for (const torch::Tensor& p : net.parameters()) add(p);
+  for (const torch::Tensor& b : net.buffers()) add(b);
+  const uint64_t digest = XXH64_digest(state);
+  XXH64_freeState(state);
+  return digest;
+}
+
+void CheckGlobalBatch(int batch, int world_size) {
+  if (batch < world_size) {
+    ThrowInputError("command line", "--batch", std::to_string(batch),
+                    "must be >= the world size (" + std::to_string(world_size) +
+                        "): --batch is the global batch, split over the ranks");
+  }
+}
+
 std::string CheckpointPath(const std::string& out_dir) { return out_dir + "/checkpoint.vvckpt"; }
 
 torch::Device ParseDevice(const std::string& device) {
@@ -153,6 +232,11 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
                               const TrainCallbacks& callbacks) {
   Validate(options);
   const torch::Device device = ParseDevice(options.device);
+  const DistributedOptions dist = ResolveDistributed(options.distributed);
+  const int rank = dist.rank, world = dist.world_size;
+  CheckGlobalBatch(options.batch, world);
+  std::unique_ptr<ProcessGroup> group;
+  if (world > 1) group = std::make_unique<ProcessGroup>(dist);
   KeepTensorMemoryInHeap();
   if (options.threads > 0) torch::set_num_threads(options.threads);
 
@@ -203,27 +287,62 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     meta.history = old.history;
     net.to(device);
   }
+  if (group) {
+    const std::vector<int64_t> done = group->AllGather(meta.epochs_done, "the resume check");
+    for (int q = 1; q < world; ++q) {
+      if (done[static_cast<size_t>(q)] != done[0]) {
+        ThrowInputError(checkpoint, "epochs done", std::to_string(done[static_cast<size_t>(q)]),
+                        "rank " + std::to_string(q) + " found that many, rank 0 found " +
+                            std::to_string(done[0]) +
+                            ": every rank must see the same --out (a shared directory)");
+      }
+    }
+  }
 
   const Clock::time_point run_start = Clock::now();
   size_t run_samples = 0;
   for (int epoch = meta.epochs_done + 1; epoch <= options.epochs; ++epoch) {
     net.train();
-    BatchLoader loader(source,
-                       PlanEpoch(source, train, options.seed, epoch, info.all_mask_patterns),
-                       static_cast<size_t>(options.batch));
+    // Every rank plans the whole epoch and reads its rows of each batch.
+    RankPlan mine =
+        SliceForRank(PlanEpoch(source, train, options.seed, epoch, info.all_mask_patterns),
+                     static_cast<size_t>(options.batch), rank, world);
+    BatchLoader loader(source, std::move(mine.samples), mine.sizes);
     Rng noise(Rng::DeriveSeed(options.seed, 5000 + static_cast<uint64_t>(epoch)));
     const Clock::time_point start = Clock::now();
     double loss_sum = 0;
     size_t done = 0, batches = 0;
     Batch b;
-    while (loader.Next(&b)) {
+    for (size_t step = 0; step < mine.sizes.size(); ++step) {
+      if (!loader.Next(&b)) throw std::logic_error("the batch loader ended early");
+      b.first_row = mine.first_row[step];
+      b.global_rows = mine.global_rows[step];
       optimizer.zero_grad();
-      const torch::Tensor loss = method->Loss(ToDevice(b, device), &noise, options.path);
-      loss.backward();
+      double step_loss = 0;
+      if (!group) {
+        const torch::Tensor loss = method->Loss(ToDevice(b, device), &noise, options.path);
+        loss.backward();
+        step_loss = loss.item<double>();
+      } else {
+        double weight = 0, weighted = 0;
+        if (BatchRows(b) > 0) {
+          const Batch on = ToDevice(b, device);
+          const torch::Tensor loss = method->Loss(on, &noise, options.path);
+          loss.backward();
+          weight = method->LossWeight(on);
+          weighted = weight * loss.item<double>();
+        }  // else: only a last batch shorter than the world leaves a rank empty,
+           // and the noise stream ends with the epoch
+
+        step_loss = AllReduceGradients(net, weight, weighted, *group,
+                                       "the gradient all-reduce of epoch " + std::to_string(epoch) +
+                                           ", step " + std::to_string(step + 1));
+      }
       optimizer.step();
-      loss_sum += loss.item<double>();
+      loss_sum += step_loss;
       ++batches;
-      const size_t n = static_cast<size_t>(b.mask.defined() ? b.mask.size(0) : b.pose.size(0));
+      const size_t n =
+          world > 1 ? static_cast<size_t>(b.global_rows) : static_cast<size_t>(BatchRows(b));
       done += n;
       run_samples += n;
       if (callbacks.progress) {
@@ -250,15 +369,36 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     stats.samples_per_s =
         done / std::max(std::chrono::duration<double>(Clock::now() - start).count(), 1e-9);
     net.eval();
-    const ValResult v = Evaluate(*method, source, val, static_cast<size_t>(options.batch), device,
-                                 options.path, options.seed);
-    stats.val_loss = v.loss;
-    stats.val_blade_dice = v.dice;
-    stats.val_blade_iou = v.iou;
+    if (rank == 0) {
+      const ValResult v = Evaluate(*method, source, val, static_cast<size_t>(options.batch), device,
+                                   options.path, options.seed);
+      stats.val_loss = v.loss;
+      stats.val_blade_dice = v.dice;
+      stats.val_blade_iou = v.iou;
+    } else {
+      stats.val_loss = stats.val_blade_dice = stats.val_blade_iou =
+          std::numeric_limits<double>::quiet_NaN();
+    }
     meta.history.push_back(stats);
     meta.epochs_done = epoch;
-    SaveCheckpoint(checkpoint, net, method->Descriptor(), &optimizer, meta);
-    WriteTextAtomically(options.out_dir + "/log.csv", LogCsv(meta.history));
+    if (rank == 0) {
+      SaveCheckpoint(checkpoint, net, method->Descriptor(), &optimizer, meta);
+      WriteTextAtomically(options.out_dir + "/log.csv", LogCsv(meta.history));
+    }
+    if (group) {
+      const std::string what = "the end of epoch " + std::to_string(epoch);
+      group->Barrier(what + " (rank 0 validating and writing " + checkpoint + ")");
+      const uint64_t digest = WeightsDigest(net);
+      const std::vector<int64_t> all = group->AllGather(static_cast<int64_t>(digest), what);
+      for (int q = 0; q < world; ++q) {
+        if (static_cast<uint64_t>(all[static_cast<size_t>(q)]) != digest) {
+          throw DistributedError("rank " + std::to_string(rank) + " of " + std::to_string(world) +
+                                 ": the weights of rank " + std::to_string(q) +
+                                 " differ from this rank's after epoch " + std::to_string(epoch));
+        }
+      }
+      if (callbacks.ranks_agree) callbacks.ranks_agree(epoch, digest);
+    }
     if (callbacks.epoch_end) callbacks.epoch_end(stats);
   }
   return meta.history;

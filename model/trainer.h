@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "model/checkpoint.h"
+#include "model/distributed.h"
 #include "model/method.h"
 #include "model/sample_source.h"
 #include "model/vulcan_voxel.h"
@@ -39,6 +40,12 @@ struct TrainOptions {
   bool resume = true;                    ///< continue from out_dir/checkpoint.vvckpt when it exists
   ConvPath path = ConvPath::kReference;  // faster at batch 32 (vulcan_voxel.h)
   MethodId method = MethodId::kVulcanVoxel;
+  /// Data-parallel training over processes (model/distributed.h): each rank
+  /// trains on its slice of every global batch of `batch`; rank 0 alone
+  /// validates and writes out_dir (which every rank reads on resume, so it
+  /// must be shared). Unset fields (world_size 0, rank -1) come from the
+  /// environment (ResolveDistributed).
+  DistributedOptions distributed;
 };
 
 struct TrainProgress {
@@ -52,7 +59,13 @@ struct TrainProgress {
 struct TrainCallbacks {
   std::function<void(const TrainProgress&)> progress;  ///< after every batch
   std::function<void(const EpochStats&)> epoch_end;    ///< after the checkpoint is written
+  /// Data-parallel runs, every rank, after each epoch: the digest (XXH64 of
+  /// the weights' bytes) that all ranks were checked to share.
+  std::function<void(int epoch, uint64_t digest)> ranks_agree;
 };
+
+/// XXH64 of the bytes of every parameter and buffer of `net`, in order.
+uint64_t WeightsDigest(torch::nn::Module& net);
 
 /// Whether an episode belongs to the validation split: a fixed hash
 /// (SplitMix64) of the episode index, mapped to [0, 1), is below `fraction`.
@@ -65,6 +78,10 @@ struct EpisodeSplit {
 };
 EpisodeSplit SplitEpisodes(const SampleSource& source, double val_fraction);
 
+/// Throws InputError("command line", "--batch", …) unless batch >= world_size
+/// (every rank needs a row of every full batch).
+void CheckGlobalBatch(int batch, int world_size);
+
 /// out_dir + "/checkpoint.vvckpt".
 std::string CheckpointPath(const std::string& out_dir);
 
@@ -72,7 +89,8 @@ std::string CheckpointPath(const std::string& out_dir);
 /// "--device", …) for anything else or for cuda without a usable CUDA.
 torch::Device ParseDevice(const std::string& device);
 
-/// Trains and returns the whole history (including resumed epochs). Throws
+/// Trains and returns the whole history (including resumed epochs; in a
+/// data-parallel run the validation columns are NaN on ranks other than 0). Throws
 /// InputError for bad options (named as command-line flags), an empty split,
 /// or a checkpoint in out_dir made with another method, seed, batch, lr or val_fraction.
 std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,

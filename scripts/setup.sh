@@ -13,7 +13,7 @@ PACKAGES=(
   liburdfdom-dev
   libhdf5-dev
   libyaml-cpp-dev
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libgloo-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libxxhash-dev
   python3-h5py

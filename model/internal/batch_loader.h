@@ -25,6 +25,10 @@ class BatchLoader {
   /// `depth` batches ready.
   BatchLoader(const SampleSource& source, std::vector<PlannedSample> plan, size_t batch,
               size_t depth = 2);
+  /// The same with the batch sizes given, in order (they sum to the plan's
+  /// size); a size of 0 gives an empty Batch (BatchRows 0).
+  BatchLoader(const SampleSource& source, std::vector<PlannedSample> plan,
+              std::vector<size_t> sizes, size_t depth = 2);
   ~BatchLoader();
   BatchLoader(const BatchLoader&) = delete;
   BatchLoader& operator=(const BatchLoader&) = delete;
@@ -37,7 +41,8 @@ class BatchLoader {
 
   const SampleSource& source_;
   std::vector<PlannedSample> plan_;
-  size_t batch_, depth_;
+  std::vector<size_t> sizes_;
+  size_t depth_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Batch> ready_;

@@ -10,3 +10,6 @@ add_dependencies(apps_predict_cli_test stowsim)
 # replay_cli_test reads shard summaries and writes raw prediction files (generator).
 stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/replay_cli_test.cc DEPS stowsim::generator)
 add_dependencies(apps_replay_cli_test stowsim)
+# `stowsim train` over 2 processes on loopback; loads checkpoints (model).
+stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/train_distributed_test.cc DEPS stowsim::model)
+add_dependencies(apps_train_distributed_test stowsim)
