@@ -33,3 +33,8 @@ target_link_libraries(replay_bench PRIVATE stowsim::generator)
 target_compile_definitions(replay_bench PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 target_include_directories(replay_bench PRIVATE ${PROJECT_SOURCE_DIR})
 stowsim_target_options(replay_bench)
+
+add_executable(distributed_bench distributed_bench.cc)
+target_link_libraries(distributed_bench PRIVATE stowsim::model)
+target_include_directories(distributed_bench PRIVATE ${PROJECT_SOURCE_DIR})
+stowsim_target_options(distributed_bench)

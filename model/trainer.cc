@@ -310,7 +310,7 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     BatchLoader loader(source, std::move(mine.samples), mine.sizes);
     Rng noise(Rng::DeriveSeed(options.seed, 5000 + static_cast<uint64_t>(epoch)));
     const Clock::time_point start = Clock::now();
-    double loss_sum = 0;
+    double loss_sum = 0, allreduce_s = 0;
     size_t done = 0, batches = 0;
     Batch b;
     for (size_t step = 0; step < mine.sizes.size(); ++step) {
@@ -334,9 +334,11 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
         }  // else: only a last batch shorter than the world leaves a rank empty,
            // and the noise stream ends with the epoch
 
+        const Clock::time_point reduce = Clock::now();
         step_loss = AllReduceGradients(net, weight, weighted, *group,
                                        "the gradient all-reduce of epoch " + std::to_string(epoch) +
                                            ", step " + std::to_string(step + 1));
+        allreduce_s += std::chrono::duration<double>(Clock::now() - reduce).count();
       }
       optimizer.step();
       loss_sum += step_loss;
@@ -350,6 +352,8 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
         p.epoch = epoch;
         p.epochs = options.epochs;
         p.done = done;
+        p.steps = batches;
+        p.allreduce_s = allreduce_s;
         p.total = train.size();
         p.loss = loss_sum / batches;
         const double secs = std::chrono::duration<double>(Clock::now() - start).count();

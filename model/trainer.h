@@ -54,6 +54,10 @@ struct TrainProgress {
   double loss = 0;             ///< running mean of this epoch's batch losses
   double samples_per_s = 0;
   double eta_s = 0;  ///< for the whole run
+  size_t steps = 0;  ///< optimiser steps of this epoch so far
+  /// Data-parallel runs: seconds of this epoch spent in the gradient
+  /// all-reduce (waiting for the slowest rank included).
+  double allreduce_s = 0;
 };
 
 struct TrainCallbacks {

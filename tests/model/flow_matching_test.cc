@@ -46,6 +46,23 @@ TEST(FlowMatchingTest, PairsLieOnTheStraightPathWithItsVelocity) {
   EXPECT_LT((back - x1).abs().max().item<double>(), 1e-5);
 }
 
+TEST(FlowMatchingTest, RowsOfAGlobalBatchGetTheWholeBatchsNoiseAndTimes) {
+  // Data-parallel ranks each hold rows of one global batch (model/batch.h):
+  // together they must draw what one process draws for the whole batch.
+  const torch::Tensor x1 = torch::randn({5, 3, 2});
+  Rng whole_rng(9);
+  const FlowPair whole = DrawFlowPair(x1, &whole_rng);
+  for (const auto& [first, n] : {std::pair<int64_t, int64_t>{0, 2}, {2, 3}, {4, 1}}) {
+    Rng rng(9);
+    const FlowPair part = DrawFlowPair(x1.slice(0, first, first + n), &rng, first, 5);
+    EXPECT_TRUE(torch::equal(part.xt, whole.xt.slice(0, first, first + n))) << first;
+    EXPECT_TRUE(torch::equal(part.t, whole.t.slice(0, first, first + n))) << first;
+    EXPECT_TRUE(torch::equal(part.velocity, whole.velocity.slice(0, first, first + n))) << first;
+  }
+  Rng rng(9);
+  EXPECT_THROW(DrawFlowPair(x1.slice(0, 0, 3), &rng, 3, 5), std::invalid_argument);
+}
+
 TEST(FlowMatchingTest, NoiseIsSeededAndStandardNormal) {
   Rng a(7), b(7), c(8);
   const torch::Tensor na = GaussianNoise({200000}, &a);
