@@ -9,7 +9,9 @@ stowsim_unity_torch(stowsim_model 8)
 # Data-parallel training (model/distributed.h) uses libtorch's c10d Gloo
 # process group, whose headers include Gloo's (Debian libgloo-dev). Without
 # them stowsim trains in one process and --world-size > 1 is refused.
-find_path(STOWSIM_GLOO_INCLUDE_DIR gloo/config.h)
+# Gloo headers that came with the libtorch found (a PyTorch installation)
+# first: they must match the Gloo that libtorch was built with.
+find_path(STOWSIM_GLOO_INCLUDE_DIR gloo/config.h HINTS ${TORCH_INCLUDE_DIRS})
 if(STOWSIM_GLOO_INCLUDE_DIR)
   target_compile_definitions(stowsim_model PRIVATE STOWSIM_HAVE_GLOO USE_C10D_GLOO)
   target_include_directories(stowsim_model PRIVATE ${STOWSIM_GLOO_INCLUDE_DIR})

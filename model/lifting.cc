@@ -5,12 +5,13 @@
 #include <string>
 
 #include "core/voxel_grid.h"
+#include "model/internal/math.h"
 
 namespace stowsim::model {
 namespace {
 
 constexpr double kFace = 0.30;  // side of the front face and depth of the box (m)
-constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 
 }  // namespace
 

@@ -67,9 +67,10 @@ std::string DescriptorOf(MethodId id) {
     case MethodId::kVoxelFmPose:
       return "Voxel-FM-Pose/v1 in6 enc3d(k3s2,relu)32-64-128-128 fc1024-256" + pose_velocity;
     case MethodId::kVoxelFmVoxel:
-      return "Voxel-FM-Voxel/v1 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
-             "velocity unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input head(k1)23-16-1 "
-             "rectified-flow target 2*O_blade-1";
+      return "Voxel-FM-Voxel/v2 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
+             "end-point-logits unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input "
+             "head(k1)23-16-1 rectified-flow x1=2*O_blade-1 x1hat=tanh(l/2) loss bce "
+             "v=(x1hat-x_t)/(1-t)";
     case MethodId::kVvDistill:
       return "VV-Distill/v2 rgb128 enc2d(k3,relu)24s2-48s2-48-96s2-96-k1:32 tokens16x16 "
              "lift16^3(ray-patch,outside-token)+geometry16(k1) dec3d(k3,relu)64s2-64 "
@@ -228,12 +229,19 @@ class VoxelFlowMethod : public MethodModel {
   std::string Descriptor() const override { return DescriptorOf(MethodId::kVoxelFmVoxel); }
   torch::nn::Module& weights() override { return *net_; }
 
+  /// The U-Net predicts the flow's end point as per-voxel logits l: x̂1 =
+  /// 2 sigmoid(l) - 1 = tanh(l / 2), trained by binary cross-entropy against
+  /// O_blade. BCE is a proper scoring rule, so its minimiser is sigmoid(l) =
+  /// P(O_blade = 1 | x_t, t, observation), i.e. x̂1 = E[x1 | x_t]; the
+  /// sampler's velocity (x̂1 - x_t) / (1 - t) is then the rectified flow's
+  /// own. A velocity head under MSE did not fit 8 scenes in 4,000 steps
+  /// (docs/baselines.md "Checks"): with ~1 % blade voxels it learnt "no blade".
   torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
-    const torch::Tensor x1 = 2 * b.target.select(1, 2).unsqueeze(1) - 1;
-    const FlowPair pair = DrawFlowPair(x1, rng, b.first_row, b.global_rows);
-    const torch::Tensor v =
+    const torch::Tensor blade = b.target.select(1, 2).unsqueeze(1);
+    const FlowPair pair = DrawFlowPair(2 * blade - 1, rng, b.first_row, b.global_rows);
+    const torch::Tensor logits =
         net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input, path), path);
-    return torch::mse_loss(v, pair.velocity);
+    return torch::binary_cross_entropy_with_logits(logits, blade);
   }
 
   ValidationTerms Validate(const Batch& b, Rng* rng, ConvPath path) override {
@@ -254,7 +262,11 @@ class VoxelFlowMethod : public MethodModel {
         GaussianNoise({n, 1, kVoxels, kVoxels, kVoxels}, &rng).to(scene.input.device());
     return IntegrateEuler(
         [&](const torch::Tensor& x, const torch::Tensor& t) {
-          return net_->velocity_(x, t.slice(0, 0, 1), obs, features, o.path);
+          // t <= 1 - 1/steps at every step start: no division by zero.
+          const double rest = 1 - t[0].item<double>();
+          const torch::Tensor end =
+              torch::tanh(net_->velocity_(x, t.slice(0, 0, 1), obs, features, o.path) / 2);
+          return (end - x) / rest;
         },
         x0, StepsOf(info(), o));
   }

@@ -9,10 +9,12 @@
 #include <string>
 #include <tuple>
 
+#include "model/internal/math.h"
+
 namespace stowsim::model {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 
 /// The rolled plate's cross-section in the y-z plane of B: a t x h rectangle
 /// centred at (cy, cz) with unit axes u (thickness) and w (height).
