@@ -4,6 +4,15 @@ project(stowsim VERSION 0.1.0 LANGUAGES C CXX)
 option(STOWSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(STOWSIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
 set(STOWSIM_SANITIZE "" CACHE STRING "Sanitizer for our targets (e.g. address, undefined)")
+# The Python package (python/, docs/python.md): on by default when pybind11 is
+# found. Debian's /usr/bin/python3 is the interpreter (a python3 earlier on the
+# PATH, e.g. pyenv's, lacks Debian's numpy, h5py and torch).
+set(STOWSIM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the package and its tests")
+set(PYTHON_EXECUTABLE ${STOWSIM_PYTHON} CACHE FILEPATH "" FORCE)
+find_package(pybind11 CONFIG QUIET)
+option(STOWSIM_BUILD_PYTHON "Build the Python package stowsim (pybind11)" ${pybind11_FOUND})
+set(STOWSIM_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "Where cmake --install puts the package, relative to the prefix")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,6 +38,12 @@ add_subdirectory(eval)
 add_subdirectory(model)
 add_subdirectory(apps)
 add_subdirectory(tools)
+if(STOWSIM_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "STOWSIM_BUILD_PYTHON needs pybind11 (apt-get install pybind11-dev python3-dev)")
+  endif()
+  add_subdirectory(python)
+endif()
 if(STOWSIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
