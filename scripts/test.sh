@@ -53,7 +53,8 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   # enough for symbolized stack traces and compiles and links faster than -g.
   # One CTest test per test executable (STOWSIM_TEST_PER_EXECUTABLE): ASan
   # makes each process start cost about a CPU second.
-  # Only the test suites are built (target stowsim_tests: no bench/, tools/),
+  # Only the test suites are built (target stowsim_tests: no bench/, tools/,
+  # no Python package, whose extension could not load the ASan runtime),
   # without the tests/ folders in STOWSIM_SANITIZER_SKIP: by default model/
   # and apps/, whose libtorch-bound builds (model/, the stowsim program) would
   # take most of the job's time while their heavy lifting runs inside
@@ -67,7 +68,7 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   SKIP_TESTS=${STOWSIM_SANITIZER_SKIP_TESTS-eval_evaluate_test;generator_affordances_test;generator_production_policy_test}
   step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
     '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
-    -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF \
+    -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF -DSTOWSIM_BUILD_PYTHON=OFF \
     -DSTOWSIM_BUILD_SLOW_TESTS=$SLOW_BUILD \
     '-DSTOWSIM_SKIP_TEST_DIRS=$SKIP' '-DSTOWSIM_SKIP_TESTS=$SKIP_TESTS' \
     -DSTOWSIM_TEST_PER_EXECUTABLE=ON > /dev/null &&
