@@ -37,6 +37,12 @@ int ParseInt(const std::string& text, const std::string& file, const std::string
   return static_cast<int>(v);
 }
 
+/// The first line of a c10d or Gloo message (they append stack traces).
+std::string FirstLine(const std::exception& e) {
+  const std::string text = e.what();
+  return text.substr(0, text.find('\n'));
+}
+
 struct Endpoint {
   std::string host;
   int port = 0;
@@ -141,25 +147,21 @@ struct ProcessGroup::Impl {
   /// The ranks on this host whose process no longer exists.
   std::string LostRanks() const {
     std::string me = hosts.empty() ? "" : hosts[static_cast<size_t>(options.rank)];
-    std::ostringstream gone, elsewhere;
-    int n_gone = 0, n_else = 0;
+    std::ostringstream gone, here, elsewhere;
+    int n_gone = 0, n_here = 0, n_else = 0;
     for (size_t r = 0; r < pids.size(); ++r) {
       if (static_cast<int>(r) == options.rank) continue;
       if (hosts[r] != me) {
         elsewhere << (n_else++ ? ", " : "") << r;
       } else if (kill(static_cast<pid_t>(pids[r]), 0) != 0 && errno == ESRCH) {
         gone << (n_gone++ ? ", " : "") << "rank " << r << " (pid " << pids[r] << ")";
+      } else {
+        here << (n_here++ ? ", " : "") << r;
       }
     }
     std::ostringstream out;
     if (n_gone) out << "lost " << gone.str() << ": its process is gone";
     if (!n_gone) {
-      std::ostringstream here;
-      int n_here = 0;
-      for (size_t r = 0; r < pids.size(); ++r) {
-        if (static_cast<int>(r) != options.rank && hosts[r] == me)
-          here << (n_here++ ? ", " : "") << r;
-      }
       out << "lost contact with the group (";
       if (n_here) out << "rank(s) " << here.str() << " on this host still run but did not answer";
       if (n_here && n_else) out << "; ";
@@ -169,19 +171,25 @@ struct ProcessGroup::Impl {
     return out.str();
   }
 
-  [[noreturn]] void Fail(const std::string& what, const std::exception& e) const {
-    std::string cause = e.what();
-    const size_t nl = cause.find('\n');
-    if (nl != std::string::npos) cause = cause.substr(0, nl);
+  /// "rank r of W: <problem> (<cause>; timeout T s)".
+  [[noreturn]] void Throw(const std::string& problem, const std::exception& e) const {
     throw DistributedError("rank " + std::to_string(options.rank) + " of " +
-                           std::to_string(options.world_size) + ": " + LostRanks() + " during " +
-                           what + " (" + cause + "; timeout " +
+                           std::to_string(options.world_size) + ": " + problem + " (" +
+                           FirstLine(e) + "; timeout " +
                            std::to_string(static_cast<long>(options.timeout_s)) + " s)");
   }
 
-  void Wait(const c10::intrusive_ptr<c10d::Work>& work, const std::string& what) const {
+  [[noreturn]] void Fail(const std::string& what, const std::exception& e) const {
+    Throw(LostRanks() + " during " + what, e);
+  }
+
+  /// Issues a collective (`issue` returns its Work) and waits for it.
+  template <typename Issue>
+  void Run(const std::string& what, Issue issue) const {
     try {
-      work->wait(Timeout());
+      issue()->wait(Timeout());
+    } catch (const DistributedError&) {
+      throw;
     } catch (const std::exception& e) {
       Fail(what, e);
     }
@@ -240,13 +248,7 @@ ProcessGroup::ProcessGroup(const DistributedOptions& given) : impl_(std::make_un
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
-    std::string cause = e.what();
-    const size_t nl = cause.find('\n');
-    if (nl != std::string::npos) cause = cause.substr(0, nl);
-    throw DistributedError("rank " + std::to_string(o.rank) + " of " +
-                           std::to_string(o.world_size) + ": could not join " + what + " (" +
-                           cause + "; timeout " + std::to_string(static_cast<long>(o.timeout_s)) +
-                           " s)");
+    m.Throw("could not join " + what, e);
   }
 }
 
@@ -269,33 +271,14 @@ void ProcessGroup::AllReduceSum(torch::Tensor flat, const std::string& what) {
       impl_->Fail(what, e);
     }
   }
-  for (const auto& w : works) impl_->Wait(w, what);
-}
-
-void ProcessGroup::Broadcast(torch::Tensor flat, const std::string& what) {
-  std::vector<at::Tensor> t = {flat};
-  c10d::BroadcastOptions bo;
-  bo.timeout = impl_->Timeout();
-  c10::intrusive_ptr<c10d::Work> w;
-  try {
-    w = impl_->group->broadcast(t, bo);
-  } catch (const std::exception& e) {
-    impl_->Fail(what, e);
-  }
-  impl_->Wait(w, what);
+  for (const auto& w : works) impl_->Run(what, [&] { return w; });
 }
 
 std::vector<int64_t> ProcessGroup::AllGather(int64_t value, const std::string& what) {
   std::vector<at::Tensor> in = {torch::full({1}, value, torch::kInt64)};
   std::vector<std::vector<at::Tensor>> out(1);
   for (int q = 0; q < world_size(); ++q) out[0].push_back(torch::zeros({1}, torch::kInt64));
-  c10::intrusive_ptr<c10d::Work> w;
-  try {
-    w = impl_->group->allgather(out, in);
-  } catch (const std::exception& e) {
-    impl_->Fail(what, e);
-  }
-  impl_->Wait(w, what);
+  impl_->Run(what, [&] { return impl_->group->allgather(out, in); });
   std::vector<int64_t> values;
   for (const at::Tensor& t : out[0]) values.push_back(t.item<int64_t>());
   return values;
@@ -304,13 +287,7 @@ std::vector<int64_t> ProcessGroup::AllGather(int64_t value, const std::string& w
 void ProcessGroup::Barrier(const std::string& what) {
   c10d::BarrierOptions bo;
   bo.timeout = impl_->Timeout();
-  c10::intrusive_ptr<c10d::Work> w;
-  try {
-    w = impl_->group->barrier(bo);
-  } catch (const std::exception& e) {
-    impl_->Fail(what, e);
-  }
-  impl_->Wait(w, what);
+  impl_->Run(what, [&] { return impl_->group->barrier(bo); });
 }
 
 #else  // no Gloo in this build
@@ -329,7 +306,6 @@ ProcessGroup::~ProcessGroup() = default;
 int ProcessGroup::rank() const { return 0; }
 int ProcessGroup::world_size() const { return 1; }
 void ProcessGroup::AllReduceSum(torch::Tensor, const std::string&) {}
-void ProcessGroup::Broadcast(torch::Tensor, const std::string&) {}
 std::vector<int64_t> ProcessGroup::AllGather(int64_t value, const std::string&) { return {value}; }
 void ProcessGroup::Barrier(const std::string&) {}
 

@@ -66,8 +66,6 @@ class ProcessGroup {
   /// concurrently). `what` names the step in errors.
   static constexpr int64_t kBucketFloats = 1 << 20;  // 4 MiB
   void AllReduceSum(torch::Tensor flat, const std::string& what);
-  /// Rank 0's `flat` on every rank.
-  void Broadcast(torch::Tensor flat, const std::string& what);
   /// Every rank's value, in rank order.
   std::vector<int64_t> AllGather(int64_t value, const std::string& what);
   void Barrier(const std::string& what);
