@@ -33,8 +33,4 @@ Command AddDemoCommand(CLI::App& root);
 /// input (after one line on stderr), 1 for other failures.
 int RunStowsim(const std::vector<std::string>& args);
 
-/// Rendering (llvmpipe) and image processing (OpenCV) thread counts. Outputs
-/// do not depend on it; only speed does.
-void SetRenderThreads(int threads);
-
 }  // namespace stowsim::apps

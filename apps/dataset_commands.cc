@@ -54,13 +54,7 @@ Episode FindEpisode(const std::string& dir, uint64_t index) {
 }
 
 validator::Strategy ParseStrategy(const std::string& name) {
-  for (int s = 0; s < validator::kNumStrategies; ++s) {
-    std::string candidate = validator::StrategyName(static_cast<validator::Strategy>(s));
-    for (char& c : candidate) c = static_cast<char>(std::tolower(c));
-    std::string lower = name;
-    for (char& c : lower) c = static_cast<char>(std::tolower(c));
-    if (candidate == lower) return static_cast<validator::Strategy>(s);
-  }
+  if (const auto s = validator::StrategyFromName(name)) return *s;
   ThrowInputError("command line", "--strategy", name, "must be direct, corner or wall");
 }
 
@@ -118,7 +112,7 @@ Command AddGenerateCommand(CLI::App& root) {
             opt->replay = !*no_replay;
             if (!shard->empty()) ParseShard(*shard, &opt->only_shard, &opt->shard_count);
             opt->progress = !*quiet;
-            SetRenderThreads(1);
+            sim::SetRenderThreads(1);
             const generator::DatasetSummary summary = generator::RunGenerate(*opt);
             std::printf("%s: %s", opt->out_dir.c_str(), generator::FormatSummary(summary).c_str());
             return 0;

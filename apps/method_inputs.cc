@@ -57,22 +57,10 @@ model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::Met
 
 ShardSampleSource::ShardSampleSource(const std::vector<std::string>& dirs,
                                      const model::MethodInfo& method, bool training)
-    : method_(method), training_(training) {
-  for (const std::string& dir : dirs) {
-    const std::vector<std::string> shards = generator::ListShards(dir);
-    if (shards.empty()) {
-      ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
-    }
-    shards_.insert(shards_.end(), shards.begin(), shards.end());
-  }
-  for (size_t s = 0; s < shards_.size(); ++s) {
-    const auto summary = generator::ReadShardSummary(shards_[s]);
-    for (size_t j = 0; j < summary.size(); ++j) entries_.push_back({s, j, summary[j].index});
-  }
-}
+    : method_(method), training_(training), index_(generator::IndexDatasets(dirs)) {}
 
 model::VoxelSample ShardSampleSource::Get(size_t i) const {
-  const Entry& e = entries_.at(i);
+  const generator::DatasetIndex::Entry& e = index_.entries.at(i);
   const bool keep = method_.rgb || method_.points;
   std::lock_guard<std::mutex> lock(mutex_);
   if (keep) {
@@ -82,13 +70,13 @@ model::VoxelSample ShardSampleSource::Get(size_t i) const {
   if (cached_shard_ != e.shard) {
     cached_.clear();
     for (const generator::EpisodeInputs& in :
-         generator::ReadShardInputs(shards_[e.shard], PartsFor(method_, training_))) {
+         generator::ReadShardInputs(index_.shards[e.shard], PartsFor(method_, training_))) {
       cached_.push_back(SampleFor(in, method_, training_));
     }
     cached_shard_ = e.shard;
   }
   if (e.position >= cached_.size() || cached_[e.position].episode != e.episode) {
-    ThrowInputError(shards_[e.shard], "episodes", std::to_string(e.episode),
+    ThrowInputError(index_.shards[e.shard], "episodes", std::to_string(e.episode),
                     "the shard changed while training read it");
   }
   if (keep) kept_[i] = cached_[e.position];

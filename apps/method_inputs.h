@@ -43,20 +43,15 @@ class ShardSampleSource : public model::SampleSource {
   /// `training`: the samples a trainer needs (PartsFor).
   ShardSampleSource(const std::vector<std::string>& dirs, const model::MethodInfo& method,
                     bool training = true);
-  size_t size() const override { return entries_.size(); }
-  uint64_t episode(size_t i) const override { return entries_.at(i).episode; }
-  size_t block(size_t i) const override { return entries_.at(i).shard; }
+  size_t size() const override { return index_.entries.size(); }
+  uint64_t episode(size_t i) const override { return index_.entries.at(i).episode; }
+  size_t block(size_t i) const override { return index_.entries.at(i).shard; }
   model::VoxelSample Get(size_t i) const override;
 
  private:
-  struct Entry {
-    size_t shard, position;
-    uint64_t episode;
-  };
   const model::MethodInfo& method_;
   bool training_;
-  std::vector<std::string> shards_;
-  std::vector<Entry> entries_;
+  generator::DatasetIndex index_;
   mutable std::mutex mutex_;
   mutable size_t cached_shard_ = static_cast<size_t>(-1);
   mutable std::vector<model::VoxelSample> cached_;

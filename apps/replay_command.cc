@@ -11,9 +11,6 @@
 #include <set>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
-
 #include "apps/commands.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -23,7 +20,7 @@
 #include "generator/dataset.h"
 #include "generator/episode_builder.h"
 #include "generator/predictions.h"
-#include "sim/renderer.h"
+#include "generator/replay_frames.h"
 #include "sim/scene_config.h"
 #include "validator/agreement.h"
 #include "validator/replay.h"
@@ -64,31 +61,6 @@ std::string CsvField(std::string s) {
   for (char& c : s)
     if (c == '"') c = '\'';
   return "\"" + s + "\"";
-}
-
-/// Renders one replay off-screen as frame_NNNNN.png plus replay.avi (MJPG).
-void RenderFrames(const Episode& ep, const BladeSpec& blade,
-                  const std::vector<validator::ReplayFrame>& frames, const std::string& dir) {
-  fs::create_directories(dir);
-  const CameraIntrinsics& K = ep.scene.intrinsics;
-  sim::Renderer renderer(K.width, K.height);
-  cv::VideoWriter video((fs::path(dir) / "replay.avi").string(),
-                        cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
-                        cv::Size(K.width, K.height));
-  if (!video.isOpened()) throw std::runtime_error("cannot open " + dir + "/replay.avi for MJPG");
-  sim::Scene scene = ep.scene;
-  for (size_t k = 0; k < frames.size(); ++k) {
-    for (size_t i = 0; i < scene.items.size(); ++i) scene.items[i].X_BI = frames[k].X_BI[i];
-    std::vector<TriangleMesh> storage;
-    std::vector<sim::RenderMesh> meshes = sim::SceneRenderMeshes(scene, &storage);
-    const TriangleMesh plate = PlateMesh(blade, frames[k].blade);
-    meshes.push_back({&plate, Eigen::Vector3f(0.85f, 0.1f, 0.1f), 250});
-    const sim::RenderOutput view = renderer.Render(meshes, K, scene.X_BC, scene.light);
-    char name[64];
-    std::snprintf(name, sizeof name, "frame_%05zu.png", k);
-    cv::imwrite((fs::path(dir) / name).string(), view.rgb);
-    video.write(view.rgb);
-  }
 }
 
 int RunReplay(const ReplayOptionsCli& o) {
@@ -215,7 +187,7 @@ int RunReplay(const ReplayOptionsCli& o) {
                     r.max_wall_deflection[static_cast<int>(WallFace::kBack)], side, r.items_ejected,
                     r.items_toppled, r.max_item_displacement, r.steps);
       csv += buf;
-      if (!o.frames.empty()) RenderFrames(ep, blade, frames, o.frames);
+      if (!o.frames.empty()) generator::RenderReplayFrames(ep, blade, frames, o.frames);
     }
   }
   if (o.episode >= 0 && !found_episode) {

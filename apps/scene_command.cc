@@ -26,7 +26,7 @@ struct SceneOptions {
 
 int RunScene(const SceneOptions& opt) {
   const sim::SceneConfig config = sim::LoadSceneConfig(opt.config);
-  SetRenderThreads(opt.threads);
+  sim::SetRenderThreads(opt.threads);
   const auto t0 = std::chrono::steady_clock::now();
   std::fprintf(stderr, "scene: family %s, seed %llu: settling...\n", config.name.c_str(),
                static_cast<unsigned long long>(opt.seed));
@@ -62,12 +62,6 @@ int RunScene(const SceneOptions& opt) {
 }
 
 }  // namespace
-
-void SetRenderThreads(int threads) {
-  const std::string n = std::to_string(threads);
-  setenv("LP_NUM_THREADS", n.c_str(), 1);  // read by llvmpipe when a context is created
-  cv::setNumThreads(threads);
-}
 
 Command AddSceneCommand(CLI::App& root) {
   auto opt = std::make_shared<SceneOptions>();

@@ -52,8 +52,9 @@ set(STOWSIM_ALLOWED_DEPS_perception core)
 set(STOWSIM_ALLOWED_DEPS_validator core sim)
 set(STOWSIM_ALLOWED_DEPS_generator core sim perception validator)
 set(STOWSIM_ALLOWED_DEPS_eval core validator generator)
-set(STOWSIM_ALLOWED_DEPS_model core)
-set(STOWSIM_CHECKED_MODULES core sim perception validator generator eval model)
+set(STOWSIM_ALLOWED_DEPS_model_plan core)
+set(STOWSIM_ALLOWED_DEPS_model core model_plan)
+set(STOWSIM_CHECKED_MODULES core sim perception validator generator eval model_plan model)
 
 # stowsim_check_module_dependencies(): fails the configure step if a module
 # target links (PUBLIC, PRIVATE or INTERFACE) a stowsim module that the table

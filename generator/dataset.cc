@@ -288,6 +288,22 @@ std::vector<std::string> ListShards(const std::string& dir) {
   return paths;
 }
 
+DatasetIndex IndexDatasets(const std::vector<std::string>& dirs) {
+  DatasetIndex index;
+  for (const std::string& dir : dirs) {
+    const std::vector<std::string> shards = ListShards(dir);
+    if (shards.empty()) {
+      ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
+    }
+    index.shards.insert(index.shards.end(), shards.begin(), shards.end());
+  }
+  for (size_t s = 0; s < index.shards.size(); ++s) {
+    const auto summary = ReadShardSummary(index.shards[s]);
+    for (size_t j = 0; j < summary.size(); ++j) index.entries.push_back({s, j, summary[j].index});
+  }
+  return index;
+}
+
 std::vector<EpisodeVoxels> ReadShardVoxels(const std::string& path, ShardInfo* info) {
   Hdf5Session session;
   return Guarded(path, [&] {
@@ -348,8 +364,11 @@ CameraIntrinsics IntrinsicsFromK(const std::string& file, const Node& g,
 
 }  // namespace
 
-std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts parts,
-                                           ShardInfo* info) {
+namespace {
+
+/// ReadShardInputs of the episodes named in `only` (all of them when it is null).
+std::vector<EpisodeInputs> ReadInputs(const std::string& path, InputParts parts, ShardInfo* info,
+                                      const std::string* only_group) {
   Hdf5Session session;
   return Guarded(path, [&] {
     std::vector<std::string> groups;
@@ -363,6 +382,7 @@ std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts p
     std::vector<EpisodeInputs> out;
     out.reserve(groups.size());
     for (const std::string& name : groups) {
+      if (only_group != nullptr && name != *only_group) continue;
       const Node g = episodes.OpenGroup(name);
       StoredEpisode stored = ReadStored(path, g, only);
       if (EpisodeName(stored.index) != name) {
@@ -404,6 +424,23 @@ std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts p
     }
     return out;
   });
+}
+
+}  // namespace
+
+std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts parts,
+                                           ShardInfo* info) {
+  return ReadInputs(path, parts, info, nullptr);
+}
+
+EpisodeInputs ReadEpisodeInputs(const std::string& path, InputParts parts, uint64_t episode) {
+  const std::string group = EpisodeName(episode);
+  std::vector<EpisodeInputs> read = ReadInputs(path, parts, nullptr, &group);
+  if (read.size() != 1) {
+    ThrowInputError(path, "episodes/" + group, "(missing)",
+                    "the shard has no episode " + std::to_string(episode));
+  }
+  return std::move(read.front());
 }
 
 }  // namespace stowsim::generator

@@ -63,6 +63,21 @@ std::vector<EpisodeSummary> ReadShardSummary(const std::string& path, ShardInfo*
 /// The complete shards (final names only) in `dir`, sorted by shard index.
 std::vector<std::string> ListShards(const std::string& dir);
 
+/// The episodes of one or more dataset directories, in order: directories as
+/// given, then shards by index, then episodes as stored (what the trainer and
+/// stowsim.torch read). Read with ReadShardSummary, no images.
+struct DatasetIndex {
+  struct Entry {
+    size_t shard;      ///< into `shards`
+    size_t position;   ///< within the shard
+    uint64_t episode;  ///< dataset index
+  };
+  std::vector<std::string> shards;
+  std::vector<Entry> entries;
+};
+/// Throws InputError for a directory without a complete shard, and as ReadShardSummary.
+DatasetIndex IndexDatasets(const std::vector<std::string>& dirs);
+
 }  // namespace stowsim::generator
 
 namespace stowsim::generator {
@@ -117,5 +132,10 @@ struct InputParts {
 /// `parts.voxels`, for an episode stored without perception.
 std::vector<EpisodeInputs> ReadShardInputs(const std::string& path, InputParts parts,
                                            ShardInfo* info = nullptr);
+
+/// The same for the one episode of the shard whose dataset index is `episode`
+/// (the others are neither read nor checked). Throws InputError as
+/// ReadShardInputs, and when the shard has no such episode.
+EpisodeInputs ReadEpisodeInputs(const std::string& path, InputParts parts, uint64_t episode);
 
 }  // namespace stowsim::generator

@@ -53,6 +53,22 @@ double EpisodeTimings::total() const {
   return scene + render + cost_field + policy + affordances + perception + replay + hash;
 }
 
+EpisodeRecipe RecipeFor(const sim::SceneConfig& config, bool perceive, bool replay,
+                        const std::string& replay_config_path) {
+  EpisodeRecipe recipe;
+  recipe.config = &config;
+  recipe.policy = PolicyOptionsFor(config.policy, config.file);
+  recipe.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  recipe.perceive = perceive;
+  recipe.replay = replay;
+  if (replay) {
+    recipe.replay_config = validator::LoadReplayConfig(
+        replay_config_path.empty() ? sim::StowsimRoot() + "/config/replay.yaml"
+                                   : replay_config_path);
+  }
+  return recipe;
+}
+
 uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index) {
   return Rng::DeriveSeed(base_seed, index);
 }

@@ -2,6 +2,7 @@
 /// @file One episode from a scene family and a seed: settle, render, label.
 
 #include <cstdint>
+#include <string>
 
 #include "core/blade.h"
 #include "generator/affordances.h"
@@ -23,6 +24,13 @@ struct EpisodeRecipe {
                          ///< stored in the shard's replay/ group)
   validator::ReplayConfig replay_config;
 };
+
+/// What `stowsim generate` builds episodes of `config` with: the config's
+/// production policy, the shipped blade (assets/blade.urdf), and the replay
+/// config at `replay_config_path` (empty: config/replay.yaml of the stowsim
+/// tree; read only when `replay`). `config` must outlive the recipe.
+EpisodeRecipe RecipeFor(const sim::SceneConfig& config, bool perceive, bool replay,
+                        const std::string& replay_config_path = "");
 
 /// Thread CPU seconds spent in each stage of BuildEpisode (bench/generator_bench's
 /// per-stage split). `Add` sums another episode's.

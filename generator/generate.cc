@@ -179,17 +179,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   const sim::SceneConfig config = sim::LoadSceneConfig(o.config_path);
   o.Validate();
   const int shard_count = o.ShardCount();
-  EpisodeRecipe recipe;
-  recipe.config = &config;
-  recipe.policy = PolicyOptionsFor(config.policy, config.file);
-  recipe.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
-  recipe.perceive = o.perceive;
-  recipe.replay = o.replay;
-  if (o.replay) {
-    recipe.replay_config = validator::LoadReplayConfig(
-        o.replay_config_path.empty() ? sim::StowsimRoot() + "/config/replay.yaml"
-                                     : o.replay_config_path);
-  }
+  const EpisodeRecipe recipe = RecipeFor(config, o.perceive, o.replay, o.replay_config_path);
   fs::create_directories(o.out_dir);
 
   ShardInfo info;

@@ -2,9 +2,13 @@
 # xxHash for the checkpoint checksum.
 file(GLOB STOWSIM_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
+# model/plan/: what the trainer feeds a network, without libtorch (the split,
+# the epoch plan, the masked voxel input), a library of its own so that the
+# Python package gives the trainer's samples from the same code.
+stowsim_module(model_plan SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plan/epoch_plan.cc DEPS stowsim::core)
 stowsim_module(model
   SOURCES ${STOWSIM_MODEL_SOURCES}
-  DEPS stowsim::core stowsim::torch PkgConfig::XXHASH Threads::Threads)
+  DEPS stowsim::core stowsim::model_plan stowsim::torch PkgConfig::XXHASH Threads::Threads)
 stowsim_unity_torch(stowsim_model 8)
 # Data-parallel training (model/distributed.h) uses libtorch's c10d Gloo
 # process group, whose headers include Gloo's (Debian libgloo-dev). Without

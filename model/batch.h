@@ -1,31 +1,16 @@
 #pragma once
-/// @file Masking and batch assembly (paper §3.2 "Training", DESIGN.md §5).
-///
-/// A mask pattern is a bit set over the three occupancy channels: bit 0
-/// O_occupy, bit 1 O_object, bit 2 O_blade; training draws one of the 7
-/// non-empty patterns uniformly per sample, inference uses kBladeOnly.
+/// @file Batch assembly (paper §3.2 "Training", DESIGN.md §5): the masked
+/// voxel input of model/plan/epoch_plan.h, and the other modalities, as tensors.
 
 #include <cstdint>
 #include <vector>
 
 #include <torch/torch.h>
 
-#include "core/rng.h"
+#include "model/plan/epoch_plan.h"
 #include "model/sample_source.h"
 
 namespace stowsim::model {
-
-constexpr int kBladeOnly = 4;
-
-/// One sample's augmentation: which channels are masked, and whether it is
-/// mirrored in y (iy <-> 31 - iy, the horizontal flip).
-struct SampleAugment {
-  int pattern = kBladeOnly;  ///< 1..7
-  bool flip = false;
-};
-
-/// A uniform pattern in 1..7 and a fair coin for the flip, from `rng`.
-SampleAugment DrawAugment(Rng* rng);
 
 /// Network input, targets and mask for a list of samples (CPU tensors):
 /// input [N, 6, 32, 32, 32] (a masked channel is 0 and its M channel 1, an

@@ -26,13 +26,6 @@ using internal::BatchLoader;
 using internal::PlannedSample;
 using Clock = std::chrono::steady_clock;
 
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
 void Validate(const TrainOptions& o) {
   auto bad = [](const std::string& flag, const std::string& value, const std::string& rule) {
     ThrowInputError("command line", flag, value, rule);
@@ -44,34 +37,6 @@ void Validate(const TrainOptions& o) {
   if (o.threads < 0) bad("--threads", std::to_string(o.threads), "must be >= 0");
   if (!(o.val_fraction >= 0 && o.val_fraction < 1))
     bad("--val-fraction", std::to_string(o.val_fraction), "must be in [0, 1)");
-}
-
-/// The epoch's sample order: blocks shuffled, the samples of each block
-/// shuffled and kept together; one augmentation per sample. All from Rng(seed, epoch).
-std::vector<PlannedSample> PlanEpoch(const SampleSource& source, const std::vector<size_t>& train,
-                                     uint64_t seed, int epoch, bool all_patterns) {
-  Rng rng(Rng::DeriveSeed(seed, 1000 + static_cast<uint64_t>(epoch)));
-  std::map<size_t, std::vector<size_t>> blocks;
-  for (size_t i : train) blocks[source.block(i)].push_back(i);
-  std::vector<std::vector<size_t>> order;
-  for (auto& [block, members] : blocks) order.push_back(std::move(members));
-  auto shuffle = [&](auto* v) {
-    for (size_t i = v->size(); i > 1; --i) {
-      std::swap((*v)[i - 1],
-                (*v)[static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(i) - 1))]);
-    }
-  };
-  shuffle(&order);
-  std::vector<PlannedSample> plan;
-  for (auto& members : order) {
-    shuffle(&members);
-    for (size_t i : members) {
-      SampleAugment a = DrawAugment(&rng);
-      if (!all_patterns) a.pattern = kBladeOnly;
-      plan.push_back({i, a});
-    }
-  }
-  return plan;
 }
 
 struct ValResult {
@@ -178,19 +143,6 @@ std::string LogCsv(const std::vector<EpochStats>& history) {
 }
 
 }  // namespace
-
-bool IsValidationEpisode(uint64_t episode, double fraction) {
-  return static_cast<double>(SplitMix64(episode ^ 0x73706c6974ull) >> 11) * 0x1.0p-53 < fraction;
-}
-
-EpisodeSplit SplitEpisodes(const SampleSource& source, double val_fraction) {
-  EpisodeSplit split;
-  for (size_t i = 0; i < source.size(); ++i) {
-    (IsValidationEpisode(source.episode(i), val_fraction) ? split.validation : split.train)
-        .push_back(i);
-  }
-  return split;
-}
 
 uint64_t WeightsDigest(torch::nn::Module& net) {
   XXH64_state_t* state = XXH64_createState();

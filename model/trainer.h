@@ -23,6 +23,7 @@
 #include "model/checkpoint.h"
 #include "model/distributed.h"
 #include "model/method.h"
+#include "model/plan/epoch_plan.h"
 #include "model/sample_source.h"
 #include "model/vulcan_voxel.h"
 
@@ -71,16 +72,7 @@ struct TrainCallbacks {
 /// XXH64 of the bytes of every parameter and buffer of `net`, in order.
 uint64_t WeightsDigest(torch::nn::Module& net);
 
-/// Whether an episode belongs to the validation split: a fixed hash
-/// (SplitMix64) of the episode index, mapped to [0, 1), is below `fraction`.
-/// Independent of the seed, so every run on a dataset shares its split.
-bool IsValidationEpisode(uint64_t episode, double fraction);
-
-/// The source's samples split by IsValidationEpisode: indices into `source`.
-struct EpisodeSplit {
-  std::vector<size_t> train, validation;
-};
-EpisodeSplit SplitEpisodes(const SampleSource& source, double val_fraction);
+// IsValidationEpisode, EpisodeSplit and SplitEpisodes: model/plan/epoch_plan.h.
 
 /// Throws InputError("command line", "--batch", …) unless batch >= world_size
 /// (every rank needs a row of every full batch).

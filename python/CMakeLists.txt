@@ -1,15 +1,28 @@
 # The Python package `stowsim` (pybind11 extension stowsim._core, docs/python.md),
 # built into <build>/python/stowsim so that PYTHONPATH=<build>/python imports it.
 # A shared module links the static module libraries it needs: those must be
-# position-independent (the libtorch-bound model/ is not needed, so not rebuilt).
-set_target_properties(stowsim_core stowsim_sim stowsim_perception stowsim_validator
-                      stowsim_generator PROPERTIES POSITION_INDEPENDENT_CODE ON)
-pybind11_add_module(stowsim_python MODULE stowsim_python.cc)
+# position-independent. The libtorch-bound model/ is not needed (the
+# trainer's sample code is model_plan, which is libtorch-free).
+set(STOWSIM_PYTHON_LIBS stowsim_core stowsim_sim stowsim_perception stowsim_validator
+    stowsim_generator stowsim_eval stowsim_model_plan)
+set_target_properties(${STOWSIM_PYTHON_LIBS} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+file(GLOB STOWSIM_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+pybind11_add_module(stowsim_python MODULE ${STOWSIM_PYTHON_SOURCES})
 set_target_properties(stowsim_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/stowsim)
-target_link_libraries(stowsim_python PRIVATE stowsim::generator)
+target_link_libraries(stowsim_python PRIVATE stowsim::eval stowsim::generator stowsim::model_plan)
 target_include_directories(stowsim_python PRIVATE ${PROJECT_SOURCE_DIR})
-configure_file(stowsim/__init__.py ${CMAKE_BINARY_DIR}/python/stowsim/__init__.py COPYONLY)
+file(GLOB STOWSIM_PYTHON_PACKAGE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stowsim/*.py)
+foreach(file ${STOWSIM_PYTHON_PACKAGE})
+  get_filename_component(name ${file} NAME)
+  configure_file(${file} ${CMAKE_BINARY_DIR}/python/stowsim/${name} COPYONLY)
+endforeach()
 install(TARGETS stowsim_python LIBRARY DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim)
-install(FILES stowsim/__init__.py DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim)
+install(FILES ${STOWSIM_PYTHON_PACKAGE} DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim)
 stowsim_target_options(stowsim_python)
+# The shipped blade, pod, item meshes, replay config and scene families, so an
+# installed package runs without the source tree (stowsim/__init__.py points
+# STOWSIM_ROOT at them unless it is set).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets ${PROJECT_SOURCE_DIR}/config
+                  ${PROJECT_SOURCE_DIR}/scenes
+        DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim/share)

@@ -16,7 +16,7 @@ PACKAGES=(
   libtorch-dev libopenblas0-pthread libgloo-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libxxhash-dev
-  python3-h5py python3-dev pybind11-dev python3-pytest python3-numpy
+  python3-h5py python3-dev pybind11-dev python3-pytest python3-numpy python3-torch
   clang-format
   chromium
   python3

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,13 @@
 #include "sim/internal/surface_shaders.h"
 
 namespace stowsim::sim {
+
+void SetRenderThreads(int threads) {
+  const std::string n = std::to_string(threads);
+  setenv("LP_NUM_THREADS", n.c_str(), 1);  // read by llvmpipe when a context is created
+  cv::setNumThreads(threads);
+}
+
 namespace {
 
 using internal::ThrowIfGlError;

@@ -64,6 +64,10 @@ struct RenderOutput {
   cv::Mat mask;   ///< CV_8UC1, RenderMesh::id of the visible element; 0 background
 };
 
+/// Rendering (llvmpipe) and image processing (OpenCV) thread counts for the
+/// renderers made after the call. Outputs do not depend on it; only speed does.
+void SetRenderThreads(int threads);
+
 /// Owns one OSMesa context. Not thread-safe: use one Renderer per thread.
 class Renderer {
  public:

@@ -13,6 +13,7 @@
 #include "validator/static_cost.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -61,6 +62,21 @@ const char* StrategyName(Strategy s) {
       return "Wall";
   }
   return "?";
+}
+
+std::string StrategyKey(Strategy s) {
+  std::string key = StrategyName(s);
+  for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return key;
+}
+
+std::optional<Strategy> StrategyFromName(const std::string& name) {
+  std::string lower = name;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (int s = 0; s < kNumStrategies; ++s) {
+    if (lower == StrategyKey(static_cast<Strategy>(s))) return static_cast<Strategy>(s);
+  }
+  return std::nullopt;
 }
 
 struct CostField::Impl {

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ namespace stowsim::validator {
 enum class Strategy { kDirect = 0, kCorner = 1, kWall = 2 };
 constexpr int kNumStrategies = 3;
 const char* StrategyName(Strategy s);
+/// "direct", "corner", "wall": StrategyName in lower case (the Python package's spelling).
+std::string StrategyKey(Strategy s);
+/// The strategy named `name`, any case ("wall", "Wall"); nullopt for anything else.
+std::optional<Strategy> StrategyFromName(const std::string& name);
 
 /// The geometry the metric is evaluated against: true meshes from the simulator
 /// or meshes reconstructed from one view (generator::CostGeometryFromPerception).

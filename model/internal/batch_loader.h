@@ -14,10 +14,7 @@
 
 namespace stowsim::model::internal {
 
-struct PlannedSample {
-  size_t index;
-  SampleAugment augment;
-};
+using model::PlannedSample;
 
 class BatchLoader {
  public:

@@ -590,6 +590,18 @@ TEST_F(DatasetTest, InputsAgreeWithReadShard) {
   const std::vector<EpisodeInputs> voxels = ReadShardInputs(path, {false, true});
   EXPECT_TRUE(voxels[1].rgb.empty());
   EXPECT_EQ(voxels[1].blade, full[1].perception->blade);
+  // One episode alone, by its dataset index: the same values as in the whole read.
+  const EpisodeInputs alone = ReadEpisodeInputs(path, {false, true}, full[1].index);
+  EXPECT_EQ(alone.index, full[1].index);
+  EXPECT_EQ(alone.strategy, Strategy::kWall);
+  EXPECT_EQ(alone.blade, voxels[1].blade);
+  EXPECT_EQ(alone.critical.X_BP.matrix(), voxels[1].critical.X_BP.matrix());
+  const uint64_t absent = full[1].index + 1000;
+  const std::string message = InputErrorOf([&] { ReadEpisodeInputs(path, {false, true}, absent); });
+  EXPECT_EQ(message.rfind(path + ": episodes/", 0), 0u) << message;
+  EXPECT_NE(message.find(" = (missing), the shard has no episode " + std::to_string(absent)),
+            std::string::npos)
+      << message;
 }
 
 TEST_F(DatasetTest, InputsRefuseMissingVoxelsOnlyWhenAskedFor) {
