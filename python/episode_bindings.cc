@@ -10,6 +10,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/parallel.h"
+#include "core/pod_geometry.h"
 #include "core/voxel_grid.h"
 #include "generator/dataset.h"
 #include "generator/perceive.h"
@@ -360,6 +361,35 @@ void BindEpisodes(py::module_& m) {
             }
             return out;
           })
+      .def_property_readonly(
+          "walls",
+          [](const PyEpisode& e) {
+            const sim::Scene& scene = e.ep().scene;
+            py::dict out;
+            auto mesh = [](const TriangleMesh& surface) {
+              py::array_t<double> v(
+                  {static_cast<py::ssize_t>(surface.vertices.size()), py::ssize_t{3}});
+              py::array_t<int32_t> t(
+                  {static_cast<py::ssize_t>(surface.triangles.size()), py::ssize_t{3}});
+              for (size_t i = 0; i < surface.vertices.size(); ++i)
+                for (int k = 0; k < 3; ++k) v.mutable_at(i, k) = surface.vertices[i][k];
+              for (size_t i = 0; i < surface.triangles.size(); ++i)
+                for (int k = 0; k < 3; ++k) t.mutable_at(i, k) = surface.triangles[i][k];
+              py::dict d;
+              d["vertices"] = v;
+              d["triangles"] = t;
+              return d;
+            };
+            for (int f = 0; f < kNumWallFaces; ++f) {
+              py::dict d = mesh(scene.walls[static_cast<size_t>(f)]);
+              d["deviation"] = scene.wall_deviation[static_cast<size_t>(f)];
+              out[WallFaceName(static_cast<WallFace>(f))] = d;
+            }
+            out["lip"] = mesh(scene.lip);
+            return out;
+          },
+          "the settled fabric walls by face (vertices N x 3 in B, m; triangles facing into the "
+          "bin; deviation: the largest distance of a node from its nominal plane, m) and the lip")
       .def_property_readonly(
           "trajectory",
           [](const PyEpisode& e) {

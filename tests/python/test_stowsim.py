@@ -57,6 +57,12 @@ def test_an_episode_exposes_its_arrays(data):
     assert np.allclose(rot @ rot.T, np.eye(3), atol=1e-9)
     assert e.strategy in ("direct", "corner", "wall")
     assert len(e.items) >= 1 and len(e.items[0]["pose"]) == 7
+    walls = e.walls
+    assert set(walls) >= {"back", "lip"} and len(walls) == 6
+    back = walls["back"]
+    assert back["vertices"].shape[1] == 3 and back["triangles"].max() < len(back["vertices"])
+    # The back wall stands at the pod's depth, within its settled deviation.
+    assert np.abs(back["vertices"][:, 0] - e.pod["depth"]).max() <= back["deviation"] + 1e-9
     t = e.trajectory
     assert t["pose"].shape[1] == 7 and len(t["extension"]) == len(t["primitive"])
     a = e.affordances
