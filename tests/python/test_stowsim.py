@@ -406,9 +406,11 @@ def test_rgbd_dataset_gives_the_stored_view_and_label(data):
         assert np.array_equal(s["mask"].numpy(), e.mask)
         assert np.allclose(s["pose"].numpy(), critical(e)[0]) and s["extension"] == critical(e)[1]
         assert np.array_equal(s["K"].numpy(), e.K) and s["strategy"] == e.strategy
-    loader = torch.utils.data.DataLoader(st.RGBDDataset(data, seed=1), batch_size=3, num_workers=2)
-    (batch,) = list(loader)
-    assert sorted(batch["episode"].tolist()) == [0, 1, 2] and batch["rgb"].shape[:2] == (3, 3)
+    # Batches of one: a container's /dev/shm may be small (Docker's default is 64 MB).
+    loader = torch.utils.data.DataLoader(st.RGBDDataset(data, seed=1), batch_size=1, num_workers=2)
+    batches = list(loader)
+    assert sorted(int(b["episode"]) for b in batches) == [0, 1, 2]
+    assert batches[0]["rgb"].shape[:2] == (1, 3)
 
 
 # --- install -----------------------------------------------------------------------------
