@@ -1,8 +1,6 @@
 // stowsim._core: replay, generate, scene, episode_seed and evaluate (docs/python.md).
 #include <pybind11/stl.h>
 
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "core/errors.h"
@@ -32,69 +30,59 @@ std::string ReplayConfigPath(const py::object& config) {
                           : static_cast<std::string>(py::str(config));
 }
 
-/// The replay of one trajectory: the blade placements it went through are
-/// recorded only when `frames_dir` is set, then rendered there.
-py::dict Replayed(const PyEpisode& e, const std::vector<validator::TrajectoryStep>& steps,
-                  const validator::ReplayConfig& config, const std::string& context,
-                  const std::string& frames_dir) {
-  validator::ReplayResult result;
-  {
-    py::gil_scoped_release release;
-    std::vector<validator::ReplayFrame> frames;
-    validator::ReplayOptions options;
-    if (!frames_dir.empty()) {
-      options.on_frame = [&](const validator::ReplayFrame& f) { frames.push_back(f); };
-    }
-    result = validator::Replay(e.ep().scene, ShippedBlade(), steps, config, context, options);
-    if (!frames_dir.empty()) {
-      generator::RenderReplayFrames(e.ep(), ShippedBlade(), frames, frames_dir);
-    }
-  }
-  return ReplayDict(result);
-}
-
 py::object ReplayCall(const std::shared_ptr<PyEpisode>& e, const py::object& pose,
                       const py::object& extension, const py::object& strategy_name,
                       const py::object& frames_dir_arg, const py::object& config_arg, int threads) {
   const validator::ReplayConfig config = validator::LoadReplayConfig(ReplayConfigPath(config_arg));
   const std::string frames_dir =
       frames_dir_arg.is_none() ? "" : static_cast<std::string>(py::str(frames_dir_arg));
-  const std::string context = "episode " + std::to_string(e->ep().index);
-  if (pose.is_none()) {
+  const generator::Episode& ep = e->ep();
+  const std::string context = "episode " + std::to_string(ep.index);
+  // What to replay: the stored production trajectory (pose None), or each
+  // placement expanded into the strategy's trajectory against the true meshes.
+  const bool production = pose.is_none();
+  bool single = true;
+  std::vector<BladePlacement> placements;
+  validator::Strategy strategy = ep.strategy;
+  std::shared_ptr<validator::CostField> field;
+  if (production) {
     if (!strategy_name.is_none()) {
       ThrowInputError("stowsim.replay", "strategy", py::str(strategy_name),
                       "applies to a pose; the production trajectory (pose=None) has its own");
     }
-    return Replayed(*e, e->ep().trajectory, config, context, frames_dir);
+  } else {
+    if (extension.is_none()) {
+      ThrowInputError("stowsim.replay", "extension", "None", "a pose needs its extension (m)");
+    }
+    placements =
+        Placements(pose.cast<F64Array>(), extension.cast<F64Array>(), "stowsim.replay", &single);
+    strategy = StrategyArg(strategy_name, ep.strategy, "stowsim.replay");
+    field = e->Field("true");
   }
-  if (extension.is_none()) {
-    ThrowInputError("stowsim.replay", "extension", "None", "a pose needs its extension (m)");
-  }
-  bool single = false;
-  const std::vector<BladePlacement> placements =
-      Placements(pose.cast<F64Array>(), extension.cast<F64Array>(), "stowsim.replay", &single);
+  const size_t n = production ? 1 : placements.size();
   if (!single && !frames_dir.empty()) {
     ThrowInputError("stowsim.replay", "frames_dir", frames_dir,
-                    "renders one replay: give one pose, not " + std::to_string(placements.size()));
+                    "renders one replay: give one pose, not " + std::to_string(n));
   }
-  const validator::Strategy strategy =
-      StrategyArg(strategy_name, e->ep().strategy, "stowsim.replay");
-  const std::shared_ptr<validator::CostField> field = e->Field("true");
-  if (single) {
-    const auto steps = validator::ExpandTrajectory(strategy, placements[0], *field,
-                                                   e->ep().scene.pod, ShippedBlade(), context);
-    return Replayed(*e, steps, config, context, frames_dir);
-  }
-  std::vector<validator::ReplayResult> results(placements.size());
+  std::vector<validator::ReplayResult> results(n);
   {
     py::gil_scoped_release release;
-    ParallelFor(placements.size(), Workers(threads), [&](size_t i, int) {
-      const std::string where = context + " pose[" + std::to_string(i) + "]";
-      const auto steps = validator::ExpandTrajectory(strategy, placements[i], *field,
-                                                     e->ep().scene.pod, ShippedBlade(), where);
-      results[i] = validator::Replay(e->ep().scene, ShippedBlade(), steps, config, where, {});
+    std::vector<validator::ReplayFrame> frames;
+    ParallelFor(n, Workers(threads), [&](size_t i, int) {
+      const std::string where = single ? context : context + " pose[" + std::to_string(i) + "]";
+      const std::vector<validator::TrajectoryStep> steps =
+          production ? ep.trajectory
+                     : validator::ExpandTrajectory(strategy, placements[i], *field, ep.scene.pod,
+                                                   ShippedBlade(), where);
+      validator::ReplayOptions options;
+      if (!frames_dir.empty()) {
+        options.on_frame = [&frames](const validator::ReplayFrame& f) { frames.push_back(f); };
+      }
+      results[i] = validator::Replay(ep.scene, ShippedBlade(), steps, config, where, options);
     });
+    if (!frames_dir.empty()) generator::RenderReplayFrames(ep, ShippedBlade(), frames, frames_dir);
   }
+  if (single) return ReplayDict(results[0]);
   py::list out;
   for (const validator::ReplayResult& r : results) out.append(ReplayDict(r));
   return std::move(out);
@@ -118,13 +106,6 @@ py::dict SummaryDict(const generator::DatasetSummary& s) {
   d["rejection_reasons"] = s.rejection_reasons;
   d["seconds"] = s.seconds;
   return d;
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 }  // namespace
@@ -262,7 +243,9 @@ void BindRuns(py::module_& m) {
           files = eval::WriteReport(evaluation, out_dir);
         }
         py::dict d;
-        d["metrics"] = py::module_::import("json").attr("loads")(ReadText(files.metrics_json));
+        const py::object text =
+            py::module_::import("pathlib").attr("Path")(files.metrics_json).attr("read_text")();
+        d["metrics"] = py::module_::import("json").attr("loads")(text);
         d["index_html"] = files.index_html;
         d["tables_md"] = files.tables_md;
         d["metrics_json"] = files.metrics_json;
