@@ -28,9 +28,10 @@ bool AllOrNone(const std::vector<VoxelSample>& samples, const char* what,
 void FillVoxels(const std::vector<VoxelSample>& samples, const std::vector<SampleAugment>& augment,
                 Batch* b) {
   const int64_t n = static_cast<int64_t>(samples.size());
-  b->input = torch::zeros({n, kTensorChannels, kVoxels, kVoxels, kVoxels});
-  b->target = torch::zeros({n, 3, kVoxels, kVoxels, kVoxels});
-  b->mask = torch::zeros({n, 3});
+  // FillVoxelSample writes every value.
+  b->input = torch::empty({n, kTensorChannels, kVoxels, kVoxels, kVoxels});
+  b->target = torch::empty({n, 3, kVoxels, kVoxels, kVoxels});
+  b->mask = torch::empty({n, 3});
   float* in = b->input.data_ptr<float>();
   float* tg = b->target.data_ptr<float>();
   float* mk = b->mask.data_ptr<float>();
