@@ -394,18 +394,15 @@ void BindEpisodes(py::module_& m) {
           "trajectory",
           [](const PyEpisode& e) {
             const auto& t = e.ep().trajectory;
-            py::array_t<double> pose({static_cast<py::ssize_t>(t.size()), py::ssize_t{7}});
-            py::array_t<double> ext(static_cast<py::ssize_t>(t.size()));
+            std::vector<BladePlacement> placements;
             py::list primitive;
-            for (size_t i = 0; i < t.size(); ++i) {
-              const auto p = PoseToArray(t[i].placement.X_BP);
-              std::copy(p.begin(), p.end(), pose.mutable_data() + 7 * i);
-              ext.mutable_at(static_cast<py::ssize_t>(i)) = t[i].placement.extension;
-              primitive.append(validator::PrimitiveName(t[i].primitive));
+            for (const validator::TrajectoryStep& step : t) {
+              placements.push_back(step.placement);
+              primitive.append(validator::PrimitiveName(step.primitive));
             }
             py::dict d;
-            d["pose"] = pose;
-            d["extension"] = ext;
+            d["pose"] = PoseRows(placements);
+            d["extension"] = Extensions(placements);
             d["primitive"] = primitive;
             d["critical_step"] = e.ep().critical_step;
             return d;
