@@ -6,25 +6,37 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <utility>
 
 namespace stowsim {
 
+namespace fs = std::filesystem;
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  const fs::path final_path(path_);
+  // Keep the final extension so writers that pick a format by extension still work.
+  tmp_ = (final_path.parent_path() /
+          (".tmp-" + std::to_string(::getpid()) + "-" + final_path.filename().string()))
+             .string();
+}
+
+AtomicFile::~AtomicFile() {
+  if (committed_) return;
+  std::error_code ignored;
+  fs::remove(tmp_, ignored);
+}
+
+void AtomicFile::Commit() {
+  if (!fs::exists(tmp_)) throw std::runtime_error("writer produced no file for " + path_);
+  fs::rename(tmp_, path_);
+  committed_ = true;
+}
+
 void WriteAtomically(const std::string& path,
                      const std::function<void(const std::string&)>& write) {
-  namespace fs = std::filesystem;
-  const fs::path final_path(path);
-  // Keep the final extension so writers that pick a format by extension still work.
-  const fs::path tmp = final_path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" +
-                                                   final_path.filename().string());
-  try {
-    write(tmp.string());
-    if (!fs::exists(tmp)) throw std::runtime_error("writer produced no file for " + path);
-    fs::rename(tmp, final_path);
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw;
-  }
+  AtomicFile file(path);
+  write(file.tmp_path());
+  file.Commit();
 }
 
 void WriteTextAtomically(const std::string& path, const std::string& contents) {

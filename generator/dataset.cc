@@ -151,48 +151,97 @@ std::string ContentHash(const Episode& episode) {
   return internal::HashStored(internal::Store(episode));
 }
 
-void WriteShard(const std::string& path, const ShardInfo& info,
-                const std::vector<Episode>& episodes) {
+struct ShardWriter::Impl {
+  std::string path;
+  AtomicFile file;
+  uint64_t episode_count = 0, appended = 0;
+  bool any = false;
+  uint64_t last_index = 0;
+  std::unique_ptr<Node> root, group;
+
+  Impl(const std::string& p) : path(p), file(p) {}
+  ~Impl() {
+    if (!root) return;
+    Hdf5Session session;  // HDF5 closes under its lock
+    group.reset();
+    root.reset();
+  }
+  template <typename F>
+  void Guard(F&& f) {
+    Hdf5Session session;
+    try {
+      f();
+    } catch (const Hdf5Error& e) {
+      throw std::runtime_error("cannot write " + file.tmp_path() + ": " + e.object() + " " +
+                               e.what());
+    }
+  }
+};
+
+ShardWriter::ShardWriter(const std::string& path, const ShardInfo& info, uint64_t episode_count)
+    : impl_(std::make_unique<Impl>(path)) {
   if (info.shard_count < 1 || info.shard_index < 0 || info.shard_index >= info.shard_count) {
     throw std::invalid_argument("WriteShard " + path + ": shard_index " +
                                 std::to_string(info.shard_index) + " of " +
                                 std::to_string(info.shard_count) + " is out of range");
   }
-  std::vector<StoredEpisode> stored;
-  stored.reserve(episodes.size());
-  for (size_t i = 0; i < episodes.size(); ++i) {
-    const Episode& e = episodes[i];
-    if (e.index > kMaxEpisodeIndex || (i > 0 && e.index <= episodes[i - 1].index)) {
-      throw std::invalid_argument("WriteShard " + path + ": episode indices must increase and be " +
-                                  "<= 99999999; episode " + std::to_string(i) + " has index " +
-                                  std::to_string(e.index));
-    }
-    stored.push_back(internal::Store(e));
-    const std::string hash = internal::HashStored(stored.back());
-    if (e.content_hash != hash) {
-      throw std::invalid_argument("WriteShard " + path + ": episode " + std::to_string(e.index) +
-                                  " has content_hash \"" + e.content_hash +
-                                  "\", must be ContentHash(episode) = " + hash);
-    }
-  }
-  WriteAtomically(path, [&](const std::string& tmp) {
-    Hdf5Session session;
-    try {
-      const Node root = Node::CreateFile(tmp);
-      root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kDatasetSchemaVersion));
-      root.SetAttribute("format", kFormat);
-      for (const InfoAttribute& a : InfoAttributes()) a.write(info, root);
-      root.SetAttribute("episode_count", static_cast<uint64_t>(episodes.size()));
-      const Node group = root.CreateGroup("episodes");
-      for (size_t i = 0; i < stored.size(); ++i) {
-        const Node g = group.CreateGroup(EpisodeName(stored[i].index));
-        internal::WriteStored(g, stored[i]);
-        g.SetAttribute("content_hash", episodes[i].content_hash);
-      }
-    } catch (const Hdf5Error& e) {
-      throw std::runtime_error("cannot write " + tmp + ": " + e.object() + " " + e.what());
-    }
+  impl_->episode_count = episode_count;
+  impl_->Guard([&] {
+    impl_->root = std::make_unique<Node>(Node::CreateFile(impl_->file.tmp_path()));
+    const Node& root = *impl_->root;
+    root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kDatasetSchemaVersion));
+    root.SetAttribute("format", kFormat);
+    for (const InfoAttribute& a : InfoAttributes()) a.write(info, root);
+    root.SetAttribute("episode_count", episode_count);
+    impl_->group = std::make_unique<Node>(root.CreateGroup("episodes"));
   });
+}
+
+ShardWriter::~ShardWriter() = default;
+
+void ShardWriter::Append(const Episode& e) {
+  Impl& w = *impl_;
+  if (e.index > kMaxEpisodeIndex || (w.any && e.index <= w.last_index)) {
+    throw std::invalid_argument("WriteShard " + w.path + ": episode indices must increase and be " +
+                                "<= 99999999; episode " + std::to_string(w.appended) +
+                                " has index " + std::to_string(e.index));
+  }
+  const StoredEpisode stored = internal::Store(e);
+  const std::string hash = internal::HashStored(stored);
+  if (e.content_hash != hash) {
+    throw std::invalid_argument("WriteShard " + w.path + ": episode " + std::to_string(e.index) +
+                                " has content_hash \"" + e.content_hash +
+                                "\", must be ContentHash(episode) = " + hash);
+  }
+  w.Guard([&] {
+    const Node g = w.group->CreateGroup(EpisodeName(stored.index));
+    internal::WriteStored(g, stored);
+    g.SetAttribute("content_hash", e.content_hash);
+  });
+  w.any = true;
+  w.last_index = e.index;
+  ++w.appended;
+}
+
+void ShardWriter::Commit() {
+  Impl& w = *impl_;
+  if (w.appended != w.episode_count) {
+    throw std::invalid_argument("WriteShard " + w.path + ": " + std::to_string(w.appended) +
+                                " episodes appended, the shard declares " +
+                                std::to_string(w.episode_count));
+  }
+  w.Guard([&] {
+    w.group.reset();
+    w.root.reset();  // closes the file
+  });
+  w.file.Commit();
+}
+
+void WriteShard(const std::string& path, const ShardInfo& info,
+                const std::vector<Episode>& episodes) {
+  ShardWriter writer(path, info, episodes.size());
+  for (const Episode& e : episodes) writer.Append(e);
+  writer.Commit();
 }
 
 std::vector<Episode> ReadShard(const std::string& path, ShardInfo* info) {

@@ -6,6 +6,7 @@
 /// complete, so a killed run leaves no file that looks complete.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,29 @@ std::string ContentHash(const Episode& episode);
 /// `episodes`; their content_hash must already be ContentHash(episode).
 void WriteShard(const std::string& path, const ShardInfo& info,
                 const std::vector<Episode>& episodes);
+
+/// Writes one shard episode by episode, so a generator holds only the episodes
+/// not yet written; the file is the one WriteShard writes for the same
+/// episodes, byte for byte. It appears under `path` only at Commit(); a writer
+/// destroyed before (an exception, a stopped run) removes its temporary file.
+/// Append throws std::invalid_argument, leaving nothing under `path`, when an
+/// episode's index does not increase or its content_hash is not
+/// ContentHash(episode); Commit when fewer or more than `episode_count`
+/// episodes were appended. Calls must not overlap; each takes the HDF5 lock.
+class ShardWriter {
+ public:
+  ShardWriter(const std::string& path, const ShardInfo& info, uint64_t episode_count);
+  ~ShardWriter();
+  ShardWriter(const ShardWriter&) = delete;
+  ShardWriter& operator=(const ShardWriter&) = delete;
+
+  void Append(const Episode& episode);
+  void Commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Reads a whole shard. Throws InputError naming the file (and the dataset or
 /// attribute) if it is not HDF5, is truncated, is not a stowsim shard, has an

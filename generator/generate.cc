@@ -7,10 +7,14 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -47,6 +51,54 @@ EpisodeSummary SummaryOf(const Episode& ep) {
   s.content_hash = ep.content_hash;
   return s;
 }
+
+/// Hands a shard's episodes to its writer in index order as workers finish
+/// them: a finished episode waits only for the earlier ones, and one worker at a
+/// time writes whatever is ready while the others go on generating, so memory
+/// holds the episodes in flight rather than the whole shard. `written` sees each
+/// episode once, in order, on the writing worker.
+class InOrderWriter {
+ public:
+  InOrderWriter(ShardWriter* writer, std::function<void(const Episode&)> written)
+      : writer_(writer), written_(std::move(written)) {}
+
+  void Finished(size_t k, Episode episode) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ready_.emplace(k, std::move(episode));
+    if (writing_) return;  // that worker writes this one too, once its turn comes
+    writing_ = true;
+    try {
+      while (!ready_.empty() && ready_.begin()->first == next_) {
+        const Episode e = std::move(ready_.begin()->second);
+        ready_.erase(ready_.begin());
+        lock.unlock();
+        const auto start = std::chrono::steady_clock::now();
+        writer_->Append(e);
+        written_(e);
+        seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        lock.lock();
+        ++next_;
+      }
+    } catch (...) {
+      if (!lock.owns_lock()) lock.lock();
+      writing_ = false;
+      throw;
+    }
+    writing_ = false;
+  }
+
+  /// Wall seconds spent writing (call after the workers have joined).
+  double seconds() const { return seconds_; }
+
+ private:
+  ShardWriter* writer_;
+  std::function<void(const Episode&)> written_;
+  std::mutex mutex_;
+  std::map<size_t, Episode> ready_;
+  size_t next_ = 0;
+  bool writing_ = false;
+  double seconds_ = 0;
+};
 
 /// The process's peak resident set size in MB (VmHWM), 0 where /proc is absent.
 double PeakRssMb() {
@@ -227,48 +279,46 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
       }
     }
     const uint64_t first = first_of(s), last = first_of(s + 1);
-    std::vector<Episode> episodes(last - first);
-    std::vector<EpisodeTimings> timings(episodes.size());
+    const size_t count = last - first;
+    std::vector<EpisodeTimings> timings(count);
+    info.shard_index = s;
+    info.first_episode = first;
+    ShardWriter writer(path, info, count);
+    InOrderWriter in_order(&writer, [&](const Episode& ep) {
+      all.push_back(SummaryOf(ep));
+      for (const auto& [reason, n] : ep.scene.rejections.by_reason) rejection_reasons[reason] += n;
+      if (!ep.replay) return;
+      ++replayed;
+      if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
+    });
     // One renderer per worker thread, made on that thread (an OSMesa context
     // is not thread-safe); ParallelFor's threads live for this shard only.
-    std::vector<std::unique_ptr<sim::Renderer>> renderers(
-        ParallelWorkers(episodes.size(), o.threads));
-    ParallelFor(episodes.size(), o.threads, [&](size_t k, int worker) {
+    std::vector<std::unique_ptr<sim::Renderer>> renderers(ParallelWorkers(count, o.threads));
+    ParallelFor(count, o.threads, [&](size_t k, int worker) {
       std::unique_ptr<sim::Renderer>& renderer = renderers[worker];
       const uint64_t i = first + k;
+      Episode episode;
       try {
         if (!renderer) {
           renderer =
               std::make_unique<sim::Renderer>(config.intrinsics.width, config.intrinsics.height);
         }
-        episodes[k] = BuildEpisode(recipe, i, EpisodeSeed(o.seed, i), renderer.get(), &timings[k]);
+        episode = BuildEpisode(recipe, i, EpisodeSeed(o.seed, i), renderer.get(), &timings[k]);
       } catch (const InputError&) {
         throw;  // names its file, field, value and rule already; the CLI exits with 2
       } catch (const std::exception& e) {
         throw std::runtime_error("episode generation failed at episode " + std::to_string(i) +
                                  ": " + e.what());
       }
+      in_order.Finished(k, std::move(episode));
       progress.Advance();
     });
-    info.shard_index = s;
-    info.first_episode = first;
     for (const EpisodeTimings& t : timings) stage_cpu.Add(t);
-    const auto write_start = std::chrono::steady_clock::now();
-    WriteShard(path, info, episodes);
-    write_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+    writer.Commit();
+    write_seconds += in_order.seconds();
     // The first tenth of the shards (at least one) sets the baseline.
     if (++written == std::max<size_t>(1, shards.size() / 10)) peak_rss_first_mb = PeakRssMb();
-    generated += static_cast<int>(episodes.size());
-    for (const Episode& ep : episodes) {
-      all.push_back(SummaryOf(ep));
-      for (const auto& [reason, count] : ep.scene.rejections.by_reason) {
-        rejection_reasons[reason] += count;
-      }
-      if (!ep.replay) continue;
-      ++replayed;
-      if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
-    }
+    generated += static_cast<int>(count);
   }
   progress.Finish();
   summary = Summarize(all);

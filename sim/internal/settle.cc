@@ -89,6 +89,17 @@ class World {
 
   const std::vector<btRigidBody*>& items() const { return items_; }
 
+  /// Whether some item's bounding box (Bullet's, which holds the whole shape
+  /// and its margin) lies wholly below z = 0, the shelf floor's top.
+  bool AnyItemBelowFloor() const {
+    for (const btRigidBody* body : items_) {
+      btVector3 lo, hi;
+      body->getAabb(lo, hi);
+      if (hi.z() < 0) return true;
+    }
+    return false;
+  }
+
  private:
   /// Adds the body to the world; the world owns the body (deleted in ~World),
   /// shapes_ and meshes_ the rest.
@@ -253,6 +264,13 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
       world.Step(config.timestep);
       ++result.steps;
       if (k % config.rest_steps != 0) continue;
+      // An item wholly below the floor's top has fallen out of the opening:
+      // nothing can bring it back, so the attempt ends as the acceptance check
+      // below would end it, without settling the rest for max_steps.
+      if (world.AnyItemBelowFloor()) {
+        result.rejection = "item left the pod";
+        return result;
+      }
       bool still = true;
       for (size_t i = 0; i < world.items().size() && still; ++i) {
         const btTransform& now = world.items()[i]->getWorldTransform();
@@ -275,16 +293,18 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   // Acceptance: inside the pod, no deep penetration, at rest.
   std::vector<TriangleMesh> items_B;
   for (const SceneItem& item : *items) items_B.push_back(item.MeshInB());
+  // An item that left the pod names the rejection before one that sticks out,
+  // as the early stop above does.
   for (const TriangleMesh& m : items_B) {
     const Eigen::AlignedBox3d box = m.Bounds();
     if (box.center().x() < 0 || box.center().z() < 0 || box.max().z() > pod.height + stop) {
       result.rejection = "item left the pod";
       break;
     }
-    if (box.min().x() < -kMaxProtrusion) {
-      result.rejection = "item sticks out of the opening";
-      break;
-    }
+  }
+  for (const TriangleMesh& m : items_B) {
+    if (!result.rejection.empty()) break;
+    if (m.Bounds().min().x() < -kMaxProtrusion) result.rejection = "item sticks out of the opening";
   }
   const double rigid_pen = world.RigidPenetration();
   const double wall_pen = WallPenetration(items_B, *walls);

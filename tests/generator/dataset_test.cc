@@ -335,6 +335,42 @@ TEST_F(DatasetTest, WriteRefusesAStaleContentHash) {
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 
+TEST_F(DatasetTest, StreamedShardAppearsOnlyWhenCommitted) {
+  const std::string path = dir_ + "/" + ShardFileName(1, 4);
+  {
+    ShardWriter writer(path, MakeInfo(), episodes().size());
+    writer.Append(episodes()[0]);
+    EXPECT_FALSE(fs::exists(path)) << "a half-written shard must not carry its final name";
+    EXPECT_TRUE(ListShards(dir_).empty());
+    // Destroyed here without Commit (an exception or a stopped run).
+  }
+  EXPECT_TRUE(fs::is_empty(dir_)) << "the temporary file must be removed";
+
+  ShardWriter writer(path, MakeInfo(), episodes().size());
+  for (const Episode& e : episodes()) writer.Append(e);
+  EXPECT_FALSE(fs::exists(path));
+  writer.Commit();
+  ASSERT_TRUE(fs::exists(path));
+  const std::string whole = WriteTestShard(ShardFileName(2, 4));
+  EXPECT_TRUE(ReadBytes(path) == ReadBytes(whole)) << "streamed and whole writes must agree";
+}
+
+TEST_F(DatasetTest, StreamedShardRefusesAShortCountAndAnOutOfOrderEpisode) {
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  {
+    ShardWriter writer(path, MakeInfo(), episodes().size() + 1);
+    for (const Episode& e : episodes()) writer.Append(e);
+    EXPECT_THROW(writer.Commit(), std::invalid_argument);
+  }
+  EXPECT_TRUE(fs::is_empty(dir_));
+  {
+    ShardWriter writer(path, MakeInfo(), 2);
+    writer.Append(episodes()[1]);
+    EXPECT_THROW(writer.Append(episodes()[0]), std::invalid_argument);
+  }
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
 TEST_F(DatasetTest, ContentHashChangesWithAnySingleField) {
   const Episode& base = episodes()[0];
   const std::string hash = ContentHash(base);

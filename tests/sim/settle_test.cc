@@ -1,6 +1,7 @@
 // The compliant fabric walls (sim/internal/settle.h): a wall deflects outward
 // where an item presses on it, more for softer fabric, and not where nothing
-// touches it; the deflection vanishes on the sewn edges.
+// touches it; the deflection vanishes on the sewn edges. An item that falls
+// out of the opening ends the attempt without a full settle.
 #include "sim/internal/settle.h"
 
 #include <gtest/gtest.h>
@@ -85,6 +86,23 @@ TEST(SettleTest, WallPenetrationMeasuresDepthBeyondTheSurface) {
   probe.vertices = {Eigen::Vector3d(0.1, pod.width / 2 + 0.003, 0.1),  // 3 mm through the left wall
                     Eigen::Vector3d(0.1, 0.0, 0.1)};
   EXPECT_NEAR(WallPenetration({probe}, walls), 0.003, 1e-12);
+}
+
+TEST(SettleTest, AnItemFallingOutOfTheOpeningEndsTheAttemptEarly) {
+  LeaningBox scene(250.0);
+  // A second box in the air in front of the opening, beyond the shelf floor's
+  // front edge: it falls past the floor and can never come back.
+  SceneItem outside = scene.items[0];
+  outside.X_BI = Eigen::Isometry3d::Identity();
+  outside.X_BI.translation() = Eigen::Vector3d(-0.20, 0.0, 0.12);
+  scene.items.push_back(outside);
+  std::array<BulgeField, kNumWallFaces> flat;
+  auto walls = RestWalls(scene.pod, scene.config.wall_nodes, flat);
+  const SettleResult result = Settle(scene.config, scene.pod, &scene.items, &walls);
+  EXPECT_EQ(result.rejection, "item left the pod");
+  // Falling 12 cm plus the item's height takes about 0.2 s: the attempt stops
+  // within a few rest windows instead of running all max_steps.
+  EXPECT_LT(result.steps, scene.config.max_steps / 4) << result.steps << " steps";
 }
 
 }  // namespace
