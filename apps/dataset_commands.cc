@@ -72,7 +72,7 @@ Command AddGenerateCommand(CLI::App& root) {
   auto opt = std::make_shared<generator::GenerateOptions>();
   auto shard = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
-  opt->config_path = "scenes/default.yaml";
+  opt->config_path = sim::StowsimRoot() + "/scenes/default.yaml";
   CLI::App* cmd = root.add_subcommand(
       "generate",
       "Generate labelled episodes into HDF5 shards (docs/dataset.md).\n"

@@ -17,7 +17,7 @@ namespace stowsim::apps {
 namespace {
 
 struct SceneOptions {
-  std::string config = "scenes/default.yaml";
+  std::string config = sim::StowsimRoot() + "/scenes/default.yaml";
   uint64_t seed = 0;
   std::string out;
   int threads = 1;

@@ -12,14 +12,15 @@
 #   - episodes/s.
 # Not part of CI (10,000 episodes take hours on 2 cores).
 #   scripts/soak.sh [OUT_DIR] [EPISODES] [FAMILY]
-# Needs a Release build in build/ (scripts/run_main.sh or scripts/test.sh makes one).
+# Needs a Release build in build/ (scripts/run_main.sh or scripts/test.sh makes one),
+# or STOWSIM=path/to/stowsim.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/soak}
 EPISODES=${2:-10000}
 FAMILY=${3:-high_clutter}
 THREADS=${THREADS:-2}
-STOWSIM=build/apps/stowsim
+STOWSIM=${STOWSIM:-build/apps/stowsim}  # a copy lets builds go on during a soak
 [ -x "$STOWSIM" ] || { echo "error: $STOWSIM not built (run scripts/run_main.sh first)" >&2; exit 2; }
 [ -x /usr/bin/time ] || { echo "error: /usr/bin/time missing (apt-get install time)" >&2; exit 2; }
 mkdir -p "$OUT"

@@ -48,6 +48,23 @@ TEST(CliTest, SameSeedGivesByteIdenticalFilesAcrossRunsAndThreadCounts) {
   }
 }
 
+TEST(CliTest, DefaultSceneFamilyIsFoundFromAnyDirectory) {
+  const std::string base = ::testing::TempDir() + "/cli_cwd";
+  std::filesystem::remove_all(base);
+  std::filesystem::create_directories(base + "/elsewhere");
+  ASSERT_EQ(
+      RunStowsim("scene --config " + kDefault + " --seed 5 --out " + base + "/given").exit_code, 0);
+  // Without --config, from a directory that holds no scenes/.
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(base + "/elsewhere");
+  const Result r = RunStowsim("scene --seed 5 --out " + base + "/default");
+  std::filesystem::current_path(cwd);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(ReadBytes(base + "/default/scene.json"), ReadBytes(base + "/given/scene.json"));
+  EXPECT_THAT(RunStowsim("generate --help").out, HasSubstr(kDefault))
+      << "--help must show the file the default reads";
+}
+
 TEST(CliTest, BadConfigIsOneLineWithFileFieldValueAndExitCode2) {
   std::ifstream in(kDefault);
   std::stringstream text;
