@@ -159,7 +159,7 @@ struct ShardWriter::Impl {
   uint64_t last_index = 0;
   std::unique_ptr<Node> root, group;
 
-  Impl(const std::string& p) : path(p), file(p) {}
+  explicit Impl(const std::string& p) : path(p), file(p) {}
   ~Impl() {
     if (!root) return;
     Hdf5Session session;  // HDF5 closes under its lock
