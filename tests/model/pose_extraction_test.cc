@@ -2,9 +2,11 @@
 // components, and recovering a known placement from its own O_blade.
 #include "model/pose_extraction.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "core/rng.h"
 #include "perception/voxelize.h"
@@ -68,6 +70,29 @@ TEST(PoseExtractionTest, RecoversAKnownPlacementFromItsOwnOccupancy) {
     EXPECT_LE(RollError(best.roll, truth_roll), 20 * kPi / 180 + 1e-9) << "placement " << i;
     EXPECT_LE(std::abs(best.placement.extension - truth.extension), 2 * kVoxelSize)
         << "placement " << i;
+  }
+}
+
+// The Voxel FM Voxel overfit check (baselines_overfit_test) asks for the production pose
+// within 1 cm and 10° through this extraction; on its 8 scenes the scene's own O_blade
+// gets there (measured: 0.16-0.43 cm, 0.4-9.6°, the angle set by the 20° roll steps), so
+// that check measures the generated occupancy, not the extraction.
+TEST(PoseExtractionTest, TrueBladeOfTheOverfitScenesGivesTheirProductionPose) {
+  for (uint64_t seed = 200; seed < 208; ++seed) {
+    const testing::SyntheticScene scene = testing::MakeScene(seed);
+    const ExtractedPoses poses = ExtractPoses(AsOccupancy(scene.sample.blade), BladeSpec{});
+    ASSERT_FALSE(poses.top_k.empty()) << "scene " << seed;
+    const BladePlacement& best = poses.top_k[0].placement;
+    const double root = (best.X_BP.translation() - scene.placement.X_BP.translation()).norm();
+    const double tip = (best.TipInB() - scene.placement.TipInB()).norm();
+    EXPECT_LT(std::max(root, tip), 0.01) << "scene " << seed;
+    // Rotation angle modulo the plate's 180° roll symmetry.
+    const Eigen::Matrix3d d = best.X_BP.linear().transpose() * scene.placement.X_BP.linear();
+    const Eigen::Matrix3d roll_pi =
+        Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const double angle =
+        std::min(Eigen::AngleAxisd(d).angle(), Eigen::AngleAxisd(d * roll_pi).angle());
+    EXPECT_LT(angle * 180 / kPi, 10.0) << "scene " << seed;
   }
 }
 
