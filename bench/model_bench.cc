@@ -7,7 +7,8 @@
 // (DESIGN.md §8); timings are min and median of several repetitions.
 // Then every method of model/method.h (VulcanVoxel, the four flow-matching
 // baselines and the VV Distill student): training samples/s at batch 32 and
-// inference ms per scene; and the student's pipeline from the RGB image against
+// inference ms per scene (each method times at least 10 training steps, whatever
+// --train-steps says); and the student's pipeline from the RGB image against
 // its teacher's from the depth image, stage by stage (BenchDistill).
 //   build/bench/model_bench [--threads 2] [--repeats 20] [--train-steps 3] [--no-train]
 //                           [--no-methods] [--no-distill] [--student CKPT] [--teacher CKPT]
@@ -244,6 +245,8 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
 /// ms per scene with the method's default sampling (median), plus the
 /// baselines' training rate relative to VulcanVoxel's. Voxel FM Voxel at the
 /// paper's 100 samples x 100 steps is estimated from one Euler step at batch 100.
+constexpr int kMinMethodSteps = 10;
+
 void BenchMethods(int repeats, int train_steps, const std::string& base) {
   using namespace stowsim;
   std::vector<model::VoxelSample> samples;
@@ -384,7 +387,9 @@ int main(int argc, char** argv) {
     Print("extraction_ms_median", t.median, "ms", base + ", \"k\": 5, \"candidates\": 100");
     Print("extraction_ms_cpu_median", t.cpu_median, "ms", base + ", \"clock\": \"process cpu\"");
   }
-  if (!skip_methods) BenchMethods(repeats, std::max(train_steps, 3), base);
+  // At least 10 timed steps per method: with 3, one run gave Voxel FM Voxel 0.54 x
+  // VulcanVoxel's rate where 10-step runs gave 0.95-1.12 x (docs/baselines.md).
+  if (!skip_methods) BenchMethods(repeats, std::max(train_steps, kMinMethodSteps), base);
   if (!skip_distill) BenchDistill(repeats, base, student_ckpt, teacher_ckpt);
   return 0;
 }
