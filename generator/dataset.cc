@@ -155,11 +155,10 @@ struct ShardWriter::Impl {
   std::string path;
   AtomicFile file;
   uint64_t episode_count = 0, appended = 0;
-  bool any = false;
-  uint64_t last_index = 0;
+  uint64_t last_index = 0;  ///< of the last episode appended, when appended > 0
   std::unique_ptr<Node> root, group;
 
-  explicit Impl(const std::string& p) : path(p), file(p) {}
+  Impl(const std::string& p, uint64_t count) : path(p), file(p), episode_count(count) {}
   ~Impl() {
     if (!root) return;
     Hdf5Session session;  // HDF5 closes under its lock
@@ -179,13 +178,12 @@ struct ShardWriter::Impl {
 };
 
 ShardWriter::ShardWriter(const std::string& path, const ShardInfo& info, uint64_t episode_count)
-    : impl_(std::make_unique<Impl>(path)) {
+    : impl_(std::make_unique<Impl>(path, episode_count)) {
   if (info.shard_count < 1 || info.shard_index < 0 || info.shard_index >= info.shard_count) {
     throw std::invalid_argument("WriteShard " + path + ": shard_index " +
                                 std::to_string(info.shard_index) + " of " +
                                 std::to_string(info.shard_count) + " is out of range");
   }
-  impl_->episode_count = episode_count;
   impl_->Guard([&] {
     impl_->root = std::make_unique<Node>(Node::CreateFile(impl_->file.tmp_path()));
     const Node& root = *impl_->root;
@@ -201,7 +199,7 @@ ShardWriter::~ShardWriter() = default;
 
 void ShardWriter::Append(const Episode& e) {
   Impl& w = *impl_;
-  if (e.index > kMaxEpisodeIndex || (w.any && e.index <= w.last_index)) {
+  if (e.index > kMaxEpisodeIndex || (w.appended > 0 && e.index <= w.last_index)) {
     throw std::invalid_argument("WriteShard " + w.path + ": episode indices must increase and be " +
                                 "<= 99999999; episode " + std::to_string(w.appended) +
                                 " has index " + std::to_string(e.index));
@@ -218,7 +216,6 @@ void ShardWriter::Append(const Episode& e) {
     internal::WriteStored(g, stored);
     g.SetAttribute("content_hash", e.content_hash);
   });
-  w.any = true;
   w.last_index = e.index;
   ++w.appended;
 }

@@ -295,16 +295,18 @@ SettleResult Settle(const SceneConfig& config, const PodGeometry& pod,
   for (const SceneItem& item : *items) items_B.push_back(item.MeshInB());
   // An item that left the pod names the rejection before one that sticks out,
   // as the early stop above does.
-  for (const TriangleMesh& m : items_B) {
-    const Eigen::AlignedBox3d box = m.Bounds();
-    if (box.center().x() < 0 || box.center().z() < 0 || box.max().z() > pod.height + stop) {
-      result.rejection = "item left the pod";
-      break;
-    }
-  }
-  for (const TriangleMesh& m : items_B) {
-    if (!result.rejection.empty()) break;
-    if (m.Bounds().min().x() < -kMaxProtrusion) result.rejection = "item sticks out of the opening";
+  std::vector<Eigen::AlignedBox3d> boxes;
+  for (const TriangleMesh& m : items_B) boxes.push_back(m.Bounds());
+  const auto left = [&](const Eigen::AlignedBox3d& b) {
+    return b.center().x() < 0 || b.center().z() < 0 || b.max().z() > pod.height + stop;
+  };
+  const auto sticks_out = [](const Eigen::AlignedBox3d& b) {
+    return b.min().x() < -kMaxProtrusion;
+  };
+  if (std::any_of(boxes.begin(), boxes.end(), left)) {
+    result.rejection = "item left the pod";
+  } else if (std::any_of(boxes.begin(), boxes.end(), sticks_out)) {
+    result.rejection = "item sticks out of the opening";
   }
   const double rigid_pen = world.RigidPenetration();
   const double wall_pen = WallPenetration(items_B, *walls);
