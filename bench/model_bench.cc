@@ -241,12 +241,13 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
   Print("distill_teacher_vs_student_time", teacher_total / t_student.median, "x", cond);
 }
 
+/// Training steps every method times at least (see main).
+constexpr int kMinMethodSteps = 10;
+
 /// Per method: training samples/s at batch 32 (median Adam step) and inference
 /// ms per scene with the method's default sampling (median), plus the
 /// baselines' training rate relative to VulcanVoxel's. Voxel FM Voxel at the
 /// paper's 100 samples x 100 steps is estimated from one Euler step at batch 100.
-constexpr int kMinMethodSteps = 10;
-
 void BenchMethods(int repeats, int train_steps, const std::string& base) {
   using namespace stowsim;
   std::vector<model::VoxelSample> samples;
