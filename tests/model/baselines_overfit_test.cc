@@ -50,20 +50,6 @@ double Fit(MethodModel* m, const std::vector<VoxelSample>& samples, int steps, i
   return last;
 }
 
-/// Rotation angle between two placements' roots, modulo the plate's 180° roll symmetry.
-double AngleDeg(const BladePlacement& a, const BladePlacement& b) {
-  const Eigen::Matrix3d flip = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const Eigen::Matrix3d ra = a.X_BP.linear(), rb = b.X_BP.linear();
-  const double d1 = Eigen::AngleAxisd(ra.transpose() * rb).angle();
-  const double d2 = Eigen::AngleAxisd(ra.transpose() * rb * flip).angle();
-  return std::min(d1, d2) * 180 / kPi;
-}
-
-double Distance(const BladePlacement& a, const BladePlacement& b) {
-  return std::max((a.X_BP.translation() - b.X_BP.translation()).norm(),
-                  (a.TipInB() - b.TipInB()).norm());
-}
-
 /// The scene mirrored in y (voxels and the production pose).
 VoxelSample Mirrored(const VoxelSample& s) {
   VoxelSample m = s;
@@ -109,8 +95,8 @@ TEST_P(BaselineOverfitSlowTest, TopOneIsTheProductionPose) {
   MethodModel* m = Trained();
   for (const VoxelSample& s : Scenes()) {
     const BladePlacement p = TopOne(m, s);
-    EXPECT_LT(Distance(p, s.production), 0.01) << m->info().cli << " scene " << s.episode;
-    EXPECT_LT(AngleDeg(p, s.production), 10.0) << m->info().cli << " scene " << s.episode;
+    EXPECT_LT(testing::Distance(p, s.production), 0.01) << m->info().cli << " scene " << s.episode;
+    EXPECT_LT(testing::AngleDeg(p, s.production), 10.0) << m->info().cli << " scene " << s.episode;
   }
 }
 
@@ -120,8 +106,8 @@ TEST_P(BaselineOverfitSlowTest, MirroredSceneGivesMirroredPose) {
   for (const VoxelSample& s : Scenes()) {
     const BladePlacement plain = TopOne(m, s);
     const BladePlacement back = MirrorPlacementY(TopOne(m, Mirrored(s)));
-    EXPECT_LT(Distance(plain, back), 0.01) << m->info().cli << " scene " << s.episode;
-    EXPECT_LT(AngleDeg(plain, back), 10.0) << m->info().cli << " scene " << s.episode;
+    EXPECT_LT(testing::Distance(plain, back), 0.01) << m->info().cli << " scene " << s.episode;
+    EXPECT_LT(testing::AngleDeg(plain, back), 10.0) << m->info().cli << " scene " << s.episode;
   }
 }
 
@@ -149,14 +135,14 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
   int near_a = 0, near_b = 0;
   std::vector<double> root, tip, angle;
   for (const ScoredPlacement& c : p.candidates) {
-    const double to_a = Distance(c.placement, a.production);
-    const double to_b = Distance(c.placement, b.production);
+    const double to_a = testing::Distance(c.placement, a.production);
+    const double to_b = testing::Distance(c.placement, b.production);
     near_a += to_a < 0.02;
     near_b += to_b < 0.02;
     const BladePlacement& mode = to_a < to_b ? a.production : b.production;
     root.push_back((c.placement.X_BP.translation() - mode.X_BP.translation()).norm());
     tip.push_back((c.placement.TipInB() - mode.TipInB()).norm());
-    angle.push_back(AngleDeg(c.placement, mode));
+    angle.push_back(testing::AngleDeg(c.placement, mode));
   }
   for (auto* v : {&root, &tip, &angle}) std::sort(v->begin(), v->end());
   std::printf(

@@ -2,11 +2,9 @@
 // components, and recovering a known placement from its own O_blade.
 #include "model/pose_extraction.h"
 
-#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
-#include <Eigen/Geometry>
 
 #include "core/rng.h"
 #include "perception/voxelize.h"
@@ -83,16 +81,8 @@ TEST(PoseExtractionTest, TrueBladeOfTheOverfitScenesGivesTheirProductionPose) {
     const ExtractedPoses poses = ExtractPoses(AsOccupancy(scene.sample.blade), BladeSpec{});
     ASSERT_FALSE(poses.top_k.empty()) << "scene " << seed;
     const BladePlacement& best = poses.top_k[0].placement;
-    const double root = (best.X_BP.translation() - scene.placement.X_BP.translation()).norm();
-    const double tip = (best.TipInB() - scene.placement.TipInB()).norm();
-    EXPECT_LT(std::max(root, tip), 0.01) << "scene " << seed;
-    // Rotation angle modulo the plate's 180° roll symmetry.
-    const Eigen::Matrix3d d = best.X_BP.linear().transpose() * scene.placement.X_BP.linear();
-    const Eigen::Matrix3d roll_pi =
-        Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    const double angle =
-        std::min(Eigen::AngleAxisd(d).angle(), Eigen::AngleAxisd(d * roll_pi).angle());
-    EXPECT_LT(angle * 180 / kPi, 10.0) << "scene " << seed;
+    EXPECT_LT(testing::Distance(best, scene.placement), 0.01) << "scene " << seed;
+    EXPECT_LT(testing::AngleDeg(best, scene.placement), 10.0) << "scene " << seed;
   }
 }
 

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "core/blade.h"
 #include "core/rng.h"
 #include "core/voxel_grid.h"
@@ -141,6 +143,23 @@ inline std::vector<VoxelSample> StudentScenes(int n, uint64_t first) {
     out.push_back(s.sample);
   }
   return out;
+}
+
+/// The larger of the root and tip distances between two placements (m).
+inline double Distance(const BladePlacement& a, const BladePlacement& b) {
+  return std::max((a.X_BP.translation() - b.X_BP.translation()).norm(),
+                  (a.TipInB() - b.TipInB()).norm());
+}
+
+/// Rotation angle between two placements' roots (degrees), modulo the plate's
+/// 180° roll symmetry.
+inline double AngleDeg(const BladePlacement& a, const BladePlacement& b) {
+  constexpr double kPi = 3.14159265358979323846;
+  const Eigen::Matrix3d flip = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d ra = a.X_BP.linear(), rb = b.X_BP.linear();
+  const double d1 = Eigen::AngleAxisd(ra.transpose() * rb).angle();
+  const double d2 = Eigen::AngleAxisd(ra.transpose() * rb * flip).angle();
+  return std::min(d1, d2) * 180 / kPi;
 }
 
 }  // namespace stowsim::model::testing
