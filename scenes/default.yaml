@@ -11,7 +11,7 @@ pod:
   depth: [0.26, 0.29]            # interior, x (the insertion axis)
 
 walls:                           # left, right, back, top: compliant fabric (README)
-  nodes: 13                      # mesh nodes along each side of a wall
+  nodes: 7                       # mesh nodes along each side of a wall (docs/generating.md "Wall mesh")
   stiffness: 250                 # N/m: contact force per metre of outward deflection
   spread: 0.04                   # m: how far a point load spreads over the fabric
   max_deflection: 0.05           # m

@@ -51,7 +51,7 @@ struct SceneConfig {
   Range width, height, depth;
 
   // Fabric walls (left, right, back, top; compliant-wall model, sim/internal/settle.h).
-  int wall_nodes = 15;                ///< mesh nodes along each side of a wall
+  int wall_nodes = 7;                 ///< mesh nodes along each side of a wall
   double wall_stiffness = 250.0;      ///< N/m: outward deflection = force / stiffness
   double wall_spread = 0.04;          ///< m: how far a point load spreads over the fabric
   double wall_max_deflection = 0.05;  ///< m: cap on the contact-driven deflection

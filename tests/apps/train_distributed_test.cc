@@ -147,13 +147,18 @@ TEST_F(TrainDistributedTest, TwoRanksGiveTheLossCurveOfOneProcessWithTheSameGlob
     for (size_t e = 0; e < 2; ++e) {
       // Columns 1..4: train loss, val loss, val Dice, val IoU (NaN for the
       // baselines); log.csv prints 6 significant digits. The two runs differ
-      // by float rounding only (sums in another order), 1e-4 relative.
+      // by float rounding only (sums in another order): the losses by 1e-4
+      // relative. Dice and IoU count voxels thresholded at 0.5, so that
+      // rounding can flip a voxel across the threshold and move them in
+      // steps (0.5 % measured on this data in epoch 2); 2 % relative still
+      // catches a rank whose share is missing from the counts.
       for (size_t c = 1; c <= 4; ++c) {
         if (std::isnan(a[e][c])) {
           EXPECT_TRUE(std::isnan(b[e][c])) << method << " epoch " << e + 1 << " column " << c;
           continue;
         }
-        EXPECT_NEAR(b[e][c], a[e][c], 1e-4 * std::abs(a[e][c]) + 1e-6)
+        const double relative = c <= 2 ? 1e-4 : 2e-2;
+        EXPECT_NEAR(b[e][c], a[e][c], relative * std::abs(a[e][c]) + 1e-6)
             << method << " epoch " << e + 1 << " column " << c;
       }
     }

@@ -12,8 +12,10 @@
 //    box (x in [0, depth], |y| <= width / 2, z in [0, height]): the objects and
 //    inward wall bulges only. A single view leaves the backs of most items and
 //    whole items behind others unseen; the carving rules of perception/tsdf.h
-//    recover part of them (0.67 / 0.65 on default seeds 1..5). Asserted as a
-//    regression floor a few points under that, not at 0.80: tools/iou_probe
+//    recover part of them (0.593 / 0.584 on default seeds 1..5 since the
+//    walls' 7-node meshes; over seeds 1..24 0.583 / 0.569, against 0.601 /
+//    0.580 with the former 13-node walls). Asserted as a regression floor a
+//    few points under that, not at 0.80: tools/iou_probe
 //    shows every remaining miss and false hit lies in space hidden behind an
 //    item, where no rule we measured does better (see the README);
 //  - O_object over the whole grid: reported only.
@@ -112,8 +114,8 @@ FamilyScore ScoreFamily(const std::string& family, sim::Renderer* renderer) {
 constexpr double kChannelClean = 0.80;
 constexpr double kChannelNoisy = 0.70;
 // Interior-only regression floors (see the file comment).
-constexpr double kInteriorCleanFloor = 0.62;
-constexpr double kInteriorNoisyFloor = 0.60;
+constexpr double kInteriorCleanFloor = 0.56;
+constexpr double kInteriorNoisyFloor = 0.55;
 
 TEST(ReconstructTest, DefaultFamilyOccupancyIoUMeetsItsTargets) {
   sim::Renderer renderer(640, 480);

@@ -21,6 +21,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "perception/reconstruct.h"
 #include "perception/segmentation.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
@@ -182,7 +183,9 @@ INSTANTIATE_TEST_SUITE_P(Families, FitWallsFamilyTest,
 TEST(FitWallsSceneTest, NodesWithoutNearbyPointsStayOnTheNominalPlane) {
   const RenderedScene r = Render("deformed", 2, /*noisy=*/true);
   const PointCloud cloud = BackProject(MakeObservation(r));
-  const int n = GridSize(r.scene.walls[0]);
+  // The grid perception fits (finer than the simulator's 7-node walls, so
+  // there are interior nodes to hold).
+  const int n = ReconstructOptions{}.wall_nodes;
   const WallFitOptions options;
   const auto fits = FitWallsDetailed(cloud, r.scene.pod, n, options);
   int unobserved = 0, interior_unobserved = 0;
@@ -263,7 +266,7 @@ TEST(FitWallsSceneTest, MirroredViewGivesTheMirroredWalls) {
   mirrored.X_BC.linear() = M_B * obs.X_BC.linear() * M_C;
   mirrored.X_BC.translation() = M_B * obs.X_BC.translation();
 
-  const int n = GridSize(r.scene.walls[0]);
+  const int n = ReconstructOptions{}.wall_nodes;  // the grid perception fits
   const auto fits = FitWallsDetailed(BackProject(obs), obs.pod, n);
   const auto mirror_fits = FitWallsDetailed(BackProject(mirrored), obs.pod, n);
   // Face and node that each node maps to under the mirror.
