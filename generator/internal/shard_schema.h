@@ -16,12 +16,14 @@
 
 namespace stowsim::generator::internal {
 
-/// Image compression: gzip level 4, one chunk per image (docs/dataset.md). No
+/// Image compression: gzip level 1, one chunk per image (docs/dataset.md). No
 /// shuffle filter: on rendered depth (many zero pixels) it compresses worse.
-constexpr Storage kImageStorage{true, 4, false};
-/// Tables (affordances, meshes): gzip with the shuffle filter (the affordance
+/// Level 1 rather than 4: the write runs beside generation on the same cores,
+/// and 60 default episodes took 3 % less time for 4 % larger shards.
+constexpr Storage kImageStorage{true, 1, false};
+/// Tables (affordances, meshes): gzip level 1 with the shuffle filter (the affordance
 /// doubles sit on a 1 cm / 10 degree grid, so byte planes compress well).
-constexpr Storage kTableStorage{true, 4, true};
+constexpr Storage kTableStorage{true, 1, true};
 
 /// Writes every dataset of `s` into the (new, empty) episode group `group`, in
 /// the schema's order. The caller sets the `content_hash` attribute.
