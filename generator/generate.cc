@@ -1,7 +1,6 @@
 #include "generator/generate.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -10,7 +9,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -20,6 +18,7 @@
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "generator/episode_builder.h"
+#include "generator/internal/in_order_writer.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
 
@@ -51,54 +50,6 @@ EpisodeSummary SummaryOf(const Episode& ep) {
   s.content_hash = ep.content_hash;
   return s;
 }
-
-/// Hands a shard's episodes to its writer in index order as workers finish
-/// them: a finished episode waits only for the earlier ones, and one worker at a
-/// time writes whatever is ready while the others go on generating, so memory
-/// holds the episodes in flight rather than the whole shard. `written` sees each
-/// episode once, in order, on the writing worker.
-class InOrderWriter {
- public:
-  InOrderWriter(ShardWriter* writer, std::function<void(const Episode&)> written)
-      : writer_(writer), written_(std::move(written)) {}
-
-  void Finished(size_t k, Episode episode) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    ready_.emplace(k, std::move(episode));
-    if (writing_) return;  // that worker writes this one too, once its turn comes
-    writing_ = true;
-    try {
-      while (!ready_.empty() && ready_.begin()->first == next_) {
-        const Episode e = std::move(ready_.begin()->second);
-        ready_.erase(ready_.begin());
-        lock.unlock();
-        const auto start = std::chrono::steady_clock::now();
-        writer_->Append(e);
-        written_(e);
-        seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        lock.lock();
-        ++next_;
-      }
-    } catch (...) {
-      if (!lock.owns_lock()) lock.lock();
-      writing_ = false;
-      throw;
-    }
-    writing_ = false;
-  }
-
-  /// Wall seconds spent writing (call after the workers have joined).
-  double seconds() const { return seconds_; }
-
- private:
-  ShardWriter* writer_;
-  std::function<void(const Episode&)> written_;
-  std::mutex mutex_;
-  std::map<size_t, Episode> ready_;
-  size_t next_ = 0;
-  bool writing_ = false;
-  double seconds_ = 0;
-};
 
 /// The process's peak resident set size in MB (VmHWM), 0 where /proc is absent.
 double PeakRssMb() {
@@ -284,16 +235,23 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     info.shard_index = s;
     info.first_episode = first;
     ShardWriter writer(path, info, count);
-    InOrderWriter in_order(&writer, [&](const Episode& ep) {
-      all.push_back(SummaryOf(ep));
-      for (const auto& [reason, n] : ep.scene.rejections.by_reason) rejection_reasons[reason] += n;
-      if (!ep.replay) return;
-      ++replayed;
-      if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
-    });
+    // The reorder window: each worker may run up to two episodes ahead of the
+    // next one to write (generator/internal/in_order_writer.h).
+    const size_t workers = static_cast<size_t>(ParallelWorkers(count, o.threads));
+    internal::InOrderWriter in_order(
+        [&](const Episode& ep) {
+          writer.Append(ep);
+          all.push_back(SummaryOf(ep));
+          for (const auto& [reason, n] : ep.scene.rejections.by_reason)
+            rejection_reasons[reason] += n;
+          if (!ep.replay) return;
+          ++replayed;
+          if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
+        },
+        2 * workers);
     // One renderer per worker thread, made on that thread (an OSMesa context
     // is not thread-safe); ParallelFor's threads live for this shard only.
-    std::vector<std::unique_ptr<sim::Renderer>> renderers(ParallelWorkers(count, o.threads));
+    std::vector<std::unique_ptr<sim::Renderer>> renderers(workers);
     ParallelFor(count, o.threads, [&](size_t k, int worker) {
       std::unique_ptr<sim::Renderer>& renderer = renderers[worker];
       const uint64_t i = first + k;
@@ -305,8 +263,10 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
         }
         episode = BuildEpisode(recipe, i, EpisodeSeed(o.seed, i), renderer.get(), &timings[k]);
       } catch (const InputError&) {
-        throw;  // names its file, field, value and rule already; the CLI exits with 2
+        in_order.Abandon();  // no one may wait for this episode
+        throw;               // names its file, field, value and rule already; the CLI exits with 2
       } catch (const std::exception& e) {
+        in_order.Abandon();
         throw std::runtime_error("episode generation failed at episode " + std::to_string(i) +
                                  ": " + e.what());
       }

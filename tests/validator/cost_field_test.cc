@@ -47,7 +47,8 @@ PodGeometry Pod() {
   return pod;
 }
 
-/// Flat nominal walls (13 x 13 nodes, as scenes/default.yaml) and the lip of `pod`.
+/// Flat nominal walls (13 x 13 nodes, the grid perception fits; the families' true walls
+/// have 7) and the lip of `pod`.
 CostGeometry EmptyPod(const PodGeometry& pod) {
   CostGeometry g;
   for (int f = 0; f < kNumWallFaces; ++f) {
