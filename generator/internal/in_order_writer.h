@@ -7,9 +7,8 @@
 /// others go on generating, so memory holds the episodes in flight rather than
 /// the whole shard. A worker whose episode is `window` or more places past the
 /// next one to write waits until the writer catches up: without that bound one
-/// slow episode let the other workers pile finished episodes up behind it, and
-/// the longest such pile set the process's peak memory, which then kept growing
-/// over a long run (a 10,000-episode high_clutter soak: +6.6 %).
+/// slow episode let the other workers pile any number of finished episodes up
+/// behind it (about 18 MB each for high_clutter).
 
 #include <condition_variable>
 #include <cstddef>
