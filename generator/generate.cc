@@ -235,8 +235,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     info.shard_index = s;
     info.first_episode = first;
     ShardWriter writer(path, info, count);
-    // The reorder window: each worker may run up to two episodes ahead of the
-    // next one to write (generator/internal/in_order_writer.h).
+    // The reorder window: finished episodes may run up to two per worker ahead
+    // of the next one to write (generator/internal/in_order_writer.h).
     const size_t workers = static_cast<size_t>(ParallelWorkers(count, o.threads));
     internal::InOrderWriter in_order(
         [&](const Episode& ep) {
