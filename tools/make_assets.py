@@ -265,7 +265,7 @@ def shape_bottle():
     r45, z45 = profile[-1]
     r_top = 0.16
     profile.append((r_top, z45 + (r45 - r_top)))  # slope dr/dz = -1
-    return lathe(profile, 16)
+    return lathe(profile, 12)
 
 
 def superellipsoid(e_lat, e_lon, n_lat, n_lon, a=1.0, b=1.0, c=1.0):
@@ -285,7 +285,7 @@ def superellipsoid(e_lat, e_lon, n_lat, n_lon, a=1.0, b=1.0, c=1.0):
 
 def shape_polybag():
     # A rounded pillow: nearly rectangular footprint, softly rounded rim.
-    return superellipsoid(e_lat=0.6, e_lon=0.45, n_lat=8, n_lon=16)
+    return superellipsoid(e_lat=0.6, e_lon=0.45, n_lat=6, n_lon=12)
 
 
 def shape_pouch():
@@ -293,7 +293,7 @@ def shape_pouch():
     # tapering to a thin sealed edge at x = +0.5. Convex hull of a
     # superellipsoid (the full end) and a thin, slightly curved seal.
     pts = [(x - 0.18, y, z) for (x, y, z) in
-           superellipsoid(e_lat=0.8, e_lon=0.8, n_lat=6, n_lon=16, a=0.32, b=0.5, c=0.5)]
+           superellipsoid(e_lat=0.8, e_lon=0.8, n_lat=4, n_lon=12, a=0.32, b=0.5, c=0.5)]
     seal_half_width = 0.40
     seal_half_thickness = 0.04
     n = 5
@@ -349,7 +349,7 @@ ITEMS = [
     ("book", shape_book, "Book / slab: x cover width, y thickness, z height; "
      "spine at x = -0.5 a shallow rounded arc", True),
     ("cylinder", shape_cylinder, "Cylinder, 20 segments, axis z (cans, tubes)", True),
-    ("bottle", shape_bottle, "Bottle, 16 segments, axis z: chamfered base, straight body, "
+    ("bottle", shape_bottle, "Bottle, 12 segments, axis z: chamfered base, straight body, "
      "rounded shoulder into a cone taper, narrow flat top (convex stand-in for the neck)", True),
     ("polybag", shape_polybag, "Polybag: superellipsoid pillow (exponents 0.6 / 0.45, convex), "
      "flattened by its z size", True),
