@@ -55,12 +55,16 @@ TriangleMesh MarchingCubes(const ScalarGrid& grid, float iso) {
   std::array<std::array<int, 2>, 12> edge_corners;
   for (int e = 0; e < 12; ++e) edge_corners[e] = internal::CubeEdgeCorners(e);
 
-  // One vertex per crossed grid edge: vertex_of_edge[3 * lower sample + axis].
-  std::vector<int> vertex_of_edge(3 * f.size(), -1);
+  // One vertex per crossed grid edge, found by the edge's lower sample and axis.
+  // The cubes of x-slab i only reach edges whose lower sample lies in slab i or
+  // i + 1, so the slots of two slabs are kept, slab s in half s % 2, and a half
+  // is cleared before the slab two further on takes it over.
+  const size_t slab = static_cast<size_t>(py) * pz;
+  std::vector<int> vertex_of_edge(3 * 2 * slab, -1);
   const auto edge_vertex = [&](int base, int e) {
     const int a = base + corner_offset[edge_corners[e][0]];
     const int b = base + corner_offset[edge_corners[e][1]];
-    int& slot = vertex_of_edge[3 * static_cast<size_t>(a) + e / 4];
+    int& slot = vertex_of_edge[3 * (static_cast<size_t>(a) % (2 * slab)) + e / 4];
     if (slot < 0) {
       slot = static_cast<int>(mesh.vertices.size());
       const float fa = f[a], fb = f[b];
@@ -75,6 +79,11 @@ TriangleMesh MarchingCubes(const ScalarGrid& grid, float iso) {
   };
 
   for (int i = 0; i + 1 < px; ++i) {
+    if (i > 0) {
+      // Slab i - 1 is done with; its half now holds slab i + 1, whose edges are new.
+      const auto half = vertex_of_edge.begin() + 3 * ((i + 1) % 2) * slab;
+      std::fill(half, half + 3 * slab, -1);
+    }
     for (int j = 0; j + 1 < py; ++j) {
       const int row = pidx(i, j, 0);
       for (int k = 0; k + 1 < pz; ++k) {
