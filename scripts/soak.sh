@@ -10,7 +10,7 @@
 #   - peak RSS after the first shard and at the end (growth must stay <= 5 %),
 #     and /usr/bin/time's maximum resident set;
 #   - episodes/s.
-# Not part of CI (10,000 high_clutter episodes took 44 minutes on 2 cores).
+# Not part of CI (10,000 high_clutter episodes took 45 minutes on 2 cores).
 #   scripts/soak.sh [OUT_DIR] [EPISODES] [FAMILY]
 # Needs a Release build in build/ (scripts/run_main.sh or scripts/test.sh makes one),
 # or STOWSIM=path/to/stowsim.
