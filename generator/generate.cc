@@ -233,7 +233,6 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   std::vector<EpisodeTimings> timings(total);
   size_t current = 0;                   // the pending shard being written
   std::unique_ptr<ShardWriter> writer;  // open while `current` is being written
-  uint64_t appended = 0;
   const auto write = [&](const Episode& ep) {
     const PendingShard& shard = pending[current];
     if (!writer) {
@@ -261,10 +260,9 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
       ++replayed;
       if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
     }
-    if (++appended < shard.count) return;
+    if (ep.index + 1 < shard.first + shard.count) return;  // not the shard's last episode
     writer->Commit();
     writer.reset();
-    appended = 0;
     ++current;
     if (++committed == baseline_shards) peak_rss_first_mb = PeakRssMb();
   };
@@ -275,14 +273,16 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   // One renderer per worker thread, made on that thread (an OSMesa context is
   // not thread-safe) and kept for the whole run.
   std::vector<std::unique_ptr<sim::Renderer>> renderers(workers);
-  std::vector<size_t> shard_of(total);
-  for (size_t p = 0; p < pending.size(); ++p) {
-    std::fill_n(shard_of.begin() + pending[p].begin, pending[p].count, p);
-  }
+  // The pending shard holding position k of the run: the last one beginning at or before k.
+  const auto shard_at = [&](size_t k) -> const PendingShard& {
+    return *(std::upper_bound(pending.begin(), pending.end(), k,
+                              [](size_t at, const PendingShard& p) { return at < p.begin; }) -
+             1);
+  };
   if (total > 0) {
     ParallelFor(total, o.threads, [&](size_t k, int worker) {
       std::unique_ptr<sim::Renderer>& renderer = renderers[worker];
-      const PendingShard& shard = pending[shard_of[k]];
+      const PendingShard& shard = shard_at(k);
       const uint64_t i = shard.first + (k - shard.begin);
       Episode episode;
       try {
