@@ -9,6 +9,13 @@ namespace stowsim::sim {
 btVector3 ToBullet(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 
+btDefaultCollisionConstructionInfo PodCollisionInfo() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = kPodCollisionPool;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = kPodCollisionPool;
+  return info;
+}
+
 btTransform ToBulletPose(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.rotation());
   return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBullet(X.translation()));

@@ -17,6 +17,7 @@
 #include <array>
 #include <memory>
 
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
 #include <BulletCollision/CollisionShapes/btCollisionShape.h>
 #include <BulletCollision/CollisionShapes/btTriangleMesh.h>
 #include <BulletDynamics/Dynamics/btRigidBody.h>
@@ -39,6 +40,16 @@ Eigen::Vector3d ToEigen(const btVector3& v);
 btTransform ToBulletPose(const Eigen::Isometry3d& X);
 /// The rotation is re-normalised on the way back.
 Eigen::Isometry3d ToEigenPose(const btTransform& T);
+
+/// The collision configuration of a pod world. Bullet's default one builds
+/// pools of 4,096 contact manifolds and 4,096 collision algorithms, 6.4 MB in
+/// double precision with every page written, for each world: that was a
+/// fresh 6.4 MB for every settling attempt and every replay. A pod world has
+/// a few hundred overlapping pairs at most, and a dispatcher whose pool is
+/// full takes further manifolds and algorithms from the heap, so the pool
+/// sizes change where that memory comes from, not the simulation.
+inline constexpr int kPodCollisionPool = 512;
+btDefaultCollisionConstructionInfo PodCollisionInfo();
 
 /// One static, axis-aligned rigid part of the pod frame, in B.
 struct StaticBox {

@@ -17,7 +17,8 @@ constexpr double kMaxProtrusion = 0.02;  // how far an item may lean out of the 
 class World {
  public:
   World()
-      : dispatcher_(&collision_config_),
+      : collision_config_(PodCollisionInfo()),
+        dispatcher_(&collision_config_),
         world_(&dispatcher_, &broadphase_, &solver_, &collision_config_) {
     world_.setGravity(btVector3(0, 0, -9.81));
     world_.getSolverInfo().m_numIterations = 12;

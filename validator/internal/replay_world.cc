@@ -31,7 +31,7 @@ constexpr int kAll = -1;
 }  // namespace
 
 struct ReplayWorld::Impl {
-  btDefaultCollisionConfiguration collision_config;
+  btDefaultCollisionConfiguration collision_config{sim::PodCollisionInfo()};
   btCollisionDispatcher dispatcher{&collision_config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
