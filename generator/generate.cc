@@ -61,6 +61,15 @@ double PeakRssMb() {
   return 0;
 }
 
+/// Resets VmHWM to the current resident set (Linux >= 4.0: "5" written to
+/// /proc/self/clear_refs); false where that is not possible.
+bool ResetPeakRss() {
+  std::ofstream clear_refs("/proc/self/clear_refs");
+  if (!clear_refs) return false;
+  clear_refs << "5" << std::flush;
+  return static_cast<bool>(clear_refs);
+}
+
 }  // namespace
 
 DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes) {
@@ -130,11 +139,15 @@ std::string FormatSummary(const DatasetSummary& d) {
     out << "\n";
   }
   if (d.generated > 0 && d.peak_rss_mb > 0) {
-    std::snprintf(buf, sizeof buf,
-                  "  memory: peak RSS %.0f MB after the first tenth of the shards, %.0f MB at "
-                  "the end (%+.1f %%)\n",
-                  d.peak_rss_first_mb, d.peak_rss_mb,
-                  100.0 * (d.peak_rss_mb / d.peak_rss_first_mb - 1.0));
+    if (d.peak_rss_last_mb > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "  memory: peak RSS %.0f MB over the first tenth of the shards, %.0f MB over "
+                    "the last tenth (%+.1f %%), %.0f MB over the whole run\n",
+                    d.peak_rss_first_mb, d.peak_rss_last_mb,
+                    100.0 * (d.peak_rss_last_mb / d.peak_rss_first_mb - 1.0), d.peak_rss_mb);
+    } else {
+      std::snprintf(buf, sizeof buf, "  memory: peak RSS %.0f MB\n", d.peak_rss_mb);
+    }
     out << buf;
   }
   if (d.replayed > 0) {
@@ -226,9 +239,16 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   DatasetSummary summary;
   int replayed = 0;
   std::map<std::string, int> replay_failures, rejection_reasons;
-  double peak_rss_first_mb = 0;
-  // The first tenth of the shards (at least one) sets the memory baseline.
-  const size_t baseline_shards = std::max<size_t>(1, shards.size() / 10);
+  // Memory: the peak RSS over the first tenth of the generated shards (at
+  // least one) and, from a reset of the peak, over the last tenth, so a long
+  // run compares like with like. The peak is a maximum over transients (an
+  // episode's worlds, images and meshes in flight): over the whole run it
+  // keeps rising with the number of episodes without anything being retained
+  // (docs/generating.md "Soak").
+  double peak_rss_first_mb = 0, peak_rss_before_last_mb = 0;
+  const size_t window_shards = std::max<size_t>(1, pending.size() / 10);
+  const bool last_window = pending.size() >= 2 * window_shards;
+  bool last_window_reset = false;
   size_t committed = 0;
   std::vector<EpisodeTimings> timings(total);
   size_t current = 0;                   // the pending shard being written
@@ -264,7 +284,12 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     writer->Commit();
     writer.reset();
     ++current;
-    if (++committed == baseline_shards) peak_rss_first_mb = PeakRssMb();
+    ++committed;
+    if (committed == window_shards) peak_rss_first_mb = PeakRssMb();
+    if (last_window && committed == pending.size() - window_shards) {
+      peak_rss_before_last_mb = PeakRssMb();
+      last_window_reset = ResetPeakRss();
+    }
   };
   // The reorder window: finished episodes may run up to two per worker ahead
   // of the next one to write (generator/internal/in_order_writer.h).
@@ -319,7 +344,11 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   summary.replay_failures = replay_failures;
   summary.rejection_reasons = rejection_reasons;
   summary.peak_rss_first_mb = peak_rss_first_mb;
-  summary.peak_rss_mb = generated > 0 ? PeakRssMb() : 0;
+  if (generated > 0) {
+    const double end_mb = PeakRssMb();
+    summary.peak_rss_mb = std::max(end_mb, peak_rss_before_last_mb);
+    if (last_window_reset) summary.peak_rss_last_mb = end_mb;
+  }
   summary.seconds = progress.elapsed_s();
   return summary;
 }

@@ -61,9 +61,12 @@ struct DatasetSummary {
   /// Generate only: scene attempts thrown away, by reason (sim::RejectionCounts).
   std::map<std::string, int> rejection_reasons;
   /// Generate only: the process's peak resident memory (MB, Linux VmHWM; 0
-  /// elsewhere) after the first tenth of the generated shards (at least one)
-  /// and at the end, so a long run shows whether memory grows.
+  /// elsewhere) over the first tenth of the generated shards (at least one),
+  /// over the last tenth (0 with fewer than two such tenths, or where the
+  /// peak cannot be reset), and over the whole run, so a long run shows
+  /// whether memory grows.
   double peak_rss_first_mb = 0;
+  double peak_rss_last_mb = 0;
   double peak_rss_mb = 0;
   /// Generate only: thread CPU seconds per stage summed over the generated
   /// episodes, and the wall seconds spent writing shards.

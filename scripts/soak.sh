@@ -7,8 +7,9 @@
 #     stuck out of the opening while settling, and production replays whose
 #     verdict is "item ejected";
 #   - rejected scene attempts by reason;
-#   - peak RSS after the first shard and at the end (growth must stay <= 5 %),
-#     and /usr/bin/time's maximum resident set;
+#   - peak RSS over the first tenth of the shards and over the last tenth
+#     (growth must stay <= 5 %), over the whole run, and /usr/bin/time's
+#     maximum resident set;
 #   - episodes/s.
 # Not part of CI (10,000 high_clutter episodes took 45 minutes on 2 cores).
 #   scripts/soak.sh [OUT_DIR] [EPISODES] [FAMILY]

@@ -44,6 +44,15 @@ TEST(GenerateTest, SameShardsFromTwoRunsAndAnyThreadCount) {
   RunGenerate(Small((base / "b").string(), 1));
   const DatasetSummary c = RunGenerate(Small((base / "c").string(), 2));
   EXPECT_EQ(c.episodes, 4);
+  if (fs::exists("/proc/self/status")) {
+    // Two shards: the first one's peak, then the last one's from a reset.
+    EXPECT_GT(c.peak_rss_first_mb, 0);
+    EXPECT_GE(c.peak_rss_mb, c.peak_rss_first_mb);
+    if (std::ofstream("/proc/self/clear_refs")) {
+      EXPECT_GT(c.peak_rss_last_mb, 0);
+      EXPECT_GE(c.peak_rss_mb, c.peak_rss_last_mb);
+    }
+  }
   for (const char* name : {"shard-00000-of-00002.h5", "shard-00001-of-00002.h5"}) {
     const std::string a = Bytes(base / "a" / name);
     ASSERT_FALSE(a.empty()) << name;
@@ -64,6 +73,11 @@ TEST(GenerateTest, OneMachinesShardPlusTheRestEqualsOneRun) {
   std::ofstream(base / "split" / ".tmp-999-shard-00000-of-00002.h5") << "half a shard";
   const DatasetSummary rest = RunGenerate(Small((base / "split").string(), 1));
   EXPECT_EQ(rest.generated, 2) << "the complete shard is skipped";
+  if (fs::exists("/proc/self/status")) {
+    // The memory windows count the generated shards: one, so no last tenth.
+    EXPECT_GT(rest.peak_rss_first_mb, 0);
+    EXPECT_EQ(rest.peak_rss_last_mb, 0);
+  }
   EXPECT_EQ(rest.episodes, 4);
   for (const char* name : {"shard-00000-of-00002.h5", "shard-00001-of-00002.h5"}) {
     EXPECT_EQ(Bytes(base / "whole" / name), Bytes(base / "split" / name)) << name;
