@@ -67,9 +67,9 @@ std::string DescriptorOf(MethodId id) {
     case MethodId::kVoxelFmPose:
       return "Voxel-FM-Pose/v1 in6 enc3d(k3s2,relu)32-64-128-128 fc1024-256" + pose_velocity;
     case MethodId::kVoxelFmVoxel:
-      return "Voxel-FM-Voxel/v2 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
+      return "Voxel-FM-Voxel/v3 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
              "end-point-logits unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input "
-             "head(k1)23-16-1 rectified-flow x1=2*O_blade-1 x1hat=tanh(l/2) loss bce "
+             "head(k1)23-16-1 rectified-flow x1=2*O_blade-1 x1hat=tanh(l/2) loss focal+3dice "
              "v=(x1hat-x_t)/(1-t)";
     case MethodId::kVvDistill:
       return "VV-Distill/v2 rgb128 enc2d(k3,relu)24s2-48s2-48-96s2-96-k1:32 tokens16x16 "
@@ -230,18 +230,21 @@ class VoxelFlowMethod : public MethodModel {
   torch::nn::Module& weights() override { return *net_; }
 
   /// The U-Net predicts the flow's end point as per-voxel logits l: x̂1 =
-  /// 2 sigmoid(l) - 1 = tanh(l / 2), trained by binary cross-entropy against
-  /// O_blade. BCE is a proper scoring rule, so its minimiser is sigmoid(l) =
-  /// P(O_blade = 1 | x_t, t, observation), i.e. x̂1 = E[x1 | x_t]; the
-  /// sampler's velocity (x̂1 - x_t) / (1 - t) is then the rectified flow's
-  /// own. A velocity head under MSE did not fit 8 scenes in 4,000 steps
-  /// (docs/baselines.md "Checks"): with ~1 % blade voxels it learnt "no blade".
+  /// 2 sigmoid(l) - 1 = tanh(l / 2), trained with VulcanVoxel's loss (focal α
+  /// 0.85, γ 2, + 3 · Dice) against O_blade, so Voxel FM Voxel and VulcanVoxel
+  /// differ in the objective alone (denoising from noise against masked
+  /// reconstruction). The sampler's velocity is (x̂1 - x_t) / (1 - t). Under
+  /// BCE x̂1 would be exactly E[x1 | x_t]; focal + Dice sharpens it, and only
+  /// with it did the 8-scene overfit pass: BCE left the blade one voxel too
+  /// long at the tip on 3 of 8 scenes even after 5,000 steps (docs/baselines.md
+  /// "Checks"). A velocity head under MSE did not fit at all (v1).
   torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
     const torch::Tensor blade = b.target.select(1, 2).unsqueeze(1);
     const FlowPair pair = DrawFlowPair(2 * blade - 1, rng, b.first_row, b.global_rows);
     const torch::Tensor logits =
         net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input, path), path);
-    return torch::binary_cross_entropy_with_logits(logits, blade);
+    return FocalLossMap(logits, blade).mean() +
+           LossOptions{}.dice_weight * DiceLoss(logits, blade).mean();
   }
 
   ValidationTerms Validate(const Batch& b, Rng* rng, ConvPath path) override {

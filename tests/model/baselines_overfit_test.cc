@@ -83,8 +83,9 @@ class BaselineOverfitSlowTest : public ::testing::TestWithParam<MethodId> {
     if (!m) {
       m = MakeMethodModel(GetParam(), 1);
       const bool voxel_flow = GetParam() == MethodId::kVoxelFmVoxel;
-      // Voxel FM Voxel: 2,500 steps of all 8 scenes (docs/baselines.md "Follow-ups").
-      const double loss = Fit(m.get(), Scenes(), voxel_flow ? 2500 : 3000, voxel_flow ? 1 : 2);
+      // Voxel FM Voxel: 5,000 steps of all 8 scenes; with focal + Dice 2,500 left
+      // two scenes 1.1-1.3 cm off (docs/baselines.md "Follow-ups").
+      const double loss = Fit(m.get(), Scenes(), voxel_flow ? 5000 : 3000, voxel_flow ? 1 : 2);
       std::printf("%s: last training loss %.4f\n", m->info().cli, loss);
     }
     return m.get();
