@@ -249,7 +249,6 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   const size_t window_shards = std::max<size_t>(1, pending.size() / 10);
   const bool last_window = pending.size() >= 2 * window_shards;
   bool last_window_reset = false;
-  size_t committed = 0;
   std::vector<EpisodeTimings> timings(total);
   size_t current = 0;                   // the pending shard being written
   std::unique_ptr<ShardWriter> writer;  // open while `current` is being written
@@ -283,10 +282,9 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     if (ep.index + 1 < shard.first + shard.count) return;  // not the shard's last episode
     writer->Commit();
     writer.reset();
-    ++current;
-    ++committed;
-    if (committed == window_shards) peak_rss_first_mb = PeakRssMb();
-    if (last_window && committed == pending.size() - window_shards) {
+    ++current;  // now the number of shards committed
+    if (current == window_shards) peak_rss_first_mb = PeakRssMb();
+    if (last_window && current == pending.size() - window_shards) {
       peak_rss_before_last_mb = PeakRssMb();
       last_window_reset = ResetPeakRss();
     }
