@@ -235,16 +235,16 @@ class VoxelFlowMethod : public MethodModel {
   /// differ in the objective alone (denoising from noise against masked
   /// reconstruction). The sampler's velocity is (x̂1 - x_t) / (1 - t). Under
   /// BCE x̂1 would be exactly E[x1 | x_t]; focal + Dice sharpens it, and only
-  /// with it did the 8-scene overfit pass: BCE left the blade one voxel too
-  /// long at the tip on 3 of 8 scenes at 2,500 steps and on 5 at 5,000
+  /// with it did the 8-scene overfit pass: BCE missed 3 of 8 scenes at 2,500
+  /// steps (the blade one voxel too long at the tip) and 5 at 5,000
   /// (docs/baselines.md "Checks"). A velocity head under MSE did not fit (v1).
   torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
     const torch::Tensor blade = b.target.select(1, 2).unsqueeze(1);
     const FlowPair pair = DrawFlowPair(2 * blade - 1, rng, b.first_row, b.global_rows);
     const torch::Tensor logits =
         net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input, path), path);
-    return FocalLossMap(logits, blade).mean() +
-           LossOptions{}.dice_weight * DiceLoss(logits, blade).mean();
+    // VulcanVoxel's MaskedLoss over the one channel, every sample masked.
+    return MaskedLoss(logits, blade, torch::ones({logits.size(0), 1}, logits.options()));
   }
 
   ValidationTerms Validate(const Batch& b, Rng* rng, ConvPath path) override {
