@@ -12,6 +12,7 @@
 
 #include "apps/commands.h"
 #include "apps/method_inputs.h"
+#include "apps/output_path.h"
 #include "apps/training_plot.h"
 #include "apps/training_run.h"
 #include "core/blade.h"
@@ -227,7 +228,9 @@ Command AddPredictCommand(CLI::App& root) {
   cmd->add_option("--model", opt->model, "run directory of `stowsim train`, or a checkpoint file")
       ->required();
   cmd->add_option("--data", opt->data, "dataset directory (complete shards)")->required();
-  cmd->add_option("--out", opt->out, "prediction file to write (HDF5)")->required();
+  cmd->add_option("--out", opt->out,
+                  "prediction file to write (HDF5; its directory is created if missing)")
+      ->required();
   cmd->add_option("--k", opt->k, "top placements per episode")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
@@ -264,6 +267,7 @@ Command AddPredictCommand(CLI::App& root) {
           ThrowInputError(opt->data, "shards", "(none)",
                           "must hold at least one complete shard-*-of-*.h5");
         }
+        CreateOutputDirectory(opt->out, "--out");
         size_t total = 0;
         for (const std::string& s : shards) total += generator::ReadShardSummary(s).size();
         model::InferenceOptions inference;

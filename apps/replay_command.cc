@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -12,6 +11,7 @@
 #include <string>
 
 #include "apps/commands.h"
+#include "apps/output_path.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -49,14 +49,6 @@ struct Task {
   double static_cost = 0;
 };
 
-void WriteText(const std::string& path, const std::string& text) {
-  WriteAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  });
-}
-
 std::string CsvField(std::string s) {
   for (char& c : s)
     if (c == '"') c = '\'';
@@ -78,6 +70,7 @@ int RunReplay(const ReplayOptionsCli& o) {
   if (shards.empty()) {
     ThrowInputError(o.data, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
   }
+  if (!o.out.empty()) CreateOutputDirectory(o.out, "--out");
   // A prediction for an episode the dataset does not have is a file made for
   // another dataset: refused before any replay, as `evaluate` does.
   if (!predictions.empty()) {
@@ -201,10 +194,10 @@ int RunReplay(const ReplayOptionsCli& o) {
   std::printf("\n%s: %s\n%s", o.data.c_str(), what.c_str(),
               validator::FormatAgreement(report).c_str());
   if (!o.out.empty()) {
-    WriteText(o.out, csv);
+    WriteTextAtomically(o.out, csv);
     const fs::path stem = fs::path(o.out).replace_extension();
-    WriteText(stem.string() + ".agreement.csv", validator::AgreementCsv(report));
-    WriteText(stem.string() + ".agreement.json", validator::AgreementJson(report));
+    WriteTextAtomically(stem.string() + ".agreement.csv", validator::AgreementCsv(report));
+    WriteTextAtomically(stem.string() + ".agreement.json", validator::AgreementJson(report));
     std::printf("wrote %s, %s.agreement.csv and %s.agreement.json\n", o.out.c_str(),
                 stem.string().c_str(), stem.string().c_str());
   }
@@ -241,7 +234,7 @@ Command AddReplayCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--out", o->out,
                   "per-episode CSV; the agreement report goes next to it as "
-                  "<stem>.agreement.csv and .json");
+                  "<stem>.agreement.csv and .json (its directory is created if missing)");
   return {cmd, [o] { return RunReplay(*o); }};
 }
 

@@ -2,7 +2,8 @@
 // 1-epoch model: a prediction file with one entry per episode of the dataset,
 // its inputs text and a measured inference time;
 // a damaged checkpoint or a missing dataset gives one stderr line naming the
-// file, exit code 2, and leaves no prediction file behind.
+// file, exit code 2, and leaves no prediction file behind; a missing directory
+// of --out is created, one that cannot be is refused before any prediction.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -117,6 +118,27 @@ TEST_F(PredictCliTest, MissingDatasetIsOneLineExit2AndNoFile) {
   EXPECT_THAT(r.err, StartsWith("error: " + missing + ": "));
   EXPECT_EQ(Lines(r.err), 1u) << r.err;
   ExpectNoPredictionLeft(base_, out());
+}
+
+TEST_F(PredictCliTest, OutInAMissingDirectoryCreatesIt) {
+  const std::string out = base_ + "/preds/new/pred.h5";
+  const StowsimResult r = RunStowsim("predict --model " + base_ + "/run --data " + data() +
+                                     " --out " + out + " --quiet --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(generator::ReadPredictions(out).episodes.size(), 2u);
+}
+
+TEST_F(PredictCliTest, OutUnderAFileIsOneLineExit2BeforeAnyPrediction) {
+  const std::string file = base_ + "/not-a-directory";
+  std::ofstream(file) << "a file where the directory would go";
+  const std::string out = file + "/pred.h5";
+  const StowsimResult r = RunStowsim("predict --model " + base_ + "/run --data " + data() +
+                                     " --out " + out + " --threads 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, StartsWith("error: " + file + ": --out = " + out +
+                                ", its directory must exist or be creatable"));
+  EXPECT_EQ(Lines(r.err), 1u) << "no progress bar: nothing was predicted\n" << r.err;
+  EXPECT_EQ(ReadBytes(file), "a file where the directory would go");
 }
 
 TEST_F(PredictCliTest, EveryBaselineTrainsPredictsAndEvaluates) {

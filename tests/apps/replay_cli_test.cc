@@ -94,11 +94,13 @@ TEST(ReplayCliTest, WritesOneCsvRowPerEpisodeAndTheAgreementReport) {
   const std::string dir = TestDir();
   const std::vector<uint64_t> indices = Generate(dir, 2);
   ASSERT_EQ(indices.size(), 2u);
-  const Result r = RunStowsim("replay --data " + dir + "/data --out " + dir + "/results.csv");
+  // --out in a directory that does not exist yet: replay creates it.
+  const std::string out = dir + "/replays/results.csv";
+  const Result r = RunStowsim("replay --data " + dir + "/data --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
 
-  const std::vector<std::string> lines = ReadLines(dir + "/results.csv");
+  const std::vector<std::string> lines = ReadLines(out);
   ASSERT_EQ(lines.size(), 1 + indices.size()) << "a header and one row per episode";
   // The columns docs/replay.md lists for --out: static cost, verdict, detail,
   // reach, forces, deflections, item motion.
@@ -130,7 +132,7 @@ TEST(ReplayCliTest, WritesOneCsvRowPerEpisodeAndTheAgreementReport) {
   }
 
   // The confusion matrix counts every episode once, in the CSV and the JSON.
-  const std::vector<std::string> agreement = ReadLines(dir + "/results.agreement.csv");
+  const std::vector<std::string> agreement = ReadLines(dir + "/replays/results.agreement.csv");
   ASSERT_EQ(agreement.size(), 17u);  // header, "all" and 3 strategies x 4 cells
   EXPECT_EQ(agreement[0], "strategy,static,replay,count");
   int total = 0, per_strategy = 0;
@@ -140,7 +142,7 @@ TEST(ReplayCliTest, WritesOneCsvRowPerEpisodeAndTheAgreementReport) {
   }
   EXPECT_EQ(total, 2);
   EXPECT_EQ(per_strategy, 2);
-  std::ifstream json_file(dir + "/results.agreement.json");
+  std::ifstream json_file(dir + "/replays/results.agreement.json");
   const nlohmann::json json = nlohmann::json::parse(json_file);
   EXPECT_EQ(json.at("episodes").get<int>(), 2);
 }
