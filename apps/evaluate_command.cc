@@ -74,7 +74,7 @@ Command AddEvaluateCommand(CLI::App& root) {
                     std::to_string(eval::kReplayTopK) +
                     " placements (the replay columns "
                     "then show only Production's stored outcome)");
-  cmd->add_flag("--quiet", opt->quiet, "no progress lines on stderr");
+  cmd->add_flag("--quiet", opt->quiet, "no progress bar on stderr");
   return {
       cmd, [opt] {
         std::vector<generator::PredictionFile> files;

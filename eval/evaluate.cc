@@ -1,11 +1,11 @@
 #include "eval/evaluate.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <stdexcept>
 
 #include "core/errors.h"
 #include "core/parallel.h"
+#include "core/progress.h"
 #include "core/voxel_grid.h"
 #include "eval/internal/distillation.h"
 #include "eval/internal/matching.h"
@@ -138,11 +138,11 @@ Evaluation Evaluate(const EvaluateOptions& options,
 
   // Scenes in dataset order, then episode order.
   std::vector<std::optional<bool>> production_failed;  ///< per scene, from the stored outcome
+  // One bar per dataset: scoring with replay runs for minutes on a large one.
+  ProgressBar bar("evaluate", "episodes", 0, options.progress);
   for (size_t d = 0; d < datasets.size(); ++d) {
     const internal::DatasetIndex& ds = datasets[d];
-    if (options.progress) {
-      std::fprintf(stderr, "evaluate: %s (%zu episodes)\n", ds.dir.c_str(), ds.episodes.size());
-    }
+    bar.Reset("evaluate " + ds.dir, ds.episodes.size());
     std::vector<internal::ScoredRow> rows;
     for (const EvaluatedMethod& m : out.methods) rows.push_back({m.kind, m.name, nullptr});
     for (size_t f = 0; f < matched.methods.size(); ++f) {
@@ -157,6 +157,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
         const EpisodeKey key{static_cast<int>(d), episodes[i].index};
         results[i] = internal::ScoreEpisode(episodes[i], key, rows,
                                             in_gallery(key) ? gallery_row : -1, out.blade, options);
+        bar.Advance();
       });
       for (size_t i = 0; i < episodes.size(); ++i) {
         const Episode& ep = episodes[i];
@@ -182,6 +183,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
         }
       }
     }
+    bar.Finish();
   }
   occupancy.MoveInto(&out.methods);
   out.splits = internal::MakeSplits(out.scenes, production_failed, options.challenging);

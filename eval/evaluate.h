@@ -74,7 +74,7 @@ struct EvaluateOptions {
   /// best-of-kReplayTopK replay columns. Verdicts supplied in `replay` take
   /// precedence.
   std::optional<validator::ReplayConfig> replay_config;
-  bool progress = false;  ///< a line per dataset on stderr
+  bool progress = false;  ///< a progress bar per dataset on stderr
 };
 
 /// Checks `options` and every prediction file against the datasets, then

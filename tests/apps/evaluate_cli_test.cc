@@ -126,6 +126,17 @@ TEST_F(EvaluateCliTest, GoodRunWritesTheReportAndPrintsTheMainTable) {
             results["Production"]["All"]["violations"]);
 }
 
+TEST_F(EvaluateCliTest, WithoutQuietShowsOneProgressBarPerDataset) {
+  const std::string pred = Write(ProductionFile(), "progress.h5");
+  std::string command = Evaluate(pred, *base_ + "/progress-report");
+  command.erase(command.find(" --quiet"), std::string(" --quiet").size());
+  const Result r = RunStowsim(command);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // stderr is not a terminal here: the bar prints a line per tenth and at the end.
+  EXPECT_THAT(r.err, ::testing::StartsWith("evaluate " + Data() + " ["));
+  EXPECT_THAT(r.err, HasSubstr("] 2/2 episodes"));
+}
+
 TEST_F(EvaluateCliTest, WrongKIsRefusedWithOneLine) {
   generator::PredictionFile f = ProductionFile();
   f.k = 3;
