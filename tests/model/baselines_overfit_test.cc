@@ -3,7 +3,8 @@
 //    (root and tip) and 10° of the scene's production pose;
 //  - the voxel methods, given a y-mirrored scene, predict the mirrored pose;
 //  - each pose method learns a known two-mode target (one observation, two
-//    equally likely poses): its samples split between both modes.
+//    equally likely poses): its samples split between both modes; Voxel FM
+//    Voxel's samples split between the two poses' blades.
 // Minutes on 2 cores, so labelled slow (CI skips it; docs/baselines.md runs it).
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "model/heap.h"
 #include "model/method.h"
 #include "model/pose_codec.h"
+#include "perception/voxelize.h"
 #include "tests/model/synthetic.h"
 
 namespace stowsim::model {
@@ -154,6 +156,61 @@ TEST_P(BaselineOverfitSlowTest, LearnsATwoModeTarget) {
   EXPECT_GE(near_a + near_b, 180) << Info(GetParam()).cli;
   EXPECT_GE(near_a, 60) << Info(GetParam()).cli;
   EXPECT_GE(near_b, 60) << Info(GetParam()).cli;
+}
+
+// Voxel FM Voxel's samples are occupancy grids, so its two-mode target is two
+// blades: one observation whose free space holds both plates (8 cm apart in y),
+// each the O_blade target of half the training samples. BladeProbability is
+// the fraction of flow samples holding each voxel, so over the voxels of one
+// plate only (not the other's) it measures how many samples chose that mode.
+TEST(VoxelFmVoxelTwoModeSlowTest, SamplesSplitBetweenTheTwoBlades) {
+  VoxelSample a = testing::MakeSceneWithViews(400).sample;
+  VoxelSample b = a;
+  b.production.X_BP.translation().y() += a.production.X_BP.translation().y() > 0 ? -0.08 : 0.08;
+  b.blade = perception::VoxelizeBlade(BladeSpec{}, b.production);
+  for (int v = 0; v < kVoxelCount; ++v) {
+    if (!b.blade[v]) continue;  // the observation leaves both plates free
+    a.occupy[v] = a.object[v] = 0;
+  }
+  b.occupy = a.occupy;
+  b.object = a.object;
+  std::vector<int> only_a, only_b, neither;
+  for (int v = 0; v < kVoxelCount; ++v) {
+    if (a.blade[v] && !b.blade[v]) only_a.push_back(v);
+    if (b.blade[v] && !a.blade[v]) only_b.push_back(v);
+    if (!a.blade[v] && !b.blade[v]) neither.push_back(v);
+  }
+  ASSERT_GE(only_a.size(), 50u);
+  ASSERT_GE(only_b.size(), 50u);
+
+  const auto m = MakeMethodModel(MethodId::kVoxelFmVoxel, 2);
+  const double loss = Fit(m.get(), {a, b}, 7500, 2);
+  torch::NoGradGuard no_grad;
+  InferenceOptions o;
+  o.samples = 256;
+  o.seed = 5;
+  const std::vector<float> held = m->BladeProbability(MakeBatch({a}, {{kBladeOnly, false}}), o);
+  const auto mean_over = [&held](const std::vector<int>& voxels) {
+    double sum = 0;
+    for (int v : voxels) sum += held[v];
+    return sum / static_cast<double>(voxels.size());
+  };
+  const double share_a = mean_over(only_a), share_b = mean_over(only_b);
+  const double elsewhere = mean_over(neither);
+  std::printf(
+      "voxel-fm-voxel two-mode: last training loss %.4f; of 256 samples, plate a held by %.2f, "
+      "plate b by %.2f; other voxels %.4f\n",
+      loss, share_a, share_b, elsewhere);
+  // Both modes are drawn about equally often: the pose methods' bar, at least
+  // 30 % at each (256 fair draws put fewer than 77 on one side with
+  // probability below 1e-10) ...
+  EXPECT_GE(share_a, 0.3);
+  EXPECT_GE(share_b, 0.3);
+  // ... each sample holds one whole plate: neither blends (a sum well below 1)
+  // nor holds both (a sum well above 1) ...
+  EXPECT_NEAR(share_a + share_b, 1.0, 0.2);
+  // ... and nothing else.
+  EXPECT_LT(elsewhere, 0.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, BaselineOverfitSlowTest,
