@@ -70,7 +70,6 @@ int RunReplay(const ReplayOptionsCli& o) {
   if (shards.empty()) {
     ThrowInputError(o.data, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
   }
-  if (!o.out.empty()) CreateOutputDirectory(o.out, "--out");
   // A prediction for an episode the dataset does not have is a file made for
   // another dataset: refused before any replay, as `evaluate` does.
   if (!predictions.empty()) {
@@ -86,6 +85,8 @@ int RunReplay(const ReplayOptionsCli& o) {
       }
     }
   }
+  // After the input checks, so a refused run makes no directory; before any replay.
+  if (!o.out.empty()) CreateOutputDirectory(o.out, "--out");
 
   std::vector<validator::AgreementRow> rows;
   std::string csv =
