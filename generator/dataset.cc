@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <regex>
 #include <set>
 #include <stdexcept>
@@ -63,7 +64,7 @@ InfoAttribute TextAttribute(const char* name, std::string ShardInfo::*member) {
 }
 
 /// The ShardInfo attributes, in file order (after stowsim_schema_version and
-/// format, before episode_count).
+/// format, before data_version and episode_count).
 const std::vector<InfoAttribute>& InfoAttributes() {
   static const std::vector<InfoAttribute> attributes = {
       TextAttribute("family", &ShardInfo::family),
@@ -116,6 +117,14 @@ Node OpenShard(const std::string& file, ShardInfo* info, std::vector<std::string
   }
   ShardInfo read;
   for (const InfoAttribute& a : InfoAttributes()) a.read(&read, root);
+  // Shards written before data_version existed hold data version 1.
+  const int64_t data_version =
+      root.HasAttribute("data_version") ? root.Attribute<int64_t>("data_version") : 1;
+  if (data_version < 1 || data_version > kDataVersion) {
+    ThrowInputError(file, "data_version", std::to_string(data_version),
+                    "this stowsim reads data versions 1 to " + std::to_string(kDataVersion));
+  }
+  read.data_version = static_cast<int>(data_version);
   const uint64_t count = root.Attribute<uint64_t>("episode_count");
 
   const Node episodes = root.OpenGroup("episodes");
@@ -184,12 +193,18 @@ ShardWriter::ShardWriter(const std::string& path, const ShardInfo& info, uint64_
                                 std::to_string(info.shard_index) + " of " +
                                 std::to_string(info.shard_count) + " is out of range");
   }
+  if (info.data_version < 1 || info.data_version > kDataVersion) {
+    throw std::invalid_argument("WriteShard " + path + ": data_version " +
+                                std::to_string(info.data_version) + " is not in [1, " +
+                                std::to_string(kDataVersion) + "]");
+  }
   impl_->Guard([&] {
     impl_->root = std::make_unique<Node>(Node::CreateFile(impl_->file.tmp_path()));
     const Node& root = *impl_->root;
     root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kDatasetSchemaVersion));
     root.SetAttribute("format", kFormat);
     for (const InfoAttribute& a : InfoAttributes()) a.write(info, root);
+    root.SetAttribute("data_version", static_cast<int32_t>(info.data_version));
     root.SetAttribute("episode_count", episode_count);
     impl_->group = std::make_unique<Node>(root.CreateGroup("episodes"));
   });
@@ -342,12 +357,70 @@ DatasetIndex IndexDatasets(const std::vector<std::string>& dirs) {
       ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
     }
     index.shards.insert(index.shards.end(), shards.begin(), shards.end());
+    for (const std::string& shard : shards) index.versions.push_back({dir, shard, kDataVersion});
   }
   for (size_t s = 0; s < index.shards.size(); ++s) {
-    const auto summary = ReadShardSummary(index.shards[s]);
+    ShardInfo info;
+    const auto summary = ReadShardSummary(index.shards[s], &info);
+    index.versions[s].data_version = info.data_version;
     for (size_t j = 0; j < summary.size(); ++j) index.entries.push_back({s, j, summary[j].index});
   }
   return index;
+}
+
+std::string CheckDataVersions(const std::vector<ShardVersion>& shards, bool allow_mixed) {
+  // The directories in order of first appearance, each with its shards.
+  std::vector<std::string> dirs;
+  std::map<std::string, std::vector<const ShardVersion*>> of_dir;
+  std::set<int> versions;
+  for (const ShardVersion& s : shards) {
+    if (of_dir.find(s.dir) == of_dir.end()) dirs.push_back(s.dir);
+    of_dir[s.dir].push_back(&s);
+    versions.insert(s.data_version);
+  }
+  if (versions.size() <= 1) return "";
+  const auto refuse = [](const std::string& name, int version, const std::string& other_name,
+                         int other) {
+    ThrowInputError(name, "data_version", std::to_string(version),
+                    "differs from " + other_name + "'s data_version = " + std::to_string(other) +
+                        " (pass --allow-mixed-versions to mix them)");
+  };
+  if (!allow_mixed) {
+    const ShardVersion& first = *of_dir.at(dirs.front()).front();
+    for (const std::string& dir : dirs) {
+      const std::vector<const ShardVersion*>& in = of_dir.at(dir);
+      for (const ShardVersion* s : in) {
+        if (s->data_version != in.front()->data_version) {
+          refuse(s->shard, s->data_version, in.front()->shard, in.front()->data_version);
+        }
+      }
+      if (in.front()->data_version != first.data_version) {
+        refuse(dir, in.front()->data_version, first.dir, first.data_version);
+      }
+    }
+  }
+  // "data versions 1 and 2 mixed (--allow-mixed-versions): data/a data_version 2;
+  // data/b data_version 1 (1 shard), 2 (3 shards)".
+  std::string note = "data versions ";
+  size_t i = 0;
+  for (int v : versions) {
+    note += (i == 0 ? "" : i + 1 == versions.size() ? " and " : ", ") + std::to_string(v);
+    ++i;
+  }
+  note += " mixed (--allow-mixed-versions):";
+  for (size_t d = 0; d < dirs.size(); ++d) {
+    std::map<int, int> count;
+    for (const ShardVersion* s : of_dir.at(dirs[d])) ++count[s->data_version];
+    note += std::string(d == 0 ? " " : "; ") + dirs[d] + " data_version ";
+    size_t j = 0;
+    for (const auto& [version, shards_of] : count) {
+      note += (j++ == 0 ? "" : ", ") + std::to_string(version);
+      if (count.size() > 1) {
+        note += " (" + std::to_string(shards_of) + (shards_of == 1 ? " shard)" : " shards)");
+      }
+    }
+  }
+  return note;
 }
 
 std::vector<EpisodeVoxels> ReadShardVoxels(const std::string& path, ShardInfo* info) {

@@ -20,7 +20,19 @@
 
 namespace stowsim::generator {
 
+/// The layout of a shard file (docs/dataset.md); readers refuse any other.
 constexpr int kDatasetSchemaVersion = 1;
+
+/// What the simulator put into a shard, as opposed to how the file is laid out
+/// (kDatasetSchemaVersion): raised when the scene families, the production
+/// policy or the perception settings change what episodes look like, so that
+/// data made before and after is not mixed silently (CheckDataVersions).
+///   1  every shard written before 2026-12-24 (shards without the attribute);
+///   2  the calibrated scene families, policy and perception (docs/generating.md,
+///      Calibration).
+/// Stored as the shard root attribute `data_version`; readers refuse a value
+/// below 1 or above this one.
+constexpr int kDataVersion = 2;
 
 /// "shard-00003-of-00016.h5" for shard 3 of 16.
 std::string ShardFileName(int index, int count);
@@ -34,6 +46,7 @@ struct ShardInfo {
   uint64_t first_episode = 0;   ///< dataset index of the shard's first episode
   uint64_t episodes_total = 0;  ///< episodes in the whole dataset
   std::string stowsim_version = kVersion;
+  int data_version = kDataVersion;  ///< kDataVersion; read as 1 from a shard without it
 };
 
 /// The canonical content hash of an episode (XXH3-128 over every stored field
@@ -70,7 +83,8 @@ class ShardWriter {
 
 /// Reads a whole shard. Throws InputError naming the file (and the dataset or
 /// attribute) if it is not HDF5, is truncated, is not a stowsim shard, has an
-/// unknown schema version, or an episode fails its content hash.
+/// unknown schema version, a data_version outside [1, kDataVersion], or an
+/// episode fails its content hash.
 std::vector<Episode> ReadShard(const std::string& path, ShardInfo* info = nullptr);
 
 /// What `stowsim inspect` needs per episode, read without images or meshes.
@@ -87,6 +101,23 @@ std::vector<EpisodeSummary> ReadShardSummary(const std::string& path, ShardInfo*
 /// The complete shards (final names only) in `dir`, sorted by shard index.
 std::vector<std::string> ListShards(const std::string& dir);
 
+/// One shard's data version and the dataset directory it was found in (what
+/// CheckDataVersions compares).
+struct ShardVersion {
+  std::string dir;    ///< the dataset directory, as given
+  std::string shard;  ///< the shard's path
+  int data_version = kDataVersion;
+};
+
+/// Refuses data of several data versions (ShardInfo::data_version): with
+/// `allow_mixed` false, throws InputError naming two shards of one directory
+/// that disagree, or else two directories that disagree, both versions and
+/// the flag --allow-mixed-versions, e.g. "data/b: data_version = 1, differs
+/// from data/a's data_version = 2 (pass --allow-mixed-versions to mix them)".
+/// With `allow_mixed`, returns a note saying which versions are mixed and
+/// where. Returns "" when every shard has the same version (or there is none).
+std::string CheckDataVersions(const std::vector<ShardVersion>& shards, bool allow_mixed);
+
 /// The episodes of one or more dataset directories, in order: directories as
 /// given, then shards by index, then episodes as stored (what the trainer and
 /// stowsim.torch read). Read with ReadShardSummary, no images.
@@ -98,6 +129,7 @@ struct DatasetIndex {
   };
   std::vector<std::string> shards;
   std::vector<Entry> entries;
+  std::vector<ShardVersion> versions;  ///< per shard, in the order of `shards`
 };
 /// Throws InputError for a directory without a complete shard, and as ReadShardSummary.
 DatasetIndex IndexDatasets(const std::vector<std::string>& dirs);

@@ -100,6 +100,15 @@ std::string FormatSummary(const DatasetSummary& d) {
   char buf[512];
   std::snprintf(buf, sizeof buf, "%d episodes in %d shard(s)", d.episodes, d.shards);
   out << buf;
+  if (!d.data_versions.empty()) {
+    out << (d.data_versions.size() == 1 ? ", data version " : ", mixed data versions ");
+    const char* separator = "";
+    for (const auto& [version, shards] : d.data_versions) {
+      out << separator << version;
+      if (d.data_versions.size() > 1) out << " (" << shards << " shard(s))";
+      separator = ", ";
+    }
+  }
   if (d.generated > 0) {
     std::snprintf(buf, sizeof buf, "; generated %d in %s (%.2f episodes/s)", d.generated,
                   FormatDuration(d.seconds).c_str(), d.seconds > 0 ? d.generated / d.seconds : 0.0);
@@ -221,13 +230,16 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     size_t begin;  // position of its first episode in the run's sequence
   };
   std::vector<EpisodeSummary> all;
+  std::map<int, int> data_versions;  // shards by data version, the skipped ones and ours
   std::vector<PendingShard> pending;
   size_t total = 0;
   for (int s : shards) {
     const std::string path = (fs::path(o.out_dir) / ShardFileName(s, shard_count)).string();
     if (fs::exists(path)) {
-      const std::vector<EpisodeSummary> existing = ReadShardSummary(path);
+      ShardInfo existing_info;
+      const std::vector<EpisodeSummary> existing = ReadShardSummary(path, &existing_info);
       all.insert(all.end(), existing.begin(), existing.end());
+      ++data_versions[existing_info.data_version];
       continue;
     }
     const uint64_t first = first_of(s), count = first_of(s + 1) - first;
@@ -337,6 +349,8 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   summary.stage_cpu = stage_cpu;
   summary.write_seconds = write_seconds;
   summary.shards = static_cast<int>(shards.size());
+  if (!pending.empty()) data_versions[info.data_version] += static_cast<int>(pending.size());
+  summary.data_versions = data_versions;
   summary.generated = generated;
   summary.replayed = replayed;
   summary.replay_failures = replay_failures;
@@ -356,12 +370,16 @@ DatasetSummary InspectDataset(const std::string& dir) {
   if (shards.empty())
     ThrowInputError(dir, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
   std::vector<EpisodeSummary> all;
+  std::map<int, int> data_versions;
   for (const std::string& path : shards) {
-    const std::vector<EpisodeSummary> part = ReadShardSummary(path);
+    ShardInfo info;
+    const std::vector<EpisodeSummary> part = ReadShardSummary(path, &info);
     all.insert(all.end(), part.begin(), part.end());
+    ++data_versions[info.data_version];
   }
   DatasetSummary d = Summarize(all);
   d.shards = static_cast<int>(shards.size());
+  d.data_versions = data_versions;
   return d;
 }
 

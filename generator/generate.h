@@ -46,6 +46,7 @@ struct GenerateOptions {
 struct DatasetSummary {
   int episodes = 0;
   int shards = 0;
+  std::map<int, int> data_versions;  ///< shards by ShardInfo::data_version
   std::map<std::string, int> strategies;
   std::vector<int> gcu_histogram = std::vector<int>(10, 0);  ///< bins of 10 % GCU
   int rejections = 0;                                        ///< scene attempts thrown away

@@ -1,7 +1,9 @@
 // HDF5 shards (generator/dataset.h, schema in docs/dataset.md): every field
 // survives a write/read round trip, writing is byte-for-byte deterministic, the
 // content hash sees every field, damaged or foreign files are refused with an
-// InputError naming the file, and h5py reads what we write.
+// InputError naming the file, and h5py reads what we write. The data version
+// is written and read back (1 for a shard without the attribute, refused out of
+// range), inspect prints it, and CheckDataVersions refuses or notes a mix.
 //
 // Episodes are real sparse-family scenes (seeds 11 and 12) rendered at
 // 640 x 480, with made-up but well-formed labels and affordance sets.
@@ -29,15 +31,18 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "generator/generate.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
 #include "sim/scene_io.h"
+#include "tests/testing/data_version.h"
 
 namespace stowsim::generator {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 /// Episode `index` on a generated scene, with a Corner label and five affordances.
 Episode MakeEpisode(const sim::Scene& scene, const sim::RenderOutput& view, uint64_t index) {
@@ -211,6 +216,7 @@ TEST_F(DatasetTest, RoundTripKeepsEveryField) {
   EXPECT_EQ(info.first_episode, want.first_episode);
   EXPECT_EQ(info.episodes_total, want.episodes_total);
   EXPECT_EQ(info.stowsim_version, want.stowsim_version);
+  EXPECT_EQ(info.data_version, kDataVersion);
 
   ASSERT_EQ(read.size(), episodes().size());
   for (size_t i = 0; i < read.size(); ++i) {
@@ -463,6 +469,102 @@ TEST_F(DatasetTest, UnknownSchemaVersionIsRefused) {
   const std::string want = path + ": stowsim_schema_version = 7, this stowsim reads version 1";
   EXPECT_THAT(InputErrorOf([&] { ReadShard(path); }), HasSubstr(want));
   EXPECT_THAT(InputErrorOf([&] { ReadShardSummary(path); }), HasSubstr(want));
+}
+
+using stowsim::testing::SetDataVersion;
+
+TEST_F(DatasetTest, DataVersionIsWrittenAndReadBack) {
+  const std::string path = WriteTestShard();
+  ShardInfo info, summary_info;
+  ReadShard(path, &info);
+  EXPECT_EQ(info.data_version, kDataVersion);
+  ReadShardSummary(path, &summary_info);
+  EXPECT_EQ(summary_info.data_version, kDataVersion);
+
+  // An older version is written as given; the episodes and their hashes do not change.
+  ShardInfo old = MakeInfo();
+  old.data_version = 1;
+  const std::string older = dir_ + "/" + ShardFileName(2, 4);
+  WriteShard(older, old, episodes());
+  const std::vector<Episode> read = ReadShard(older, &info);
+  EXPECT_EQ(info.data_version, 1);
+  ASSERT_EQ(read.size(), episodes().size());
+  // ReadShard has recomputed each hash from the stored fields.
+  for (size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(read[i].content_hash, episodes()[i].content_hash);
+  }
+  old.data_version = kDataVersion + 1;
+  EXPECT_THROW(WriteShard(dir_ + "/" + ShardFileName(3, 4), old, episodes()),
+               std::invalid_argument);
+}
+
+TEST_F(DatasetTest, ShardWithoutDataVersionReadsAsVersionOne) {
+  const std::string path = WriteTestShard();
+  SetDataVersion(path, std::nullopt);
+  ShardInfo info;
+  EXPECT_EQ(ReadShard(path, &info).size(), episodes().size());
+  EXPECT_EQ(info.data_version, 1);
+  info = {};
+  ReadShardSummary(path, &info);
+  EXPECT_EQ(info.data_version, 1);
+  const DatasetIndex index = IndexDatasets({dir_});
+  ASSERT_EQ(index.versions.size(), 1u);
+  EXPECT_EQ(index.versions[0].dir, dir_);
+  EXPECT_EQ(index.versions[0].shard, path);
+  EXPECT_EQ(index.versions[0].data_version, 1);
+}
+
+TEST_F(DatasetTest, DataVersionOutOfRangeIsRefused) {
+  const std::string path = WriteTestShard();
+  for (const int version : {0, kDataVersion + 1}) {
+    SetDataVersion(path, version);
+    const std::string want = path + ": data_version = " + std::to_string(version) +
+                             ", this stowsim reads data versions 1 to " +
+                             std::to_string(kDataVersion);
+    EXPECT_EQ(InputErrorOf([&] { ReadShard(path); }), want);
+    EXPECT_EQ(InputErrorOf([&] { ReadShardSummary(path); }), want);
+    EXPECT_EQ(InputErrorOf([&] { IndexDatasets({dir_}); }), want);
+  }
+}
+
+TEST_F(DatasetTest, InspectPrintsTheDataVersions) {
+  WriteTestShard(ShardFileName(0, 4));
+  EXPECT_EQ(InspectDataset(dir_).data_versions, (std::map<int, int>{{kDataVersion, 1}}));
+  EXPECT_THAT(
+      FormatSummary(InspectDataset(dir_)),
+      StartsWith("2 episodes in 1 shard(s), data version " + std::to_string(kDataVersion) + "\n"));
+  SetDataVersion(WriteTestShard(ShardFileName(1, 4)), std::nullopt);
+  EXPECT_THAT(FormatSummary(InspectDataset(dir_)),
+              StartsWith("4 episodes in 2 shard(s), mixed data versions 1 (1 shard(s)), " +
+                         std::to_string(kDataVersion) + " (1 shard(s))\n"));
+}
+
+TEST(CheckDataVersionsTest, OneVersionPassesWithoutANote) {
+  EXPECT_EQ(CheckDataVersions({}, false), "");
+  EXPECT_EQ(
+      CheckDataVersions({{"data/a", "data/a/s0.h5", 2}, {"data/b", "data/b/s0.h5", 2}}, false), "");
+}
+
+TEST(CheckDataVersionsTest, DirectoriesOfDifferentVersionsAreRefusedByName) {
+  const std::vector<ShardVersion> shards = {
+      {"data/a", "data/a/s0.h5", 2}, {"data/a", "data/a/s1.h5", 2}, {"data/b", "data/b/s0.h5", 1}};
+  EXPECT_EQ(InputErrorOf([&] { CheckDataVersions(shards, false); }),
+            "data/b: data_version = 1, differs from data/a's data_version = 2 (pass "
+            "--allow-mixed-versions to mix them)");
+  EXPECT_EQ(CheckDataVersions(shards, true),
+            "data versions 1 and 2 mixed (--allow-mixed-versions): data/a data_version 2; "
+            "data/b data_version 1");
+}
+
+TEST(CheckDataVersionsTest, ShardsOfOneDirectoryThatDisagreeAreRefusedByShard) {
+  const std::vector<ShardVersion> shards = {
+      {"data/a", "data/a/s0.h5", 1}, {"data/a", "data/a/s1.h5", 2}, {"data/a", "data/a/s2.h5", 2}};
+  EXPECT_EQ(InputErrorOf([&] { CheckDataVersions(shards, false); }),
+            "data/a/s1.h5: data_version = 2, differs from data/a/s0.h5's data_version = 1 (pass "
+            "--allow-mixed-versions to mix them)");
+  EXPECT_EQ(CheckDataVersions(shards, true),
+            "data versions 1 and 2 mixed (--allow-mixed-versions): data/a data_version 1 (1 "
+            "shard), 2 (2 shards)");
 }
 
 TEST_F(DatasetTest, TamperedEpisodeIsRefused) {
@@ -758,6 +860,7 @@ TEST_F(DatasetTest, H5pyReadsTheShard) {
 
   EXPECT_EQ(j.at("format"), "stowsim-shard");
   EXPECT_EQ(j.at("stowsim_schema_version"), kDatasetSchemaVersion);
+  EXPECT_EQ(j.at("data_version"), kDataVersion);
   EXPECT_EQ(j.at("episode_count"), episodes().size());
   ASSERT_EQ(j.at("episodes").size(), episodes().size());
   for (size_t i = 0; i < episodes().size(); ++i) {

@@ -21,6 +21,7 @@ def main(path):
         out = {
             "format": f.attrs["format"],
             "stowsim_schema_version": int(f.attrs["stowsim_schema_version"]),
+            "data_version": int(f.attrs.get("data_version", 1)),
             "episode_count": int(f.attrs["episode_count"]),
             "episodes": [],
         }

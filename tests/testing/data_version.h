@@ -1,0 +1,48 @@
+#pragma once
+/// @file Test support: rewrite the root attribute `data_version` of a shard
+/// (docs/dataset.md) in place with the HDF5 C API, as a user with h5py could,
+/// to make a dataset of another data version (or one from before the
+/// attribute existed) out of a freshly generated one.
+
+#include <hdf5.h>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "generator/dataset.h"
+
+namespace stowsim::testing {
+
+/// Sets `data_version` of the shard at `path` to `value` (int32, as the writer
+/// stores it); deletes the attribute when `value` is empty.
+inline void SetDataVersion(const std::string& path, std::optional<int> value) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0) << path;
+  if (H5Aexists(file, "data_version") > 0) {
+    EXPECT_GE(H5Adelete(file, "data_version"), 0);
+  }
+  if (value) {
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attribute =
+        H5Acreate2(file, "data_version", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(attribute, 0);
+    EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_INT, &*value), 0);
+    H5Aclose(attribute);
+    H5Sclose(space);
+  }
+  H5Fclose(file);
+}
+
+/// Copies the dataset directory `from` to `to` (replacing it) and sets the
+/// data_version of every complete shard of the copy to `value`.
+inline void CopyDatasetAsVersion(const std::string& from, const std::string& to,
+                                 std::optional<int> value) {
+  std::filesystem::remove_all(to);
+  std::filesystem::copy(from, to, std::filesystem::copy_options::recursive);
+  for (const std::string& shard : generator::ListShards(to)) SetDataVersion(shard, value);
+}
+
+}  // namespace stowsim::testing
