@@ -121,8 +121,8 @@ Command AddGenerateCommand(CLI::App& root) {
 
 Command AddInspectCommand(CLI::App& root) {
   auto dir = std::make_shared<std::string>();
-  CLI::App* cmd =
-      root.add_subcommand("inspect", "Summarise a dataset: strategy mix, GCU, costs, modes.");
+  CLI::App* cmd = root.add_subcommand(
+      "inspect", "Summarise a dataset: data version, strategy mix, GCU, costs, modes.");
   cmd->add_option("dataset", *dir, "dataset directory")->required();
   return {cmd, [dir] {
             std::printf("%s: %s", dir->c_str(),

@@ -101,6 +101,7 @@ Command AddDistillCommand(CLI::App& root) {
                               "the teacher must be a VulcanVoxel checkpoint");
             }
             const ShardSampleSource source(*data, info, /*training=*/true);
+            CheckTrainingData(source.index(), *flags);
             std::filesystem::create_directories(opt->out_dir);
             const std::string cache_path = opt->out_dir + "/teacher.h5";
             generator::TeacherCache cache;

@@ -66,6 +66,9 @@ Command AddEvaluateCommand(CLI::App& root) {
   cmd->add_flag(
       "--allow-missing", opt->evaluate.allow_missing,
       "score episodes a prediction file misses as failures (reported) instead of refusing");
+  cmd->add_flag("--allow-mixed-versions", opt->evaluate.allow_mixed_versions,
+                "score datasets (or shards) of different data versions (docs/dataset.md) "
+                "together, with a note, instead of refusing them");
   cmd->add_option("--replay-config", opt->replay_config,
                   "physics replay thresholds (docs/replay.md)")
       ->capture_default_str();

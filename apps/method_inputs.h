@@ -47,6 +47,8 @@ class ShardSampleSource : public model::SampleSource {
   uint64_t episode(size_t i) const override { return index_.entries.at(i).episode; }
   size_t block(size_t i) const override { return index_.entries.at(i).shard; }
   model::VoxelSample Get(size_t i) const override;
+  /// The shards and episodes read (with each shard's data version).
+  const generator::DatasetIndex& index() const { return index_; }
 
  private:
   const model::MethodInfo& method_;

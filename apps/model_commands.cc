@@ -72,6 +72,9 @@ void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* 
   cmd->add_flag("--no-resume", flags->fresh,
                 "refuse to continue: fail if <out> already has a checkpoint");
   cmd->add_flag("--quiet", flags->quiet, "no progress bar");
+  cmd->add_flag("--allow-mixed-versions", flags->allow_mixed_versions,
+                "train on datasets (or shards) of different data versions (docs/dataset.md) "
+                "together, with a note, instead of refusing them");
   // Data-parallel training (docs/training.md), torchrun's names and variables.
   opt->distributed.world_size = 0;  // unset: WORLD_SIZE, else 1
   opt->distributed.rank = -1;       // unset: RANK, else 0
@@ -106,6 +109,11 @@ void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& fla
                     "this stowsim was built without Gloo (apt-get install libgloo-dev, then "
                     "rebuild) and trains in one process only");
   }
+}
+
+void CheckTrainingData(const generator::DatasetIndex& index, const TrainingFlags& flags) {
+  const std::string note = generator::CheckDataVersions(index.versions, flags.allow_mixed_versions);
+  if (!note.empty()) std::printf("note: %s\n", note.c_str());
 }
 
 int RunTraining(const model::SampleSource& source, const model::MethodInfo& info,
@@ -208,6 +216,7 @@ Command AddTrainCommand(CLI::App& root) {
             if (opt->out_dir.empty()) opt->out_dir = DefaultRunDir(info);
             CheckTrainingStart(*opt, *flags);
             const ShardSampleSource source(*data, info);
+            CheckTrainingData(source.index(), *flags);
             return RunTraining(source, info, *opt, data->size(), *flags);
           }};
 }

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "generator/dataset.h"
 #include "model/method.h"
 #include "model/sample_source.h"
 #include "model/trainer.h"
@@ -13,17 +14,23 @@
 namespace stowsim::apps {
 
 struct TrainingFlags {
-  bool quiet = false;  ///< no progress bar
-  bool fresh = false;  ///< --no-resume
+  bool quiet = false;                 ///< no progress bar
+  bool fresh = false;                 ///< --no-resume
+  bool allow_mixed_versions = false;  ///< --allow-mixed-versions
 };
 
 /// --epochs, --batch, --lr, --threads, --device, --seed, --val-fraction,
-/// --no-resume and --quiet on `cmd`.
+/// --no-resume, --quiet and --allow-mixed-versions on `cmd`.
 void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* flags);
 
 /// Throws InputError for --no-resume with an existing checkpoint in
 /// opt.out_dir, or for a bad --device.
 void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& flags);
+
+/// Refuses training data of several data versions (generator::CheckDataVersions
+/// over every shard of `index`, the validation episodes' too) with InputError
+/// unless flags.allow_mixed_versions, which prints a note on stdout instead.
+void CheckTrainingData(const generator::DatasetIndex& index, const TrainingFlags& flags);
 
 /// Trains `info` on `source` (from `datasets` directories) with `opt`,
 /// printing the split, a progress bar and per-epoch lines; writes

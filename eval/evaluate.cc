@@ -75,13 +75,22 @@ Evaluation Evaluate(const EvaluateOptions& options,
   CheckOptions(options, predictions.size(), sources.size());
   std::vector<internal::DatasetIndex> datasets;
   for (const std::string& dir : options.data_dirs) datasets.push_back(internal::IndexDataset(dir));
+  std::vector<generator::ShardVersion> versions;
+  for (const internal::DatasetIndex& d : datasets) {
+    versions.insert(versions.end(), d.versions.begin(), d.versions.end());
+  }
+  const std::string mixed = generator::CheckDataVersions(versions, options.allow_mixed_versions);
   const internal::MatchedFiles matched =
       internal::MatchFiles(predictions, sources, datasets, options.k);
 
   Evaluation out;
   out.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
   for (const internal::DatasetIndex& d : datasets) out.datasets.push_back(d.dir);
-  out.notes = internal::CheckMissing(matched, sources, datasets, options.allow_missing);
+  if (!mixed.empty()) out.notes.push_back(mixed);
+  for (std::string& note :
+       internal::CheckMissing(matched, sources, datasets, options.allow_missing)) {
+    out.notes.push_back(std::move(note));
+  }
 
   // Rows: built-in first, then the files' methods in order of appearance.
   if (options.production) {

@@ -60,7 +60,10 @@ struct EvaluateOptions {
   int k = 5;                           ///< every prediction file must have this K
   int threads = 1;                     ///< worker threads for the cost evaluation
   bool allow_missing = false;  ///< count episodes a file misses as failures instead of refusing
-  int gallery = 6;             ///< gallery scenes (spread evenly over the main split)
+  /// Score datasets (or shards of one dataset) of different data versions
+  /// (generator::kDataVersion) together, with a note, instead of refusing them.
+  bool allow_mixed_versions = false;
+  int gallery = 6;                        ///< gallery scenes (spread evenly over the main split)
   bool production = true, oracle = true;  ///< the built-in rows
   int oracle_candidates = 100;
   /// Overrides the challenging split: the episodes whose production trajectory
@@ -89,7 +92,11 @@ struct EvaluateOptions {
 /// built-in row, two files of one method for one dataset, two files of one
 /// method that name different teachers, and an episode no
 /// file of a method covers (unless allow_missing, which reports them in
-/// Evaluation::notes and scores them as failures).
+/// Evaluation::notes and scores them as failures). Datasets, or shards of one
+/// dataset, of different data versions are refused before any other check
+/// of the files (generator::CheckDataVersions) unless allow_mixed_versions,
+/// which puts a note saying which versions are mixed first in
+/// Evaluation::notes.
 Evaluation Evaluate(const EvaluateOptions& options,
                     const std::vector<generator::PredictionFile>& predictions,
                     const std::vector<std::string>& sources);

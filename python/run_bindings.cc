@@ -92,6 +92,7 @@ py::dict SummaryDict(const generator::DatasetSummary& s) {
   py::dict d;
   d["episodes"] = s.episodes;
   d["shards"] = s.shards;
+  d["data_versions"] = s.data_versions;
   d["generated"] = s.generated;
   d["strategies"] = s.strategies;
   d["gcu_histogram"] = s.gcu_histogram;
@@ -224,12 +225,13 @@ void BindRuns(py::module_& m) {
       "evaluate",
       [](const std::vector<std::string>& data_dirs, const std::vector<std::string>& pred_files,
          const std::string& out_dir, bool replay, int threads, int k, bool allow_missing,
-         const py::object& replay_config, bool progress) {
+         const py::object& replay_config, bool progress, bool allow_mixed_versions) {
         eval::EvaluateOptions o;
         o.data_dirs = data_dirs;
         o.threads = Workers(threads);
         o.k = k;
         o.allow_missing = allow_missing;
+        o.allow_mixed_versions = allow_mixed_versions;
         o.progress = progress;
         if (replay) o.replay_config = validator::LoadReplayConfig(ReplayConfigPath(replay_config));
         eval::ReportFiles files;
@@ -254,6 +256,7 @@ void BindRuns(py::module_& m) {
       py::arg("data_dirs"), py::arg("pred_files"), py::arg("out_dir"), py::arg("replay") = true,
       py::arg("threads") = 0, py::arg("k") = 5, py::arg("allow_missing") = false,
       py::arg("replay_config") = py::none(), py::arg("progress") = false,
+      py::arg("allow_mixed_versions") = false,
       "`stowsim evaluate`: the paper's tables for prediction files on test datasets, the report "
       "written to out_dir. Returns {'metrics': metrics.json as a dict, 'index_html', "
       "'tables_md', 'metrics_json'}.");

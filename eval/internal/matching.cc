@@ -25,6 +25,7 @@ DatasetIndex IndexDataset(const std::string& dir) {
       d.episodes[s.index] = std::move(s);
     }
     d.family = info.family;
+    d.versions.push_back({dir, shard, info.data_version});
   }
   return d;
 }

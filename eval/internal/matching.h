@@ -19,6 +19,7 @@ struct DatasetIndex {
   std::string dir;
   std::string family;
   std::vector<std::string> shards;
+  std::vector<generator::ShardVersion> versions;  ///< per shard, in the order of `shards`
   std::map<uint64_t, generator::EpisodeSummary> episodes;
 };
 

@@ -1,5 +1,6 @@
 # End-to-end tests of the stowsim program itself (run as a subprocess).
-stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cc DEPS stowsim::core)
+# cli_test rewrites shard attributes (generator, HDF5) to make a dataset of another data version.
+stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cc DEPS stowsim::core stowsim::generator)
 add_dependencies(apps_cli_test stowsim)
 # `stowsim evaluate` end to end; writes its prediction files with the generator library.
 stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/evaluate_cli_test.cc DEPS stowsim::generator)

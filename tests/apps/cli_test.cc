@@ -1,6 +1,7 @@
 // The stowsim program as a user runs it: byte-identical outputs for the same
 // seed across runs and thread counts, one-line errors with exit code 2 on bad
-// input, and --help that lists the options.
+// input, and --help that lists the options; train and distill refuse datasets
+// of different data versions unless --allow-mixed-versions.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,12 +12,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "generator/dataset.h"
+#include "tests/testing/data_version.h"
 #include "tests/testing/run_stowsim.h"
 
 namespace stowsim {
@@ -170,6 +174,45 @@ TEST(CliTest, TrainReadsEveryDatasetGiven) {
       RunStowsim(train + base + "/run3 --data " + base + "/d1 --data " + base + "/nothing");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_THAT(missing.err, HasSubstr(base + "/nothing"));
+}
+
+TEST(CliTest, TrainAndDistillRefuseMixedDataVersionsUnlessAllowed) {
+  const std::string base = ::testing::TempDir() + "/cli_train_versions";
+  std::filesystem::remove_all(base);
+  const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  ASSERT_EQ(RunStowsim("generate --config " + sparse + " --episodes 2 --seed 1 --out " + base +
+                       "/new --quiet --no-replay")
+                .exit_code,
+            0);
+  // The same data as a shard written before data_version existed (version 1).
+  testing::CopyDatasetAsVersion(base + "/new", base + "/old", std::nullopt);
+  const std::string version = std::to_string(generator::kDataVersion);
+  const std::string want = "error: " + base + "/old: data_version = 1, differs from " + base +
+                           "/new's data_version = " + version +
+                           " (pass --allow-mixed-versions to mix them)\n";
+  const std::string train = "train --epochs 1 --batch 2 --threads 1 --val-fraction 0 --quiet";
+  const std::string data = " --data " + base + "/new --data " + base + "/old";
+  const Result refused = RunStowsim(train + " --out " + base + "/refused" + data);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_EQ(refused.err, want);
+  EXPECT_FALSE(std::filesystem::exists(base + "/refused")) << "nothing written on refusal";
+
+  const Result mixed =
+      RunStowsim(train + " --out " + base + "/mixed" + data + " --allow-mixed-versions");
+  ASSERT_EQ(mixed.exit_code, 0) << mixed.err;
+  EXPECT_THAT(mixed.out,
+              HasSubstr("note: data versions 1 and " + version +
+                        " mixed (--allow-mixed-versions): " + base + "/new data_version " +
+                        version + "; " + base + "/old data_version 1\n"));
+  EXPECT_THAT(mixed.out, HasSubstr("train VulcanVoxel: 4 episodes from 2 dataset(s)"));
+
+  // distill, taught by the run just trained, refuses the same way.
+  const std::string distill = "distill --teacher " + base +
+                              "/mixed --epochs 1 --batch 2 --threads 1 --val-fraction 0 --quiet";
+  const Result student = RunStowsim(distill + " --out " + base + "/student" + data);
+  EXPECT_EQ(student.exit_code, 2);
+  EXPECT_EQ(student.err, want);
+  EXPECT_FALSE(std::filesystem::exists(base + "/student")) << "nothing written on refusal";
 }
 
 TEST(CliTest, KilledGenerateResumesToTheSameDataset) {

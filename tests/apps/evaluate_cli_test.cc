@@ -4,7 +4,9 @@
 //     main table on stdout, with the file's method as a row of metrics.json;
 //   - a refused prediction file (wrong k, unknown episode) gives exit code 2,
 //     exactly one line on stderr naming the file and the field, and no report
-//     directory at all.
+//     directory at all;
+//   - two datasets of different data versions give exit code 2 and one line
+//     naming both, unless --allow-mixed-versions, which notes the mix.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,6 +22,7 @@
 
 #include "generator/dataset.h"
 #include "generator/predictions.h"
+#include "tests/testing/data_version.h"
 #include "tests/testing/production_predictions.h"
 #include "tests/testing/run_stowsim.h"
 
@@ -43,7 +46,8 @@ class EvaluateCliTest : public ::testing::Test {
     fs::remove_all(*base_);
     fs::create_directories(*base_);
     data_ = new std::string(std::string(STOWSIM_BINARY_DIR) + "/test-data/evaluate_cli_sparse_v" +
-                            std::to_string(generator::kDatasetSchemaVersion) + "-noreplay");
+                            std::to_string(generator::kDatasetSchemaVersion) + "_d" +
+                            std::to_string(generator::kDataVersion) + "-noreplay");
     if (fs::exists(*data_)) return;
     const std::string tmp = *data_ + ".tmp-" + std::to_string(getpid());
     fs::remove_all(tmp);
@@ -152,6 +156,31 @@ TEST_F(EvaluateCliTest, UnknownEpisodeIsRefusedWithOneLine) {
   const std::string pred = Write(f, "unknown.h5");
   ExpectRefused(pred, "episode 99 = (unknown), dataset " + Data() +
                           " has no such episode (it has 2 episodes)");
+}
+
+TEST_F(EvaluateCliTest, MixedDataVersionsAreRefusedWithOneLineUnlessAllowed) {
+  const std::string old = *base_ + "/old-data";
+  testing::CopyDatasetAsVersion(Data(), old, 1);
+  const std::string out = *base_ + "/mixed-report";
+  const std::string command = "evaluate --data " + Data() + " --data " + old + " --out " + out +
+                              " --no-replay --quiet --threads 2 --gallery 0";
+  const Result refused = RunStowsim(command);
+  EXPECT_EQ(refused.exit_code, 2);
+  const std::string version = std::to_string(generator::kDataVersion);
+  EXPECT_EQ(refused.err, "error: " + old + ": data_version = 1, differs from " + Data() +
+                             "'s data_version = " + version +
+                             " (pass --allow-mixed-versions to mix them)\n");
+  EXPECT_FALSE(fs::exists(out)) << "nothing written on refusal";
+
+  const Result mixed = RunStowsim(command + " --allow-mixed-versions");
+  ASSERT_EQ(mixed.exit_code, 0) << mixed.err;
+  const std::string note = "data versions 1 and " + version +
+                           " mixed (--allow-mixed-versions): " + Data() + " data_version " +
+                           version + "; " + old + " data_version 1";
+  EXPECT_THAT(mixed.out, HasSubstr("note: " + note + "\n"));
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadBytes(out + "/metrics.json"));
+  ASSERT_FALSE(j["notes"].empty());
+  EXPECT_EQ(j["notes"][0], note);
 }
 
 }  // namespace

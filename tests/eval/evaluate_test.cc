@@ -11,6 +11,9 @@
 //     or the wrong K are refused with the rule in the message; --allow-missing
 //     scores missing episodes as failures and says so;
 //   - a file may not take a built-in row's name;
+//   - datasets of different data versions, or shards of one dataset that
+//     disagree, are refused by name unless allow_mixed_versions, which notes
+//     the mix first in Evaluation::notes;
 //   - with physics replay on, the Oracle's top-1 verdict is that of an
 //     independent validator::Replay of the same placement, and replay verdicts
 //     supplied by the caller fill the replay columns;
@@ -45,6 +48,7 @@
 #include "eval/report.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
+#include "tests/testing/data_version.h"
 #include "tests/testing/production_predictions.h"
 #include "validator/replay.h"
 #include "validator/scene_geometry.h"
@@ -101,7 +105,8 @@ class EvaluateTest : public ::testing::Test {
   /// directory another process completed first fails, and ours is dropped).
   static std::string CachedDataset(const std::string& config, int episodes, uint64_t seed) {
     const std::string dir = std::string(STOWSIM_BINARY_DIR) + "/test-data/evaluate_test_" + config +
-                            "_v" + std::to_string(kDatasetSchemaVersion) + "-noreplay";
+                            "_v" + std::to_string(kDatasetSchemaVersion) + "_d" +
+                            std::to_string(generator::kDataVersion) + "-noreplay";
     if (!fs::exists(dir)) {
       const std::string tmp = dir + ".tmp-" + std::to_string(::getpid());
       fs::remove_all(tmp);
@@ -254,6 +259,47 @@ TEST_F(EvaluateTest, MissingEpisodesAreRefusedOrCountedAsFailures) {
   EXPECT_EQ(t.overall.missing, 1);
   EXPECT_EQ(t.overall.scenes, 4);
   EXPECT_FALSE(e.methods[2].scenes[1][1].covered(5));
+}
+
+TEST_F(EvaluateTest, DatasetsOfDifferentDataVersionsAreRefusedOrNoted) {
+  const std::string old = ::testing::TempDir() + "/evaluate_test_version_1";
+  stowsim::testing::CopyDatasetAsVersion(*dir_, old, std::nullopt);  // as before data_version
+  EvaluateOptions o = Options();
+  o.data_dirs = {*dir_, old};
+  o.oracle = false;
+  o.gallery = 0;
+  // Refused before the file is matched (its hashes are in both datasets, copies of each other).
+  const std::string message = ErrorOf(o, ProductionFile());
+  EXPECT_EQ(message, old + ": data_version = 1, differs from " + *dir_ +
+                         "'s data_version = " + std::to_string(generator::kDataVersion) +
+                         " (pass --allow-mixed-versions to mix them)");
+
+  o.allow_mixed_versions = true;
+  const Evaluation e = Evaluate(o, {}, {});
+  ASSERT_EQ(e.notes.size(), 1u);
+  EXPECT_EQ(e.notes[0], "data versions 1 and " + std::to_string(generator::kDataVersion) +
+                            " mixed (--allow-mixed-versions): " + *dir_ + " data_version " +
+                            std::to_string(generator::kDataVersion) + "; " + old +
+                            " data_version 1");
+  EXPECT_EQ(e.scenes.size(), 2 * episodes_->size());
+}
+
+TEST_F(EvaluateTest, ShardsOfOneDatasetThatDisagreeAreRefusedByShard) {
+  const std::string both = ::testing::TempDir() + "/evaluate_test_two_versions";
+  fs::remove_all(both);
+  fs::create_directories(both);
+  const std::string shard = ListShards(*dir_).at(0);
+  const std::string first = both + "/shard-00000-of-00002.h5",
+                    second = both + "/shard-00001-of-00002.h5";
+  fs::copy_file(shard, first);
+  fs::copy_file(shard, second);
+  stowsim::testing::SetDataVersion(second, 1);
+  EvaluateOptions o = Options();
+  o.data_dirs = {both};
+  EXPECT_EQ(ErrorOf(o, ProductionFile()),
+            second + ": data_version = 1, differs from " + first +
+                "'s data_version = " + std::to_string(generator::kDataVersion) +
+                " (pass --allow-mixed-versions to mix them)");
 }
 
 TEST_F(EvaluateTest, UnknownEpisodeIsRefused) {
