@@ -161,7 +161,8 @@ Evaluation Evaluate(const EvaluateOptions& options,
       });
       for (size_t i = 0; i < episodes.size(); ++i) {
         const Episode& ep = episodes[i];
-        out.scenes.push_back({static_cast<int>(d), ep.index, ds.family, ep.strategy, ep.scene.gcu});
+        out.scenes.push_back({static_cast<int>(d), ep.index, ds.family, ep.strategy, ep.scene.gcu,
+                              static_cast<int>(ep.scene.items.size())});
         production_failed.push_back(ep.replay ? std::optional<bool>(!ep.replay->success())
                                               : std::nullopt);
         for (int m = 0; m < num_methods; ++m) {

@@ -49,6 +49,7 @@ struct EvaluatedScene {
   std::string family;  ///< the dataset's scene family
   validator::Strategy strategy = validator::Strategy::kDirect;
   double gcu = 0;
+  int items = 0;  ///< items in the scene
 };
 
 /// One row of the tables: a method (or a built-in row) and its per-scene metrics,
