@@ -23,6 +23,7 @@ Command AddCostCommand(CLI::App& root);
 Command AddVoxelizeCommand(CLI::App& root);
 Command AddReplayCommand(CLI::App& root);
 Command AddEvaluateCommand(CLI::App& root);
+Command AddCalibrateCommand(CLI::App& root);
 Command AddTrainCommand(CLI::App& root);
 Command AddDistillCommand(CLI::App& root);
 Command AddPredictCommand(CLI::App& root);

@@ -23,8 +23,9 @@ int RunStowsim(const std::vector<std::string>& args) {
   const std::vector<Command> commands = {
       AddSceneCommand(app),         AddGenerateCommand(app), AddInspectCommand(app),
       AddExportEpisodeCommand(app), AddCostCommand(app),     AddVoxelizeCommand(app),
-      AddReplayCommand(app),        AddEvaluateCommand(app), AddTrainCommand(app),
-      AddDistillCommand(app),       AddPredictCommand(app),  AddDemoCommand(app),
+      AddReplayCommand(app),        AddEvaluateCommand(app), AddCalibrateCommand(app),
+      AddTrainCommand(app),         AddDistillCommand(app),  AddPredictCommand(app),
+      AddDemoCommand(app),
   };
   // CLI11 parses a reversed vector of the arguments after the program name.
   std::vector<std::string> reversed(args.rbegin(), args.rend());

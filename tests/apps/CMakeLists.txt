@@ -4,6 +4,9 @@ add_dependencies(apps_cli_test stowsim)
 # `stowsim evaluate` end to end; writes its prediction files with the generator library.
 stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/evaluate_cli_test.cc DEPS stowsim::generator)
 add_dependencies(apps_evaluate_cli_test stowsim)
+# `stowsim calibrate` end to end: a tiny default dataset, good, failing and refused runs.
+stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/calibrate_cli_test.cc DEPS stowsim::generator)
+add_dependencies(apps_calibrate_cli_test stowsim)
 # `stowsim predict` end to end: a tiny dataset, a 1-epoch model, good and refused runs.
 stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/predict_cli_test.cc DEPS stowsim::core stowsim::generator)
 add_dependencies(apps_predict_cli_test stowsim)
