@@ -60,6 +60,9 @@ Command AddCalibrateCommand(CLI::App& root) {
       ->capture_default_str();
   cmd->add_flag("--require-pass", opt->require_pass,
                 "exit with code 3 unless every verdict passes");
+  cmd->add_flag("--allow-mixed-versions", opt->calibrate.allow_mixed_versions,
+                "hold datasets of different data versions (docs/dataset.md) together instead "
+                "of refusing them");
   cmd->add_flag("--quiet", opt->quiet, "no progress bars on stderr");
   return {cmd, [opt] {
             // Every input is checked before the scoring starts.

@@ -372,6 +372,7 @@ Calibration Calibrate(const CalibrateOptions& options, const PaperProduction& pa
   e.production = e.oracle = true;
   e.oracle_candidates = 0;  // Cov_5 needs the Oracle's top 5 only
   e.progress = options.progress;
+  e.allow_mixed_versions = options.allow_mixed_versions;
   const Evaluation evaluation = Evaluate(e, {}, {});
   return CalibrateScenes(CalibrationScenes(evaluation), evaluation.datasets, paper, options);
 }

@@ -133,6 +133,9 @@ struct CalibrateOptions {
   uint64_t seed = 0;                   ///< the bootstrap's
   int threads = 1;
   bool progress = false;  ///< progress bars on stderr
+  /// Scores datasets of different data versions together instead of refusing
+  /// them (EvaluateOptions::allow_mixed_versions).
+  bool allow_mixed_versions = false;
 };
 
 /// Scores the datasets with eval::Evaluate (Production and Oracle, K 5, no

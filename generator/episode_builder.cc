@@ -93,18 +93,28 @@ Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
 
   const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
   clock.Charge(&t.cost_field);
+  // The policy plans on what production sees: the reconstruction of the view.
+  EpisodePerception perception = ReconstructEpisode(ep);
+  clock.Charge(&t.perception);
+  const validator::CostField seen(CostGeometryFromPerception(perception, ep.scene.pod));
+  clock.Charge(&t.cost_field);
   Rng policy_rng(Rng::DeriveSeed(seed, kPolicyStream));
   const ProductionLabel label =
-      RunProductionPolicy(ep.scene, field, recipe.blade, policy_rng, recipe.policy);
+      RunProductionPolicy(ep.scene, seen, recipe.blade, policy_rng, recipe.policy);
   ep.strategy = label.strategy;
   ep.trajectory = label.trajectory;
   ep.critical_step = label.critical_step;
-  ep.production_cost = label.cost;
+  // The stored production cost is the metric's on the true meshes, as before.
+  ep.production_cost =
+      validator::EvaluateCost(field, recipe.blade, ep.critical().placement, ep.strategy).total;
   clock.Charge(&t.policy);
   ep.affordances = EnumerateAffordances(field, recipe.blade, ep.scene.pod.width,
                                         ep.scene.pod.height, recipe.affordances);
   clock.Charge(&t.affordances);
-  if (recipe.perceive) ep.perception = Perceive(ep, recipe.blade);
+  if (recipe.perceive) {
+    SetBladeTarget(recipe.blade, ep.critical().placement, &perception);
+    ep.perception = std::move(perception);
+  }
   clock.Charge(&t.perception);
   if (recipe.replay) {
     ep.replay = validator::Replay(ep.scene, recipe.blade, ep.trajectory, recipe.replay_config,

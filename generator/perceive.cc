@@ -9,6 +9,17 @@
 namespace stowsim::generator {
 
 EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade) {
+  EpisodePerception p = ReconstructEpisode(episode);
+  SetBladeTarget(blade, episode.critical().placement, &p);
+  return p;
+}
+
+void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,
+                    EpisodePerception* perception) {
+  perception->blade = perception::VoxelizeBlade(blade, placement);
+}
+
+EpisodePerception ReconstructEpisode(const Episode& episode) {
   perception::Observation obs;
   obs.depth = episode.depth;
   obs.mask = episode.mask;
@@ -24,7 +35,6 @@ EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade) {
       perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/false);
   p.object =
       perception::VoxelizeMeshes(recon.walls, recon.lip, recon.objects, /*objects_only=*/true);
-  p.blade = perception::VoxelizeBlade(blade, episode.critical().placement);
   return p;
 }
 

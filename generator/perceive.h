@@ -13,8 +13,19 @@
 namespace stowsim::generator {
 
 /// Runs perception::Reconstruct and voxelizes (core/voxel_grid.h). Never reads
-/// the episode's true meshes. Deterministic.
+/// the episode's true meshes. Deterministic. ReconstructEpisode then
+/// SetBladeTarget for the episode's critical pose.
 EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade);
+
+/// The perception of the episode's observation without the blade channel
+/// (EpisodePerception::blade stays empty): what the production policy plans
+/// on, before it has chosen a pose. Reads only the observation (depth, mask,
+/// K, X_BC, the pod's interior box).
+EpisodePerception ReconstructEpisode(const Episode& episode);
+
+/// Sets perception->blade to the O_blade channel of `placement`.
+void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,
+                    EpisodePerception* perception);
 
 /// The metric's geometry from the reconstruction (the paper's protocol).
 validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,

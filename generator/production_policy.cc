@@ -39,7 +39,10 @@ std::string ValidatePolicyOptions(const PolicyOptions& o) {
       {"noise_lateral", o.noise_lateral},
       {"noise_height", o.noise_height},
       {"noise_roll_deg", o.noise_roll_deg},
-      {"noise_extension", o.noise_extension}};
+      {"noise_extension", o.noise_extension},
+      {"direct_lean", o.direct_lean},
+      {"corner_approach", o.corner_approach},
+      {"wall_backoff", o.wall_backoff}};
   for (const auto& [name, value] : non_negative) {
     if (!(value >= 0) || !std::isfinite(value)) {
       std::ostringstream out;
@@ -84,7 +87,10 @@ PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
       {"noise_lateral", &o.noise_lateral},
       {"noise_height", &o.noise_height},
       {"noise_roll_deg", &o.noise_roll_deg},
-      {"noise_extension", &o.noise_extension}};
+      {"noise_extension", &o.noise_extension},
+      {"direct_lean", &o.direct_lean},
+      {"corner_approach", &o.corner_approach},
+      {"wall_backoff", &o.wall_backoff}};
   for (const auto& [name, value] : overrides) {
     const auto it = fields.find(name);
     if (it == fields.end()) {
@@ -121,6 +127,8 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   // centre if the run is wide enough (the lowest such run wins ties).
   Candidate direct;
   int widest = 0;
+  double direct_run_lo = 0, direct_run_hi = 0;  // y of the widest run's ends
+  bool item_lo = false, item_hi = false;        // an end met an item, not the scan's bound
   const double z_high = pod.height - blade.height / 2 - 0.01;
   for (int level = 0; z_low + 0.03 * level <= z_high + 1e-9 || level < 3; ++level) {
     int run = 0;
@@ -136,6 +144,10 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
       if (run > widest) {
         widest = run;
         direct = scan[i - run / 2];
+        direct_run_lo = scan[i + 1 - run].y;
+        direct_run_hi = scan[i].y;
+        item_lo = i + 1 - run > 0;
+        item_hi = i + 1 < scan.size();
       }
     }
   }
@@ -162,6 +174,7 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
       for (int level = 1; level <= 3; ++level) {
         Candidate best_on_line;
         double depth = -1;
+        std::vector<Candidate> entries;  // the clear extensions, shallowest first
         for (double e = o.wall_min_extension; e <= target_extension + 1e-9; e += 0.01) {
           Candidate c{side * (w2 - offset), z_low + 0.03 * level, 0.0, e};
           c.cost = CostAt(field, blade, c, Strategy::kWall);
@@ -169,8 +182,13 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
             if (depth < 0) best_on_line = c;  // no clear entry: the shallowest
             break;
           }
-          best_on_line = c;
+          entries.push_back(c);
           depth = e;
+        }
+        if (!entries.empty()) {
+          // wall_backoff short of the deepest clear entry (the 1 cm grid).
+          const int back = static_cast<int>(std::lround(o.wall_backoff / 0.01));
+          best_on_line = entries[std::max(0, static_cast<int>(entries.size()) - 1 - back)];
         }
         if (depth > wall_depth + 1e-9 ||
             (std::abs(depth - wall_depth) <= 1e-9 && best_on_line.cost < wall.cost - 1e-12)) {
@@ -186,9 +204,22 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   if (widest * 0.01 >= o.direct_gap - 1e-9) {
     label.strategy = Strategy::kDirect;
     chosen = direct;
+    // Towards the item that bounds the run (of two, the nearer; the lower end
+    // on a tie); a run that only the scan's bounds end stays centred.
+    const double to_lo = direct.y - direct_run_lo, to_hi = direct_run_hi - direct.y;
+    if (item_hi && (!item_lo || to_hi < to_lo - 1e-9)) {
+      chosen.y = std::min(direct.y + o.direct_lean, direct_run_hi);
+    } else if (item_lo) {
+      chosen.y = std::max(direct.y - o.direct_lean, direct_run_lo);
+    }
   } else if (corner.cost < o.corner_threshold_cm) {
     label.strategy = Strategy::kCorner;
     chosen = corner;
+    // Into the corner: towards the side wall, at most until the plate touches
+    // the nominal wall, and down towards the lip, at most onto it.
+    const double limit = w2 - blade.thickness / 2;
+    chosen.y = std::clamp(corner.y + (corner.y > 0 ? 1 : -1) * o.corner_approach, -limit, limit);
+    chosen.z = std::max(corner.z - o.corner_approach, pod.lip_height + blade.height / 2);
   } else {
     label.strategy = Strategy::kWall;
     chosen = wall;

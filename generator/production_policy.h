@@ -27,32 +27,46 @@
 
 namespace stowsim::generator {
 
-/// Defaults calibrated on the default family (tools/policy_probe, 100 scenes):
-/// strategy mix 50 % Direct, 33 % Corner, 17 % Wall on seeds 0-99 and 60 / 22 /
-/// 18 on seeds 7000-7099 (the paper's test set: 51 / 29 / 20), mean executed
-/// C_total 0.40, 82-88 % valid. A scene family overrides any field in its
-/// YAML's `policy:` section (PolicyOptionsFor).
+/// Defaults calibrated on the default family against the paper's July cycles
+/// with GCU <= 0.5 (docs/generating.md, Calibration; tools/calibration_probe
+/// on tuning seeds): the policy planning on the reconstruction gave the mix
+/// 55 / 30 / 15 % and executed C_total against the reconstruction 0.48 / 1.13 /
+/// 0.64 cm (paper 0.56 / 1.17 / 1.18) on 100 scenes. A scene family overrides
+/// any field in its YAML's `policy:` section (PolicyOptionsFor).
 struct PolicyOptions {
-  double direct_threshold_cm = 0.3;  ///< cm: a lateral position counts as free below this
-  double direct_gap = 0.06;          ///< m: Direct needs a free run at least this wide
+  double direct_threshold_cm = 1.2;  ///< cm: a lateral position counts as free below this
+  double direct_gap = 0.08;          ///< m: Direct needs a free run at least this wide
   /// m: the Direct scan keeps this far off the side walls (a gap between items,
   /// not the corner)
   double direct_wall_clearance = 0.02;
-  double corner_threshold_cm = 0.15;  ///< cm
+  double corner_threshold_cm = 0.5;  ///< cm
   /// cm: Wall enters its line as deep as the cost stays below this (at least
   /// wall_min_extension)
-  double wall_threshold_cm = 0.5;
+  double wall_threshold_cm = 1.2;
   double wall_min_extension = 0.04;  ///< m
   double reach_beyond_items = 0.03;  ///< m past the mean item depth
-  double noise_lateral = 0.007;      ///< m (standard deviation)
-  double noise_height = 0.007;       ///< m
+  double noise_lateral = 0.005;      ///< m (standard deviation)
+  double noise_height = 0.005;       ///< m
   double noise_roll_deg = 3.5;
   double noise_extension = 0.012;  ///< m
+  /// m: the executed Direct pose sits this far from the centre of its free run
+  /// towards the item that ends the run (of two, the nearer), at most to the
+  /// run's end: production inserts beside the item it sweeps aside, not in
+  /// the middle of the gap. A run that only the scan's bounds end stays centred
+  double direct_lean = 0.05;
+  /// m: the executed Corner pose sits this much closer to its side wall and
+  /// this much lower than the checked line, into the corner that WallSeek and
+  /// LipSeek then seek by force (the paper's "conservative wall-approaching
+  /// behaviour"); at most until the plate touches the nominal wall and the lip
+  double corner_approach = 0.006;
+  /// m: the Wall entry (the critical WallSeek pose) stops this much short of
+  /// the deepest extension below wall_threshold_cm, at least wall_min_extension
+  double wall_backoff = 0.0;
 };
 
 /// Checks every field of `options` (NaN fails every rule): thresholds and
-/// noise deviations finite and >= 0, reach_beyond_items finite, direct_gap > 0. Returns "" when all
-/// are valid, else
+/// noise deviations, direct_lean, corner_approach and wall_backoff finite and >= 0,
+/// reach_beyond_items finite, direct_gap > 0. Returns "" when all are valid, else
 /// "<field> = <value>, <rule>" for the first bad one. RunProductionPolicy
 /// throws std::invalid_argument with this message.
 std::string ValidatePolicyOptions(const PolicyOptions& options);
@@ -70,7 +84,10 @@ struct ProductionLabel {
   double cost = 0;  ///< C_total of the executed critical pose (cm)
 };
 
-/// Deterministic for a given scene, field and rng state.
+/// Deterministic for a given scene, field and rng state. `field` is what the
+/// policy sees: generate passes the reconstruction of the episode's view
+/// (docs/generating.md, "The production policy"), as a real production system
+/// plans on its own reconstruction; tests may pass the true meshes.
 ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::CostField& field,
                                     const BladeSpec& blade, Rng& rng,
                                     const PolicyOptions& options = {});

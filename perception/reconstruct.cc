@@ -16,6 +16,7 @@ TsdfOptions ReconstructOptions::Fusion() const {
   o.top_fraction = top_fraction;
   o.dense_coverage_lo = dense_coverage_lo;
   o.dense_coverage_hi = dense_coverage_hi;
+  o.lateral_margin = lateral_margin;
   o.fill_passes = fill_passes;
   o.min_object_pixels = min_object_pixels;
   return o;

@@ -37,6 +37,7 @@ struct ReconstructOptions {
   double top_fraction = 0.03;       ///< fraction of upward points for "top seen"
   double dense_coverage_lo = 0.72;  ///< clutter where ray completion starts ...
   double dense_coverage_hi = 0.85;  ///< ... and reaches max_depth_extent
+  double lateral_margin = 0.0;      ///< m the ray completion may reach beside an object's y range
   int fill_passes = 3;              ///< 3x3 passes filling depth dropouts from same-id pixels
   int min_object_pixels = 30;       ///< objects with fewer points are skipped
 

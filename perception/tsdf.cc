@@ -279,10 +279,15 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
   const float ray_ext = static_cast<float>(ray_extent);
   const float front_ext = static_cast<float>(front_extent);
   const uint8_t self = static_cast<uint8_t>(id);
+  // The columns iy the ray and front completion may fill (lateral_margin).
+  const double y_lo = object.bounds.min().y() - o.lateral_margin;
+  const double y_hi = object.bounds.max().y() + o.lateral_margin;
 
   for (int ix = 0; ix < nx; ++ix) {
     for (int iy = 0; iy < ny; ++iy) {
       const int column = ix * ny + iy;
+      const double y_B = lo.y() + iy * h;
+      const bool beside = y_B < y_lo || y_B > y_hi;
       const int z0 = std::max(0, lz.lo[column]);
       const int z1 = std::min(nz - 1, lz.hi[column]);
       const float top_z = top[column];
@@ -315,8 +320,9 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
                 if (behind * inv_trunc < 1.0f) {
                   value = sdf * inv_trunc;
                 } else {
-                  const bool inside = (in_region && behind <= max_extent) || behind <= ray_ext ||
-                                      (m.upright[pix] && behind <= front_ext);
+                  const bool inside =
+                      (in_region && behind <= max_extent) ||
+                      (!beside && (behind <= ray_ext || (m.upright[pix] && behind <= front_ext)));
                   value = inside ? -1.0f : 1.0f;
                 }
               }

@@ -52,6 +52,13 @@ struct TsdfOptions {
   /// max_depth_extent: in a densely packed bin, occluded space is mostly items.
   double dense_coverage_lo = 0.72;
   double dense_coverage_hi = 0.85;
+  /// The ray and front completion (not the footprint) stays within the
+  /// object's observed lateral extent (its points' y range in B) widened by
+  /// this much on each side (m; infinity: unbounded). A surface seen at an
+  /// angle hides the space beside the object as well as behind it, and in a
+  /// packed pod that space is often the gap a blade goes into: a ray swept on
+  /// behind a front item would fill the free corner against the side wall.
+  double lateral_margin = 0.0;
   /// Dropout pixels (depth 0) take the mean depth of same-id neighbours, this
   /// many 3x3 passes; pixels still empty afterwards are "unknown".
   int fill_passes = 3;

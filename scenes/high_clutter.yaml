@@ -23,10 +23,11 @@ items:
   count: [26, 44]                # what the packer tries to fit; it stops when the pod is full
   packing: dense                 # lowest, deepest spot first: items packed like a stowed pod
   gcu: [0.5, 1.0]                # scenes below 50 % GCU are resampled
-  # The room stowers leave between stacks: one gap, kept free of items through the whole
-  # depth up to a height, in 85 % of pods; 35 % of gaps lie flush with a side wall (a free
-  # corner), the rest between items.
-  gaps: {count: [1, 1], probability: 0.85, width: [0.022, 0.032], height: [0.13, 0.15], wall_fraction: 0.35}
+  # The room stowers leave between stacks: one or two gaps, kept free of items through the
+  # whole depth up to a height, in 90 % of pods; 35 % of gaps lie flush with a side wall (a
+  # free corner), the rest between items (docs/generating.md, Calibration: one gap in 85 %
+  # of pods left production on Wall in half the scenes).
+  gaps: {count: [1, 2], probability: 0.9, width: [0.022, 0.032], height: [0.13, 0.15], wall_fraction: 0.35}
   # Sizes (m) of the goods a pod bin holds, item frame x = depth into the bin when
   # upright, y = width, z = height (docs/generating.md gives their sources).
   families:
@@ -58,12 +59,18 @@ camera:
 depth_noise:
   enabled: true
 
-# The production policy's calibration for this family (generator/production_policy.h;
-# docs/generating.md gives the measured mix): in a packed pod production tries any gap a
-# blade fits into, between items (Direct) or in a corner, before it falls back on Wall.
+# The production policy's calibration for this family against the paper's 222 high-clutter
+# cycles (generator/production_policy.h; docs/generating.md, Calibration, gives the measured
+# table): in a packed pod production tries any gap a blade fits into, between items
+# (Direct) or in a corner, before it falls back on Wall; it inserts in the middle of a gap,
+# approaches a corner closely, and enters a wall line only a short way.
 policy:
-  direct_threshold_cm: 1.0
+  direct_threshold_cm: 1.3
   direct_gap: 0.01
   direct_wall_clearance: 0.03
-  corner_threshold_cm: 0.3
+  direct_lean: 0.0
+  corner_threshold_cm: 0.8
+  corner_approach: 0.012
+  wall_threshold_cm: 0.2
+  wall_backoff: 0.05
   wall_min_extension: 0.02

@@ -11,3 +11,8 @@ stowsim_target_options(policy_probe)
 add_executable(iou_probe iou_probe.cc)
 target_link_libraries(iou_probe PRIVATE stowsim::perception stowsim::sim)
 stowsim_target_options(iou_probe)
+# calibration_probe: the production statistics of a family against the
+# reconstruction, for several policy variants at once (docs/generating.md).
+add_executable(calibration_probe calibration_probe.cc)
+target_link_libraries(calibration_probe PRIVATE stowsim::generator)
+stowsim_target_options(calibration_probe)

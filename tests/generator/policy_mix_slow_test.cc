@@ -1,19 +1,25 @@
-// The production policy calibrated per family (docs/generating.md): on 100
-// high_clutter scenes the strategy mix lies within 10 points of the paper's
-// high-clutter production mix (35 % Direct, 26 % Corner, 39 % Wall) and the
-// executed critical pose is valid (C_total < 1) in at least 60 % of them; on
-// 100 default scenes within 10 points of the paper's test-set mix (51 / 29 / 20).
-// Labelled slow (about a minute): CI skips it, the checks run it.
+// The production policy calibrated per family against the paper's production
+// (docs/generating.md, Calibration; config/paper_production.yaml): episodes
+// built as `generate` builds them (the policy plans on the reconstruction of
+// the view), 100 per family on seeds no calibration used. Invariants:
+//  - the strategy mix lies within 10 points of the paper's: 55 / 30 / 15 % on
+//    default (the July cycles with GCU <= 0.5), 35 / 26 / 39 % on high_clutter
+//    (the 222 cycles with GCU > 0.5). The calibration report holds the final
+//    set to 5 points on 500 and 300 episodes; 100 scenes carry about +-5 points
+//    of sampling error, so this test allows 10;
+//  - the executed critical pose violates (penetrates an element of the
+//    reconstruction by more than its margin) in at most 5 % of the scenes.
+// Labelled slow (a few minutes): CI skips it, the checks run it.
 #include <cstdio>
 #include <map>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "generator/production_policy.h"
+#include "generator/episode_builder.h"
+#include "generator/perceive.h"
+#include "sim/renderer.h"
 #include "sim/scene_config.h"
-#include "sim/scene_generator.h"
-#include "validator/scene_geometry.h"
 
 namespace stowsim::generator {
 namespace {
@@ -22,27 +28,26 @@ const std::string kRoot = STOWSIM_SOURCE_ROOT;
 
 struct Mix {
   std::map<Strategy, int> count;
-  int valid = 0;
+  int violations = 0;
   int scenes = 0;
 };
 
 Mix MixOf(const std::string& family, int seeds) {
   const sim::SceneConfig config = sim::LoadSceneConfig(kRoot + "/scenes/" + family + ".yaml");
-  const PolicyOptions options = PolicyOptionsFor(config.policy, config.file);
-  const BladeSpec blade = LoadBladeSpec(kRoot + "/assets/blade.urdf");
+  const EpisodeRecipe recipe = RecipeFor(config, /*perceive=*/true, /*replay=*/false);
+  sim::Renderer renderer(config.intrinsics.width, config.intrinsics.height);
   Mix mix;
-  for (int seed = 0; seed < seeds; ++seed) {
-    const sim::Scene scene = sim::GenerateScene(config, 7000 + seed);
-    const validator::CostField field(validator::CostGeometryFromScene(scene));
-    Rng rng(seed);
-    const ProductionLabel label = RunProductionPolicy(scene, field, blade, rng, options);
-    ++mix.count[label.strategy];
-    mix.valid += label.cost < 1.0;
+  for (int i = 0; i < seeds; ++i) {
+    const Episode ep = BuildEpisode(recipe, i, EpisodeSeed(7000, i), &renderer);
+    const validator::CostField seen(CostGeometryFromPerception(*ep.perception, ep.scene.pod));
+    ++mix.count[ep.strategy];
+    mix.violations +=
+        validator::EvaluateCost(seen, recipe.blade, ep.critical().placement, ep.strategy).violation;
     ++mix.scenes;
   }
-  std::printf("%s: Direct %d Corner %d Wall %d, valid %d of %d\n", family.c_str(),
+  std::printf("%s: Direct %d Corner %d Wall %d, violations %d of %d\n", family.c_str(),
               mix.count[Strategy::kDirect], mix.count[Strategy::kCorner],
-              mix.count[Strategy::kWall], mix.valid, mix.scenes);
+              mix.count[Strategy::kWall], mix.violations, mix.scenes);
   return mix;
 }
 
@@ -53,16 +58,16 @@ void ExpectWithinTenPoints(Mix& mix, double direct, double corner, double wall) 
   EXPECT_NEAR(100.0 * mix.count[Strategy::kWall] / n, wall, 10.0) << "Wall %";
 }
 
-TEST(PolicyMixSlowTest, HighClutterMixMatchesThePaperAndMostPosesAreValid) {
+TEST(PolicyMixSlowTest, HighClutterMixMatchesThePaperAndFewPosesViolate) {
   Mix mix = MixOf("high_clutter", 100);
   ExpectWithinTenPoints(mix, 35, 26, 39);
-  EXPECT_GE(mix.valid, 60);
+  EXPECT_LE(mix.violations, 5);
 }
 
-TEST(PolicyMixSlowTest, DefaultMixMatchesThePaperTestSet) {
+TEST(PolicyMixSlowTest, DefaultMixMatchesThePaperAndFewPosesViolate) {
   Mix mix = MixOf("default", 100);
-  ExpectWithinTenPoints(mix, 51, 29, 20);
-  EXPECT_GE(mix.valid, 75);
+  ExpectWithinTenPoints(mix, 55, 30, 15);
+  EXPECT_LE(mix.violations, 5);
 }
 
 }  // namespace

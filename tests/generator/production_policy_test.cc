@@ -1,6 +1,11 @@
-// The production policy: valid executed poses on most default scenes,
-// deterministic, and trajectories made of its strategy's primitives.
+// The production policy: with its deliberate offsets off (direct_lean,
+// corner_approach, wall_backoff) its executed poses are valid on most default
+// scenes; it is deterministic; its trajectories are made of its strategy's
+// primitives; and each offset moves the executed pose as documented.
 #include "generator/production_policy.h"
+
+#include <algorithm>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -12,6 +17,25 @@ namespace stowsim::generator {
 namespace {
 
 const std::string kRoot = STOWSIM_SOURCE_ROOT;
+
+/// The default options with the offsets that deliberately raise the cost off.
+PolicyOptions Planning() {
+  PolicyOptions o;
+  o.direct_lean = 0;
+  o.corner_approach = 0;
+  o.wall_backoff = 0;
+  return o;
+}
+
+/// No execution noise: the executed pose is the chosen one.
+PolicyOptions Noiseless(PolicyOptions o) {
+  o.noise_lateral = o.noise_height = o.noise_roll_deg = o.noise_extension = 0;
+  return o;
+}
+
+const BladePlacement& Critical(const ProductionLabel& label) {
+  return label.trajectory[label.critical_step].placement;
+}
 
 std::vector<std::string> Primitives(const ProductionLabel& label) {
   std::vector<std::string> out;
@@ -29,8 +53,8 @@ TEST(ProductionPolicyTest, ExecutedPoseIsValidOnMostDefaultScenesAndDeterministi
     const sim::Scene scene = sim::GenerateScene(config, seed);
     const validator::CostField field(validator::CostGeometryFromScene(scene));
     Rng rng(seed), again(seed);
-    const ProductionLabel label = RunProductionPolicy(scene, field, blade, rng);
-    const ProductionLabel repeat = RunProductionPolicy(scene, field, blade, again);
+    const ProductionLabel label = RunProductionPolicy(scene, field, blade, rng, Planning());
+    const ProductionLabel repeat = RunProductionPolicy(scene, field, blade, again, Planning());
     EXPECT_EQ(Primitives(label), Primitives(repeat));
     EXPECT_DOUBLE_EQ(label.cost, repeat.cost);
     ++scenes;
@@ -63,6 +87,57 @@ TEST(ProductionPolicyTest, ExecutedPoseIsValidOnMostDefaultScenesAndDeterministi
   EXPECT_GE(valid, 0.8 * scenes);
 }
 
+TEST(ProductionPolicyTest, OffsetsMoveTheExecutedPoseAsDocumented) {
+  const sim::SceneConfig config = sim::LoadSceneConfig(kRoot + "/scenes/default.yaml");
+  const BladeSpec blade = LoadBladeSpec(kRoot + "/assets/blade.urdf");
+  std::map<Strategy, int> checked;
+  for (int seed = 500; seed < 540; ++seed) {
+    const sim::Scene scene = sim::GenerateScene(config, seed);
+    const validator::CostField field(validator::CostGeometryFromScene(scene));
+    PolicyOptions plain = Noiseless(Planning()), moved = plain;
+    moved.direct_lean = 0.02;
+    moved.corner_approach = 0.006;
+    moved.wall_backoff = 0.03;
+    Rng a(seed), b(seed);
+    const ProductionLabel before = RunProductionPolicy(scene, field, blade, a, plain);
+    const ProductionLabel after = RunProductionPolicy(scene, field, blade, b, moved);
+    ASSERT_EQ(before.strategy, after.strategy) << "seed " << seed << ": the choice is unchanged";
+    const Eigen::Vector3d p0 = Critical(before).X_BP.translation();
+    const Eigen::Vector3d p1 = Critical(after).X_BP.translation();
+    switch (before.strategy) {
+      case Strategy::kDirect: {
+        // Sideways by the lean (the run is at least direct_gap = 8 cm wide),
+        // or not at all when no item ends the run.
+        const double shift = std::abs(p1.y() - p0.y());
+        EXPECT_TRUE(std::abs(shift - 0.02) < 1e-9 || shift < 1e-12) << "seed " << seed;
+        EXPECT_NEAR(p1.z(), p0.z(), 1e-12);
+        if (shift < 1e-12) continue;  // counted only when it moved
+        break;
+      }
+      case Strategy::kCorner: {
+        // Towards its wall and down towards the lip, by the approach or until
+        // the plate touches the wall or the lip.
+        const double wall = scene.pod.width / 2 - blade.thickness / 2;
+        EXPECT_NEAR(std::abs(p1.y()), std::min(std::abs(p0.y()) + 0.006, wall), 1e-9)
+            << "seed " << seed;
+        EXPECT_NEAR(p1.z(), std::max(p0.z() - 0.006, scene.pod.lip_height + blade.height / 2),
+                    1e-9);
+        break;
+      }
+      case Strategy::kWall:
+        // The entry stops 3 cm shorter, never below wall_min_extension (on
+        // the same line: a shorter entry may win a tie on another).
+        if ((p1 - p0).norm() > 1e-12) continue;
+        EXPECT_NEAR(Critical(after).extension,
+                    std::max(Critical(before).extension - 0.03, plain.wall_min_extension), 1e-9)
+            << "seed " << seed;
+        break;
+    }
+    ++checked[before.strategy];
+  }
+  EXPECT_EQ(checked.size(), 3u) << "the seeds cover every strategy";
+}
+
 TEST(ProductionPolicyTest, OptionsAreValidated) {
   EXPECT_EQ(ValidatePolicyOptions(PolicyOptions()), "");
   PolicyOptions o;
@@ -71,6 +146,9 @@ TEST(ProductionPolicyTest, OptionsAreValidated) {
   o = PolicyOptions();
   o.direct_gap = 0;
   EXPECT_EQ(ValidatePolicyOptions(o), "direct_gap = 0, must be finite and > 0");
+  o = PolicyOptions();
+  o.corner_approach = -0.01;
+  EXPECT_EQ(ValidatePolicyOptions(o), "corner_approach = -0.01, must be finite and >= 0");
 }
 
 TEST(ProductionPolicyTest, TrajectoryIsTheOneBuilderForItsCriticalPose) {
