@@ -96,7 +96,7 @@ Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
   // The policy plans on what production sees: the reconstruction of the view.
   EpisodePerception perception = ReconstructEpisode(ep);
   clock.Charge(&t.perception);
-  const validator::CostField seen(CostGeometryFromPerception(perception, ep.scene.pod));
+  const validator::CostField seen = PolicyField(perception, ep.scene.pod);
   clock.Charge(&t.cost_field);
   Rng policy_rng(Rng::DeriveSeed(seed, kPolicyStream));
   const ProductionLabel label =

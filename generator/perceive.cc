@@ -50,6 +50,10 @@ validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perc
   return g;
 }
 
+validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod) {
+  return validator::CostField(CostGeometryFromPerception(perception, pod), kPolicyItemBand);
+}
+
 cv::Mat VoxelChannelsImage(const EpisodePerception& perception) {
   constexpr int kScale = 4, kGap = 3, kSlices = 8;
   const int tile = kVoxels * kScale;

@@ -31,6 +31,16 @@ void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,
 validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,
                                                    const PodGeometry& pod);
 
+/// The item band of PolicyField (m): above the items' 1 cm margin, so the
+/// policy's costs are the metric's (validator::CostField).
+constexpr double kPolicyItemBand = 0.02;
+
+/// The cost field the production policy plans on: the reconstruction's
+/// (CostGeometryFromPerception) with the items' SDFs exact within
+/// kPolicyItemBand, which builds several times faster than the full band and
+/// gives the same costs.
+validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod);
+
 /// A picture of the voxel channels for people: rows O_occupy, O_object,
 /// O_blade; columns 8 horizontal slices (z index 2, 6, ..., 30) seen from
 /// above (back wall at the top, the pod's left on the left); 4x4 pixels per

@@ -173,18 +173,17 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
     for (const double offset : {0.055, 0.065, 0.075}) {
       for (int level = 1; level <= 3; ++level) {
         Candidate best_on_line;
-        double depth = -1;
         std::vector<Candidate> entries;  // the clear extensions, shallowest first
         for (double e = o.wall_min_extension; e <= target_extension + 1e-9; e += 0.01) {
           Candidate c{side * (w2 - offset), z_low + 0.03 * level, 0.0, e};
           c.cost = CostAt(field, blade, c, Strategy::kWall);
           if (c.cost >= o.wall_threshold_cm) {
-            if (depth < 0) best_on_line = c;  // no clear entry: the shallowest
+            if (entries.empty()) best_on_line = c;  // no clear entry: the shallowest
             break;
           }
           entries.push_back(c);
-          depth = e;
         }
+        const double depth = entries.empty() ? -1 : entries.back().extension;
         if (!entries.empty()) {
           // wall_backoff short of the deepest clear entry (the 1 cm grid).
           const int back = static_cast<int>(std::lround(o.wall_backoff / 0.01));

@@ -135,8 +135,7 @@ int main(int argc, char** argv) {
     ep.mask = view.mask;
     const generator::EpisodePerception perception = generator::ReconstructEpisode(ep);
     const validator::CostField truth(validator::CostGeometryFromScene(ep.scene));
-    const validator::CostField recon(
-        generator::CostGeometryFromPerception(perception, ep.scene.pod));
+    const validator::CostField recon = generator::PolicyField(perception, ep.scene.pod);
     const std::vector<generator::Affordance> lines =
         generator::EnumerateAffordances(truth, blade, ep.scene.pod.width, ep.scene.pod.height, {});
     SceneResult& r = results[i];

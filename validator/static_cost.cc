@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 
 #include "sim/pod.h"
@@ -85,7 +86,14 @@ struct CostField::Impl {
   double mean_item_x = 0;
 };
 
-CostField::CostField(const CostGeometry& geometry) : impl_(std::make_unique<Impl>()) {
+CostField::CostField(const CostGeometry& geometry) : CostField(geometry, kExactBand) {}
+
+CostField::CostField(const CostGeometry& geometry, double item_band)
+    : impl_(std::make_unique<Impl>()) {
+  if (!(item_band >= kDefaultMargin && item_band <= kExactBand)) {
+    throw std::invalid_argument("CostField: item_band = " + std::to_string(item_band) +
+                                ", must be in [0.01, " + std::to_string(kExactBand) + "]");
+  }
   for (int f = 0; f < kNumWalls; ++f) {
     internal::ElementField element(kExactBand);
     element.AddWall(geometry.walls[f]);
@@ -94,7 +102,7 @@ CostField::CostField(const CostGeometry& geometry) : impl_(std::make_unique<Impl
   }
   double sum_x = 0;
   for (const TriangleMesh& item : geometry.items) {
-    internal::ElementField element(kExactBand);
+    internal::ElementField element(item_band);
     element.AddClosed(item);
     impl_->elements.push_back(std::move(element));
     sum_x += SolidCentroid(item).x();

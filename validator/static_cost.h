@@ -75,6 +75,16 @@ class CostField {
   static constexpr int kNumWalls = 5;
 
   explicit CostField(const CostGeometry& geometry);
+  /// With the items' SDFs exact only within `item_band` (m) of their surfaces
+  /// instead of kExactBand (walls keep kExactBand: the Wall variant's side
+  /// margin is 5 cm). EvaluateCost's costs and violations need item distances
+  /// only below the items' 1 cm margin, so any item_band >= 0.01 gives them as
+  /// the full band does (to the 1 mm contract), and a smaller band samples far
+  /// fewer nodes: for callers that only evaluate costs (the production
+  /// policy's scans). Sdf, SdfAll and FormatBreakdown then report an item
+  /// farther than item_band as at least item_band. Throws std::invalid_argument
+  /// for an item_band below 0.01 or above kExactBand.
+  CostField(const CostGeometry& geometry, double item_band);
   ~CostField();
   CostField(CostField&&) noexcept;
   CostField& operator=(CostField&&) noexcept;

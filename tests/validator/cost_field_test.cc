@@ -14,10 +14,16 @@
 //  - the bottom element includes the lip;
 //  - SdfAll equals Sdf element by element, bit for bit;
 //  - SdfOrBound equals Sdf bit for bit below its threshold and otherwise lies
-//    between the threshold and Sdf.
+//    between the threshold and Sdf;
+//  - with a narrower item band (the production policy's field), items match
+//    the analytic SDF within that band and read as the band beyond it, and
+//    every blade placement costs what it costs with the full band (to the
+//    1 mm contract, 0.1 cm) with the same violation verdict; a band below the
+//    items' 1 cm margin or above kExactBand is refused.
 #include "validator/static_cost.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -384,6 +390,55 @@ TEST(CostFieldTest, MovedFieldKeepsItsValues) {
   CostField moved(std::move(field));
   EXPECT_EQ(moved.Sdf(CostField::kNumWalls, p), before);
   EXPECT_NEAR(before, 0.015, kTolerance);
+}
+
+TEST(CostFieldTest, NarrowItemBandKeepsItemDistancesAndCosts) {
+  constexpr double kItemBand = 0.02;
+  CostGeometry g = EmptyPod(Pod());
+  Rng rng(TestSeed() + 7);
+  std::vector<testing::Box> boxes(3);
+  const Eigen::Vector3d centres[3] = {{0.08, -0.07, 0.05}, {0.16, 0.05, 0.06}, {0.22, -0.01, 0.1}};
+  for (int i = 0; i < 3; ++i) {
+    boxes[i].size = Eigen::Vector3d(0.06 + 0.02 * i, 0.05, 0.1 - 0.02 * i);
+    boxes[i].X_BS = Pose(RandomRotation(rng), centres[i]);
+    g.items.push_back(boxes[i].Mesh());
+  }
+  const CostField full(g), narrow(g, kItemBand);
+  // Item distances: exact within the narrow band, the band beyond it.
+  int near = 0;
+  for (int n = 0; n < TestCount(3000); ++n) {
+    const Eigen::Vector3d p(rng.Uniform(0.0, 0.3), rng.Uniform(-0.13, 0.13),
+                            rng.Uniform(0.0, 0.25));
+    for (int i = 0; i < 3; ++i) {
+      const double exact = boxes[i].Sdf(p);
+      const double value = narrow.Sdf(CostField::kNumWalls + i, p);
+      if (exact < kItemBand - kTolerance) {
+        EXPECT_NEAR(value, exact, kTolerance) << p.transpose();
+        near += exact < 0.01;
+      } else if (exact > kItemBand + kTolerance) {
+        EXPECT_EQ(value, kItemBand) << p.transpose();
+      }
+    }
+  }
+  EXPECT_GT(near, 100) << "the test should probe the margins";
+  // Costs of blades through the scene, for every strategy.
+  BladeSpec blade;
+  int costly = 0;
+  for (int n = 0; n < TestCount(600); ++n) {
+    const BladePlacement p =
+        StraightPlacement(-0.02, rng.Uniform(-0.12, 0.12), rng.Uniform(0.03, 0.2),
+                          rng.Uniform(-M_PI / 2, M_PI / 2), rng.Uniform(0.02, 0.3));
+    for (const Strategy s : {Strategy::kDirect, Strategy::kCorner, Strategy::kWall}) {
+      const CostBreakdown a = EvaluateCost(full, blade, p, s);
+      const CostBreakdown b = EvaluateCost(narrow, blade, p, s);
+      EXPECT_NEAR(a.total, b.total, 0.1) << "placement " << n;
+      EXPECT_EQ(a.violation, b.violation) << "placement " << n;
+      costly += a.collision > 0.5;
+    }
+  }
+  EXPECT_GT(costly, 100) << "the blades should meet the items";
+  EXPECT_THROW(CostField(g, 0.005), std::invalid_argument);
+  EXPECT_THROW(CostField(g, 0.1), std::invalid_argument);
 }
 
 }  // namespace
