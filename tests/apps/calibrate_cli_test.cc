@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "generator/dataset.h"
+#include "tests/testing/cached_dataset.h"
 #include "tests/testing/run_stowsim.h"
 
 namespace stowsim {
@@ -33,24 +34,18 @@ using testing::RunStowsim;
 
 class CalibrateCliTest : public ::testing::Test {
  protected:
-  /// The dataset is shared by the test processes ctest starts (one per TEST):
-  /// made once in a private directory, then renamed into place.
+  /// The dataset is shared by the test processes (testing::CachedDataset).
   static void SetUpTestSuite() {
     base_ = new std::string(::testing::TempDir() + "/calibrate_cli_" + std::to_string(getpid()));
     fs::remove_all(*base_);
     fs::create_directories(*base_);
-    data_ = new std::string(std::string(STOWSIM_BINARY_DIR) + "/test-data/calibrate_cli_default_v" +
-                            std::to_string(generator::kDatasetSchemaVersion) + "-noreplay");
-    if (fs::exists(*data_)) return;
-    const std::string tmp = *data_ + ".tmp-" + std::to_string(getpid());
-    fs::remove_all(tmp);
-    const std::string config = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
-    const Result r = RunStowsim("generate --config " + config + " --episodes 2 --seed 3 --out " +
-                                tmp + " --quiet --no-replay --threads 2");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    std::error_code ec;
-    fs::rename(tmp, *data_, ec);
-    if (ec) fs::remove_all(tmp);
+    generator::GenerateOptions o;
+    o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
+    o.episodes = 2;
+    o.seed = 3;
+    o.threads = 2;
+    o.replay = false;
+    data_ = new std::string(testing::CachedDataset("calibrate_cli_default", o));
   }
   static void TearDownTestSuite() {
     fs::remove_all(*base_);

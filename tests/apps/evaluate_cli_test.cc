@@ -22,6 +22,7 @@
 
 #include "generator/dataset.h"
 #include "generator/predictions.h"
+#include "tests/testing/cached_dataset.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/production_predictions.h"
 #include "tests/testing/run_stowsim.h"
@@ -37,27 +38,18 @@ using testing::RunStowsim;
 
 class EvaluateCliTest : public ::testing::Test {
  protected:
-  /// The dataset is shared by the test processes ctest starts (one per TEST):
-  /// made once in a private directory, then renamed into place (a rename onto
-  /// a directory another process completed first fails, and ours is dropped).
+  /// The dataset is shared by the test processes (testing::CachedDataset).
   /// Prediction files and reports go to a directory of this process.
   static void SetUpTestSuite() {
     base_ = new std::string(::testing::TempDir() + "/evaluate_cli_" + std::to_string(getpid()));
     fs::remove_all(*base_);
     fs::create_directories(*base_);
-    data_ = new std::string(std::string(STOWSIM_BINARY_DIR) + "/test-data/evaluate_cli_sparse_v" +
-                            std::to_string(generator::kDatasetSchemaVersion) + "_d" +
-                            std::to_string(generator::kDataVersion) + "-noreplay");
-    if (fs::exists(*data_)) return;
-    const std::string tmp = *data_ + ".tmp-" + std::to_string(getpid());
-    fs::remove_all(tmp);
-    const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
-    const Result r = RunStowsim("generate --config " + sparse + " --episodes 2 --seed 3 --out " +
-                                tmp + " --quiet --no-replay");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    std::error_code ec;
-    fs::rename(tmp, *data_, ec);
-    if (ec) fs::remove_all(tmp);
+    generator::GenerateOptions o;
+    o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+    o.episodes = 2;
+    o.seed = 3;
+    o.replay = false;
+    data_ = new std::string(testing::CachedDataset("evaluate_cli_sparse", o));
   }
   static void TearDownTestSuite() {
     fs::remove_all(*base_);

@@ -41,6 +41,7 @@
 #include "generator/generate.h"
 #include "generator/perceive.h"
 #include "sim/scene_config.h"
+#include "tests/testing/cached_dataset.h"
 #include "validator/metrics.h"
 #include "validator/scene_geometry.h"
 #include "validator/static_cost.h"
@@ -66,30 +67,18 @@ std::string PaperPath() {
   return std::string(STOWSIM_SOURCE_ROOT) + "/config/paper_production.yaml";
 }
 
-/// A dataset shared by the test processes ctest starts (one per TEST): made
-/// once in a private directory, then renamed into place.
+/// A dataset of `config` shared by the test processes (testing::CachedDataset).
 std::string CachedDataset(const std::string& name, const std::string& config, int episodes,
                           uint64_t seed, bool perceive, bool replay) {
-  const std::string dir = std::string(STOWSIM_BINARY_DIR) + "/test-data/calibration_test_" + name +
-                          "_v" + std::to_string(generator::kDatasetSchemaVersion);
-  if (fs::exists(dir)) return dir;
-  const std::string tmp = dir + ".tmp-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
   generator::GenerateOptions o;
   o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + config + ".yaml";
   o.episodes = episodes;
   o.shard_count = 1;
-  o.out_dir = tmp;
   o.threads = 2;
   o.seed = seed;
-  o.progress = false;
   o.perceive = perceive;
   o.replay = replay;
-  generator::RunGenerate(o);
-  std::error_code ec;
-  fs::rename(tmp, dir, ec);
-  if (ec) fs::remove_all(tmp);
-  return dir;
+  return testing::CachedDataset("calibration_test_" + name, o);
 }
 
 std::string DefaultDataset() { return CachedDataset("default", "default", 8, 6, true, true); }

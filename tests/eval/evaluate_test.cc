@@ -48,6 +48,7 @@
 #include "eval/report.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
+#include "tests/testing/cached_dataset.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/production_predictions.h"
 #include "validator/replay.h"
@@ -100,36 +101,17 @@ std::vector<uchar> DecodeBase64(const std::string& s) {
 
 class EvaluateTest : public ::testing::Test {
  protected:
-  /// A dataset shared by the test processes ctest starts (one per TEST): made
-  /// once in a private directory, then renamed into place (a rename onto a
-  /// directory another process completed first fails, and ours is dropped).
+  /// A dataset of `config` shared by the test processes (testing::CachedDataset),
+  /// without physics replay: the challenging split comes from EvaluateOptions.
   static std::string CachedDataset(const std::string& config, int episodes, uint64_t seed) {
-    const std::string dir = std::string(STOWSIM_BINARY_DIR) + "/test-data/evaluate_test_" + config +
-                            "_v" + std::to_string(kDatasetSchemaVersion) + "_d" +
-                            std::to_string(generator::kDataVersion) + "-noreplay";
-    if (!fs::exists(dir)) {
-      const std::string tmp = dir + ".tmp-" + std::to_string(::getpid());
-      fs::remove_all(tmp);
-      GenerateOptions o;
-      o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + config + ".yaml";
-      o.episodes = episodes;
-      o.shard_count = 1;
-      o.out_dir = tmp;
-      o.threads = 2;
-      o.seed = seed;
-      o.progress = false;
-      o.replay = false;  // no physics replay: the challenging split comes from EvaluateOptions
-      try {
-        RunGenerate(o);
-      } catch (...) {
-        fs::remove_all(tmp);
-        throw;
-      }
-      std::error_code ec;
-      fs::rename(tmp, dir, ec);
-      if (ec) fs::remove_all(tmp);
-    }
-    return dir;
+    GenerateOptions o;
+    o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + config + ".yaml";
+    o.episodes = episodes;
+    o.shard_count = 1;
+    o.threads = 2;
+    o.seed = seed;
+    o.replay = false;
+    return testing::CachedDataset("evaluate_test_" + config, o);
   }
 
   static void SetUpTestSuite() {

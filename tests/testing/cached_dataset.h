@@ -1,0 +1,48 @@
+#pragma once
+/// @file Test support: a small generated dataset made once per build tree and
+/// shared by the test processes ctest starts (one per TEST). Needs
+/// STOWSIM_BINARY_DIR, which stowsim_test defines.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <system_error>
+
+#include "generator/dataset.h"
+#include "generator/generate.h"
+
+namespace stowsim::testing {
+
+/// Runs generator::RunGenerate with `options` (its out_dir is set here) into
+/// `<build>/test-data/<name>_v<schema>_d<data version>[-noreplay][-noperception]`
+/// unless that directory exists, and returns the directory. The data version
+/// in the name keeps a cache made before a change of the simulator from being
+/// reused. The dataset is made in a private directory and renamed into place:
+/// a rename onto a directory another process completed first fails, and ours
+/// is dropped. Throws what RunGenerate throws, leaving nothing behind.
+inline std::string CachedDataset(const std::string& name, generator::GenerateOptions options) {
+  namespace fs = std::filesystem;
+  const std::string dir = std::string(STOWSIM_BINARY_DIR) + "/test-data/" + name + "_v" +
+                          std::to_string(generator::kDatasetSchemaVersion) + "_d" +
+                          std::to_string(generator::kDataVersion) +
+                          (options.replay ? "" : "-noreplay") +
+                          (options.perceive ? "" : "-noperception");
+  if (fs::exists(dir)) return dir;
+  const std::string tmp = dir + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  options.out_dir = tmp;
+  options.progress = false;
+  try {
+    generator::RunGenerate(options);
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(tmp, dir, ec);
+  if (ec) fs::remove_all(tmp);
+  return dir;
+}
+
+}  // namespace stowsim::testing
