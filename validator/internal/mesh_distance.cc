@@ -5,7 +5,6 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <numeric>
 #include <utility>
 
@@ -74,16 +73,36 @@ TriangleClosest ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
 }
 
 MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode) {
-  // Weld vertices that coincide exactly.
-  std::map<std::array<double, 3>, int> index_of;
-  std::vector<int> remap(mesh.vertices.size());
+  // Weld vertices that coincide exactly; welded indices follow first appearance.
+  // (Sorted index arrays instead of ordered maps: reconstructed meshes have tens
+  // of thousands of triangles, and the maps' allocations dominated the build.)
+  const size_t num_input = mesh.vertices.size();
+  std::vector<int> by_position(num_input);
+  std::iota(by_position.begin(), by_position.end(), 0);
+  const auto position_less = [&](int a, int b) {
+    const Eigen::Vector3d& u = mesh.vertices[a];
+    const Eigen::Vector3d& v = mesh.vertices[b];
+    if (u.x() != v.x()) return u.x() < v.x();
+    if (u.y() != v.y()) return u.y() < v.y();
+    if (u.z() != v.z()) return u.z() < v.z();
+    return a < b;
+  };
+  std::sort(by_position.begin(), by_position.end(), position_less);
+  std::vector<int> first_of(num_input);  // the first input index at the same position
+  for (size_t r = 0; r < num_input; ++r) {
+    const int i = by_position[r];
+    const bool same = r > 0 && mesh.vertices[by_position[r - 1]] == mesh.vertices[i];
+    first_of[i] = same ? first_of[by_position[r - 1]] : i;
+  }
+  std::vector<int> remap(num_input);
   std::vector<Eigen::Vector3d> vertices;
-  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
-    const Eigen::Vector3d& v = mesh.vertices[i];
-    const auto [it, inserted] = index_of.emplace(std::array<double, 3>{v.x(), v.y(), v.z()},
-                                                 static_cast<int>(vertices.size()));
-    if (inserted) vertices.push_back(v);
-    remap[i] = it->second;
+  for (size_t i = 0; i < num_input; ++i) {
+    if (first_of[i] == static_cast<int>(i)) {
+      remap[i] = static_cast<int>(vertices.size());
+      vertices.push_back(mesh.vertices[i]);
+    } else {
+      remap[i] = remap[first_of[i]];
+    }
   }
   std::vector<Eigen::Vector3i> triangles;
   std::vector<Eigen::Vector3d> face_normals;
@@ -99,36 +118,72 @@ MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode
     face_normals.push_back(n.normalized());
   }
 
+  // Directed edges (triangle k's edge e runs t[e] -> t[e+1]) sorted by
+  // (from, to), ties in triangle order, so each undirected edge's faces are
+  // summed in triangle order.
+  const auto key = [](int i, int j) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(i)) << 32) | static_cast<uint32_t>(j);
+  };
+  const size_t num_edges = 3 * triangles.size();
+  std::vector<uint64_t> directed(num_edges);
+  for (size_t k = 0; k < triangles.size(); ++k) {
+    for (int e = 0; e < 3; ++e) {
+      directed[3 * k + e] = key(triangles[k][e], triangles[k][(e + 1) % 3]);
+    }
+  }
+  std::vector<uint64_t> sorted_directed = directed;
+  std::sort(sorted_directed.begin(), sorted_directed.end());
+  const auto directed_count = [&](int i, int j) {
+    const auto range = std::equal_range(sorted_directed.begin(), sorted_directed.end(), key(i, j));
+    return static_cast<int>(range.second - range.first);
+  };
+  // A defective edge is not shared by exactly two oppositely wound triangles
+  // (a hole's rim, a non-manifold or inconsistently wound edge).
+  const auto defective = [&](int i, int j) {
+    return directed_count(i, j) != 1 || directed_count(j, i) != 1;
+  };
+
   // Pseudonormals: edges sum their faces' normals, vertices weight them by angle.
-  std::map<std::pair<int, int>, Eigen::Vector3d> edge_normal;
-  std::map<std::pair<int, int>, int> directed_count;
+  std::vector<int> by_edge(num_edges);
+  std::iota(by_edge.begin(), by_edge.end(), 0);
+  const auto undirected = [&](int slot) {
+    const int i = static_cast<int>(directed[slot] >> 32);
+    const int j = static_cast<int>(directed[slot] & 0xffffffffu);
+    return key(std::min(i, j), std::max(i, j));
+  };
+  std::vector<uint64_t> undirected_key(num_edges);
+  for (size_t slot = 0; slot < num_edges; ++slot) undirected_key[slot] = undirected(slot);
+  std::sort(by_edge.begin(), by_edge.end(), [&](int a, int b) {
+    return undirected_key[a] != undirected_key[b] ? undirected_key[a] < undirected_key[b] : a < b;
+  });
+  std::vector<Eigen::Vector3d> slot_edge_normal(num_edges);
+  for (size_t r = 0; r < num_edges;) {
+    size_t end = r;
+    Eigen::Vector3d sum = face_normals[by_edge[r] / 3];
+    for (end = r + 1; end < num_edges && undirected_key[by_edge[end]] == undirected_key[by_edge[r]];
+         ++end) {
+      sum += face_normals[by_edge[end] / 3];
+    }
+    const Eigen::Vector3d normal = sum.normalized();
+    for (size_t q = r; q < end; ++q) slot_edge_normal[by_edge[q]] = normal;
+    r = end;
+  }
   std::vector<Eigen::Vector3d> vertex_normal(vertices.size(), Eigen::Vector3d::Zero());
   for (size_t k = 0; k < triangles.size(); ++k) {
     const Eigen::Vector3i& t = triangles[k];
     for (int e = 0; e < 3; ++e) {
-      const int i = t[e], j = t[(e + 1) % 3];
-      auto [it, inserted] =
-          edge_normal.emplace(std::make_pair(std::min(i, j), std::max(i, j)), face_normals[k]);
-      if (!inserted) it->second += face_normals[k];
-      ++directed_count[{i, j}];
       vertex_normal[t[e]] +=
           AngleAt(vertices[t[e]], vertices[t[(e + 1) % 3]], vertices[t[(e + 2) % 3]]) *
           face_normals[k];
     }
   }
-  // A defective edge is not shared by exactly two oppositely wound triangles
-  // (a hole's rim, a non-manifold or inconsistently wound edge).
-  const auto defective = [&](int i, int j) {
-    const auto forward = directed_count.find({i, j});
-    const auto reverse = directed_count.find({j, i});
-    return forward == directed_count.end() || forward->second != 1 ||
-           reverse == directed_count.end() || reverse->second != 1;
-  };
   std::vector<bool> defective_vertex(vertices.size(), false);
-  for (const auto& [edge, count] : directed_count) {
-    if (defective(edge.first, edge.second)) {
-      defective_vertex[edge.first] = defective_vertex[edge.second] = true;
-    }
+  std::vector<uint8_t> slot_defective(num_edges);
+  for (size_t slot = 0; slot < num_edges; ++slot) {
+    const int i = static_cast<int>(directed[slot] >> 32);
+    const int j = static_cast<int>(directed[slot] & 0xffffffffu);
+    slot_defective[slot] = defective(i, j);
+    if (slot_defective[slot]) defective_vertex[i] = defective_vertex[j] = true;
   }
   watertight_ = !triangles.empty() && std::none_of(defective_vertex.begin(), defective_vertex.end(),
                                                    [](bool b) { return b; });
@@ -141,23 +196,20 @@ MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode
     tri.a = vertices[t[0]];
     tri.b = vertices[t[1]];
     tri.c = vertices[t[2]];
-    const auto edge = [&](int i, int j) {
-      return edge_normal.at({std::min(i, j), std::max(i, j)}).normalized();
-    };
     tri.normal[static_cast<int>(TriangleFeature::kFace)] = face_normals[k];
     tri.plane_offset = face_normals[k].dot(tri.a);
-    tri.normal[static_cast<int>(TriangleFeature::kEdgeAB)] = edge(t[0], t[1]);
-    tri.normal[static_cast<int>(TriangleFeature::kEdgeBC)] = edge(t[1], t[2]);
-    tri.normal[static_cast<int>(TriangleFeature::kEdgeCA)] = edge(t[2], t[0]);
+    tri.normal[static_cast<int>(TriangleFeature::kEdgeAB)] = slot_edge_normal[3 * k];
+    tri.normal[static_cast<int>(TriangleFeature::kEdgeBC)] = slot_edge_normal[3 * k + 1];
+    tri.normal[static_cast<int>(TriangleFeature::kEdgeCA)] = slot_edge_normal[3 * k + 2];
     tri.normal[static_cast<int>(TriangleFeature::kVertexA)] = vertex_normal[t[0]].normalized();
     tri.normal[static_cast<int>(TriangleFeature::kVertexB)] = vertex_normal[t[1]].normalized();
     tri.normal[static_cast<int>(TriangleFeature::kVertexC)] = vertex_normal[t[2]].normalized();
     const auto flag = [&](TriangleFeature f, bool on) {
       if (on) tri.defective |= static_cast<uint8_t>(1u << static_cast<int>(f));
     };
-    flag(TriangleFeature::kEdgeAB, defective(t[0], t[1]));
-    flag(TriangleFeature::kEdgeBC, defective(t[1], t[2]));
-    flag(TriangleFeature::kEdgeCA, defective(t[2], t[0]));
+    flag(TriangleFeature::kEdgeAB, slot_defective[3 * k]);
+    flag(TriangleFeature::kEdgeBC, slot_defective[3 * k + 1]);
+    flag(TriangleFeature::kEdgeCA, slot_defective[3 * k + 2]);
     flag(TriangleFeature::kVertexA, defective_vertex[t[0]]);
     flag(TriangleFeature::kVertexB, defective_vertex[t[1]]);
     flag(TriangleFeature::kVertexC, defective_vertex[t[2]]);
