@@ -275,9 +275,14 @@ void MeshDistance::Test(int t, const Eigen::Vector3d& p, MeshClosest* best) cons
 }
 
 MeshClosest MeshDistance::Nearest(const Eigen::Vector3d& p, int hint) const {
+  return NearestWithin(p, hint, std::numeric_limits<double>::infinity());
+}
+
+MeshClosest MeshDistance::NearestWithin(const Eigen::Vector3d& p, int hint,
+                                        double max_sq_distance) const {
   assert(!tris_.empty());
   MeshClosest best;
-  best.sq_distance = std::numeric_limits<double>::infinity();
+  best.sq_distance = max_sq_distance;
   if (hint >= 0 && hint < num_triangles()) Test(hint, p, &best);
   int stack[kMaxStack];
   int top = 0;

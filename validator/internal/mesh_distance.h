@@ -84,6 +84,10 @@ class MeshDistance {
   /// an earlier query near p, or -1) only speeds the search up. Requires at
   /// least one triangle.
   MeshClosest Nearest(const Eigen::Vector3d& p, int hint = -1) const;
+  /// The closest point if one lies strictly closer than sqrt(max_sq_distance);
+  /// otherwise triangle = -1 (and sq_distance = max_sq_distance). Prunes far
+  /// more of the hierarchy than Nearest for points far from the mesh.
+  MeshClosest NearestWithin(const Eigen::Vector3d& p, int hint, double max_sq_distance) const;
 
   /// +1 outside, -1 inside, 0 on the surface, for the closest point c of p.
   double Sign(const Eigen::Vector3d& p, const MeshClosest& c) const;

@@ -23,19 +23,44 @@ SampledSdf::SampledSdf(const TriangleMesh& mesh, SignMode mode, const Eigen::Ali
   nz_ = count(size.z());
   hi_ = lo_ + h_ * Eigen::Vector3d(nx_ - 1, ny_ - 1, nz_ - 1);
 
-  // Nodes: exact signed distance and gradient, each query warm-started from a neighbour.
+  // Nodes: exact signed distance and gradient, each query warm-started from a
+  // neighbour. Outside a closed solid, a node with no triangle closer than
+  // `reach` (beyond the band by more than half a cell diagonal) only needs a
+  // lower bound: it stores `reach`, and its cells are either beyond the band
+  // (condition 3) or exact. Its sign is its scan predecessor's, h away: with
+  // |SDF| >= reach > h at the node, no surface lies between them (1-Lipschitz).
+  const double far = band + 0.5 * std::sqrt(3.0) * h_;
+  const double reach = far + 1e-4;  // stays >= far once stored as float
+  const bool bound_far = mode == SignMode::kClosed && reach > h_;
   const size_t num_nodes = static_cast<size_t>(nx_) * ny_ * nz_;
   value_.resize(num_nodes);
   hint_.resize(num_nodes);
   std::vector<Eigen::Vector3f> gradient(num_nodes);
+  std::vector<uint8_t> bounded(num_nodes, 0);
   for (int k = 0; k < nz_; ++k) {
     for (int j = 0; j < ny_; ++j) {
-      int hint = j > 0 ? hint_[Node(0, j - 1, k)] : (k > 0 ? hint_[Node(0, 0, k - 1)] : -1);
+      const int start_predecessor = j > 0 ? Node(0, j - 1, k) : (k > 0 ? Node(0, 0, k - 1) : -1);
+      int hint = start_predecessor >= 0 ? hint_[start_predecessor] : -1;
       for (int i = 0; i < nx_; ++i) {
         const Eigen::Vector3d p = lo_ + h_ * Eigen::Vector3d(i, j, k);
-        const MeshClosest c = mesh_.Nearest(p, hint);
-        const double sign = mesh_.Sign(p, c);
         const int n = Node(i, j, k);
+        const int predecessor = i > 0 ? Node(i - 1, j, k) : start_predecessor;
+        MeshClosest c;
+        if (bound_far) {
+          c = mesh_.NearestWithin(p, hint, reach * reach);
+          const bool outside = predecessor < 0 ? !mesh_.bounds().contains(p)
+                                               : value_[predecessor] > 0;
+          if (c.triangle < 0 && outside) {
+            value_[n] = static_cast<float>(reach);
+            hint_[n] = hint;
+            bounded[n] = 1;
+            continue;
+          }
+          if (c.triangle < 0) c = mesh_.Nearest(p, hint);  // deep inside: exact
+        } else {
+          c = mesh_.Nearest(p, hint);
+        }
+        const double sign = mesh_.Sign(p, c);
         value_[n] = static_cast<float>(sign * std::sqrt(c.sq_distance));
         hint_[n] = c.triangle;
         gradient[n] = mesh_.Gradient(p, c, sign).cast<float>();
@@ -45,7 +70,6 @@ SampledSdf::SampledSdf(const TriangleMesh& mesh, SignMode mode, const Eigen::Ali
   }
 
   // Cells: interpolate where the corners say that is accurate (file comment).
-  const double far = band + 0.5 * std::sqrt(3.0) * h_;
   const int offset[8] = {
       0, 1, nx_, nx_ + 1, nx_ * ny_, nx_ * ny_ + 1, nx_ * ny_ + nx_, nx_ * ny_ + nx_ + 1};
   exact_.assign(static_cast<size_t>(nx_ - 1) * (ny_ - 1) * (nz_ - 1), 0);
@@ -54,13 +78,19 @@ SampledSdf::SampledSdf(const TriangleMesh& mesh, SignMode mode, const Eigen::Ali
       for (int i = 0; i + 1 < nx_; ++i) {
         const int n = Node(i, j, k);
         double v[8];
-        bool all_far_out = true, all_far_in = true;
+        bool all_far_out = true, all_far_in = true, any_bounded = false;
         for (int c = 0; c < 8; ++c) {
           v[c] = value_[n + offset[c]];
           all_far_out = all_far_out && v[c] >= far;
           all_far_in = all_far_in && v[c] <= -far;
+          any_bounded = any_bounded || bounded[n + offset[c]];
         }
         if (all_far_out || all_far_in) continue;
+        if (any_bounded) {  // a corner without an exact value or gradient
+          exact_[i + (nx_ - 1) * (j + (ny_ - 1) * k)] = 1;
+          ++exact_count_;
+          continue;
+        }
         double estimate = 0, trapezoid = 0;
         for (int axis = 0; axis < 3; ++axis) {
           const int bit = 1 << axis;
