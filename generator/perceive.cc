@@ -51,7 +51,8 @@ validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perc
 }
 
 validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod) {
-  return validator::CostField(CostGeometryFromPerception(perception, pod), kPolicyItemBand);
+  return validator::CostField(CostGeometryFromPerception(perception, pod), kPolicyItemBand,
+                              kPolicyItemSpacing);
 }
 
 cv::Mat VoxelChannelsImage(const EpisodePerception& perception) {

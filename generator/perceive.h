@@ -34,11 +34,17 @@ validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perc
 /// The item band of PolicyField (m): above the items' 1 cm margin, so the
 /// policy's costs are the metric's (validator::CostField).
 constexpr double kPolicyItemBand = 0.02;
+/// The items' grid spacing in PolicyField (m). The reconstruction's items are
+/// marching-cubes meshes of about 10,000 triangles whose facets make most
+/// cells exact at any spacing, and the policy scores with bounded queries
+/// (validator::CostTotal), so a coarse grid costs few queries and saves
+/// most of the nodes.
+constexpr double kPolicyItemSpacing = 0.024;
 
 /// The cost field the production policy plans on: the reconstruction's
 /// (CostGeometryFromPerception) with the items' SDFs exact within
-/// kPolicyItemBand, which builds several times faster than the full band and
-/// gives the same costs.
+/// kPolicyItemBand on a kPolicyItemSpacing grid, which builds several times
+/// faster than the full band and gives the same costs (to the metric's 1 mm).
 validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod);
 
 /// A picture of the voxel channels for people: rows O_occupy, O_object,

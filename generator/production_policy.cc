@@ -25,7 +25,7 @@ BladePlacement Placement(const Candidate& c) {
 
 double CostAt(const validator::CostField& field, const BladeSpec& blade, const Candidate& c,
               Strategy s) {
-  return EvaluateCost(field, blade, Placement(c), s).total;
+  return validator::CostTotal(field, blade, Placement(c), s);
 }
 
 }  // namespace

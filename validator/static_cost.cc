@@ -89,10 +89,17 @@ struct CostField::Impl {
 CostField::CostField(const CostGeometry& geometry) : CostField(geometry, kExactBand) {}
 
 CostField::CostField(const CostGeometry& geometry, double item_band)
+    : CostField(geometry, item_band, internal::kClosedSpacing) {}
+
+CostField::CostField(const CostGeometry& geometry, double item_band, double item_spacing)
     : impl_(std::make_unique<Impl>()) {
   if (!(item_band >= kDefaultMargin && item_band <= kExactBand)) {
     throw std::invalid_argument("CostField: item_band = " + std::to_string(item_band) +
                                 ", must be in [0.01, " + std::to_string(kExactBand) + "]");
+  }
+  if (!(item_spacing >= 0.004 && item_spacing <= 0.032)) {
+    throw std::invalid_argument("CostField: item_spacing = " + std::to_string(item_spacing) +
+                                ", must be in [0.004, 0.032]");
   }
   for (int f = 0; f < kNumWalls; ++f) {
     internal::ElementField element(kExactBand);
@@ -102,7 +109,7 @@ CostField::CostField(const CostGeometry& geometry, double item_band)
   }
   double sum_x = 0;
   for (const TriangleMesh& item : geometry.items) {
-    internal::ElementField element(item_band);
+    internal::ElementField element(item_band, item_spacing);
     element.AddClosed(item);
     impl_->elements.push_back(std::move(element));
     sum_x += SolidCentroid(item).x();
@@ -172,6 +179,28 @@ CostBreakdown EvaluateCost(const CostField& field, const BladeSpec& blade,
   out.total = out.collision + out.reach;
   out.valid = out.total < 1.0;
   return out;
+}
+
+double CostTotal(const CostField& field, const BladeSpec& blade, const BladePlacement& placement,
+                 Strategy strategy) {
+  const int num = field.num_elements();
+  std::vector<double> phi(num, std::numeric_limits<double>::infinity()), margin(num);
+  for (int e = 0; e < num; ++e) margin[e] = ElementMargin(e, strategy);
+  for (const Eigen::Vector3d& p_B : BladeSamples(blade, placement, kSampleSpacing)) {
+    for (int e = 0; e < num; ++e) {
+      // Below the threshold the value is exact; at or above it, it changes
+      // neither the minimum (once below the margin) nor a zero cost.
+      phi[e] = std::min(phi[e], field.SdfOrBound(e, p_B, std::min(margin[e], phi[e])));
+    }
+  }
+  // Summed as EvaluateCost sums them, so the totals agree bit for bit.
+  double collision = 0;
+  for (int e = 0; e < num; ++e) collision += kCmPerM * std::max(0.0, margin[e] - phi[e]);
+  double reach = 0;
+  if (strategy != Strategy::kWall && num > CostField::kNumWalls) {
+    reach = kCmPerM * std::max(0.0, field.mean_item_x() - placement.TipInB().x());
+  }
+  return collision + reach;
 }
 
 std::string FormatBreakdown(const CostBreakdown& breakdown, Strategy strategy) {

@@ -85,6 +85,11 @@ class CostField {
   /// farther than item_band as at least item_band. Throws std::invalid_argument
   /// for an item_band below 0.01 or above kExactBand.
   CostField(const CostGeometry& geometry, double item_band);
+  /// As above with the items' grid spacing `item_spacing` (m) instead of 8 mm:
+  /// the same accuracy (cells that interpolate worse than 0.2 mm are answered
+  /// by exact mesh queries), fewer nodes to build and more exact queries.
+  /// Throws std::invalid_argument for an item_spacing outside [0.004, 0.032].
+  CostField(const CostGeometry& geometry, double item_band, double item_spacing);
   ~CostField();
   CostField(CostField&&) noexcept;
   CostField& operator=(CostField&&) noexcept;
@@ -120,5 +125,12 @@ double ElementMargin(int e, Strategy strategy);
 /// The full breakdown of one placement (samples every <= 5 mm along the three profiles).
 CostBreakdown EvaluateCost(const CostField& field, const BladeSpec& blade,
                            const BladePlacement& placement, Strategy strategy);
+
+/// EvaluateCost(...).total, bit for bit, from bounded queries: an element's
+/// distance is only resolved where it is below both its margin and its
+/// smallest distance so far (CostField::SdfOrBound), which is all the total
+/// needs. For callers that compare many placements (the production policy).
+double CostTotal(const CostField& field, const BladeSpec& blade, const BladePlacement& placement,
+                 Strategy strategy);
 
 }  // namespace stowsim::validator

@@ -441,5 +441,60 @@ TEST(CostFieldTest, NarrowItemBandKeepsItemDistancesAndCosts) {
   EXPECT_THROW(CostField(g, 0.1), std::invalid_argument);
 }
 
+TEST(CostFieldTest, CoarseItemGridKeepsDistancesAndCostTotalIsEvaluateCostsTotal) {
+  constexpr double kItemBand = 0.02, kSpacing = 0.024;
+  CostGeometry g = EmptyPod(Pod());
+  Rng rng(TestSeed() + 11);
+  std::vector<testing::Box> boxes(3);
+  const Eigen::Vector3d centres[3] = {{0.08, -0.07, 0.05}, {0.16, 0.05, 0.06}, {0.22, -0.01, 0.1}};
+  for (int i = 0; i < 3; ++i) {
+    boxes[i].size = Eigen::Vector3d(0.05 + 0.02 * i, 0.04, 0.09 - 0.02 * i);
+    boxes[i].X_BS = Pose(RandomRotation(rng), centres[i]);
+    g.items.push_back(boxes[i].Mesh());
+  }
+  const CostField full(g), coarse(g, kItemBand, kSpacing);
+  // Item distances: exact within the band (the coarse cells that interpolate
+  // worse than the tolerance are answered exactly), the band beyond it.
+  int near = 0;
+  for (int n = 0; n < TestCount(3000); ++n) {
+    const Eigen::Vector3d p(rng.Uniform(0.0, 0.3), rng.Uniform(-0.13, 0.13),
+                            rng.Uniform(0.0, 0.25));
+    for (int i = 0; i < 3; ++i) {
+      const double exact = boxes[i].Sdf(p);
+      const double value = coarse.Sdf(CostField::kNumWalls + i, p);
+      if (exact < kItemBand - kTolerance) {
+        EXPECT_NEAR(value, exact, kTolerance) << p.transpose();
+        near += exact < 0.01;
+      } else if (exact > kItemBand + kTolerance) {
+        EXPECT_EQ(value, kItemBand) << p.transpose();
+      }
+    }
+  }
+  EXPECT_GT(near, 100) << "the test should probe the margins";
+  // CostTotal is EvaluateCost's total bit for bit on every field; the coarse
+  // field's costs are the full one's to the contract.
+  BladeSpec blade;
+  int costly = 0, clear = 0;
+  for (int n = 0; n < TestCount(600); ++n) {
+    const BladePlacement p =
+        StraightPlacement(-0.02, rng.Uniform(-0.12, 0.12), rng.Uniform(0.03, 0.2),
+                          rng.Uniform(-M_PI / 2, M_PI / 2), rng.Uniform(0.02, 0.3));
+    for (const Strategy s : {Strategy::kDirect, Strategy::kCorner, Strategy::kWall}) {
+      const CostBreakdown a = EvaluateCost(full, blade, p, s);
+      const CostBreakdown b = EvaluateCost(coarse, blade, p, s);
+      EXPECT_EQ(CostTotal(full, blade, p, s), a.total) << "placement " << n;
+      EXPECT_EQ(CostTotal(coarse, blade, p, s), b.total) << "placement " << n;
+      EXPECT_NEAR(a.total, b.total, 0.1) << "placement " << n;
+      EXPECT_EQ(a.violation, b.violation) << "placement " << n;
+      costly += a.collision > 0.5;
+      clear += a.collision == 0;
+    }
+  }
+  EXPECT_GT(costly, 100) << "the blades should meet the items";
+  EXPECT_GT(clear, 50) << "some blades should clear every element";
+  EXPECT_THROW(CostField(g, kItemBand, 0.002), std::invalid_argument);
+  EXPECT_THROW(CostField(g, kItemBand, 0.05), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace stowsim::validator

@@ -127,7 +127,7 @@ ExtendedWall ExtendWall(const TriangleMesh& wall, double skirt_width) {
 
 void ElementField::AddClosed(const TriangleMesh& mesh) {
   if (mesh.triangles.empty()) return;
-  const double base = kClosedSpacing;
+  const double base = closed_spacing_;
   const Eigen::AlignedBox3d region = Grown(mesh.Bounds(), band_ + base);
   Solid solid;
   solid.sdf = SampledSdf(mesh, SignMode::kClosed, region, Spacing(region, base), band_);

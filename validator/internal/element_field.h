@@ -65,7 +65,10 @@ ExtendedWall ExtendWall(const TriangleMesh& wall, double skirt_width);
 /// Built once, then queried from any number of threads (queries are const).
 class ElementField {
  public:
-  explicit ElementField(double band) : band_(band) {}
+  /// `closed_spacing`: the grid spacing (m) of closed solids (kClosedSpacing
+  /// unless a caller trades exact cells, answered by mesh queries, for nodes).
+  explicit ElementField(double band, double closed_spacing = kClosedSpacing)
+      : band_(band), closed_spacing_(closed_spacing) {}
 
   /// Adds a closed solid (outward-wound mesh). An empty mesh adds nothing.
   void AddClosed(const TriangleMesh& mesh);
@@ -91,6 +94,7 @@ class ElementField {
     double offset = 0;
   };
   double band_;
+  double closed_spacing_;
   std::vector<Solid> solids_;
 };
 

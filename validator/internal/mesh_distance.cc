@@ -118,56 +118,50 @@ MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode
     face_normals.push_back(n.normalized());
   }
 
-  // Directed edges (triangle k's edge e runs t[e] -> t[e+1]) sorted by
-  // (from, to), ties in triangle order, so each undirected edge's faces are
-  // summed in triangle order.
+  // Triangle k's edge slot 3k + e runs t[e] -> t[e+1]. Slots are grouped by
+  // undirected edge, ties in triangle order, so each edge's faces are summed in
+  // triangle order. An edge is defective unless exactly two oppositely wound
+  // triangles share it (a hole's rim, a non-manifold or inconsistently wound
+  // edge): its group is then two slots of opposite direction.
   const auto key = [](int i, int j) {
     return (static_cast<uint64_t>(static_cast<uint32_t>(i)) << 32) | static_cast<uint32_t>(j);
   };
   const size_t num_edges = 3 * triangles.size();
-  std::vector<uint64_t> directed(num_edges);
+  std::vector<uint64_t> undirected_key(num_edges);
   for (size_t k = 0; k < triangles.size(); ++k) {
     for (int e = 0; e < 3; ++e) {
-      directed[3 * k + e] = key(triangles[k][e], triangles[k][(e + 1) % 3]);
+      const int i = triangles[k][e], j = triangles[k][(e + 1) % 3];
+      undirected_key[3 * k + e] = key(std::min(i, j), std::max(i, j));
     }
   }
-  std::vector<uint64_t> sorted_directed = directed;
-  std::sort(sorted_directed.begin(), sorted_directed.end());
-  const auto directed_count = [&](int i, int j) {
-    const auto range = std::equal_range(sorted_directed.begin(), sorted_directed.end(), key(i, j));
-    return static_cast<int>(range.second - range.first);
-  };
-  // A defective edge is not shared by exactly two oppositely wound triangles
-  // (a hole's rim, a non-manifold or inconsistently wound edge).
-  const auto defective = [&](int i, int j) {
-    return directed_count(i, j) != 1 || directed_count(j, i) != 1;
-  };
-
-  // Pseudonormals: edges sum their faces' normals, vertices weight them by angle.
   std::vector<int> by_edge(num_edges);
   std::iota(by_edge.begin(), by_edge.end(), 0);
-  const auto undirected = [&](int slot) {
-    const int i = static_cast<int>(directed[slot] >> 32);
-    const int j = static_cast<int>(directed[slot] & 0xffffffffu);
-    return key(std::min(i, j), std::max(i, j));
-  };
-  std::vector<uint64_t> undirected_key(num_edges);
-  for (size_t slot = 0; slot < num_edges; ++slot) undirected_key[slot] = undirected(slot);
   std::sort(by_edge.begin(), by_edge.end(), [&](int a, int b) {
     return undirected_key[a] != undirected_key[b] ? undirected_key[a] < undirected_key[b] : a < b;
   });
+  const auto from = [&](int slot) { return triangles[slot / 3][slot % 3]; };
   std::vector<Eigen::Vector3d> slot_edge_normal(num_edges);
+  std::vector<uint8_t> slot_defective(num_edges);
+  std::vector<bool> defective_vertex(vertices.size(), false);
   for (size_t r = 0; r < num_edges;) {
-    size_t end = r;
+    size_t end = r + 1;
     Eigen::Vector3d sum = face_normals[by_edge[r] / 3];
-    for (end = r + 1; end < num_edges && undirected_key[by_edge[end]] == undirected_key[by_edge[r]];
-         ++end) {
+    for (; end < num_edges && undirected_key[by_edge[end]] == undirected_key[by_edge[r]]; ++end) {
       sum += face_normals[by_edge[end] / 3];
     }
     const Eigen::Vector3d normal = sum.normalized();
-    for (size_t q = r; q < end; ++q) slot_edge_normal[by_edge[q]] = normal;
+    const bool defective = end - r != 2 || from(by_edge[r]) == from(by_edge[r + 1]);
+    for (size_t q = r; q < end; ++q) {
+      slot_edge_normal[by_edge[q]] = normal;
+      slot_defective[by_edge[q]] = defective;
+    }
+    if (defective) {
+      const uint64_t edge = undirected_key[by_edge[r]];
+      defective_vertex[edge >> 32] = defective_vertex[edge & 0xffffffffu] = true;
+    }
     r = end;
   }
+  // Pseudonormals at vertices weight their faces' normals by angle.
   std::vector<Eigen::Vector3d> vertex_normal(vertices.size(), Eigen::Vector3d::Zero());
   for (size_t k = 0; k < triangles.size(); ++k) {
     const Eigen::Vector3i& t = triangles[k];
@@ -176,14 +170,6 @@ MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode
           AngleAt(vertices[t[e]], vertices[t[(e + 1) % 3]], vertices[t[(e + 2) % 3]]) *
           face_normals[k];
     }
-  }
-  std::vector<bool> defective_vertex(vertices.size(), false);
-  std::vector<uint8_t> slot_defective(num_edges);
-  for (size_t slot = 0; slot < num_edges; ++slot) {
-    const int i = static_cast<int>(directed[slot] >> 32);
-    const int j = static_cast<int>(directed[slot] & 0xffffffffu);
-    slot_defective[slot] = defective(i, j);
-    if (slot_defective[slot]) defective_vertex[i] = defective_vertex[j] = true;
   }
   watertight_ = !triangles.empty() && std::none_of(defective_vertex.begin(), defective_vertex.end(),
                                                    [](bool b) { return b; });

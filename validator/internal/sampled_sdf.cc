@@ -48,8 +48,8 @@ SampledSdf::SampledSdf(const TriangleMesh& mesh, SignMode mode, const Eigen::Ali
         MeshClosest c;
         if (bound_far) {
           c = mesh_.NearestWithin(p, hint, reach * reach);
-          const bool outside = predecessor < 0 ? !mesh_.bounds().contains(p)
-                                               : value_[predecessor] > 0;
+          const bool outside =
+              predecessor < 0 ? !mesh_.bounds().contains(p) : value_[predecessor] > 0;
           if (c.triangle < 0 && outside) {
             value_[n] = static_cast<float>(reach);
             hint_[n] = hint;
