@@ -52,7 +52,7 @@ validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perc
 
 validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod) {
   return validator::CostField(CostGeometryFromPerception(perception, pod), kPolicyItemBand,
-                              kPolicyItemSpacing);
+                              kPolicyItemSpacing, kPolicyWallSpacing);
 }
 
 cv::Mat VoxelChannelsImage(const EpisodePerception& perception) {

@@ -40,11 +40,13 @@ constexpr double kPolicyItemBand = 0.02;
 /// (validator::CostTotal), so a coarse grid costs few queries and saves
 /// most of the nodes.
 constexpr double kPolicyItemSpacing = 0.024;
+/// The walls' grid spacing in PolicyField (m), for the same reason.
+constexpr double kPolicyWallSpacing = 0.024;
 
 /// The cost field the production policy plans on: the reconstruction's
 /// (CostGeometryFromPerception) with the items' SDFs exact within
-/// kPolicyItemBand on a kPolicyItemSpacing grid, which builds several times
-/// faster than the full band and gives the same costs (to the metric's 1 mm).
+/// kPolicyItemBand on a kPolicyItemSpacing grid (walls kPolicyWallSpacing), which builds several
+/// times faster than the full band and gives the same costs (to the metric's 1 mm).
 validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod);
 
 /// A picture of the voxel channels for people: rows O_occupy, O_object,

@@ -65,6 +65,11 @@ std::string ValidatePolicyOptions(const PolicyOptions& o) {
     out << "direct_wall_clearance = " << o.direct_wall_clearance << ", must be in [0, 0.1]";
     return out.str();
   }
+  if (!(o.wall_offset >= 0.01 && o.wall_offset <= 0.15)) {
+    std::ostringstream out;
+    out << "wall_offset = " << o.wall_offset << ", must be in [0.01, 0.15]";
+    return out.str();
+  }
   if (!(o.direct_gap > 0) || !std::isfinite(o.direct_gap)) {
     std::ostringstream out;
     out << "direct_gap = " << o.direct_gap << ", must be finite and > 0";
@@ -90,7 +95,8 @@ PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
       {"noise_extension", &o.noise_extension},
       {"direct_lean", &o.direct_lean},
       {"corner_approach", &o.corner_approach},
-      {"wall_backoff", &o.wall_backoff}};
+      {"wall_backoff", &o.wall_backoff},
+      {"wall_offset", &o.wall_offset}};
   for (const auto& [name, value] : overrides) {
     const auto it = fields.find(name);
     if (it == fields.end()) {
@@ -170,7 +176,7 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   Candidate wall;
   double wall_depth = -1;
   for (const double side : {1.0, -1.0}) {
-    for (const double offset : {0.055, 0.065, 0.075}) {
+    for (const double offset : {o.wall_offset, o.wall_offset + 0.01, o.wall_offset + 0.02}) {
       for (int level = 1; level <= 3; ++level) {
         Candidate best_on_line;
         std::vector<Candidate> entries;  // the clear extensions, shallowest first

@@ -42,7 +42,7 @@ struct PolicyOptions {
   double corner_threshold_cm = 0.5;  ///< cm
   /// cm: Wall enters its line as deep as the cost stays below this (at least
   /// wall_min_extension)
-  double wall_threshold_cm = 1.2;
+  double wall_threshold_cm = 2.5;
   double wall_min_extension = 0.04;  ///< m
   double reach_beyond_items = 0.03;  ///< m past the mean item depth
   double noise_lateral = 0.005;      ///< m (standard deviation)
@@ -62,11 +62,17 @@ struct PolicyOptions {
   /// m: the Wall entry (the critical WallSeek pose) stops this much short of
   /// the deepest extension below wall_threshold_cm, at least wall_min_extension
   double wall_backoff = 0.0;
+  /// m: the nearest Wall line's plate centre lies this far inside a side
+  /// wall's nominal plane, the other two 1 and 2 cm farther. Nearer than the
+  /// Wall variant's 5 cm side margin (plus half the plate), the side wall
+  /// itself costs
+  double wall_offset = 0.045;
 };
 
 /// Checks every field of `options` (NaN fails every rule): thresholds and
 /// noise deviations, direct_lean, corner_approach and wall_backoff finite and >= 0,
-/// reach_beyond_items finite, direct_gap > 0. Returns "" when all are valid, else
+/// reach_beyond_items finite, direct_gap > 0, wall_offset in [0.01, 0.15]. Returns "" when all are
+/// valid, else
 /// "<field> = <value>, <rule>" for the first bad one. RunProductionPolicy
 /// throws std::invalid_argument with this message.
 std::string ValidatePolicyOptions(const PolicyOptions& options);

@@ -69,8 +69,9 @@ policy:
   direct_gap: 0.01
   direct_wall_clearance: 0.03
   direct_lean: 0.0
-  corner_threshold_cm: 0.8
+  corner_threshold_cm: 1.6
   corner_approach: 0.012
   wall_threshold_cm: 0.2
   wall_backoff: 0.05
   wall_min_extension: 0.02
+  wall_offset: 0.055

@@ -40,11 +40,12 @@ void RequirePositiveRange(const ConfigNode& node, const std::string& key, const 
 
 }  // namespace
 
-const char* const kPolicyFields[14] = {
-    "direct_threshold_cm", "direct_gap",         "direct_wall_clearance", "corner_threshold_cm",
-    "wall_threshold_cm",   "wall_min_extension", "reach_beyond_items",    "noise_lateral",
-    "noise_height",        "noise_roll_deg",     "noise_extension",       "direct_lean",
-    "corner_approach",     "wall_backoff"};
+const char* const kPolicyFields[15] = {
+    "direct_threshold_cm", "direct_gap",        "direct_wall_clearance",
+    "corner_threshold_cm", "wall_threshold_cm", "wall_min_extension",
+    "reach_beyond_items",  "noise_lateral",     "noise_height",
+    "noise_roll_deg",      "noise_extension",   "direct_lean",
+    "corner_approach",     "wall_backoff",      "wall_offset"};
 
 namespace {
 

@@ -101,7 +101,7 @@ struct SceneConfig {
 };
 
 /// The `policy:` fields a scene family may set.
-extern const char* const kPolicyFields[14];
+extern const char* const kPolicyFields[15];
 
 /// Loads and validates a scene family. Throws InputError naming the file, the
 /// field, its value and the rule for the first bad field; nothing is simulated

@@ -89,20 +89,24 @@ struct CostField::Impl {
 CostField::CostField(const CostGeometry& geometry) : CostField(geometry, kExactBand) {}
 
 CostField::CostField(const CostGeometry& geometry, double item_band)
-    : CostField(geometry, item_band, internal::kClosedSpacing) {}
+    : CostField(geometry, item_band, internal::kClosedSpacing, internal::kWallSpacing) {}
 
-CostField::CostField(const CostGeometry& geometry, double item_band, double item_spacing)
+CostField::CostField(const CostGeometry& geometry, double item_band, double item_spacing,
+                     double wall_spacing)
     : impl_(std::make_unique<Impl>()) {
   if (!(item_band >= kDefaultMargin && item_band <= kExactBand)) {
     throw std::invalid_argument("CostField: item_band = " + std::to_string(item_band) +
                                 ", must be in [0.01, " + std::to_string(kExactBand) + "]");
   }
-  if (!(item_spacing >= 0.004 && item_spacing <= 0.032)) {
-    throw std::invalid_argument("CostField: item_spacing = " + std::to_string(item_spacing) +
-                                ", must be in [0.004, 0.032]");
+  for (const auto& [name, spacing] : {std::pair<const char*, double>{"item_spacing", item_spacing},
+                                      {"wall_spacing", wall_spacing}}) {
+    if (!(spacing >= 0.004 && spacing <= 0.032)) {
+      throw std::invalid_argument(std::string("CostField: ") + name + " = " +
+                                  std::to_string(spacing) + ", must be in [0.004, 0.032]");
+    }
   }
   for (int f = 0; f < kNumWalls; ++f) {
-    internal::ElementField element(kExactBand);
+    internal::ElementField element(kExactBand, internal::kClosedSpacing, wall_spacing);
     element.AddWall(geometry.walls[f]);
     if (f == static_cast<int>(WallFace::kBottom)) element.AddClosed(geometry.lip);
     impl_->elements.push_back(std::move(element));

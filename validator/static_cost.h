@@ -85,11 +85,13 @@ class CostField {
   /// farther than item_band as at least item_band. Throws std::invalid_argument
   /// for an item_band below 0.01 or above kExactBand.
   CostField(const CostGeometry& geometry, double item_band);
-  /// As above with the items' grid spacing `item_spacing` (m) instead of 8 mm:
-  /// the same accuracy (cells that interpolate worse than 0.2 mm are answered
-  /// by exact mesh queries), fewer nodes to build and more exact queries.
-  /// Throws std::invalid_argument for an item_spacing outside [0.004, 0.032].
-  CostField(const CostGeometry& geometry, double item_band, double item_spacing);
+  /// As above with the items' grid spacing `item_spacing` and the walls'
+  /// `wall_spacing` (m) instead of 8 and 12 mm: the same accuracy (cells that
+  /// interpolate worse than 0.2 mm are answered by exact mesh queries), fewer
+  /// nodes to build and more exact queries. Throws std::invalid_argument for
+  /// a spacing outside [0.004, 0.032].
+  CostField(const CostGeometry& geometry, double item_band, double item_spacing,
+            double wall_spacing);
   ~CostField();
   CostField(CostField&&) noexcept;
   CostField& operator=(CostField&&) noexcept;

@@ -280,10 +280,16 @@ bool DenseSpot(const Footprint& f, const OccupancyGrid& grid, const OccupancyGri
     double score;
     CellBox box;
   };
+  // Levels ascend and a level's scores stay below the next level's (k * cell
+  // dominates), so the levels are searched in turn: the candidates whose
+  // scores are below the next level's lowest are final in score order.
   std::vector<Candidate> candidates;
-  for (int k : levels) {
-    if (k + cz > k_top) continue;
-    for (int i = i0; i <= i1; ++i) {
+  for (size_t level = 0; level < levels.size(); ++level) {
+    const int k = levels[level];
+    const double next_lowest = level + 1 < levels.size() ? levels[level + 1] * cell
+                                                         : std::numeric_limits<double>::infinity();
+    // A level the box does not fit under the top adds no candidate.
+    for (int i = i0; k + cz <= k_top && i <= i1; ++i) {
       for (int j = j0; j <= j1; ++j) {
         if (grid.Count(i, i + cx - 1, j, j + cy - 1, k, k + cz - 1) != 0) continue;
         if (k > 0 && 2 * support.Count(i, i + cx - 1, j, j + cy - 1, k - 1, k - 1) < cx * cy) {
@@ -295,17 +301,20 @@ bool DenseSpot(const Footprint& f, const OccupancyGrid& grid, const OccupancyGri
              {i, j, k, cx, cy, cz}});
       }
     }
-  }
-  std::stable_sort(candidates.begin(), candidates.end(),
-                   [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
-  for (const Candidate& c : candidates) {
-    const Spot s{c.box.i0 * cell - f.lo.x(), grid.y0() + c.box.j0 * cell - f.lo.y(),
-                 c.box.k0 * cell + kDropGap, c.score};
-    if (ClearOfWalls(f, s, pod, bulges)) {
-      *best = s;
-      *cells = c.box;
-      return true;
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+    size_t decided = 0;
+    for (; decided < candidates.size() && candidates[decided].score < next_lowest; ++decided) {
+      const Candidate& c = candidates[decided];
+      const Spot s{c.box.i0 * cell - f.lo.x(), grid.y0() + c.box.j0 * cell - f.lo.y(),
+                   c.box.k0 * cell + kDropGap, c.score};
+      if (ClearOfWalls(f, s, pod, bulges)) {
+        *best = s;
+        *cells = c.box;
+        return true;
+      }
     }
+    candidates.erase(candidates.begin(), candidates.begin() + static_cast<long>(decided));
   }
   return false;
 }

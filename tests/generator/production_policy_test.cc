@@ -149,6 +149,35 @@ TEST(ProductionPolicyTest, OptionsAreValidated) {
   o = PolicyOptions();
   o.corner_approach = -0.01;
   EXPECT_EQ(ValidatePolicyOptions(o), "corner_approach = -0.01, must be finite and >= 0");
+  o = PolicyOptions();
+  o.wall_offset = 0.2;
+  EXPECT_EQ(ValidatePolicyOptions(o), "wall_offset = 0.2, must be in [0.01, 0.15]");
+}
+
+TEST(ProductionPolicyTest, WallLinesLieAtTheirOffsetFromTheSideWall) {
+  // Without noise the Wall entry's plate centre lies wall_offset, or 1 or 2 cm
+  // more, inside a side wall's nominal plane.
+  const sim::SceneConfig config = sim::LoadSceneConfig(kRoot + "/scenes/default.yaml");
+  const BladeSpec blade = LoadBladeSpec(kRoot + "/assets/blade.urdf");
+  int walls = 0;
+  for (int seed = 500; seed < 540; ++seed) {
+    const sim::Scene scene = sim::GenerateScene(config, seed);
+    const validator::CostField field(validator::CostGeometryFromScene(scene));
+    for (const double offset : {0.055, 0.04}) {
+      PolicyOptions o = Noiseless(Planning());
+      o.wall_offset = offset;
+      Rng rng(seed);
+      const ProductionLabel label = RunProductionPolicy(scene, field, blade, rng, o);
+      if (label.strategy != Strategy::kWall) continue;
+      const double inside = scene.pod.width / 2 - std::abs(Critical(label).X_BP.translation().y());
+      const double step = (inside - offset) / 0.01;
+      EXPECT_NEAR(step, std::round(step), 1e-6) << "seed " << seed << " offset " << offset;
+      EXPECT_GE(std::round(step), 0) << "seed " << seed << " offset " << offset;
+      EXPECT_LE(std::round(step), 2) << "seed " << seed << " offset " << offset;
+      ++walls;
+    }
+  }
+  EXPECT_GE(walls, 4) << "the seeds should choose Wall";
 }
 
 TEST(ProductionPolicyTest, TrajectoryIsTheOneBuilderForItsCriticalPose) {

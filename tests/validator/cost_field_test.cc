@@ -452,7 +452,7 @@ TEST(CostFieldTest, CoarseItemGridKeepsDistancesAndCostTotalIsEvaluateCostsTotal
     boxes[i].X_BS = Pose(RandomRotation(rng), centres[i]);
     g.items.push_back(boxes[i].Mesh());
   }
-  const CostField full(g), coarse(g, kItemBand, kSpacing);
+  const CostField full(g), coarse(g, kItemBand, kSpacing, kSpacing);
   // Item distances: exact within the band (the coarse cells that interpolate
   // worse than the tolerance are answered exactly), the band beyond it.
   int near = 0;
@@ -492,8 +492,9 @@ TEST(CostFieldTest, CoarseItemGridKeepsDistancesAndCostTotalIsEvaluateCostsTotal
   }
   EXPECT_GT(costly, 100) << "the blades should meet the items";
   EXPECT_GT(clear, 50) << "some blades should clear every element";
-  EXPECT_THROW(CostField(g, kItemBand, 0.002), std::invalid_argument);
-  EXPECT_THROW(CostField(g, kItemBand, 0.05), std::invalid_argument);
+  EXPECT_THROW(CostField(g, kItemBand, 0.002, kSpacing), std::invalid_argument);
+  EXPECT_THROW(CostField(g, kItemBand, 0.05, kSpacing), std::invalid_argument);
+  EXPECT_THROW(CostField(g, kItemBand, kSpacing, 0.05), std::invalid_argument);
 }
 
 }  // namespace

@@ -138,7 +138,7 @@ void ElementField::AddClosed(const TriangleMesh& mesh) {
 void ElementField::AddWall(const TriangleMesh& wall) {
   if (wall.triangles.empty()) return;
   const ExtendedWall extended = ExtendWall(wall, /*skirt_width=*/1.0);
-  const double base = kWallSpacing;
+  const double base = wall_spacing_;
   const Eigen::AlignedBox3d region = Grown(wall.Bounds(), band_ + base);
   Solid solid;
   solid.sdf =

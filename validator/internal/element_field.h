@@ -65,10 +65,12 @@ ExtendedWall ExtendWall(const TriangleMesh& wall, double skirt_width);
 /// Built once, then queried from any number of threads (queries are const).
 class ElementField {
  public:
-  /// `closed_spacing`: the grid spacing (m) of closed solids (kClosedSpacing
-  /// unless a caller trades exact cells, answered by mesh queries, for nodes).
-  explicit ElementField(double band, double closed_spacing = kClosedSpacing)
-      : band_(band), closed_spacing_(closed_spacing) {}
+  /// `closed_spacing`, `wall_spacing`: the grid spacings (m) of closed solids
+  /// and walls (kClosedSpacing, kWallSpacing unless a caller trades exact
+  /// cells, answered by mesh queries, for nodes).
+  explicit ElementField(double band, double closed_spacing = kClosedSpacing,
+                        double wall_spacing = kWallSpacing)
+      : band_(band), closed_spacing_(closed_spacing), wall_spacing_(wall_spacing) {}
 
   /// Adds a closed solid (outward-wound mesh). An empty mesh adds nothing.
   void AddClosed(const TriangleMesh& mesh);
@@ -95,6 +97,7 @@ class ElementField {
   };
   double band_;
   double closed_spacing_;
+  double wall_spacing_;
   std::vector<Solid> solids_;
 };
 

@@ -128,17 +128,18 @@ MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode
   };
   const size_t num_edges = 3 * triangles.size();
   std::vector<uint64_t> undirected_key(num_edges);
+  std::vector<std::pair<uint64_t, int>> keyed(num_edges);  // (edge, slot): sorts by both
   for (size_t k = 0; k < triangles.size(); ++k) {
     for (int e = 0; e < 3; ++e) {
       const int i = triangles[k][e], j = triangles[k][(e + 1) % 3];
-      undirected_key[3 * k + e] = key(std::min(i, j), std::max(i, j));
+      const int slot = static_cast<int>(3 * k + e);
+      undirected_key[slot] = key(std::min(i, j), std::max(i, j));
+      keyed[slot] = {undirected_key[slot], slot};
     }
   }
+  std::sort(keyed.begin(), keyed.end());
   std::vector<int> by_edge(num_edges);
-  std::iota(by_edge.begin(), by_edge.end(), 0);
-  std::sort(by_edge.begin(), by_edge.end(), [&](int a, int b) {
-    return undirected_key[a] != undirected_key[b] ? undirected_key[a] < undirected_key[b] : a < b;
-  });
+  for (size_t r = 0; r < num_edges; ++r) by_edge[r] = keyed[r].second;
   const auto from = [&](int slot) { return triangles[slot / 3][slot % 3]; };
   std::vector<Eigen::Vector3d> slot_edge_normal(num_edges);
   std::vector<uint8_t> slot_defective(num_edges);
