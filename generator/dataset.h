@@ -29,10 +29,12 @@ constexpr int kDatasetSchemaVersion = 1;
 /// data made before and after is not mixed silently (CheckDataVersions).
 ///   1  every shard written before 2026-12-24 (shards without the attribute);
 ///   2  the calibrated scene families, policy and perception (docs/generating.md,
-///      Calibration).
+///      Calibration), first round (2026-12-24, commit a02a630);
+///   3  the second round: the policy's Wall lines and thresholds and the
+///      high_clutter Corner threshold (docs/generating.md, Calibration).
 /// Stored as the shard root attribute `data_version`; readers refuse a value
 /// below 1 or above this one.
-constexpr int kDataVersion = 2;
+constexpr int kDataVersion = 3;
 
 /// "shard-00003-of-00016.h5" for shard 3 of 16.
 std::string ShardFileName(int index, int count);

@@ -64,8 +64,6 @@ Scene GenerateScene(const SceneConfig& config, uint64_t seed) {
     }
     Rng item_rng(Rng::DeriveSeed(attempt_seed, kItems));
     std::vector<SceneItem> items = internal::SpawnItems(config, pod, bulges, item_rng);
-    std::array<TriangleMesh, kNumWallFaces> walls =
-        internal::RestWalls(pod, config.wall_nodes, bulges);
 
     scene.attempts = attempt + 1;
     double volume = 0;
@@ -75,6 +73,9 @@ Scene GenerateScene(const SceneConfig& config, uint64_t seed) {
       ++scene.rejections.by_reason["gcu outside range"];
       continue;
     }
+    // The walls draw nothing: built only for an attempt that gets this far.
+    std::array<TriangleMesh, kNumWallFaces> walls =
+        internal::RestWalls(pod, config.wall_nodes, bulges);
     const internal::SettleResult settled = internal::Settle(config, pod, &items, &walls);
     if (!settled.rejection.empty()) {
       ++scene.rejections.by_reason[settled.rejection];

@@ -198,7 +198,8 @@ class OccupancyGrid {
         nz_(static_cast<int>(std::ceil(pod.height / cell))),
         y0_(-pod.width / 2),
         occupied_(static_cast<size_t>(nx_) * ny_ * nz_, 0),
-        sum_(static_cast<size_t>(nx_ + 1) * (ny_ + 1) * (nz_ + 1), 0) {}
+        sum_(static_cast<size_t>(nx_ + 1) * (ny_ + 1) * (nz_ + 1), 0),
+        column_sum_(static_cast<size_t>(nx_) * ny_ * (nz_ + 1), 0) {}
 
   double cell() const { return cell_; }
   int nx() const { return nx_; }
@@ -213,13 +214,21 @@ class OccupancyGrid {
     return S(i1, j1, k1) - S(i0, j1, k1) - S(i1, j0, k1) - S(i1, j1, k0) + S(i0, j0, k1) +
            S(i0, j1, k0) + S(i1, j0, k0) - S(i0, j0, k0);
   }
-  /// Marks the box occupied and updates the prefix sum.
+  /// Whether column (i, j) has no occupied cell in layers [k0, k1].
+  bool ColumnFree(int i, int j, int k0, int k1) const {
+    const int* z = &column_sum_[(static_cast<size_t>(i) * ny_ + j) * (nz_ + 1)];
+    return z[k1 + 1] == z[k0];
+  }
+  /// Marks the box occupied and updates the prefix sums.
   void Fill(int i0, int i1, int j0, int j1, int k0, int k1) {
     for (int i = std::max(0, i0); i <= std::min(nx_ - 1, i1); ++i) {
       for (int j = std::max(0, j0); j <= std::min(ny_ - 1, j1); ++j) {
         for (int k = std::max(0, k0); k <= std::min(nz_ - 1, k1); ++k) {
           occupied_[(static_cast<size_t>(i) * ny_ + j) * nz_ + k] = 1;
         }
+        const size_t column = static_cast<size_t>(i) * ny_ + j;
+        int* z = &column_sum_[column * (nz_ + 1)];
+        for (int k = std::max(0, k0); k < nz_; ++k) z[k + 1] = z[k] + occupied_[column * nz_ + k];
       }
     }
     // Only sums over boxes that reach into the filled one change: those whose
@@ -247,6 +256,7 @@ class OccupancyGrid {
   double y0_;
   std::vector<uint8_t> occupied_;
   std::vector<int> sum_;
+  std::vector<int> column_sum_;  // per column (x, y): prefix sums over z
 };
 
 /// The cells one item's padded box covers at a grid origin.
@@ -284,14 +294,32 @@ bool DenseSpot(const Footprint& f, const OccupancyGrid& grid, const OccupancyGri
   // dominates), so the levels are searched in turn: the candidates whose
   // scores are below the next level's lowest are final in score order.
   std::vector<Candidate> candidates;
+  std::vector<int> run_x, run_y;  // free-column runs (per level, reused)
   for (size_t level = 0; level < levels.size(); ++level) {
     const int k = levels[level];
     const double next_lowest = level + 1 < levels.size() ? levels[level + 1] * cell
                                                          : std::numeric_limits<double>::infinity();
-    // A level the box does not fit under the top adds no candidate.
-    for (int i = i0; k + cz <= k_top && i <= i1; ++i) {
+    // A level the box does not fit under the top adds no candidate. A box
+    // at (i, j) is free when its cx x cy columns are free over its cz layers:
+    // runs of free columns along x, then runs of those along y, give every
+    // (i, j) in O(1) (the candidates and their order as a Count per box).
+    const int ni = i1 - i0 + cx, nj = j1 - j0 + cy;  // columns i0 .. i1 + cx - 1, j0 ..
+    const bool fits = k + cz <= k_top && i1 >= i0 && j1 >= j0;
+    if (fits) {
+      run_x.assign(static_cast<size_t>(ni) * nj, 0);
+      for (int a = ni - 1; a >= 0; --a) {
+        for (int b = 0; b < nj; ++b) {
+          if (!grid.ColumnFree(i0 + a, j0 + b, k, k + cz - 1)) continue;
+          run_x[a * nj + b] = 1 + (a + 1 < ni ? run_x[(a + 1) * nj + b] : 0);
+        }
+      }
+      run_y.assign(nj + 1, 0);
+    }
+    for (int i = i0; fits && i <= i1; ++i) {
+      const int a = i - i0;
+      for (int b = nj - 1; b >= 0; --b) run_y[b] = run_x[a * nj + b] >= cx ? 1 + run_y[b + 1] : 0;
       for (int j = j0; j <= j1; ++j) {
-        if (grid.Count(i, i + cx - 1, j, j + cy - 1, k, k + cz - 1) != 0) continue;
+        if (run_y[j - j0] < cy) continue;  // the box [i, i + cx) x [j, j + cy) meets an item
         if (k > 0 && 2 * support.Count(i, i + cx - 1, j, j + cy - 1, k - 1, k - 1) < cx * cy) {
           continue;
         }
