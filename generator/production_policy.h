@@ -30,8 +30,8 @@ namespace stowsim::generator {
 /// Defaults calibrated on the default family against the paper's July cycles
 /// with GCU <= 0.5 (docs/generating.md, Calibration; tools/calibration_probe
 /// on tuning seeds): the policy planning on the reconstruction gave the mix
-/// 55 / 30 / 15 % and executed C_total against the reconstruction 0.48 / 1.13 /
-/// 0.64 cm (paper 0.56 / 1.17 / 1.18) on 100 scenes. A scene family overrides
+/// 51 / 33 / 16 % and executed C_total against the reconstruction 0.50 / 1.17 /
+/// 0.97 cm (paper 0.56 / 1.17 / 1.18) on 160 scenes (data version 3). A scene family overrides
 /// any field in its YAML's `policy:` section (PolicyOptionsFor).
 struct PolicyOptions {
   double direct_threshold_cm = 1.2;  ///< cm: a lateral position counts as free below this

@@ -392,42 +392,64 @@ TEST(CostFieldTest, MovedFieldKeepsItsValues) {
   EXPECT_NEAR(before, 0.015, kTolerance);
 }
 
-TEST(CostFieldTest, NarrowItemBandKeepsItemDistancesAndCosts) {
-  constexpr double kItemBand = 0.02;
-  CostGeometry g = EmptyPod(Pod());
-  Rng rng(TestSeed() + 7);
-  std::vector<testing::Box> boxes(3);
+/// Three randomly rotated boxes in an empty pod, for the narrow-band fields.
+struct BoxScene {
+  CostGeometry geometry;
+  std::vector<testing::Box> boxes;
+};
+
+/// Box i measures `base` + (2 i, 0, -2 i) cm.
+BoxScene ThreeRotatedBoxes(Rng& rng, const Eigen::Vector3d& base) {
+  BoxScene scene{EmptyPod(Pod()), std::vector<testing::Box>(3)};
   const Eigen::Vector3d centres[3] = {{0.08, -0.07, 0.05}, {0.16, 0.05, 0.06}, {0.22, -0.01, 0.1}};
   for (int i = 0; i < 3; ++i) {
-    boxes[i].size = Eigen::Vector3d(0.06 + 0.02 * i, 0.05, 0.1 - 0.02 * i);
-    boxes[i].X_BS = Pose(RandomRotation(rng), centres[i]);
-    g.items.push_back(boxes[i].Mesh());
+    scene.boxes[i].size = base + Eigen::Vector3d(0.02 * i, 0, -0.02 * i);
+    scene.boxes[i].X_BS = Pose(RandomRotation(rng), centres[i]);
+    scene.geometry.items.push_back(scene.boxes[i].Mesh());
   }
-  const CostField full(g), narrow(g, kItemBand);
-  // Item distances: exact within the narrow band, the band beyond it.
+  return scene;
+}
+
+/// Item distances of `field` (items exact within `band`): exact within the
+/// band, the band beyond it; the probes must reach the items' margins.
+void ExpectItemDistancesWithinBand(const CostField& field, const BoxScene& scene, double band,
+                                   Rng& rng) {
   int near = 0;
   for (int n = 0; n < TestCount(3000); ++n) {
     const Eigen::Vector3d p(rng.Uniform(0.0, 0.3), rng.Uniform(-0.13, 0.13),
                             rng.Uniform(0.0, 0.25));
     for (int i = 0; i < 3; ++i) {
-      const double exact = boxes[i].Sdf(p);
-      const double value = narrow.Sdf(CostField::kNumWalls + i, p);
-      if (exact < kItemBand - kTolerance) {
+      const double exact = scene.boxes[i].Sdf(p);
+      const double value = field.Sdf(CostField::kNumWalls + i, p);
+      if (exact < band - kTolerance) {
         EXPECT_NEAR(value, exact, kTolerance) << p.transpose();
         near += exact < 0.01;
-      } else if (exact > kItemBand + kTolerance) {
-        EXPECT_EQ(value, kItemBand) << p.transpose();
+      } else if (exact > band + kTolerance) {
+        EXPECT_EQ(value, band) << p.transpose();
       }
     }
   }
   EXPECT_GT(near, 100) << "the test should probe the margins";
+}
+
+/// Random straight blades through the boxes' pod.
+BladePlacement RandomBlade(Rng& rng) {
+  return StraightPlacement(-0.02, rng.Uniform(-0.12, 0.12), rng.Uniform(0.03, 0.2),
+                           rng.Uniform(-M_PI / 2, M_PI / 2), rng.Uniform(0.02, 0.3));
+}
+
+TEST(CostFieldTest, NarrowItemBandKeepsItemDistancesAndCosts) {
+  constexpr double kItemBand = 0.02;
+  Rng rng(TestSeed() + 7);
+  const BoxScene scene = ThreeRotatedBoxes(rng, Eigen::Vector3d(0.06, 0.05, 0.1));
+  const CostGeometry& g = scene.geometry;
+  const CostField full(g), narrow(g, kItemBand);
+  ExpectItemDistancesWithinBand(narrow, scene, kItemBand, rng);
   // Costs of blades through the scene, for every strategy.
   BladeSpec blade;
   int costly = 0;
   for (int n = 0; n < TestCount(600); ++n) {
-    const BladePlacement p =
-        StraightPlacement(-0.02, rng.Uniform(-0.12, 0.12), rng.Uniform(0.03, 0.2),
-                          rng.Uniform(-M_PI / 2, M_PI / 2), rng.Uniform(0.02, 0.3));
+    const BladePlacement p = RandomBlade(rng);
     for (const Strategy s : {Strategy::kDirect, Strategy::kCorner, Strategy::kWall}) {
       const CostBreakdown a = EvaluateCost(full, blade, p, s);
       const CostBreakdown b = EvaluateCost(narrow, blade, p, s);
@@ -441,44 +463,20 @@ TEST(CostFieldTest, NarrowItemBandKeepsItemDistancesAndCosts) {
   EXPECT_THROW(CostField(g, 0.1), std::invalid_argument);
 }
 
-TEST(CostFieldTest, CoarseItemGridKeepsDistancesAndCostTotalIsEvaluateCostsTotal) {
+TEST(CostFieldTest, CoarseGridKeepsDistancesAndCostTotalIsEvaluateCostsTotal) {
   constexpr double kItemBand = 0.02, kSpacing = 0.024;
-  CostGeometry g = EmptyPod(Pod());
   Rng rng(TestSeed() + 11);
-  std::vector<testing::Box> boxes(3);
-  const Eigen::Vector3d centres[3] = {{0.08, -0.07, 0.05}, {0.16, 0.05, 0.06}, {0.22, -0.01, 0.1}};
-  for (int i = 0; i < 3; ++i) {
-    boxes[i].size = Eigen::Vector3d(0.05 + 0.02 * i, 0.04, 0.09 - 0.02 * i);
-    boxes[i].X_BS = Pose(RandomRotation(rng), centres[i]);
-    g.items.push_back(boxes[i].Mesh());
-  }
+  const BoxScene scene = ThreeRotatedBoxes(rng, Eigen::Vector3d(0.05, 0.04, 0.09));
+  const CostGeometry& g = scene.geometry;
   const CostField full(g), coarse(g, kItemBand, kSpacing, kSpacing);
-  // Item distances: exact within the band (the coarse cells that interpolate
-  // worse than the tolerance are answered exactly), the band beyond it.
-  int near = 0;
-  for (int n = 0; n < TestCount(3000); ++n) {
-    const Eigen::Vector3d p(rng.Uniform(0.0, 0.3), rng.Uniform(-0.13, 0.13),
-                            rng.Uniform(0.0, 0.25));
-    for (int i = 0; i < 3; ++i) {
-      const double exact = boxes[i].Sdf(p);
-      const double value = coarse.Sdf(CostField::kNumWalls + i, p);
-      if (exact < kItemBand - kTolerance) {
-        EXPECT_NEAR(value, exact, kTolerance) << p.transpose();
-        near += exact < 0.01;
-      } else if (exact > kItemBand + kTolerance) {
-        EXPECT_EQ(value, kItemBand) << p.transpose();
-      }
-    }
-  }
-  EXPECT_GT(near, 100) << "the test should probe the margins";
+  // The coarse cells that interpolate worse than the tolerance are answered exactly.
+  ExpectItemDistancesWithinBand(coarse, scene, kItemBand, rng);
   // CostTotal is EvaluateCost's total bit for bit on every field; the coarse
   // field's costs are the full one's to the contract.
   BladeSpec blade;
   int costly = 0, clear = 0;
   for (int n = 0; n < TestCount(600); ++n) {
-    const BladePlacement p =
-        StraightPlacement(-0.02, rng.Uniform(-0.12, 0.12), rng.Uniform(0.03, 0.2),
-                          rng.Uniform(-M_PI / 2, M_PI / 2), rng.Uniform(0.02, 0.3));
+    const BladePlacement p = RandomBlade(rng);
     for (const Strategy s : {Strategy::kDirect, Strategy::kCorner, Strategy::kWall}) {
       const CostBreakdown a = EvaluateCost(full, blade, p, s);
       const CostBreakdown b = EvaluateCost(coarse, blade, p, s);
