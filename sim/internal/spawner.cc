@@ -188,7 +188,8 @@ bool RandomSpot(const Footprint& f, const HeightMap& heights, const PodGeometry&
 }
 
 /// The pod's interior as occupied / free cells (x rows, y columns, z layers),
-/// with a 3-D prefix sum, so that any box of cells is counted in O(1).
+/// with prefix sums over z per column, so that a column's layer range is
+/// counted in O(1).
 class OccupancyGrid {
  public:
   OccupancyGrid(const PodGeometry& pod, double cell)
@@ -198,7 +199,6 @@ class OccupancyGrid {
         nz_(static_cast<int>(std::ceil(pod.height / cell))),
         y0_(-pod.width / 2),
         occupied_(static_cast<size_t>(nx_) * ny_ * nz_, 0),
-        sum_(static_cast<size_t>(nx_ + 1) * (ny_ + 1) * (nz_ + 1), 0),
         column_sum_(static_cast<size_t>(nx_) * ny_ * (nz_ + 1), 0) {}
 
   double cell() const { return cell_; }
@@ -209,17 +209,21 @@ class OccupancyGrid {
 
   /// Occupied cells in the box [i0, i1] x [j0, j1] x [k0, k1] (inclusive).
   int Count(int i0, int i1, int j0, int j1, int k0, int k1) const {
-    const auto S = [&](int i, int j, int k) { return sum_[Prefix(i, j, k)]; };
-    ++i1, ++j1, ++k1;
-    return S(i1, j1, k1) - S(i0, j1, k1) - S(i1, j0, k1) - S(i1, j1, k0) + S(i0, j0, k1) +
-           S(i0, j1, k0) + S(i1, j0, k0) - S(i0, j0, k0);
+    int total = 0;
+    for (int i = i0; i <= i1; ++i) {
+      for (int j = j0; j <= j1; ++j) {
+        const int* z = &column_sum_[(static_cast<size_t>(i) * ny_ + j) * (nz_ + 1)];
+        total += z[k1 + 1] - z[k0];
+      }
+    }
+    return total;
   }
   /// Whether column (i, j) has no occupied cell in layers [k0, k1].
   bool ColumnFree(int i, int j, int k0, int k1) const {
     const int* z = &column_sum_[(static_cast<size_t>(i) * ny_ + j) * (nz_ + 1)];
     return z[k1 + 1] == z[k0];
   }
-  /// Marks the box occupied and updates the prefix sums.
+  /// Marks the box occupied and updates its columns' prefix sums.
   void Fill(int i0, int i1, int j0, int j1, int k0, int k1) {
     for (int i = std::max(0, i0); i <= std::min(nx_ - 1, i1); ++i) {
       for (int j = std::max(0, j0); j <= std::min(ny_ - 1, j1); ++j) {
@@ -231,31 +235,13 @@ class OccupancyGrid {
         for (int k = std::max(0, k0); k < nz_; ++k) z[k + 1] = z[k] + occupied_[column * nz_ + k];
       }
     }
-    // Only sums over boxes that reach into the filled one change: those whose
-    // far corner lies beyond its near corner on every axis.
-    for (int i = std::max(0, i0) + 1; i <= nx_; ++i) {
-      for (int j = std::max(0, j0) + 1; j <= ny_; ++j) {
-        for (int k = std::max(0, k0) + 1; k <= nz_; ++k) {
-          sum_[Prefix(i, j, k)] =
-              occupied_[(static_cast<size_t>(i - 1) * ny_ + (j - 1)) * nz_ + (k - 1)] +
-              sum_[Prefix(i - 1, j, k)] + sum_[Prefix(i, j - 1, k)] + sum_[Prefix(i, j, k - 1)] -
-              sum_[Prefix(i - 1, j - 1, k)] - sum_[Prefix(i - 1, j, k - 1)] -
-              sum_[Prefix(i, j - 1, k - 1)] + sum_[Prefix(i - 1, j - 1, k - 1)];
-        }
-      }
-    }
   }
 
  private:
-  size_t Prefix(int i, int j, int k) const {
-    return (static_cast<size_t>(i) * (ny_ + 1) + j) * (nz_ + 1) + k;
-  }
-
   double cell_;
   int nx_, ny_, nz_;
   double y0_;
   std::vector<uint8_t> occupied_;
-  std::vector<int> sum_;
   std::vector<int> column_sum_;  // per column (x, y): prefix sums over z
 };
 
