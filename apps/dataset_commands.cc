@@ -80,7 +80,8 @@ Command AddGenerateCommand(CLI::App& root) {
       "strategy and trajectory, the true affordance set and (unless --no-perception) the\n"
       "reconstruction and voxel channels made from the view alone. Complete shards are skipped on "
       "a\n"
-      "rerun, so a killed run resumes where it stopped. The same options give byte-identical\n"
+      "rerun, so a killed run resumes where it stopped; a shard of another run (another seed,\n"
+      "size, family or data version) is refused. The same options give byte-identical\n"
       "shards, whatever --threads is.");
   cmd->add_option("--config", opt->config_path, "scene family YAML")->capture_default_str();
   cmd->add_option("--episodes", opt->episodes, "episodes in the whole dataset")->required();

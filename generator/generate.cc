@@ -27,6 +27,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// A complete shard found where this run would write one must be this run's:
+/// one of another seed, dataset size, family text or data version would mix
+/// two datasets in one directory. Throws InputError naming the shard.
+void CheckResumable(const std::string& path, const ShardInfo& found, const ShardInfo& run,
+                    const std::string& config_path) {
+  const std::string advice = " (a shard of another run: use another --out or remove it)";
+  if (found.data_version != run.data_version) {
+    ThrowInputError(path, "data_version", std::to_string(found.data_version),
+                    "differs from this stowsim's " + std::to_string(run.data_version) + advice);
+  }
+  if (found.base_seed != run.base_seed) {
+    ThrowInputError(path, "base_seed", std::to_string(found.base_seed),
+                    "differs from this run's --seed " + std::to_string(run.base_seed) + advice);
+  }
+  if (found.episodes_total != run.episodes_total) {
+    ThrowInputError(
+        path, "episodes_total", std::to_string(found.episodes_total),
+        "differs from this run's --episodes " + std::to_string(run.episodes_total) + advice);
+  }
+  if (found.config_yaml != run.config_yaml) {
+    ThrowInputError(path, "config_yaml", "(family " + found.family + ")",
+                    "differs from the text of this run's --config " + config_path + advice);
+  }
+}
+
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -238,6 +263,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     if (fs::exists(path)) {
       ShardInfo existing_info;
       const std::vector<EpisodeSummary> existing = ReadShardSummary(path, &existing_info);
+      CheckResumable(path, existing_info, info, o.config_path);
       all.insert(all.end(), existing.begin(), existing.end());
       ++data_versions[existing_info.data_version];
       continue;

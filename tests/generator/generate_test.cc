@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
+#include "generator/dataset.h"
+#include "tests/testing/data_version.h"
 
 namespace stowsim::generator {
 namespace {
@@ -133,6 +135,43 @@ TEST(GenerateTest, BadOptionsAreRefusedBeforeAnyWork) {
   const std::string missing = ::testing::TempDir() + "/no_such_dataset";
   EXPECT_EQ(InputErrorOf([&] { InspectDataset(missing); }),
             missing + ": directory = (missing), must be an existing directory of shards");
+}
+
+TEST(GenerateTest, AShardOfAnotherRunIsNotResumedOver) {
+  // A rerun skips complete shards; one made by another run (another seed,
+  // dataset size, family text or data version) is refused, naming the shard,
+  // and the run writes nothing beside it.
+  const fs::path out = fs::path(::testing::TempDir()) / "generate_other_run";
+  fs::remove_all(out);
+  GenerateOptions first = Small(out.string(), 1);
+  first.only_shard = 0;
+  RunGenerate(first);
+  const std::string shard = (out / "shard-00000-of-00002.h5").string();
+  const auto refused = [&](const GenerateOptions& o) {
+    return InputErrorOf([&] { RunGenerate(o); });
+  };
+  const std::string advice = " (a shard of another run: use another --out or remove it)";
+  GenerateOptions o = Small(out.string(), 1);
+  o.seed = 12;
+  EXPECT_EQ(refused(o), shard + ": base_seed = 11, differs from this run's --seed 12" + advice);
+  o = Small(out.string(), 1);
+  o.episodes = 6;  // still 2 shards
+  EXPECT_EQ(refused(o),
+            shard + ": episodes_total = 4, differs from this run's --episodes 6" + advice);
+  o = Small(out.string(), 1);
+  o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
+  EXPECT_EQ(refused(o), shard +
+                            ": config_yaml = (family sparse), differs from the text of this "
+                            "run's --config " +
+                            o.config_path + advice);
+  testing::SetDataVersion(shard, std::nullopt);  // as written before data versions
+  EXPECT_EQ(refused(Small(out.string(), 1)),
+            shard + ": data_version = 1, differs from this stowsim's " +
+                std::to_string(kDataVersion) + advice);
+  EXPECT_EQ(ShardsAndTemporaries(out), std::vector<std::string>{"shard-00000-of-00002.h5"})
+      << "a refused resume must write nothing";
+  testing::SetDataVersion(shard, kDataVersion);
+  EXPECT_EQ(RunGenerate(Small(out.string(), 1)).generated, 2) << "the same run resumes";
 }
 
 }  // namespace
