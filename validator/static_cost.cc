@@ -154,6 +154,17 @@ double ElementMargin(int e, Strategy strategy) {
   return strategy == Strategy::kWall && side_wall ? kWallSideMargin : kDefaultMargin;
 }
 
+namespace {
+
+/// The reach term (cm): the tip short of the mean item depth; none for Wall or
+/// an empty pod.
+double ReachCost(const CostField& field, const BladePlacement& placement, Strategy strategy) {
+  if (strategy == Strategy::kWall || field.num_elements() <= CostField::kNumWalls) return 0;
+  return kCmPerM * std::max(0.0, field.mean_item_x() - placement.TipInB().x());
+}
+
+}  // namespace
+
 CostBreakdown EvaluateCost(const CostField& field, const BladeSpec& blade,
                            const BladePlacement& placement, Strategy strategy) {
   const int num = field.num_elements();
@@ -176,10 +187,7 @@ CostBreakdown EvaluateCost(const CostField& field, const BladeSpec& blade,
     out.violation = out.violation || c.violation;
     out.elements.push_back(std::move(c));
   }
-  const bool has_items = num > CostField::kNumWalls;
-  if (strategy != Strategy::kWall && has_items) {
-    out.reach = kCmPerM * std::max(0.0, out.mean_item_x - out.tip_x);
-  }
+  out.reach = ReachCost(field, placement, strategy);
   out.total = out.collision + out.reach;
   out.valid = out.total < 1.0;
   return out;
@@ -200,11 +208,7 @@ double CostTotal(const CostField& field, const BladeSpec& blade, const BladePlac
   // Summed as EvaluateCost sums them, so the totals agree bit for bit.
   double collision = 0;
   for (int e = 0; e < num; ++e) collision += kCmPerM * std::max(0.0, margin[e] - phi[e]);
-  double reach = 0;
-  if (strategy != Strategy::kWall && num > CostField::kNumWalls) {
-    reach = kCmPerM * std::max(0.0, field.mean_item_x() - placement.TipInB().x());
-  }
-  return collision + reach;
+  return collision + ReachCost(field, placement, strategy);
 }
 
 std::string FormatBreakdown(const CostBreakdown& breakdown, Strategy strategy) {

@@ -39,11 +39,7 @@ class CalibrateCliTest : public ::testing::Test {
     base_ = new std::string(::testing::TempDir() + "/calibrate_cli_" + std::to_string(getpid()));
     fs::remove_all(*base_);
     fs::create_directories(*base_);
-    generator::GenerateOptions o;
-    o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml";
-    o.episodes = 2;
-    o.seed = 3;
-    o.threads = 2;
+    generator::GenerateOptions o = testing::FamilyOptions("default", 2, 3);
     o.replay = false;
     data_ = new std::string(testing::CachedDataset("calibrate_cli_default", o));
   }

@@ -44,10 +44,7 @@ class EvaluateCliTest : public ::testing::Test {
     base_ = new std::string(::testing::TempDir() + "/evaluate_cli_" + std::to_string(getpid()));
     fs::remove_all(*base_);
     fs::create_directories(*base_);
-    generator::GenerateOptions o;
-    o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
-    o.episodes = 2;
-    o.seed = 3;
+    generator::GenerateOptions o = testing::FamilyOptions("sparse", 2, 3);
     o.replay = false;
     data_ = new std::string(testing::CachedDataset("evaluate_cli_sparse", o));
   }

@@ -70,12 +70,7 @@ std::string PaperPath() {
 /// A dataset of `config` shared by the test processes (testing::CachedDataset).
 std::string CachedDataset(const std::string& name, const std::string& config, int episodes,
                           uint64_t seed, bool perceive, bool replay) {
-  generator::GenerateOptions o;
-  o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + config + ".yaml";
-  o.episodes = episodes;
-  o.shard_count = 1;
-  o.threads = 2;
-  o.seed = seed;
+  generator::GenerateOptions o = testing::FamilyOptions(config, episodes, seed);
   o.perceive = perceive;
   o.replay = replay;
   return testing::CachedDataset("calibration_test_" + name, o);

@@ -104,12 +104,7 @@ class EvaluateTest : public ::testing::Test {
   /// A dataset of `config` shared by the test processes (testing::CachedDataset),
   /// without physics replay: the challenging split comes from EvaluateOptions.
   static std::string CachedDataset(const std::string& config, int episodes, uint64_t seed) {
-    GenerateOptions o;
-    o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + config + ".yaml";
-    o.episodes = episodes;
-    o.shard_count = 1;
-    o.threads = 2;
-    o.seed = seed;
+    GenerateOptions o = testing::FamilyOptions(config, episodes, seed);
     o.replay = false;
     return testing::CachedDataset("evaluate_test_" + config, o);
   }

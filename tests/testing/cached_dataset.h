@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <system_error>
@@ -13,6 +14,19 @@
 #include "generator/generate.h"
 
 namespace stowsim::testing {
+
+/// GenerateOptions for `episodes` of the family scenes/<family>.yaml on base
+/// seed `seed`, in one shard, on 2 threads (the shards do not depend on it).
+inline generator::GenerateOptions FamilyOptions(const std::string& family, uint64_t episodes,
+                                                uint64_t seed) {
+  generator::GenerateOptions o;
+  o.config_path = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml";
+  o.episodes = episodes;
+  o.shard_count = 1;
+  o.threads = 2;
+  o.seed = seed;
+  return o;
+}
 
 /// Runs generator::RunGenerate with `options` (its out_dir is set here) into
 /// `<build>/test-data/<name>_v<schema>_d<data version>[-noreplay][-noperception]`

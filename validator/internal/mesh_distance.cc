@@ -127,39 +127,32 @@ MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode
     return (static_cast<uint64_t>(static_cast<uint32_t>(i)) << 32) | static_cast<uint32_t>(j);
   };
   const size_t num_edges = 3 * triangles.size();
-  std::vector<uint64_t> undirected_key(num_edges);
-  std::vector<std::pair<uint64_t, int>> keyed(num_edges);  // (edge, slot): sorts by both
+  std::vector<std::pair<uint64_t, int>> keyed(num_edges);  // (undirected edge, slot)
   for (size_t k = 0; k < triangles.size(); ++k) {
     for (int e = 0; e < 3; ++e) {
       const int i = triangles[k][e], j = triangles[k][(e + 1) % 3];
-      const int slot = static_cast<int>(3 * k + e);
-      undirected_key[slot] = key(std::min(i, j), std::max(i, j));
-      keyed[slot] = {undirected_key[slot], slot};
+      keyed[3 * k + e] = {key(std::min(i, j), std::max(i, j)), static_cast<int>(3 * k + e)};
     }
   }
   std::sort(keyed.begin(), keyed.end());
-  std::vector<int> by_edge(num_edges);
-  for (size_t r = 0; r < num_edges; ++r) by_edge[r] = keyed[r].second;
   const auto from = [&](int slot) { return triangles[slot / 3][slot % 3]; };
   std::vector<Eigen::Vector3d> slot_edge_normal(num_edges);
   std::vector<uint8_t> slot_defective(num_edges);
   std::vector<bool> defective_vertex(vertices.size(), false);
   for (size_t r = 0; r < num_edges;) {
+    const uint64_t edge = keyed[r].first;
     size_t end = r + 1;
-    Eigen::Vector3d sum = face_normals[by_edge[r] / 3];
-    for (; end < num_edges && undirected_key[by_edge[end]] == undirected_key[by_edge[r]]; ++end) {
-      sum += face_normals[by_edge[end] / 3];
+    Eigen::Vector3d sum = face_normals[keyed[r].second / 3];
+    for (; end < num_edges && keyed[end].first == edge; ++end) {
+      sum += face_normals[keyed[end].second / 3];
     }
     const Eigen::Vector3d normal = sum.normalized();
-    const bool defective = end - r != 2 || from(by_edge[r]) == from(by_edge[r + 1]);
+    const bool defective = end - r != 2 || from(keyed[r].second) == from(keyed[r + 1].second);
     for (size_t q = r; q < end; ++q) {
-      slot_edge_normal[by_edge[q]] = normal;
-      slot_defective[by_edge[q]] = defective;
+      slot_edge_normal[keyed[q].second] = normal;
+      slot_defective[keyed[q].second] = defective;
     }
-    if (defective) {
-      const uint64_t edge = undirected_key[by_edge[r]];
-      defective_vertex[edge >> 32] = defective_vertex[edge & 0xffffffffu] = true;
-    }
+    if (defective) defective_vertex[edge >> 32] = defective_vertex[edge & 0xffffffffu] = true;
     r = end;
   }
   // Pseudonormals at vertices weight their faces' normals by angle.

@@ -72,40 +72,40 @@ SampledSdf::SampledSdf(const TriangleMesh& mesh, SignMode mode, const Eigen::Ali
   // Cells: interpolate where the corners say that is accurate (file comment).
   const int offset[8] = {
       0, 1, nx_, nx_ + 1, nx_ * ny_, nx_ * ny_ + 1, nx_ * ny_ + nx_, nx_ * ny_ + nx_ + 1};
+  // Conditions (1) and (2) at the cell whose first corner is node n.
+  const auto corners_agree = [&](int n) {
+    double estimate = 0, trapezoid = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int bit = 1 << axis;
+      double worst = 0;
+      for (int c = 0; c < 8; ++c) {
+        if (c & bit) continue;
+        const float g0 = gradient[n + offset[c]][axis];
+        const float g1 = gradient[n + offset[c | bit]][axis];
+        const double f0 = value_[n + offset[c]], f1 = value_[n + offset[c | bit]];
+        worst = std::max(worst, static_cast<double>(std::abs(g1 - g0)));
+        trapezoid = std::max(trapezoid, std::abs(f1 - f0 - 0.5 * (g0 + g1) * h_));
+      }
+      estimate += worst;
+    }
+    estimate *= h_ / 4;
+    return !(estimate > kInterpolationTolerance || trapezoid > kInterpolationTolerance);
+  };
   exact_.assign(static_cast<size_t>(nx_ - 1) * (ny_ - 1) * (nz_ - 1), 0);
   for (int k = 0; k + 1 < nz_; ++k) {
     for (int j = 0; j + 1 < ny_; ++j) {
       for (int i = 0; i + 1 < nx_; ++i) {
         const int n = Node(i, j, k);
-        double v[8];
         bool all_far_out = true, all_far_in = true, any_bounded = false;
         for (int c = 0; c < 8; ++c) {
-          v[c] = value_[n + offset[c]];
-          all_far_out = all_far_out && v[c] >= far;
-          all_far_in = all_far_in && v[c] <= -far;
+          const double v = value_[n + offset[c]];
+          all_far_out = all_far_out && v >= far;
+          all_far_in = all_far_in && v <= -far;
           any_bounded = any_bounded || bounded[n + offset[c]];
         }
         if (all_far_out || all_far_in) continue;
-        if (any_bounded) {  // a corner without an exact value or gradient
-          exact_[i + (nx_ - 1) * (j + (ny_ - 1) * k)] = 1;
-          ++exact_count_;
-          continue;
-        }
-        double estimate = 0, trapezoid = 0;
-        for (int axis = 0; axis < 3; ++axis) {
-          const int bit = 1 << axis;
-          double worst = 0;
-          for (int c = 0; c < 8; ++c) {
-            if (c & bit) continue;
-            const float g0 = gradient[n + offset[c]][axis];
-            const float g1 = gradient[n + offset[c | bit]][axis];
-            worst = std::max(worst, static_cast<double>(std::abs(g1 - g0)));
-            trapezoid = std::max(trapezoid, std::abs(v[c | bit] - v[c] - 0.5 * (g0 + g1) * h_));
-          }
-          estimate += worst;
-        }
-        estimate *= h_ / 4;
-        if (estimate > kInterpolationTolerance || trapezoid > kInterpolationTolerance) {
+        // A bounded corner has no exact value or gradient to judge by.
+        if (any_bounded || !corners_agree(n)) {
           exact_[i + (nx_ - 1) * (j + (ny_ - 1) * k)] = 1;
           ++exact_count_;
         }
