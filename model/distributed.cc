@@ -7,7 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
+#include <string>
+#include <thread>
 
 #include "core/errors.h"
 
@@ -133,6 +136,18 @@ DistributedOptions ResolveDistributed(DistributedOptions o) {
 
 bool DistributedAvailable() { return true; }
 
+/// Whether process `pid` has ended: no such process, or a zombie (exited,
+/// not yet reaped by its parent, which kill(pid, 0) still reports as alive).
+bool ProcessEnded(pid_t pid) {
+  if (kill(pid, 0) != 0 && errno == ESRCH) return true;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  std::getline(in, stat);
+  const size_t name_end = stat.rfind(')');  // "pid (name) state ..."
+  return name_end != std::string::npos && name_end + 2 < stat.size() &&
+         (stat[name_end + 2] == 'Z' || stat[name_end + 2] == 'X');
+}
+
 struct ProcessGroup::Impl {
   DistributedOptions options;
   c10::intrusive_ptr<c10d::Store> store;
@@ -144,20 +159,29 @@ struct ProcessGroup::Impl {
     return std::chrono::milliseconds(static_cast<int64_t>(options.timeout_s * 1000));
   }
 
-  /// The ranks on this host whose process no longer exists.
+  /// The ranks on this host whose process no longer exists. A killed peer
+  /// closes its sockets before it has finished exiting, so its process is
+  /// looked for again for up to a second before it counts as still running.
   std::string LostRanks() const {
     std::string me = hosts.empty() ? "" : hosts[static_cast<size_t>(options.rank)];
     std::ostringstream gone, here, elsewhere;
     int n_gone = 0, n_here = 0, n_else = 0;
-    for (size_t r = 0; r < pids.size(); ++r) {
-      if (static_cast<int>(r) == options.rank) continue;
-      if (hosts[r] != me) {
-        elsewhere << (n_else++ ? ", " : "") << r;
-      } else if (kill(static_cast<pid_t>(pids[r]), 0) != 0 && errno == ESRCH) {
-        gone << (n_gone++ ? ", " : "") << "rank " << r << " (pid " << pids[r] << ")";
-      } else {
-        here << (n_here++ ? ", " : "") << r;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (true) {
+      gone.str(""), here.str(""), elsewhere.str("");
+      n_gone = n_here = n_else = 0;
+      for (size_t r = 0; r < pids.size(); ++r) {
+        if (static_cast<int>(r) == options.rank) continue;
+        if (hosts[r] != me) {
+          elsewhere << (n_else++ ? ", " : "") << r;
+        } else if (ProcessEnded(static_cast<pid_t>(pids[r]))) {
+          gone << (n_gone++ ? ", " : "") << "rank " << r << " (pid " << pids[r] << ")";
+        } else {
+          here << (n_here++ ? ", " : "") << r;
+        }
       }
+      if (n_gone || !n_here || std::chrono::steady_clock::now() >= deadline) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     std::ostringstream out;
     if (n_gone) out << "lost " << gone.str() << ": its process is gone";
