@@ -19,6 +19,7 @@ Command AddSceneCommand(CLI::App& root);
 Command AddGenerateCommand(CLI::App& root);
 Command AddInspectCommand(CLI::App& root);
 Command AddExportEpisodeCommand(CLI::App& root);
+Command AddExportCocoCommand(CLI::App& root);
 Command AddCostCommand(CLI::App& root);
 Command AddVoxelizeCommand(CLI::App& root);
 Command AddReplayCommand(CLI::App& root);
@@ -27,6 +28,7 @@ Command AddCalibrateCommand(CLI::App& root);
 Command AddTrainCommand(CLI::App& root);
 Command AddDistillCommand(CLI::App& root);
 Command AddPredictCommand(CLI::App& root);
+Command AddExportModelCommand(CLI::App& root);
 Command AddDemoCommand(CLI::App& root);
 
 /// Runs one stowsim command line (the arguments after the program name) in

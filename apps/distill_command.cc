@@ -101,7 +101,8 @@ Command AddDistillCommand(CLI::App& root) {
                               "the teacher must be a VulcanVoxel checkpoint");
             }
             const ShardSampleSource source(*data, info, /*training=*/true);
-            CheckTrainingData(source.index(), *flags);
+            opt->data = CheckTrainingData(source.index(), *flags);
+            opt->allow_mixed_versions = flags->allow_mixed_versions;
             std::filesystem::create_directories(opt->out_dir);
             const std::string cache_path = opt->out_dir + "/teacher.h5";
             generator::TeacherCache cache;

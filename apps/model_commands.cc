@@ -15,17 +15,21 @@
 #include "apps/output_path.h"
 #include "apps/training_plot.h"
 #include "apps/training_run.h"
+#include "core/atomic_file.h"
 #include "core/blade.h"
 #include "core/errors.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "core/voxel_grid.h"
 #include "generator/dataset.h"
+#include "generator/perceive.h"
 #include "generator/predictions.h"
 #include "model/method.h"
 #include "model/pose_extraction.h"
 #include "model/predictor.h"
 #include "model/sample_source.h"
 #include "model/trainer.h"
+#include "perception/reconstruct.h"
 #include "sim/scene_config.h"
 
 namespace stowsim::apps {
@@ -37,6 +41,27 @@ struct PredictOptions {
   uint64_t seed = 0;
   bool quiet = false;
 };
+
+/// One line on stderr when `dataset` holds data versions the model was not
+/// trained on (docs/model.md, Exported models): its predictions are then of a
+/// model that never saw such episodes, not wrong input.
+void WarnOnOtherDataVersions(const model::Predictor& predictor, const std::string& dataset,
+                             const std::vector<int64_t>& versions) {
+  const std::vector<int64_t>& trained = predictor.meta().data.data_versions;
+  std::string other;
+  for (int64_t v : versions) {
+    if (!trained.empty() && std::find(trained.begin(), trained.end(), v) == trained.end()) {
+      other += (other.empty() ? "" : ", ") + std::to_string(v);
+    }
+  }
+  if (other.empty()) return;
+  std::string was;
+  for (int64_t v : trained) was += (was.empty() ? "" : ", ") + std::to_string(v);
+  std::fprintf(stderr,
+               "warning: %s holds data version %s; the model was trained on data version %s "
+               "(docs/dataset.md, Data version)\n",
+               dataset.c_str(), other.c_str(), was.c_str());
+}
 
 /// "runs/vv" for VulcanVoxel, "runs/<method>" for a baseline.
 std::string DefaultRunDir(const model::MethodInfo& method) {
@@ -111,9 +136,21 @@ void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& fla
   }
 }
 
-void CheckTrainingData(const generator::DatasetIndex& index, const TrainingFlags& flags) {
+model::TrainingData CheckTrainingData(const generator::DatasetIndex& index,
+                                      const TrainingFlags& flags) {
   const std::string note = generator::CheckDataVersions(index.versions, flags.allow_mixed_versions);
   if (!note.empty()) std::printf("note: %s\n", note.c_str());
+  model::TrainingData data;
+  for (const generator::ShardVersion& s : index.versions) {
+    data.data_versions.push_back(s.data_version);
+  }
+  std::sort(data.data_versions.begin(), data.data_versions.end());
+  data.data_versions.erase(std::unique(data.data_versions.begin(), data.data_versions.end()),
+                           data.data_versions.end());
+  data.voxel_grid = VoxelGridDescriptor();
+  data.voxel_channels = VoxelChannelsDescriptor();
+  data.perception = perception::DescribeOptions(generator::EpisodeReconstructOptions());
+  return data;
 }
 
 int RunTraining(const model::SampleSource& source, const model::MethodInfo& info,
@@ -216,7 +253,8 @@ Command AddTrainCommand(CLI::App& root) {
             if (opt->out_dir.empty()) opt->out_dir = DefaultRunDir(info);
             CheckTrainingStart(*opt, *flags);
             const ShardSampleSource source(*data, info);
-            CheckTrainingData(source.index(), *flags);
+            opt->data = CheckTrainingData(source.index(), *flags);
+            opt->allow_mixed_versions = flags->allow_mixed_versions;
             return RunTraining(source, info, *opt, data->size(), *flags);
           }};
 }
@@ -278,7 +316,15 @@ Command AddPredictCommand(CLI::App& root) {
         }
         CreateOutputDirectory(opt->out, "--out");
         size_t total = 0;
-        for (const std::string& s : shards) total += generator::ReadShardSummary(s).size();
+        std::vector<int64_t> versions;  // the dataset's, each once
+        for (const std::string& s : shards) {
+          generator::ShardInfo shard;
+          total += generator::ReadShardSummary(s, &shard).size();
+          if (std::find(versions.begin(), versions.end(), shard.data_version) == versions.end()) {
+            versions.push_back(shard.data_version);
+          }
+        }
+        WarnOnOtherDataVersions(predictor, opt->data, versions);
         model::InferenceOptions inference;
         inference.k = opt->k;
         inference.candidates = opt->candidates;
@@ -345,6 +391,64 @@ Command AddPredictCommand(CLI::App& root) {
                     file.inference_ms);
         return 0;
       }};
+}
+
+Command AddExportModelCommand(CLI::App& root) {
+  auto run = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* cmd = root.add_subcommand(
+      "export-model",
+      "Write a trained model weights-only, to ship or share: OUT/checkpoint.vvckpt keeps the "
+      "architecture, the training state and history and what the model was trained on (data "
+      "versions, voxel grid and channels, perception settings), drops the optimizer state, "
+      "and holds bit-for-bit the run's weights; OUT/log.csv and OUT/log.png are its training "
+      "curve. `predict --model OUT` reads it; training cannot continue from it (docs/model.md, "
+      "Exported models).");
+  cmd->add_option("run", *run,
+                  "run directory of `stowsim train` or `stowsim distill`, or a "
+                  "checkpoint file")
+      ->required();
+  cmd->add_option("--out", *out, "directory to write (created if missing)")->required();
+  return {cmd, [=] {
+            const std::string from =
+                std::filesystem::is_directory(*run) ? model::CheckpointPath(*run) : *run;
+            if (!std::filesystem::exists(from)) {
+              ThrowInputError(*run, "checkpoint", "(missing)",
+                              "must be a checkpoint file or a run directory holding "
+                              "checkpoint.vvckpt");
+            }
+            const std::string to = model::CheckpointPath(*out);
+            std::error_code same_error;
+            if (std::filesystem::exists(to) && std::filesystem::equivalent(from, to, same_error)) {
+              ThrowInputError("command line", "--out", *out,
+                              "is the run's own directory; exporting there would replace the "
+                              "checkpoint training continues from");
+            }
+            CreateOutputDirectory(to, "--out");
+            const model::MethodInfo& info = model::CheckpointMethod(from);
+            const model::CheckpointMeta meta = model::ExportWeightsOnly(from, to);
+            WriteTextAtomically(*out + "/log.csv", model::HistoryCsv(meta.history));
+            if (!meta.history.empty()) WriteTrainingPlot(*out + "/log.png", meta.history);
+            const model::EpochStats* best = nullptr;
+            for (const model::EpochStats& e : meta.history) {
+              if (!std::isnan(e.val_loss) && (!best || e.val_loss < best->val_loss)) best = &e;
+            }
+            std::string versions;
+            for (int64_t v : meta.data.data_versions) {
+              versions += (versions.empty() ? "" : ", ") + std::to_string(v);
+            }
+            const auto mb = [](const std::string& path) {
+              return static_cast<double>(std::filesystem::file_size(path)) / (1 << 20);
+            };
+            std::printf(
+                "%s: %s, %d epochs (%s), data version %s, %.1f MB (the run's checkpoint "
+                "%.1f MB)\n",
+                to.c_str(), info.name, meta.epochs_done,
+                best ? ("lowest validation loss at epoch " + std::to_string(best->epoch)).c_str()
+                     : "no validation loss",
+                versions.empty() ? "(not recorded)" : versions.c_str(), mb(to), mb(from));
+            return 0;
+          }};
 }
 
 }  // namespace stowsim::apps

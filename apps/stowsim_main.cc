@@ -21,11 +21,11 @@ int RunStowsim(const std::vector<std::string>& args) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("stowsim ") + kVersion);
   const std::vector<Command> commands = {
-      AddSceneCommand(app),         AddGenerateCommand(app), AddInspectCommand(app),
-      AddExportEpisodeCommand(app), AddCostCommand(app),     AddVoxelizeCommand(app),
-      AddReplayCommand(app),        AddEvaluateCommand(app), AddCalibrateCommand(app),
-      AddTrainCommand(app),         AddDistillCommand(app),  AddPredictCommand(app),
-      AddDemoCommand(app),
+      AddSceneCommand(app),         AddGenerateCommand(app),    AddInspectCommand(app),
+      AddExportEpisodeCommand(app), AddExportCocoCommand(app),  AddCostCommand(app),
+      AddVoxelizeCommand(app),      AddReplayCommand(app),      AddEvaluateCommand(app),
+      AddCalibrateCommand(app),     AddTrainCommand(app),       AddDistillCommand(app),
+      AddPredictCommand(app),       AddExportModelCommand(app), AddDemoCommand(app),
   };
   // CLI11 parses a reversed vector of the arguments after the program name.
   std::vector<std::string> reversed(args.rbegin(), args.rend());

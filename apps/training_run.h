@@ -30,7 +30,10 @@ void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& fla
 /// Refuses training data of several data versions (generator::CheckDataVersions
 /// over every shard of `index`, the validation episodes' too) with InputError
 /// unless flags.allow_mixed_versions, which prints a note on stdout instead.
-void CheckTrainingData(const generator::DatasetIndex& index, const TrainingFlags& flags);
+/// Returns what the checkpoints record of the data (model::TrainingData): its
+/// data versions, this stowsim's voxel grid, channels and perception settings.
+model::TrainingData CheckTrainingData(const generator::DatasetIndex& index,
+                                      const TrainingFlags& flags);
 
 /// Trains `info` on `source` (from `datasets` directories) with `opt`,
 /// printing the split, a progress bar and per-epoch lines; writes

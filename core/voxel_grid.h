@@ -7,6 +7,9 @@
 /// 6-channel tensor is [channel][x][y][z] in that order, channels
 /// [O_occupy, O_object, O_blade, M_occupy, M_object, M_blade].
 
+#include <sstream>
+#include <string>
+
 #include <Eigen/Core>
 
 namespace stowsim {
@@ -44,5 +47,21 @@ inline Eigen::Vector3d VoxelUpper(int ix, int iy, int iz) {
 
 /// Mirror in y (the paper's horizontal-flip augmentation): voxel iy <-> 31 - iy.
 inline int MirrorY(int iy) { return kVoxels - 1 - iy; }
+
+/// The grid in one line, "32^3 cells of 0.009375 m from (0, -0.15, 0) m in B,
+/// [x][y][z] C order": what a trained model records (model/checkpoint.h), so
+/// that a model of another grid is refused rather than misread.
+inline std::string VoxelGridDescriptor() {
+  std::ostringstream out;
+  const Eigen::Vector3d o = VoxelGridOrigin();
+  out << kVoxels << "^3 cells of " << kVoxelSize << " m from (" << o.x() << ", " << o.y() << ", "
+      << o.z() << ") m in B, [x][y][z] C order";
+  return out.str();
+}
+
+/// The tensor's channels in VoxelChannel order, comma-separated.
+inline std::string VoxelChannelsDescriptor() {
+  return "O_occupy,O_object,O_blade,M_occupy,M_object,M_blade";
+}
 
 }  // namespace stowsim

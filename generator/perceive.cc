@@ -19,6 +19,8 @@ void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,
   perception->blade = perception::VoxelizeBlade(blade, placement);
 }
 
+perception::ReconstructOptions EpisodeReconstructOptions() { return {}; }
+
 EpisodePerception ReconstructEpisode(const Episode& episode) {
   perception::Observation obs;
   obs.depth = episode.depth;
@@ -26,7 +28,8 @@ EpisodePerception ReconstructEpisode(const Episode& episode) {
   obs.intrinsics = episode.scene.intrinsics;
   obs.X_BC = episode.scene.X_BC;
   obs.pod = episode.scene.pod;
-  const perception::Reconstruction recon = perception::Reconstruct(obs);
+  const perception::Reconstruction recon =
+      perception::Reconstruct(obs, EpisodeReconstructOptions());
   EpisodePerception p;
   p.walls = recon.walls;
   p.objects = recon.objects;

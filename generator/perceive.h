@@ -8,6 +8,7 @@
 
 #include "core/blade.h"
 #include "generator/episode.h"
+#include "perception/reconstruct.h"
 #include "validator/static_cost.h"
 
 namespace stowsim::generator {
@@ -22,6 +23,11 @@ EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade);
 /// on, before it has chosen a pose. Reads only the observation (depth, mask,
 /// K, X_BC, the pod's interior box).
 EpisodePerception ReconstructEpisode(const Episode& episode);
+
+/// The perception settings ReconstructEpisode uses, those of this data
+/// version (kDataVersion, generator/dataset.h): perception::ReconstructOptions'
+/// defaults.
+perception::ReconstructOptions EpisodeReconstructOptions();
 
 /// Sets perception->blade to the O_blade channel of `placement`.
 void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,

@@ -63,6 +63,26 @@ class MetaReader {
     if (!v.isIntList()) Mistyped(key, v, "a list of integers");
     return v.toIntVector();
   }
+  /// The optional fields (TrainingData, weights_only): absent reads as
+  /// `absent`, present must have the type.
+  std::string OptionalString(const std::string& key) const {
+    c10::IValue v;
+    if (!archive_->try_read(key, v)) return "";
+    if (!v.isString()) Mistyped(key, v, "a string");
+    return v.toStringRef();
+  }
+  std::vector<int64_t> OptionalIntList(const std::string& key) const {
+    c10::IValue v;
+    if (!archive_->try_read(key, v)) return {};
+    if (!v.isIntList()) Mistyped(key, v, "a list of integers");
+    return v.toIntVector();
+  }
+  bool OptionalBool(const std::string& key) const {
+    c10::IValue v;
+    if (!archive_->try_read(key, v)) return false;
+    if (!v.isBool()) Mistyped(key, v, "a boolean");
+    return v.toBool();
+  }
   std::vector<double> DoubleList(const std::string& key, size_t size) const {
     const c10::IValue v = Get(key);
     if (!v.isDoubleList()) Mistyped(key, v, "a list of floats");
@@ -137,6 +157,11 @@ std::string CheckpointArchive(torch::nn::Module& net, const torch::optim::Adam* 
   archive.write("history_val_blade_dice", c10::IValue(dice));
   archive.write("history_val_blade_iou", c10::IValue(iou));
   archive.write("history_samples_per_s", c10::IValue(rate));
+  archive.write("data_versions", c10::IValue(meta.data.data_versions));
+  archive.write("voxel_grid", c10::IValue(meta.data.voxel_grid));
+  archive.write("voxel_channels", c10::IValue(meta.data.voxel_channels));
+  archive.write("perception", c10::IValue(meta.data.perception));
+  archive.write("weights_only", c10::IValue(meta.weights_only));
   torch::serialize::OutputArchive model;
   net.save(model);
   archive.write("model", model);
@@ -231,6 +256,33 @@ std::string OpenArchive(const std::string& path, torch::serialize::InputArchive*
   return read.String("architecture");
 }
 
+/// The training state, history and TrainingData of an opened archive.
+CheckpointMeta ReadMeta(const MetaReader& read) {
+  CheckpointMeta meta;
+  meta.epochs_done = static_cast<int>(read.Int("epochs_done"));
+  meta.seed = static_cast<uint64_t>(read.Int("seed"));
+  meta.batch = static_cast<int>(read.Int("batch"));
+  meta.lr = read.Double("lr");
+  meta.val_fraction = read.Double("val_fraction");
+  const std::vector<int64_t> epoch = read.IntList("history_epoch");
+  const size_t n = epoch.size();
+  const std::vector<double> train_loss = read.DoubleList("history_train_loss", n),
+                            val_loss = read.DoubleList("history_val_loss", n),
+                            dice = read.DoubleList("history_val_blade_dice", n),
+                            iou = read.DoubleList("history_val_blade_iou", n),
+                            rate = read.DoubleList("history_samples_per_s", n);
+  for (size_t i = 0; i < n; ++i) {
+    meta.history.push_back(
+        {static_cast<int>(epoch[i]), train_loss[i], val_loss[i], dice[i], iou[i], rate[i]});
+  }
+  meta.data.data_versions = read.OptionalIntList("data_versions");
+  meta.data.voxel_grid = read.OptionalString("voxel_grid");
+  meta.data.voxel_channels = read.OptionalString("voxel_channels");
+  meta.data.perception = read.OptionalString("perception");
+  meta.weights_only = read.OptionalBool("weights_only");
+  return meta;
+}
+
 }  // namespace
 
 std::string ReadCheckpointArchitecture(const std::string& path) {
@@ -250,24 +302,7 @@ CheckpointMeta LoadCheckpoint(const std::string& path, torch::nn::Module& net,
         "another network architecture; this stowsim builds \"" + architecture_wanted + "\"");
   }
 
-  CheckpointMeta meta;
-  meta.epochs_done = static_cast<int>(read.Int("epochs_done"));
-  meta.seed = static_cast<uint64_t>(read.Int("seed"));
-  meta.batch = static_cast<int>(read.Int("batch"));
-  meta.lr = read.Double("lr");
-  meta.val_fraction = read.Double("val_fraction");
-  const std::vector<int64_t> epoch = read.IntList("history_epoch");
-  const size_t n = epoch.size();
-  const std::vector<double> train_loss = read.DoubleList("history_train_loss", n),
-                            val_loss = read.DoubleList("history_val_loss", n),
-                            dice = read.DoubleList("history_val_blade_dice", n),
-                            iou = read.DoubleList("history_val_blade_iou", n),
-                            rate = read.DoubleList("history_samples_per_s", n);
-  for (size_t i = 0; i < n; ++i) {
-    meta.history.push_back(
-        {static_cast<int>(epoch[i]), train_loss[i], val_loss[i], dice[i], iou[i], rate[i]});
-  }
-
+  CheckpointMeta meta = ReadMeta(read);
   try {
     torch::serialize::InputArchive model;
     if (!archive.try_read("model", model)) {
@@ -287,6 +322,43 @@ CheckpointMeta LoadCheckpoint(const std::string& path, torch::nn::Module& net,
 CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
                               torch::optim::Adam* optimizer) {
   return LoadCheckpoint(path, *net, VulcanVoxelImpl::Descriptor(), optimizer);
+}
+
+std::string HistoryCsv(const std::vector<EpochStats>& history) {
+  std::ostringstream out;
+  out.precision(6);
+  out << "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s\n";
+  for (const EpochStats& e : history) {
+    out << e.epoch << "," << e.train_loss << "," << e.val_loss << "," << e.val_blade_dice << ","
+        << e.val_blade_iou << "," << e.samples_per_s << "\n";
+  }
+  return out.str();
+}
+
+CheckpointMeta ReadCheckpointMeta(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  OpenArchive(path, &archive);
+  return ReadMeta(MetaReader(path, &archive));
+}
+
+const MethodInfo& CheckpointMethod(const std::string& path) {
+  const std::string architecture = ReadCheckpointArchitecture(path);
+  const MethodInfo* info = MethodOfDescriptor(architecture);
+  if (!info) {
+    ThrowInputError(path, "architecture", "\"" + architecture + "\"",
+                    "no method of this stowsim (" + MethodChoices() + ") has this architecture");
+  }
+  return *info;
+}
+
+CheckpointMeta ExportWeightsOnly(const std::string& from, const std::string& to) {
+  const MethodInfo& info = CheckpointMethod(from);
+  const std::unique_ptr<MethodModel> model = MakeMethodModel(info.id, 0);
+  const std::string architecture = model->Descriptor();
+  CheckpointMeta meta = LoadCheckpoint(from, model->weights(), architecture);
+  meta.weights_only = true;
+  SaveCheckpoint(to, model->weights(), architecture, nullptr, meta);
+  return meta;
 }
 
 }  // namespace stowsim::model

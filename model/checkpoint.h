@@ -15,6 +15,9 @@
 ///   history_epoch, history_train_loss, history_val_loss,
 ///   history_val_blade_dice, history_val_blade_iou, history_samples_per_s
 ///                   (one list entry per epoch)
+///   data_versions, voxel_grid, voxel_channels, perception, weights_only
+///                   (TrainingData and CheckpointMeta::weights_only; a
+///                   checkpoint written before them reads as not recorded)
 /// and the nested archives "model" (the weights) and, when saved with one,
 /// "optimizer" (the Adam state). Written atomically (core/atomic_file.h).
 ///
@@ -27,6 +30,7 @@
 
 #include <torch/torch.h>
 
+#include "model/method.h"
 #include "model/vulcan_voxel.h"
 
 namespace stowsim::model {
@@ -40,6 +44,25 @@ struct EpochStats {
   double samples_per_s = 0;
 };
 
+/// What a model was trained on, recorded with its weights so that `predict`
+/// can hold it against the data it is given (docs/model.md, Exported models).
+/// Empty fields: not recorded (a checkpoint from before they existed).
+struct TrainingData {
+  /// The training shards' data versions (generator/dataset.h), ascending,
+  /// each once: more than one only with --allow-mixed-versions.
+  std::vector<int64_t> data_versions;
+  std::string voxel_grid;      ///< VoxelGridDescriptor() of the stowsim that trained it
+  std::string voxel_channels;  ///< VoxelChannelsDescriptor() of that stowsim
+  /// The perception settings of that stowsim (perception::DescribeOptions),
+  /// which made the voxels of its data version.
+  std::string perception;
+};
+
+/// The history as the training log, `<out>/log.csv`: a header line "epoch,
+/// train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s", then one
+/// line per epoch (6 significant digits).
+std::string HistoryCsv(const std::vector<EpochStats>& history);
+
 /// Training state stored with the weights.
 struct CheckpointMeta {
   int epochs_done = 0;
@@ -48,6 +71,10 @@ struct CheckpointMeta {
   double lr = 1e-4;
   double val_fraction = 0.1;
   std::vector<EpochStats> history;
+  TrainingData data;
+  /// Written by ExportWeightsOnly: no optimizer state, so training cannot
+  /// continue from it.
+  bool weights_only = false;
 };
 
 /// Writes `path` atomically: `net`'s parameters under the descriptor
@@ -77,5 +104,22 @@ CheckpointMeta LoadCheckpoint(const std::string& path, torch::nn::Module& net,
 /// The same for VulcanVoxel.
 CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
                               torch::optim::Adam* optimizer = nullptr);
+
+/// The method whose architecture descriptor the checkpoint at `path` stores.
+/// Throws InputError as ReadCheckpointArchitecture, and for a descriptor that
+/// no method of this stowsim builds.
+const MethodInfo& CheckpointMethod(const std::string& path);
+
+/// The meta of a checkpoint (after the same file checks as LoadCheckpoint)
+/// without building its network.
+CheckpointMeta ReadCheckpointMeta(const std::string& path);
+
+/// Writes `to` atomically: the checkpoint `from` (of any method of
+/// model/method.h) without its optimizer state, with weights_only set and
+/// everything else (architecture, training state, history, TrainingData)
+/// kept; the weights are bit-for-bit those of `from`. Returns the meta
+/// written. Throws InputError as LoadCheckpoint for a bad `from`, and for a
+/// `from` whose architecture no method of this stowsim builds.
+CheckpointMeta ExportWeightsOnly(const std::string& from, const std::string& to);
 
 }  // namespace stowsim::model

@@ -23,14 +23,21 @@ Predictor::Predictor(const std::string& model, const std::string& device, ConvPa
     ThrowInputError(model, "checkpoint", "(missing)",
                     "must be a checkpoint file or a run directory holding checkpoint.vvckpt");
   }
-  const std::string architecture = ReadCheckpointArchitecture(file);
-  const MethodInfo* info = MethodOfDescriptor(architecture);
-  if (!info) {
-    ThrowInputError(file, "architecture", "\"" + architecture + "\"",
-                    "no method of this stowsim (" + MethodChoices() + ") has this architecture");
+  model_ = MakeMethodModel(CheckpointMethod(file).id, 0);
+  const std::string architecture = model_->Descriptor();
+  meta_ = LoadCheckpoint(file, model_->weights(), architecture);
+  // A model of another grid or channel layout would read these voxels wrong.
+  const std::pair<const char*, std::pair<std::string, std::string>> layout[] = {
+      {"voxel_grid", {meta_.data.voxel_grid, VoxelGridDescriptor()}},
+      {"voxel_channels", {meta_.data.voxel_channels, VoxelChannelsDescriptor()}}};
+  for (const auto& [field, recorded_ours] : layout) {
+    const auto& [recorded, ours] = recorded_ours;
+    if (!recorded.empty() && recorded != ours) {
+      ThrowInputError(
+          file, field, "\"" + recorded + "\"",
+          "the model was trained on voxels of another layout; this stowsim's is \"" + ours + "\"");
+    }
   }
-  model_ = MakeMethodModel(info->id, 0);
-  LoadCheckpoint(file, model_->weights(), architecture);
   {
     // The sealed file ends with its checksum line (model/checkpoint.h).
     std::ifstream in(file, std::ios::binary | std::ios::ate);

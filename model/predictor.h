@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/blade.h"
+#include "model/checkpoint.h"
 #include "model/method.h"
 #include "model/pose_extraction.h"
 #include "model/sample_source.h"
@@ -28,6 +29,8 @@ class Predictor {
   /// The checkpoint's architecture descriptor and checksum, one line: what
   /// the teacher cache of `stowsim distill` is keyed by.
   const std::string& fingerprint() const { return fingerprint_; }
+  /// The checkpoint's training state, history and TrainingData.
+  const CheckpointMeta& meta() const { return meta_; }
 
   /// Ô_blade for the input with O_blade masked: kVoxelCount probabilities,
   /// VoxelIndex order, for the occupancy methods (vulcanvoxel; voxel-fm-voxel
@@ -57,6 +60,7 @@ class Predictor {
   torch::Device device_;
   ConvPath path_;
   std::string fingerprint_;
+  CheckpointMeta meta_;
 };
 
 }  // namespace stowsim::model

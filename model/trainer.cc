@@ -131,15 +131,29 @@ double AllReduceGradients(torch::nn::Module& net, double weight, double weighted
   return flat[n - 1].item<double>() / total;
 }
 
-std::string LogCsv(const std::vector<EpochStats>& history) {
-  std::ostringstream out;
-  out.precision(6);
-  out << "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s\n";
-  for (const EpochStats& e : history) {
-    out << e.epoch << "," << e.train_loss << "," << e.val_loss << "," << e.val_blade_dice << ","
-        << e.val_blade_iou << "," << e.samples_per_s << "\n";
+std::string VersionList(const std::vector<int64_t>& versions) {
+  std::string out;
+  for (int64_t v : versions) out += (out.empty() ? "" : ", ") + std::to_string(v);
+  return out;
+}
+
+/// Refuses to resume a run recorded on other data versions than `options.data`'s
+/// (both recorded), unless allow_mixed_versions: then `versions` becomes both.
+void CheckResumedData(const std::string& checkpoint, const TrainOptions& options,
+                      const std::vector<int64_t>& was, std::vector<int64_t>* versions) {
+  const std::vector<int64_t>& now = options.data.data_versions;
+  if (was.empty() || now.empty() || was == now) return;
+  if (!options.allow_mixed_versions) {
+    ThrowInputError(checkpoint, "data_versions", VersionList(was),
+                    "the run in " + options.out_dir + " was trained on that data, this data is " +
+                        VersionList(now) +
+                        "; use a new --out, or --allow-mixed-versions to continue on it");
   }
-  return out.str();
+  std::vector<int64_t> both = was;
+  both.insert(both.end(), now.begin(), now.end());
+  std::sort(both.begin(), both.end());
+  both.erase(std::unique(both.begin(), both.end()), both.end());
+  *versions = both;
 }
 
 }  // namespace
@@ -211,6 +225,7 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
   meta.batch = options.batch;
   meta.lr = options.lr;
   meta.val_fraction = options.val_fraction;
+  meta.data = options.data;
   std::filesystem::create_directories(options.out_dir);
   const std::string checkpoint = CheckpointPath(options.out_dir);
   if (options.resume && std::filesystem::exists(checkpoint)) {
@@ -224,6 +239,11 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
                           ", not --method " + info.cli + "; use a new --out");
     }
     const CheckpointMeta old = LoadCheckpoint(checkpoint, net, architecture, &optimizer);
+    if (old.weights_only) {
+      ThrowInputError(checkpoint, "weights_only", "true",
+                      "an exported model (stowsim export-model) holds no optimizer state to "
+                      "continue training from; train into a new --out");
+    }
     auto differs = [&](const std::string& field, const std::string& was, const std::string& now) {
       if (was != now) {
         ThrowInputError(checkpoint, field, was,
@@ -235,6 +255,7 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     differs("batch", std::to_string(old.batch), std::to_string(options.batch));
     differs("lr", std::to_string(old.lr), std::to_string(options.lr));
     differs("val_fraction", std::to_string(old.val_fraction), std::to_string(options.val_fraction));
+    CheckResumedData(checkpoint, options, old.data.data_versions, &meta.data.data_versions);
     meta.epochs_done = old.epochs_done;
     meta.history = old.history;
     net.to(device);
@@ -339,7 +360,7 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
     meta.epochs_done = epoch;
     if (rank == 0) {
       SaveCheckpoint(checkpoint, net, method->Descriptor(), &optimizer, meta);
-      WriteTextAtomically(options.out_dir + "/log.csv", LogCsv(meta.history));
+      WriteTextAtomically(options.out_dir + "/log.csv", HistoryCsv(meta.history));
     }
     if (group) {
       const std::string what = "the end of epoch " + std::to_string(epoch);

@@ -41,6 +41,11 @@ struct TrainOptions {
   bool resume = true;                    ///< continue from out_dir/checkpoint.vvckpt when it exists
   ConvPath path = ConvPath::kReference;  // faster at batch 32 (vulcan_voxel.h)
   MethodId method = MethodId::kVulcanVoxel;
+  /// Recorded in every checkpoint (model/checkpoint.h). A resumed run whose
+  /// checkpoint records other data versions is refused unless
+  /// allow_mixed_versions, which records both.
+  TrainingData data;
+  bool allow_mixed_versions = false;
   /// Data-parallel training over processes (model/distributed.h): each rank
   /// trains on its slice of every global batch of `batch`; rank 0 alone
   /// validates and writes out_dir (which every rank reads on resume, so it
@@ -88,7 +93,8 @@ torch::Device ParseDevice(const std::string& device);
 /// Trains and returns the whole history (including resumed epochs; in a
 /// data-parallel run the validation columns are NaN on ranks other than 0). Throws
 /// InputError for bad options (named as command-line flags), an empty split,
-/// or a checkpoint in out_dir made with another method, seed, batch, lr or val_fraction.
+/// or a checkpoint in out_dir made with another method, seed, batch, lr or val_fraction,
+/// on other data versions (without allow_mixed_versions), or exported weights-only.
 std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,
                               const TrainCallbacks& callbacks = {});
 

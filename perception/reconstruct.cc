@@ -1,5 +1,7 @@
 #include "perception/reconstruct.h"
 
+#include <sstream>
+
 #include "perception/backproject.h"
 #include "perception/marching_cubes.h"
 #include "perception/tsdf.h"
@@ -20,6 +22,17 @@ TsdfOptions ReconstructOptions::Fusion() const {
   o.fill_passes = fill_passes;
   o.min_object_pixels = min_object_pixels;
   return o;
+}
+
+std::string DescribeOptions(const ReconstructOptions& o) {
+  std::ostringstream out;
+  out << "voxel " << o.voxel << " m, truncation " << o.truncation << " m, wall_nodes "
+      << o.wall_nodes << ", max_depth_extent " << o.max_depth_extent << " m, front_extent "
+      << o.front_extent << " m, top_fraction " << o.top_fraction << ", dense_coverage "
+      << o.dense_coverage_lo << " to " << o.dense_coverage_hi << ", lateral_margin "
+      << o.lateral_margin << " m, fill_passes " << o.fill_passes << ", min_object_pixels "
+      << o.min_object_pixels;
+  return out.str();
 }
 
 Reconstruction Reconstruct(const Observation& observation, const ReconstructOptions& options) {

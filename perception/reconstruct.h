@@ -7,6 +7,7 @@
 /// simulator's true meshes.
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "core/geometry.h"
@@ -53,5 +54,10 @@ struct ReconstructOptions {
 /// no inside sample is dropped. Throws InputError (source "observation") when
 /// ValidateObservation() refuses the input.
 Reconstruction Reconstruct(const Observation& observation, const ReconstructOptions& options = {});
+
+/// Every field of `options` in one line, "voxel 0.004 m, truncation 0.012 m,
+/// ...": what a trained model records of the perception that made its
+/// training voxels (model/checkpoint.h, TrainingData::perception).
+std::string DescribeOptions(const ReconstructOptions& options);
 
 }  // namespace stowsim::perception

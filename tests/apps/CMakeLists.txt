@@ -17,3 +17,6 @@ add_dependencies(apps_replay_cli_test stowsim)
 # `stowsim train` over 2 processes on loopback; loads checkpoints (model).
 stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/train_distributed_test.cc DEPS stowsim::model)
 add_dependencies(apps_train_distributed_test stowsim)
+# `stowsim export-coco` end to end: a tiny dataset exported, refused directories.
+stowsim_test(${CMAKE_CURRENT_SOURCE_DIR}/coco_cli_test.cc DEPS stowsim::generator)
+add_dependencies(apps_coco_cli_test stowsim)

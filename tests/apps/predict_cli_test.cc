@@ -3,7 +3,10 @@
 // its inputs text and a measured inference time;
 // a damaged checkpoint or a missing dataset gives one stderr line naming the
 // file, exit code 2, and leaves no prediction file behind; a missing directory
-// of --out is created, one that cannot be is refused before any prediction.
+// of --out is created, one that cannot be is refused before any prediction;
+// `export-model` writes a weights-only model that predicts exactly as its
+// run and that training cannot continue from, and predicting on data of
+// another data version than the model's warns in one line.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +19,7 @@
 #include "core/voxel_grid.h"
 #include "generator/dataset.h"
 #include "generator/predictions.h"
+#include "tests/testing/data_version.h"
 #include "tests/testing/run_stowsim.h"
 
 namespace stowsim {
@@ -248,6 +252,82 @@ TEST_F(PredictCliTest, DistillRefusesAnotherTeacherAndDataWithoutPerception) {
   EXPECT_THAT(n.err, HasSubstr("perception"));
   EXPECT_THAT(n.err, HasSubstr(bare + "/shard-"));
   EXPECT_FALSE(fs::exists(base_ + "/s2/checkpoint.vvckpt"));
+}
+
+/// The placements and Ô_blade of two prediction files, episode by episode.
+void ExpectSamePredictions(const std::string& a, const std::string& b) {
+  const generator::PredictionFile fa = generator::ReadPredictions(a);
+  const generator::PredictionFile fb = generator::ReadPredictions(b);
+  ASSERT_EQ(fa.episodes.size(), fb.episodes.size());
+  for (size_t e = 0; e < fa.episodes.size(); ++e) {
+    const generator::EpisodePrediction &pa = fa.episodes[e], &pb = fb.episodes[e];
+    EXPECT_EQ(pa.blade_occupancy, pb.blade_occupancy) << "episode " << e;
+    ASSERT_EQ(pa.top_k.size(), pb.top_k.size());
+    for (size_t k = 0; k < pa.top_k.size(); ++k) {
+      EXPECT_TRUE(pa.top_k[k].placement.X_BP.matrix() == pb.top_k[k].placement.X_BP.matrix());
+      EXPECT_EQ(pa.top_k[k].placement.extension, pb.top_k[k].placement.extension);
+      EXPECT_EQ(pa.top_k[k].score, pb.top_k[k].score);
+    }
+  }
+}
+
+TEST_F(PredictCliTest, AnExportedModelPredictsAsItsRunAndCannotBeTrainedOn) {
+  const std::string run = base_ + "/run", model = base_ + "/model";
+  const StowsimResult r = RunStowsim("export-model " + run + " --out " + model);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith(model + "/checkpoint.vvckpt: VulcanVoxel, 1 epochs"));
+  EXPECT_THAT(r.out, HasSubstr("data version " + std::to_string(generator::kDataVersion)));
+  // Adam's two moments per weight are gone: about a third of the run's file.
+  EXPECT_LT(fs::file_size(model + "/checkpoint.vvckpt") * 2,
+            fs::file_size(run + "/checkpoint.vvckpt"));
+  EXPECT_TRUE(fs::exists(model + "/log.csv"));
+  EXPECT_TRUE(fs::exists(model + "/log.png"));
+
+  const std::string predict = " --data " + data() + " --k 3 --candidates 10 --threads 1 --quiet";
+  ASSERT_EQ(RunStowsim("predict --model " + run + predict + " --out " + base_ + "/a.h5").exit_code,
+            0);
+  const StowsimResult b =
+      RunStowsim("predict --model " + model + predict + " --out " + base_ + "/b.h5");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(b.err, "") << "the model's data version is the dataset's: no warning";
+  ExpectSamePredictions(base_ + "/a.h5", base_ + "/b.h5");
+
+  const StowsimResult more =
+      RunStowsim("train --data " + data() + " --out " + model +
+                 " --epochs 2 --batch 2 --threads 1 --seed 1 --val-fraction 0 --quiet");
+  EXPECT_EQ(more.exit_code, 2);
+  EXPECT_EQ(more.err, "error: " + model +
+                          "/checkpoint.vvckpt: weights_only = true, an exported model (stowsim "
+                          "export-model) holds no optimizer state to continue training from; "
+                          "train into a new --out\n");
+
+  const StowsimResult self = RunStowsim("export-model " + run + " --out " + run);
+  EXPECT_EQ(self.exit_code, 2);
+  EXPECT_EQ(Lines(self.err), 1u) << self.err;
+  EXPECT_THAT(self.err, HasSubstr("--out = " + run + ", is the run's own directory"));
+  const StowsimResult missing = RunStowsim("export-model " + base_ + "/none --out " + model);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_EQ(missing.err, "error: " + base_ +
+                             "/none: checkpoint = (missing), must be a checkpoint file or a run "
+                             "directory holding checkpoint.vvckpt\n");
+}
+
+TEST_F(PredictCliTest, DataOfAnotherVersionThanTheModelsIsPredictedWithAWarning) {
+  // A model trained on the same episodes marked as data version 1.
+  testing::CopyDatasetAsVersion(data(), base_ + "/old", 1);
+  const std::string old_run = base_ + "/old_run";
+  ASSERT_EQ(RunStowsim("train --data " + base_ + "/old --out " + old_run +
+                       " --epochs 1 --batch 2 --threads 1 --seed 1 --val-fraction 0 --quiet")
+                .exit_code,
+            0);
+  const StowsimResult r = RunStowsim("predict --model " + old_run + " --data " + data() +
+                                     " --out " + out() + " --threads 1 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "warning: " + data() + " holds data version " +
+                       std::to_string(generator::kDataVersion) +
+                       "; the model was trained on data version 1 (docs/dataset.md, Data "
+                       "version)\n");
+  EXPECT_TRUE(fs::exists(out()));
 }
 
 }  // namespace

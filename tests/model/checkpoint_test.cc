@@ -1,6 +1,7 @@
 // Checkpoints: round trip, the file is a torch archive with an XXH3 trailer,
 // and refusing another architecture or format, a format-1 file, a truncated or
-// damaged file.
+// damaged file; the weights-only export, what a model records of its training
+// data, and a predictor refusing a model of another voxel layout.
 #include "model/checkpoint.h"
 
 #include <xxhash.h>
@@ -10,12 +11,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
+#include "core/voxel_grid.h"
 #include "model/internal/checkpoint_archive.h"
+#include "model/predictor.h"
+#include "model/trainer.h"
 
 namespace stowsim::model {
 namespace {
@@ -161,6 +166,112 @@ TEST(CheckpointTest, RefusesAnotherFile) {
   EXPECT_EQ(LoadError(path), path +
                                  ": header = \"hello\", not a stowsim checkpoint (must be a "
                                  "torch archive followed by an \"xxh3-64=\" trailer)");
+}
+
+/// A checkpoint as this stowsim writes it with a VulcanVoxel of seed 1, one
+/// Adam step taken (so the optimizer holds state) and TrainingData recorded.
+CheckpointMeta SaveTrained(const std::string& path, VulcanVoxel& net) {
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-3));
+  const torch::Tensor x = torch::zeros({1, kTensorChannels, kVoxels, kVoxels, kVoxels});
+  net->forward(x).sum().backward();
+  adam.step();
+  CheckpointMeta meta;
+  meta.epochs_done = 2;
+  meta.seed = 7;
+  meta.history = {{1, 0.5, 0.6, 0.1, 0.05, 12.5}, {2, 0.4, 0.5, 0.2, 0.11, 13.0}};
+  meta.data.data_versions = {3};
+  meta.data.voxel_grid = VoxelGridDescriptor();
+  meta.data.voxel_channels = VoxelChannelsDescriptor();
+  meta.data.perception = "voxel 0.004 m";
+  SaveCheckpoint(path, net, &adam, meta);
+  return meta;
+}
+
+TEST(CheckpointTest, WeightsOnlyExportKeepsWeightsAndMetaAndDropsTheOptimizer) {
+  const std::string run = TempPath("run.vvckpt"), out = TempPath("exported.vvckpt");
+  VulcanVoxel net(1);
+  const CheckpointMeta saved = SaveTrained(run, net);
+  const CheckpointMeta exported = ExportWeightsOnly(run, out);
+  EXPECT_TRUE(exported.weights_only);
+  EXPECT_FALSE(ReadCheckpointMeta(run).weights_only);
+  // Adam keeps two moments per weight: the export is about a third of the run's file.
+  EXPECT_LT(fs::file_size(out) * 2, fs::file_size(run));
+  torch::serialize::InputArchive archive;
+  archive.load_from(out);
+  torch::serialize::InputArchive optimizer;
+  EXPECT_FALSE(archive.try_read("optimizer", optimizer));
+
+  VulcanVoxel back(2);
+  const CheckpointMeta read = LoadCheckpoint(out, back);
+  EXPECT_TRUE(read.weights_only);
+  EXPECT_EQ(read.epochs_done, saved.epochs_done);
+  EXPECT_EQ(read.seed, saved.seed);
+  ASSERT_EQ(read.history.size(), 2u);
+  EXPECT_DOUBLE_EQ(read.history[1].val_loss, 0.5);
+  EXPECT_EQ(read.data.data_versions, saved.data.data_versions);
+  EXPECT_EQ(read.data.voxel_grid, saved.data.voxel_grid);
+  EXPECT_EQ(read.data.voxel_channels, saved.data.voxel_channels);
+  EXPECT_EQ(read.data.perception, saved.data.perception);
+  EXPECT_EQ(WeightsDigest(*back), WeightsDigest(*net));
+}
+
+TEST(CheckpointTest, ACheckpointFromBeforeTrainingDataReadsAsNotRecorded) {
+  // The fields a format-2 checkpoint had before TrainingData, nothing more.
+  const std::string path = TempPath("before.vvckpt");
+  VulcanVoxel net(1);
+  torch::serialize::OutputArchive archive;
+  archive.write("format", c10::IValue(std::string("stowsim-vulcanvoxel-checkpoint")));
+  archive.write("format_version", c10::IValue(int64_t{2}));
+  archive.write("architecture", c10::IValue(VulcanVoxelImpl::Descriptor()));
+  for (const char* key : {"epochs_done", "seed", "batch"}) {
+    archive.write(key, c10::IValue(int64_t{1}));
+  }
+  archive.write("lr", c10::IValue(1e-4));
+  archive.write("val_fraction", c10::IValue(0.1));
+  archive.write("history_epoch", c10::IValue(std::vector<int64_t>{1}));
+  for (const char* key : {"history_train_loss", "history_val_loss", "history_val_blade_dice",
+                          "history_val_blade_iou", "history_samples_per_s"}) {
+    archive.write(key, c10::IValue(std::vector<double>{0.5}));
+  }
+  torch::serialize::OutputArchive weights;
+  net->save(weights);
+  archive.write("model", weights);
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  Spit(path, internal::Sealed(bytes.str()));
+  const CheckpointMeta meta = ReadCheckpointMeta(path);
+  EXPECT_EQ(meta.epochs_done, 1);
+  EXPECT_TRUE(meta.data.data_versions.empty());
+  EXPECT_EQ(meta.data.voxel_grid, "");
+  EXPECT_FALSE(meta.weights_only);
+  EXPECT_NO_THROW(Predictor p(path));
+}
+
+TEST(CheckpointTest, APredictorRefusesAModelOfAnotherVoxelLayout) {
+  const std::string path = TempPath("grid.vvckpt");
+  VulcanVoxel net(1);
+  CheckpointMeta meta;
+  meta.data.voxel_grid = "16^3 cells of 0.01875 m from (0, -0.15, 0) m in B, [x][y][z] C order";
+  meta.data.voxel_channels = VoxelChannelsDescriptor();
+  SaveCheckpoint(path, net, nullptr, meta);
+  try {
+    Predictor p(path);
+    FAIL() << "a model of another grid was loaded";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ": voxel_grid = \"" + meta.data.voxel_grid +
+                  "\", the model was trained on voxels of another layout; this stowsim's is \"" +
+                  VoxelGridDescriptor() + "\"");
+  }
+  meta.data.voxel_grid = VoxelGridDescriptor();
+  meta.data.voxel_channels = "O_occupy,O_object";
+  SaveCheckpoint(path, net, nullptr, meta);
+  try {
+    Predictor p(path);
+    FAIL() << "a model of other channels was loaded";
+  } catch (const InputError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr(": voxel_channels = \"O_occupy,O_object\""));
+  }
 }
 
 }  // namespace

@@ -110,6 +110,49 @@ TEST(TrainerTest, RefusesToResumeWithAnotherSeed) {
   }
 }
 
+TEST(TrainerTest, RecordsItsDataAndRefusesToResumeOnOtherDataVersions) {
+  const MemorySampleSource source = TinySource();
+  const std::string dir = FreshDir("versions");
+  TrainOptions first = Options(dir, 1);
+  first.data.data_versions = {2};
+  first.data.voxel_grid = "a grid";
+  Train(source, first);
+  EXPECT_EQ(ReadCheckpointMeta(CheckpointPath(dir)).data.data_versions, std::vector<int64_t>({2}));
+  TrainOptions next = Options(dir, 2);
+  next.data.data_versions = {3};
+  try {
+    Train(source, next);
+    FAIL() << "resumed on data version 3";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), CheckpointPath(dir) + ": data_versions = 2, the run in " +
+                                         dir +
+                                         " was trained on that data, this data is 3; use a new "
+                                         "--out, or --allow-mixed-versions to continue on it");
+  }
+  next.allow_mixed_versions = true;
+  Train(source, next);
+  const CheckpointMeta both = ReadCheckpointMeta(CheckpointPath(dir));
+  EXPECT_EQ(both.epochs_done, 2);
+  EXPECT_EQ(both.data.data_versions, std::vector<int64_t>({2, 3}));
+}
+
+TEST(TrainerTest, RefusesToResumeFromAWeightsOnlyExport) {
+  const MemorySampleSource source = TinySource();
+  const std::string run = FreshDir("export_run"), exported = FreshDir("export_out");
+  Train(source, Options(run, 1));
+  fs::create_directories(exported);
+  ExportWeightsOnly(CheckpointPath(run), CheckpointPath(exported));
+  try {
+    Train(source, Options(exported, 2));
+    FAIL() << "continued from a weights-only checkpoint";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), CheckpointPath(exported) +
+                                         ": weights_only = true, an exported model (stowsim "
+                                         "export-model) holds no optimizer state to continue "
+                                         "training from; train into a new --out");
+  }
+}
+
 TEST(TrainerTest, BadOptionsAreInputErrors) {
   const MemorySampleSource source = TinySource();
   TrainOptions o = Options(FreshDir("bad"), 1);
