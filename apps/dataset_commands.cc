@@ -16,6 +16,7 @@
 #include "generator/dataset.h"
 #include "generator/generate.h"
 #include "generator/perceive.h"
+#include "generator/rgbd_view.h"
 #include "sim/mesh_io.h"
 #include "sim/scene_config.h"
 #include "sim/scene_io.h"
@@ -86,9 +87,10 @@ Command AddGenerateCommand(CLI::App& root) {
   cmd->add_option("--config", opt->config_path, "scene family YAML")->capture_default_str();
   cmd->add_option("--episodes", opt->episodes, "episodes in the whole dataset")->required();
   cmd->add_option("--out", opt->out_dir, "dataset directory (created if missing)")->required();
-  cmd->add_option("--shard", *shard,
-                  "i/N: produce only shard i of N (one machine of N; see docs/dataset.md for Slurm "
-                  "and Kubernetes)");
+  cmd->add_option(
+      "--shard", *shard,
+      "i/N: produce only shard i of N (one machine of N; see docs/generating.md for Slurm "
+      "and Kubernetes)");
   cmd->add_option("--episodes-per-shard", opt->episodes_per_shard,
                   "shard size when --shard is not given")
       ->check(CLI::Range(1, 100000))
@@ -142,9 +144,10 @@ Command AddExportEpisodeCommand(CLI::App& root) {
       "export-episode",
       "Write one episode's images and meshes to a folder for viewing: rgb.png, depth.png,\n"
       "mask.png, scene.json, scene.ply, blade.ply (the executed critical pose), trajectory.csv,\n"
-      "affordances.csv and episode.json; for a voxelized dataset also reconstruction.ply\n"
-      "(fitted walls and reconstructed objects) and voxels.png (O_occupy, O_object, O_blade\n"
-      "rows; eight horizontal slices each, seen from above).");
+      "affordances.csv and episode.json; depth.npy (float32 metres, exact) and camera.yaml (K,\n"
+      "X_BC, the pod), with which the folder is a view `predict --rgbd` reads; for a voxelized\n"
+      "dataset also reconstruction.ply (fitted walls and reconstructed objects) and voxels.png\n"
+      "(O_occupy, O_object, O_blade rows; eight horizontal slices each, seen from above).");
   cmd->add_option("--data", opt->data, "dataset directory")->required();
   cmd->add_option("--episode", opt->episode, "episode index")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
@@ -152,6 +155,9 @@ Command AddExportEpisodeCommand(CLI::App& root) {
             const Episode ep = FindEpisode(opt->data, opt->episode);
             sim::RenderOutput view{ep.rgb, ep.depth, ep.mask};
             sim::WriteSceneDirectory(ep.scene, view, opt->out);
+            // The view alone, as `predict --rgbd` reads it (generator/rgbd_view.h).
+            generator::WriteDepthNpy(opt->out + "/depth.npy", ep.depth);
+            generator::WriteRgbdCamera(opt->out, ep.scene.intrinsics, ep.scene.X_BC, ep.scene.pod);
             const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
             const TriangleMesh plate = PlateMesh(blade, ep.critical().placement);
             sim::ExportPly(opt->out + "/blade.ply", {{&plate, Eigen::Vector3f(0.1f, 0.9f, 0.2f)}});

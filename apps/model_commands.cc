@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "apps/commands.h"
 #include "apps/method_inputs.h"
 #include "apps/output_path.h"
@@ -24,19 +27,22 @@
 #include "generator/dataset.h"
 #include "generator/perceive.h"
 #include "generator/predictions.h"
+#include "generator/rgbd_view.h"
 #include "model/method.h"
 #include "model/pose_extraction.h"
 #include "model/predictor.h"
 #include "model/sample_source.h"
 #include "model/trainer.h"
+#include "perception/observation.h"
 #include "perception/reconstruct.h"
+#include "perception/segmentation.h"
 #include "sim/scene_config.h"
 
 namespace stowsim::apps {
 namespace {
 
 struct PredictOptions {
-  std::string model, data, out, device = "cpu";
+  std::string model, data, rgbd, out, device = "cpu";
   int k = 5, candidates = 100, threads = 0, samples = 0, steps = 0;
   uint64_t seed = 0;
   bool quiet = false;
@@ -66,6 +72,206 @@ void WarnOnOtherDataVersions(const model::Predictor& predictor, const std::strin
 /// "runs/vv" for VulcanVoxel, "runs/<method>" for a baseline.
 std::string DefaultRunDir(const model::MethodInfo& method) {
   return method.id == model::MethodId::kVulcanVoxel ? "runs/vv" : "runs/" + std::string(method.cli);
+}
+
+/// One model and the settings of a `predict` run: episode inputs in,
+/// placements (and Ô_blade for the occupancy methods) out.
+class EpisodePredictor {
+ public:
+  explicit EpisodePredictor(const PredictOptions& opt)
+      : predictor_(opt.model, opt.device),
+        spec_(LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf")),
+        seed_(opt.seed) {
+    inference_.k = opt.k;
+    inference_.candidates = opt.candidates;
+    inference_.samples = opt.samples;
+    inference_.steps = opt.steps;
+    extraction_.k = opt.k;
+    extraction_.candidates = opt.candidates;
+  }
+
+  const model::Predictor& predictor() const { return predictor_; }
+  const model::MethodInfo& info() const { return predictor_.method(); }
+  const BladeSpec& spec() const { return spec_; }
+
+  /// The prediction file's header fields for `source` (a dataset or a view folder).
+  generator::PredictionFile FileFor(const std::string& source, int k, int candidates) const {
+    generator::PredictionFile file;
+    file.method = info().name;
+    file.inputs = info().inputs;
+    if (info().samples > 0) {
+      file.inputs += ", " + std::to_string(model::SamplesOf(info(), inference_)) + " samples × " +
+                     std::to_string(model::StepsOf(info(), inference_)) + " Euler steps";
+    }
+    file.k = k;
+    file.candidates = candidates;
+    file.dataset = source;
+    if (info().teacher) file.teacher = model::Info(model::MethodId::kVulcanVoxel).name;
+    return file;
+  }
+
+  /// One episode; adds its inference time (no reading, no preprocessing) to *seconds.
+  generator::EpisodePrediction Predict(const generator::EpisodeInputs& in, double* seconds) {
+    const model::VoxelSample sample = SampleFor(in, info());
+    model::InferenceOptions inference = inference_;
+    inference.seed = Rng::DeriveSeed(seed_, in.index);
+    const auto start = std::chrono::steady_clock::now();
+    // VulcanVoxel's and the student's poses are the extraction of their Ô_blade,
+    // which the file keeps thresholded (the report's distillation table).
+    std::vector<float> blade;
+    model::ExtractedPoses poses;
+    if (info().id == model::MethodId::kVulcanVoxel || info().id == model::MethodId::kVvDistill) {
+      blade = predictor_.BladeProbability(sample, inference);
+      poses = model::ExtractPoses(blade, spec_, extraction_);
+    } else {
+      poses = predictor_.Predict(sample, spec_, inference);
+    }
+    *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    generator::EpisodePrediction e;
+    for (float p : blade) e.blade_occupancy.push_back(p >= 0.5f ? 1 : 0);
+    e.episode = in.index;
+    e.content_hash = in.content_hash;
+    for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});
+    for (const auto& p : poses.candidates) e.candidates.push_back({p.placement, p.score});
+    return e;
+  }
+
+ private:
+  model::Predictor predictor_;
+  BladeSpec spec_;
+  uint64_t seed_;
+  model::InferenceOptions inference_;
+  model::ExtractionOptions extraction_;
+};
+
+int PredictDataset(EpisodePredictor& episodes, const PredictOptions& opt) {
+  const std::vector<std::string> shards = generator::ListShards(opt.data);
+  if (shards.empty()) {
+    ThrowInputError(opt.data, "shards", "(none)",
+                    "must hold at least one complete shard-*-of-*.h5");
+  }
+  CreateOutputDirectory(opt.out, "--out");
+  size_t total = 0;
+  std::vector<int64_t> versions;  // the dataset's, each once
+  for (const std::string& s : shards) {
+    generator::ShardInfo shard;
+    total += generator::ReadShardSummary(s, &shard).size();
+    if (std::find(versions.begin(), versions.end(), shard.data_version) == versions.end()) {
+      versions.push_back(shard.data_version);
+    }
+  }
+  WarnOnOtherDataVersions(episodes.predictor(), opt.data, versions);
+  generator::PredictionFile file = episodes.FileFor(opt.data, opt.k, opt.candidates);
+  ProgressBar bar("predict", "episodes", total, !opt.quiet);
+  double inference_s = 0;
+  for (const std::string& shard : shards) {
+    for (const generator::EpisodeInputs& in :
+         generator::ReadShardInputs(shard, PartsFor(episodes.info()))) {
+      file.episodes.push_back(episodes.Predict(in, &inference_s));
+      const double s = bar.elapsed_s(), done = static_cast<double>(file.episodes.size());
+      char tail[96];
+      std::snprintf(tail, sizeof tail, "%.1f ms/episode  ETA %s", 1000 * s / done,
+                    FormatDuration(s / done * (static_cast<double>(total) - done)).c_str());
+      bar.Update(file.episodes.size(), tail);
+    }
+  }
+  bar.Finish();
+  file.inference_ms = 1000 * inference_s / std::max<size_t>(file.episodes.size(), 1);
+  std::sort(file.episodes.begin(), file.episodes.end(),
+            [](const auto& a, const auto& b) { return a.episode < b.episode; });
+  generator::WritePredictions(opt.out, file);
+  std::printf("%s: %zu episodes, top %d and up to %d candidates each (%s, %.1f ms/episode)\n",
+              opt.out.c_str(), file.episodes.size(), opt.k, opt.candidates, episodes.info().name,
+              file.inference_ms);
+  return 0;
+}
+
+/// OUT with ".png" for its ".h5" (or appended).
+std::string OverlayPath(const std::string& out) {
+  const std::filesystem::path p(out);
+  return p.extension() == ".h5" ? std::filesystem::path(p).replace_extension(".png").string()
+                                : out + ".png";
+}
+
+/// The top placements drawn on the view: each plate's outline (the convex
+/// hull of its projected corners) in its rank's colour, best first, and its
+/// rank at the tip; corners behind the camera are left out.
+cv::Mat DrawPlacements(const generator::RgbdView& view, const BladeSpec& spec,
+                       const std::vector<generator::PredictedPlacement>& top) {
+  cv::Mat out = view.rgb.clone();
+  const cv::Scalar colours[] = {{0, 220, 0},   {0, 200, 255}, {255, 160, 0},
+                                {255, 0, 200}, {0, 80, 255},  {200, 200, 200}};
+  const Eigen::Isometry3d X_CB = view.X_BC.inverse();
+  for (int rank = static_cast<int>(top.size()) - 1; rank >= 0; --rank) {
+    const BladePlacement& p = top[static_cast<size_t>(rank)].placement;
+    std::vector<cv::Point> corners;
+    for (const Eigen::Vector3d& v_B : PlateMesh(spec, p).vertices) {
+      const Eigen::Vector3d v_C = X_CB * v_B;
+      if (v_C.z() <= 1e-3) continue;
+      const Eigen::Vector2d uv = view.intrinsics.Project(v_C);
+      corners.emplace_back(static_cast<int>(std::lround(uv.x())),
+                           static_cast<int>(std::lround(uv.y())));
+    }
+    if (corners.size() < 3) continue;
+    std::vector<cv::Point> hull;
+    cv::convexHull(corners, hull);
+    const cv::Scalar& colour = colours[std::min(rank, 5)];
+    cv::polylines(out, hull, true, colour, 2, cv::LINE_AA);
+    const Eigen::Vector3d tip_C = X_CB * p.TipInB();
+    if (tip_C.z() > 1e-3) {
+      const Eigen::Vector2d uv = view.intrinsics.Project(tip_C);
+      cv::putText(out, std::to_string(rank + 1),
+                  cv::Point(static_cast<int>(uv.x()) + 4, static_cast<int>(uv.y()) - 4),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.6, colour, 2, cv::LINE_AA);
+    }
+  }
+  return out;
+}
+
+int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
+  generator::RgbdView view = generator::ReadRgbdFolder(opt.rgbd);
+  if (view.mask.empty()) {
+    view.mask = perception::SegmentByGeometry(view.depth, view.intrinsics, view.X_BC, view.pod);
+    std::fprintf(stderr,
+                 "note: %s has no mask.png: objects segmented from the depth alone "
+                 "(perception::SegmentByGeometry; touching items may merge)\n",
+                 opt.rgbd.c_str());
+  }
+  perception::ValidateObservation({view.depth, view.mask, view.intrinsics, view.X_BC, view.pod},
+                                  opt.rgbd);
+  CreateOutputDirectory(opt.out, "--out");
+  generator::EpisodeInputs in;
+  in.rgb = view.rgb;
+  in.depth = view.depth;
+  in.mask = view.mask;
+  in.intrinsics = view.intrinsics;
+  in.X_BC = view.X_BC;
+  if (episodes.info().voxels) {
+    // The voxels exactly as `generate` perceives an episode from its view.
+    generator::Episode ep;
+    ep.depth = view.depth;
+    ep.mask = view.mask;
+    ep.scene.intrinsics = view.intrinsics;
+    ep.scene.X_BC = view.X_BC;
+    ep.scene.pod = view.pod;
+    const generator::EpisodePerception p = generator::ReconstructEpisode(ep);
+    in.occupy = p.occupy;
+    in.object = p.object;
+  }
+  generator::PredictionFile file = episodes.FileFor(opt.rgbd, opt.k, opt.candidates);
+  double inference_s = 0;
+  file.episodes.push_back(episodes.Predict(in, &inference_s));
+  file.inference_ms = 1000 * inference_s;
+  generator::WritePredictions(opt.out, file);
+  const std::string overlay = OverlayPath(opt.out);
+  const cv::Mat drawn = DrawPlacements(view, episodes.spec(), file.episodes[0].top_k);
+  WriteAtomically(overlay, [&](const std::string& tmp) {
+    if (!cv::imwrite(tmp, drawn)) throw std::runtime_error("cannot write " + tmp);
+  });
+  std::printf("%s: 1 view, top %d and up to %d candidates (%s, %.1f ms); overlay %s\n",
+              opt.out.c_str(), opt.k, opt.candidates, episodes.info().name, file.inference_ms,
+              overlay.c_str());
+  return 0;
 }
 
 }  // namespace
@@ -271,12 +477,20 @@ Command AddPredictCommand(CLI::App& root) {
       "VulcanVoxel's extraction (docs/distill.md). Writes a prediction file "
       "(docs/predictions.md) named after the method, with its mean inference time per episode "
       "and, for VulcanVoxel and VV Distill, the thresholded Ô_blade of each episode (the "
-      "report's distillation table).");
+      "report's distillation table). With --rgbd instead of --data: one view of a real cell "
+      "(rgb.png, depth.npy or depth.png, optional mask.png, camera.yaml with K, X_BC and the "
+      "pod; docs/predictions.md, \"Your own images\"), perceived as `generate` perceives "
+      "episodes, and beside the file an overlay PNG of the top placements drawn on the image.");
   cmd->add_option("--model", opt->model, "run directory of `stowsim train`, or a checkpoint file")
       ->required();
-  cmd->add_option("--data", opt->data, "dataset directory (complete shards)")->required();
+  CLI::Option* data = cmd->add_option("--data", opt->data, "dataset directory (complete shards)");
+  cmd->add_option("--rgbd", opt->rgbd,
+                  "instead of --data: a folder holding one RGB-D view (what `stowsim "
+                  "export-episode` writes, or a real cell's images)")
+      ->excludes(data);
   cmd->add_option("--out", opt->out,
-                  "prediction file to write (HDF5; its directory is created if missing)")
+                  "prediction file to write (HDF5; its directory is created if missing); with "
+                  "--rgbd also OUT with .png for .h5: the overlay")
       ->required();
   cmd->add_option("--k", opt->k, "top placements per episode")
       ->capture_default_str()
@@ -304,93 +518,15 @@ Command AddPredictCommand(CLI::App& root) {
   cmd->add_option("--device", opt->device, "cpu, or cuda when this libtorch has CUDA")
       ->capture_default_str();
   cmd->add_flag("--quiet", opt->quiet, "no progress bar");
-  return {
-      cmd, [=] {
-        if (opt->threads > 0) torch::set_num_threads(opt->threads);
-        model::Predictor predictor(opt->model, opt->device);
-        const model::MethodInfo& info = predictor.method();
-        const std::vector<std::string> shards = generator::ListShards(opt->data);
-        if (shards.empty()) {
-          ThrowInputError(opt->data, "shards", "(none)",
-                          "must hold at least one complete shard-*-of-*.h5");
-        }
-        CreateOutputDirectory(opt->out, "--out");
-        size_t total = 0;
-        std::vector<int64_t> versions;  // the dataset's, each once
-        for (const std::string& s : shards) {
-          generator::ShardInfo shard;
-          total += generator::ReadShardSummary(s, &shard).size();
-          if (std::find(versions.begin(), versions.end(), shard.data_version) == versions.end()) {
-            versions.push_back(shard.data_version);
-          }
-        }
-        WarnOnOtherDataVersions(predictor, opt->data, versions);
-        model::InferenceOptions inference;
-        inference.k = opt->k;
-        inference.candidates = opt->candidates;
-        inference.samples = opt->samples;
-        inference.steps = opt->steps;
-        generator::PredictionFile file;
-        file.method = info.name;
-        file.inputs = info.inputs;
-        if (info.samples > 0) {
-          file.inputs += ", " + std::to_string(model::SamplesOf(info, inference)) + " samples × " +
-                         std::to_string(model::StepsOf(info, inference)) + " Euler steps";
-        }
-        file.k = opt->k;
-        file.candidates = opt->candidates;
-        file.dataset = opt->data;
-        if (info.teacher) file.teacher = model::Info(model::MethodId::kVulcanVoxel).name;
-        const bool occupancy =
-            info.id == model::MethodId::kVulcanVoxel || info.id == model::MethodId::kVvDistill;
-        model::ExtractionOptions extraction;
-        extraction.k = opt->k;
-        extraction.candidates = opt->candidates;
-        const BladeSpec spec = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
-        ProgressBar bar("predict", "episodes", total, !opt->quiet);
-        double inference_s = 0;
-        for (const std::string& shard : shards) {
-          for (const generator::EpisodeInputs& in :
-               generator::ReadShardInputs(shard, PartsFor(info))) {
-            const model::VoxelSample sample = SampleFor(in, info);
-            inference.seed = Rng::DeriveSeed(opt->seed, in.index);
-            const auto start = std::chrono::steady_clock::now();
-            // VulcanVoxel's and the student's poses are the extraction of their Ô_blade,
-            // which the file keeps thresholded (the distillation table's IoUs).
-            std::vector<float> blade;
-            model::ExtractedPoses poses;
-            if (occupancy) {
-              blade = predictor.BladeProbability(sample, inference);
-              poses = model::ExtractPoses(blade, spec, extraction);
-            } else {
-              poses = predictor.Predict(sample, spec, inference);
+  return {cmd, [=] {
+            if (opt->data.empty() == opt->rgbd.empty()) {
+              ThrowInputError("command line", "--data", "(none)",
+                              "give a dataset with --data or one view with --rgbd");
             }
-            inference_s +=
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            generator::EpisodePrediction e;
-            for (float p : blade) e.blade_occupancy.push_back(p >= 0.5f ? 1 : 0);
-            e.episode = in.index;
-            e.content_hash = in.content_hash;
-            for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});
-            for (const auto& p : poses.candidates) e.candidates.push_back({p.placement, p.score});
-            file.episodes.push_back(std::move(e));
-            const double s = bar.elapsed_s(), done = static_cast<double>(file.episodes.size());
-            char tail[96];
-            std::snprintf(tail, sizeof tail, "%.1f ms/episode  ETA %s", 1000 * s / done,
-                          FormatDuration(s / done * (static_cast<double>(total) - done)).c_str());
-            bar.Update(file.episodes.size(), tail);
-          }
-        }
-        bar.Finish();
-        file.inference_ms = 1000 * inference_s / std::max<size_t>(file.episodes.size(), 1);
-        std::sort(file.episodes.begin(), file.episodes.end(),
-                  [](const auto& a, const auto& b) { return a.episode < b.episode; });
-        generator::WritePredictions(opt->out, file);
-        std::printf("%s: %zu episodes, top %d and up to %d candidates each (%s, %.1f ms/episode)\n",
-                    opt->out.c_str(), file.episodes.size(), opt->k, opt->candidates, info.name,
-                    file.inference_ms);
-        return 0;
-      }};
+            if (opt->threads > 0) torch::set_num_threads(opt->threads);
+            EpisodePredictor episodes(*opt);
+            return opt->rgbd.empty() ? PredictDataset(episodes, *opt) : PredictView(episodes, *opt);
+          }};
 }
 
 Command AddExportModelCommand(CLI::App& root) {

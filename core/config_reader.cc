@@ -149,13 +149,20 @@ std::pair<double, double> ConfigNode::Range(const std::string& key,
 std::array<double, 3> ConfigNode::Vec3(const std::string& key,
                                        std::array<double, 3> fallback) const {
   if (!Has(key)) return fallback;
+  const std::vector<double> v = Numbers(key, 3, "[x, y, z]");
+  return {v[0], v[1], v[2]};
+}
+
+std::vector<double> ConfigNode::Numbers(const std::string& key, size_t n,
+                                        const std::string& form) const {
+  if (!Has(key)) Fail(key, "(missing)", "is required: " + form);
   const YAML::Node v = Get(key);
-  if (!v.IsSequence() || v.size() != 3) Fail(key, ValueText(key), "must be [x, y, z]");
-  std::array<double, 3> out{};
+  if (!v.IsSequence() || v.size() != n) Fail(key, ValueText(key), "must be " + form);
+  std::vector<double> out(n);
   try {
-    for (int i = 0; i < 3; ++i) out[i] = v[i].as<double>();
+    for (size_t i = 0; i < n; ++i) out[i] = v[i].as<double>();
   } catch (const YAML::Exception&) {
-    Fail(key, ValueText(key), "must be [x, y, z] of numbers");
+    Fail(key, ValueText(key), "must be " + form + " of numbers");
   }
   for (double x : out) {
     if (!std::isfinite(x)) Fail(key, ValueText(key), "must be finite");

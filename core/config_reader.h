@@ -46,6 +46,9 @@ class ConfigNode {
   std::pair<double, double> Range(const std::string& key, std::pair<double, double> fallback) const;
   std::pair<double, double> Range(const std::string& key) const;
   std::array<double, 3> Vec3(const std::string& key, std::array<double, 3> fallback) const;
+  /// The required sequence `key` of exactly `n` finite numbers; `form` names
+  /// it in the rule ("[x, y, z, qw, qx, qy, qz]").
+  std::vector<double> Numbers(const std::string& key, size_t n, const std::string& form) const;
 
   /// Throws unless `key`'s value satisfies lo <= v (and v <= hi); the rule text
   /// is generated ("must be >= 0", "must be in [0, 1]").

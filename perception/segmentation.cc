@@ -336,4 +336,80 @@ cv::Mat GuardWallBoundaries(const cv::Mat& mask, int guard_px) {
   return out;
 }
 
+cv::Mat SegmentByGeometry(const cv::Mat& depth, const CameraIntrinsics& k,
+                          const Eigen::Isometry3d& X_BC, const PodGeometry& pod,
+                          const GeometrySegmentation& o) {
+  if (depth.type() != CV_32FC1 || depth.cols != k.width || depth.rows != k.height) {
+    throw std::invalid_argument(
+        "SegmentByGeometry: depth must be CV_32FC1 of the intrinsics' size");
+  }
+  const int w = depth.cols, h = depth.rows;
+  const double w2 = pod.width / 2, band = o.wall_band;
+  cv::Mat mask(h, w, CV_8UC1, cv::Scalar(0));
+  cv::Mat object(h, w, CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const float d = depth.at<float>(v, u);
+      if (!(d > 0) || !std::isfinite(d)) continue;
+      const Eigen::Vector3d p = X_BC * (static_cast<double>(d) * k.Ray(u, v));
+      uint8_t id = 0;
+      if (p.x() >= -pod.lip_thickness - band && p.x() <= band && p.z() <= pod.lip_height + band) {
+        id = kMaskLip;
+      } else {
+        // Distance inside each face's plane (negative beyond it).
+        const std::array<double, kNumWallFaces> inside = {
+            w2 - p.y(), p.y() + w2, pod.height - p.z(), p.z(), pod.depth - p.x()};
+        int nearest = -1;
+        for (int f = 0; f < kNumWallFaces; ++f) {
+          if (inside[f] <= band && (nearest < 0 || inside[f] < inside[nearest])) nearest = f;
+        }
+        if (nearest >= 0) {
+          id = static_cast<uint8_t>(1 + nearest);
+        } else if (p.x() >= 0) {
+          object.at<uint8_t>(v, u) = 1;
+        }
+      }
+      mask.at<uint8_t>(v, u) = id;
+    }
+  }
+  // 4-connected components of object pixels with depth steps below depth_step.
+  std::vector<int> label(static_cast<size_t>(w) * h, -1);
+  std::vector<std::vector<int>> components;
+  std::vector<int> stack;
+  for (int start = 0; start < w * h; ++start) {
+    if (!object.data[start] || label[start] >= 0) continue;
+    const int c = static_cast<int>(components.size());
+    components.emplace_back();
+    label[start] = c;
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const int at = stack.back();
+      stack.pop_back();
+      components[c].push_back(at);
+      const int u = at % w, v = at / w;
+      const float d = depth.ptr<float>()[at];
+      const int next[4][2] = {{u - 1, v}, {u + 1, v}, {u, v - 1}, {u, v + 1}};
+      for (const auto& [nu, nv] : next) {
+        if (nu < 0 || nv < 0 || nu >= w || nv >= h) continue;
+        const int n = nv * w + nu;
+        if (!object.data[n] || label[n] >= 0) continue;
+        if (std::abs(depth.ptr<float>()[n] - d) >= o.depth_step) continue;
+        label[n] = c;
+        stack.push_back(n);
+      }
+    }
+  }
+  std::vector<int> order(components.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return components[a].size() > components[b].size(); });
+  int next_id = kFirstItemId;
+  for (int c : order) {
+    if (static_cast<int>(components[c].size()) < o.min_pixels || next_id > 255) break;
+    for (int at : components[c]) mask.data[at] = static_cast<uint8_t>(next_id);
+    ++next_id;
+  }
+  return mask;
+}
+
 }  // namespace stowsim::perception

@@ -10,7 +10,10 @@
 
 #include <opencv2/core.hpp>
 
+#include <Eigen/Geometry>
+
 #include "core/camera.h"
+#include "core/pod_geometry.h"
 
 namespace stowsim::perception {
 
@@ -57,5 +60,31 @@ cv::Mat ApplyMaskNoise(const cv::Mat& mask, const MaskNoise& noise, uint64_t see
 /// of a thin band of wall points. guard_px = 0 returns a copy. Throws
 /// std::invalid_argument when the mask is not CV_8UC1 or guard_px is outside [0, 64].
 cv::Mat GuardWallBoundaries(const cv::Mat& mask, int guard_px);
+
+/// How SegmentByGeometry labels a view.
+struct GeometrySegmentation {
+  /// m: a point this close to a wall face's nominal plane, or beyond it, is
+  /// that wall (fabric walls bulge in by about this much).
+  double wall_band = 0.02;
+  /// m: neighbouring object pixels whose depths differ by less are one object.
+  double depth_step = 0.008;
+  int min_pixels = 30;  ///< smaller components are left background (0)
+};
+
+/// An instance mask from the depth alone, for a view that comes without one
+/// (`stowsim predict --rgbd`): the point of each pixel with a return, p_B =
+/// X_BC * (depth * K^-1 [u, v, 1]), is the lip when it lies in the lip's box
+/// (PodGeometry::LipMesh, widened by wall_band), else the nearest wall face whose
+/// nominal plane it lies within wall_band of (or beyond), else, inside the pod's
+/// opening, an object pixel. Object pixels are grouped into 4-connected
+/// components of neighbours whose depths differ by less than depth_step;
+/// components of at least min_pixels get ids 10, 11, ... by decreasing size
+/// (ties: the first pixel in row order), at most 246 of them; the rest is 0.
+/// Touching items of similar depth come out as one object: a cruder mask
+/// than a segmenter's, documented in docs/predictions.md. `depth` is CV_32FC1 of
+/// k.width x k.height (0 = no return); throws std::invalid_argument otherwise.
+cv::Mat SegmentByGeometry(const cv::Mat& depth, const CameraIntrinsics& k,
+                          const Eigen::Isometry3d& X_BC, const PodGeometry& pod,
+                          const GeometrySegmentation& options = {});
 
 }  // namespace stowsim::perception

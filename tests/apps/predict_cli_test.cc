@@ -6,8 +6,12 @@
 // of --out is created, one that cannot be is refused before any prediction;
 // `export-model` writes a weights-only model that predicts exactly as its
 // run and that training cannot continue from, and predicting on data of
-// another data version than the model's warns in one line.
+// another data version than the model's warns in one line; `--rgbd` on the
+// folder `export-episode` writes predicts what the shard's episode gives,
+// segments a view without a mask from its depth, and refuses a bad view with
+// one line.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -15,10 +19,13 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/voxel_grid.h"
 #include "generator/dataset.h"
 #include "generator/predictions.h"
+#include "generator/rgbd_view.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/run_stowsim.h"
 
@@ -328,6 +335,101 @@ TEST_F(PredictCliTest, DataOfAnotherVersionThanTheModelsIsPredictedWithAWarning)
                        "; the model was trained on data version 1 (docs/dataset.md, Data "
                        "version)\n");
   EXPECT_TRUE(fs::exists(out()));
+}
+
+TEST_F(PredictCliTest, AViewFolderPredictsAsItsEpisodeInTheShard) {
+  const std::string view = base_ + "/view", run = base_ + "/run";
+  ASSERT_EQ(RunStowsim("export-episode --data " + data() + " --episode 1 --out " + view).exit_code,
+            0);
+  const std::string shard_file = base_ + "/shard.h5";
+  ASSERT_EQ(RunStowsim("predict --model " + run + " --data " + data() +
+                       " --threads 1 --quiet --out " + shard_file)
+                .exit_code,
+            0);
+  const StowsimResult r = RunStowsim("predict --model " + run + " --rgbd " + view +
+                                     " --threads 1 --out " + base_ + "/view.h5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr(base_ + "/view.h5: 1 view, top 5"));
+  EXPECT_THAT(r.out, HasSubstr("overlay " + base_ + "/view.png"));
+  const generator::PredictionFile from_view = generator::ReadPredictions(base_ + "/view.h5");
+  const generator::PredictionFile from_shard = generator::ReadPredictions(shard_file);
+  ASSERT_EQ(from_view.episodes.size(), 1u);
+  const generator::EpisodePrediction& a = from_view.episodes[0];
+  const generator::EpisodePrediction* b = nullptr;
+  for (const auto& e : from_shard.episodes) {
+    if (e.episode == 1) b = &e;
+  }
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(a.blade_occupancy, b->blade_occupancy);
+  ASSERT_EQ(a.top_k.size(), b->top_k.size());
+  for (size_t k = 0; k < a.top_k.size(); ++k) {
+    EXPECT_TRUE(a.top_k[k].placement.X_BP.matrix() == b->top_k[k].placement.X_BP.matrix()) << k;
+    EXPECT_EQ(a.top_k[k].placement.extension, b->top_k[k].placement.extension);
+  }
+  const cv::Mat overlay = cv::imread(base_ + "/view.png", cv::IMREAD_COLOR);
+  const cv::Mat rgb = cv::imread(view + "/rgb.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(overlay.empty());
+  EXPECT_EQ(overlay.size(), rgb.size());
+  EXPECT_GT(cv::norm(overlay, rgb, cv::NORM_L1), 0) << "the placements are drawn";
+
+  // Without mask.png the objects come from the depth alone.
+  fs::remove(view + "/mask.png");
+  const StowsimResult bare = RunStowsim("predict --model " + run + " --rgbd " + view +
+                                        " --threads 1 --out " + base_ + "/bare.h5");
+  ASSERT_EQ(bare.exit_code, 0) << bare.err;
+  EXPECT_THAT(bare.err, HasSubstr("note: " + view +
+                                  " has no mask.png: objects segmented from "
+                                  "the depth alone"));
+  EXPECT_EQ(generator::ReadPredictions(base_ + "/bare.h5").episodes.size(), 1u);
+}
+
+TEST_F(PredictCliTest, ABadViewIsOneLineAndExitCode2) {
+  const std::string view = base_ + "/view";
+  ASSERT_EQ(RunStowsim("export-episode --data " + data() + " --episode 0 --out " + view).exit_code,
+            0);
+  const std::string predict = "predict --model " + base_ + "/run --quiet --out " + out();
+  const auto refused = [&](const std::string& args, const std::string& want) {
+    const StowsimResult r = RunStowsim(predict + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(Lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, HasSubstr(want)) << args;
+    EXPECT_FALSE(fs::exists(out()));
+  };
+  refused("", "--data = (none), give a dataset with --data or one view with --rgbd");
+  refused("--rgbd " + base_ + "/nowhere", base_ + "/nowhere: directory = (missing)");
+
+  // A colour image of another size than the depth.
+  const cv::Mat rgb = cv::imread(view + "/rgb.png", cv::IMREAD_COLOR);
+  cv::Mat half;
+  cv::resize(rgb, half, cv::Size(rgb.cols / 2, rgb.rows / 2));
+  const std::string small = base_ + "/small";
+  fs::copy(view, small, fs::copy_options::recursive);
+  ASSERT_TRUE(cv::imwrite(small + "/rgb.png", half));
+  refused("--rgbd " + small, small + "/depth.npy: size = " + std::to_string(rgb.cols) + " x " +
+                                 std::to_string(rgb.rows) + ", must be rgb.png's " +
+                                 std::to_string(half.cols) + " x " + std::to_string(half.rows));
+
+  // camera.yaml without K.
+  const std::string no_k = base_ + "/no_k";
+  fs::copy(view, no_k, fs::copy_options::recursive);
+  {
+    std::ifstream in(no_k + "/camera.yaml");
+    std::string text, line;
+    while (std::getline(in, line)) {
+      if (line.rfind("K:", 0) != 0) text += line + "\n";
+    }
+    std::ofstream(no_k + "/camera.yaml") << text;
+  }
+  refused("--rgbd " + no_k, no_k + "/camera.yaml: K = ");
+
+  // A depth with no finite value anywhere.
+  const std::string nan = base_ + "/nan";
+  fs::copy(view, nan, fs::copy_options::recursive);
+  const cv::Mat depth = generator::ReadDepthNpy(view + "/depth.npy");
+  generator::WriteDepthNpy(nan + "/depth.npy",
+                           cv::Mat(depth.size(), CV_32FC1, cv::Scalar(std::nan(""))));
+  refused("--rgbd " + nan,
+          nan + "/depth.npy: depth = (no return), must hold at least one finite depth > 0");
 }
 
 }  // namespace

@@ -320,5 +320,53 @@ TEST(LoadMaskImageTest, RefusesUnreadableFilesAndUnusedIds) {
                                    "6 (lip) or >= 10 (objects)");
 }
 
+// --- SegmentByGeometry -----------------------------------------------------------
+
+/// Agreement of the depth-only mask with the renderer's: per class (walls by
+/// face, lip, objects as one class) the share of the renderer's pixels of that
+/// class that the geometric mask gives the same class.
+TEST(SegmentByGeometryTest, AgreesWithTheRenderedMaskOnWallsLipAndObjects) {
+  for (const std::string family : {"default", "deformed", "high_clutter"}) {
+    const sim::SceneConfig config =
+        sim::LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/" + family + ".yaml");
+    const sim::Scene scene = sim::GenerateScene(config, 3);
+    sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
+    const sim::RenderOutput view =
+        sim::RenderScene(scene, &renderer, config.depth_noise, /*noisy=*/true);
+    const cv::Mat mask = SegmentByGeometry(view.depth, scene.intrinsics, scene.X_BC, scene.pod);
+    const auto cls = [](int id) { return id >= kFirstItemId ? kFirstItemId : id; };
+    std::map<int, std::pair<int, int>> agree;  // class -> (same, all)
+    for (int v = 0; v < mask.rows; ++v) {
+      for (int u = 0; u < mask.cols; ++u) {
+        const int truth = cls(view.mask.at<uint8_t>(v, u));
+        if (truth == kMaskBackground || !(view.depth.at<float>(v, u) > 0)) continue;
+        auto& [same, all] = agree[truth];
+        same += cls(mask.at<uint8_t>(v, u)) == truth;
+        ++all;
+      }
+    }
+    ASSERT_GT(agree[kFirstItemId].second, 1000) << family;
+    for (const auto& [c, counts] : agree) {
+      const double share = static_cast<double>(counts.first) / counts.second;
+      // Items within the wall band of a wall read as that wall, and fabric
+      // bulges beyond the band as items: most pixels still agree.
+      EXPECT_GT(share, 0.80) << family << " class " << c << ": " << counts.first << " of "
+                             << counts.second;
+    }
+    // Several objects, ids from 10 up without a gap.
+    const std::set<int> ids = ObjectIds(mask);
+    ASSERT_GE(ids.size(), 2u) << family;
+    EXPECT_EQ(*ids.begin(), kFirstItemId);
+    EXPECT_EQ(*ids.rbegin(), kFirstItemId + static_cast<int>(ids.size()) - 1);
+  }
+}
+
+TEST(SegmentByGeometryTest, RefusesADepthOfAnotherSize) {
+  CameraIntrinsics k;
+  EXPECT_THROW(SegmentByGeometry(cv::Mat(10, 10, CV_32FC1, cv::Scalar(0.5)), k,
+                                 Eigen::Isometry3d::Identity(), PodGeometry()),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace stowsim::perception
