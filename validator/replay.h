@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/blade.h"
+#include "core/pod_geometry.h"
 #include "sim/scene.h"
 #include "validator/static_cost.h"
 #include "validator/trajectory.h"
@@ -115,7 +116,7 @@ struct ReplayResult {
   double achieved_extension = 0;   ///< m, along the commanded blade axis from the commanded root
   bool reached_extension = false;  ///< achieved >= commanded - reach_tolerance
   double max_blade_force = 0;      ///< N: largest total external force on the blade (20 ms mean)
-  std::array<double, 5> max_wall_deflection{};  ///< m per face (WallFace order)
+  std::array<double, kNumWallFaces> max_wall_deflection{};  ///< m per face (WallFace order)
   bool back_push_through = false;
   bool lateral_push_through = false;
   std::vector<ItemReplay> items;  ///< scene item order

@@ -22,6 +22,7 @@
 
 #include "core/blade.h"
 #include "core/geometry.h"
+#include "core/pod_geometry.h"
 
 namespace stowsim::validator {
 
@@ -39,7 +40,7 @@ std::optional<Strategy> StrategyFromName(const std::string& name);
 struct CostGeometry {
   /// Wall surfaces in order left, right, top, bottom, back (as WallFace):
   /// open surfaces whose triangles face into the bin; the solid is beyond them.
-  std::array<TriangleMesh, 5> walls;
+  std::array<TriangleMesh, kNumWallFaces> walls;
   /// The lip band (closed mesh), merged into the bottom element's solid.
   TriangleMesh lip;
   /// Closed item meshes (outward-facing triangles). Need not be convex.
@@ -72,7 +73,8 @@ std::string FormatBreakdown(const CostBreakdown& breakdown, Strategy strategy);
 /// fast (>= 5 million element queries per second per core is the target).
 class CostField {
  public:
-  static constexpr int kNumWalls = 5;
+  /// Elements 0 .. kNumWalls - 1 are the wall faces (WallFace order), then the items.
+  static constexpr int kNumWalls = kNumWallFaces;
 
   explicit CostField(const CostGeometry& geometry);
   /// With the items' SDFs exact only within `item_band` (m) of their surfaces
@@ -96,7 +98,7 @@ class CostField {
   CostField(CostField&&) noexcept;
   CostField& operator=(CostField&&) noexcept;
 
-  int num_elements() const;  ///< 5 walls + items
+  int num_elements() const;  ///< kNumWalls walls + items
   std::string ElementName(int e) const;
   /// Mean item-centroid x (m); 0 without items.
   double mean_item_x() const;

@@ -26,6 +26,137 @@ double AngleAt(const Eigen::Vector3d& at, const Eigen::Vector3d& u, const Eigen:
   return std::atan2(e0.cross(e1).norm(), e0.dot(e1));
 }
 
+/// A mesh with the vertices that coincide exactly welded (welded indices follow
+/// first appearance) and its zero-area triangles dropped, with each triangle's
+/// unit normal.
+struct WeldedMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  std::vector<Eigen::Vector3d> face_normals;
+};
+
+/// The index of each input vertex in `welded` (which it fills).
+std::vector<int> WeldVertices(const TriangleMesh& mesh, std::vector<Eigen::Vector3d>* welded) {
+  // (Sorted index arrays instead of ordered maps: reconstructed meshes have tens
+  // of thousands of triangles, and the maps' allocations dominated the build.)
+  const size_t num_input = mesh.vertices.size();
+  std::vector<int> by_position(num_input);
+  std::iota(by_position.begin(), by_position.end(), 0);
+  const auto position_less = [&](int a, int b) {
+    const Eigen::Vector3d& u = mesh.vertices[a];
+    const Eigen::Vector3d& v = mesh.vertices[b];
+    if (u.x() != v.x()) return u.x() < v.x();
+    if (u.y() != v.y()) return u.y() < v.y();
+    if (u.z() != v.z()) return u.z() < v.z();
+    return a < b;
+  };
+  std::sort(by_position.begin(), by_position.end(), position_less);
+  std::vector<int> first_of(num_input);  // the first input index at the same position
+  for (size_t r = 0; r < num_input; ++r) {
+    const int i = by_position[r];
+    const bool same = r > 0 && mesh.vertices[by_position[r - 1]] == mesh.vertices[i];
+    first_of[i] = same ? first_of[by_position[r - 1]] : i;
+  }
+  std::vector<int> remap(num_input);
+  for (size_t i = 0; i < num_input; ++i) {
+    if (first_of[i] == static_cast<int>(i)) {
+      remap[i] = static_cast<int>(welded->size());
+      welded->push_back(mesh.vertices[i]);
+    } else {
+      remap[i] = remap[first_of[i]];
+    }
+  }
+  return remap;
+}
+
+WeldedMesh Weld(const TriangleMesh& mesh) {
+  WeldedMesh out;
+  const std::vector<int> remap = WeldVertices(mesh, &out.vertices);
+  const std::vector<Eigen::Vector3d>& vertices = out.vertices;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3i w(remap[t[0]], remap[t[1]], remap[t[2]]);
+    if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) continue;
+    const Eigen::Vector3d n =
+        (vertices[w[1]] - vertices[w[0]]).cross(vertices[w[2]] - vertices[w[0]]);
+    const double scale = std::max({(vertices[w[1]] - vertices[w[0]]).squaredNorm(),
+                                   (vertices[w[2]] - vertices[w[0]]).squaredNorm(), 1e-300});
+    if (n.norm() <= 1e-12 * scale) continue;  // zero-area sliver: no direction of its own
+    out.triangles.push_back(w);
+    out.face_normals.push_back(n.normalized());
+  }
+  return out;
+}
+
+/// Per edge slot (triangle k's slot 3k + e runs t[e] -> t[e+1]): the edge's
+/// pseudonormal and whether it is defective; and which vertices touch a
+/// defective edge.
+struct EdgeNormals {
+  std::vector<Eigen::Vector3d> slot_normal;
+  std::vector<uint8_t> slot_defective;
+  std::vector<bool> defective_vertex;
+};
+
+EdgeNormals ComputeEdgeNormals(const WeldedMesh& mesh) {
+  // Slots are grouped by undirected edge, ties in triangle order, so each
+  // edge's faces are summed in triangle order. An edge is defective unless
+  // exactly two oppositely wound triangles share it (a hole's rim, a
+  // non-manifold or inconsistently wound edge): its group is then two slots of
+  // opposite direction.
+  const std::vector<Eigen::Vector3i>& triangles = mesh.triangles;
+  const std::vector<Eigen::Vector3d>& face_normals = mesh.face_normals;
+  const auto key = [](int i, int j) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(i)) << 32) | static_cast<uint32_t>(j);
+  };
+  const size_t num_edges = 3 * triangles.size();
+  std::vector<std::pair<uint64_t, int>> keyed(num_edges);  // (undirected edge, slot)
+  for (size_t k = 0; k < triangles.size(); ++k) {
+    for (int e = 0; e < 3; ++e) {
+      const int i = triangles[k][e], j = triangles[k][(e + 1) % 3];
+      keyed[3 * k + e] = {key(std::min(i, j), std::max(i, j)), static_cast<int>(3 * k + e)};
+    }
+  }
+  std::sort(keyed.begin(), keyed.end());
+  const auto from = [&](int slot) { return triangles[slot / 3][slot % 3]; };
+  EdgeNormals out;
+  out.slot_normal.resize(num_edges);
+  out.slot_defective.resize(num_edges);
+  out.defective_vertex.assign(mesh.vertices.size(), false);
+  for (size_t r = 0; r < num_edges;) {
+    const uint64_t edge = keyed[r].first;
+    size_t end = r + 1;
+    Eigen::Vector3d sum = face_normals[keyed[r].second / 3];
+    for (; end < num_edges && keyed[end].first == edge; ++end) {
+      sum += face_normals[keyed[end].second / 3];
+    }
+    const Eigen::Vector3d normal = sum.normalized();
+    const bool defective = end - r != 2 || from(keyed[r].second) == from(keyed[r + 1].second);
+    for (size_t q = r; q < end; ++q) {
+      out.slot_normal[keyed[q].second] = normal;
+      out.slot_defective[keyed[q].second] = defective;
+    }
+    if (defective) {
+      out.defective_vertex[edge >> 32] = out.defective_vertex[edge & 0xffffffffu] = true;
+    }
+    r = end;
+  }
+  return out;
+}
+
+/// Pseudonormals at vertices (not normalised): their faces' normals weighted by angle.
+std::vector<Eigen::Vector3d> VertexNormals(const WeldedMesh& mesh) {
+  const std::vector<Eigen::Vector3d>& vertices = mesh.vertices;
+  std::vector<Eigen::Vector3d> vertex_normal(vertices.size(), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const Eigen::Vector3i& t = mesh.triangles[k];
+    for (int e = 0; e < 3; ++e) {
+      vertex_normal[t[e]] +=
+          AngleAt(vertices[t[e]], vertices[t[(e + 1) % 3]], vertices[t[(e + 2) % 3]]) *
+          mesh.face_normals[k];
+    }
+  }
+  return vertex_normal;
+}
+
 }  // namespace
 
 TriangleClosest ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -73,98 +204,15 @@ TriangleClosest ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
 }
 
 MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode) {
-  // Weld vertices that coincide exactly; welded indices follow first appearance.
-  // (Sorted index arrays instead of ordered maps: reconstructed meshes have tens
-  // of thousands of triangles, and the maps' allocations dominated the build.)
-  const size_t num_input = mesh.vertices.size();
-  std::vector<int> by_position(num_input);
-  std::iota(by_position.begin(), by_position.end(), 0);
-  const auto position_less = [&](int a, int b) {
-    const Eigen::Vector3d& u = mesh.vertices[a];
-    const Eigen::Vector3d& v = mesh.vertices[b];
-    if (u.x() != v.x()) return u.x() < v.x();
-    if (u.y() != v.y()) return u.y() < v.y();
-    if (u.z() != v.z()) return u.z() < v.z();
-    return a < b;
-  };
-  std::sort(by_position.begin(), by_position.end(), position_less);
-  std::vector<int> first_of(num_input);  // the first input index at the same position
-  for (size_t r = 0; r < num_input; ++r) {
-    const int i = by_position[r];
-    const bool same = r > 0 && mesh.vertices[by_position[r - 1]] == mesh.vertices[i];
-    first_of[i] = same ? first_of[by_position[r - 1]] : i;
-  }
-  std::vector<int> remap(num_input);
-  std::vector<Eigen::Vector3d> vertices;
-  for (size_t i = 0; i < num_input; ++i) {
-    if (first_of[i] == static_cast<int>(i)) {
-      remap[i] = static_cast<int>(vertices.size());
-      vertices.push_back(mesh.vertices[i]);
-    } else {
-      remap[i] = remap[first_of[i]];
-    }
-  }
-  std::vector<Eigen::Vector3i> triangles;
-  std::vector<Eigen::Vector3d> face_normals;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3i w(remap[t[0]], remap[t[1]], remap[t[2]]);
-    if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) continue;
-    const Eigen::Vector3d n =
-        (vertices[w[1]] - vertices[w[0]]).cross(vertices[w[2]] - vertices[w[0]]);
-    const double scale = std::max({(vertices[w[1]] - vertices[w[0]]).squaredNorm(),
-                                   (vertices[w[2]] - vertices[w[0]]).squaredNorm(), 1e-300});
-    if (n.norm() <= 1e-12 * scale) continue;  // zero-area sliver: no direction of its own
-    triangles.push_back(w);
-    face_normals.push_back(n.normalized());
-  }
-
-  // Triangle k's edge slot 3k + e runs t[e] -> t[e+1]. Slots are grouped by
-  // undirected edge, ties in triangle order, so each edge's faces are summed in
-  // triangle order. An edge is defective unless exactly two oppositely wound
-  // triangles share it (a hole's rim, a non-manifold or inconsistently wound
-  // edge): its group is then two slots of opposite direction.
-  const auto key = [](int i, int j) {
-    return (static_cast<uint64_t>(static_cast<uint32_t>(i)) << 32) | static_cast<uint32_t>(j);
-  };
-  const size_t num_edges = 3 * triangles.size();
-  std::vector<std::pair<uint64_t, int>> keyed(num_edges);  // (undirected edge, slot)
-  for (size_t k = 0; k < triangles.size(); ++k) {
-    for (int e = 0; e < 3; ++e) {
-      const int i = triangles[k][e], j = triangles[k][(e + 1) % 3];
-      keyed[3 * k + e] = {key(std::min(i, j), std::max(i, j)), static_cast<int>(3 * k + e)};
-    }
-  }
-  std::sort(keyed.begin(), keyed.end());
-  const auto from = [&](int slot) { return triangles[slot / 3][slot % 3]; };
-  std::vector<Eigen::Vector3d> slot_edge_normal(num_edges);
-  std::vector<uint8_t> slot_defective(num_edges);
-  std::vector<bool> defective_vertex(vertices.size(), false);
-  for (size_t r = 0; r < num_edges;) {
-    const uint64_t edge = keyed[r].first;
-    size_t end = r + 1;
-    Eigen::Vector3d sum = face_normals[keyed[r].second / 3];
-    for (; end < num_edges && keyed[end].first == edge; ++end) {
-      sum += face_normals[keyed[end].second / 3];
-    }
-    const Eigen::Vector3d normal = sum.normalized();
-    const bool defective = end - r != 2 || from(keyed[r].second) == from(keyed[r + 1].second);
-    for (size_t q = r; q < end; ++q) {
-      slot_edge_normal[keyed[q].second] = normal;
-      slot_defective[keyed[q].second] = defective;
-    }
-    if (defective) defective_vertex[edge >> 32] = defective_vertex[edge & 0xffffffffu] = true;
-    r = end;
-  }
-  // Pseudonormals at vertices weight their faces' normals by angle.
-  std::vector<Eigen::Vector3d> vertex_normal(vertices.size(), Eigen::Vector3d::Zero());
-  for (size_t k = 0; k < triangles.size(); ++k) {
-    const Eigen::Vector3i& t = triangles[k];
-    for (int e = 0; e < 3; ++e) {
-      vertex_normal[t[e]] +=
-          AngleAt(vertices[t[e]], vertices[t[(e + 1) % 3]], vertices[t[(e + 2) % 3]]) *
-          face_normals[k];
-    }
-  }
+  const WeldedMesh welded = Weld(mesh);
+  const std::vector<Eigen::Vector3d>& vertices = welded.vertices;
+  const std::vector<Eigen::Vector3i>& triangles = welded.triangles;
+  const std::vector<Eigen::Vector3d>& face_normals = welded.face_normals;
+  const EdgeNormals edges = ComputeEdgeNormals(welded);
+  const std::vector<Eigen::Vector3d>& slot_edge_normal = edges.slot_normal;
+  const std::vector<uint8_t>& slot_defective = edges.slot_defective;
+  const std::vector<bool>& defective_vertex = edges.defective_vertex;
+  const std::vector<Eigen::Vector3d> vertex_normal = VertexNormals(welded);
   watertight_ = !triangles.empty() && std::none_of(defective_vertex.begin(), defective_vertex.end(),
                                                    [](bool b) { return b; });
 
@@ -197,8 +245,10 @@ MeshDistance::MeshDistance(const TriangleMesh& mesh, SignMode mode) : mode_(mode
     bounds_.extend(tri.a).extend(tri.b).extend(tri.c);
   }
   if (tris_.empty()) return;
+  BuildHierarchy(centroids);
+}
 
-  // Median-split BVH over triangle centroids; triangles are reordered into leaf order.
+void MeshDistance::BuildHierarchy(const std::vector<Eigen::Vector3d>& centroids) {
   std::vector<int> order(tris_.size());
   std::iota(order.begin(), order.end(), 0);
   nodes_.reserve(2 * tris_.size() / kLeafSize + 2);

@@ -118,6 +118,8 @@ class MeshDistance {
     int count = 0;  ///< leaf: number of triangles; 0 for an inner node
   };
 
+  /// Median-split BVH over the triangle centroids; reorders tris_ into leaf order.
+  void BuildHierarchy(const std::vector<Eigen::Vector3d>& centroids);
   void Test(int t, const Eigen::Vector3d& p, MeshClosest* best) const;
 
   std::vector<Triangle> tris_;  // in BVH leaf order

@@ -40,7 +40,7 @@ struct ReplayWorld::Impl {
   std::vector<std::unique_ptr<btTriangleMesh>> meshes;
   std::vector<std::unique_ptr<btRigidBody>> bodies;
   std::vector<btRigidBody*> items;
-  std::array<btRigidBody*, 5> walls{};
+  std::array<btRigidBody*, kNumWallFaces> walls{};
   btRigidBody* blade = nullptr;
   std::vector<bool> frozen;  // empty until FreezeItems
   std::vector<btTransform> frozen_pose;
@@ -61,7 +61,7 @@ struct ReplayWorld::Impl {
 };
 
 ReplayWorld::ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double blade_mass,
-                         const Eigen::Isometry3d& X_BBody)
+                         const Eigen::Isometry3d& X_BS)
     : impl_(std::make_unique<Impl>()) {
   Impl& w = *impl_;
   w.world.setGravity(btVector3(0, 0, -9.81));
@@ -73,7 +73,7 @@ ReplayWorld::ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double
   }
 
   // Fabric walls in their settled shape: static meshes for the items.
-  for (int f = 0; f < 5; ++f) {
+  for (int f = 0; f < kNumWallFaces; ++f) {
     if (static_cast<WallFace>(f) == WallFace::kBottom) continue;
     btRigidBody* body = w.Keep(sim::MakeWallBody(scene.walls[f]));
     w.world.addRigidBody(body, kGroupWall, kAll & ~kGroupBlade);
@@ -102,7 +102,7 @@ ReplayWorld::ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double
   w.blade = body.get();
   w.shapes.push_back(std::move(box));
   w.bodies.push_back(std::move(body));
-  w.blade->setWorldTransform(ToBulletPose(X_BBody));
+  w.blade->setWorldTransform(ToBulletPose(X_BS));
   w.blade->setFlags(w.blade->getFlags() | BT_DISABLE_WORLD_GRAVITY);
   w.blade->setActivationState(DISABLE_DEACTIVATION);
   w.world.addRigidBody(w.blade, kGroupBlade, kAll & ~kGroupWall);
@@ -209,7 +209,7 @@ StepContacts ReplayWorld::Step(double dt) {
       if (item >= 0) out.blade_on_item[item] += on_blade.norm();
       continue;
     }
-    for (int f = 0; f < 5; ++f) {
+    for (int f = 0; f < kNumWallFaces; ++f) {
       if (w.walls[f] == nullptr || (a != w.walls[f] && b != w.walls[f])) continue;
       out.item_on_wall[f] += normal_sum / dt;
     }

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "core/blade.h"
+#include "core/pod_geometry.h"
 #include "sim/scene.h"
 
 namespace stowsim::validator::internal {
@@ -18,15 +19,16 @@ namespace stowsim::validator::internal {
 struct StepContacts {
   Eigen::Vector3d blade_force = Eigen::Vector3d::Zero();  ///< total on the blade, in B
   std::vector<double> blade_on_item;                      ///< |blade force| on each item
-  std::array<double, 5> item_on_wall{};  ///< items' normal load on each fabric wall
+  std::array<double, kNumWallFaces> item_on_wall{};  ///< items' normal load on each fabric wall
 };
 
 class ReplayWorld {
  public:
   /// Builds the world; the blade plate (length blade.max_extension) starts at
-  /// body pose X_BBody (centre of the plate box).
+  /// X_BS, the pose of its body frame S (the centre of the plate box,
+  /// internal/blade_plate.h).
   ReplayWorld(const sim::Scene& scene, const BladeSpec& blade, double blade_mass,
-              const Eigen::Isometry3d& X_BBody);
+              const Eigen::Isometry3d& X_BS);
   ~ReplayWorld();
   ReplayWorld(const ReplayWorld&) = delete;
   ReplayWorld& operator=(const ReplayWorld&) = delete;
@@ -42,10 +44,13 @@ class ReplayWorld {
   /// always-active blade's would leave, only touch wakes an item.
   void FreezeItems();
   bool ItemFrozen(int i) const;
+  /// X_BS: the plate body's pose.
   Eigen::Isometry3d BladePose() const;
+  /// v_BS: the velocity of S's origin (m/s).
   Eigen::Vector3d BladeVelocity() const;
+  /// w_BS (rad/s).
   Eigen::Vector3d BladeAngularVelocity() const;
-  /// World-frame inertia tensor of the blade (kg m^2).
+  /// The blade's inertia tensor about S's origin, in B (kg m^2).
   Eigen::Matrix3d BladeInertia() const;
   double blade_mass() const;
 
