@@ -10,6 +10,7 @@
 #include "apps/commands.h"
 #include "apps/output_path.h"
 #include "core/errors.h"
+#include "core/share_dir.h"
 #include "eval/calibration.h"
 #include "eval/paper_production.h"
 #include "sim/scene_config.h"
@@ -24,7 +25,7 @@ Command AddCalibrateCommand(CLI::App& root) {
   struct Options {
     eval::CalibrateOptions calibrate;
     std::string out;
-    std::string paper = sim::StowsimRoot() + "/config/paper_production.yaml";
+    std::string paper = StowsimRoot() + "/config/paper_production.yaml";
     bool require_pass = false;
     bool quiet = false;
   };

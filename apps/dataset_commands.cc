@@ -13,6 +13,7 @@
 #include "apps/commands.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/share_dir.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
 #include "generator/perceive.h"
@@ -73,7 +74,7 @@ Command AddGenerateCommand(CLI::App& root) {
   auto opt = std::make_shared<generator::GenerateOptions>();
   auto shard = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
-  opt->config_path = sim::StowsimRoot() + "/scenes/default.yaml";
+  opt->config_path = StowsimRoot() + "/scenes/default.yaml";
   CLI::App* cmd = root.add_subcommand(
       "generate",
       "Generate labelled episodes into HDF5 shards (docs/dataset.md).\n"
@@ -158,7 +159,7 @@ Command AddExportEpisodeCommand(CLI::App& root) {
             // The view alone, as `predict --rgbd` reads it (generator/rgbd_view.h).
             generator::WriteDepthNpy(opt->out + "/depth.npy", ep.depth);
             generator::WriteRgbdCamera(opt->out, ep.scene.intrinsics, ep.scene.X_BC, ep.scene.pod);
-            const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+            const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
             const TriangleMesh plate = PlateMesh(blade, ep.critical().placement);
             sim::ExportPly(opt->out + "/blade.ply", {{&plate, Eigen::Vector3f(0.1f, 0.9f, 0.2f)}});
             std::ostringstream traj, aff;
@@ -221,7 +222,7 @@ Command AddVoxelizeCommand(CLI::App& root) {
   cmd->add_option("--data", opt->data, "dataset directory")->required();
   cmd->add_flag("--force", opt->force, "redo shards that already have perception");
   return {cmd, [opt] {
-            const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+            const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
             const std::vector<std::string> shards = generator::ListShards(opt->data);
             if (shards.empty())
               ThrowInputError(opt->data, "shards", "none",
@@ -316,7 +317,7 @@ Command AddCostCommand(CLI::App& root) {
           ThrowInputError("command line", "--data/--scene", "(missing)",
                           "give a dataset and episode, or a scene");
         }
-        const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+        const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
         BladePlacement placement;
         placement.X_BP = PoseFromArray(a);
         placement.extension = opt->extension;

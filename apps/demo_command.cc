@@ -15,6 +15,7 @@
 
 #include "apps/commands.h"
 #include "core/errors.h"
+#include "core/share_dir.h"
 #include "model/method.h"
 #include "sim/scene_config.h"
 
@@ -142,7 +143,7 @@ int RunDemo(const DemoOptions& o) {
 
 Command AddDemoCommand(CLI::App& root) {
   auto o = std::make_shared<DemoOptions>();
-  o->config = sim::StowsimRoot() + "/scenes/default.yaml";
+  o->config = StowsimRoot() + "/scenes/default.yaml";
   CLI::App* cmd = root.add_subcommand(
       "demo",
       "The whole system on a small built-in default, with progress throughout: generate a\n"

@@ -8,6 +8,7 @@
 
 #include "apps/commands.h"
 #include "core/errors.h"
+#include "core/share_dir.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
 #include "generator/predictions.h"
@@ -21,7 +22,7 @@ Command AddEvaluateCommand(CLI::App& root) {
     eval::EvaluateOptions evaluate;
     std::vector<std::string> predictions;
     std::string out = "report";
-    std::string replay_config = sim::StowsimRoot() + "/config/replay.yaml";
+    std::string replay_config = StowsimRoot() + "/config/replay.yaml";
     bool no_replay = false;
     bool quiet = false;
   };

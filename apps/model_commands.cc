@@ -23,6 +23,7 @@
 #include "core/errors.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "core/share_dir.h"
 #include "core/voxel_grid.h"
 #include "generator/dataset.h"
 #include "generator/perceive.h"
@@ -79,9 +80,7 @@ std::string DefaultRunDir(const model::MethodInfo& method) {
 class EpisodePredictor {
  public:
   explicit EpisodePredictor(const PredictOptions& opt)
-      : predictor_(opt.model, opt.device),
-        spec_(LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf")),
-        seed_(opt.seed) {
+      : predictor_(opt.model, opt.device), spec_(LoadBladeSpec(BladeUrdfPath())), seed_(opt.seed) {
     inference_.k = opt.k;
     inference_.candidates = opt.candidates;
     inference_.samples = opt.samples;

@@ -16,6 +16,7 @@
 #include "core/errors.h"
 #include "core/parallel.h"
 #include "core/rng.h"
+#include "core/share_dir.h"
 #include "generator/affordances.h"
 #include "generator/dataset.h"
 #include "generator/episode_builder.h"
@@ -57,7 +58,7 @@ std::string CsvField(std::string s) {
 
 int RunReplay(const ReplayOptionsCli& o) {
   const validator::ReplayConfig config = validator::LoadReplayConfig(o.config);
-  const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
   if (!o.frames.empty() && o.episode < 0) {
     ThrowInputError("command line", "--frames", o.frames, "needs --episode ID");
   }
@@ -210,7 +211,7 @@ int RunReplay(const ReplayOptionsCli& o) {
 
 Command AddReplayCommand(CLI::App& root) {
   auto o = std::make_shared<ReplayOptionsCli>();
-  o->config = sim::StowsimRoot() + "/config/replay.yaml";
+  o->config = StowsimRoot() + "/config/replay.yaml";
   CLI::App* cmd = root.add_subcommand(
       "replay",
       "Replay blade insertions in physics (docs/replay.md): each episode's stored production\n"

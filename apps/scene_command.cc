@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "apps/commands.h"
+#include "core/share_dir.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
@@ -17,7 +18,7 @@ namespace stowsim::apps {
 namespace {
 
 struct SceneOptions {
-  std::string config = sim::StowsimRoot() + "/scenes/default.yaml";
+  std::string config = StowsimRoot() + "/scenes/default.yaml";
   uint64_t seed = 0;
   std::string out;
   int threads = 1;

@@ -6,6 +6,7 @@
 #include "core/errors.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/share_dir.h"
 #include "core/voxel_grid.h"
 #include "eval/internal/distillation.h"
 #include "eval/internal/matching.h"
@@ -84,7 +85,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
       internal::MatchFiles(predictions, sources, datasets, options.k);
 
   Evaluation out;
-  out.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  out.blade = LoadBladeSpec(BladeUrdfPath());
   for (const internal::DatasetIndex& d : datasets) out.datasets.push_back(d.dir);
   if (!mixed.empty()) out.notes.push_back(mixed);
   for (std::string& note :

@@ -3,6 +3,7 @@
 #include <ctime>
 
 #include "core/rng.h"
+#include "core/share_dir.h"
 #include "generator/dataset.h"
 #include "generator/perceive.h"
 #include "sim/scene_generator.h"
@@ -58,13 +59,12 @@ EpisodeRecipe RecipeFor(const sim::SceneConfig& config, bool perceive, bool repl
   EpisodeRecipe recipe;
   recipe.config = &config;
   recipe.policy = PolicyOptionsFor(config.policy, config.file);
-  recipe.blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  recipe.blade = LoadBladeSpec(BladeUrdfPath());
   recipe.perceive = perceive;
   recipe.replay = replay;
   if (replay) {
     recipe.replay_config = validator::LoadReplayConfig(
-        replay_config_path.empty() ? sim::StowsimRoot() + "/config/replay.yaml"
-                                   : replay_config_path);
+        replay_config_path.empty() ? StowsimRoot() + "/config/replay.yaml" : replay_config_path);
   }
   return recipe;
 }

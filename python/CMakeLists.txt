@@ -21,8 +21,8 @@ install(TARGETS stowsim_python LIBRARY DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}
 install(FILES ${STOWSIM_PYTHON_PACKAGE} DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim)
 stowsim_target_options(stowsim_python)
 # The shipped blade, pod, item meshes, replay config and scene families, so an
-# installed package runs without the source tree (stowsim/__init__.py points
-# STOWSIM_ROOT at them unless it is set).
+# installed package runs without the source tree: StowsimRoot() (core/share_dir.h)
+# finds <package>/stowsim/share from the extension's own path.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets ${PROJECT_SOURCE_DIR}/config
                   ${PROJECT_SOURCE_DIR}/scenes
         DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim/share)

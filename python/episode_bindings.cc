@@ -11,6 +11,7 @@
 #include "core/geometry.h"
 #include "core/parallel.h"
 #include "core/pod_geometry.h"
+#include "core/share_dir.h"
 #include "core/voxel_grid.h"
 #include "generator/dataset.h"
 #include "generator/perceive.h"
@@ -44,7 +45,7 @@ std::shared_ptr<validator::CostField> PyEpisode::Field(const std::string& agains
 }
 
 const BladeSpec& ShippedBlade() {
-  static const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  static const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
   return blade;
 }
 

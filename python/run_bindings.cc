@@ -5,6 +5,7 @@
 
 #include "core/errors.h"
 #include "core/parallel.h"
+#include "core/share_dir.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
 #include "generator/episode_builder.h"
@@ -26,7 +27,7 @@ int Workers(int threads) {
 }
 
 std::string ReplayConfigPath(const py::object& config) {
-  return config.is_none() ? sim::StowsimRoot() + "/config/replay.yaml"
+  return config.is_none() ? StowsimRoot() + "/config/replay.yaml"
                           : static_cast<std::string>(py::str(config));
 }
 

@@ -3,6 +3,7 @@
 // from Python, on the same C++ as the CLI (docs/python.md). The bindings live
 // in the *_bindings.cc files; this one makes the module and its exception.
 #include "core/errors.h"
+#include "core/share_dir.h"
 #include "python/common.h"
 #include "sim/scene_config.h"
 
@@ -20,7 +21,7 @@ PYBIND11_MODULE(_core, module) {
       input_error(e.what());
     }
   });
-  m.def("root", &stowsim::sim::StowsimRoot,
+  m.def("root", &stowsim::StowsimRoot,
         "The directory blade, pod, configs and scene families are read from (STOWSIM_ROOT, "
         "else the package's share/ or the source tree it was built from).");
   BindEpisodes(m);

@@ -17,6 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libxxhash-dev
   python3-h5py python3-dev pybind11-dev python3-pytest python3-numpy python3-torch
+  python3-pip python3-venv python3-setuptools python3-wheel
   clang-format
   chromium
   python3

@@ -10,10 +10,6 @@
 #include "core/config_reader.h"
 #include "sim/internal/item_library.h"
 
-#ifndef STOWSIM_SOURCE_ROOT
-#define STOWSIM_SOURCE_ROOT "."
-#endif
-
 namespace stowsim::sim {
 namespace {
 
@@ -125,11 +121,6 @@ void ParseDepthNoise(const ConfigNode& n, DepthNoiseConfig* cfg) {
 }
 
 }  // namespace
-
-std::string StowsimRoot() {
-  if (const char* env = std::getenv("STOWSIM_ROOT"); env != nullptr && *env != '\0') return env;
-  return STOWSIM_SOURCE_ROOT;
-}
 
 SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
                              const std::string& base_dir) {

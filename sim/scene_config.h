@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/share_dir.h"
 #include "sim/depth_noise.h"
 #include "sim/pod.h"
 
@@ -112,9 +113,5 @@ SceneConfig LoadSceneConfig(const std::string& path);
 /// resolve against `base_dir`.
 SceneConfig ParseSceneConfig(const std::string& text, const std::string& file,
                              const std::string& base_dir);
-
-/// The directory holding assets/ and scenes/: $STOWSIM_ROOT if set, else the
-/// source tree this binary was built from.
-std::string StowsimRoot();
 
 }  // namespace stowsim::sim

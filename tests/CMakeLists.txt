@@ -21,4 +21,11 @@ if(STOWSIM_BUILD_PYTHON)
   set_tests_properties(python_stowsim_test PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;STOWSIM_BINARY=${CMAKE_BINARY_DIR}/apps/stowsim;STOWSIM_SOURCE_ROOT=${PROJECT_SOURCE_DIR};STOWSIM_TRAINER_BATCHES=$<TARGET_FILE:python_trainer_batches>;STOWSIM_BUILD_DIR=${CMAKE_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND}"
     TIMEOUT 900)
+  # The wheel built with pip and installed into a fresh venv (scripts/wheel_check.sh):
+  # a Release build of its own in build-wheel/, so slow.
+  if(STOWSIM_BUILD_SLOW_TESTS)
+    add_test(NAME python_wheel_slow_test COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/wheel_check.sh)
+    set_tests_properties(python_wheel_slow_test PROPERTIES LABELS slow TIMEOUT 3600
+      ENVIRONMENT "STOWSIM_WHEEL_BUILD=${CMAKE_BINARY_DIR}/wheel-build")
+  endif()
 endif()

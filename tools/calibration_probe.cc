@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/parallel.h"
+#include "core/share_dir.h"
 #include "generator/affordances.h"
 #include "generator/episode_builder.h"
 #include "generator/perceive.h"
@@ -115,7 +116,7 @@ int main(int argc, char** argv) {
     variants.push_back(generator::PolicyOptionsFor(ParseVariant(v, config.policy), config.file));
     on_recon.push_back(v.find("on=truth") == std::string::npos);
   }
-  const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
   std::vector<SceneResult> results(n);
   std::vector<std::unique_ptr<sim::Renderer>> renderers(std::max(1, threads));
   std::mutex print;

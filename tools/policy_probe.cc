@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/share_dir.h"
 #include "generator/production_policy.h"
 #include "sim/item_pose.h"
 #include "sim/scene_config.h"
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
   }
   const generator::PolicyOptions o =
       generator::PolicyOptionsFor(overrides, "policy_probe " + config.file);
-  const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
   std::map<int, int> mix, valid_by;
   std::map<int, double> cost_by;
   std::map<std::string, int> rejections;

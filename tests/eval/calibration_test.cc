@@ -20,6 +20,7 @@
 //     778 GCU <= 0.5 cycles: 0.56 / 1.17 / 1.18 cm and 55 / 30 / 15 %;
 //   - a malformed figures file is refused with the field, value and rule.
 #include "eval/calibration.h"
+#include "core/share_dir.h"
 
 #include <unistd.h>
 
@@ -90,7 +91,7 @@ struct Recomputed {
 };
 
 std::vector<Recomputed> Recompute(const std::string& dir) {
-  const BladeSpec blade = LoadBladeSpec(sim::StowsimRoot() + "/assets/blade.urdf");
+  const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
   std::vector<Recomputed> out;
   for (const std::string& shard : generator::ListShards(dir)) {
     for (const Episode& ep : generator::ReadShard(shard)) {
