@@ -1,7 +1,8 @@
 """Builds the stowsim Python package with the project's CMake, for `pip install .` and
 `pip wheel .` (docs/python.md, "Installing with pip"; pyproject.toml has the metadata).
 
-The package holds the pybind11 extension stowsim._core, the Python modules of python/stowsim,
+The package holds the pybind11 extensions stowsim._core and stowsim._models (the
+libtorch-bound one, stowsim.models), the Python modules of python/stowsim,
 the `stowsim` CLI as stowsim/bin/stowsim (run by the `stowsim` console command,
 stowsim/cli.py) and the shipped data as stowsim/share (assets/, config/, scenes/), where the
 C++ finds it (core/share_dir.h). Both binaries link stowsim's own code statically and
@@ -55,14 +56,15 @@ class CMakeBuild(build_ext):
             configure.append("-DCMAKE_CXX_COMPILER_LAUNCHER=ccache")
         subprocess.run(configure, check=True)
         subprocess.run(["cmake", "--build", str(build), "-j", jobs, "--target", "stowsim_python",
-                        "stowsim"], check=True)
+                        "stowsim_models", "stowsim"], check=True)
 
         package = pathlib.Path(self.get_ext_fullpath(ext.name)).parent
         package.mkdir(parents=True, exist_ok=True)
-        built = sorted((build / "python" / "stowsim").glob("_core*.so"))
-        if len(built) != 1:
-            raise RuntimeError(f"expected one _core*.so in {build}/python/stowsim, found {built}")
-        shutil.copy2(built[0], self.get_ext_fullpath(ext.name))
+        for module in ("_core", "_models"):
+            built = sorted((build / "python" / "stowsim").glob(f"{module}*.so"))
+            if len(built) != 1:
+                raise RuntimeError(f"expected one {module}*.so in {build}/python/stowsim: {built}")
+            shutil.copy2(built[0], package / built[0].name)
         (package / "bin").mkdir(exist_ok=True)
         shutil.copy2(build / "apps" / "stowsim", package / "bin" / "stowsim")
         share = package / "share"

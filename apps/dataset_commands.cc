@@ -43,12 +43,11 @@ void ParseShard(const std::string& text, int* index, int* count) {
 
 /// Finds episode `index` in the dataset at `dir`.
 Episode FindEpisode(const std::string& dir, uint64_t index) {
-  for (const std::string& shard : generator::ListShards(dir)) {
-    for (const generator::EpisodeSummary& s : generator::ReadShardSummary(shard)) {
-      if (s.index != index) continue;
-      for (Episode& ep : generator::ReadShard(shard)) {
-        if (ep.index == index) return std::move(ep);
-      }
+  const generator::DatasetIndex dataset = generator::OpenDatasets({dir});
+  for (const generator::DatasetIndex::Entry& e : dataset.entries) {
+    if (e.episode != index) continue;
+    for (Episode& ep : generator::ReadShard(dataset.shards[e.shard].path)) {
+      if (ep.index == index) return std::move(ep);
     }
   }
   ThrowInputError(dir, "--episode", std::to_string(index),
@@ -223,12 +222,10 @@ Command AddVoxelizeCommand(CLI::App& root) {
   cmd->add_flag("--force", opt->force, "redo shards that already have perception");
   return {cmd, [opt] {
             const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
-            const std::vector<std::string> shards = generator::ListShards(opt->data);
-            if (shards.empty())
-              ThrowInputError(opt->data, "shards", "none",
-                              "no complete shard-*-of-*.h5 in the directory");
+            const generator::DatasetIndex dataset = generator::OpenDatasets({opt->data});
             int done = 0, skipped = 0;
-            for (const std::string& path : shards) {
+            for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
+              const std::string& path = shard.path;
               generator::ShardInfo info;
               std::vector<Episode> episodes = generator::ReadShard(path, &info);
               bool all = true;

@@ -16,6 +16,27 @@ generator::InputParts PartsFor(const model::MethodInfo& method, bool training) {
   return parts;
 }
 
+generator::EpisodeInputs InputsOf(const generator::Episode& ep) {
+  generator::EpisodeInputs in;
+  in.index = ep.index;
+  in.content_hash = ep.content_hash;
+  in.strategy = ep.strategy;
+  in.critical = ep.critical().placement;
+  in.rgb = ep.rgb;
+  in.depth = ep.depth;
+  in.mask = ep.mask;
+  in.intrinsics = ep.scene.intrinsics;
+  in.intrinsics.width = ep.rgb.cols;
+  in.intrinsics.height = ep.rgb.rows;
+  in.X_BC = ep.scene.X_BC;
+  if (ep.perception) {
+    in.occupy = ep.perception->occupy;
+    in.object = ep.perception->object;
+    in.blade = ep.perception->blade;
+  }
+  return in;
+}
+
 model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::MethodInfo& method,
                              bool training) {
   model::VoxelSample s;
@@ -57,7 +78,7 @@ model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::Met
 
 ShardSampleSource::ShardSampleSource(const std::vector<std::string>& dirs,
                                      const model::MethodInfo& method, bool training)
-    : method_(method), training_(training), index_(generator::IndexDatasets(dirs)) {}
+    : method_(method), training_(training), index_(generator::OpenDatasets(dirs)) {}
 
 model::VoxelSample ShardSampleSource::Get(size_t i) const {
   const generator::DatasetIndex::Entry& e = index_.entries.at(i);
@@ -70,13 +91,13 @@ model::VoxelSample ShardSampleSource::Get(size_t i) const {
   if (cached_shard_ != e.shard) {
     cached_.clear();
     for (const generator::EpisodeInputs& in :
-         generator::ReadShardInputs(index_.shards[e.shard], PartsFor(method_, training_))) {
+         generator::ReadShardInputs(index_.shards[e.shard].path, PartsFor(method_, training_))) {
       cached_.push_back(SampleFor(in, method_, training_));
     }
     cached_shard_ = e.shard;
   }
   if (e.position >= cached_.size() || cached_[e.position].episode != e.episode) {
-    ThrowInputError(index_.shards[e.shard], "episodes", std::to_string(e.episode),
+    ThrowInputError(index_.shards[e.shard].path, "episodes", std::to_string(e.episode),
                     "the shard changed while training read it");
   }
   if (keep) kept_[i] = cached_[e.position];

@@ -20,6 +20,11 @@ namespace stowsim::apps {
 /// student (MethodInfo::teacher) the voxels too (its true O_blade).
 generator::InputParts PartsFor(const model::MethodInfo& method, bool training = false);
 
+/// The inputs of an episode already read whole (a Python Episode, a scene
+/// just generated): what ReadShardInputs gives for it, with the images and,
+/// when it has perception, the voxels.
+generator::EpisodeInputs InputsOf(const generator::Episode& episode);
+
 /// One episode as `method` sees it: the voxel channels (voxel methods); the
 /// 128² field-of-view crop in RGB order (perception::FieldOfViewCrop); the
 /// kPointCount back-projected points in the voxel box
@@ -31,7 +36,7 @@ model::VoxelSample SampleFor(const generator::EpisodeInputs& episode,
                              const model::MethodInfo& method, bool training = false);
 
 /// The episodes of one or more dataset directories as a model::SampleSource:
-/// indexed once with ReadShardSummary, read one shard at a time with
+/// indexed once with generator::OpenDatasets, read one shard at a time with
 /// ReadShardInputs (the last shard read is cached; the trainer visits a
 /// shard's samples together). The image methods keep every sample once made
 /// (a crop and points are ~75 kB; recomputing them each epoch would cost more

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/commands.h"
+#include "apps/episode_predictor.h"
 #include "apps/method_inputs.h"
 #include "apps/output_path.h"
 #include "apps/training_plot.h"
@@ -75,97 +76,22 @@ std::string DefaultRunDir(const model::MethodInfo& method) {
   return method.id == model::MethodId::kVulcanVoxel ? "runs/vv" : "runs/" + std::string(method.cli);
 }
 
-/// One model and the settings of a `predict` run: episode inputs in,
-/// placements (and Ô_blade for the occupancy methods) out.
-class EpisodePredictor {
- public:
-  explicit EpisodePredictor(const PredictOptions& opt)
-      : predictor_(opt.model, opt.device), spec_(LoadBladeSpec(BladeUrdfPath())), seed_(opt.seed) {
-    inference_.k = opt.k;
-    inference_.candidates = opt.candidates;
-    inference_.samples = opt.samples;
-    inference_.steps = opt.steps;
-    extraction_.k = opt.k;
-    extraction_.candidates = opt.candidates;
-  }
-
-  const model::Predictor& predictor() const { return predictor_; }
-  const model::MethodInfo& info() const { return predictor_.method(); }
-  const BladeSpec& spec() const { return spec_; }
-
-  /// The prediction file's header fields for `source` (a dataset or a view folder).
-  generator::PredictionFile FileFor(const std::string& source, int k, int candidates) const {
-    generator::PredictionFile file;
-    file.method = info().name;
-    file.inputs = info().inputs;
-    if (info().samples > 0) {
-      file.inputs += ", " + std::to_string(model::SamplesOf(info(), inference_)) + " samples × " +
-                     std::to_string(model::StepsOf(info(), inference_)) + " Euler steps";
-    }
-    file.k = k;
-    file.candidates = candidates;
-    file.dataset = source;
-    if (info().teacher) file.teacher = model::Info(model::MethodId::kVulcanVoxel).name;
-    return file;
-  }
-
-  /// One episode; adds its inference time (no reading, no preprocessing) to *seconds.
-  generator::EpisodePrediction Predict(const generator::EpisodeInputs& in, double* seconds) {
-    const model::VoxelSample sample = SampleFor(in, info());
-    model::InferenceOptions inference = inference_;
-    inference.seed = Rng::DeriveSeed(seed_, in.index);
-    const auto start = std::chrono::steady_clock::now();
-    // VulcanVoxel's and the student's poses are the extraction of their Ô_blade,
-    // which the file keeps thresholded (the report's distillation table).
-    std::vector<float> blade;
-    model::ExtractedPoses poses;
-    if (info().id == model::MethodId::kVulcanVoxel || info().id == model::MethodId::kVvDistill) {
-      blade = predictor_.BladeProbability(sample, inference);
-      poses = model::ExtractPoses(blade, spec_, extraction_);
-    } else {
-      poses = predictor_.Predict(sample, spec_, inference);
-    }
-    *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    generator::EpisodePrediction e;
-    for (float p : blade) e.blade_occupancy.push_back(p >= 0.5f ? 1 : 0);
-    e.episode = in.index;
-    e.content_hash = in.content_hash;
-    for (const auto& p : poses.top_k) e.top_k.push_back({p.placement, p.score});
-    for (const auto& p : poses.candidates) e.candidates.push_back({p.placement, p.score});
-    return e;
-  }
-
- private:
-  model::Predictor predictor_;
-  BladeSpec spec_;
-  uint64_t seed_;
-  model::InferenceOptions inference_;
-  model::ExtractionOptions extraction_;
-};
-
 int PredictDataset(EpisodePredictor& episodes, const PredictOptions& opt) {
-  const std::vector<std::string> shards = generator::ListShards(opt.data);
-  if (shards.empty()) {
-    ThrowInputError(opt.data, "shards", "(none)",
-                    "must hold at least one complete shard-*-of-*.h5");
-  }
+  const generator::DatasetIndex dataset = generator::OpenDatasets({opt.data});
   CreateOutputDirectory(opt.out, "--out");
-  size_t total = 0;
+  const size_t total = dataset.entries.size();
   std::vector<int64_t> versions;  // the dataset's, each once
-  for (const std::string& s : shards) {
-    generator::ShardInfo shard;
-    total += generator::ReadShardSummary(s, &shard).size();
-    if (std::find(versions.begin(), versions.end(), shard.data_version) == versions.end()) {
-      versions.push_back(shard.data_version);
-    }
+  for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
+    const int64_t v = shard.info.data_version;
+    if (std::find(versions.begin(), versions.end(), v) == versions.end()) versions.push_back(v);
   }
   WarnOnOtherDataVersions(episodes.predictor(), opt.data, versions);
-  generator::PredictionFile file = episodes.FileFor(opt.data, opt.k, opt.candidates);
+  generator::PredictionFile file = episodes.FileFor(opt.data);
   ProgressBar bar("predict", "episodes", total, !opt.quiet);
   double inference_s = 0;
-  for (const std::string& shard : shards) {
+  for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
     for (const generator::EpisodeInputs& in :
-         generator::ReadShardInputs(shard, PartsFor(episodes.info()))) {
+         generator::ReadShardInputs(shard.path, PartsFor(episodes.info()))) {
       file.episodes.push_back(episodes.Predict(in, &inference_s));
       const double s = bar.elapsed_s(), done = static_cast<double>(file.episodes.size());
       char tail[96];
@@ -257,7 +183,7 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
     in.occupy = p.occupy;
     in.object = p.object;
   }
-  generator::PredictionFile file = episodes.FileFor(opt.rgbd, opt.k, opt.candidates);
+  generator::PredictionFile file = episodes.FileFor(opt.rgbd);
   double inference_s = 0;
   file.episodes.push_back(episodes.Predict(in, &inference_s));
   file.inference_ms = 1000 * inference_s;
@@ -343,10 +269,11 @@ void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& fla
 
 model::TrainingData CheckTrainingData(const generator::DatasetIndex& index,
                                       const TrainingFlags& flags) {
-  const std::string note = generator::CheckDataVersions(index.versions, flags.allow_mixed_versions);
+  const std::vector<generator::ShardVersion> versions = index.versions();
+  const std::string note = generator::CheckDataVersions(versions, flags.allow_mixed_versions);
   if (!note.empty()) std::printf("note: %s\n", note.c_str());
   model::TrainingData data;
-  for (const generator::ShardVersion& s : index.versions) {
+  for (const generator::ShardVersion& s : versions) {
     data.data_versions.push_back(s.data_version);
   }
   std::sort(data.data_versions.begin(), data.data_versions.end());
@@ -523,7 +450,9 @@ Command AddPredictCommand(CLI::App& root) {
                               "give a dataset with --data or one view with --rgbd");
             }
             if (opt->threads > 0) torch::set_num_threads(opt->threads);
-            EpisodePredictor episodes(*opt);
+            EpisodePredictor episodes(
+                opt->model, opt->device,
+                {opt->k, opt->candidates, opt->samples, opt->steps, opt->seed});
             return opt->rgbd.empty() ? PredictDataset(episodes, *opt) : PredictView(episodes, *opt);
           }};
 }

@@ -67,17 +67,12 @@ int RunReplay(const ReplayOptionsCli& o) {
     generator::PredictionFile file = generator::ReadPredictions(o.pred);
     for (generator::EpisodePrediction& p : file.episodes) predictions[p.episode] = std::move(p);
   }
-  const std::vector<std::string> shards = generator::ListShards(o.data);
-  if (shards.empty()) {
-    ThrowInputError(o.data, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
-  }
+  const generator::DatasetIndex dataset = generator::OpenDatasets({o.data});
   // A prediction for an episode the dataset does not have is a file made for
   // another dataset: refused before any replay, as `evaluate` does.
   if (!predictions.empty()) {
     std::set<uint64_t> indices;
-    for (const std::string& shard : shards) {
-      for (const auto& e : generator::ReadShardSummary(shard)) indices.insert(e.index);
-    }
+    for (const generator::DatasetIndex::Entry& e : dataset.entries) indices.insert(e.episode);
     for (const auto& [index, p] : predictions) {
       if (indices.count(index) == 0) {
         ThrowInputError(o.pred, "episode " + std::to_string(index), "(unknown)",
@@ -96,14 +91,14 @@ int RunReplay(const ReplayOptionsCli& o) {
       "max_side_deflection,items_ejected,items_toppled,max_item_displacement,steps\n";
   bool found_episode = false;
   std::printf("%8s  %-6s  %7s  %s\n", "episode", "strat", "C_total", "replay");
-  for (const std::string& shard : shards) {
+  for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
     if (o.episode >= 0) {
       bool here = false;
-      for (const auto& s : generator::ReadShardSummary(shard))
+      for (const generator::EpisodeSummary& s : shard.episodes)
         here = here || s.index == static_cast<uint64_t>(o.episode);
       if (!here) continue;
     }
-    const std::vector<Episode> episodes = generator::ReadShard(shard);
+    const std::vector<Episode> episodes = generator::ReadShard(shard.path);
     std::vector<Task> tasks;
     for (const Episode& ep : episodes) {
       if (o.episode >= 0 && ep.index != static_cast<uint64_t>(o.episode)) continue;

@@ -74,11 +74,13 @@ Evaluation Evaluate(const EvaluateOptions& options,
                     const std::vector<generator::PredictionFile>& predictions,
                     const std::vector<std::string>& sources) {
   CheckOptions(options, predictions.size(), sources.size());
-  std::vector<internal::DatasetIndex> datasets;
-  for (const std::string& dir : options.data_dirs) datasets.push_back(internal::IndexDataset(dir));
+  std::vector<internal::TestDataset> datasets;
+  for (const std::string& dir : options.data_dirs)
+    datasets.push_back(internal::OpenTestDataset(dir));
   std::vector<generator::ShardVersion> versions;
-  for (const internal::DatasetIndex& d : datasets) {
-    versions.insert(versions.end(), d.versions.begin(), d.versions.end());
+  for (const internal::TestDataset& d : datasets) {
+    const std::vector<generator::ShardVersion> of_dataset = d.index.versions();
+    versions.insert(versions.end(), of_dataset.begin(), of_dataset.end());
   }
   const std::string mixed = generator::CheckDataVersions(versions, options.allow_mixed_versions);
   const internal::MatchedFiles matched =
@@ -86,7 +88,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
 
   Evaluation out;
   out.blade = LoadBladeSpec(BladeUrdfPath());
-  for (const internal::DatasetIndex& d : datasets) out.datasets.push_back(d.dir);
+  for (const internal::TestDataset& d : datasets) out.datasets.push_back(d.dir);
   if (!mixed.empty()) out.notes.push_back(mixed);
   for (std::string& note :
        internal::CheckMissing(matched, sources, datasets, options.allow_missing)) {
@@ -151,7 +153,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
   // One bar per dataset: scoring with replay runs for minutes on a large one.
   ProgressBar bar("evaluate", "episodes", 0, options.progress);
   for (size_t d = 0; d < datasets.size(); ++d) {
-    const internal::DatasetIndex& ds = datasets[d];
+    const internal::TestDataset& ds = datasets[d];
     bar.Reset("evaluate " + ds.dir, ds.episodes.size());
     std::vector<internal::ScoredRow> rows;
     for (const EvaluatedMethod& m : out.methods) rows.push_back({m.kind, m.name, nullptr});
@@ -159,9 +161,9 @@ Evaluation Evaluate(const EvaluateOptions& options,
       const int file = matched.methods[f].file_of_dataset[d];
       if (file >= 0) rows[num_builtin + f].predictions = &matched.lookup[file];
     }
-    for (const std::string& shard : ds.shards) {
-      const std::vector<Episode> episodes = generator::ReadShard(shard);
-      CheckPerception(episodes, shard, ds.dir);
+    for (const generator::DatasetIndex::Shard& shard : ds.index.shards) {
+      const std::vector<Episode> episodes = generator::ReadShard(shard.path);
+      CheckPerception(episodes, shard.path, ds.dir);
       std::vector<internal::EpisodeResult> results(episodes.size());
       ParallelFor(episodes.size(), options.threads, [&](size_t i, int /*worker*/) {
         const EpisodeKey key{static_cast<int>(d), episodes[i].index};

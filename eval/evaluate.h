@@ -85,7 +85,8 @@ struct EvaluateOptions {
 /// messages). A prediction file is matched to the dataset whose episodes its
 /// content hashes agree with (with one dataset, files without hashes match
 /// it); files with the same method name form one row. Throws InputError
-/// ("file: field = value, rule") for: no dataset or no complete shard, an
+/// ("file: field = value, rule") for: no dataset, a directory
+/// generator::OpenDatasets refuses (missing, or without a complete shard), an
 /// episode without perception, a file whose k differs from options.k, an
 /// episode the dataset does not have, a content hash that disagrees, a file
 /// that matches no dataset or several, a file whose method is named like a

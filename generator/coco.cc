@@ -158,24 +158,15 @@ std::vector<CocoAnnotation> CocoItemAnnotations(const Episode& episode, const st
 }
 
 CocoExportSummary ExportCoco(const CocoExportOptions& options) {
-  const std::vector<std::string> shards = ListShards(options.data_dir);
-  if (shards.empty()) {
-    ThrowInputError(options.data_dir, "shards", "(none)",
-                    "must hold at least one complete shard-*-of-*.h5");
-  }
-  // The small datasets first: the episode count for the progress bar, and the
-  // data versions, which must agree before any file is written.
-  uint64_t total = 0;
-  std::vector<ShardVersion> versions;
+  // The small datasets first (OpenDatasets): the episode count for the
+  // progress bar, and the data versions, which must agree before any file is
+  // written.
+  const DatasetIndex index = OpenDatasets({options.data_dir});
+  const uint64_t total = index.entries.size();
+  const std::vector<ShardVersion> versions = index.versions();
   std::set<std::string> families;
-  ShardInfo first;
-  for (const std::string& shard : shards) {
-    ShardInfo info;
-    total += ReadShardSummary(shard, &info).size();
-    versions.push_back({options.data_dir, shard, info.data_version});
-    families.insert(info.family);
-    if (versions.size() == 1) first = info;
-  }
+  for (const DatasetIndex::Shard& shard : index.shards) families.insert(shard.info.family);
+  const ShardInfo& first = index.shards.front().info;
   CheckDataVersions(versions, /*allow_mixed=*/false);
 
   const fs::path out_dir(options.out_dir);
@@ -193,7 +184,8 @@ CocoExportSummary ExportCoco(const CocoExportOptions& options) {
   Json images = Json::array();
   Json annotations = Json::array();
   ProgressBar bar("export-coco", "episodes", total, options.progress);
-  for (const std::string& shard : shards) {
+  for (const DatasetIndex::Shard& indexed : index.shards) {
+    const std::string& shard = indexed.path;
     const std::string shard_name = fs::path(shard).filename().string();
     for (const Episode& ep : ReadShard(shard)) {
       if (ep.rgb.empty() || ep.mask.empty() || ep.rgb.size() != ep.mask.size()) {

@@ -84,9 +84,9 @@ struct CocoExportSummary {
 /// Writes every episode's RGB image as out_dir/images/<shard stem>-<8-digit
 /// episode index>.png and then out_dir/instances.json, each atomically, so a
 /// complete instances.json implies complete images. Byte-identical on a rerun.
-/// Throws InputError for a missing directory, one without a complete shard,
-/// shards of different data versions, an episode stored without images, and
-/// as ReadShard.
+/// Throws InputError as OpenDatasets (a missing directory, one without a
+/// complete shard), for shards of different data versions, an episode stored
+/// without images, and as ReadShard.
 CocoExportSummary ExportCoco(const CocoExportOptions& options);
 
 }  // namespace stowsim::generator

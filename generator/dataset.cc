@@ -332,8 +332,8 @@ std::vector<std::string> ListShards(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code error;
   if (!fs::is_directory(dir, error)) {
-    ThrowInputError(dir, "directory", fs::exists(dir, error) ? "not a directory" : "(missing)",
-                    "must be an existing directory of shards");
+    ThrowInputError(dir, "directory", fs::exists(dir, error) ? "(not a directory)" : "(missing)",
+                    "must be a dataset directory");
   }
   static const std::regex kShardName("shard-([0-9]{5})-of-([0-9]{5})\\.h5");
   std::vector<std::tuple<int, int, std::string>> found;
@@ -349,23 +349,30 @@ std::vector<std::string> ListShards(const std::string& dir) {
   return paths;
 }
 
-DatasetIndex IndexDatasets(const std::vector<std::string>& dirs) {
+DatasetIndex OpenDatasets(const std::vector<std::string>& dirs) {
   DatasetIndex index;
+  index.dirs = dirs;
   for (const std::string& dir : dirs) {
     const std::vector<std::string> shards = ListShards(dir);
     if (shards.empty()) {
       ThrowInputError(dir, "shards", "(none)", "must hold at least one complete shard-*-of-*.h5");
     }
-    index.shards.insert(index.shards.end(), shards.begin(), shards.end());
-    for (const std::string& shard : shards) index.versions.push_back({dir, shard, kDataVersion});
+    for (const std::string& shard : shards) index.shards.push_back({dir, shard, {}, {}});
   }
   for (size_t s = 0; s < index.shards.size(); ++s) {
-    ShardInfo info;
-    const auto summary = ReadShardSummary(index.shards[s], &info);
-    index.versions[s].data_version = info.data_version;
-    for (size_t j = 0; j < summary.size(); ++j) index.entries.push_back({s, j, summary[j].index});
+    DatasetIndex::Shard& shard = index.shards[s];
+    shard.episodes = ReadShardSummary(shard.path, &shard.info);
+    for (size_t j = 0; j < shard.episodes.size(); ++j) {
+      index.entries.push_back({s, j, shard.episodes[j].index});
+    }
   }
   return index;
+}
+
+std::vector<ShardVersion> DatasetIndex::versions() const {
+  std::vector<ShardVersion> out;
+  for (const Shard& s : shards) out.push_back({s.dir, s.path, s.info.data_version});
+  return out;
 }
 
 std::string CheckDataVersions(const std::vector<ShardVersion>& shards, bool allow_mixed) {

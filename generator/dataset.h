@@ -4,6 +4,27 @@
 /// One file per shard, `shard-00003-of-00016.h5`, readable with h5py without
 /// stowsim. A shard is written under a temporary name and renamed when
 /// complete, so a killed run leaves no file that looks complete.
+///
+/// Which function to use:
+///  - writing: WriteShard for a shard held whole in memory (voxelize),
+///    ShardWriter to write one episode by episode (generate);
+///  - a dataset directory, or several: OpenDatasets, the one index every
+///    reader starts from (the CLI's commands, the evaluation, the trainer,
+///    the Python package). It refuses a missing directory and one without a
+///    complete shard, in the same words for every caller, and holds each
+///    shard's path, attributes and episode summaries. Then, per shard:
+///  - whole episodes (images, scene, meshes, affordances, replay outcome):
+///    ReadShard (evaluate, replay, export-episode, cost, export-coco,
+///    voxelize, stowsim.open_dataset);
+///  - a model's inputs (images and/or voxels, the production label, the
+///    camera): ReadShardInputs for a shard, ReadEpisodeInputs for one of its
+///    episodes (predict, train, stowsim.torch);
+///  - the voxel channels alone: ReadShardVoxels;
+///  - the small per-episode fields: ReadShardSummary, which OpenDatasets has
+///    already read; call it only for one shard file outside an index (generate
+///    checking a shard it would skip on a rerun);
+///  - the shard file names without reading the files: ListShards, for code
+///    that changes shards a reader would refuse (tests setting attributes).
 
 #include <cstdint>
 #include <memory>
@@ -100,7 +121,11 @@ struct EpisodeSummary {
 };
 std::vector<EpisodeSummary> ReadShardSummary(const std::string& path, ShardInfo* info = nullptr);
 
-/// The complete shards (final names only) in `dir`, sorted by shard index.
+/// The complete shards (final names shard-NNNNN-of-MMMMM.h5 of regular files,
+/// no temporaries) in `dir`, sorted by shard index, without reading them;
+/// empty for a directory without one. What OpenDatasets lists: readers call
+/// that instead. Throws InputError for a missing directory or a path that is
+/// not a directory, as OpenDatasets.
 std::vector<std::string> ListShards(const std::string& dir);
 
 /// One shard's data version and the dataset directory it was found in (what
@@ -120,21 +145,46 @@ struct ShardVersion {
 /// where. Returns "" when every shard has the same version (or there is none).
 std::string CheckDataVersions(const std::vector<ShardVersion>& shards, bool allow_mixed);
 
-/// The episodes of one or more dataset directories, in order: directories as
-/// given, then shards by index, then episodes as stored (what the trainer and
-/// stowsim.torch read). Read with ReadShardSummary, no images.
+/// The one index of dataset directories (see the file comment): for each
+/// directory, in the order given, its complete shards by shard index, each
+/// with its attributes and the summaries of its episodes as stored. Read with
+/// ReadShardSummary: no images, no meshes.
 struct DatasetIndex {
+  /// One complete shard.
+  struct Shard {
+    std::string dir;                       ///< the dataset directory it is in, as given
+    std::string path;                      ///< the shard file (ListShards)
+    ShardInfo info;                        ///< its attributes
+    std::vector<EpisodeSummary> episodes;  ///< its episodes, as stored
+  };
+  /// One episode: where it is stored and its dataset index.
   struct Entry {
     size_t shard;      ///< into `shards`
-    size_t position;   ///< within the shard
+    size_t position;   ///< within the shard, into Shard::episodes
     uint64_t episode;  ///< dataset index
   };
-  std::vector<std::string> shards;
-  std::vector<Entry> entries;
-  std::vector<ShardVersion> versions;  ///< per shard, in the order of `shards`
+  std::vector<std::string> dirs;  ///< as given
+  std::vector<Shard> shards;      ///< directories as given, then by shard index
+  std::vector<Entry> entries;     ///< every episode, in the order of `shards`, then as stored
+
+  /// Each shard's data version, in the order of `shards` (what CheckDataVersions takes).
+  std::vector<ShardVersion> versions() const;
+  /// The summary of an entry.
+  const EpisodeSummary& summary(const Entry& e) const {
+    return shards[e.shard].episodes[e.position];
+  }
 };
-/// Throws InputError for a directory without a complete shard, and as ReadShardSummary.
-DatasetIndex IndexDatasets(const std::vector<std::string>& dirs);
+
+/// Indexes the dataset directories `dirs` (several to train on several
+/// datasets together; one for every other use). Every directory is checked
+/// and listed before any shard is read. Throws InputError with one line:
+///   "<dir>: directory = (missing), must be a dataset directory"
+///   "<dir>: directory = (not a directory), must be a dataset directory"
+///   "<dir>: shards = (none), must hold at least one complete shard-*-of-*.h5"
+/// (temporaries of an unfinished run and other files are not shards), and as
+/// ReadShardSummary for a shard it cannot read. Data versions are not
+/// compared: pass versions() to CheckDataVersions.
+DatasetIndex OpenDatasets(const std::vector<std::string>& dirs);
 
 }  // namespace stowsim::generator
 

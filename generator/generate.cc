@@ -392,19 +392,15 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
 }
 
 DatasetSummary InspectDataset(const std::string& dir) {
-  const std::vector<std::string> shards = ListShards(dir);
-  if (shards.empty())
-    ThrowInputError(dir, "shards", "none", "no complete shard-*-of-*.h5 file in the directory");
+  const DatasetIndex index = OpenDatasets({dir});
   std::vector<EpisodeSummary> all;
   std::map<int, int> data_versions;
-  for (const std::string& path : shards) {
-    ShardInfo info;
-    const std::vector<EpisodeSummary> part = ReadShardSummary(path, &info);
-    all.insert(all.end(), part.begin(), part.end());
-    ++data_versions[info.data_version];
+  for (const DatasetIndex::Shard& shard : index.shards) {
+    all.insert(all.end(), shard.episodes.begin(), shard.episodes.end());
+    ++data_versions[shard.info.data_version];
   }
   DatasetSummary d = Summarize(all);
-  d.shards = static_cast<int>(shards.size());
+  d.shards = static_cast<int>(index.shards.size());
   d.data_versions = data_versions;
   return d;
 }

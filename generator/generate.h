@@ -83,7 +83,8 @@ std::string FormatSummary(const DatasetSummary& summary);
 /// replay config value met while replaying) with its type and message.
 DatasetSummary RunGenerate(const GenerateOptions& options);
 
-/// Summary of every complete shard in `dir`. Throws InputError if there is none.
+/// Summary of every complete shard in `dir` (`stowsim inspect`). Throws
+/// InputError as OpenDatasets.
 DatasetSummary InspectDataset(const std::string& dir);
 
 }  // namespace stowsim::generator

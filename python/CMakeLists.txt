@@ -7,6 +7,8 @@ set(STOWSIM_PYTHON_LIBS stowsim_core stowsim_sim stowsim_perception stowsim_vali
     stowsim_generator stowsim_eval stowsim_model_plan)
 set_target_properties(${STOWSIM_PYTHON_LIBS} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 file(GLOB STOWSIM_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# models_bindings.cc is the libtorch-bound stowsim._models below, not part of _core.
+list(FILTER STOWSIM_PYTHON_SOURCES EXCLUDE REGEX "/models_bindings\\.cc$")
 pybind11_add_module(stowsim_python MODULE ${STOWSIM_PYTHON_SOURCES})
 set_target_properties(stowsim_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/stowsim)
@@ -17,7 +19,20 @@ foreach(file ${STOWSIM_PYTHON_PACKAGE})
   get_filename_component(name ${file} NAME)
   configure_file(${file} ${CMAKE_BINARY_DIR}/python/stowsim/${name} COPYONLY)
 endforeach()
-install(TARGETS stowsim_python LIBRARY DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim)
+# stowsim._models (stowsim.models, docs/python.md "Models"): trained models on the
+# CLI's own prediction code (apps/episode_predictor.cc, apps/method_inputs.cc); it
+# links model/ and so libtorch, which _core does not.
+set_target_properties(stowsim_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+pybind11_add_module(stowsim_models MODULE ${CMAKE_CURRENT_SOURCE_DIR}/models_bindings.cc
+                    ${CMAKE_CURRENT_SOURCE_DIR}/common.cc
+                    ${PROJECT_SOURCE_DIR}/apps/episode_predictor.cc
+                    ${PROJECT_SOURCE_DIR}/apps/method_inputs.cc)
+set_target_properties(stowsim_models PROPERTIES OUTPUT_NAME _models
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/stowsim)
+target_link_libraries(stowsim_models PRIVATE stowsim::generator stowsim::model stowsim::opencv)
+target_include_directories(stowsim_models PRIVATE ${PROJECT_SOURCE_DIR})
+stowsim_target_options(stowsim_models)
+install(TARGETS stowsim_python stowsim_models LIBRARY DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim)
 install(FILES ${STOWSIM_PYTHON_PACKAGE} DESTINATION ${STOWSIM_PYTHON_INSTALL_DIR}/stowsim)
 stowsim_target_options(stowsim_python)
 # The shipped blade, pod, item meshes, replay config and scene families, so an

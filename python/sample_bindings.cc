@@ -21,7 +21,7 @@ namespace {
 class Samples : public model::SampleSource {
  public:
   Samples(const std::vector<std::string>& dirs, bool images, bool voxels)
-      : index_(generator::IndexDatasets(dirs)) {
+      : index_(generator::OpenDatasets(dirs)) {
     parts_.images = images;
     parts_.voxels = voxels;
   }
@@ -51,7 +51,7 @@ class Samples : public model::SampleSource {
     }
     const generator::DatasetIndex::Entry& e = index_.entries[i];
     return std::make_shared<const generator::EpisodeInputs>(
-        generator::ReadEpisodeInputs(index_.shards[e.shard], parts_, e.episode));
+        generator::ReadEpisodeInputs(index_.shards[e.shard].path, parts_, e.episode));
   }
 
  private:

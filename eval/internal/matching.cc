@@ -12,20 +12,13 @@ namespace stowsim::eval::internal {
 using generator::EpisodePrediction;
 using generator::PredictionFile;
 
-DatasetIndex IndexDataset(const std::string& dir) {
-  DatasetIndex d;
+TestDataset OpenTestDataset(const std::string& dir) {
+  TestDataset d;
   d.dir = dir;
-  d.shards = generator::ListShards(dir);
-  if (d.shards.empty()) {
-    ThrowInputError(dir, "shards", "none", "no complete shard-*-of-*.h5 in the --data directory");
-  }
-  for (const std::string& shard : d.shards) {
-    generator::ShardInfo info;
-    for (generator::EpisodeSummary& s : generator::ReadShardSummary(shard, &info)) {
-      d.episodes[s.index] = std::move(s);
-    }
-    d.family = info.family;
-    d.versions.push_back({dir, shard, info.data_version});
+  d.index = generator::OpenDatasets({dir});
+  for (const generator::DatasetIndex::Shard& shard : d.index.shards) {
+    for (const generator::EpisodeSummary& s : shard.episodes) d.episodes[s.index] = s;
+    d.family = shard.info.family;
   }
   return d;
 }
@@ -39,7 +32,7 @@ bool IsBuiltInRowName(const std::string& method) {
 }
 
 int MatchDataset(const PredictionFile& file, const std::string& source,
-                 const std::vector<DatasetIndex>& datasets) {
+                 const std::vector<TestDataset>& datasets) {
   if (datasets.size() == 1) return 0;
   const EpisodePrediction* first = nullptr;
   for (const EpisodePrediction& e : file.episodes) {
@@ -73,8 +66,7 @@ int MatchDataset(const PredictionFile& file, const std::string& source,
   return matches.front();
 }
 
-void CheckFile(const PredictionFile& file, const std::string& source, const DatasetIndex& d,
-               int k) {
+void CheckFile(const PredictionFile& file, const std::string& source, const TestDataset& d, int k) {
   if (file.k != k) {
     ThrowInputError(source, "k", std::to_string(file.k),
                     "must be " + std::to_string(k) + ", the K this evaluation asks for (--k)");
@@ -100,7 +92,7 @@ void CheckFile(const PredictionFile& file, const std::string& source, const Data
 
 MatchedFiles MatchFiles(const std::vector<PredictionFile>& predictions,
                         const std::vector<std::string>& sources,
-                        const std::vector<DatasetIndex>& datasets, int k) {
+                        const std::vector<TestDataset>& datasets, int k) {
   MatchedFiles out;
   out.lookup.resize(predictions.size());
   for (size_t f = 0; f < predictions.size(); ++f) {
@@ -136,7 +128,7 @@ MatchedFiles MatchFiles(const std::vector<PredictionFile>& predictions,
 
 std::vector<std::string> CheckMissing(const MatchedFiles& matched,
                                       const std::vector<std::string>& sources,
-                                      const std::vector<DatasetIndex>& datasets,
+                                      const std::vector<TestDataset>& datasets,
                                       bool allow_missing) {
   std::vector<std::string> notes;
   for (const MethodFiles& m : matched.methods) {

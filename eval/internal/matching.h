@@ -14,17 +14,17 @@
 
 namespace stowsim::eval::internal {
 
-/// What a dataset holds, read from its shard summaries (no images).
-struct DatasetIndex {
-  std::string dir;
-  std::string family;
-  std::vector<std::string> shards;
-  std::vector<generator::ShardVersion> versions;  ///< per shard, in the order of `shards`
-  std::map<uint64_t, generator::EpisodeSummary> episodes;
+/// A --data dataset as the evaluation matches files to it: the dataset index
+/// of its one directory and its episodes by dataset index.
+struct TestDataset {
+  std::string dir;                                         ///< as given
+  std::string family;                                      ///< the scene family of its last shard
+  generator::DatasetIndex index;                           ///< generator::OpenDatasets({dir})
+  std::map<uint64_t, generator::EpisodeSummary> episodes;  ///< by dataset index
 };
 
-/// Indexes the complete shards of `dir`. Throws InputError when it has none.
-DatasetIndex IndexDataset(const std::string& dir);
+/// Indexes the dataset `dir` (generator::OpenDatasets). Throws InputError as it does.
+TestDataset OpenTestDataset(const std::string& dir);
 
 /// "episode 7" or "episode 7.field": the field part of a message.
 std::string EpisodeField(uint64_t episode, const std::string& field = "");
@@ -53,25 +53,24 @@ struct MatchedFiles {
 /// outlive the result.
 MatchedFiles MatchFiles(const std::vector<generator::PredictionFile>& predictions,
                         const std::vector<std::string>& sources,
-                        const std::vector<DatasetIndex>& datasets, int k);
+                        const std::vector<TestDataset>& datasets, int k);
 
 /// The dataset a prediction file belongs to, by its content hashes (with one
 /// dataset: that one).
 int MatchDataset(const generator::PredictionFile& file, const std::string& source,
-                 const std::vector<DatasetIndex>& datasets);
+                 const std::vector<TestDataset>& datasets);
 
 /// Refuses a file that does not fit its dataset (everything but missing
 /// episodes): a k other than `k`, an unknown episode, a content hash that
 /// disagrees, more than k top placements.
 void CheckFile(const generator::PredictionFile& file, const std::string& source,
-               const DatasetIndex& d, int k);
+               const TestDataset& d, int k);
 
 /// The episodes of each dataset a method's files do not cover: refused with
 /// InputError, or (allow_missing) one note per method and dataset, in the
 /// order of `matched.methods` then datasets.
 std::vector<std::string> CheckMissing(const MatchedFiles& matched,
                                       const std::vector<std::string>& sources,
-                                      const std::vector<DatasetIndex>& datasets,
-                                      bool allow_missing);
+                                      const std::vector<TestDataset>& datasets, bool allow_missing);
 
 }  // namespace stowsim::eval::internal

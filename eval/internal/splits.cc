@@ -52,7 +52,7 @@ std::vector<Split> MakeSplits(const std::vector<EvaluatedScene>& scenes,
   return {main, clutter, shifted, hard};
 }
 
-std::vector<EpisodeKey> GalleryKeys(const std::vector<DatasetIndex>& datasets, int count) {
+std::vector<EpisodeKey> GalleryKeys(const std::vector<TestDataset>& datasets, int count) {
   std::vector<EpisodeKey> main, all, keys;
   for (size_t d = 0; d < datasets.size(); ++d) {
     for (const auto& [index, summary] : datasets[d].episodes) {

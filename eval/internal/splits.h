@@ -26,6 +26,6 @@ std::vector<Split> MakeSplits(const std::vector<EvaluatedScene>& scenes,
 
 /// `count` episodes spread evenly over the main-family episodes of `datasets`
 /// (all episodes when none is main), in dataset then episode order.
-std::vector<EpisodeKey> GalleryKeys(const std::vector<DatasetIndex>& datasets, int count);
+std::vector<EpisodeKey> GalleryKeys(const std::vector<TestDataset>& datasets, int count);
 
 }  // namespace stowsim::eval::internal

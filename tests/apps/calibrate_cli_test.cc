@@ -138,9 +138,8 @@ TEST_F(CalibrateCliTest, BadInputExits2WithOneLineAndWritesNothing) {
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_THAT(missing.err, HasSubstr("--data is required"));
   EXPECT_FALSE(fs::exists(out));
-  ExpectRefused(
-      "calibrate --data " + *base_ + "/nothing --out " + out + " --quiet", out,
-      *base_ + "/nothing: directory = (missing), must be an existing directory of shards");
+  ExpectRefused("calibrate --data " + *base_ + "/nothing --out " + out + " --quiet", out,
+                *base_ + "/nothing: directory = (missing), must be a dataset directory");
   const Result bootstrap =
       RunStowsim("calibrate --data " + *data_ + " --out " + out + " --bootstrap -1");
   EXPECT_EQ(bootstrap.exit_code, 2);

@@ -58,8 +58,7 @@ TEST(CocoCliTest, MissingDirectoryIsOneLineAndExitCode2) {
       RunStowsim("export-coco --data " + missing + " --out " + Base() + "/out_missing");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_TRUE(IsOneLine(r.err)) << r.err;
-  EXPECT_EQ(r.err, "error: " + missing +
-                       ": directory = (missing), must be an existing directory of shards\n");
+  EXPECT_EQ(r.err, "error: " + missing + ": directory = (missing), must be a dataset directory\n");
 }
 
 TEST(CocoCliTest, DirectoryWithoutShardsIsOneLineAndExitCode2) {

@@ -340,7 +340,7 @@ TEST(CocoExportTest, RefusesAMissingDirectoryAndOneWithoutShards) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
-              o.data_dir + ": directory = (missing), must be an existing directory of shards");
+              o.data_dir + ": directory = (missing), must be a dataset directory");
   }
   o.data_dir = OutDir("empty");
   fs::create_directories(o.data_dir);

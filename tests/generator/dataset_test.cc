@@ -507,11 +507,11 @@ TEST_F(DatasetTest, ShardWithoutDataVersionReadsAsVersionOne) {
   info = {};
   ReadShardSummary(path, &info);
   EXPECT_EQ(info.data_version, 1);
-  const DatasetIndex index = IndexDatasets({dir_});
-  ASSERT_EQ(index.versions.size(), 1u);
-  EXPECT_EQ(index.versions[0].dir, dir_);
-  EXPECT_EQ(index.versions[0].shard, path);
-  EXPECT_EQ(index.versions[0].data_version, 1);
+  const std::vector<ShardVersion> versions = OpenDatasets({dir_}).versions();
+  ASSERT_EQ(versions.size(), 1u);
+  EXPECT_EQ(versions[0].dir, dir_);
+  EXPECT_EQ(versions[0].shard, path);
+  EXPECT_EQ(versions[0].data_version, 1);
 }
 
 TEST_F(DatasetTest, DataVersionOutOfRangeIsRefused) {
@@ -523,7 +523,7 @@ TEST_F(DatasetTest, DataVersionOutOfRangeIsRefused) {
                              std::to_string(kDataVersion);
     EXPECT_EQ(InputErrorOf([&] { ReadShard(path); }), want);
     EXPECT_EQ(InputErrorOf([&] { ReadShardSummary(path); }), want);
-    EXPECT_EQ(InputErrorOf([&] { IndexDatasets({dir_}); }), want);
+    EXPECT_EQ(InputErrorOf([&] { OpenDatasets({dir_}); }), want);
   }
 }
 

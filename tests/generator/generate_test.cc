@@ -134,7 +134,7 @@ TEST(GenerateTest, BadOptionsAreRefusedBeforeAnyWork) {
 
   const std::string missing = ::testing::TempDir() + "/no_such_dataset";
   EXPECT_EQ(InputErrorOf([&] { InspectDataset(missing); }),
-            missing + ": directory = (missing), must be an existing directory of shards");
+            missing + ": directory = (missing), must be a dataset directory");
 }
 
 TEST(GenerateTest, AShardOfAnotherRunIsNotResumedOver) {

@@ -118,7 +118,8 @@ def test_cost_is_vectorised_over_placements(data):
 
 def test_bad_input_raises_input_error_with_the_one_line_message(data, tmp_path):
     assert issubclass(stowsim.InputError, ValueError)
-    with pytest.raises(stowsim.InputError, match="no complete shard"):
+    with pytest.raises(stowsim.InputError,
+                       match=r": shards = \(none\), must hold at least one complete shard-\*-of-\*\.h5$"):
         stowsim.open_dataset(str(tmp_path))
     e = stowsim.open_dataset(data)[0]
     pose = np.array([0.1, 0, 0.1, 1, 0, 0, 0])
@@ -227,6 +228,41 @@ def predicted(data, tmp_path_factory):
             "--candidates", "20", "--threads", "2", "--quiet")
     assert r.returncode == 0, r.stderr
     return path
+
+
+def test_a_loaded_model_predicts_what_stowsim_predict_wrote(data, predicted):
+    """stowsim.models in one process with torch imported first, as a user has it: the
+    model's placements and Ô_blade equal the CLI's file, episode by episode."""
+    import torch
+    import stowsim.models
+
+    torch.set_num_threads(2)  # the same libtorch as stowsim._models: the CLI ran with 2
+    run_dir = os.path.join(os.path.dirname(predicted), "run")
+    model = stowsim.models.load_model(run_dir)
+    assert model.method == "VulcanVoxel" and model.cli == "vulcanvoxel"
+    assert len(model.trained_on["data_versions"]) == 1
+    assert model.trained_on["weights_only"] is False
+    written = {p["episode"]: p for p in stowsim.read_predictions(predicted)["episodes"]}
+    ds = stowsim.open_dataset(data)
+    for e in ds:
+        p = model.predict(e, k=5, candidates=20)
+        f = written[e.index]
+        assert p["episode"] == e.index
+        # The file's poses went through its 7-number round trip (the quaternion is
+        # normalised on read): equal to the last bits, not bit for bit.
+        np.testing.assert_allclose(p["top_k"]["pose"], f["pose"], rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(p["top_k"]["extension"], f["extension"])
+        np.testing.assert_array_equal(p["top_k"]["score"], f["score"])
+        np.testing.assert_allclose(p["candidates"]["pose"], f["candidate_pose"], rtol=0,
+                                   atol=1e-12)
+        assert p["blade_probability"].shape == (32, 32, 32)
+        assert p["blade_probability"].dtype == np.float32
+        np.testing.assert_array_equal(p["blade_occupancy"].reshape(-1),
+                                      np.asarray(f["blade_occupancy"]).reshape(-1))
+        np.testing.assert_array_equal(p["blade_occupancy"], p["blade_probability"] >= 0.5)
+
+    with pytest.raises(stowsim.InputError, match="model = \\(missing\\)"):
+        stowsim.models.load_model("no-such-model")
 
 
 def test_predictions_round_trip(predicted, tmp_path):
