@@ -70,7 +70,8 @@ TEST(FabricWallTest, ASettledBulgeMovesTheSurfaceOut) {
   sim::Scene s = FlatWallScene();
   // The whole back wall settled 4 mm outward.
   for (Vector3d& v : s.walls[static_cast<int>(WallFace::kBack)].vertices) v.x() += 0.004;
-  const FabricWall& back = Wall(internal::FabricWallsFromScene(s), WallFace::kBack);
+  const std::vector<FabricWall> walls = internal::FabricWallsFromScene(s);
+  const FabricWall& back = Wall(walls, WallFace::kBack);
   EXPECT_NEAR(back.Penetration(Vector3d(s.pod.depth + 0.01, -0.03, 0.15)), 0.006, 1e-12);
 }
 
