@@ -4,8 +4,9 @@
 # it into a fresh venv (--system-site-packages, for Debian's numpy), and from another
 # directory, with STOWSIM_ROOT and PYTHONPATH unset, checks that the installed package
 # finds its own data (stowsim.root() is the venv's stowsim/share, not the source tree),
-# that the `stowsim` console command runs the CLI (generate 2 episodes), and that the
-# extension opens that dataset, scores a pose and replays it.
+# that the `stowsim` console command runs the CLI (generate 2 episodes, train 1 epoch), that
+# the extension opens that dataset, scores a pose and replays it, and that stowsim.models
+# runs the trained model.
 # Slow (the wheel is a Release build: minutes; incremental in build-wheel/ afterwards):
 # CTest `python_wheel_slow_test` (label slow), not in the default CI.
 # Usage: scripts/wheel_check.sh   (STOWSIM_WHEEL_BUILD, STOWSIM_WHEEL_JOBS: setup.py)
@@ -57,5 +58,14 @@ r = stowsim.replay(e)
 assert r["verdict"] == e.replay["verdict"], (r["verdict"], e.replay["verdict"])
 print(f"wheel_check: 2 episodes; episode 1 {e.strategy}, C_total {c['total']:.2f} cm, "
       f"replay {r['verdict']} (as stored)")
+
+# A 1-epoch VulcanVoxel trained with the console command, run from Python (stowsim._models).
+subprocess.run([cli, "train", "--data", "data", "--out", "run", "--epochs", "1", "--batch", "2",
+                "--val-fraction", "0", "--threads", "2", "--quiet"], check=True)
+import stowsim.models  # noqa: E402
+
+p = stowsim.models.load_model("run").predict(e, k=3, candidates=10)
+assert p["top_k"]["pose"].shape[1] == 7 and p["blade_probability"].shape == (32, 32, 32)
+print(f"wheel_check: stowsim.models: {p['method']}, {len(p['top_k']['pose'])} placements")
 PY
 echo "wheel_check: PASS"
