@@ -18,26 +18,14 @@
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
+#include "tests/testing/input_error.h"
 
 namespace stowsim::generator {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// The message of the InputError `f` throws ("" and a test failure if none).
-template <typename F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return "";
-}
+using testing::InputErrorOf;
 
 class DatasetIndexTest : public ::testing::Test {
  protected:

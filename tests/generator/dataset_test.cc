@@ -36,6 +36,7 @@
 #include "sim/scene_generator.h"
 #include "sim/scene_io.h"
 #include "tests/testing/data_version.h"
+#include "tests/testing/input_error.h"
 
 namespace stowsim::generator {
 namespace {
@@ -94,20 +95,7 @@ ShardInfo MakeInfo() {
   return info;
 }
 
-/// The message of the InputError `f` throws ("" and a test failure if none).
-template <typename F>
-std::string InputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return "";
-}
+using testing::InputErrorOf;
 
 std::string ReadBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
