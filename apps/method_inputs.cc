@@ -4,6 +4,7 @@
 
 #include "core/errors.h"
 #include "core/rng.h"
+#include "generator/perceive.h"
 #include "perception/backproject.h"
 #include "perception/field_of_view.h"
 
@@ -60,13 +61,9 @@ model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::Met
     s.rgb.assign(rgb.data, rgb.data + rgb.total() * 3);
   }
   if (method.points) {
-    perception::Observation obs;
-    obs.depth = e.depth;
-    obs.mask = e.mask;
-    obs.intrinsics = e.intrinsics;
-    obs.X_BC = e.X_BC;
-    const std::vector<Eigen::Vector3f> points = perception::FieldOfViewPoints(
-        perception::BackProject(obs), model::kPointCount, Rng::DeriveSeed(e.index, 0x7063));
+    const std::vector<Eigen::Vector3f> points =
+        perception::FieldOfViewPoints(perception::BackProject(generator::ObservationOf(e)),
+                                      model::kPointCount, Rng::DeriveSeed(e.index, 0x7063));
     s.points.reserve(model::kPointCount * 3);
     for (int i = 0; i < model::kPointCount; ++i) {
       const Eigen::Vector3f p = points.empty() ? Eigen::Vector3f(0.15f, 0.0f, 0.15f) : points[i];

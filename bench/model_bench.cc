@@ -29,6 +29,7 @@
 #include "bench/voxel_scene.h"
 #include "core/blade.h"
 #include "core/rng.h"
+#include "generator/perceive.h"
 #include "model/batch.h"
 #include "model/checkpoint.h"
 #include "model/heap.h"
@@ -201,12 +202,7 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
     model::ExtractPoses(student.BladeProbability(rgb_in, {}), spec);
   });
 
-  p::Observation obs;
-  obs.depth = view.depth;
-  obs.mask = view.mask;
-  obs.intrinsics = scene.intrinsics;
-  obs.X_BC = scene.X_BC;
-  obs.pod = scene.pod;
+  const p::Observation obs = generator::ObservationOf(scene, view.depth, view.mask);
   p::OccupancyGrid occupy, object;
   auto perceive = [&] {
     const p::Reconstruction rec = p::Reconstruct(obs);

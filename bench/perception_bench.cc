@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/voxel_grid.h"
+#include "generator/perceive.h"
 #include "perception/backproject.h"
 #include "perception/marching_cubes.h"
 #include "perception/reconstruct.h"
@@ -33,6 +34,7 @@
 
 namespace {
 
+namespace generator = stowsim::generator;
 namespace sim = stowsim::sim;
 using stowsim::kVoxelCount;
 using stowsim::perception::Observation;
@@ -48,13 +50,7 @@ sim::SceneConfig Family(const std::string& name) {
 }
 
 Observation MakeObservation(const sim::Scene& scene, const sim::RenderOutput& view) {
-  Observation obs;
-  obs.depth = view.depth;
-  obs.mask = view.mask;
-  obs.intrinsics = scene.intrinsics;
-  obs.X_BC = scene.X_BC;
-  obs.pod = scene.pod;
-  return obs;
+  return generator::ObservationOf(scene, view.depth, view.mask);
 }
 
 double Median(std::vector<double> v) {

@@ -21,15 +21,29 @@ void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,
 
 perception::ReconstructOptions EpisodeReconstructOptions() { return {}; }
 
-EpisodePerception ReconstructEpisode(const Episode& episode) {
+perception::Observation ObservationOf(const sim::Scene& scene, const cv::Mat& depth,
+                                      const cv::Mat& mask) {
   perception::Observation obs;
-  obs.depth = episode.depth;
-  obs.mask = episode.mask;
-  obs.intrinsics = episode.scene.intrinsics;
-  obs.X_BC = episode.scene.X_BC;
-  obs.pod = episode.scene.pod;
-  const perception::Reconstruction recon =
-      perception::Reconstruct(obs, EpisodeReconstructOptions());
+  obs.depth = depth;
+  obs.mask = mask;
+  obs.intrinsics = scene.intrinsics;
+  obs.X_BC = scene.X_BC;
+  obs.pod = scene.pod;
+  return obs;
+}
+
+perception::Observation ObservationOf(const EpisodeInputs& inputs) {
+  perception::Observation obs;
+  obs.depth = inputs.depth;
+  obs.mask = inputs.mask;
+  obs.intrinsics = inputs.intrinsics;
+  obs.X_BC = inputs.X_BC;
+  return obs;
+}
+
+EpisodePerception ReconstructEpisode(const Episode& episode) {
+  const perception::Reconstruction recon = perception::Reconstruct(
+      ObservationOf(episode.scene, episode.depth, episode.mask), EpisodeReconstructOptions());
   EpisodePerception p;
   p.walls = recon.walls;
   p.objects = recon.objects;

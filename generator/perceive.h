@@ -7,11 +7,24 @@
 #include <opencv2/core.hpp>
 
 #include "core/blade.h"
+#include "generator/dataset.h"
 #include "generator/episode.h"
 #include "perception/reconstruct.h"
 #include "validator/static_cost.h"
 
 namespace stowsim::generator {
+
+/// What perception reads of a simulated view: the view's depth and mask with
+/// the scene's camera (intrinsics, X_BC) and pod. The one place a scene becomes
+/// a perception::Observation (an episode's stored view, a freshly rendered one).
+perception::Observation ObservationOf(const sim::Scene& scene, const cv::Mat& depth,
+                                      const cv::Mat& mask);
+
+/// The view of episode inputs read from a shard or an RGB-D folder: depth,
+/// mask, intrinsics and X_BC. EpisodeInputs carries no pod, so `pod` is the
+/// nominal one (core/pod_geometry.h): enough for perception::BackProject,
+/// which reads none, not for perception::Reconstruct.
+perception::Observation ObservationOf(const EpisodeInputs& inputs);
 
 /// Runs perception::Reconstruct and voxelizes (core/voxel_grid.h). Never reads
 /// the episode's true meshes. Deterministic. ReconstructEpisode then

@@ -9,7 +9,7 @@ target_link_libraries(policy_probe PRIVATE stowsim::generator)
 stowsim_target_options(policy_probe)
 # iou_probe: where the reconstruction's occupancy misses and false hits are.
 add_executable(iou_probe iou_probe.cc)
-target_link_libraries(iou_probe PRIVATE stowsim::perception stowsim::sim)
+target_link_libraries(iou_probe PRIVATE stowsim::generator)
 stowsim_target_options(iou_probe)
 # calibration_probe: the production statistics of a family against the
 # reconstruction, for several policy variants at once (docs/generating.md).

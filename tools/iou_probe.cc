@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/voxel_grid.h"
+#include "generator/perceive.h"
 #include "perception/reconstruct.h"
 #include "perception/voxelize.h"
 #include "sim/renderer.h"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
   for (int s = 1; s <= seeds; ++s) {
     const sim::Scene scene = sim::GenerateScene(config, s);
     const sim::RenderOutput view = sim::RenderScene(scene, &renderer, config.depth_noise, noisy);
-    perception::Observation obs{view.depth, view.mask, scene.intrinsics, scene.X_BC, scene.pod};
+    const perception::Observation obs = generator::ObservationOf(scene, view.depth, view.mask);
     const perception::Reconstruction rec = perception::Reconstruct(obs);
     std::vector<TriangleMesh> items;
     for (const auto& item : scene.items) items.push_back(item.MeshInB());

@@ -1,1 +1,1 @@
-stowsim_glob_tests(DEPS stowsim::perception stowsim::sim)
+stowsim_glob_tests(DEPS stowsim::perception stowsim::sim stowsim::generator)

@@ -1,10 +1,12 @@
 #pragma once
 /// @file Test support: a simulator scene rendered to the Observation that
-/// perception works from (the simulator only produces the input here).
+/// perception works from (the simulator only produces the input here;
+/// generator::ObservationOf is the one place a scene becomes an Observation).
 
 #include <cstdint>
 #include <string>
 
+#include "generator/perceive.h"
 #include "perception/observation.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
@@ -29,13 +31,7 @@ inline RenderedScene Render(const std::string& family, uint64_t seed, bool noisy
 }
 
 inline Observation MakeObservation(const sim::Scene& scene, const sim::RenderOutput& view) {
-  Observation obs;
-  obs.depth = view.depth;
-  obs.mask = view.mask;
-  obs.intrinsics = scene.intrinsics;
-  obs.X_BC = scene.X_BC;
-  obs.pod = scene.pod;
-  return obs;
+  return generator::ObservationOf(scene, view.depth, view.mask);
 }
 
 inline Observation MakeObservation(const RenderedScene& r) {
