@@ -5,6 +5,9 @@
 /// bad user input (a config, mesh, shard or prediction file) throws InputError,
 /// whose message names the file, the field, the value and the rule; the CLI
 /// prints that message as one line and exits with code 2.
+///
+/// Tested through every bad-input test (tests/testing/input_error.h); the message form in
+/// tests/core/config_reader_test.cc.
 
 #include <stdexcept>
 #include <string>

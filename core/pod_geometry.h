@@ -6,6 +6,9 @@
 /// centre of the bottom edge of the opening. Interior: x in [0, depth],
 /// y in [-width/2, width/2], z in [0, height]. The lip is a stiff band in front
 /// of the opening plane: x in [-lip_thickness, 0], z in [0, lip_height].
+///
+/// Tested where it is used: tests/validator/trajectory_test.cc,
+/// tests/perception/segmentation_test.cc and wall_fit_test.cc (nominal walls, faces, mask ids).
 
 #include "core/geometry.h"
 

@@ -1,5 +1,6 @@
 // The calibration report's files (eval/calibration.h): calibration.md,
 // calibration.json, scenes.csv, and the summary `stowsim calibrate` prints.
+// Tested in tests/eval/calibration_test.cc.
 #include <cmath>
 #include <filesystem>
 #include <sstream>

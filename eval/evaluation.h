@@ -7,6 +7,8 @@
 /// eval/report.h aggregates it with validator/metrics.h and draws it.
 /// Frames: placements and meshes in the bin frame B; the camera follows
 /// core/camera.h with X_BC the pose of camera C in B.
+///
+/// Tested in tests/eval/evaluate_test.cc and report_test.cc.
 
 #include <array>
 #include <cstdint>

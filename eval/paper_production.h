@@ -15,6 +15,8 @@
 ///         whatever V_minus: a subset of cycles without violation has none)
 /// and its All is the cycle-weighted mean of its strategies. A published
 /// row's All is its `all` figure where given, else the same weighted mean.
+///
+/// Tested in tests/eval/calibration_test.cc.
 
 #include <array>
 #include <limits>

@@ -1,5 +1,8 @@
 #pragma once
 /// @file One episode from a scene family and a seed: settle, render, label.
+///
+/// Tested in tests/generator/policy_field_test.cc, through generate in generate_test.cc, and
+/// policy_mix_slow_test.cc (label slow).
 
 #include <cstdint>
 #include <string>

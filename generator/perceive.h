@@ -3,6 +3,9 @@
 /// mask, K, X_BC, the pod's interior box) to fitted walls, reconstructed
 /// objects and the voxel channels; the blade channel of the executed critical
 /// pose is the training target.
+///
+/// Tested in tests/generator/policy_field_test.cc and dataset_test.cc; ObservationOf by every
+/// perception test (tests/perception/testing/rendered_scene.h).
 
 #include <opencv2/core.hpp>
 

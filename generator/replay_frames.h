@@ -1,6 +1,8 @@
 #pragma once
 /// @file A physics replay rendered off-screen, for `stowsim replay --frames`
 /// and stowsim.replay(frames_dir=…) of the Python package.
+///
+/// Tested through `stowsim replay --frames` in tests/apps/replay_cli_test.cc.
 
 #include <string>
 #include <vector>

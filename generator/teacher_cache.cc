@@ -48,8 +48,11 @@ TeacherCache ReadTeacherCache(const std::string& path) {
   Hdf5Session session;
   try {
     const Node root = Node::OpenFile(path);
-    if (!root.HasAttribute("format") || root.StringAttribute("format") != kFormat) {
-      ThrowInputError(path, "format", "(missing)", "must be \"" + std::string(kFormat) + "\"");
+    const std::string format =
+        root.HasAttribute("format") ? root.StringAttribute("format") : std::string();
+    if (format != kFormat) {
+      ThrowInputError(path, "format", format.empty() ? "(missing)" : "\"" + format + "\"",
+                      "must be \"" + std::string(kFormat) + "\"");
     }
     TeacherCache c;
     c.teacher = root.StringAttribute("teacher");

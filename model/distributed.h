@@ -9,6 +9,8 @@
 /// batch (up to float rounding). A collective that fails (a rank died, or none
 /// answered within the timeout) throws DistributedError naming the lost ranks
 /// where this machine can tell, instead of hanging.
+///
+/// Tested in tests/apps/train_distributed_test.cc (two-rank runs of `stowsim train`).
 
 #include <cstdint>
 #include <memory>

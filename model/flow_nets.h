@@ -24,6 +24,8 @@
 ///    after every block), the 7 input channels concatenated at 32^3, two
 ///    1x1x1 convolutions 23->16->1: the velocity of the blade channel.
 /// Weights from core Rng (model/internal/init.h).
+///
+/// Tested in tests/model/method_test.cc and flow_matching_test.cc.
 
 #include <cstdint>
 

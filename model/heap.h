@@ -8,6 +8,9 @@
 /// the 2-core dev machine that was most of a training step: batch-32 training
 /// 11 -> 56 samples/s and the oneDNN forward at batch 1 22 -> 6.5 ms once the
 /// memory is kept (bench/model_bench measures both in one run).
+///
+/// No behaviour to assert (where allocations come from): measured by bench/model_bench.cc; the
+/// training tests run with it (tests/model/fit.h).
 
 namespace stowsim::model {
 

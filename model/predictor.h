@@ -1,6 +1,8 @@
 #pragma once
 /// @file Inference with a trained method (model/method.h): VulcanVoxel with the
 /// blade channel masked (paper §3.2), or a flow-matching baseline.
+///
+/// Tested in tests/model/checkpoint_test.cc, method_test.cc and overfit_test.cc.
 
 #include <cstdint>
 #include <memory>

@@ -24,6 +24,8 @@
 /// training (~56 vs ~50 samples/s; bench/model_bench, docs/model.md), so
 /// Predictor uses kOneDnn and Train kReference. On CUDA tensors both paths
 /// use at::conv3d.
+///
+/// Tested in tests/model/network_test.cc and overfit_test.cc.
 
 #include <cstdint>
 #include <string>

@@ -7,6 +7,8 @@
 /// as outside, as if the grid were padded by one layer of +infinity, so the
 /// output is always watertight: every edge is shared by exactly two triangles,
 /// which wind counter-clockwise seen from outside (core/geometry.h).
+///
+/// Tested in tests/perception/reconstruct_test.cc (MarchingCubesTest).
 
 #include <vector>
 

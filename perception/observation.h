@@ -7,6 +7,8 @@
 /// (DESIGN.md §3); X_BC is the camera pose in B. Depth in metres along the
 /// optical axis, 0 = no return. Mask ids as core/pod_geometry.h: 0 background,
 /// 1..5 wall faces (left, right, top, bottom, back), 6 lip, 10 + k object k.
+///
+/// Tested in tests/perception/backproject_test.cc (ValidateObservation's refusals).
 
 #include <string>
 

@@ -21,6 +21,8 @@
 ///
 /// Frames: camera C (core/camera.h), bin frame B (DESIGN.md §3). Grids are in B.
 /// Values: negative inside, positive outside, in [-1, 1] (units of the truncation).
+///
+/// Tested through perception::Reconstruct in tests/perception/reconstruct_test.cc.
 
 #include <array>
 #include <memory>

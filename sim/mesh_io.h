@@ -1,5 +1,8 @@
 #pragma once
 /// @file Mesh files in and out, through assimp.
+///
+/// Tested in tests/sim/scene_io_test.cc (item meshes read and written) and
+/// tests/validator/mesh_distance_test.cc.
 
 #include <string>
 #include <vector>

@@ -3,6 +3,8 @@
 /// confusion matrix of static validity (C_total < 1.0, DESIGN.md §6) against
 /// replay success (validator/replay.h), with the disagreeing episodes and the
 /// failure reasons. Pure counting, shared by `stowsim replay` and the reports.
+///
+/// Tested in tests/validator/replay_agreement_test.cc (and replay_slow_test.cc, label slow).
 
 #include <array>
 #include <cstdint>

@@ -1,5 +1,6 @@
 // Loading and validating config/replay.yaml (validator/replay.h). One rule
 // table serves the YAML reader and ReplayConfig::Validate.
+// Tested in tests/validator/replay_test.cc (the YAML reader and its refusals).
 #include <fstream>
 #include <set>
 #include <sstream>

@@ -20,6 +20,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "generator/dataset.h"
 #include "tests/testing/raw_predictions.h"
@@ -232,6 +233,43 @@ TEST(ReplayCliTest, OracleReplaysTrueLinesWithoutAPredictionFileAndIsThreadIndep
   EXPECT_EQ(ReadLines(dir + "/r1.csv"), ReadLines(dir + "/r2.csv"));
   // The same stdout up to the line naming the files written.
   EXPECT_EQ(one.out.substr(0, one.out.find("wrote ")), two.out.substr(0, two.out.find("wrote ")));
+}
+
+/// Pixels of the blade's red (generator/replay_frames.h draws it pure red).
+int RedPixels(const cv::Mat& bgr) {
+  int n = 0;
+  for (int r = 0; r < bgr.rows; ++r) {
+    for (int c = 0; c < bgr.cols; ++c) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(r, c);
+      n += p[2] > 150 && p[1] < 60 && p[0] < 60;
+    }
+  }
+  return n;
+}
+
+TEST(ReplayCliTest, FramesShowTheBladeInTheEpisodesView) {
+  const std::string dir = TestDir();
+  const std::vector<uint64_t> indices = Generate(dir, 1);
+  ASSERT_EQ(indices.size(), 1u);
+  const Result r = RunStowsim("replay --data " + dir + "/data --episode " +
+                              std::to_string(indices[0]) + " --frames " + dir + "/frames");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const generator::Episode ep = generator::ReadShard(generator::ListShards(dir + "/data")[0])[0];
+  // frame_00000.png, frame_00001.png, ... with no gap, each the camera's size.
+  int frames = 0, most_red = 0;
+  for (;; ++frames) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/frames/frame_%05d.png", frames);
+    if (!fs::exists(dir + name)) break;
+    const cv::Mat frame = cv::imread(dir + name, cv::IMREAD_COLOR);
+    ASSERT_EQ(frame.cols, ep.rgb.cols);
+    ASSERT_EQ(frame.rows, ep.rgb.rows);
+    most_red = std::max(most_red, RedPixels(frame));
+  }
+  EXPECT_GE(frames, 2);
+  EXPECT_GT(fs::file_size(dir + "/frames/replay.avi"), 0u);
+  // The blade, drawn red, shows in the frames and not in the stored view.
+  EXPECT_GT(most_red, RedPixels(ep.rgb) + 50);
 }
 
 TEST(ReplayCliTest, OracleAndPredAreExclusive) {
