@@ -9,6 +9,7 @@
 // statistics are printed so that a change in accuracy shows in the log.
 #include "perception/wall_fit.h"
 #include "tests/perception/testing/rendered_scene.h"
+#include "tests/testing/nominal_pod.h"
 
 #include <algorithm>
 #include <chrono>
@@ -30,6 +31,7 @@
 namespace stowsim::perception {
 namespace {
 
+using stowsim::testing::NominalPod;
 using testing::MakeObservation;
 using testing::Render;
 using testing::RenderedScene;
@@ -331,14 +333,6 @@ TEST(FitWallsSceneTest, TakesAFewMilliseconds) {
 
 // --- Synthetic clouds ----------------------------------------------------------------
 
-PodGeometry Pod() {
-  PodGeometry pod;
-  pod.width = 0.26;
-  pod.height = 0.25;
-  pod.depth = 0.28;
-  return pod;
-}
-
 /// Points sampled on a regular in-plane lattice of `wall` (a displaced
 /// NominalWall grid), with the face's id and its inward normal, where `keep`
 /// (in-plane fractions u, v in [0, 1]) says so.
@@ -379,7 +373,7 @@ TriangleMesh BulgedBackWall(const PodGeometry& pod, int n) {
 }
 
 TEST(FitWallsTest, RecoversAPiecewiseLinearWallExactly) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   const int n = 13;
   const TriangleMesh truth = BulgedBackWall(pod, n);
   const PointCloud cloud =
@@ -395,7 +389,7 @@ TEST(FitWallsTest, RecoversAPiecewiseLinearWallExactly) {
 }
 
 TEST(FitWallsTest, KeepsTheNominalTopology) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   for (const int n : {2, 7, 13, 15}) {
     const TriangleMesh truth = BulgedBackWall(pod, n);
     const auto walls = FitWalls(
@@ -415,7 +409,7 @@ TEST(FitWallsTest, KeepsTheNominalTopology) {
 }
 
 TEST(FitWallsTest, AnUnseenHalfStaysNominalAndBlendsIn) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   const int n = 13;
   const TriangleMesh truth = BulgedBackWall(pod, n);
   // Only u < 0.5 is seen.
@@ -445,7 +439,7 @@ TEST(FitWallsTest, AnUnseenHalfStaysNominalAndBlendsIn) {
 }
 
 TEST(FitWallsTest, DropsPointsFarFromThePlaneOrFacingAway) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   const int n = 13;
   PointCloud cloud = SampleWall(pod.NominalWall(WallFace::kBack, n), WallFace::kBack, n, 3,
                                 [](double, double) { return true; });
@@ -472,7 +466,7 @@ TEST(FitWallsTest, DropsPointsFarFromThePlaneOrFacingAway) {
 }
 
 TEST(FitWallsTest, OutliersWithinTheBandAreDownWeighted) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   const int n = 13;
   const TriangleMesh truth = BulgedBackWall(pod, n);
   PointCloud cloud = SampleWall(truth, WallFace::kBack, n, 4, [](double, double) { return true; });
@@ -488,7 +482,7 @@ TEST(FitWallsTest, OutliersWithinTheBandAreDownWeighted) {
 }
 
 TEST(FitWallsTest, RefusesBadArguments) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   WallFitOptions options;
   options.max_deviation = -1;
   EXPECT_EQ(ValidateWallFitOptions(options), "max_deviation = -1, must be > 0");

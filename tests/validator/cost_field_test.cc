@@ -30,12 +30,15 @@
 
 #include "core/rng.h"
 #include "sim/pod.h"
+#include "tests/validator/testing/cost_scene.h"
 #include "tests/validator/testing/meshes.h"
 #include "tests/validator/testing/reference_sdf.h"
 
 namespace stowsim::validator {
 namespace {
 
+using stowsim::testing::NominalPod;
+using testing::EmptyPod;
 using testing::Pose;
 using testing::RandomRotation;
 using testing::TestCount;
@@ -45,35 +48,13 @@ constexpr double kBand = CostField::kExactBand;
 constexpr double kTolerance = 1e-3;  // the header's promise within the band
 constexpr int kLeft = 0, kRight = 1, kTop = 2, kBottom = 3, kBack = 4;
 
-PodGeometry Pod() {
-  PodGeometry pod;
-  pod.width = 0.26;
-  pod.height = 0.25;
-  pod.depth = 0.28;
-  return pod;
-}
-
-/// Flat nominal walls (13 x 13 nodes, the grid perception fits; the families' true walls
-/// have 7) and the lip of `pod`.
-CostGeometry EmptyPod(const PodGeometry& pod) {
-  CostGeometry g;
-  for (int f = 0; f < kNumWallFaces; ++f) {
-    g.walls[f] = pod.NominalWall(static_cast<WallFace>(f), 13);
-  }
-  g.lip = pod.LipMesh();
-  g.width = pod.width;
-  g.height = pod.height;
-  g.depth = pod.depth;
-  return g;
-}
-
 /// Compares item 0 of a field holding only `mesh` against `reference` at
 /// `count` random points within the band of its surface (half inside where
 /// the solid allows). Returns the largest error; counts inside/outside points.
 template <typename Reference>
 double MaxItemError(const TriangleMesh& mesh, Reference reference, int count, Rng& rng, int* inside,
                     int* wrong_signs) {
-  CostGeometry g = EmptyPod(Pod());
+  CostGeometry g = EmptyPod(NominalPod());
   g.items = {mesh};
   const CostField field(g);
   const int e = CostField::kNumWalls;
@@ -166,7 +147,7 @@ TEST(CostFieldTest, LShapeNotchIsOutside) {
   // The notch of the L (the convex hull's missing corner) is empty space: a
   // convex-only method would call it inside.
   testing::LShape l;
-  CostGeometry g = EmptyPod(Pod());
+  CostGeometry g = EmptyPod(NominalPod());
   g.items = {l.Mesh()};
   const CostField field(g);
   const int e = CostField::kNumWalls;
@@ -181,7 +162,7 @@ TEST(CostFieldTest, FarFromAnItemTheValueIsTheBand) {
   testing::Box box;
   box.size = Eigen::Vector3d(0.06, 0.06, 0.06);
   box.X_BS = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.14, 0, 0.1));
-  CostGeometry g = EmptyPod(Pod());
+  CostGeometry g = EmptyPod(NominalPod());
   g.items = {box.Mesh()};
   const CostField field(g);
   Rng rng(TestSeed() + 3);
@@ -197,7 +178,7 @@ TEST(CostFieldTest, FarFromAnItemTheValueIsTheBand) {
 }
 
 TEST(CostFieldTest, FlatWallsGivePlaneDistances) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   const CostField field(EmptyPod(pod));
   ASSERT_EQ(field.num_elements(), CostField::kNumWalls);
   Rng rng(TestSeed() + 4);
@@ -223,7 +204,7 @@ TEST(CostFieldTest, FlatWallsGivePlaneDistances) {
 }
 
 TEST(CostFieldTest, BottomElementIncludesTheLip) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   const CostField field(EmptyPod(pod));
   const double t = pod.lip_thickness, h = pod.lip_height;
   // Inside the band, the middle of the lip, and just above and in front of it.
@@ -246,7 +227,7 @@ TriangleMesh BulgedWall(const PodGeometry& pod, WallFace face, int n) {
 }
 
 TEST(CostFieldTest, BulgedWallIsZeroOnItsSurfaceAndSignedOnBothSides) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   constexpr int kNodes = 13;
   for (const int face : {kLeft, kBack, kTop}) {
     CostGeometry g = EmptyPod(pod);
@@ -279,7 +260,7 @@ TEST(CostFieldTest, BulgedWallIsZeroOnItsSurfaceAndSignedOnBothSides) {
 }
 
 TEST(CostFieldTest, BulgedWallMatchesABruteForceReference) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   constexpr int kNodes = 13;
   for (const int face : {kRight, kBack}) {
     CostGeometry g = EmptyPod(pod);
@@ -308,7 +289,7 @@ TEST(CostFieldTest, BulgedWallMatchesABruteForceReference) {
 }
 
 TEST(CostFieldTest, SdfAllEqualsSdfElementByElement) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   CostGeometry g = EmptyPod(pod);
   g.walls[kLeft] = BulgedWall(pod, WallFace::kLeft, 13);
   testing::Box box;
@@ -334,7 +315,7 @@ TEST(CostFieldTest, SdfAllEqualsSdfElementByElement) {
 }
 
 TEST(CostFieldTest, SdfOrBoundIsSdfBelowThresholdAndALowerBoundAbove) {
-  const PodGeometry pod = Pod();
+  const PodGeometry pod = NominalPod();
   CostGeometry g = EmptyPod(pod);
   g.walls[kLeft] = BulgedWall(pod, WallFace::kLeft, 13);
   testing::Prism prism;
@@ -363,7 +344,7 @@ TEST(CostFieldTest, SdfOrBoundIsSdfBelowThresholdAndALowerBoundAbove) {
 }
 
 TEST(CostFieldTest, NamesElementsAndAveragesItemCentroids) {
-  CostGeometry g = EmptyPod(Pod());
+  CostGeometry g = EmptyPod(NominalPod());
   testing::Box a, b;
   a.size = b.size = Eigen::Vector3d(0.04, 0.04, 0.04);
   a.X_BS = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.10, 0.05, 0.02));
@@ -375,11 +356,11 @@ TEST(CostFieldTest, NamesElementsAndAveragesItemCentroids) {
   const char* names[] = {"left", "right", "top", "bottom", "back", "item 0", "item 1"};
   for (int e = 0; e < 7; ++e) EXPECT_EQ(field.ElementName(e), names[e]);
   EXPECT_NEAR(field.mean_item_x(), 0.15, 1e-9);
-  EXPECT_EQ(CostField(EmptyPod(Pod())).mean_item_x(), 0);
+  EXPECT_EQ(CostField(EmptyPod(NominalPod())).mean_item_x(), 0);
 }
 
 TEST(CostFieldTest, MovedFieldKeepsItsValues) {
-  CostGeometry g = EmptyPod(Pod());
+  CostGeometry g = EmptyPod(NominalPod());
   testing::Box box;
   box.size = Eigen::Vector3d(0.05, 0.05, 0.05);
   box.X_BS = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, 0, 0.025));
@@ -400,7 +381,7 @@ struct BoxScene {
 
 /// Box i measures `base` + (2 i, 0, -2 i) cm.
 BoxScene ThreeRotatedBoxes(Rng& rng, const Eigen::Vector3d& base) {
-  BoxScene scene{EmptyPod(Pod()), std::vector<testing::Box>(3)};
+  BoxScene scene{EmptyPod(NominalPod()), std::vector<testing::Box>(3)};
   const Eigen::Vector3d centres[3] = {{0.08, -0.07, 0.05}, {0.16, 0.05, 0.06}, {0.22, -0.01, 0.1}};
   for (int i = 0; i < 3; ++i) {
     scene.boxes[i].size = base + Eigen::Vector3d(0.02 * i, 0, -0.02 * i);

@@ -7,22 +7,18 @@
 #include <gtest/gtest.h>
 
 #include "sim/pod.h"
+#include "tests/validator/testing/cost_scene.h"
 #include "tests/validator/testing/meshes.h"
 
 namespace stowsim::validator {
 namespace {
 
+using stowsim::testing::NominalPod;
+using testing::PodWithBoxes;
+
 constexpr int kLeft = 0, kRight = 1, kBottom = 3, kBack = 4, kItem0 = 5;
 // SDFs are exact to 1 mm in the band (static_cost.h), so costs in cm to 0.1.
 constexpr double kCostTolerance = 0.1;
-
-PodGeometry Pod() {
-  PodGeometry pod;
-  pod.width = 0.26;
-  pod.height = 0.25;
-  pod.depth = 0.28;
-  return pod;
-}
 
 BladeSpec Blade() {
   BladeSpec blade;
@@ -30,26 +26,6 @@ BladeSpec Blade() {
   blade.thickness = 0.004;
   blade.max_extension = 0.30;
   return blade;
-}
-
-/// The pod's flat walls and lip plus axis-aligned boxes (centre, size).
-CostGeometry PodWithBoxes(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes) {
-  const PodGeometry pod = Pod();
-  CostGeometry g;
-  for (int f = 0; f < kNumWallFaces; ++f) {
-    g.walls[f] = pod.NominalWall(static_cast<WallFace>(f), 13);
-  }
-  g.lip = pod.LipMesh();
-  g.width = pod.width;
-  g.height = pod.height;
-  g.depth = pod.depth;
-  for (const auto& [centre, size] : boxes) {
-    testing::Box box;
-    box.size = size;
-    box.X_BS = testing::Pose(Eigen::Matrix3d::Identity(), centre);
-    g.items.push_back(box.Mesh());
-  }
-  return g;
 }
 
 TEST(StaticCostTest, MarginsFollowTheStrategy) {
@@ -115,7 +91,7 @@ TEST(StaticCostTest, BladeInAClearGapIsValid) {
 TEST(StaticCostTest, WallStrategyWidensSideMarginsAndOmitsReach) {
   // Blade 3 cm from the left wall; one item deep in the bin, past the tip.
   const CostField field(PodWithBoxes({{{0.24, -0.08, 0.03}, {0.06, 0.06, 0.06}}}));
-  const BladePlacement p = StraightPlacement(0.02, Pod().width / 2 - 0.03, 0.12, 0, 0.15);
+  const BladePlacement p = StraightPlacement(0.02, NominalPod().width / 2 - 0.03, 0.12, 0, 0.15);
   const CostBreakdown direct = EvaluateCost(field, Blade(), p, Strategy::kDirect);
   const CostBreakdown wall = EvaluateCost(field, Blade(), p, Strategy::kWall);
   EXPECT_NEAR(direct.elements[kLeft].phi, 0.03, 1e-3);
