@@ -8,7 +8,12 @@
 // against the simulator's true meshes. One JSON object per result (DESIGN.md §8); timings are the
 // minimum over repetitions per scene, reported as min and median over scenes.
 //
-//   build/bench/perception_bench [--scenes 10] [--repetitions 3] [--seeds 5] [--no-iou]
+// The IoU uses seeds FIRST..FIRST+N-1 (--first-seed, default 1; --seeds N) of
+// every family, or of the one --family names (a held-out measurement: seeds the
+// tuning never saw).
+//
+//   build/bench/perception_bench [--scenes 10] [--repetitions 3] [--seeds 5] [--first-seed 1]
+//                                [--family NAME] [--no-iou] [--no-timing]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -108,8 +113,10 @@ StageTimes TimeOnce(const Observation& obs) {
 
 int main(int argc, char** argv) {
   namespace p = stowsim::perception;
-  int scenes = 10, repetitions = 3, seeds = 5;
-  bool iou = true;
+  int scenes = 10, repetitions = 3, seeds = 5, first_seed = 1;
+  bool iou = true, timing = true;
+  std::vector<std::string> families = {"default", "sparse", "high_clutter", "deformed",
+                                       "test_shift"};
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--scenes") && i + 1 < argc)
       scenes = std::max(1, std::atoi(argv[++i]));
@@ -117,13 +124,16 @@ int main(int argc, char** argv) {
       repetitions = std::max(1, std::atoi(argv[++i]));
     }
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::max(1, std::atoi(argv[++i]));
+    if (!std::strcmp(argv[i], "--first-seed") && i + 1 < argc) first_seed = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--family") && i + 1 < argc) families = {argv[++i]};
     if (!std::strcmp(argv[i], "--no-iou")) iou = false;
+    if (!std::strcmp(argv[i], "--no-timing")) timing = false;
   }
   cv::setNumThreads(1);
   sim::Renderer renderer(640, 480);
 
   // Timing: default scenes, noisy views, the best of `repetitions` per scene.
-  {
+  if (timing) {
     const sim::SceneConfig config = Family("default");
     std::vector<double> total, stages[5];
     for (int s = 0; s < scenes; ++s) {
@@ -147,11 +157,12 @@ int main(int argc, char** argv) {
   }
 
   if (!iou) return 0;
-  for (const char* family : {"default", "sparse", "high_clutter", "deformed", "test_shift"}) {
-    const sim::SceneConfig config = Family(family);
+  for (const std::string& name : families) {
+    const char* family = name.c_str();
+    const sim::SceneConfig config = Family(name);
     double channel[2] = {0, 0}, occupy[2] = {0, 0}, object[2] = {0, 0};
     for (int s = 0; s < seeds; ++s) {
-      const sim::Scene scene = sim::GenerateScene(config, 1 + s);
+      const sim::Scene scene = sim::GenerateScene(config, first_seed + s);
       std::vector<stowsim::TriangleMesh> items;
       for (const sim::SceneItem& item : scene.items) items.push_back(item.MeshInB());
       const OccupancyGrid truth = p::VoxelizeMeshes(scene.walls, scene.lip, items, false);
@@ -172,16 +183,16 @@ int main(int argc, char** argv) {
     for (const int noisy : {0, 1}) {
       std::printf(
           "{\"name\": \"occupy_iou_grid\", \"value\": %.4f, \"unit\": \"IoU\", \"conditions\": "
-          "{\"family\": \"%s\", \"seeds\": %d, \"noisy\": %s}}\n",
-          channel[noisy], family, seeds, noisy ? "true" : "false");
+          "{\"family\": \"%s\", \"first_seed\": %d, \"seeds\": %d, \"noisy\": %s}}\n",
+          channel[noisy], family, first_seed, seeds, noisy ? "true" : "false");
       std::printf(
           "{\"name\": \"occupy_iou_interior\", \"value\": %.4f, \"unit\": \"IoU\", \"conditions\": "
-          "{\"family\": \"%s\", \"seeds\": %d, \"noisy\": %s}}\n",
-          occupy[noisy], family, seeds, noisy ? "true" : "false");
+          "{\"family\": \"%s\", \"first_seed\": %d, \"seeds\": %d, \"noisy\": %s}}\n",
+          occupy[noisy], family, first_seed, seeds, noisy ? "true" : "false");
       std::printf(
           "{\"name\": \"object_iou_grid\", \"value\": %.4f, \"unit\": \"IoU\", \"conditions\": "
-          "{\"family\": \"%s\", \"seeds\": %d, \"noisy\": %s}}\n",
-          object[noisy], family, seeds, noisy ? "true" : "false");
+          "{\"family\": \"%s\", \"first_seed\": %d, \"seeds\": %d, \"noisy\": %s}}\n",
+          object[noisy], family, first_seed, seeds, noisy ? "true" : "false");
     }
   }
   return 0;
