@@ -56,108 +56,183 @@ std::string CsvField(std::string s) {
   return "\"" + s + "\"";
 }
 
+/// --pred's predictions by episode index; none without --pred.
+std::map<uint64_t, generator::EpisodePrediction> ReadPredictionsByEpisode(const std::string& pred) {
+  std::map<uint64_t, generator::EpisodePrediction> predictions;
+  if (!pred.empty()) {
+    generator::PredictionFile file = generator::ReadPredictions(pred);
+    for (generator::EpisodePrediction& p : file.episodes) predictions[p.episode] = std::move(p);
+  }
+  return predictions;
+}
+
+/// A prediction for an episode the dataset does not have is a file made for
+/// another dataset: refused before any replay, as `evaluate` does.
+void CheckPredictedEpisodesExist(
+    const ReplayOptionsCli& o, const std::map<uint64_t, generator::EpisodePrediction>& predictions,
+    const generator::DatasetIndex& dataset) {
+  if (predictions.empty()) return;
+  std::set<uint64_t> indices;
+  for (const generator::DatasetIndex::Entry& e : dataset.entries) indices.insert(e.episode);
+  for (const auto& [index, p] : predictions) {
+    if (indices.count(index) == 0) {
+      ThrowInputError(o.pred, "episode " + std::to_string(index), "(unknown)",
+                      "dataset " + o.data + " has no such episode (it has " +
+                          std::to_string(indices.size()) + " episodes)");
+    }
+  }
+}
+
+bool ShardHolds(const generator::DatasetIndex::Shard& shard, uint64_t episode) {
+  bool here = false;
+  for (const generator::EpisodeSummary& s : shard.episodes) here = here || s.index == episode;
+  return here;
+}
+
+/// What to replay of `ep`: a line of its true affordance set (--oracle), its
+/// production trajectory, or the top-1 of its prediction (--pred). Nothing,
+/// after a line saying so, for an --oracle episode without a true line.
+std::optional<Task> TaskFor(const Episode& ep, const ReplayOptionsCli& o,
+                            const std::map<uint64_t, generator::EpisodePrediction>& predictions) {
+  const std::string context = "episode " + std::to_string(ep.index);
+  Task task;
+  task.episode = &ep;
+  if (!o.oracle.empty()) {
+    const std::vector<int> lines = generator::LinesByCost(ep.affordances, ep.strategy);
+    if (lines.empty()) {
+      std::printf("%8llu  %-6s  %7s  skipped: no true %s line in the affordance set\n",
+                  static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
+                  "-", validator::StrategyName(ep.strategy));
+      return std::nullopt;
+    }
+    Rng rng(Rng::DeriveSeed(ep.seed, kOracleStream));
+    const size_t pick =
+        o.oracle == "best"
+            ? 0
+            : static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(lines.size()) - 1));
+    task.critical = generator::PlacementOf(ep.affordances[lines[pick]]);
+  } else if (o.pred.empty()) {
+    task.steps = ep.trajectory;
+    task.critical = ep.critical().placement;
+  } else {
+    const auto it = predictions.find(ep.index);
+    if (it == predictions.end() || it->second.top_k.empty()) {
+      ThrowInputError(o.pred, context, "(missing)",
+                      "the prediction file has no top-1 placement for this episode");
+    }
+    if (!it->second.content_hash.empty() && it->second.content_hash != ep.content_hash) {
+      ThrowInputError(o.pred, context + ".content_hash", it->second.content_hash,
+                      "must match the dataset's episode (" + ep.content_hash + ")");
+    }
+    task.critical = it->second.top_k.front().placement;
+  }
+  return task;
+}
+
+/// The tasks of one shard's episodes (only --episode's, when given; then
+/// `*found_episode` becomes true if it is here).
+std::vector<Task> TasksOf(const std::vector<Episode>& episodes, const ReplayOptionsCli& o,
+                          const std::map<uint64_t, generator::EpisodePrediction>& predictions,
+                          bool* found_episode) {
+  std::vector<Task> tasks;
+  for (const Episode& ep : episodes) {
+    if (o.episode >= 0 && ep.index != static_cast<uint64_t>(o.episode)) continue;
+    *found_episode = true;
+    std::optional<Task> task = TaskFor(ep, o, predictions);
+    if (task) tasks.push_back(std::move(*task));
+  }
+  return tasks;
+}
+
+/// Replays in parallel; results land in their task, so output order and
+/// values do not depend on --threads. With --frames, the frames of the one
+/// task go to `frames`.
+void ReplayTasks(const ReplayOptionsCli& o, const BladeSpec& blade,
+                 const validator::ReplayConfig& config, std::vector<Task>* tasks,
+                 std::vector<validator::ReplayFrame>* frames) {
+  ParallelFor(tasks->size(), o.threads, [&](size_t k, int) {
+    Task& t = (*tasks)[k];
+    const Episode& ep = *t.episode;
+    const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
+    t.static_cost = validator::EvaluateCost(field, blade, t.critical, ep.strategy).total;
+    const std::string context = "episode " + std::to_string(ep.index);
+    if (t.steps.empty()) {
+      t.steps =
+          validator::ExpandTrajectory(ep.strategy, t.critical, field, ep.scene.pod, blade, context);
+    }
+    validator::ReplayOptions options;
+    if (!o.frames.empty()) {
+      options.on_frame = [&](const validator::ReplayFrame& f) { frames->push_back(f); };
+    }
+    t.result = validator::Replay(ep.scene, blade, t.steps, config, context, options);
+  });
+}
+
+constexpr const char* kCsvHeader =
+    "episode,strategy,static_cost,static_valid,verdict,detail,reached_extension,"
+    "achieved_extension,commanded_extension,max_blade_force,max_back_deflection,"
+    "max_side_deflection,items_ejected,items_toppled,max_item_displacement,steps\n";
+
+/// The task's line of the --out CSV (columns: kCsvHeader).
+std::string CsvRow(const Task& t) {
+  const Episode& ep = *t.episode;
+  const validator::ReplayResult& r = t.result;
+  const double side =
+      std::max({r.max_wall_deflection[0], r.max_wall_deflection[1], r.max_wall_deflection[2]});
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%llu,%s,%.4f,%d,%s,%s,%d,%.4f,%.4f,%.3f,%.4f,%.4f,%d,%d,%.4f,%d\n",
+                static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
+                t.static_cost, t.static_cost < 1.0 ? 1 : 0, validator::VerdictName(r.verdict),
+                CsvField(r.detail).c_str(), r.reached_extension ? 1 : 0, r.achieved_extension,
+                r.commanded_extension, r.max_blade_force,
+                r.max_wall_deflection[static_cast<int>(WallFace::kBack)], side, r.items_ejected,
+                r.items_toppled, r.max_item_displacement, r.steps);
+  return buf;
+}
+
+/// Prints the agreement report and, with --out, writes the CSV and the report
+/// next to it.
+void ReportAgreement(const ReplayOptionsCli& o, const std::vector<validator::AgreementRow>& rows,
+                     const std::string& csv) {
+  const validator::AgreementReport report = validator::ComputeAgreement(rows);
+  const std::string what = !o.oracle.empty() ? "the " + o.oracle + " true line per episode"
+                           : o.pred.empty()  ? "production trajectories"
+                                             : "top-1 of " + o.pred;
+  std::printf("\n%s: %s\n%s", o.data.c_str(), what.c_str(),
+              validator::FormatAgreement(report).c_str());
+  if (o.out.empty()) return;
+  WriteTextAtomically(o.out, csv);
+  const fs::path stem = fs::path(o.out).replace_extension();
+  WriteTextAtomically(stem.string() + ".agreement.csv", validator::AgreementCsv(report));
+  WriteTextAtomically(stem.string() + ".agreement.json", validator::AgreementJson(report));
+  std::printf("wrote %s, %s.agreement.csv and %s.agreement.json\n", o.out.c_str(),
+              stem.string().c_str(), stem.string().c_str());
+}
+
 int RunReplay(const ReplayOptionsCli& o) {
   const validator::ReplayConfig config = validator::LoadReplayConfig(o.config);
   const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
   if (!o.frames.empty() && o.episode < 0) {
     ThrowInputError("command line", "--frames", o.frames, "needs --episode ID");
   }
-  std::map<uint64_t, generator::EpisodePrediction> predictions;
-  if (!o.pred.empty()) {
-    generator::PredictionFile file = generator::ReadPredictions(o.pred);
-    for (generator::EpisodePrediction& p : file.episodes) predictions[p.episode] = std::move(p);
-  }
+  const std::map<uint64_t, generator::EpisodePrediction> predictions =
+      ReadPredictionsByEpisode(o.pred);
   const generator::DatasetIndex dataset = generator::OpenDatasets({o.data});
-  // A prediction for an episode the dataset does not have is a file made for
-  // another dataset: refused before any replay, as `evaluate` does.
-  if (!predictions.empty()) {
-    std::set<uint64_t> indices;
-    for (const generator::DatasetIndex::Entry& e : dataset.entries) indices.insert(e.episode);
-    for (const auto& [index, p] : predictions) {
-      if (indices.count(index) == 0) {
-        ThrowInputError(o.pred, "episode " + std::to_string(index), "(unknown)",
-                        "dataset " + o.data + " has no such episode (it has " +
-                            std::to_string(indices.size()) + " episodes)");
-      }
-    }
-  }
+  CheckPredictedEpisodesExist(o, predictions, dataset);
   // After the input checks, so a refused run makes no directory; before any replay.
   if (!o.out.empty()) CreateOutputDirectory(o.out, "--out");
 
   std::vector<validator::AgreementRow> rows;
-  std::string csv =
-      "episode,strategy,static_cost,static_valid,verdict,detail,reached_extension,"
-      "achieved_extension,commanded_extension,max_blade_force,max_back_deflection,"
-      "max_side_deflection,items_ejected,items_toppled,max_item_displacement,steps\n";
+  std::string csv = kCsvHeader;
   bool found_episode = false;
   std::printf("%8s  %-6s  %7s  %s\n", "episode", "strat", "C_total", "replay");
   for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
-    if (o.episode >= 0) {
-      bool here = false;
-      for (const generator::EpisodeSummary& s : shard.episodes)
-        here = here || s.index == static_cast<uint64_t>(o.episode);
-      if (!here) continue;
-    }
+    if (o.episode >= 0 && !ShardHolds(shard, static_cast<uint64_t>(o.episode))) continue;
     const std::vector<Episode> episodes = generator::ReadShard(shard.path);
-    std::vector<Task> tasks;
-    for (const Episode& ep : episodes) {
-      if (o.episode >= 0 && ep.index != static_cast<uint64_t>(o.episode)) continue;
-      found_episode = true;
-      const std::string context = "episode " + std::to_string(ep.index);
-      Task task;
-      task.episode = &ep;
-      if (!o.oracle.empty()) {
-        const std::vector<int> lines = generator::LinesByCost(ep.affordances, ep.strategy);
-        if (lines.empty()) {
-          std::printf("%8llu  %-6s  %7s  skipped: no true %s line in the affordance set\n",
-                      static_cast<unsigned long long>(ep.index),
-                      validator::StrategyName(ep.strategy), "-",
-                      validator::StrategyName(ep.strategy));
-          continue;
-        }
-        Rng rng(Rng::DeriveSeed(ep.seed, kOracleStream));
-        const size_t pick =
-            o.oracle == "best"
-                ? 0
-                : static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(lines.size()) - 1));
-        task.critical = generator::PlacementOf(ep.affordances[lines[pick]]);
-      } else if (o.pred.empty()) {
-        task.steps = ep.trajectory;
-        task.critical = ep.critical().placement;
-      } else {
-        const auto it = predictions.find(ep.index);
-        if (it == predictions.end() || it->second.top_k.empty()) {
-          ThrowInputError(o.pred, context, "(missing)",
-                          "the prediction file has no top-1 placement for this episode");
-        }
-        if (!it->second.content_hash.empty() && it->second.content_hash != ep.content_hash) {
-          ThrowInputError(o.pred, context + ".content_hash", it->second.content_hash,
-                          "must match the dataset's episode (" + ep.content_hash + ")");
-        }
-        task.critical = it->second.top_k.front().placement;
-      }
-      tasks.push_back(std::move(task));
-    }
-    // Replays in parallel; results land in their task, so output order and
-    // values do not depend on --threads.
+    std::vector<Task> tasks = TasksOf(episodes, o, predictions, &found_episode);
     std::vector<validator::ReplayFrame> frames;  // only with --episode: one task
-    ParallelFor(tasks.size(), o.threads, [&](size_t k, int) {
-      Task& t = tasks[k];
-      const Episode& ep = *t.episode;
-      const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
-      t.static_cost = validator::EvaluateCost(field, blade, t.critical, ep.strategy).total;
-      const std::string context = "episode " + std::to_string(ep.index);
-      if (t.steps.empty()) {
-        t.steps = validator::ExpandTrajectory(ep.strategy, t.critical, field, ep.scene.pod, blade,
-                                              context);
-      }
-      validator::ReplayOptions options;
-      if (!o.frames.empty()) {
-        options.on_frame = [&](const validator::ReplayFrame& f) { frames.push_back(f); };
-      }
-      t.result = validator::Replay(ep.scene, blade, t.steps, config, context, options);
-    });
-
+    ReplayTasks(o, blade, config, &tasks, &frames);
     for (const Task& t : tasks) {
       const Episode& ep = *t.episode;
       const validator::ReplayResult& r = t.result;
@@ -165,18 +240,7 @@ int RunReplay(const ReplayOptionsCli& o) {
                   validator::StrategyName(ep.strategy), t.static_cost,
                   validator::FormatReplayResult(r).c_str());
       rows.push_back({ep.index, ep.strategy, t.static_cost, r.verdict, r.detail});
-      const double side =
-          std::max({r.max_wall_deflection[0], r.max_wall_deflection[1], r.max_wall_deflection[2]});
-      char buf[512];
-      std::snprintf(buf, sizeof buf,
-                    "%llu,%s,%.4f,%d,%s,%s,%d,%.4f,%.4f,%.3f,%.4f,%.4f,%d,%d,%.4f,%d\n",
-                    static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
-                    t.static_cost, t.static_cost < 1.0 ? 1 : 0, validator::VerdictName(r.verdict),
-                    CsvField(r.detail).c_str(), r.reached_extension ? 1 : 0, r.achieved_extension,
-                    r.commanded_extension, r.max_blade_force,
-                    r.max_wall_deflection[static_cast<int>(WallFace::kBack)], side, r.items_ejected,
-                    r.items_toppled, r.max_item_displacement, r.steps);
-      csv += buf;
+      csv += CsvRow(t);
       if (!o.frames.empty()) generator::RenderReplayFrames(ep, blade, frames, o.frames);
     }
   }
@@ -184,20 +248,7 @@ int RunReplay(const ReplayOptionsCli& o) {
     ThrowInputError(o.data, "--episode", std::to_string(o.episode),
                     "no such episode in the dataset's complete shards");
   }
-  const validator::AgreementReport report = validator::ComputeAgreement(rows);
-  const std::string what = !o.oracle.empty() ? "the " + o.oracle + " true line per episode"
-                           : o.pred.empty()  ? "production trajectories"
-                                             : "top-1 of " + o.pred;
-  std::printf("\n%s: %s\n%s", o.data.c_str(), what.c_str(),
-              validator::FormatAgreement(report).c_str());
-  if (!o.out.empty()) {
-    WriteTextAtomically(o.out, csv);
-    const fs::path stem = fs::path(o.out).replace_extension();
-    WriteTextAtomically(stem.string() + ".agreement.csv", validator::AgreementCsv(report));
-    WriteTextAtomically(stem.string() + ".agreement.json", validator::AgreementJson(report));
-    std::printf("wrote %s, %s.agreement.csv and %s.agreement.json\n", o.out.c_str(),
-                stem.string().c_str(), stem.string().c_str());
-  }
+  ReportAgreement(o, rows, csv);
   if (!o.frames.empty()) std::printf("frames and replay.avi in %s\n", o.frames.c_str());
   return 0;
 }
