@@ -203,43 +203,11 @@ thead th { background: #f8f8f8; }
 code { background: #f4f4f4; }
 )";
 
-}  // namespace
-
-std::string FormatMainTableText(const Evaluation& evaluation, int split, CostAgainst against) {
-  return internal::TextTable(MainTable(evaluation, split, against));
-}
-
-bool ProjectPlate(const BladeSpec& blade, const BladePlacement& placement,
-                  const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_BC,
-                  std::vector<cv::Point2f>* corners) {
-  corners->clear();
-  const Eigen::Isometry3d X_CB = X_BC.inverse();
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d p_P((i & 1) ? placement.extension : 0.0,
-                              ((i & 2) ? 0.5 : -0.5) * blade.thickness,
-                              ((i & 4) ? 0.5 : -0.5) * blade.height);
-    cv::Point2f uv;
-    if (!internal::ProjectPoint(intrinsics, X_CB, placement.X_BP * p_P, &uv)) return false;
-    corners->push_back(uv);
-  }
-  return true;
-}
-
-ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
-  namespace fs = std::filesystem;
-  fs::create_directories(out_dir);
-  ReportFiles files;
-  const auto path = [&out_dir](const char* name) { return (fs::path(out_dir) / name).string(); };
-  files.index_html = path("index.html");
-  files.tables_md = path("tables.md");
-  files.metrics_json = path("metrics.json");
-  files.main_csv = path("main.csv");
-  files.multimodal_csv = path("multimodal.csv");
-  files.cov_k_csv = path("cov_k.csv");
-
-  // HTML.
-  std::vector<std::string> notes = e.notes;
-  const std::string gallery = internal::GallerySection(e, &notes);
+/// index.html: the introduction and notes, the Methods table, the Distillation
+/// section when some row gives blade occupancy, one section per split, the
+/// gallery and the rows' sources.
+std::string ReportHtml(const Evaluation& e, const std::vector<std::string>& notes,
+                       const std::string& gallery) {
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
           "<title>stowsim evaluation report</title>\n<style>"
@@ -275,18 +243,105 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
   sources.columns = {"Method", "source"};
   for (const EvaluatedMethod& m : e.methods) sources.rows.push_back({m.name, m.source});
   html << HtmlTable(sources) << "</section>\n</body>\n</html>\n";
+  return html.str();
+}
 
-  // Markdown, JSON, CSV.
-  std::ostringstream md, main_csv, mm_csv, cov_csv;
+/// tables.md's section of split `s`: its tables against each kind of mesh and the gap.
+std::string SplitMarkdown(const Evaluation& e, int s) {
+  const Split& split = e.splits[s];
+  std::ostringstream md;
+  md << "\n## Split: " << split.name << " (" << split.scenes.size() << " scenes)\n\n"
+     << split.description << ".\n";
+  if (!split.note.empty()) md << "\n" << split.note << "\n";
+  if (split.scenes.empty()) return md.str();
+  for (int g = 0; g < kNumCostAgainst; ++g) {
+    const auto against = static_cast<CostAgainst>(g);
+    md << "\n### Cost and coverage against " << CostAgainstName(against) << " meshes\n\n"
+       << MarkdownTable(MainTable(e, s, against));
+    md << "\n### Multi-modality against " << CostAgainstName(against) << " meshes\n\n"
+       << MarkdownTable(MultimodalTable(e, s, against));
+    md << "\n### Cov_K against " << CostAgainstName(against) << " meshes\n\n"
+       << MarkdownTable(CovKTable(e, s, against));
+  }
+  md << "\n### Gap: reconstructed − true\n\n" << MarkdownTable(GapTable(e, s));
+  return md.str();
+}
+
+/// tables.md: the notes, the Methods (and Distillation) tables, one section per split.
+std::string ReportMarkdown(const Evaluation& e, const std::vector<std::string>& notes) {
+  std::ostringstream md;
   md << "# stowsim evaluation\n\n"
      << e.scenes.size() << " scenes. Definitions: docs/metrics.md.\n\n";
   for (const std::string& n : notes) md << "- " << n << "\n";
   md << (notes.empty() ? "" : "\n") << "## Methods\n\n" << MarkdownTable(MethodsTable(e));
-  if (distillation) md << DistillationMarkdown(e);
-  main_csv << "split,against,method,strategy,scenes,missing,scored,c_avg,violations,viol,cov_5,"
-              "replay_scenes,replay_top1,replay_best_of_5\n";
-  mm_csv << "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,valid_fraction\n";
-  cov_csv << "split,against,method,k,cov\n";
+  if (internal::AnyOccupancy(e)) md << DistillationMarkdown(e);
+  for (size_t s = 0; s < e.splits.size(); ++s) md << SplitMarkdown(e, static_cast<int>(s));
+  return md.str();
+}
+
+/// main.csv, multimodal.csv and cov_k.csv, their header lines first; filled
+/// split by split with metrics.json's results.
+struct ResultCsvs {
+  ResultCsvs() {
+    main << "split,against,method,strategy,scenes,missing,scored,c_avg,violations,viol,cov_5,"
+            "replay_scenes,replay_top1,replay_best_of_5\n";
+    multimodal << "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,"
+                  "valid_fraction\n";
+    cov_k << "split,against,method,k,cov\n";
+  }
+
+  std::ostringstream main, multimodal, cov_k;
+};
+
+/// One row's results of split `s` against one kind of mesh: its metrics.json
+/// entry per column; its lines of the CSVs go to `csv`.
+nlohmann::json RowResults(const Evaluation& e, int m, int s, CostAgainst against, ResultCsvs* csv) {
+  const Split& split = e.splits[s];
+  const EvaluatedMethod& method = e.methods[m];
+  const MetricsTable t = TabulateSplit(e, m, s, against);
+  nlohmann::json jm = nlohmann::json::object();
+  for (int c = 0; c <= kNumStrategies; ++c) {
+    const MetricsSummary& sum = Column(t, c);
+    jm[kColumnNames[c]] = SummaryJson(method, sum);
+    const std::string prefix = split.name + "," + CostAgainstName(against) + "," + method.name +
+                               "," + kColumnNames[c] + ",";
+    csv->main << prefix << sum.scenes << "," << sum.missing << "," << sum.scored << ","
+              << Csv(sum.c_avg) << "," << sum.violations << "," << Csv(sum.viol) << ","
+              << (method.k < kHeadlineK ? "" : Csv(sum.cov_k(kHeadlineK))) << ","
+              << sum.replay_scenes << "," << Csv(sum.replay_top1) << ","
+              << Csv(sum.replay_best_of_5) << "\n";
+    csv->multimodal << prefix << sum.multimodal_scenes << "," << Csv(sum.sigma_tip_cm) << ","
+                    << Csv(sum.modes) << "," << Csv(sum.valid_fraction) << "\n";
+  }
+  for (int k = 1; k <= kMaxCoverageK && k <= method.k; ++k) {
+    csv->cov_k << split.name << "," << CostAgainstName(against) << "," << method.name << "," << k
+               << "," << Csv(t.overall.cov_k(k)) << "\n";
+  }
+  return jm;
+}
+
+/// metrics.json's entry of split `s`, with its results per kind of mesh and row.
+nlohmann::json SplitJson(const Evaluation& e, int s, ResultCsvs* csv) {
+  const Split& split = e.splits[s];
+  nlohmann::json js = {{"name", split.name},
+                       {"description", split.description},
+                       {"scenes", split.scenes.size()},
+                       {"note", split.note}};
+  js["results"] = nlohmann::json::object();
+  for (int g = 0; g < kNumCostAgainst; ++g) {
+    const auto against = static_cast<CostAgainst>(g);
+    nlohmann::json jg = nlohmann::json::object();
+    for (size_t m = 0; m < e.methods.size(); ++m)
+      jg[e.methods[m].name] = RowResults(e, static_cast<int>(m), s, against, csv);
+    js["results"][CostAgainstName(against)] = jg;
+  }
+  return js;
+}
+
+/// metrics.json: the datasets, notes, rows, distillation and splits; the
+/// splits' CSV lines go to `csv`.
+nlohmann::json MetricsJson(const Evaluation& e, const std::vector<std::string>& notes,
+                           ResultCsvs* csv) {
   nlohmann::json j;
   j["datasets"] = e.datasets;
   j["scenes"] = e.scenes.size();
@@ -302,68 +357,63 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
           std::isfinite(m.inference_ms) ? nlohmann::json(m.inference_ms) : nlohmann::json(nullptr)},
          {"source", m.source}});
   }
-  if (distillation) j["distillation"] = DistillationJson(e);
+  if (internal::AnyOccupancy(e)) j["distillation"] = DistillationJson(e);
   j["splits"] = nlohmann::json::array();
-  for (size_t s = 0; s < e.splits.size(); ++s) {
-    const Split& split = e.splits[s];
-    md << "\n## Split: " << split.name << " (" << split.scenes.size() << " scenes)\n\n"
-       << split.description << ".\n";
-    if (!split.note.empty()) md << "\n" << split.note << "\n";
-    nlohmann::json js = {{"name", split.name},
-                         {"description", split.description},
-                         {"scenes", split.scenes.size()},
-                         {"note", split.note}};
-    js["results"] = nlohmann::json::object();
-    if (!split.scenes.empty()) {
-      for (int g = 0; g < kNumCostAgainst; ++g) {
-        const auto against = static_cast<CostAgainst>(g);
-        md << "\n### Cost and coverage against " << CostAgainstName(against) << " meshes\n\n"
-           << MarkdownTable(MainTable(e, static_cast<int>(s), against));
-        md << "\n### Multi-modality against " << CostAgainstName(against) << " meshes\n\n"
-           << MarkdownTable(MultimodalTable(e, static_cast<int>(s), against));
-        md << "\n### Cov_K against " << CostAgainstName(against) << " meshes\n\n"
-           << MarkdownTable(CovKTable(e, static_cast<int>(s), against));
-      }
-      md << "\n### Gap: reconstructed − true\n\n"
-         << MarkdownTable(GapTable(e, static_cast<int>(s)));
-    }
-    for (int g = 0; g < kNumCostAgainst; ++g) {
-      const auto against = static_cast<CostAgainst>(g);
-      nlohmann::json jg = nlohmann::json::object();
-      for (size_t m = 0; m < e.methods.size(); ++m) {
-        const EvaluatedMethod& method = e.methods[m];
-        const MetricsTable t = TabulateSplit(e, static_cast<int>(m), static_cast<int>(s), against);
-        nlohmann::json jm = nlohmann::json::object();
-        for (int c = 0; c <= kNumStrategies; ++c) {
-          const MetricsSummary& sum = Column(t, c);
-          jm[kColumnNames[c]] = SummaryJson(method, sum);
-          const std::string prefix = split.name + "," + CostAgainstName(against) + "," +
-                                     method.name + "," + kColumnNames[c] + ",";
-          main_csv << prefix << sum.scenes << "," << sum.missing << "," << sum.scored << ","
-                   << Csv(sum.c_avg) << "," << sum.violations << "," << Csv(sum.viol) << ","
-                   << (method.k < kHeadlineK ? "" : Csv(sum.cov_k(kHeadlineK))) << ","
-                   << sum.replay_scenes << "," << Csv(sum.replay_top1) << ","
-                   << Csv(sum.replay_best_of_5) << "\n";
-          mm_csv << prefix << sum.multimodal_scenes << "," << Csv(sum.sigma_tip_cm) << ","
-                 << Csv(sum.modes) << "," << Csv(sum.valid_fraction) << "\n";
-        }
-        for (int k = 1; k <= kMaxCoverageK && k <= method.k; ++k) {
-          cov_csv << split.name << "," << CostAgainstName(against) << "," << method.name << "," << k
-                  << "," << Csv(t.overall.cov_k(k)) << "\n";
-        }
-        jg[method.name] = jm;
-      }
-      js["results"][CostAgainstName(against)] = jg;
-    }
-    j["splits"].push_back(js);
-  }
+  for (size_t s = 0; s < e.splits.size(); ++s)
+    j["splits"].push_back(SplitJson(e, static_cast<int>(s), csv));
+  return j;
+}
 
-  WriteTextAtomically(files.index_html, html.str());
-  WriteTextAtomically(files.tables_md, md.str());
-  WriteTextAtomically(files.metrics_json, j.dump(1) + "\n");
-  WriteTextAtomically(files.main_csv, main_csv.str());
-  WriteTextAtomically(files.multimodal_csv, mm_csv.str());
-  WriteTextAtomically(files.cov_k_csv, cov_csv.str());
+/// The report's file names in `out_dir`.
+ReportFiles ReportPaths(const std::string& out_dir) {
+  const auto path = [&out_dir](const char* name) {
+    return (std::filesystem::path(out_dir) / name).string();
+  };
+  ReportFiles files;
+  files.index_html = path("index.html");
+  files.tables_md = path("tables.md");
+  files.metrics_json = path("metrics.json");
+  files.main_csv = path("main.csv");
+  files.multimodal_csv = path("multimodal.csv");
+  files.cov_k_csv = path("cov_k.csv");
+  return files;
+}
+
+}  // namespace
+
+std::string FormatMainTableText(const Evaluation& evaluation, int split, CostAgainst against) {
+  return internal::TextTable(MainTable(evaluation, split, against));
+}
+
+bool ProjectPlate(const BladeSpec& blade, const BladePlacement& placement,
+                  const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& X_BC,
+                  std::vector<cv::Point2f>* corners) {
+  corners->clear();
+  const Eigen::Isometry3d X_CB = X_BC.inverse();
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d p_P((i & 1) ? placement.extension : 0.0,
+                              ((i & 2) ? 0.5 : -0.5) * blade.thickness,
+                              ((i & 4) ? 0.5 : -0.5) * blade.height);
+    cv::Point2f uv;
+    if (!internal::ProjectPoint(intrinsics, X_CB, placement.X_BP * p_P, &uv)) return false;
+    corners->push_back(uv);
+  }
+  return true;
+}
+
+ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
+  std::filesystem::create_directories(out_dir);
+  const ReportFiles files = ReportPaths(out_dir);
+  std::vector<std::string> notes = e.notes;
+  const std::string gallery = internal::GallerySection(e, &notes);  // may add notes
+  ResultCsvs csv;
+  const nlohmann::json metrics = MetricsJson(e, notes, &csv);
+  WriteTextAtomically(files.index_html, ReportHtml(e, notes, gallery));
+  WriteTextAtomically(files.tables_md, ReportMarkdown(e, notes));
+  WriteTextAtomically(files.metrics_json, metrics.dump(1) + "\n");
+  WriteTextAtomically(files.main_csv, csv.main.str());
+  WriteTextAtomically(files.multimodal_csv, csv.multimodal.str());
+  WriteTextAtomically(files.cov_k_csv, csv.cov_k.str());
   return files;
 }
 
