@@ -1,6 +1,7 @@
 #include "eval/evaluate.h"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include "core/errors.h"
@@ -68,6 +69,153 @@ GalleryScene MakeGalleryScene(const Episode& ep, const std::string& dir, const s
   return gs;
 }
 
+/// The datasets' shard versions together; the note on mixed versions, if any
+/// (generator::CheckDataVersions refuses them without allow_mixed).
+std::string CheckDatasetVersions(const std::vector<internal::TestDataset>& datasets,
+                                 bool allow_mixed) {
+  std::vector<generator::ShardVersion> versions;
+  for (const internal::TestDataset& d : datasets) {
+    const std::vector<generator::ShardVersion> of_dataset = d.index.versions();
+    versions.insert(versions.end(), of_dataset.begin(), of_dataset.end());
+  }
+  return generator::CheckDataVersions(versions, allow_mixed);
+}
+
+/// The row of one method of the prediction files, with its source files and teacher.
+EvaluatedMethod FileRow(const internal::MethodFiles& f,
+                        const std::vector<generator::PredictionFile>& predictions,
+                        const std::vector<std::string>& sources) {
+  EvaluatedMethod m;
+  m.name = f.name;
+  m.kind = RowKind::kFile;
+  m.k = f.k;
+  m.candidates = f.candidates;
+  std::vector<const generator::PredictionFile*> files;
+  std::vector<std::string> file_sources;
+  for (int i : f.file_of_dataset) {
+    if (i < 0) continue;
+    m.source += (m.source.empty() ? "" : ", ") + sources[i];
+    files.push_back(&predictions[i]);
+    file_sources.push_back(sources[i]);
+  }
+  internal::DescribeFileRow(files, &m);
+  m.teacher = internal::TeacherOf(files, file_sources);
+  return m;
+}
+
+/// The rows: built-in first, then the files' methods in order of appearance.
+std::vector<EvaluatedMethod> MethodRows(const EvaluateOptions& options,
+                                        const internal::MatchedFiles& matched,
+                                        const std::vector<generator::PredictionFile>& predictions,
+                                        const std::vector<std::string>& sources) {
+  std::vector<EvaluatedMethod> methods;
+  if (options.production) {
+    methods.push_back(
+        internal::BuiltInRow(RowKind::kProduction, options.k, options.oracle_candidates));
+  }
+  if (options.oracle) {
+    methods.push_back(internal::BuiltInRow(RowKind::kOracle, options.k, options.oracle_candidates));
+  }
+  for (const internal::MethodFiles& f : matched.methods)
+    methods.push_back(FileRow(f, predictions, sources));
+  return methods;
+}
+
+/// What scoring the datasets reads (the rows' layout, the matched files, the
+/// gallery) and fills in (the evaluation, the occupancy scores, the stored
+/// production outcomes).
+struct Scoring {
+  Scoring(const EvaluateOptions& o, const internal::MatchedFiles& m, int builtin, Evaluation* e)
+      : options(o), matched(m), num_builtin(builtin), out(*e) {}
+
+  const EvaluateOptions& options;
+  const internal::MatchedFiles& matched;
+  int num_builtin;  // rows [0, num_builtin) are built in, the others are the files' methods
+  int num_methods = 0;
+  Evaluation& out;
+  std::vector<std::vector<bool>> occupancy_file;  // [row][dataset]: the row's file gives it
+  std::optional<internal::OccupancyScores> occupancy;
+  const std::vector<uint8_t> no_occupancy = std::vector<uint8_t>(kVoxelCount, 0);  // a miss
+  int gallery_row = -1;
+  std::vector<EpisodeKey> gallery_keys;
+  std::vector<std::optional<bool>> production_failed;  // per scene, from the stored outcome
+
+  bool InGallery(const EpisodeKey& key) const {
+    return std::find(gallery_keys.begin(), gallery_keys.end(), key) != gallery_keys.end();
+  }
+};
+
+/// Blade occupancy: which file rows give it for which dataset.
+void FindBladeOccupancy(const std::vector<generator::PredictionFile>& predictions,
+                        size_t num_datasets, Scoring* s) {
+  s->occupancy_file.assign(s->num_methods, std::vector<bool>(num_datasets, false));
+  std::vector<bool> gives_occupancy(s->num_methods, false);
+  for (size_t f = 0; f < s->matched.methods.size(); ++f) {
+    for (size_t d = 0; d < num_datasets; ++d) {
+      const int file = s->matched.methods[f].file_of_dataset[d];
+      if (file >= 0 && generator::HasBladeOccupancy(predictions[file])) {
+        s->occupancy_file[s->num_builtin + f][d] = true;
+        gives_occupancy[s->num_builtin + f] = true;
+      }
+    }
+  }
+  s->occupancy.emplace(gives_occupancy, internal::TeacherRows(s->out.methods));
+}
+
+/// Appends one scored episode of dataset `d`: its scene, its rows' values, its
+/// occupancy scores and, if it is one, its gallery scene.
+void AddScoredEpisode(const Episode& ep, int d, const internal::TestDataset& ds,
+                      const std::vector<internal::ScoredRow>& rows,
+                      const internal::EpisodeResult& result, Scoring* s) {
+  Evaluation& out = s->out;
+  out.scenes.push_back(
+      {d, ep.index, ds.family, ep.strategy, ep.scene.gcu, static_cast<int>(ep.scene.items.size())});
+  s->production_failed.push_back(ep.replay ? std::optional<bool>(!ep.replay->success())
+                                           : std::nullopt);
+  for (int m = 0; m < s->num_methods; ++m) {
+    for (int g = 0; g < kNumCostAgainst; ++g)
+      out.methods[m].scenes[g].push_back(result.methods[m][g]);
+  }
+  std::vector<const std::vector<uint8_t>*> grids(s->num_methods, nullptr);
+  for (int m = s->num_builtin; m < s->num_methods; ++m) {
+    if (!s->occupancy_file[m][d]) continue;
+    const auto it = rows[m].predictions->find(ep.index);
+    grids[m] = it != rows[m].predictions->end() ? &it->second->blade_occupancy : &s->no_occupancy;
+  }
+  s->occupancy->Add(grids, ep.perception->blade);
+  if (s->InGallery({d, ep.index})) {
+    out.gallery.push_back(
+        MakeGalleryScene(ep, ds.dir, out.methods[s->gallery_row].name, result.gallery_blades));
+  }
+}
+
+/// Scores dataset `d`'s episodes, shard by shard, on options.threads workers
+/// (results in episode order, whatever the thread count).
+void ScoreDataset(size_t d, const internal::TestDataset& ds, ProgressBar* bar, Scoring* s) {
+  const EvaluateOptions& options = s->options;
+  bar->Reset("evaluate " + ds.dir, ds.episodes.size());
+  std::vector<internal::ScoredRow> rows;
+  for (const EvaluatedMethod& m : s->out.methods) rows.push_back({m.kind, m.name, nullptr});
+  for (size_t f = 0; f < s->matched.methods.size(); ++f) {
+    const int file = s->matched.methods[f].file_of_dataset[d];
+    if (file >= 0) rows[s->num_builtin + f].predictions = &s->matched.lookup[file];
+  }
+  for (const generator::DatasetIndex::Shard& shard : ds.index.shards) {
+    const std::vector<Episode> episodes = generator::ReadShard(shard.path);
+    CheckPerception(episodes, shard.path, ds.dir);
+    std::vector<internal::EpisodeResult> results(episodes.size());
+    ParallelFor(episodes.size(), options.threads, [&](size_t i, int /*worker*/) {
+      const EpisodeKey key{static_cast<int>(d), episodes[i].index};
+      results[i] = internal::ScoreEpisode(
+          episodes[i], key, rows, s->InGallery(key) ? s->gallery_row : -1, s->out.blade, options);
+      bar->Advance();
+    });
+    for (size_t i = 0; i < episodes.size(); ++i)
+      AddScoredEpisode(episodes[i], static_cast<int>(d), ds, rows, results[i], s);
+  }
+  bar->Finish();
+}
+
 }  // namespace
 
 Evaluation Evaluate(const EvaluateOptions& options,
@@ -77,12 +225,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
   std::vector<internal::TestDataset> datasets;
   for (const std::string& dir : options.data_dirs)
     datasets.push_back(internal::OpenTestDataset(dir));
-  std::vector<generator::ShardVersion> versions;
-  for (const internal::TestDataset& d : datasets) {
-    const std::vector<generator::ShardVersion> of_dataset = d.index.versions();
-    versions.insert(versions.end(), of_dataset.begin(), of_dataset.end());
-  }
-  const std::string mixed = generator::CheckDataVersions(versions, options.allow_mixed_versions);
+  const std::string mixed = CheckDatasetVersions(datasets, options.allow_mixed_versions);
   const internal::MatchedFiles matched =
       internal::MatchFiles(predictions, sources, datasets, options.k);
 
@@ -94,112 +237,22 @@ Evaluation Evaluate(const EvaluateOptions& options,
        internal::CheckMissing(matched, sources, datasets, options.allow_missing)) {
     out.notes.push_back(std::move(note));
   }
+  out.methods = MethodRows(options, matched, predictions, sources);
+  const int num_builtin = static_cast<int>(out.methods.size() - matched.methods.size());
 
-  // Rows: built-in first, then the files' methods in order of appearance.
-  if (options.production) {
-    out.methods.push_back(
-        internal::BuiltInRow(RowKind::kProduction, options.k, options.oracle_candidates));
-  }
-  if (options.oracle) {
-    out.methods.push_back(
-        internal::BuiltInRow(RowKind::kOracle, options.k, options.oracle_candidates));
-  }
-  const int num_builtin = static_cast<int>(out.methods.size());
-  for (const internal::MethodFiles& f : matched.methods) {
-    EvaluatedMethod m;
-    m.name = f.name;
-    m.kind = RowKind::kFile;
-    m.k = f.k;
-    m.candidates = f.candidates;
-    std::vector<const generator::PredictionFile*> files;
-    std::vector<std::string> file_sources;
-    for (int i : f.file_of_dataset) {
-      if (i < 0) continue;
-      m.source += (m.source.empty() ? "" : ", ") + sources[i];
-      files.push_back(&predictions[i]);
-      file_sources.push_back(sources[i]);
-    }
-    internal::DescribeFileRow(files, &m);
-    m.teacher = internal::TeacherOf(files, file_sources);
-    out.methods.push_back(m);
-  }
-  const int num_methods = static_cast<int>(out.methods.size());
-  // Blade occupancy: which file rows give it for which dataset.
-  std::vector<std::vector<bool>> occupancy_file(num_methods,
-                                                std::vector<bool>(datasets.size(), false));
-  std::vector<bool> gives_occupancy(num_methods, false);
-  for (size_t f = 0; f < matched.methods.size(); ++f) {
-    for (size_t d = 0; d < datasets.size(); ++d) {
-      const int file = matched.methods[f].file_of_dataset[d];
-      if (file >= 0 && generator::HasBladeOccupancy(predictions[file])) {
-        occupancy_file[num_builtin + f][d] = true;
-        gives_occupancy[num_builtin + f] = true;
-      }
-    }
-  }
-  internal::OccupancyScores occupancy(gives_occupancy, internal::TeacherRows(out.methods));
-  const std::vector<uint8_t> no_occupancy(kVoxelCount, 0);  // an episode a file misses
+  Scoring s(options, matched, num_builtin, &out);
+  s.num_methods = static_cast<int>(out.methods.size());
+  FindBladeOccupancy(predictions, datasets.size(), &s);
   // Gallery blades come from the first file's method, else Oracle, else Production.
-  const int gallery_row = num_methods > num_builtin ? num_builtin : num_methods - 1;
-  const std::vector<EpisodeKey> gallery_keys =
-      gallery_row >= 0 ? internal::GalleryKeys(datasets, options.gallery)
-                       : std::vector<EpisodeKey>();
-  const auto in_gallery = [&gallery_keys](const EpisodeKey& key) {
-    return std::find(gallery_keys.begin(), gallery_keys.end(), key) != gallery_keys.end();
-  };
+  s.gallery_row = s.num_methods > s.num_builtin ? s.num_builtin : s.num_methods - 1;
+  if (s.gallery_row >= 0) s.gallery_keys = internal::GalleryKeys(datasets, options.gallery);
 
-  // Scenes in dataset order, then episode order.
-  std::vector<std::optional<bool>> production_failed;  ///< per scene, from the stored outcome
-  // One bar per dataset: scoring with replay runs for minutes on a large one.
+  // Scenes in dataset order, then episode order; one bar per dataset: scoring
+  // with replay runs for minutes on a large one.
   ProgressBar bar("evaluate", "episodes", 0, options.progress);
-  for (size_t d = 0; d < datasets.size(); ++d) {
-    const internal::TestDataset& ds = datasets[d];
-    bar.Reset("evaluate " + ds.dir, ds.episodes.size());
-    std::vector<internal::ScoredRow> rows;
-    for (const EvaluatedMethod& m : out.methods) rows.push_back({m.kind, m.name, nullptr});
-    for (size_t f = 0; f < matched.methods.size(); ++f) {
-      const int file = matched.methods[f].file_of_dataset[d];
-      if (file >= 0) rows[num_builtin + f].predictions = &matched.lookup[file];
-    }
-    for (const generator::DatasetIndex::Shard& shard : ds.index.shards) {
-      const std::vector<Episode> episodes = generator::ReadShard(shard.path);
-      CheckPerception(episodes, shard.path, ds.dir);
-      std::vector<internal::EpisodeResult> results(episodes.size());
-      ParallelFor(episodes.size(), options.threads, [&](size_t i, int /*worker*/) {
-        const EpisodeKey key{static_cast<int>(d), episodes[i].index};
-        results[i] = internal::ScoreEpisode(episodes[i], key, rows,
-                                            in_gallery(key) ? gallery_row : -1, out.blade, options);
-        bar.Advance();
-      });
-      for (size_t i = 0; i < episodes.size(); ++i) {
-        const Episode& ep = episodes[i];
-        out.scenes.push_back({static_cast<int>(d), ep.index, ds.family, ep.strategy, ep.scene.gcu,
-                              static_cast<int>(ep.scene.items.size())});
-        production_failed.push_back(ep.replay ? std::optional<bool>(!ep.replay->success())
-                                              : std::nullopt);
-        for (int m = 0; m < num_methods; ++m) {
-          for (int g = 0; g < kNumCostAgainst; ++g) {
-            out.methods[m].scenes[g].push_back(results[i].methods[m][g]);
-          }
-        }
-        std::vector<const std::vector<uint8_t>*> grids(num_methods, nullptr);
-        for (int m = num_builtin; m < num_methods; ++m) {
-          if (!occupancy_file[m][d]) continue;
-          const auto it = rows[m].predictions->find(ep.index);
-          grids[m] =
-              it != rows[m].predictions->end() ? &it->second->blade_occupancy : &no_occupancy;
-        }
-        occupancy.Add(grids, ep.perception->blade);
-        if (in_gallery({static_cast<int>(d), ep.index})) {
-          out.gallery.push_back(MakeGalleryScene(ep, ds.dir, out.methods[gallery_row].name,
-                                                 results[i].gallery_blades));
-        }
-      }
-    }
-    bar.Finish();
-  }
-  occupancy.MoveInto(&out.methods);
-  out.splits = internal::MakeSplits(out.scenes, production_failed, options.challenging);
+  for (size_t d = 0; d < datasets.size(); ++d) ScoreDataset(d, datasets[d], &bar, &s);
+  s.occupancy->MoveInto(&out.methods);
+  out.splits = internal::MakeSplits(out.scenes, s.production_failed, options.challenging);
   return out;
 }
 
