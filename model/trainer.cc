@@ -156,6 +156,230 @@ void CheckResumedData(const std::string& checkpoint, const TrainOptions& options
   *versions = both;
 }
 
+/// What one training run's steps share: the options, the process group, the
+/// episode split, the model with its optimizer and the checkpoint's record.
+struct TrainRun {
+  TrainRun(const SampleSource& s, const TrainOptions& o, const TrainCallbacks& c, torch::Device d)
+      : source(s), options(o), callbacks(c), device(d) {}
+
+  const SampleSource& source;
+  const TrainOptions& options;
+  const TrainCallbacks& callbacks;
+  torch::Device device;
+  int rank = 0, world = 1;
+  std::unique_ptr<ProcessGroup> group;  // only when world > 1
+  EpisodeSplit split;
+  const MethodInfo* info = nullptr;
+  std::unique_ptr<MethodModel> method;
+  std::unique_ptr<torch::optim::Adam> optimizer;
+  std::string checkpoint;
+  CheckpointMeta meta;
+  Clock::time_point start;  // of the run, for the ETA
+  size_t samples = 0;       // trained on so far in this run, for the ETA
+};
+
+/// The episode split, refusing one that leaves nothing to train on.
+EpisodeSplit SplitForTraining(const SampleSource& source, double val_fraction) {
+  EpisodeSplit split = SplitEpisodes(source, val_fraction);
+  if (split.train.empty()) {
+    ThrowInputError("command line", "--data", std::to_string(source.size()) + " episodes",
+                    "no training episodes after the validation split (need more data or a "
+                    "smaller --val-fraction)");
+  }
+  return split;
+}
+
+/// The checkpoint record of a run that starts from epoch 0.
+CheckpointMeta FreshMeta(const TrainOptions& options) {
+  CheckpointMeta meta;
+  meta.seed = options.seed;
+  meta.batch = options.batch;
+  meta.lr = options.lr;
+  meta.val_fraction = options.val_fraction;
+  meta.data = options.data;
+  return meta;
+}
+
+/// Loads `run->checkpoint` into the model and optimizer and takes its epochs and
+/// history, refusing a checkpoint of another method, an exported model, or one
+/// started with other options or (see CheckResumedData) on other data.
+void Resume(TrainRun* run) {
+  const TrainOptions& options = run->options;
+  const std::string& checkpoint = run->checkpoint;
+  const std::string architecture = ReadCheckpointArchitecture(checkpoint);
+  if (architecture != run->method->Descriptor()) {
+    const MethodInfo* was = MethodOfDescriptor(architecture);
+    ThrowInputError(checkpoint, "architecture",
+                    was ? std::string(was->cli) : "\"" + architecture + "\"",
+                    "the run in " + options.out_dir + " was trained with " +
+                        (was ? "--method " + std::string(was->cli) : "another stowsim") +
+                        ", not --method " + run->info->cli + "; use a new --out");
+  }
+  const CheckpointMeta old =
+      LoadCheckpoint(checkpoint, run->method->weights(), architecture, run->optimizer.get());
+  if (old.weights_only) {
+    ThrowInputError(checkpoint, "weights_only", "true",
+                    "an exported model (stowsim export-model) holds no optimizer state to "
+                    "continue training from; train into a new --out");
+  }
+  auto differs = [&](const std::string& field, const std::string& was, const std::string& now) {
+    if (was != now) {
+      ThrowInputError(checkpoint, field, was,
+                      "the run in " + options.out_dir + " was started with it, not " + now +
+                          "; use the same options or a new --out");
+    }
+  };
+  differs("seed", std::to_string(old.seed), std::to_string(options.seed));
+  differs("batch", std::to_string(old.batch), std::to_string(options.batch));
+  differs("lr", std::to_string(old.lr), std::to_string(options.lr));
+  differs("val_fraction", std::to_string(old.val_fraction), std::to_string(options.val_fraction));
+  CheckResumedData(checkpoint, options, old.data.data_versions, &run->meta.data.data_versions);
+  run->meta.epochs_done = old.epochs_done;
+  run->meta.history = old.history;
+  run->method->weights().to(run->device);
+}
+
+/// Refuses ranks that found different numbers of epochs done in --out.
+void CheckRanksResumeTogether(const TrainRun& run) {
+  const std::vector<int64_t> done = run.group->AllGather(run.meta.epochs_done, "the resume check");
+  for (int q = 1; q < run.world; ++q) {
+    if (done[static_cast<size_t>(q)] != done[0]) {
+      ThrowInputError(run.checkpoint, "epochs done", std::to_string(done[static_cast<size_t>(q)]),
+                      "rank " + std::to_string(q) + " found that many, rank 0 found " +
+                          std::to_string(done[0]) +
+                          ": every rank must see the same --out (a shared directory)");
+    }
+  }
+}
+
+/// One epoch's running totals.
+struct EpochTally {
+  Clock::time_point start;
+  double loss_sum = 0, allreduce_s = 0;
+  size_t done = 0, batches = 0;
+};
+
+/// Forward and backward on this rank's rows of one batch; with several ranks,
+/// then the gradient all-reduce. Returns the (global) batch's loss.
+double TrainStep(TrainRun& run, const Batch& b, Rng* noise, int epoch, size_t step,
+                 EpochTally* tally) {
+  MethodModel& method = *run.method;
+  if (!run.group) {
+    const torch::Tensor loss = method.Loss(ToDevice(b, run.device), noise, run.options.path);
+    loss.backward();
+    return loss.item<double>();
+  }
+  double weight = 0, weighted = 0;
+  if (BatchRows(b) > 0) {
+    const Batch on = ToDevice(b, run.device);
+    const torch::Tensor loss = method.Loss(on, noise, run.options.path);
+    loss.backward();
+    weight = method.LossWeight(on);
+    weighted = weight * loss.item<double>();
+  }  // else: only a last batch shorter than the world leaves a rank empty,
+     // and the noise stream ends with the epoch
+
+  const Clock::time_point reduce = Clock::now();
+  const double loss =
+      AllReduceGradients(method.weights(), weight, weighted, *run.group,
+                         "the gradient all-reduce of epoch " + std::to_string(epoch) + ", step " +
+                             std::to_string(step + 1));
+  tally->allreduce_s += std::chrono::duration<double>(Clock::now() - reduce).count();
+  return loss;
+}
+
+void ReportProgress(const TrainRun& run, int epoch, const EpochTally& tally) {
+  const size_t train = run.split.train.size(), val = run.split.validation.size();
+  TrainProgress p;
+  p.epoch = epoch;
+  p.epochs = run.options.epochs;
+  p.done = tally.done;
+  p.steps = tally.batches;
+  p.allreduce_s = tally.allreduce_s;
+  p.total = train;
+  p.loss = tally.loss_sum / tally.batches;
+  const double secs = std::chrono::duration<double>(Clock::now() - tally.start).count();
+  p.samples_per_s = tally.done / std::max(secs, 1e-9);
+  const double run_rate =
+      run.samples / std::max(std::chrono::duration<double>(Clock::now() - run.start).count(), 1e-9);
+  const double left =
+      (train - tally.done) + static_cast<double>(run.options.epochs - epoch) * (train + val);
+  p.eta_s = left / std::max(run_rate, 1e-9);
+  run.callbacks.progress(p);
+}
+
+/// Trains one epoch on this rank's rows of each batch; returns its epoch,
+/// train loss and throughput.
+EpochStats TrainEpoch(TrainRun& run, int epoch) {
+  const TrainOptions& options = run.options;
+  run.method->weights().train();
+  // Every rank plans the whole epoch and reads its rows of each batch.
+  RankPlan mine = SliceForRank(
+      PlanEpoch(run.source, run.split.train, options.seed, epoch, run.info->all_mask_patterns),
+      static_cast<size_t>(options.batch), run.rank, run.world);
+  BatchLoader loader(run.source, std::move(mine.samples), mine.sizes);
+  Rng noise(Rng::DeriveSeed(options.seed, 5000 + static_cast<uint64_t>(epoch)));
+  EpochTally tally;
+  tally.start = Clock::now();
+  Batch b;
+  for (size_t step = 0; step < mine.sizes.size(); ++step) {
+    if (!loader.Next(&b)) throw std::logic_error("the batch loader ended early");
+    b.first_row = mine.first_row[step];
+    b.global_rows = mine.global_rows[step];
+    run.optimizer->zero_grad();
+    const double step_loss = TrainStep(run, b, &noise, epoch, step, &tally);
+    run.optimizer->step();
+    tally.loss_sum += step_loss;
+    ++tally.batches;
+    const size_t n =
+        run.world > 1 ? static_cast<size_t>(b.global_rows) : static_cast<size_t>(BatchRows(b));
+    tally.done += n;
+    run.samples += n;
+    if (run.callbacks.progress) ReportProgress(run, epoch, tally);
+  }
+  EpochStats stats;
+  stats.epoch = epoch;
+  stats.train_loss = tally.loss_sum / std::max<size_t>(tally.batches, 1);
+  stats.samples_per_s =
+      tally.done /
+      std::max(std::chrono::duration<double>(Clock::now() - tally.start).count(), 1e-9);
+  return stats;
+}
+
+/// Rank 0's validation of the epoch's weights into `stats`; NaN on the others.
+void ValidateEpoch(TrainRun& run, EpochStats* stats) {
+  run.method->weights().eval();
+  if (run.rank == 0) {
+    const ValResult v = Evaluate(*run.method, run.source, run.split.validation,
+                                 static_cast<size_t>(run.options.batch), run.device,
+                                 run.options.path, run.options.seed);
+    stats->val_loss = v.loss;
+    stats->val_blade_dice = v.dice;
+    stats->val_blade_iou = v.iou;
+  } else {
+    stats->val_loss = stats->val_blade_dice = stats->val_blade_iou =
+        std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+/// After rank 0 has written the checkpoint: throws unless every rank holds the
+/// same weights, then tells callbacks.ranks_agree.
+void CheckRanksAgree(TrainRun& run, int epoch) {
+  const std::string what = "the end of epoch " + std::to_string(epoch);
+  run.group->Barrier(what + " (rank 0 validating and writing " + run.checkpoint + ")");
+  const uint64_t digest = WeightsDigest(run.method->weights());
+  const std::vector<int64_t> all = run.group->AllGather(static_cast<int64_t>(digest), what);
+  for (int q = 0; q < run.world; ++q) {
+    if (static_cast<uint64_t>(all[static_cast<size_t>(q)]) != digest) {
+      throw DistributedError("rank " + std::to_string(run.rank) + " of " +
+                             std::to_string(run.world) + ": the weights of rank " +
+                             std::to_string(q) + " differ from this rank's after epoch " +
+                             std::to_string(epoch));
+    }
+  }
+  if (run.callbacks.ranks_agree) run.callbacks.ranks_agree(epoch, digest);
+}
+
 }  // namespace
 
 uint64_t WeightsDigest(torch::nn::Module& net) {
@@ -197,188 +421,42 @@ torch::Device ParseDevice(const std::string& device) {
 std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,
                               const TrainCallbacks& callbacks) {
   Validate(options);
-  const torch::Device device = ParseDevice(options.device);
+  TrainRun run(source, options, callbacks, ParseDevice(options.device));
   const DistributedOptions dist = ResolveDistributed(options.distributed);
-  const int rank = dist.rank, world = dist.world_size;
-  CheckGlobalBatch(options.batch, world);
-  std::unique_ptr<ProcessGroup> group;
-  if (world > 1) group = std::make_unique<ProcessGroup>(dist);
+  run.rank = dist.rank;
+  run.world = dist.world_size;
+  CheckGlobalBatch(options.batch, run.world);
+  if (run.world > 1) run.group = std::make_unique<ProcessGroup>(dist);
   KeepTensorMemoryInHeap();
   if (options.threads > 0) torch::set_num_threads(options.threads);
+  run.split = SplitForTraining(source, options.val_fraction);
 
-  const EpisodeSplit split = SplitEpisodes(source, options.val_fraction);
-  const std::vector<size_t>& train = split.train;
-  const std::vector<size_t>& val = split.validation;
-  if (train.empty()) {
-    ThrowInputError("command line", "--data", std::to_string(source.size()) + " episodes",
-                    "no training episodes after the validation split (need more data or a "
-                    "smaller --val-fraction)");
-  }
-
-  const MethodInfo& info = Info(options.method);
-  const std::unique_ptr<MethodModel> method = MakeMethodModel(options.method, options.seed);
-  torch::nn::Module& net = method->weights();
-  net.to(device);
-  torch::optim::Adam optimizer(net.parameters(), torch::optim::AdamOptions(options.lr));
-  CheckpointMeta meta;
-  meta.seed = options.seed;
-  meta.batch = options.batch;
-  meta.lr = options.lr;
-  meta.val_fraction = options.val_fraction;
-  meta.data = options.data;
+  run.info = &Info(options.method);
+  run.method = MakeMethodModel(options.method, options.seed);
+  torch::nn::Module& net = run.method->weights();
+  net.to(run.device);
+  run.optimizer =
+      std::make_unique<torch::optim::Adam>(net.parameters(), torch::optim::AdamOptions(options.lr));
+  run.meta = FreshMeta(options);
   std::filesystem::create_directories(options.out_dir);
-  const std::string checkpoint = CheckpointPath(options.out_dir);
-  if (options.resume && std::filesystem::exists(checkpoint)) {
-    const std::string architecture = ReadCheckpointArchitecture(checkpoint);
-    if (architecture != method->Descriptor()) {
-      const MethodInfo* was = MethodOfDescriptor(architecture);
-      ThrowInputError(checkpoint, "architecture",
-                      was ? std::string(was->cli) : "\"" + architecture + "\"",
-                      "the run in " + options.out_dir + " was trained with " +
-                          (was ? "--method " + std::string(was->cli) : "another stowsim") +
-                          ", not --method " + info.cli + "; use a new --out");
-    }
-    const CheckpointMeta old = LoadCheckpoint(checkpoint, net, architecture, &optimizer);
-    if (old.weights_only) {
-      ThrowInputError(checkpoint, "weights_only", "true",
-                      "an exported model (stowsim export-model) holds no optimizer state to "
-                      "continue training from; train into a new --out");
-    }
-    auto differs = [&](const std::string& field, const std::string& was, const std::string& now) {
-      if (was != now) {
-        ThrowInputError(checkpoint, field, was,
-                        "the run in " + options.out_dir + " was started with it, not " + now +
-                            "; use the same options or a new --out");
-      }
-    };
-    differs("seed", std::to_string(old.seed), std::to_string(options.seed));
-    differs("batch", std::to_string(old.batch), std::to_string(options.batch));
-    differs("lr", std::to_string(old.lr), std::to_string(options.lr));
-    differs("val_fraction", std::to_string(old.val_fraction), std::to_string(options.val_fraction));
-    CheckResumedData(checkpoint, options, old.data.data_versions, &meta.data.data_versions);
-    meta.epochs_done = old.epochs_done;
-    meta.history = old.history;
-    net.to(device);
-  }
-  if (group) {
-    const std::vector<int64_t> done = group->AllGather(meta.epochs_done, "the resume check");
-    for (int q = 1; q < world; ++q) {
-      if (done[static_cast<size_t>(q)] != done[0]) {
-        ThrowInputError(checkpoint, "epochs done", std::to_string(done[static_cast<size_t>(q)]),
-                        "rank " + std::to_string(q) + " found that many, rank 0 found " +
-                            std::to_string(done[0]) +
-                            ": every rank must see the same --out (a shared directory)");
-      }
-    }
-  }
+  run.checkpoint = CheckpointPath(options.out_dir);
+  if (options.resume && std::filesystem::exists(run.checkpoint)) Resume(&run);
+  if (run.group) CheckRanksResumeTogether(run);
 
-  const Clock::time_point run_start = Clock::now();
-  size_t run_samples = 0;
-  for (int epoch = meta.epochs_done + 1; epoch <= options.epochs; ++epoch) {
-    net.train();
-    // Every rank plans the whole epoch and reads its rows of each batch.
-    RankPlan mine =
-        SliceForRank(PlanEpoch(source, train, options.seed, epoch, info.all_mask_patterns),
-                     static_cast<size_t>(options.batch), rank, world);
-    BatchLoader loader(source, std::move(mine.samples), mine.sizes);
-    Rng noise(Rng::DeriveSeed(options.seed, 5000 + static_cast<uint64_t>(epoch)));
-    const Clock::time_point start = Clock::now();
-    double loss_sum = 0, allreduce_s = 0;
-    size_t done = 0, batches = 0;
-    Batch b;
-    for (size_t step = 0; step < mine.sizes.size(); ++step) {
-      if (!loader.Next(&b)) throw std::logic_error("the batch loader ended early");
-      b.first_row = mine.first_row[step];
-      b.global_rows = mine.global_rows[step];
-      optimizer.zero_grad();
-      double step_loss = 0;
-      if (!group) {
-        const torch::Tensor loss = method->Loss(ToDevice(b, device), &noise, options.path);
-        loss.backward();
-        step_loss = loss.item<double>();
-      } else {
-        double weight = 0, weighted = 0;
-        if (BatchRows(b) > 0) {
-          const Batch on = ToDevice(b, device);
-          const torch::Tensor loss = method->Loss(on, &noise, options.path);
-          loss.backward();
-          weight = method->LossWeight(on);
-          weighted = weight * loss.item<double>();
-        }  // else: only a last batch shorter than the world leaves a rank empty,
-           // and the noise stream ends with the epoch
-
-        const Clock::time_point reduce = Clock::now();
-        step_loss = AllReduceGradients(net, weight, weighted, *group,
-                                       "the gradient all-reduce of epoch " + std::to_string(epoch) +
-                                           ", step " + std::to_string(step + 1));
-        allreduce_s += std::chrono::duration<double>(Clock::now() - reduce).count();
-      }
-      optimizer.step();
-      loss_sum += step_loss;
-      ++batches;
-      const size_t n =
-          world > 1 ? static_cast<size_t>(b.global_rows) : static_cast<size_t>(BatchRows(b));
-      done += n;
-      run_samples += n;
-      if (callbacks.progress) {
-        TrainProgress p;
-        p.epoch = epoch;
-        p.epochs = options.epochs;
-        p.done = done;
-        p.steps = batches;
-        p.allreduce_s = allreduce_s;
-        p.total = train.size();
-        p.loss = loss_sum / batches;
-        const double secs = std::chrono::duration<double>(Clock::now() - start).count();
-        p.samples_per_s = done / std::max(secs, 1e-9);
-        const double run_rate =
-            run_samples /
-            std::max(std::chrono::duration<double>(Clock::now() - run_start).count(), 1e-9);
-        const double left = (train.size() - done) + static_cast<double>(options.epochs - epoch) *
-                                                        (train.size() + val.size());
-        p.eta_s = left / std::max(run_rate, 1e-9);
-        callbacks.progress(p);
-      }
+  run.start = Clock::now();
+  for (int epoch = run.meta.epochs_done + 1; epoch <= options.epochs; ++epoch) {
+    EpochStats stats = TrainEpoch(run, epoch);
+    ValidateEpoch(run, &stats);
+    run.meta.history.push_back(stats);
+    run.meta.epochs_done = epoch;
+    if (run.rank == 0) {
+      SaveCheckpoint(run.checkpoint, net, run.method->Descriptor(), run.optimizer.get(), run.meta);
+      WriteTextAtomically(options.out_dir + "/log.csv", HistoryCsv(run.meta.history));
     }
-    EpochStats stats;
-    stats.epoch = epoch;
-    stats.train_loss = loss_sum / std::max<size_t>(batches, 1);
-    stats.samples_per_s =
-        done / std::max(std::chrono::duration<double>(Clock::now() - start).count(), 1e-9);
-    net.eval();
-    if (rank == 0) {
-      const ValResult v = Evaluate(*method, source, val, static_cast<size_t>(options.batch), device,
-                                   options.path, options.seed);
-      stats.val_loss = v.loss;
-      stats.val_blade_dice = v.dice;
-      stats.val_blade_iou = v.iou;
-    } else {
-      stats.val_loss = stats.val_blade_dice = stats.val_blade_iou =
-          std::numeric_limits<double>::quiet_NaN();
-    }
-    meta.history.push_back(stats);
-    meta.epochs_done = epoch;
-    if (rank == 0) {
-      SaveCheckpoint(checkpoint, net, method->Descriptor(), &optimizer, meta);
-      WriteTextAtomically(options.out_dir + "/log.csv", HistoryCsv(meta.history));
-    }
-    if (group) {
-      const std::string what = "the end of epoch " + std::to_string(epoch);
-      group->Barrier(what + " (rank 0 validating and writing " + checkpoint + ")");
-      const uint64_t digest = WeightsDigest(net);
-      const std::vector<int64_t> all = group->AllGather(static_cast<int64_t>(digest), what);
-      for (int q = 0; q < world; ++q) {
-        if (static_cast<uint64_t>(all[static_cast<size_t>(q)]) != digest) {
-          throw DistributedError("rank " + std::to_string(rank) + " of " + std::to_string(world) +
-                                 ": the weights of rank " + std::to_string(q) +
-                                 " differ from this rank's after epoch " + std::to_string(epoch));
-        }
-      }
-      if (callbacks.ranks_agree) callbacks.ranks_agree(epoch, digest);
-    }
+    if (run.group) CheckRanksAgree(run, epoch);
     if (callbacks.epoch_end) callbacks.epoch_end(stats);
   }
-  return meta.history;
+  return run.meta.history;
 }
 
 }  // namespace stowsim::model
