@@ -76,6 +76,68 @@ std::vector<float> FootprintTops(const ObjectPoints& object, const ScalarGrid& g
   return top;
 }
 
+/// How far completion reaches behind the observed surface (m): along the
+/// camera rays, and, for an object whose top is unseen, behind its upright
+/// (front) surfaces.
+struct CompletionReach {
+  double ray = 0, front = 0;
+  double farthest() const { return std::max(ray, front); }
+};
+
+CompletionReach CompletionReachOf(double coverage, const ObjectPoints& object,
+                                  const TsdfOptions& o) {
+  const double dense = std::clamp(
+      (coverage - o.dense_coverage_lo) / std::max(1e-9, o.dense_coverage_hi - o.dense_coverage_lo),
+      0.0, 1.0);
+  CompletionReach reach;
+  reach.ray = dense * o.max_depth_extent;
+  const bool top_seen = object.up_points >= o.top_fraction * object.p_B.size();
+  reach.front = top_seen ? 0.0 : std::max(o.front_extent, reach.ray);
+  return reach;
+}
+
+/// The value of one sample of an object's grid from the observation (row-major
+/// images of the camera): the truncated signed distance to the object's
+/// observed surface in front of it, -1 inside its completion, 1 where free,
+/// the completion region's value where unseen.
+struct SampleValues {
+  CameraIntrinsics shifted;  ///< the camera's, principal point +0.5 (see Value)
+  int width = 0;
+  float width_f = 0, height_f = 0;
+  const float* depth = nullptr;      ///< 0 = no return
+  const uint8_t* ids = nullptr;      ///< instance ids
+  const uint8_t* upright = nullptr;  ///< 1 where the surface normal is near horizontal
+  float inv_trunc = 0, max_extent = 0, ray_extent = 0, front_extent = 0;
+  uint8_t self = 0;  ///< the object's instance id
+
+  /// p_C: the sample in the camera frame; in_region: under the object's
+  /// footprint; beside: outside its lateral margin (no ray or front completion).
+  float Value(const Eigen::Vector3f& p_C, bool in_region, bool beside) const {
+    const float unseen = in_region ? -1.0f : 1.0f;  // the completion region decides
+    if (!(p_C.z() > 1e-4f)) return unseen;
+    // Truncating a projection >= 0 with the shifted principal point rounds it
+    // to the nearest pixel centre.
+    const Eigen::Vector2f uv = shifted.Project(p_C);
+    const float fu = uv.x(), fv = uv.y();
+    if (!(fu >= 0 && fv >= 0 && fu < width_f && fv < height_f)) return unseen;
+    const int pix = static_cast<int>(fv) * width + static_cast<int>(fu);
+    const float d = depth[pix];
+    const uint8_t seen = ids[pix];
+    if (d <= 0) return seen == kMaskBackground ? 1.0f : unseen;  // the ray met nothing: free
+    const float sdf = d - p_C.z();
+    if (sdf >= 0) {  // in front of the observed surface: free
+      return seen == self ? std::min(sdf * inv_trunc, 1.0f) : 1.0f;
+    }
+    if (seen != self) return unseen;  // behind another element's surface
+    const float behind = -sdf;
+    if (behind * inv_trunc < 1.0f) return sdf * inv_trunc;
+    const bool inside =
+        (in_region && behind <= max_extent) ||
+        (!beside && (behind <= ray_extent || (upright[pix] && behind <= front_extent)));
+    return inside ? -1.0f : 1.0f;
+  }
+};
+
 }  // namespace
 
 struct ObjectFusion::Impl {
@@ -93,6 +155,8 @@ struct ObjectFusion::Impl {
   std::array<ObjectPoints, 256> objects;
 
   AxisLimits Limits(int axis, const ScalarGrid& grid) const;
+  bool LocalGrid(const ObjectPoints& object, double reach, ScalarGrid* grid) const;
+  SampleValues SamplerFor(int id, const CompletionReach& reach) const;
 };
 
 ObjectFusion::ObjectFusion(const Observation& observation, const PointCloud& cloud,
@@ -221,64 +285,72 @@ AxisLimits ObjectFusion::Impl::Limits(int axis, const ScalarGrid& grid) const {
   return limits;
 }
 
+/// The local grid of `object`: its points' bounds plus a margin, pushed back
+/// along the camera rays by the completion's reach, down to the floor, inside
+/// the bin, filled with 1 (free). False, `grid` untouched, where that is empty.
+bool ObjectFusion::Impl::LocalGrid(const ObjectPoints& object, double reach,
+                                   ScalarGrid* grid) const {
+  const double h = options.voxel;
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(options.truncation + 2 * h);
+  Eigen::AlignedBox3d box(object.bounds.min() - margin, object.bounds.max() + margin);
+  if (reach > 0) {
+    const Eigen::Vector3d camera = X_BC.translation();
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+      const double depth_C = std::max(1e-3, (X_CB * p).z());
+      box.extend(p + (p - camera) * (reach / depth_C));
+    }
+  }
+  const Eigen::Vector3d pad = Eigen::Vector3d::Constant(h);
+  Eigen::Vector3d lo = box.min().cwiseMax(bin.min() - pad);
+  const Eigen::Vector3d hi = box.max().cwiseMin(bin.max() + pad);
+  lo.z() = bin.min().z() - h;
+  if ((hi.array() <= lo.array()).any()) return false;
+  const Eigen::Vector3i n = ((hi - lo) / h).array().ceil().cast<int>() + 1;
+  grid->Reset(lo, h, n, 1.0f);
+  return true;
+}
+
+SampleValues ObjectFusion::Impl::SamplerFor(int id, const CompletionReach& reach) const {
+  SampleValues v;
+  v.shifted = intrinsics;
+  v.shifted.cx += 0.5;
+  v.shifted.cy += 0.5;
+  v.width = width;
+  v.width_f = static_cast<float>(width);
+  v.height_f = static_cast<float>(height);
+  v.depth = depth.data();
+  v.ids = ids.data();
+  v.upright = upright.data();
+  v.inv_trunc = static_cast<float>(1.0 / options.truncation);
+  v.max_extent = static_cast<float>(options.max_depth_extent);
+  v.ray_extent = static_cast<float>(reach.ray);
+  v.front_extent = static_cast<float>(reach.front);
+  v.self = static_cast<uint8_t>(id);
+  return v;
+}
+
 ScalarGrid ObjectFusion::Fuse(int id) const {
   const Impl& m = *impl_;
   const TsdfOptions& o = m.options;
   ScalarGrid grid;
   if (id < kFirstItemId || id > 255 || m.objects[id].p_B.empty()) return grid;
   const ObjectPoints& object = m.objects[id];
-
-  // How far completion reaches behind the observed surface along the rays.
-  const double dense = std::clamp((m.coverage - o.dense_coverage_lo) /
-                                      std::max(1e-9, o.dense_coverage_hi - o.dense_coverage_lo),
-                                  0.0, 1.0);
-  const double ray_extent = dense * o.max_depth_extent;
-  const bool top_seen = object.up_points >= o.top_fraction * object.p_B.size();
-  const double front_extent = top_seen ? 0.0 : std::max(o.front_extent, ray_extent);
-  const double reach = std::max(ray_extent, front_extent);
-
-  // The local grid: the points' bounds plus a margin, pushed back along the
-  // camera rays by the completion's reach, down to the floor, inside the bin.
-  const double h = o.voxel;
-  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(o.truncation + 2 * h);
-  Eigen::AlignedBox3d box(object.bounds.min() - margin, object.bounds.max() + margin);
-  if (reach > 0) {
-    const Eigen::Vector3d camera = m.X_BC.translation();
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
-      const double depth = std::max(1e-3, (m.X_CB * p).z());
-      box.extend(p + (p - camera) * (reach / depth));
-    }
-  }
-  const Eigen::Vector3d pad = Eigen::Vector3d::Constant(h);
-  Eigen::Vector3d lo = box.min().cwiseMax(m.bin.min() - pad);
-  const Eigen::Vector3d hi = box.max().cwiseMin(m.bin.max() + pad);
-  lo.z() = m.bin.min().z() - h;
-  if ((hi.array() <= lo.array()).any()) return grid;
-  const Eigen::Vector3i n = ((hi - lo) / h).array().ceil().cast<int>() + 1;
-  grid.Reset(lo, h, n, 1.0f);
-  const int nx = n.x(), ny = n.y(), nz = n.z();
+  const CompletionReach reach = CompletionReachOf(m.coverage, object, o);
+  if (!m.LocalGrid(object, reach.farthest(), &grid)) return grid;
+  const double h = grid.spacing;
+  const Eigen::Vector3d lo = grid.origin;
+  const int nx = grid.size.x(), ny = grid.size.y(), nz = grid.size.z();
 
   const std::vector<float> top = FootprintTops(object, grid);
   const AxisLimits lx = m.Limits(0, grid), ly = m.Limits(1, grid), lz = m.Limits(2, grid);
-
+  const SampleValues sampler = m.SamplerFor(id, reach);
   // p_C of sample (ix, iy, iz) = c0 + ix dx + iy dy + iz dz.
   const Eigen::Matrix3d R = m.X_CB.linear();
   const Eigen::Vector3f c0 = (m.X_CB * lo).cast<float>();
   const Eigen::Vector3f dx = (h * R.col(0)).cast<float>();
   const Eigen::Vector3f dy = (h * R.col(1)).cast<float>();
   const Eigen::Vector3f dz = (h * R.col(2)).cast<float>();
-  // Principal point shifted by +0.5: truncating a projection >= 0 then rounds
-  // it to the nearest pixel centre.
-  CameraIntrinsics shifted = m.intrinsics;
-  shifted.cx += 0.5;
-  shifted.cy += 0.5;
-  const float width = static_cast<float>(m.width), height = static_cast<float>(m.height);
-  const float inv_trunc = static_cast<float>(1.0 / o.truncation);
-  const float max_extent = static_cast<float>(o.max_depth_extent);
-  const float ray_ext = static_cast<float>(ray_extent);
-  const float front_ext = static_cast<float>(front_extent);
-  const uint8_t self = static_cast<uint8_t>(id);
   // The columns iy the ray and front completion may fill (lateral_margin).
   const double y_lo = object.bounds.min().y() - o.lateral_margin;
   const double y_hi = object.bounds.max().y() + o.lateral_margin;
@@ -299,38 +371,7 @@ ScalarGrid ObjectFusion::Fuse(int id) const {
       for (int iz = z0; iz <= z1; ++iz) {
         const int ty = iz * nx + ix, tx = iy * nz + iz;
         if (iy < ly.lo[ty] || iy > ly.hi[ty] || ix < lx.lo[tx] || ix > lx.hi[tx]) continue;
-        const bool in_region = iz <= region_top;
-        const Eigen::Vector3f p = pc + static_cast<float>(iz) * dz;
-        float value = in_region ? -1.0f : 1.0f;  // unseen: the completion region decides
-        if (p.z() > 1e-4f) {
-          const Eigen::Vector2f uv = shifted.Project(p);
-          const float fu = uv.x(), fv = uv.y();
-          if (fu >= 0 && fv >= 0 && fu < width && fv < height) {
-            const int pix = static_cast<int>(fv) * m.width + static_cast<int>(fu);
-            const float d = m.depth[pix];
-            const uint8_t seen = m.ids[pix];
-            if (d <= 0) {
-              if (seen == kMaskBackground) value = 1.0f;  // the ray met nothing: free
-            } else {
-              const float sdf = d - p.z();
-              if (sdf >= 0) {  // in front of the observed surface: free
-                value = seen == self ? std::min(sdf * inv_trunc, 1.0f) : 1.0f;
-              } else if (seen == self) {
-                const float behind = -sdf;
-                if (behind * inv_trunc < 1.0f) {
-                  value = sdf * inv_trunc;
-                } else {
-                  const bool inside =
-                      (in_region && behind <= max_extent) ||
-                      (!beside && (behind <= ray_ext || (m.upright[pix] && behind <= front_ext)));
-                  value = inside ? -1.0f : 1.0f;
-                }
-              }
-              // Behind another element's surface: unseen, value stays the region's.
-            }
-          }
-        }
-        out[iz] = value;
+        out[iz] = sampler.Value(pc + static_cast<float>(iz) * dz, iz <= region_top, beside);
       }
     }
   }
