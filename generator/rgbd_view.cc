@@ -168,6 +168,130 @@ void WriteRgbdCamera(const std::string& dir, const CameraIntrinsics& k,
   WriteTextAtomically(dir + "/camera.yaml", out.str());
 }
 
+namespace {
+
+/// camera.yaml's K, checked to be [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0.
+std::vector<double> ReadK(const ConfigNode& yaml) {
+  const std::vector<double> K = yaml.Numbers("K", 9, "[fx, 0, cx, 0, fy, cy, 0, 0, 1]");
+  if (K[1] != 0 || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1 || !(K[0] > 0) || !(K[4] > 0)) {
+    std::string value = "[";
+    for (size_t i = 0; i < K.size(); ++i) value += (i ? ", " : "") + Number(K[i]);
+    yaml.Fail("K", value + "]", "must be [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0");
+  }
+  return K;
+}
+
+/// camera.yaml's X_BC (pose of the camera C in the pod B), [x, y, z, qw, qx, qy, qz].
+Eigen::Isometry3d ReadX_BC(const ConfigNode& yaml) {
+  const std::vector<double> X = yaml.Numbers("X_BC", 7, "[x, y, z, qw, qx, qy, qz]");
+  if (!(Eigen::Vector4d(X[3], X[4], X[5], X[6]).norm() > 1e-9)) {
+    yaml.Fail("X_BC",
+              "[... " + Number(X[3]) + ", " + Number(X[4]) + ", " + Number(X[5]) + ", " +
+                  Number(X[6]) + "]",
+              "the quaternion [qw, qx, qy, qz] must not be zero");
+  }
+  return PoseFromArray({X[0], X[1], X[2], X[3], X[4], X[5], X[6]});
+}
+
+/// camera.yaml's pod: width, height and depth, the others defaulting to the
+/// nominal pod's; each in [1e-4, 10] m.
+PodGeometry ReadPod(const ConfigNode& yaml) {
+  const ConfigNode pod = yaml.Child("pod");
+  pod.RequireKnownKeys(
+      {"width", "height", "depth", "wall_thickness", "lip_height", "lip_thickness"});
+  const PodGeometry nominal;
+  PodGeometry out;
+  out.width = pod.Double("width");
+  out.height = pod.Double("height");
+  out.depth = pod.Double("depth");
+  out.wall_thickness = pod.Double("wall_thickness", nominal.wall_thickness);
+  out.lip_height = pod.Double("lip_height", nominal.lip_height);
+  out.lip_thickness = pod.Double("lip_thickness", nominal.lip_thickness);
+  for (const auto& [key, v] : {std::pair<const char*, double>{"width", out.width},
+                               {"height", out.height},
+                               {"depth", out.depth},
+                               {"wall_thickness", out.wall_thickness},
+                               {"lip_height", out.lip_height},
+                               {"lip_thickness", out.lip_thickness}}) {
+    pod.RequireInRange(key, v, 1e-4, 10.0);
+  }
+  return out;
+}
+
+/// The view's depth in metres from depth.npy, else depth.png, times
+/// camera.yaml's depth_scale: metres per unit of the depth file read (default
+/// 1 for depth.npy, 0.0001 for depth.png). Returns the file read.
+std::string ReadDepth(const std::string& dir, const ConfigNode& yaml, cv::Mat* depth) {
+  const std::string npy = dir + "/depth.npy", png = dir + "/depth.png";
+  if (fs::exists(npy)) {
+    *depth = ReadDepthNpy(npy);
+    const double scale = yaml.Double("depth_scale", 1.0);
+    yaml.RequireInRange("depth_scale", scale, 1e-9, 1e3);
+    if (scale != 1.0) *depth *= scale;
+    return npy;
+  }
+  const cv::Mat raw = ReadImage(png, cv::IMREAD_UNCHANGED, "a 16-bit depth image");
+  if (raw.type() != CV_16UC1) {
+    ThrowInputError(png, "type", raw.channels() == 1 ? "8-bit" : "colour",
+                    "must be a 16-bit single-channel depth image (or give depth.npy)");
+  }
+  const double scale = yaml.Double("depth_scale", 0.0001);
+  yaml.RequireInRange("depth_scale", scale, 1e-9, 1e3);
+  raw.convertTo(*depth, CV_32F, scale);
+  return png;
+}
+
+/// mask.png, an 8-bit single-channel instance mask; empty where there is none.
+cv::Mat ReadMask(const std::string& mask) {
+  if (!fs::exists(mask)) return cv::Mat();
+  cv::Mat m = ReadImage(mask, cv::IMREAD_UNCHANGED, "an 8-bit instance mask");
+  if (m.type() != CV_8UC1) {
+    ThrowInputError(mask, "type", std::to_string(m.channels()) + " channel(s)",
+                    "must be an 8-bit single-channel instance mask");
+  }
+  return m;
+}
+
+/// The intrinsics of K for rgb.png's size, refusing an image whose principal
+/// point lies more than 20 % of its size from its centre (made for another K).
+CameraIntrinsics IntrinsicsFor(const std::vector<double>& K, const cv::Mat& rgb,
+                               const std::string& dir) {
+  CameraIntrinsics intrinsics;
+  intrinsics.width = rgb.cols;
+  intrinsics.height = rgb.rows;
+  intrinsics.fx = K[0];
+  intrinsics.cx = K[2];
+  intrinsics.fy = K[4];
+  intrinsics.cy = K[5];
+  const double dx = std::abs(K[2] - (rgb.cols - 1) / 2.0);
+  const double dy = std::abs(K[5] - (rgb.rows - 1) / 2.0);
+  if (dx > 0.2 * rgb.cols || dy > 0.2 * rgb.rows) {
+    ThrowInputError(dir + "/rgb.png", "size", SizeText(rgb),
+                    "must be the size K was made for: its principal point (" + Number(K[2]) + ", " +
+                        Number(K[5]) +
+                        ") must lie within 20% of the image size from its "
+                        "centre");
+  }
+  return intrinsics;
+}
+
+/// Non-finite and negative depths are no return (0); refuses a depth with no return at all.
+void ClearNoReturns(const std::string& depth_file, cv::Mat* depth) {
+  int returns = 0;
+  for (int r = 0; r < depth->rows; ++r) {
+    float* row = depth->ptr<float>(r);
+    for (int c = 0; c < depth->cols; ++c) {
+      if (!std::isfinite(row[c]) || row[c] < 0) row[c] = 0;
+      returns += row[c] > 0;
+    }
+  }
+  if (returns == 0) {
+    ThrowInputError(depth_file, "depth", "(no return)", "must hold at least one finite depth > 0");
+  }
+}
+
+}  // namespace
+
 RgbdView ReadRgbdFolder(const std::string& dir) {
   if (!fs::is_directory(dir)) {
     ThrowInputError(dir, "directory", "(missing)",
@@ -180,102 +304,22 @@ RgbdView ReadRgbdFolder(const std::string& dir) {
   }
   const ConfigNode yaml = ConfigNode::LoadFile(camera);
   yaml.RequireKnownKeys({"K", "X_BC", "pod", "depth_scale"});
-  const std::vector<double> K = yaml.Numbers("K", 9, "[fx, 0, cx, 0, fy, cy, 0, 0, 1]");
-  if (K[1] != 0 || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1 || !(K[0] > 0) || !(K[4] > 0)) {
-    std::string value = "[";
-    for (size_t i = 0; i < K.size(); ++i) value += (i ? ", " : "") + Number(K[i]);
-    yaml.Fail("K", value + "]", "must be [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0");
-  }
-  const std::vector<double> X = yaml.Numbers("X_BC", 7, "[x, y, z, qw, qx, qy, qz]");
-  if (!(Eigen::Vector4d(X[3], X[4], X[5], X[6]).norm() > 1e-9)) {
-    yaml.Fail("X_BC",
-              "[... " + Number(X[3]) + ", " + Number(X[4]) + ", " + Number(X[5]) + ", " +
-                  Number(X[6]) + "]",
-              "the quaternion [qw, qx, qy, qz] must not be zero");
-  }
-  view.X_BC = PoseFromArray({X[0], X[1], X[2], X[3], X[4], X[5], X[6]});
-  const ConfigNode pod = yaml.Child("pod");
-  pod.RequireKnownKeys(
-      {"width", "height", "depth", "wall_thickness", "lip_height", "lip_thickness"});
-  const PodGeometry nominal;
-  view.pod.width = pod.Double("width");
-  view.pod.height = pod.Double("height");
-  view.pod.depth = pod.Double("depth");
-  view.pod.wall_thickness = pod.Double("wall_thickness", nominal.wall_thickness);
-  view.pod.lip_height = pod.Double("lip_height", nominal.lip_height);
-  view.pod.lip_thickness = pod.Double("lip_thickness", nominal.lip_thickness);
-  for (const auto& [key, v] : {std::pair<const char*, double>{"width", view.pod.width},
-                               {"height", view.pod.height},
-                               {"depth", view.pod.depth},
-                               {"wall_thickness", view.pod.wall_thickness},
-                               {"lip_height", view.pod.lip_height},
-                               {"lip_thickness", view.pod.lip_thickness}}) {
-    pod.RequireInRange(key, v, 1e-4, 10.0);
-  }
+  const std::vector<double> K = ReadK(yaml);
+  view.X_BC = ReadX_BC(yaml);
+  view.pod = ReadPod(yaml);
 
   view.rgb = ReadImage(dir + "/rgb.png", cv::IMREAD_COLOR, "an 8-bit colour image");
-  const std::string npy = dir + "/depth.npy", png = dir + "/depth.png";
-  std::string depth_file = npy;
-  // depth_scale: metres per unit of the depth file read (default 1 for
-  // depth.npy, 0.0001 for depth.png).
-  if (fs::exists(npy)) {
-    view.depth = ReadDepthNpy(npy);
-    const double scale = yaml.Double("depth_scale", 1.0);
-    yaml.RequireInRange("depth_scale", scale, 1e-9, 1e3);
-    if (scale != 1.0) view.depth *= scale;
-  } else {
-    depth_file = png;
-    const cv::Mat raw = ReadImage(png, cv::IMREAD_UNCHANGED, "a 16-bit depth image");
-    if (raw.type() != CV_16UC1) {
-      ThrowInputError(png, "type", raw.channels() == 1 ? "8-bit" : "colour",
-                      "must be a 16-bit single-channel depth image (or give depth.npy)");
-    }
-    const double scale = yaml.Double("depth_scale", 0.0001);
-    yaml.RequireInRange("depth_scale", scale, 1e-9, 1e3);
-    raw.convertTo(view.depth, CV_32F, scale);
-  }
+  const std::string depth_file = ReadDepth(dir, yaml, &view.depth);
   const std::string mask = dir + "/mask.png";
-  if (fs::exists(mask)) {
-    view.mask = ReadImage(mask, cv::IMREAD_UNCHANGED, "an 8-bit instance mask");
-    if (view.mask.type() != CV_8UC1) {
-      ThrowInputError(mask, "type", std::to_string(view.mask.channels()) + " channel(s)",
-                      "must be an 8-bit single-channel instance mask");
-    }
-  }
-
+  view.mask = ReadMask(mask);
   for (const auto& [file, image] :
        {std::pair<std::string, const cv::Mat*>{depth_file, &view.depth}, {mask, &view.mask}}) {
     if (!image->empty() && image->size() != view.rgb.size()) {
       ThrowInputError(file, "size", SizeText(*image), "must be rgb.png's " + SizeText(view.rgb));
     }
   }
-  view.intrinsics.width = view.rgb.cols;
-  view.intrinsics.height = view.rgb.rows;
-  view.intrinsics.fx = K[0];
-  view.intrinsics.cx = K[2];
-  view.intrinsics.fy = K[4];
-  view.intrinsics.cy = K[5];
-  const double dx = std::abs(K[2] - (view.rgb.cols - 1) / 2.0);
-  const double dy = std::abs(K[5] - (view.rgb.rows - 1) / 2.0);
-  if (dx > 0.2 * view.rgb.cols || dy > 0.2 * view.rgb.rows) {
-    ThrowInputError(dir + "/rgb.png", "size", SizeText(view.rgb),
-                    "must be the size K was made for: its principal point (" + Number(K[2]) + ", " +
-                        Number(K[5]) +
-                        ") must lie within 20% of the image size from its "
-                        "centre");
-  }
-  // Non-finite and negative depths are no return.
-  int returns = 0;
-  for (int r = 0; r < view.depth.rows; ++r) {
-    float* row = view.depth.ptr<float>(r);
-    for (int c = 0; c < view.depth.cols; ++c) {
-      if (!std::isfinite(row[c]) || row[c] < 0) row[c] = 0;
-      returns += row[c] > 0;
-    }
-  }
-  if (returns == 0) {
-    ThrowInputError(depth_file, "depth", "(no return)", "must hold at least one finite depth > 0");
-  }
+  view.intrinsics = IntrinsicsFor(K, view.rgb, dir);
+  ClearNoReturns(depth_file, &view.depth);
   return view;
 }
 
