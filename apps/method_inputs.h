@@ -11,7 +11,7 @@
 
 #include "generator/dataset.h"
 #include "model/method.h"
-#include "model/sample_source.h"
+#include "model/plan/sample_source.h"
 
 namespace stowsim::apps {
 

@@ -7,8 +7,8 @@
 #include "core/blade.h"
 #include "core/rng.h"
 #include "core/voxel_grid.h"
+#include "model/plan/sample_source.h"
 #include "model/pose_extraction.h"
-#include "model/sample_source.h"
 
 namespace stowsim::bench {
 

@@ -2,9 +2,10 @@
 # xxHash for the checkpoint checksum.
 file(GLOB STOWSIM_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
-# model/plan/: what the trainer feeds a network, without libtorch (the split,
-# the epoch plan, the masked voxel input), a library of its own so that the
-# Python package gives the trainer's samples from the same code.
+# model/plan/: what the trainer feeds a network, without libtorch (the sample
+# type and its sources, the split, the epoch plan, the masked voxel input), a
+# library of its own so that the Python package gives the trainer's samples
+# from the same code.
 stowsim_module(model_plan SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plan/epoch_plan.cc DEPS stowsim::core)
 stowsim_module(model
   SOURCES ${STOWSIM_MODEL_SOURCES}

@@ -8,7 +8,7 @@
 #include <torch/torch.h>
 
 #include "model/plan/epoch_plan.h"
-#include "model/sample_source.h"
+#include "model/plan/sample_source.h"
 
 namespace stowsim::model {
 

@@ -10,8 +10,8 @@
 #include "core/blade.h"
 #include "model/checkpoint.h"
 #include "model/method.h"
+#include "model/plan/sample_source.h"
 #include "model/pose_extraction.h"
-#include "model/sample_source.h"
 #include "model/vulcan_voxel.h"
 
 namespace stowsim::model {

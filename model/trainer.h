@@ -24,7 +24,7 @@
 #include "model/distributed.h"
 #include "model/method.h"
 #include "model/plan/epoch_plan.h"
-#include "model/sample_source.h"
+#include "model/plan/sample_source.h"
 #include "model/vulcan_voxel.h"
 
 namespace stowsim::model {

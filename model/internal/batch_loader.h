@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "model/batch.h"
-#include "model/sample_source.h"
+#include "model/plan/sample_source.h"
 
 namespace stowsim::model::internal {
 

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/rng.h"
-#include "model/sample_source.h"
+#include "model/plan/sample_source.h"
 
 namespace stowsim::model {
 

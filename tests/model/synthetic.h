@@ -12,8 +12,8 @@
 #include "core/blade.h"
 #include "core/rng.h"
 #include "core/voxel_grid.h"
+#include "model/plan/sample_source.h"
 #include "model/pose_extraction.h"
-#include "model/sample_source.h"
 #include "perception/voxelize.h"
 
 namespace stowsim::model::testing {
@@ -70,7 +70,7 @@ inline int FirstOccupied(const VoxelSample& s, int iy, int iz) {
 
 /// What the RGB and point-cloud baselines see of a synthetic scene, drawn from
 /// its voxels so that mirroring the voxels in y mirrors the views exactly:
-///  - rgb: the front view of the field of view as model/sample_source.h lays
+///  - rgb: the front view of the field of view as model/plan/sample_source.h lays
 ///    it out (column c at y = 0.15 - 0.30 (c + 0.5) / S, row r at z = 0.30 -
 ///    0.30 (r + 0.5) / S), coloured by the depth of the first occupied voxel
 ///    and whether it is an object;
