@@ -14,7 +14,6 @@
 #include "eval/internal/scoring.h"
 #include "eval/internal/splits.h"
 #include "generator/dataset.h"
-#include "sim/scene_config.h"
 
 namespace stowsim::eval {
 namespace {
