@@ -1,5 +1,8 @@
-file(GLOB STOWSIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_executable(stowsim ${STOWSIM_APP_SOURCES})
+# The order of the sources is the unity batches' order (stowsim_unity_torch).
+add_executable(stowsim
+  calibrate_command.cc coco_command.cc dataset_commands.cc demo_command.cc distill_command.cc
+  episode_predictor.cc evaluate_command.cc method_inputs.cc model_commands.cc output_path.cc
+  replay_command.cc scene_command.cc stowsim_main.cc training_plot.cc)
 target_link_libraries(stowsim PRIVATE stowsim::eval stowsim::generator stowsim::model stowsim::opencv CLI11::CLI11)
 target_include_directories(stowsim PRIVATE ${PROJECT_SOURCE_DIR})
 stowsim_target_options(stowsim)

@@ -31,6 +31,10 @@ endfunction()
 
 # stowsim_module(name SOURCES ... DEPS ...): one library per module,
 # aliased as stowsim::<name>, public headers at the module root.
+# The rule for sources: every library and program names its sources (SOURCES,
+# relative to its folder), so a new file joins a target by a line in that
+# folder's CMakeLists.txt; only the test folders glob (stowsim_glob_tests below:
+# every *_test.cc there is a test).
 function(stowsim_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(stowsim_${name} STATIC ${ARG_SOURCES})

@@ -1,6 +1,6 @@
-# Sources are globbed so that new files in eval/ and eval/internal/ join the module.
-file(GLOB STOWSIM_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 stowsim_module(eval
-  SOURCES ${STOWSIM_EVAL_SOURCES}
+  SOURCES calibration.cc calibration_report.cc evaluate.cc evaluation.cc internal/bootstrap.cc
+          internal/distillation.cc internal/gallery.cc internal/matching.cc
+          internal/report_charts.cc internal/report_format.cc internal/report_tables.cc
+          internal/rows.cc internal/scoring.cc internal/splits.cc paper_production.cc report.cc
   DEPS stowsim::core stowsim::validator stowsim::generator)

@@ -1,6 +1,7 @@
-# Sources are globbed so that new files in generator/ and generator/internal/ join the module.
-file(GLOB STOWSIM_GENERATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 stowsim_module(generator
-  SOURCES ${STOWSIM_GENERATOR_SOURCES}
+  SOURCES affordances.cc coco.cc dataset.cc episode_builder.cc generate.cc
+          internal/content_hash.cc internal/field_table.cc internal/hdf5_file.cc
+          internal/in_order_writer.cc internal/shard_schema.cc internal/stored_episode.cc
+          perceive.cc predictions.cc production_policy.cc replay_frames.cc rgbd_view.cc
+          teacher_cache.cc
   DEPS stowsim::core stowsim::sim stowsim::perception stowsim::validator stowsim::hdf5 PkgConfig::XXHASH)

@@ -1,14 +1,15 @@
 # model/: VulcanVoxel (libtorch). Depends on core and libtorch only (DESIGN.md §2);
 # xxHash for the checkpoint checksum.
-file(GLOB STOWSIM_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 # model/plan/: what the trainer feeds a network, without libtorch (the sample
 # type and its sources, the split, the epoch plan, the masked voxel input), a
 # library of its own so that the Python package gives the trainer's samples
 # from the same code.
-stowsim_module(model_plan SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/plan/epoch_plan.cc DEPS stowsim::core)
+stowsim_module(model_plan SOURCES plan/epoch_plan.cc DEPS stowsim::core)
+# The order of the sources is the unity batches' order (stowsim_unity_torch).
 stowsim_module(model
-  SOURCES ${STOWSIM_MODEL_SOURCES}
+  SOURCES batch.cc checkpoint.cc distributed.cc flow_matching.cc flow_nets.cc heap.cc
+          internal/batch_loader.cc internal/init.cc lifting.cc loss.cc method.cc pose_codec.cc
+          pose_extraction.cc predictor.cc student.cc trainer.cc vulcan_voxel.cc
   DEPS stowsim::core stowsim::model_plan stowsim::torch PkgConfig::XXHASH Threads::Threads)
 stowsim_unity_torch(stowsim_model 8)
 # Data-parallel training (model/distributed.h) uses libtorch's c10d Gloo

@@ -1,6 +1,6 @@
 # Perception works from images alone: core and OpenCV, never sim.
-file(GLOB STOWSIM_PERCEPTION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 stowsim_module(perception
-  SOURCES ${STOWSIM_PERCEPTION_SOURCES}
+  SOURCES backproject.cc field_of_view.cc internal/p2_mc_tables.cc internal/p2_wall_field.cc
+          marching_cubes.cc observation.cc reconstruct.cc segmentation.cc tsdf.cc voxelize.cc
+          wall_fit.cc
   DEPS stowsim::core stowsim::opencv)

@@ -6,15 +6,16 @@
 set(STOWSIM_PYTHON_LIBS stowsim_core stowsim_sim stowsim_perception stowsim_validator
     stowsim_generator stowsim_eval stowsim_model_plan)
 set_target_properties(${STOWSIM_PYTHON_LIBS} PROPERTIES POSITION_INDEPENDENT_CODE ON)
-file(GLOB STOWSIM_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 # models_bindings.cc is the libtorch-bound stowsim._models below, not part of _core.
-list(FILTER STOWSIM_PYTHON_SOURCES EXCLUDE REGEX "/models_bindings\\.cc$")
-pybind11_add_module(stowsim_python MODULE ${STOWSIM_PYTHON_SOURCES})
+pybind11_add_module(stowsim_python MODULE
+  common.cc episode_bindings.cc prediction_bindings.cc run_bindings.cc sample_bindings.cc
+  stowsim_python.cc)
 set_target_properties(stowsim_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/stowsim)
 target_link_libraries(stowsim_python PRIVATE stowsim::eval stowsim::generator stowsim::model_plan)
 target_include_directories(stowsim_python PRIVATE ${PROJECT_SOURCE_DIR})
-file(GLOB STOWSIM_PYTHON_PACKAGE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stowsim/*.py)
+set(STOWSIM_PYTHON_PACKAGE stowsim/__init__.py stowsim/cli.py stowsim/models.py stowsim/torch.py)
+list(TRANSFORM STOWSIM_PYTHON_PACKAGE PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 foreach(file ${STOWSIM_PYTHON_PACKAGE})
   get_filename_component(name ${file} NAME)
   configure_file(${file} ${CMAKE_BINARY_DIR}/python/stowsim/${name} COPYONLY)

@@ -1,8 +1,7 @@
-# Sources are globbed so that new files in sim/ and sim/internal/ join the module.
-file(GLOB STOWSIM_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 stowsim_module(sim
-  SOURCES ${STOWSIM_SIM_SOURCES}
+  SOURCES bullet_bodies.cc depth_noise.cc internal/gl_camera.cc internal/gl_context.cc
+          internal/item_library.cc internal/settle.cc internal/spawner.cc internal/wall_bulge.cc
+          mesh_io.cc pod.cc renderer.cc scene.cc scene_config.cc scene_generator.cc scene_io.cc
   DEPS stowsim::core PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp stowsim::opencv
        Threads::Threads)
 target_compile_definitions(stowsim_sim PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")

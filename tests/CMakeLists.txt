@@ -1,3 +1,6 @@
+# The one place that globs: in each tests/<module>/ folder stowsim_glob_tests
+# (cmake/StowsimTargets.cmake) makes every *_test.cc a test; the libraries and
+# programs name their sources.
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(perception)

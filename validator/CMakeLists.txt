@@ -1,6 +1,7 @@
-# Sources are globbed so that new files in validator/ and validator/internal/ join the module.
-file(GLOB STOWSIM_VALIDATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 stowsim_module(validator
-  SOURCES ${STOWSIM_VALIDATOR_SOURCES}
+  SOURCES agreement.cc dbscan.cc internal/blade_controller.cc internal/blade_plate.cc
+          internal/element_field.cc internal/fabric_wall.cc internal/mesh_distance.cc
+          internal/motion_profile.cc internal/replay_verdict.cc internal/replay_world.cc
+          internal/sampled_sdf.cc metrics.cc replay.cc replay_config.cc scene_geometry.cc
+          static_cost.cc trajectory.cc
   DEPS stowsim::core stowsim::sim)
