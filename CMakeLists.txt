@@ -51,5 +51,10 @@ endif()
 if(STOWSIM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-# Every module links only what DESIGN.md §2 allows (configure fails otherwise).
+# Every module links and #includes only what DESIGN.md §2 allows (the table:
+# cmake/StowsimModules.cmake); configure fails otherwise, and the build checks
+# the includes again when a module's file changes (target stowsim_include_check).
 stowsim_check_module_dependencies()
+include(StowsimIncludeCheck)
+stowsim_check_includes(${CMAKE_CURRENT_SOURCE_DIR})
+stowsim_include_check_target(${CMAKE_CURRENT_SOURCE_DIR})

@@ -45,20 +45,9 @@ function(stowsim_module name)
   set_property(GLOBAL APPEND PROPERTY STOWSIM_MODULES ${name})
 endfunction()
 
-# Which stowsim modules each module may link (DESIGN.md §2). The direction is
-# core <- sim <- validator <- generator <- eval; perception and model sit on
-# core alone (model: "never sim, so it builds on a machine with only libtorch").
-# Third-party targets (stowsim::opencv, stowsim::torch, stowsim::hdf5, ...) are
-# not modules and are not checked here.
-set(STOWSIM_ALLOWED_DEPS_core "")
-set(STOWSIM_ALLOWED_DEPS_sim core)
-set(STOWSIM_ALLOWED_DEPS_perception core)
-set(STOWSIM_ALLOWED_DEPS_validator core sim)
-set(STOWSIM_ALLOWED_DEPS_generator core sim perception validator)
-set(STOWSIM_ALLOWED_DEPS_eval core validator generator)
-set(STOWSIM_ALLOWED_DEPS_model_plan core)
-set(STOWSIM_ALLOWED_DEPS_model core model_plan)
-set(STOWSIM_CHECKED_MODULES core sim perception validator generator eval model_plan model)
+# Which stowsim modules each module may link and include (DESIGN.md §2):
+# STOWSIM_ALLOWED_DEPS_<module> and STOWSIM_CHECKED_MODULES.
+include(StowsimModules)
 
 # stowsim_check_module_dependencies(): fails the configure step if a module
 # target links (PUBLIC, PRIVATE or INTERFACE) a stowsim module that the table
@@ -71,7 +60,7 @@ function(stowsim_check_module_dependencies)
   foreach(module ${made})
     if(NOT module IN_LIST STOWSIM_CHECKED_MODULES)
       string(APPEND errors "  stowsim_${module}: not in the dependency table; add it to "
-             "STOWSIM_ALLOWED_DEPS_* in cmake/StowsimTargets.cmake as DESIGN.md §2 says\n")
+             "STOWSIM_ALLOWED_DEPS_* in cmake/StowsimModules.cmake as DESIGN.md §2 says\n")
     endif()
   endforeach()
   foreach(module ${STOWSIM_CHECKED_MODULES})

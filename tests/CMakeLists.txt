@@ -1,6 +1,11 @@
 # The one place that globs: in each tests/<module>/ folder stowsim_glob_tests
 # (cmake/StowsimTargets.cmake) makes every *_test.cc a test; the libraries and
-# programs name their sources.
+# programs name their sources. A suite should include only the module under
+# test, what that module may use (cmake/StowsimModules.cmake) and tests/testing/;
+# the include check does not enforce it here (perception's suites render with
+# sim, model's voxelize with perception, eval's calibration test reads a sim
+# scene config).
+add_subdirectory(cmake)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(perception)

@@ -1,0 +1,3 @@
+#pragma once
+// Fixture: a core header without stowsim includes.
+#include <stdexcept>

@@ -1,0 +1,3 @@
+#pragma once
+// Fixture: sim may include core.
+#include "core/geometry.h"

@@ -1,0 +1,3 @@
+#pragma once
+// Fixture: a clean core header.
+#include <string>
