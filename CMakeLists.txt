@@ -4,12 +4,23 @@ project(stowsim VERSION 0.1.0 LANGUAGES C CXX)
 option(STOWSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(STOWSIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
 set(STOWSIM_SANITIZE "" CACHE STRING "Sanitizer for our targets (e.g. address, undefined)")
-# The Python package (python/, docs/python.md): on by default when pybind11 is
-# found. Debian's /usr/bin/python3 is the interpreter (a python3 earlier on the
-# PATH, e.g. pyenv's, lacks Debian's numpy, h5py and torch).
-set(STOWSIM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter for the package and its tests")
-set(PYTHON_EXECUTABLE ${STOWSIM_PYTHON} CACHE FILEPATH "" FORCE)
-find_package(pybind11 CONFIG QUIET)
+# The Python package (python/, docs/python.md) and its tests: on by default
+# when pybind11 is found. The interpreter (Python3_EXECUTABLE, also the one the
+# pytest tests run) is the one given with -DPython3_EXECUTABLE=..., else that of
+# an activated venv or conda environment, else Debian's /usr/bin/python3 where
+# it exists (a python3 earlier on the PATH, e.g. pyenv's, lacks Debian's numpy,
+# h5py and torch), else the first python3 on the PATH. A hint, not forced: the
+# user's choice always wins.
+if(NOT DEFINED Python3_EXECUTABLE AND NOT DEFINED Python3_ROOT_DIR
+   AND NOT DEFINED ENV{Python3_ROOT_DIR} AND NOT DEFINED ENV{VIRTUAL_ENV}
+   AND NOT DEFINED ENV{CONDA_PREFIX} AND EXISTS /usr/bin/python3)
+  set(Python3_ROOT_DIR /usr)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(Python3_FOUND)
+  # Found after Python3, pybind11 builds for that interpreter (its FindPython mode).
+  find_package(pybind11 CONFIG QUIET)
+endif()
 option(STOWSIM_BUILD_PYTHON "Build the Python package stowsim (pybind11)" ${pybind11_FOUND})
 set(STOWSIM_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
     "Where cmake --install puts the package, relative to the prefix")
@@ -40,7 +51,9 @@ add_subdirectory(apps)
 add_subdirectory(tools)
 if(STOWSIM_BUILD_PYTHON)
   if(NOT pybind11_FOUND)
-    message(FATAL_ERROR "STOWSIM_BUILD_PYTHON needs pybind11 (apt-get install pybind11-dev python3-dev)")
+    message(FATAL_ERROR "STOWSIM_BUILD_PYTHON needs Python 3 with its headers and pybind11 "
+            "(apt-get install python3-dev pybind11-dev; Python3_EXECUTABLE = "
+            "${Python3_EXECUTABLE})")
   endif()
   add_subdirectory(python)
 endif()

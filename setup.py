@@ -50,7 +50,7 @@ class CMakeBuild(build_ext):
             "cmake", "-S", str(ROOT), "-B", str(build), "-G", "Ninja",
             "-DCMAKE_BUILD_TYPE=Release", "-DSTOWSIM_BUILD_TESTS=OFF",
             "-DSTOWSIM_BUILD_BENCH=OFF", "-DSTOWSIM_BUILD_PYTHON=ON",
-            f"-DSTOWSIM_PYTHON={sys.executable}",
+            f"-DPython3_EXECUTABLE={sys.executable}",
         ]
         if shutil.which("ccache"):
             configure.append("-DCMAKE_CXX_COMPILER_LAUNCHER=ccache")

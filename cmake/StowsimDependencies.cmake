@@ -46,8 +46,26 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 # libtorch (Debian libtorch-dev, CPU) for model/. Its headers are included as
 # SYSTEM so that -Werror does not trip on them; only model/ and the programs
-# that use it link stowsim::torch.
-find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
+# that use it link stowsim::torch. Where it comes from: -DTorch_DIR=<dir of
+# TorchConfig.cmake> or CMAKE_PREFIX_PATH when given (find_package searches them
+# before its HINTS), else Debian's libtorch-dev, else the CMake files of the
+# Python interpreter's torch (a pip or conda PyTorch: torch.utils.cmake_prefix_path;
+# Debian's python3-torch has none). The interpreter is asked on the first
+# configure only: Torch_DIR is cached once found.
+set(STOWSIM_TORCH_HINTS "")
+if(CMAKE_LIBRARY_ARCHITECTURE)
+  list(APPEND STOWSIM_TORCH_HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/Torch)
+endif()
+if(NOT Torch_DIR AND Python3_Interpreter_FOUND)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c
+                          "import torch.utils; print(torch.utils.cmake_prefix_path)"
+                  OUTPUT_VARIABLE STOWSIM_PYTHON_TORCH_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE STOWSIM_PYTHON_TORCH_RESULT ERROR_QUIET)
+  if(STOWSIM_PYTHON_TORCH_RESULT EQUAL 0 AND IS_DIRECTORY "${STOWSIM_PYTHON_TORCH_PREFIX}")
+    list(APPEND STOWSIM_TORCH_HINTS ${STOWSIM_PYTHON_TORCH_PREFIX})
+  endif()
+endif()
+find_package(Torch REQUIRED HINTS ${STOWSIM_TORCH_HINTS})
 add_library(stowsim_torch INTERFACE)
 target_include_directories(stowsim_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(stowsim_torch INTERFACE ${TORCH_LIBRARIES})

@@ -14,7 +14,8 @@ add_subdirectory(generator)
 add_subdirectory(eval)
 add_subdirectory(model)
 add_subdirectory(apps)
-# The Python package (python/): pytest with Debian's interpreter and pytest.
+# The Python package (python/): pytest with the package's interpreter
+# (Python3_EXECUTABLE, by default Debian's: the top-level CMakeLists.txt).
 if(STOWSIM_BUILD_PYTHON)
   # The C++ trainer's first rows of an epoch, for the VoxelDataset comparison.
   add_executable(python_trainer_batches python/trainer_batches.cc
@@ -24,7 +25,7 @@ if(STOWSIM_BUILD_PYTHON)
   stowsim_target_options(python_trainer_batches)
   add_dependencies(stowsim_tests python_trainer_batches stowsim_python stowsim)
   add_test(NAME python_stowsim_test
-           COMMAND ${STOWSIM_PYTHON} -m pytest -q -p no:cacheprovider
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_stowsim.py)
   set_tests_properties(python_stowsim_test PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;STOWSIM_BINARY=${CMAKE_BINARY_DIR}/apps/stowsim;STOWSIM_SOURCE_ROOT=${PROJECT_SOURCE_DIR};STOWSIM_TRAINER_BATCHES=$<TARGET_FILE:python_trainer_batches>;STOWSIM_BUILD_DIR=${CMAKE_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND}"
