@@ -1,20 +1,11 @@
 #include "core/config_reader.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "core/errors.h"
+#include "core/option_checks.h"
 
 namespace stowsim {
-namespace {
-
-std::string FormatNumber(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-}  // namespace
 
 ConfigNode ConfigNode::LoadFile(const std::string& path) {
   try {
@@ -171,21 +162,22 @@ std::vector<double> ConfigNode::Numbers(const std::string& key, size_t n,
 }
 
 void ConfigNode::RequireMin(const std::string& key, double v, double lo) const {
-  if (!(v >= lo)) Fail(key, FormatNumber(v), "must be >= " + FormatNumber(lo));
+  OptionChecks checks;
+  checks.AtLeast(FieldName(key), v, lo);
+  checks.ThrowInputErrorIfAny(file_);
 }
 
 void ConfigNode::RequireInRange(const std::string& key, double v, double lo, double hi) const {
-  if (!(v >= lo && v <= hi)) {
-    Fail(key, FormatNumber(v), "must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
-  }
+  OptionChecks checks;
+  checks.InRange(FieldName(key), v, lo, hi);
+  checks.ThrowInputErrorIfAny(file_);
 }
 
 void ConfigNode::RequireRangeWithin(const std::string& key, std::pair<double, double> r, double lo,
                                     double hi) const {
-  if (!(r.first >= lo && r.second <= hi)) {
-    Fail(key, "[" + FormatNumber(r.first) + ", " + FormatNumber(r.second) + "]",
-         "must lie within [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
-  }
+  OptionChecks checks;
+  checks.RangeWithin(FieldName(key), r, lo, hi);
+  checks.ThrowInputErrorIfAny(file_);
 }
 
 void ConfigNode::RequireKnownKeys(const std::set<std::string>& allowed) const {

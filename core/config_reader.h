@@ -51,7 +51,9 @@ class ConfigNode {
   std::vector<double> Numbers(const std::string& key, size_t n, const std::string& form) const;
 
   /// Throws unless `key`'s value satisfies lo <= v (and v <= hi); the rule text
-  /// is generated ("must be >= 0", "must be in [0, 1]").
+  /// is OptionChecks' ("must be >= 0", "must be in [0, 1]"). For one value
+  /// checked as it is read; an options struct's rules belong in its own check
+  /// (core/option_checks.h), run on the parsed struct.
   void RequireMin(const std::string& key, double v, double lo) const;
   void RequireInRange(const std::string& key, double v, double lo, double hi) const;
   void RequireRangeWithin(const std::string& key, std::pair<double, double> r, double lo,
