@@ -34,13 +34,6 @@ std::string SizeString(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
 }
 
-template <typename T>
-std::string FieldMessage(const char* field, T value, const std::string& rule) {
-  std::ostringstream out;
-  out << field << " = " << value << ", " << rule;
-  return out.str();
-}
-
 bool IsReturn(float z) { return std::isfinite(z) && z > 0.0f; }
 
 // 1 where a pixel with a return has a 4-neighbour (inside the image) with no
@@ -317,47 +310,35 @@ void NoiseRow(const NoiseContext& ctx, int v, const GrazingRow& grazing, float* 
 
 }  // namespace
 
-std::string ValidateDepthNoiseConfig(const DepthNoiseConfig& c) {
+OptionChecks CheckDepthNoiseConfig(const DepthNoiseConfig& c) {
   // Every comparison is written so that NaN fails it.
-  if (!(c.sigma_base >= 0.0)) return FieldMessage("sigma_base", c.sigma_base, "must be >= 0");
-  if (!std::isfinite(c.sigma_base)) {
-    return FieldMessage("sigma_base", c.sigma_base, "must be finite");
+  OptionChecks checks;
+  if (checks.AtLeast("sigma_base", c.sigma_base, 0)) {
+    checks.Require(std::isfinite(c.sigma_base), "sigma_base", c.sigma_base, "must be finite");
   }
-  if (!(c.sigma_quadratic >= 0.0)) {
-    return FieldMessage("sigma_quadratic", c.sigma_quadratic, "must be >= 0");
+  if (checks.AtLeast("sigma_quadratic", c.sigma_quadratic, 0)) {
+    checks.Require(std::isfinite(c.sigma_quadratic), "sigma_quadratic", c.sigma_quadratic,
+                   "must be finite");
   }
-  if (!std::isfinite(c.sigma_quadratic)) {
-    return FieldMessage("sigma_quadratic", c.sigma_quadratic, "must be finite");
-  }
-  if (!(c.sigma_z0 >= 0.0) || !std::isfinite(c.sigma_z0)) {
-    return FieldMessage("sigma_z0", c.sigma_z0, "must be finite and >= 0");
-  }
-  if (!(c.grazing_start_deg >= 0.0 && c.grazing_start_deg < 90.0)) {
-    return FieldMessage("grazing_start_deg", c.grazing_start_deg, "must be in [0, 90)");
-  }
-  if (!(c.grazing_dropout_max >= 0.0 && c.grazing_dropout_max <= 1.0)) {
-    return FieldMessage("grazing_dropout_max", c.grazing_dropout_max, "must be in [0, 1]");
-  }
-  if (!(c.edge_jump_m > 0.0)) return FieldMessage("edge_jump_m", c.edge_jump_m, "must be > 0");
-  if (!(c.edge_dropout >= 0.0 && c.edge_dropout <= 1.0)) {
-    return FieldMessage("edge_dropout", c.edge_dropout, "must be in [0, 1]");
-  }
-  if (c.edge_width_px < 0 || c.edge_width_px > 64) {
-    return FieldMessage("edge_width_px", c.edge_width_px, "must be in [0, 64]");
-  }
-  if (!(c.quant_bf > 0.0) || !std::isfinite(c.quant_bf)) {
-    return FieldMessage("quant_bf", c.quant_bf, "must be finite and > 0");
-  }
-  if (!(c.quant_subpixel > 0.0) || !std::isfinite(c.quant_subpixel)) {
-    return FieldMessage("quant_subpixel", c.quant_subpixel, "must be finite and > 0");
-  }
-  if (!(c.min_range_m >= 0.0)) return FieldMessage("min_range_m", c.min_range_m, "must be >= 0");
+  checks.Require(c.sigma_z0 >= 0.0 && std::isfinite(c.sigma_z0), "sigma_z0", c.sigma_z0,
+                 "must be finite and >= 0");
+  checks.Require(c.grazing_start_deg >= 0.0 && c.grazing_start_deg < 90.0, "grazing_start_deg",
+                 c.grazing_start_deg, "must be in [0, 90)");
+  checks.InRange("grazing_dropout_max", c.grazing_dropout_max, 0, 1);
+  checks.Above("edge_jump_m", c.edge_jump_m, 0);
+  checks.InRange("edge_dropout", c.edge_dropout, 0, 1);
+  checks.Require(c.edge_width_px >= 0 && c.edge_width_px <= 64, "edge_width_px", c.edge_width_px,
+                 "must be in [0, 64]");
+  checks.Require(c.quant_bf > 0.0 && std::isfinite(c.quant_bf), "quant_bf", c.quant_bf,
+                 "must be finite and > 0");
+  checks.Require(c.quant_subpixel > 0.0 && std::isfinite(c.quant_subpixel), "quant_subpixel",
+                 c.quant_subpixel, "must be finite and > 0");
+  checks.AtLeast("min_range_m", c.min_range_m, 0);
   if (!(c.max_range_m > c.min_range_m)) {
-    std::ostringstream rule;
-    rule << "must be > min_range_m (" << c.min_range_m << ")";
-    return FieldMessage("max_range_m", c.max_range_m, rule.str());
+    checks.Add("max_range_m", c.max_range_m,
+               "must be > min_range_m (" + NumberText(c.min_range_m) + ")");
   }
-  return "";
+  return checks;
 }
 
 cv::Mat ApplyDepthNoise(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
@@ -379,9 +360,7 @@ cv::Mat ApplyDepthNoise(const cv::Mat& depth, const CameraIntrinsics& intrinsics
         << ", intrinsics.fy = " << intrinsics.fy << ", must both be > 0";
     throw std::invalid_argument(out.str());
   }
-  if (const std::string error = ValidateDepthNoiseConfig(config); !error.empty()) {
-    throw std::invalid_argument("DepthNoiseConfig: " + error);
-  }
+  CheckDepthNoiseConfig(config).ThrowInvalidArgumentIfAny("DepthNoiseConfig");
   if (!config.enabled) return depth.clone();
 
   const int rows = depth.rows, cols = depth.cols;

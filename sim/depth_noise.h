@@ -20,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
+#include "core/option_checks.h"
 
 namespace stowsim::sim {
 
@@ -68,10 +69,9 @@ struct DepthNoiseConfig {
   double max_range_m = 3.0;   ///< [m] > min_range_m
 };
 
-/// Checks every field of `config` (NaN fails every rule). Returns "" when all
-/// are valid, else a one-line message "<field> = <value>, <rule>" for the first
-/// bad field, e.g. "sigma_base = -0.001, must be >= 0".
-std::string ValidateDepthNoiseConfig(const DepthNoiseConfig& config);
+/// The rules every field of `config` breaks (NaN fails every rule), e.g.
+/// "sigma_base = -0.001, must be >= 0"; none for a valid config.
+OptionChecks CheckDepthNoiseConfig(const DepthNoiseConfig& config);
 
 /// Returns a noisy copy of `depth` (CV_32FC1, metres along the optical axis
 /// of C, 0 = no return) as seen by the camera `intrinsics`. Non-finite or
@@ -82,7 +82,7 @@ std::string ValidateDepthNoiseConfig(const DepthNoiseConfig& config);
 ///
 /// Throws std::invalid_argument if `depth` is not CV_32FC1 or its size is not
 /// intrinsics.width x intrinsics.height (the message names both sizes), if
-/// fx or fy is not positive, or if ValidateDepthNoiseConfig(config) fails.
+/// fx or fy is not positive, or if CheckDepthNoiseConfig(config) finds a violation.
 cv::Mat ApplyDepthNoise(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
                         const DepthNoiseConfig& config, uint64_t seed);
 

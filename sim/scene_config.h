@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/option_checks.h"
 #include "core/share_dir.h"
 #include "sim/depth_noise.h"
 #include "sim/pod.h"
@@ -104,10 +105,18 @@ struct SceneConfig {
 /// The `policy:` fields a scene family may set.
 extern const char* const kPolicyFields[15];
 
-/// Loads and validates a scene family. Throws InputError naming the file, the
-/// field, its value and the rule for the first bad field; nothing is simulated
-/// before the whole file has been checked. The pod URDF and every item mesh are
-/// read (and cached) here too, so a bad asset fails before any work starts.
+/// The rules the values of `config` break, fields named as in the YAML file
+/// ("walls.nodes = 100, must be in [4, 64]", "items.families[2].lean_deg =
+/// [10, 50], must lie within [0, 45]"); none for a valid config. The loader
+/// runs it on what it parsed.
+OptionChecks CheckSceneConfig(const SceneConfig& config);
+
+/// Loads and validates a scene family: parses the file (types, required and
+/// unknown fields, names, paths), then CheckSceneConfig. Throws InputError
+/// naming the file, the field, its value and the rule for the first bad field;
+/// nothing is simulated before the whole file has been checked. The pod URDF
+/// and every item mesh are read (and cached) while parsing, so a bad asset
+/// fails before any work starts.
 SceneConfig LoadSceneConfig(const std::string& path);
 /// Same, from YAML text (tests); `file` names it in messages and relative paths
 /// resolve against `base_dir`.

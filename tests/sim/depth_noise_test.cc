@@ -348,12 +348,12 @@ TEST(DepthNoiseTest, InvalidConfigThrowsBeforeAnyWork) {
   }
 }
 
-TEST(DepthNoiseTest, ValidateReportsFieldValueAndRule) {
-  EXPECT_EQ(ValidateDepthNoiseConfig(DepthNoiseConfig()), "");
+TEST(DepthNoiseTest, CheckReportsFieldValueAndRule) {
+  EXPECT_TRUE(CheckDepthNoiseConfig(DepthNoiseConfig()).ok());
   const auto validate = [](auto mutate) {
     DepthNoiseConfig config;
     mutate(config);
-    return ValidateDepthNoiseConfig(config);
+    return CheckDepthNoiseConfig(config).Message();
   };
   EXPECT_EQ(validate([](DepthNoiseConfig& c) { c.sigma_base = -0.001; }),
             "sigma_base = -0.001, must be >= 0");

@@ -94,6 +94,32 @@ TEST(SceneConfigTest, BadDepthNoiseFieldIsRefused) {
               HasSubstr("scenes/x.yaml: depth_noise.edge_dropout = 1.5"));
 }
 
+TEST(SceneConfigTest, AFamilyRangeNamesTheFamilyIndex) {
+  EXPECT_EQ(ErrorOf(DefaultWith("z: [0.02, 0.04]}", "z: [0, 0.04]}")),
+            "scenes/x.yaml: items.families[1].size.z = 0.000000, min must be > 0");
+}
+
+TEST(SceneConfigTest, ParsingErrorsComeBeforeRangeErrors) {
+  // The file is parsed whole (types, names, unknown keys) before its values
+  // are checked, so a later non-number is reported before an earlier range.
+  const std::string text = DefaultWith("fx: 525", "fx: wide");
+  const auto at = text.find("nodes: 7");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_EQ(ErrorOf(std::string(text).replace(at, 8, "nodes: 100")),
+            "scenes/x.yaml: camera.fx = wide, must be a number");
+}
+
+TEST(SceneConfigTest, CheckHoldsAConfigBuiltInCodeToTheFileRules) {
+  SceneConfig config = LoadSceneConfig(kRoot + "/scenes/default.yaml");
+  EXPECT_TRUE(CheckSceneConfig(config).ok()) << CheckSceneConfig(config).Message();
+  config.wall_nodes = 100;
+  config.depth_noise.sigma_base = -1;
+  const OptionChecks checks = CheckSceneConfig(config);
+  ASSERT_EQ(checks.violations().size(), 2u);
+  EXPECT_EQ(checks.violations()[0].Message(), "walls.nodes = 100, must be in [4, 64]");
+  EXPECT_EQ(checks.violations()[1].Message(), "depth_noise.sigma_base = -1, must be >= 0");
+}
+
 TEST(SceneConfigTest, UnreadableAndInvalidFilesAreRefused) {
   try {
     LoadSceneConfig("/nonexistent/family.yaml");
