@@ -162,8 +162,8 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
                  "(perception::SegmentByGeometry; touching items may merge)\n",
                  opt.rgbd.c_str());
   }
-  perception::ValidateObservation({view.depth, view.mask, view.intrinsics, view.X_BC, view.pod},
-                                  opt.rgbd);
+  perception::CheckObservation({view.depth, view.mask, view.intrinsics, view.X_BC, view.pod})
+      .ThrowInputErrorIfAny(opt.rgbd);
   CreateOutputDirectory(opt.out, "--out");
   generator::EpisodeInputs in;
   in.rgb = view.rgb;

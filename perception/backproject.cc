@@ -76,7 +76,7 @@ Eigen::Vector3f CentralNormal(const PointImage& image, const cv::Mat& mask, int 
 }  // namespace
 
 PointCloud BackProject(const Observation& observation) {
-  ValidateObservation(observation, "observation");
+  CheckObservation(observation).ThrowInputErrorIfAny("observation");
   const cv::Mat& depth = observation.depth;
   const cv::Mat& mask = observation.mask;
   const PointImage image = CameraPoints(depth, observation.intrinsics);

@@ -32,7 +32,7 @@ struct PointCloud {
 /// Normals come from central differences of the back-projected neighbours two
 /// pixels away (one pixel where those are unusable), which averages some of the
 /// depth noise. Throws InputError (source "observation") when
-/// ValidateObservation() refuses the input.
+/// CheckObservation() finds a violation.
 PointCloud BackProject(const Observation& observation);
 
 }  // namespace stowsim::perception

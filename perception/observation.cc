@@ -3,8 +3,6 @@
 #include <cmath>
 #include <string>
 
-#include "core/errors.h"
-
 namespace stowsim::perception {
 namespace {
 
@@ -35,44 +33,37 @@ bool LabelsWallOrObject(const cv::Mat& mask) {
 
 }  // namespace
 
-void ValidateObservation(const Observation& observation, const std::string& source) {
+OptionChecks CheckObservation(const Observation& observation) {
+  OptionChecks checks;
   const CameraIntrinsics& k = observation.intrinsics;
-  if (k.width <= 0 || k.height <= 0) {
-    ThrowInputError(source, "intrinsics", SizeText(k.width, k.height),
-                    "width and height must be > 0");
-  }
+  checks.Require(k.width > 0 && k.height > 0, "intrinsics", SizeText(k.width, k.height),
+                 "width and height must be > 0");
   const std::pair<const char*, double> focal[] = {{"intrinsics.fx", k.fx}, {"intrinsics.fy", k.fy}};
   for (const auto& [field, value] : focal) {
-    if (!(value > 0) || !std::isfinite(value)) {
-      ThrowInputError(source, field, Number(value), "must be finite and > 0");
-    }
+    checks.Require(value > 0 && std::isfinite(value), field, Number(value),
+                   "must be finite and > 0");
   }
-  if (!std::isfinite(k.cx) || !std::isfinite(k.cy)) {
-    ThrowInputError(source, "intrinsics.cx/cy", Number(k.cx) + "/" + Number(k.cy),
-                    "must be finite");
-  }
-  if (!observation.X_BC.matrix().allFinite()) {
-    ThrowInputError(source, "X_BC", "non-finite", "must be a finite pose");
-  }
+  checks.Require(std::isfinite(k.cx) && std::isfinite(k.cy), "intrinsics.cx/cy",
+                 Number(k.cx) + "/" + Number(k.cy), "must be finite");
+  checks.Require(observation.X_BC.matrix().allFinite(), "X_BC", "non-finite",
+                 "must be a finite pose");
 
   const std::string expected = SizeText(k.width, k.height);
   const cv::Mat& depth = observation.depth;
-  if (depth.type() != CV_32FC1 || depth.empty()) {
-    ThrowInputError(source, "depth.type", TypeText(depth), "must be CV_32FC1 (metres)");
-  }
-  if (depth.cols != k.width || depth.rows != k.height) {
-    ThrowInputError(source, "depth", SizeText(depth), "must match the intrinsics " + expected);
-  }
+  checks.Require(depth.type() == CV_32FC1 && !depth.empty(), "depth.type", TypeText(depth),
+                 "must be CV_32FC1 (metres)");
+  checks.Require(depth.cols == k.width && depth.rows == k.height, "depth", SizeText(depth),
+                 "must match the intrinsics " + expected);
   const cv::Mat& mask = observation.mask;
-  if (mask.type() != CV_8UC1 || mask.empty()) {
-    ThrowInputError(source, "mask.type", TypeText(mask), "must be CV_8UC1 (instance ids)");
+  const bool mask_ok = checks.Require(mask.type() == CV_8UC1 && !mask.empty(), "mask.type",
+                                      TypeText(mask), "must be CV_8UC1 (instance ids)") &&
+                       checks.Require(mask.cols == k.width && mask.rows == k.height, "mask",
+                                      SizeText(mask), "must match the intrinsics " + expected);
+  if (mask_ok) {
+    checks.Require(LabelsWallOrObject(mask), "mask", "empty",
+                   "must label at least one wall or object");
   }
-  if (mask.cols != k.width || mask.rows != k.height) {
-    ThrowInputError(source, "mask", SizeText(mask), "must match the intrinsics " + expected);
-  }
-  if (!LabelsWallOrObject(mask)) {
-    ThrowInputError(source, "mask", "empty", "must label at least one wall or object");
-  }
+  return checks;
 }
 
 }  // namespace stowsim::perception

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
+#include "core/option_checks.h"
 #include "core/pod_geometry.h"
 
 namespace stowsim::perception {
@@ -26,9 +27,13 @@ struct Observation {
   PodGeometry pod;  ///< nominal interior box and lip (known for the pod type)
 };
 
-/// Throws InputError "<source>: <field> = <value>, <rule>" when the depth is
-/// not CV_32FC1 or its size disagrees with the intrinsics, when the mask's size
-/// or type is wrong, or when the mask labels no wall and no object ("empty").
-void ValidateObservation(const Observation& observation, const std::string& source);
+/// The rules `observation` breaks: intrinsics that are not a camera
+/// (non-positive size or focal length, a non-finite centre), a non-finite
+/// X_BC, depth that is not CV_32FC1 or whose size disagrees with the
+/// intrinsics, a mask of the wrong size or type, or a mask that labels no wall
+/// and no object ("empty"); none for a valid observation. Readers of a view
+/// throw them as InputError "<source>: <field> = <value>, <rule>"
+/// (ThrowInputErrorIfAny(source)).
+OptionChecks CheckObservation(const Observation& observation);
 
 }  // namespace stowsim::perception

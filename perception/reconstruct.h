@@ -52,7 +52,7 @@ struct ReconstructOptions {
 /// view, complete it by carving within the fitted wall bounds
 /// (perception/tsdf.h) and mesh it by marching cubes; an object whose grid holds
 /// no inside sample is dropped. Throws InputError (source "observation") when
-/// ValidateObservation() refuses the input.
+/// CheckObservation() finds a violation.
 Reconstruction Reconstruct(const Observation& observation, const ReconstructOptions& options = {});
 
 /// Every field of `options` in one line, "voxel 0.004 m, truncation 0.012 m,

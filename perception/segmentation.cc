@@ -8,7 +8,6 @@
 #include <map>
 #include <numeric>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -32,12 +31,6 @@ bool IsObject(int id) { return id >= kFirstItemId; }
 
 std::string SizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
-}
-
-std::string Text(double value) {
-  std::ostringstream s;
-  s << value;
-  return s.str();
 }
 
 bool HasPngSignature(const std::string& path) {
@@ -272,18 +265,13 @@ cv::Mat LoadMaskImage(const std::string& path, const CameraIntrinsics& k) {
   return mask;
 }
 
-std::string ValidateMaskNoise(const MaskNoise& noise) {
-  if (noise.boundary_px < 0 || noise.boundary_px > kMaxBoundaryPx) {
-    return "boundary_px = " + std::to_string(noise.boundary_px) + ", must be in [0, " +
-           std::to_string(kMaxBoundaryPx) + "]";
-  }
-  if (!(noise.merge_probability >= 0 && noise.merge_probability <= 1)) {
-    return "merge_probability = " + Text(noise.merge_probability) + ", must be in [0, 1]";
-  }
-  if (!(noise.split_probability >= 0 && noise.split_probability <= 1)) {
-    return "split_probability = " + Text(noise.split_probability) + ", must be in [0, 1]";
-  }
-  return "";
+OptionChecks CheckMaskNoise(const MaskNoise& noise) {
+  OptionChecks checks;
+  checks.Require(noise.boundary_px >= 0 && noise.boundary_px <= kMaxBoundaryPx, "boundary_px",
+                 noise.boundary_px, "must be in [0, " + std::to_string(kMaxBoundaryPx) + "]");
+  checks.InRange("merge_probability", noise.merge_probability, 0, 1);
+  checks.InRange("split_probability", noise.split_probability, 0, 1);
+  return checks;
 }
 
 cv::Mat ApplyMaskNoise(const cv::Mat& mask, const MaskNoise& noise, uint64_t seed) {
@@ -291,9 +279,7 @@ cv::Mat ApplyMaskNoise(const cv::Mat& mask, const MaskNoise& noise, uint64_t see
     throw std::invalid_argument("ApplyMaskNoise: mask must be a non-empty CV_8UC1 image, got " +
                                 cv::typeToString(mask.type()));
   }
-  if (const std::string error = ValidateMaskNoise(noise); !error.empty()) {
-    throw std::invalid_argument("ApplyMaskNoise: " + error);
-  }
+  CheckMaskNoise(noise).ThrowInvalidArgumentIfAny("ApplyMaskNoise");
   cv::Mat out = mask.clone();
   if (noise.merge_probability > 0) {
     Rng rng(Rng::DeriveSeed(seed, kMergeStream));

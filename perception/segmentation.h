@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "core/camera.h"
+#include "core/option_checks.h"
 #include "core/pod_geometry.h"
 
 namespace stowsim::perception {
@@ -36,9 +37,9 @@ struct MaskNoise {
   double split_probability = 0;
 };
 
-/// Checks every field (NaN fails every rule). Returns "" when all are valid,
-/// else "<field> = <value>, <rule>" for the first bad field.
-std::string ValidateMaskNoise(const MaskNoise& noise);
+/// The rules the fields of `noise` break (NaN fails every rule), e.g.
+/// "boundary_px = -1, must be in [0, 64]"; none for valid parameters.
+OptionChecks CheckMaskNoise(const MaskNoise& noise);
 
 /// A perturbed copy of `mask` (CV_8UC1). Only objects (ids >= 10) are
 /// perturbed: merges and splits happen between objects only, and a pixel
@@ -50,7 +51,7 @@ std::string ValidateMaskNoise(const MaskNoise& noise);
 /// object; a dilated object claims pixels of walls, the lip, the background
 /// and eroding objects (not of other dilating objects; the nearer wins).
 /// Splits are skipped when no id <= 255 is free. Throws std::invalid_argument
-/// when the mask is not CV_8UC1 or ValidateMaskNoise(noise) fails.
+/// when the mask is not CV_8UC1 or CheckMaskNoise(noise) finds a violation.
 cv::Mat ApplyMaskNoise(const cv::Mat& mask, const MaskNoise& noise, uint64_t seed);
 
 /// A copy of `mask` in which every wall pixel (ids 1..5) within `guard_px`

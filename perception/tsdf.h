@@ -73,7 +73,7 @@ class ObjectFusion {
   /// `cloud` is BackProject(observation) (object points give each object's
   /// bounds and footprint, normals tell top and near-vertical surfaces); `walls`
   /// bound the interior (fitted or nominal n x n grids facing into the bin,
-  /// WallFace order). The observation must be valid (ValidateObservation).
+  /// WallFace order). The observation must be valid (CheckObservation).
   ObjectFusion(const Observation& observation, const PointCloud& cloud,
                const std::array<TriangleMesh, kNumWallFaces>& walls, const TsdfOptions& options);
   ~ObjectFusion();

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -220,32 +219,20 @@ WallFaceFit FitFace(const FaceData& data, const GridLocator& locator, const Tria
   return fit;
 }
 
-std::string Text(double value) {
-  std::ostringstream s;
-  s << value;
-  return s.str();
-}
-
 }  // namespace
 
-std::string ValidateWallFitOptions(const WallFitOptions& o) {
-  if (!(o.max_deviation > 0)) return "max_deviation = " + Text(o.max_deviation) + ", must be > 0";
-  if (!(o.min_normal_cos >= -1 && o.min_normal_cos <= 1)) {
-    return "min_normal_cos = " + Text(o.min_normal_cos) + ", must be in [-1, 1]";
-  }
-  if (!(o.support_radius > 0)) {
-    return "support_radius = " + Text(o.support_radius) + ", must be > 0";
-  }
-  if (!(o.min_support > 0)) return "min_support = " + Text(o.min_support) + ", must be > 0";
-  if (!(o.smoothness >= 0)) return "smoothness = " + Text(o.smoothness) + ", must be >= 0";
-  if (!(o.nominal_pull >= 0)) return "nominal_pull = " + Text(o.nominal_pull) + ", must be >= 0";
-  if (!(o.huber_threshold > 0)) {
-    return "huber_threshold = " + Text(o.huber_threshold) + ", must be > 0";
-  }
-  if (o.robust_iterations < 0) {
-    return "robust_iterations = " + std::to_string(o.robust_iterations) + ", must be >= 0";
-  }
-  return "";
+OptionChecks CheckWallFitOptions(const WallFitOptions& o) {
+  OptionChecks checks;
+  checks.Above("max_deviation", o.max_deviation, 0);
+  checks.InRange("min_normal_cos", o.min_normal_cos, -1, 1);
+  checks.Above("support_radius", o.support_radius, 0);
+  checks.Above("min_support", o.min_support, 0);
+  checks.AtLeast("smoothness", o.smoothness, 0);
+  checks.AtLeast("nominal_pull", o.nominal_pull, 0);
+  checks.Above("huber_threshold", o.huber_threshold, 0);
+  checks.Require(o.robust_iterations >= 0, "robust_iterations", o.robust_iterations,
+                 "must be >= 0");
+  return checks;
 }
 
 std::array<WallFaceFit, kNumWallFaces> FitWallsDetailed(const PointCloud& cloud,
@@ -254,9 +241,7 @@ std::array<WallFaceFit, kNumWallFaces> FitWallsDetailed(const PointCloud& cloud,
   if (nodes < 2) {
     throw std::invalid_argument("FitWalls: nodes = " + std::to_string(nodes) + ", must be >= 2");
   }
-  if (const std::string error = ValidateWallFitOptions(options); !error.empty()) {
-    throw std::invalid_argument("FitWalls: " + error);
-  }
+  CheckWallFitOptions(options).ThrowInvalidArgumentIfAny("FitWalls");
   const size_t count = cloud.p_B.size();
   if (cloud.id.size() != count || (!cloud.n_B.empty() && cloud.n_B.size() != count)) {
     throw std::invalid_argument("FitWalls: cloud.id and cloud.n_B must have one entry per point");

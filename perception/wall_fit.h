@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "core/option_checks.h"
 #include "core/pod_geometry.h"
 #include "perception/backproject.h"
 
@@ -67,9 +68,9 @@ struct WallFitOptions {
   int robust_iterations = 3;
 };
 
-/// Checks every field (NaN fails every rule). Returns "" when all are valid,
-/// else "<field> = <value>, <rule>" for the first bad one.
-std::string ValidateWallFitOptions(const WallFitOptions& options);
+/// The rules the fields of `options` break (NaN fails every rule), e.g.
+/// "max_deviation = -1, must be > 0"; none for valid options.
+OptionChecks CheckWallFitOptions(const WallFitOptions& options);
 
 /// The fit of one face, node k at index j * n + i as in NominalWall.
 struct WallFaceFit {

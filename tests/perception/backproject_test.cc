@@ -206,12 +206,12 @@ std::string Refusal(const Observation& obs) {
   return "(accepted)";
 }
 
-TEST(ValidateObservationTest, AcceptsAValidObservation) {
-  EXPECT_NO_THROW(ValidateObservation(SmallValidObservation(), "x"));
+TEST(CheckObservationTest, AcceptsAValidObservation) {
+  EXPECT_TRUE(CheckObservation(SmallValidObservation()).ok());
   EXPECT_EQ(BackProject(SmallValidObservation()).size(), 48u);
 }
 
-TEST(ValidateObservationTest, RefusesDepthWhoseSizeDisagreesWithTheIntrinsics) {
+TEST(CheckObservationTest, RefusesDepthWhoseSizeDisagreesWithTheIntrinsics) {
   Observation obs = SmallValidObservation();
   obs.intrinsics.width = 640;
   obs.intrinsics.height = 480;
@@ -220,7 +220,7 @@ TEST(ValidateObservationTest, RefusesDepthWhoseSizeDisagreesWithTheIntrinsics) {
   EXPECT_EQ(Refusal(obs), "observation: depth = 320x240, must match the intrinsics 640x480");
 }
 
-TEST(ValidateObservationTest, RefusesNonFloatDepth) {
+TEST(CheckObservationTest, RefusesNonFloatDepth) {
   Observation obs = SmallValidObservation();
   obs.depth = cv::Mat(6, 8, CV_16U, cv::Scalar(5000));
   EXPECT_THAT(Refusal(obs), HasSubstr("observation: depth.type = CV_16UC1, must be CV_32FC1"));
@@ -228,7 +228,7 @@ TEST(ValidateObservationTest, RefusesNonFloatDepth) {
   EXPECT_THAT(Refusal(obs), HasSubstr("observation: depth.type = empty, must be CV_32FC1"));
 }
 
-TEST(ValidateObservationTest, RefusesAMaskOfTheWrongSizeOrType) {
+TEST(CheckObservationTest, RefusesAMaskOfTheWrongSizeOrType) {
   Observation obs = SmallValidObservation();
   obs.mask = cv::Mat(6, 7, CV_8U, cv::Scalar(1));
   EXPECT_EQ(Refusal(obs), "observation: mask = 7x6, must match the intrinsics 8x6");
@@ -236,7 +236,7 @@ TEST(ValidateObservationTest, RefusesAMaskOfTheWrongSizeOrType) {
   EXPECT_THAT(Refusal(obs), HasSubstr("observation: mask.type = CV_16UC1, must be CV_8UC1"));
 }
 
-TEST(ValidateObservationTest, RefusesAnEmptyMask) {
+TEST(CheckObservationTest, RefusesAnEmptyMask) {
   const std::string kEmpty = "observation: mask = empty, must label at least one wall or object";
   Observation obs = SmallValidObservation();
   obs.mask = cv::Mat(6, 8, CV_8U, cv::Scalar(kMaskBackground));
@@ -250,17 +250,17 @@ TEST(ValidateObservationTest, RefusesAnEmptyMask) {
   EXPECT_EQ(Refusal(obs), "(accepted)");
 }
 
-TEST(ValidateObservationTest, RefusesBadIntrinsics) {
+TEST(CheckObservationTest, RefusesBadIntrinsics) {
   Observation obs = SmallValidObservation();
   obs.intrinsics.fx = 0;
   EXPECT_EQ(Refusal(obs), "observation: intrinsics.fx = 0, must be finite and > 0");
 }
 
-TEST(ValidateObservationTest, NamesTheSourceItIsGiven) {
+TEST(CheckObservationTest, NamesTheSourceItIsGiven) {
   Observation obs = SmallValidObservation();
   obs.mask.setTo(0);
   try {
-    ValidateObservation(obs, "runs/x/scene-7");
+    CheckObservation(obs).ThrowInputErrorIfAny("runs/x/scene-7");
     FAIL() << "accepted";
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("runs/x/scene-7: mask = empty"));

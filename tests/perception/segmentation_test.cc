@@ -216,14 +216,14 @@ TEST(ApplyMaskNoiseTest, WallsLipAndBackgroundAreUntouchedAwayFromObjects) {
 TEST(ApplyMaskNoiseTest, RefusesBadParameters) {
   MaskNoise noise;
   noise.boundary_px = -1;
-  EXPECT_EQ(ValidateMaskNoise(noise), "boundary_px = -1, must be in [0, 64]");
+  EXPECT_EQ(CheckMaskNoise(noise).Message(), "boundary_px = -1, must be in [0, 64]");
   noise = {};
   noise.merge_probability = 1.5;
-  EXPECT_EQ(ValidateMaskNoise(noise), "merge_probability = 1.5, must be in [0, 1]");
+  EXPECT_EQ(CheckMaskNoise(noise).Message(), "merge_probability = 1.5, must be in [0, 1]");
   noise = {};
   noise.split_probability = std::nan("");
-  EXPECT_THAT(ValidateMaskNoise(noise), HasSubstr("split_probability = nan"));
-  EXPECT_EQ(ValidateMaskNoise(MaskNoise{}), "");
+  EXPECT_THAT(CheckMaskNoise(noise).Message(), HasSubstr("split_probability = nan"));
+  EXPECT_TRUE(CheckMaskNoise(MaskNoise{}).ok());
   noise = {};
   noise.merge_probability = -0.1;
   EXPECT_THROW(ApplyMaskNoise(cv::Mat(4, 4, CV_8U, cv::Scalar(10)), noise, 1),

@@ -491,14 +491,14 @@ TEST(FitWallsTest, RefusesBadArguments) {
   const PodGeometry pod = Pod();
   WallFitOptions options;
   options.max_deviation = -1;
-  EXPECT_EQ(ValidateWallFitOptions(options), "max_deviation = -1, must be > 0");
+  EXPECT_EQ(CheckWallFitOptions(options).Message(), "max_deviation = -1, must be > 0");
   EXPECT_THAT([&] { FitWalls(PointCloud{}, pod, 13, options); },
               ::testing::ThrowsMessage<std::invalid_argument>(
                   HasSubstr("max_deviation = -1, must be > 0")));
   options = {};
   options.min_normal_cos = std::nan("");
-  EXPECT_THAT(ValidateWallFitOptions(options), HasSubstr("min_normal_cos = nan"));
-  EXPECT_EQ(ValidateWallFitOptions(WallFitOptions{}), "");
+  EXPECT_THAT(CheckWallFitOptions(options).Message(), HasSubstr("min_normal_cos = nan"));
+  EXPECT_TRUE(CheckWallFitOptions(WallFitOptions{}).ok());
   EXPECT_THROW(FitWalls(PointCloud{}, pod, 1), std::invalid_argument);
   PointCloud broken;
   broken.p_B.emplace_back(0, 0, 0);
