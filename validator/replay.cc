@@ -461,9 +461,7 @@ const char* VerdictName(ReplayVerdict v) {
 ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
                     const std::vector<TrajectoryStep>& trajectory, const ReplayConfig& config,
                     const std::string& context, const ReplayOptions& options) {
-  if (const std::string error = ValidateReplayConfig(config); !error.empty()) {
-    throw std::invalid_argument("ReplayConfig: " + error);
-  }
+  CheckReplayConfig(config).ThrowInvalidArgumentIfAny("ReplayConfig");
   if (trajectory.empty()) {
     ThrowInputError(context, "trajectory", "(empty)", "must hold at least one step");
   }

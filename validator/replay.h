@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/blade.h"
+#include "core/option_checks.h"
 #include "core/pod_geometry.h"
 #include "sim/scene.h"
 #include "validator/static_cost.h"
@@ -73,15 +74,15 @@ struct ReplayConfig {
   double topple_deg = 45.0;               ///< deg: item tilt counted as toppled
 };
 
-/// Checks every field of `config` against the rules the YAML reader applies
-/// (one rule table serves both; NaN fails every rule), so a config built in
-/// code is held to them too. Returns "" when all are valid, else a one-line
-/// message "<section>.<field> = <value>, <rule>" for the first bad field,
-/// e.g. "blade.mass = -1, must be > 0".
-std::string ValidateReplayConfig(const ReplayConfig& config);
+/// The rules the fields of `config` break (NaN fails every rule), named as
+/// in the YAML file ("<section>.<field> = <value>, <rule>", e.g. "blade.mass
+/// = -1, must be > 0"); none for a valid config. The YAML reader applies the
+/// same check to what it read, so a config built in code is held to it too.
+OptionChecks CheckReplayConfig(const ReplayConfig& config);
 
 /// Loads and validates config/replay.yaml (every field optional; unknown keys
-/// refused). Throws InputError "file: field = value, rule" on the first bad field.
+/// refused): parses it, then CheckReplayConfig. Throws InputError "file:
+/// field = value, rule" for the first bad field.
 ReplayConfig LoadReplayConfig(const std::string& path);
 ReplayConfig ParseReplayConfig(const std::string& text, const std::string& file);
 
@@ -144,7 +145,7 @@ struct ReplayOptions {
 };
 
 /// Replays `trajectory` in `scene`. Throws std::invalid_argument when
-/// ValidateReplayConfig(config) fails. Every placement is checked first
+/// CheckReplayConfig(config) finds a violation. Every placement is checked first
 /// (CheckPlacement, naming `context`); an empty trajectory is an InputError.
 /// A placement outside the pod is not an error: it is replayed (or refused
 /// as out of the workspace) and reported as a failure.

@@ -1,5 +1,5 @@
 // Loading and validating config/replay.yaml (validator/replay.h). One rule
-// table serves the YAML reader and ReplayConfig::Validate.
+// table serves the YAML reader (its known keys) and CheckReplayConfig.
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -12,12 +12,6 @@
 
 namespace stowsim::validator {
 namespace {
-
-std::string Text(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
 
 /// One field: where it sits in the YAML file, the member it fills and its
 /// range. `positive`: strictly above `lo` (which is then 0). `hi_per_timestep`:
@@ -79,29 +73,24 @@ double UpperBound(const Rule& r, const ReplayConfig& c) {
   return r.hi_per_timestep ? r.hi / c.timestep : r.hi;
 }
 
-/// The broken rule as (value text, rule text), or ("", "") when `v` keeps it.
-std::pair<std::string, std::string> Check(const Rule& r, double v, double hi) {
-  if (r.positive && !(v > 0)) return {Text(v), "must be > 0"};
-  if (!(v >= r.lo && v <= hi))
-    return {Text(v), "must be in [" + Text(r.lo) + ", " + Text(hi) + "]"};
-  return {};
+std::string FieldOf(const Rule& r) {
+  const std::string section = r.section;
+  return (section.empty() ? "" : section + ".") + r.key;
 }
-
-bool StallTimeTooShort(const ReplayConfig& c) { return !(c.stall_time >= 4 * c.timestep); }
 
 }  // namespace
 
-std::string ValidateReplayConfig(const ReplayConfig& c) {
+OptionChecks CheckReplayConfig(const ReplayConfig& c) {
+  OptionChecks checks;
   for (const Rule& r : Rules()) {
-    const auto [value, rule] = Check(r, c.*r.field, UpperBound(r, c));
-    if (rule.empty()) continue;
-    const std::string section = r.section;
-    return (section.empty() ? "" : section + ".") + r.key + " = " + value + ", " + rule;
+    const double v = c.*r.field;
+    if (!r.positive || checks.Above(FieldOf(r), v, 0)) {
+      checks.InRange(FieldOf(r), v, r.lo, UpperBound(r, c));
+    }
   }
-  if (StallTimeTooShort(c)) {
-    return "blade.stall_time = " + Text(c.stall_time) + ", must be >= 4 timesteps";
-  }
-  return "";
+  checks.Require(c.stall_time >= 4 * c.timestep, "blade.stall_time", c.stall_time,
+                 "must be >= 4 timesteps");
+  return checks;
 }
 
 ReplayConfig ParseReplayConfig(const std::string& text, const std::string& file) {
@@ -122,15 +111,9 @@ ReplayConfig ParseReplayConfig(const std::string& text, const std::string& file)
   }
   for (const Rule& r : Rules()) {
     const ConfigNode node = *r.section ? root.Child(r.section, false) : root;
-    if (!node.IsDefined() || !node.Has(r.key)) continue;
-    double& v = c.*r.field;
-    v = node.Double(r.key, v);
-    const auto [value, rule] = Check(r, v, UpperBound(r, c));
-    if (!rule.empty()) node.Fail(r.key, value, rule);
+    if (node.IsDefined()) c.*r.field = node.Double(r.key, c.*r.field);
   }
-  if (StallTimeTooShort(c)) {
-    root.Child("blade", false).Fail("stall_time", Text(c.stall_time), "must be >= 4 timesteps");
-  }
+  CheckReplayConfig(c).ThrowInputErrorIfAny(file);
   return c;
 }
 

@@ -310,20 +310,20 @@ TEST(ReplayConfigTest, BadFieldNamesFileFieldValueAndRule) {
   }
 }
 
-TEST(ReplayConfigTest, ValidateAppliesTheYamlRulesToConfigsBuiltInCode) {
-  EXPECT_EQ(ValidateReplayConfig(ReplayConfig{}), "");
+TEST(ReplayConfigTest, CheckAppliesTheYamlRulesToConfigsBuiltInCode) {
+  EXPECT_TRUE(CheckReplayConfig(ReplayConfig{}).ok());
   ReplayConfig c;
   c.blade_max_force = -3;
-  EXPECT_EQ(ValidateReplayConfig(c), "blade.max_force = -3, must be > 0");
+  EXPECT_EQ(CheckReplayConfig(c).Message(), "blade.max_force = -3, must be > 0");
   c = ReplayConfig{};
   c.seek_overtravel = std::nan("");
-  EXPECT_EQ(ValidateReplayConfig(c), "seek.overtravel = nan, must be in [0, 0.2]");
+  EXPECT_EQ(CheckReplayConfig(c).Message(), "seek.overtravel = nan, must be in [0, 0.2]");
   c = ReplayConfig{};
   c.blade_bandwidth = 200;  // above half the 240 Hz step rate
-  EXPECT_EQ(ValidateReplayConfig(c), "blade.bandwidth = 200, must be in [0, 120]");
+  EXPECT_EQ(CheckReplayConfig(c).Message(), "blade.bandwidth = 200, must be in [0, 120]");
   c = ReplayConfig{};
   c.stall_time = 2 * c.timestep;
-  EXPECT_EQ(ValidateReplayConfig(c).rfind("blade.stall_time = ", 0), 0u);
+  EXPECT_EQ(CheckReplayConfig(c).Message().rfind("blade.stall_time = ", 0), 0u);
   // The YAML reader breaks the same rule with the same words.
   try {
     ParseReplayConfig("blade:\n  bandwidth: 200\n", "replay.yaml");
