@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -235,40 +234,30 @@ StrategyDomain DomainOf(Strategy strategy, double pod_width, double pod_height) 
 
 namespace {
 
-std::string FieldMessage(const char* field, double value, const std::string& rule) {
-  std::ostringstream out;
-  out << field << " = " << value << ", " << rule;
-  return out.str();
-}
-
 void CheckOptions(const AffordanceOptions& o) {
-  if (const std::string error = ValidateAffordanceOptions(o); !error.empty()) {
-    throw std::invalid_argument("AffordanceOptions: " + error);
-  }
+  CheckAffordanceOptions(o).ThrowInvalidArgumentIfAny("AffordanceOptions");
 }
 
 }  // namespace
 
-std::string ValidateAffordanceOptions(const AffordanceOptions& o) {
+OptionChecks CheckAffordanceOptions(const AffordanceOptions& o) {
   // Every comparison is written so that NaN fails it.
+  OptionChecks checks;
   const std::pair<const char*, double> steps[] = {
       {"lateral_step", o.lateral_step},     {"height_step", o.height_step},
       {"roll_step_deg", o.roll_step_deg},   {"extension_step", o.extension_step},
       {"sample_spacing", o.sample_spacing}, {"dbscan_eps", o.dbscan_eps}};
   for (const auto& [name, value] : steps) {
-    if (!(value > 0) || !std::isfinite(value)) return FieldMessage(name, value, "must be > 0");
+    checks.Require(value > 0 && std::isfinite(value), name, value, "must be > 0");
   }
   const double ratio = std::round(o.extension_step / o.sample_spacing);
   if (!(ratio >= 1 &&
         std::abs(ratio * o.sample_spacing - o.extension_step) <= 1e-9 * o.extension_step)) {
-    std::ostringstream rule;
-    rule << "must divide extension_step = " << o.extension_step;
-    return FieldMessage("sample_spacing", o.sample_spacing, rule.str());
+    checks.Add("sample_spacing", o.sample_spacing,
+               "must divide extension_step = " + NumberText(o.extension_step));
   }
-  if (o.dbscan_min_points < 1) {
-    return FieldMessage("dbscan_min_points", o.dbscan_min_points, "must be >= 1");
-  }
-  return "";
+  checks.AtLeast("dbscan_min_points", o.dbscan_min_points, 1);
+  return checks;
 }
 
 std::vector<Affordance> EnumerateAffordances(const CostField& field, const BladeSpec& blade,

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/blade.h"
+#include "core/option_checks.h"
 #include "generator/episode.h"
 #include "validator/static_cost.h"
 
@@ -42,11 +43,11 @@ struct AffordanceOptions {
   int dbscan_min_points = 5;
 };
 
-/// Checks every field of `options` (NaN fails every rule). Returns "" when all
-/// are valid, else "<field> = <value>, <rule>" for the first bad one, e.g.
-/// "lateral_step = 0, must be > 0". The enumeration and labelling functions
-/// below throw std::invalid_argument with this message.
-std::string ValidateAffordanceOptions(const AffordanceOptions& options);
+/// The rules the fields of `options` break (NaN fails every rule), e.g.
+/// "lateral_step = 0, must be > 0"; none for valid options. The enumeration
+/// and labelling functions below throw std::invalid_argument
+/// "AffordanceOptions: <the first>".
+OptionChecks CheckAffordanceOptions(const AffordanceOptions& options);
 
 /// The valid lines of every strategy, with DBSCAN mode labels on the tip
 /// positions (all strategies together). Deterministic; ordered by strategy,

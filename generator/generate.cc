@@ -198,25 +198,22 @@ std::string FormatSummary(const DatasetSummary& d) {
   return out.str();
 }
 
-void GenerateOptions::Validate() const {
-  if (episodes == 0) ThrowInputError("--episodes", "episodes", "0", "must be >= 1");
-  if (threads < 1) ThrowInputError("--threads", "threads", std::to_string(threads), "must be >= 1");
-  if (shard_count < 0) {
-    ThrowInputError("--shard", "N", std::to_string(shard_count), "must be >= 1");
+OptionChecks CheckGenerateOptions(const GenerateOptions& o) {
+  OptionChecks checks;
+  checks.Require(o.episodes >= 1, "--episodes", o.episodes, "must be >= 1");
+  checks.Require(o.threads >= 1, "--threads", o.threads, "must be >= 1");
+  checks.Require(o.shard_count >= 0, "--shard N", o.shard_count, "must be >= 1");
+  if (o.shard_count == 0) {
+    checks.Require(o.episodes_per_shard >= 1, "--episodes-per-shard", o.episodes_per_shard,
+                   "must be >= 1");
   }
-  if (shard_count == 0 && episodes_per_shard < 1) {
-    ThrowInputError("--episodes-per-shard", "episodes_per_shard",
-                    std::to_string(episodes_per_shard), "must be >= 1");
-  }
-  const int count = ShardCount();
-  if (static_cast<uint64_t>(count) > episodes) {
-    ThrowInputError("--shard", "N", std::to_string(count), "must be <= --episodes");
-  }
-  if (only_shard >= count) {
-    ThrowInputError("--shard", "i", std::to_string(only_shard),
-                    "must be < N = " + std::to_string(count));
-  }
-  if (out_dir.empty()) ThrowInputError("--out", "out_dir", "\"\"", "must name a directory");
+  const int count = o.ShardCount();
+  checks.Require(static_cast<uint64_t>(count) <= o.episodes, "--shard N", count,
+                 "must be <= --episodes");
+  checks.Require(o.only_shard < count, "--shard i", o.only_shard,
+                 "must be < N = " + std::to_string(count));
+  checks.Require(!o.out_dir.empty(), "--out", "\"\"", "must name a directory");
+  return checks;
 }
 
 int GenerateOptions::ShardCount() const {
@@ -227,7 +224,7 @@ int GenerateOptions::ShardCount() const {
 
 DatasetSummary RunGenerate(const GenerateOptions& o) {
   const sim::SceneConfig config = sim::LoadSceneConfig(o.config_path);
-  o.Validate();
+  CheckGenerateOptions(o).ThrowInputErrorIfAny(kCommandLine);
   const int shard_count = o.ShardCount();
   const EpisodeRecipe recipe = RecipeFor(config, o.perceive, o.replay, o.replay_config_path);
   fs::create_directories(o.out_dir);

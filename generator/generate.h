@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/option_checks.h"
 #include "generator/dataset.h"
 #include "generator/episode_builder.h"
 
@@ -33,14 +34,16 @@ struct GenerateOptions {
       true;  ///< replay every production trajectory in physics (stored as the replay/ group)
   std::string replay_config_path;  ///< empty: config/replay.yaml of the stowsim tree
 
-  /// Throws InputError "<option>: <field> = <value>, <rule>" for options that
-  /// cannot run: no episodes, threads < 1, shard_count < 0, episodes_per_shard
-  /// < 1 (when shard_count is 0), more shards than episodes, only_shard >= the
-  /// shard count, an empty out_dir. RunGenerate calls it before any work.
-  void Validate() const;
   /// The number of shards: shard_count, or ceil(episodes / episodes_per_shard).
   int ShardCount() const;
 };
+
+/// The options that cannot run, named by flag ("--episodes = 0, must be >=
+/// 1"): no episodes, threads < 1, shard_count < 0, episodes_per_shard < 1
+/// (when shard_count is 0), more shards than episodes, only_shard >= the
+/// shard count, an empty out_dir. RunGenerate throws InputError "command
+/// line: <the first>" before any work.
+OptionChecks CheckGenerateOptions(const GenerateOptions& options);
 
 /// Aggregates over episodes (what generate prints at the end and inspect prints).
 struct DatasetSummary {

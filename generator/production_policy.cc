@@ -30,8 +30,9 @@ double CostAt(const validator::CostField& field, const BladeSpec& blade, const C
 
 }  // namespace
 
-std::string ValidatePolicyOptions(const PolicyOptions& o) {
+OptionChecks CheckPolicyOptions(const PolicyOptions& o) {
   // Every comparison is written so that NaN fails it.
+  OptionChecks checks;
   const std::pair<const char*, double> non_negative[] = {
       {"direct_threshold_cm", o.direct_threshold_cm},
       {"corner_threshold_cm", o.corner_threshold_cm},
@@ -44,38 +45,17 @@ std::string ValidatePolicyOptions(const PolicyOptions& o) {
       {"corner_approach", o.corner_approach},
       {"wall_backoff", o.wall_backoff}};
   for (const auto& [name, value] : non_negative) {
-    if (!(value >= 0) || !std::isfinite(value)) {
-      std::ostringstream out;
-      out << name << " = " << value << ", must be finite and >= 0";
-      return out.str();
-    }
+    checks.Require(value >= 0 && std::isfinite(value), name, value, "must be finite and >= 0");
   }
-  if (!std::isfinite(o.reach_beyond_items)) {
-    std::ostringstream out;
-    out << "reach_beyond_items = " << o.reach_beyond_items << ", must be finite";
-    return out.str();
-  }
-  if (!(o.wall_min_extension > 0) || !std::isfinite(o.wall_min_extension)) {
-    std::ostringstream out;
-    out << "wall_min_extension = " << o.wall_min_extension << ", must be finite and > 0";
-    return out.str();
-  }
-  if (!(o.direct_wall_clearance >= 0.0 && o.direct_wall_clearance <= 0.1)) {
-    std::ostringstream out;
-    out << "direct_wall_clearance = " << o.direct_wall_clearance << ", must be in [0, 0.1]";
-    return out.str();
-  }
-  if (!(o.wall_offset >= 0.01 && o.wall_offset <= 0.15)) {
-    std::ostringstream out;
-    out << "wall_offset = " << o.wall_offset << ", must be in [0.01, 0.15]";
-    return out.str();
-  }
-  if (!(o.direct_gap > 0) || !std::isfinite(o.direct_gap)) {
-    std::ostringstream out;
-    out << "direct_gap = " << o.direct_gap << ", must be finite and > 0";
-    return out.str();
-  }
-  return "";
+  checks.Require(std::isfinite(o.reach_beyond_items), "reach_beyond_items", o.reach_beyond_items,
+                 "must be finite");
+  checks.Require(o.wall_min_extension > 0 && std::isfinite(o.wall_min_extension),
+                 "wall_min_extension", o.wall_min_extension, "must be finite and > 0");
+  checks.InRange("direct_wall_clearance", o.direct_wall_clearance, 0.0, 0.1);
+  checks.InRange("wall_offset", o.wall_offset, 0.01, 0.15);
+  checks.Require(o.direct_gap > 0 && std::isfinite(o.direct_gap), "direct_gap", o.direct_gap,
+                 "must be finite and > 0");
+  return checks;
 }
 
 PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
@@ -106,21 +86,15 @@ PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
     }
     *it->second = value;
   }
-  if (const std::string error = ValidatePolicyOptions(o); !error.empty()) {
-    // error reads "<field> = <value>, <rule>".
-    const size_t eq = error.find(" = ");
-    const size_t comma = error.find(", ", eq);
-    ThrowInputError(context, "policy." + error.substr(0, eq), error.substr(eq + 3, comma - eq - 3),
-                    error.substr(comma + 2));
-  }
+  OptionChecks checks;
+  checks.Include("policy", CheckPolicyOptions(o));
+  checks.ThrowInputErrorIfAny(context);
   return o;
 }
 
 ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::CostField& field,
                                     const BladeSpec& blade, Rng& rng, const PolicyOptions& o) {
-  if (const std::string error = ValidatePolicyOptions(o); !error.empty()) {
-    throw std::invalid_argument("PolicyOptions: " + error);
-  }
+  CheckPolicyOptions(o).ThrowInvalidArgumentIfAny("PolicyOptions");
   const PodGeometry& pod = scene.pod;
   const double w2 = pod.width / 2;
   const double target_extension =

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "core/blade.h"
+#include "core/option_checks.h"
 #include "core/rng.h"
 #include "generator/episode.h"
 #include "sim/scene.h"
@@ -69,17 +70,17 @@ struct PolicyOptions {
   double wall_offset = 0.045;
 };
 
-/// Checks every field of `options` (NaN fails every rule): thresholds and
-/// noise deviations, direct_lean, corner_approach and wall_backoff finite and >= 0,
-/// reach_beyond_items finite, direct_gap > 0, wall_offset in [0.01, 0.15]. Returns "" when all are
-/// valid, else
-/// "<field> = <value>, <rule>" for the first bad one. RunProductionPolicy
-/// throws std::invalid_argument with this message.
-std::string ValidatePolicyOptions(const PolicyOptions& options);
+/// The rules the fields of `options` break (NaN fails every rule): thresholds
+/// and noise deviations, direct_lean, corner_approach and wall_backoff finite
+/// and >= 0, reach_beyond_items finite, wall_min_extension and direct_gap
+/// finite and > 0, direct_wall_clearance in [0, 0.1], wall_offset in [0.01,
+/// 0.15]; none for valid options. RunProductionPolicy throws
+/// std::invalid_argument "PolicyOptions: <the first>".
+OptionChecks CheckPolicyOptions(const PolicyOptions& options);
 
 /// The defaults with a scene family's `policy:` overrides (sim::SceneConfig::policy)
 /// applied. Throws InputError "<context>: policy.<field> = <value>, <rule>" for
-/// an unknown field or a value ValidatePolicyOptions refuses.
+/// an unknown field or the first value CheckPolicyOptions refuses.
 PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
                                const std::string& context);
 

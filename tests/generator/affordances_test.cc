@@ -92,17 +92,17 @@ TEST(AffordancesTest, DefaultScenesAffordSeveralModes) {
 }
 
 TEST(AffordancesTest, OptionsAreValidatedBeforeEnumerating) {
-  EXPECT_EQ(ValidateAffordanceOptions(AffordanceOptions()), "");
+  EXPECT_TRUE(CheckAffordanceOptions(AffordanceOptions()).ok());
   AffordanceOptions o;
   o.lateral_step = 0;
-  EXPECT_EQ(ValidateAffordanceOptions(o), "lateral_step = 0, must be > 0");
+  EXPECT_EQ(CheckAffordanceOptions(o).Message(), "lateral_step = 0, must be > 0");
   o = AffordanceOptions();
   o.sample_spacing = 0.003;
-  EXPECT_EQ(ValidateAffordanceOptions(o),
+  EXPECT_EQ(CheckAffordanceOptions(o).Message(),
             "sample_spacing = 0.003, must divide extension_step = 0.01");
   o = AffordanceOptions();
   o.dbscan_min_points = 0;
-  EXPECT_EQ(ValidateAffordanceOptions(o), "dbscan_min_points = 0, must be >= 1");
+  EXPECT_EQ(CheckAffordanceOptions(o).Message(), "dbscan_min_points = 0, must be >= 1");
   o.dbscan_min_points = 5;
   o.height_step = -0.01;
   Fixture f("sparse", 1);

@@ -116,19 +116,19 @@ TEST(GenerateTest, BadOptionsAreRefusedBeforeAnyWork) {
   };
   GenerateOptions o = Small(out.string(), 1);
   o.only_shard = 5;
-  EXPECT_EQ(refused(o), "--shard: i = 5, must be < N = 2");
+  EXPECT_EQ(refused(o), "command line: --shard i = 5, must be < N = 2");
   o = Small(out.string(), 1);
   o.episodes = 0;
-  EXPECT_EQ(refused(o), "--episodes: episodes = 0, must be >= 1");
+  EXPECT_EQ(refused(o), "command line: --episodes = 0, must be >= 1");
   o = Small(out.string(), 1);
   o.shard_count = 5;  // more shards than the 4 episodes
-  EXPECT_EQ(refused(o), "--shard: N = 5, must be <= --episodes");
+  EXPECT_EQ(refused(o), "command line: --shard N = 5, must be <= --episodes");
   o = Small(out.string(), 0);
-  EXPECT_EQ(refused(o), "--threads: threads = 0, must be >= 1");
+  EXPECT_EQ(refused(o), "command line: --threads = 0, must be >= 1");
   o = Small(out.string(), 1);
   o.shard_count = 0;
   o.episodes_per_shard = 0;
-  EXPECT_EQ(refused(o), "--episodes-per-shard: episodes_per_shard = 0, must be >= 1");
+  EXPECT_EQ(refused(o), "command line: --episodes-per-shard = 0, must be >= 1");
   EXPECT_EQ(ShardsAndTemporaries(out), std::vector<std::string>{})
       << "a refused run must not write a shard or a temporary";
 

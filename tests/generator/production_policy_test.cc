@@ -139,19 +139,19 @@ TEST(ProductionPolicyTest, OffsetsMoveTheExecutedPoseAsDocumented) {
 }
 
 TEST(ProductionPolicyTest, OptionsAreValidated) {
-  EXPECT_EQ(ValidatePolicyOptions(PolicyOptions()), "");
+  EXPECT_TRUE(CheckPolicyOptions(PolicyOptions()).ok());
   PolicyOptions o;
   o.noise_roll_deg = -1;
-  EXPECT_EQ(ValidatePolicyOptions(o), "noise_roll_deg = -1, must be finite and >= 0");
+  EXPECT_EQ(CheckPolicyOptions(o).Message(), "noise_roll_deg = -1, must be finite and >= 0");
   o = PolicyOptions();
   o.direct_gap = 0;
-  EXPECT_EQ(ValidatePolicyOptions(o), "direct_gap = 0, must be finite and > 0");
+  EXPECT_EQ(CheckPolicyOptions(o).Message(), "direct_gap = 0, must be finite and > 0");
   o = PolicyOptions();
   o.corner_approach = -0.01;
-  EXPECT_EQ(ValidatePolicyOptions(o), "corner_approach = -0.01, must be finite and >= 0");
+  EXPECT_EQ(CheckPolicyOptions(o).Message(), "corner_approach = -0.01, must be finite and >= 0");
   o = PolicyOptions();
   o.wall_offset = 0.2;
-  EXPECT_EQ(ValidatePolicyOptions(o), "wall_offset = 0.2, must be in [0.01, 0.15]");
+  EXPECT_EQ(CheckPolicyOptions(o).Message(), "wall_offset = 0.2, must be in [0.01, 0.15]");
 }
 
 TEST(ProductionPolicyTest, WallLinesLieAtTheirOffsetFromTheSideWall) {
