@@ -184,14 +184,13 @@ uint64_t Fnv1a(const std::string& s) {
   return h;
 }
 
-void CheckCounts(const CalibrateOptions& options) {
-  if (options.bootstrap < 0 || options.bootstrap > 1000000) {
-    ThrowInputError("command line", "--bootstrap", std::to_string(options.bootstrap),
-                    "must be in [0, 1000000]");
-  }
-  if (options.threads < 1) {
-    ThrowInputError("command line", "--threads", std::to_string(options.threads), "must be >= 1");
-  }
+/// The rules of the counts CalibrateScenes uses.
+OptionChecks CheckCounts(const CalibrateOptions& options) {
+  OptionChecks checks;
+  checks.Require(options.bootstrap >= 0 && options.bootstrap <= 1000000, "--bootstrap",
+                 options.bootstrap, "must be in [0, 1000000]");
+  checks.Require(options.threads >= 1, "--threads", options.threads, "must be >= 1");
+  return checks;
 }
 
 FamilyCalibration CalibrateFamily(const std::string& name, const Sample& scenes,
@@ -311,10 +310,25 @@ std::vector<CalibrationScene> CalibrationScenes(const Evaluation& evaluation) {
   return out;
 }
 
+OptionChecks CheckCalibrateOptions(const CalibrateOptions& options) {
+  namespace fs = std::filesystem;
+  OptionChecks checks;
+  checks.Require(!options.data_dirs.empty(), "--data", "(none)", "give at least one dataset");
+  checks.Include(CheckCounts(options));
+  std::set<std::string> seen;
+  for (const std::string& dir : options.data_dirs) {
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(dir, ec);
+    checks.Require(seen.insert(ec ? dir : canonical.string()).second, "--data", dir,
+                   "is given twice (its scenes would count twice)");
+  }
+  return checks;
+}
+
 Calibration CalibrateScenes(std::vector<CalibrationScene> scenes,
                             const std::vector<std::string>& datasets, const PaperProduction& paper,
                             const CalibrateOptions& options) {
-  CheckCounts(options);
+  CheckCounts(options).ThrowInputErrorIfAny(kCommandLine);
   Calibration out;
   out.paper_file = paper.file;
   out.bootstrap = options.bootstrap;
@@ -350,20 +364,7 @@ Calibration CalibrateScenes(std::vector<CalibrationScene> scenes,
 }
 
 Calibration Calibrate(const CalibrateOptions& options, const PaperProduction& paper) {
-  namespace fs = std::filesystem;
-  if (options.data_dirs.empty()) {
-    ThrowInputError("command line", "--data", "(none)", "give at least one dataset");
-  }
-  CheckCounts(options);
-  std::set<std::string> seen;
-  for (const std::string& dir : options.data_dirs) {
-    std::error_code ec;
-    const fs::path canonical = fs::weakly_canonical(dir, ec);
-    if (!seen.insert(ec ? dir : canonical.string()).second) {
-      ThrowInputError("command line", "--data", dir,
-                      "is given twice (its scenes would count twice)");
-    }
-  }
+  CheckCalibrateOptions(options).ThrowInputErrorIfAny(kCommandLine);
   EvaluateOptions e;
   e.data_dirs = options.data_dirs;
   e.k = kCov5;

@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "core/option_checks.h"
 #include "eval/evaluation.h"
 #include "eval/paper_production.h"
 
@@ -137,6 +138,11 @@ struct CalibrateOptions {
   /// them (EvaluateOptions::allow_mixed_versions).
   bool allow_mixed_versions = false;
 };
+
+/// The options that cannot run, named by flag ("--threads = 0, must be >=
+/// 1"): no dataset, a bootstrap count outside [0, 1000000], threads < 1, a
+/// dataset given twice (by its canonical path); none for valid options.
+OptionChecks CheckCalibrateOptions(const CalibrateOptions& options);
 
 /// Scores the datasets with eval::Evaluate (Production and Oracle, K 5, no
 /// prediction file, no replay of rows) and reduces them with

@@ -22,18 +22,7 @@ namespace {
 using generator::Episode;
 
 void CheckOptions(const EvaluateOptions& options, size_t predictions, size_t sources) {
-  if (options.data_dirs.empty()) {
-    ThrowInputError("command line", "--data", "(none)", "give at least one test dataset");
-  }
-  if (options.k < 1 || options.k > 100) {
-    ThrowInputError("command line", "--k", std::to_string(options.k), "must be in [1, 100]");
-  }
-  if (options.threads < 1) {
-    ThrowInputError("command line", "--threads", std::to_string(options.threads), "must be >= 1");
-  }
-  if (options.gallery < 0) {
-    ThrowInputError("command line", "--gallery", std::to_string(options.gallery), "must be >= 0");
-  }
+  CheckEvaluateOptions(options).ThrowInputErrorIfAny(kCommandLine);
   if (predictions != sources) {
     throw std::invalid_argument("Evaluate: predictions and sources differ in length");
   }
@@ -201,6 +190,15 @@ Evaluation Evaluate(const EvaluateOptions& options,
   occupancy.MoveInto(&out.methods);
   out.splits = internal::MakeSplits(out.scenes, production_failed, options.challenging);
   return out;
+}
+
+OptionChecks CheckEvaluateOptions(const EvaluateOptions& options) {
+  OptionChecks checks;
+  checks.Require(!options.data_dirs.empty(), "--data", "(none)", "give at least one test dataset");
+  checks.Require(options.k >= 1 && options.k <= 100, "--k", options.k, "must be in [1, 100]");
+  checks.Require(options.threads >= 1, "--threads", options.threads, "must be >= 1");
+  checks.Require(options.gallery >= 0, "--gallery", options.gallery, "must be >= 0");
+  return checks;
 }
 
 }  // namespace stowsim::eval

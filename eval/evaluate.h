@@ -36,6 +36,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/option_checks.h"
 #include "eval/evaluation.h"
 #include "generator/predictions.h"
 #include "validator/replay.h"
@@ -79,6 +80,11 @@ struct EvaluateOptions {
   std::optional<validator::ReplayConfig> replay_config;
   bool progress = false;  ///< a progress bar per dataset on stderr
 };
+
+/// The options that cannot run, named by flag ("--k = 0, must be in [1,
+/// 100]"): no dataset, k outside [1, 100], threads < 1, gallery < 0; none for
+/// valid options.
+OptionChecks CheckEvaluateOptions(const EvaluateOptions& options);
 
 /// Checks `options` and every prediction file against the datasets, then
 /// scores. `sources[i]` names the file predictions[i] came from (used in error

@@ -26,19 +26,6 @@ using internal::BatchLoader;
 using internal::PlannedSample;
 using Clock = std::chrono::steady_clock;
 
-void Validate(const TrainOptions& o) {
-  auto bad = [](const std::string& flag, const std::string& value, const std::string& rule) {
-    ThrowInputError("command line", flag, value, rule);
-  };
-  if (o.out_dir.empty()) bad("--out", "\"\"", "must name the run directory");
-  if (o.epochs < 1) bad("--epochs", std::to_string(o.epochs), "must be >= 1");
-  if (o.batch < 1) bad("--batch", std::to_string(o.batch), "must be >= 1");
-  if (!(o.lr > 0) || !std::isfinite(o.lr)) bad("--lr", std::to_string(o.lr), "must be > 0");
-  if (o.threads < 0) bad("--threads", std::to_string(o.threads), "must be >= 0");
-  if (!(o.val_fraction >= 0 && o.val_fraction < 1))
-    bad("--val-fraction", std::to_string(o.val_fraction), "must be in [0, 1)");
-}
-
 struct ValResult {
   double loss = std::numeric_limits<double>::quiet_NaN();
   double dice = std::numeric_limits<double>::quiet_NaN();
@@ -172,6 +159,18 @@ uint64_t WeightsDigest(torch::nn::Module& net) {
   return digest;
 }
 
+OptionChecks CheckTrainOptions(const TrainOptions& o) {
+  OptionChecks checks;
+  checks.Require(!o.out_dir.empty(), "--out", "\"\"", "must name the run directory");
+  checks.Require(o.epochs >= 1, "--epochs", o.epochs, "must be >= 1");
+  checks.Require(o.batch >= 1, "--batch", o.batch, "must be >= 1");
+  checks.Require(o.lr > 0 && std::isfinite(o.lr), "--lr", std::to_string(o.lr), "must be > 0");
+  checks.Require(o.threads >= 0, "--threads", o.threads, "must be >= 0");
+  checks.Require(o.val_fraction >= 0 && o.val_fraction < 1, "--val-fraction",
+                 std::to_string(o.val_fraction), "must be in [0, 1)");
+  return checks;
+}
+
 void CheckGlobalBatch(int batch, int world_size) {
   if (batch < world_size) {
     ThrowInputError("command line", "--batch", std::to_string(batch),
@@ -196,7 +195,7 @@ torch::Device ParseDevice(const std::string& device) {
 
 std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,
                               const TrainCallbacks& callbacks) {
-  Validate(options);
+  CheckTrainOptions(options).ThrowInputErrorIfAny(kCommandLine);
   const torch::Device device = ParseDevice(options.device);
   const DistributedOptions dist = ResolveDistributed(options.distributed);
   const int rank = dist.rank, world = dist.world_size;

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "core/option_checks.h"
 #include "model/checkpoint.h"
 #include "model/distributed.h"
 #include "model/method.h"
@@ -78,6 +79,12 @@ struct TrainCallbacks {
 uint64_t WeightsDigest(torch::nn::Module& net);
 
 // IsValidationEpisode, EpisodeSplit and SplitEpisodes: model/plan/epoch_plan.h.
+
+/// The options that cannot run, named by flag ("--epochs = 0, must be >= 1"):
+/// an empty out_dir, epochs or batch < 1, lr not finite and > 0, threads < 0,
+/// val_fraction outside [0, 1); none for valid options. Train throws
+/// InputError "command line: <the first>" before any work.
+OptionChecks CheckTrainOptions(const TrainOptions& options);
 
 /// Throws InputError("command line", "--batch", …) unless batch >= world_size
 /// (every rank needs a row of every full batch).
