@@ -8,7 +8,7 @@
 /// optical axis, 0 = no return. Mask ids as core/pod_geometry.h: 0 background,
 /// 1..5 wall faces (left, right, top, bottom, back), 6 lip, 10 + k object k.
 ///
-/// Tested in tests/perception/backproject_test.cc (ValidateObservation's refusals).
+/// Tested in tests/perception/backproject_test.cc (CheckObservation's refusals).
 
 #include <string>
 
@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
+#include "core/option_checks.h"
 #include "core/pod_geometry.h"
 
 namespace stowsim::perception {
@@ -28,9 +29,13 @@ struct Observation {
   PodGeometry pod;  ///< nominal interior box and lip (known for the pod type)
 };
 
-/// Throws InputError "<source>: <field> = <value>, <rule>" when the depth is
-/// not CV_32FC1 or its size disagrees with the intrinsics, when the mask's size
-/// or type is wrong, or when the mask labels no wall and no object ("empty").
-void ValidateObservation(const Observation& observation, const std::string& source);
+/// The rules `observation` breaks: intrinsics that are not a camera
+/// (non-positive size or focal length, a non-finite centre), a non-finite
+/// X_BC, depth that is not CV_32FC1 or whose size disagrees with the
+/// intrinsics, a mask of the wrong size or type, or a mask that labels no wall
+/// and no object ("empty"); none for a valid observation. Readers of a view
+/// throw them as InputError "<source>: <field> = <value>, <rule>"
+/// (ThrowInputErrorIfAny(source)).
+OptionChecks CheckObservation(const Observation& observation);
 
 }  // namespace stowsim::perception
