@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -63,16 +64,10 @@ ItemFamily ParseFamily(const ConfigNode& f, const SceneConfig& defaults,
     RequirePositiveRange(size, key, r);
     size.RequireRangeWithin(key, r, 0.0, 0.30);
   }
-  const std::string orientation = f.String("orientation", "upright");
-  if (orientation == "upright") {
-    fam.orientation = Orientation::kUpright;
-  } else if (orientation == "lying") {
-    fam.orientation = Orientation::kLying;
-  } else if (orientation == "any") {
-    fam.orientation = Orientation::kAny;
-  } else {
-    f.Fail("orientation", orientation, "must be upright, lying or any");
-  }
+  const std::string orientation = f.String("orientation", Name(Orientation::kUpright));
+  const std::optional<Orientation> parsed = TryParse<Orientation>(orientation);
+  if (!parsed) f.Fail("orientation", orientation, OneOfRule<Orientation>());
+  fam.orientation = *parsed;
   fam.yaw_deg = f.Double("yaw_deg", 15.0);
   f.RequireInRange("yaw_deg", fam.yaw_deg, 0.0, 90.0);
   fam.quarter_turns = f.Bool("quarter_turns", fam.quarter_turns);

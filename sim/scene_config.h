@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/enum_names.h"
 #include "core/share_dir.h"
 #include "sim/depth_noise.h"
 #include "sim/pod.h"
@@ -22,6 +23,10 @@ using Range = std::pair<double, double>;
 
 /// How an item family may be spawned.
 enum class Orientation { kUpright, kLying, kAny };
+/// Their names (a family's `orientation`): Name(o), Parse<Orientation> (core/enum_names.h).
+inline constexpr EnumName<Orientation> kOrientationNames[] = {
+    {Orientation::kUpright, "upright"}, {Orientation::kLying, "lying"}, {Orientation::kAny, "any"}};
+constexpr const auto& EnumNames(Orientation) { return kOrientationNames; }
 
 /// One kind of item: a mesh fitted to the unit box, scaled per axis by sizes
 /// drawn from the ranges (item frame, before the spawn orientation is applied).

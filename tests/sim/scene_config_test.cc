@@ -86,7 +86,8 @@ TEST(SceneConfigTest, NonNumberIsRefused) {
 TEST(SceneConfigTest, BadOrientationIsRefused) {
   EXPECT_EQ(
       ErrorOf(DefaultWith("orientation: any}", "orientation: sideways}")),
-      "scenes/x.yaml: items.families[2].orientation = sideways, must be upright, lying or any");
+      "scenes/x.yaml: items.families[2].orientation = sideways, must be one of upright, lying, "
+      "any");
 }
 
 TEST(SceneConfigTest, BadDepthNoiseFieldIsRefused) {
