@@ -12,6 +12,7 @@
 
 #include "apps/commands.h"
 #include "core/atomic_file.h"
+#include "core/enum_names.h"
 #include "core/errors.h"
 #include "core/share_dir.h"
 #include "generator/dataset.h"
@@ -52,11 +53,6 @@ Episode FindEpisode(const std::string& dir, uint64_t index) {
   }
   ThrowInputError(dir, "--episode", std::to_string(index),
                   "no such episode in the dataset's complete shards");
-}
-
-validator::Strategy ParseStrategy(const std::string& name) {
-  if (const auto s = validator::StrategyFromName(name)) return *s;
-  ThrowInputError("command line", "--strategy", name, "must be direct, corner or wall");
 }
 
 std::string PlacementText(const BladePlacement& p) {
@@ -164,21 +160,21 @@ Command AddExportEpisodeCommand(CLI::App& root) {
             std::ostringstream traj, aff;
             traj << "step,primitive,x,y,z,qw,qx,qy,qz,extension,critical\n";
             for (size_t i = 0; i < ep.trajectory.size(); ++i) {
-              traj << i << "," << validator::PrimitiveName(ep.trajectory[i].primitive) << ","
+              traj << i << "," << Name(ep.trajectory[i].primitive) << ","
                    << PlacementText(ep.trajectory[i].placement) << ","
                    << (static_cast<int>(i) == ep.critical_step ? 1 : 0) << "\n";
             }
             WriteTextAtomically(opt->out + "/trajectory.csv", traj.str());
             aff << "strategy,y,z,roll,extension,extension_min,extension_max,cost,mode\n";
             for (const auto& a : ep.affordances) {
-              aff << validator::StrategyName(a.strategy) << "," << a.y << "," << a.z << ","
-                  << a.roll << "," << a.extension << "," << a.extension_min << ","
-                  << a.extension_max << "," << a.cost << "," << a.mode << "\n";
+              aff << Name(a.strategy) << "," << a.y << "," << a.z << "," << a.roll << ","
+                  << a.extension << "," << a.extension_min << "," << a.extension_max << ","
+                  << a.cost << "," << a.mode << "\n";
             }
             WriteTextAtomically(opt->out + "/affordances.csv", aff.str());
             nlohmann::json j = {{"index", ep.index},
                                 {"seed", ep.seed},
-                                {"strategy", validator::StrategyName(ep.strategy)},
+                                {"strategy", Name(ep.strategy)},
                                 {"critical_step", ep.critical_step},
                                 {"production_cost", ep.production_cost},
                                 {"affordances", ep.affordances.size()},
@@ -200,8 +196,8 @@ Command AddExportEpisodeCommand(CLI::App& root) {
             }
             std::printf(
                 "episode %llu (%s, production C_total %.2f, %zu affordances) written to %s\n",
-                static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
-                ep.production_cost, ep.affordances.size(), opt->out.c_str());
+                static_cast<unsigned long long>(ep.index), Name(ep.strategy), ep.production_cost,
+                ep.affordances.size(), opt->out.c_str());
             return 0;
           }};
 }
@@ -292,7 +288,8 @@ Command AddCostCommand(CLI::App& root) {
           ThrowInputError("command line", "--extension", std::to_string(opt->extension),
                           "must be >= 0");
         }
-        const validator::Strategy strategy = ParseStrategy(opt->strategy);
+        const auto strategy =
+            Parse<validator::Strategy>(opt->strategy, "command line", "--strategy", NameCase::kAny);
         std::optional<validator::CostGeometry> geometry;
         if (!opt->scene.empty()) {
           if (opt->against != "true") {

@@ -110,9 +110,8 @@ int RunReplay(const ReplayOptionsCli& o) {
         const std::vector<int> lines = generator::LinesByCost(ep.affordances, ep.strategy);
         if (lines.empty()) {
           std::printf("%8llu  %-6s  %7s  skipped: no true %s line in the affordance set\n",
-                      static_cast<unsigned long long>(ep.index),
-                      validator::StrategyName(ep.strategy), "-",
-                      validator::StrategyName(ep.strategy));
+                      static_cast<unsigned long long>(ep.index), Name(ep.strategy), "-",
+                      Name(ep.strategy));
           continue;
         }
         Rng rng(Rng::DeriveSeed(ep.seed, kOracleStream));
@@ -162,20 +161,18 @@ int RunReplay(const ReplayOptionsCli& o) {
       const Episode& ep = *t.episode;
       const validator::ReplayResult& r = t.result;
       std::printf("%8llu  %-6s  %7.2f  %s\n", static_cast<unsigned long long>(ep.index),
-                  validator::StrategyName(ep.strategy), t.static_cost,
-                  validator::FormatReplayResult(r).c_str());
+                  Name(ep.strategy), t.static_cost, validator::FormatReplayResult(r).c_str());
       rows.push_back({ep.index, ep.strategy, t.static_cost, r.verdict, r.detail});
       const double side =
           std::max({r.max_wall_deflection[0], r.max_wall_deflection[1], r.max_wall_deflection[2]});
       char buf[512];
       std::snprintf(buf, sizeof buf,
                     "%llu,%s,%.4f,%d,%s,%s,%d,%.4f,%.4f,%.3f,%.4f,%.4f,%d,%d,%.4f,%d\n",
-                    static_cast<unsigned long long>(ep.index), validator::StrategyName(ep.strategy),
-                    t.static_cost, t.static_cost < 1.0 ? 1 : 0, validator::VerdictName(r.verdict),
-                    CsvField(r.detail).c_str(), r.reached_extension ? 1 : 0, r.achieved_extension,
-                    r.commanded_extension, r.max_blade_force,
-                    r.max_wall_deflection[static_cast<int>(WallFace::kBack)], side, r.items_ejected,
-                    r.items_toppled, r.max_item_displacement, r.steps);
+                    static_cast<unsigned long long>(ep.index), Name(ep.strategy), t.static_cost,
+                    t.static_cost < 1.0 ? 1 : 0, Name(r.verdict), CsvField(r.detail).c_str(),
+                    r.reached_extension ? 1 : 0, r.achieved_extension, r.commanded_extension,
+                    r.max_blade_force, r.max_wall_deflection[static_cast<int>(WallFace::kBack)],
+                    side, r.items_ejected, r.items_toppled, r.max_item_displacement, r.steps);
       csv += buf;
       if (!o.frames.empty()) generator::RenderReplayFrames(ep, blade, frames, o.frames);
     }

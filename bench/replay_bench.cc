@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     const generator::ProductionLabel label =
         generator::RunProductionPolicy(scene, field, blade, rng);
     const std::vector<validator::TrajectoryStep>& t = label.trajectory;
-    const std::string name = validator::StrategyName(label.strategy);
+    const std::string name = Name(label.strategy);
     for (int r = 0; r < repeats; ++r) {
       // Thread CPU time: robust to other processes sharing the core.
       timespec t0{}, t1{};

@@ -152,7 +152,7 @@ void BM_EvaluateCost(benchmark::State& state) {
     }
   }
   g_work["evaluate_cost/strategy:" + std::to_string(state.range(0))] = {
-      std::string("evaluate_cost_") + validator::StrategyName(strategy),
+      std::string("evaluate_cost_") + stowsim::Name(strategy),
       kPlacements,
       "placements/s",
       1e6,

@@ -4,22 +4,6 @@
 
 namespace stowsim {
 
-const char* WallFaceName(WallFace face) {
-  switch (face) {
-    case WallFace::kLeft:
-      return "left";
-    case WallFace::kRight:
-      return "right";
-    case WallFace::kTop:
-      return "top";
-    case WallFace::kBottom:
-      return "bottom";
-    case WallFace::kBack:
-      return "back";
-  }
-  return "?";
-}
-
 Eigen::Vector3d PodGeometry::OutwardNormal(WallFace face) {
   switch (face) {
     case WallFace::kLeft:

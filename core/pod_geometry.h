@@ -7,6 +7,7 @@
 /// y in [-width/2, width/2], z in [0, height]. The lip is a stiff band in front
 /// of the opening plane: x in [-lip_thickness, 0], z in [0, lip_height].
 
+#include "core/enum_names.h"
 #include "core/geometry.h"
 
 namespace stowsim {
@@ -14,7 +15,13 @@ namespace stowsim {
 /// The five wall faces, in the order used everywhere (mask ids 1..5).
 enum class WallFace { kLeft = 0, kRight = 1, kTop = 2, kBottom = 3, kBack = 4 };
 constexpr int kNumWallFaces = 5;
-const char* WallFaceName(WallFace face);
+/// Their names (scene.json's wall keys): Name(face), Parse<WallFace> (core/enum_names.h).
+inline constexpr EnumName<WallFace> kWallFaceNames[] = {{WallFace::kLeft, "left"},
+                                                        {WallFace::kRight, "right"},
+                                                        {WallFace::kTop, "top"},
+                                                        {WallFace::kBottom, "bottom"},
+                                                        {WallFace::kBack, "back"}};
+constexpr const auto& EnumNames(WallFace) { return kWallFaceNames; }
 
 /// Instance-mask ids (mask.png): 0 background, 1..5 wall faces in WallFace
 /// order, 6 the lip, kFirstItemId + i for item i.

@@ -77,7 +77,7 @@ void ForEachCell(const Sample& s, const Emit& emit) {
                    : static_cast<double>(by[g].size()) / static_cast<double>(s.size()));
   }
   for (int a = 0; a < kNumCostAgainst; ++a) {
-    const std::string against = CostAgainstName(static_cast<CostAgainst>(a));
+    const std::string against = Name(static_cast<CostAgainst>(a));
     const std::string label = a == 0 ? "reconstruction" : "true meshes";
     for (int g = 0; g < kNumStrategyGroups; ++g) {
       emit({"production_c_avg_" + against, "Production C_avg, " + label, g, CellUnit::kCm},
@@ -246,36 +246,6 @@ FamilyCalibration CalibrateFamily(const std::string& name, const Sample& scenes,
 }
 
 }  // namespace
-
-const char* VerdictName(Verdict v) {
-  switch (v) {
-    case Verdict::kNone:
-      return "";
-    case Verdict::kPass:
-      return "pass";
-    case Verdict::kFail:
-      return "FAIL";
-    case Verdict::kNoData:
-      return "no data";
-  }
-  return "";
-}
-
-const char* CellUnitName(CellUnit u) {
-  switch (u) {
-    case CellUnit::kCount:
-      return "count";
-    case CellUnit::kCm:
-      return "cm";
-    case CellUnit::kShare:
-      return "share";
-    case CellUnit::kCov:
-      return "fraction";
-    case CellUnit::kGcu:
-      return "gcu";
-  }
-  return "";
-}
 
 std::vector<CalibrationScene> CalibrationScenes(const Evaluation& evaluation) {
   int production = -1, oracle = -1;

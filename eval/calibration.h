@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "eval/evaluation.h"
 #include "eval/paper_production.h"
 
@@ -67,8 +68,12 @@ enum class Verdict {
   kFail,
   kNoData,  ///< a rule applies but the statistic is undefined here (counts as not passing)
 };
-/// "", "pass", "FAIL", "no data".
-const char* VerdictName(Verdict v);
+/// Their names (the tables' verdict column): Name(v) (core/enum_names.h).
+inline constexpr EnumName<Verdict> kVerdictNames[] = {{Verdict::kNone, ""},
+                                                      {Verdict::kPass, "pass"},
+                                                      {Verdict::kFail, "FAIL"},
+                                                      {Verdict::kNoData, "no data"}};
+constexpr const auto& EnumNames(Verdict) { return kVerdictNames; }
 
 /// How a cell's value reads.
 enum class CellUnit {
@@ -78,8 +83,13 @@ enum class CellUnit {
   kCov,    ///< Cov_5, a fraction shown as such (as the paper does)
   kGcu,    ///< gross cube utilisation, a fraction of the bin volume
 };
-/// "count", "cm", "share", "fraction", "gcu".
-const char* CellUnitName(CellUnit u);
+/// Their names (calibration.json's `unit`): Name(u) (core/enum_names.h).
+inline constexpr EnumName<CellUnit> kCellUnitNames[] = {{CellUnit::kCount, "count"},
+                                                        {CellUnit::kCm, "cm"},
+                                                        {CellUnit::kShare, "share"},
+                                                        {CellUnit::kCov, "fraction"},
+                                                        {CellUnit::kGcu, "gcu"}};
+constexpr const auto& EnumNames(CellUnit) { return kCellUnitNames; }
 
 /// One statistic of one strategy group of one family.
 struct CalibrationCell {

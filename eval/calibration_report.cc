@@ -73,8 +73,7 @@ internal::Table FamilyTable(const FamilyCalibration& f, bool verdicts_only) {
     const std::string label = verdicts_only || c.label != last ? c.label : "";
     last = c.label;
     t.rows.push_back({label, StrategyGroupName(c.group), Value(c.value, c.unit), Interval(c),
-                      std::isnan(c.paper) ? "" : Value(c.paper, c.unit), c.rule,
-                      VerdictName(c.verdict)});
+                      std::isnan(c.paper) ? "" : Value(c.paper, c.unit), c.rule, Name(c.verdict)});
   }
   return t;
 }
@@ -189,17 +188,17 @@ std::string FormatCalibrationJson(const Calibration& c) {
                          {"summary", CountsJson(f.counts)},
                          {"cells", nlohmann::json::array()}};
     for (const CalibrationCell& cell : f.cells) {
-      jf["cells"].push_back({{"statistic", cell.statistic},
-                             {"label", cell.label},
-                             {"strategy", StrategyGroupName(cell.group)},
-                             {"unit", CellUnitName(cell.unit)},
-                             {"value", Number(cell.value)},
-                             {"ci", {Number(cell.ci_low), Number(cell.ci_high)}},
-                             {"paper", Number(cell.paper)},
-                             {"rule", cell.rule},
-                             {"verdict", cell.verdict == Verdict::kNone
-                                             ? nlohmann::json(nullptr)
-                                             : nlohmann::json(VerdictName(cell.verdict))}});
+      jf["cells"].push_back(
+          {{"statistic", cell.statistic},
+           {"label", cell.label},
+           {"strategy", StrategyGroupName(cell.group)},
+           {"unit", Name(cell.unit)},
+           {"value", Number(cell.value)},
+           {"ci", {Number(cell.ci_low), Number(cell.ci_high)}},
+           {"paper", Number(cell.paper)},
+           {"rule", cell.rule},
+           {"verdict", cell.verdict == Verdict::kNone ? nlohmann::json(nullptr)
+                                                      : nlohmann::json(Name(cell.verdict))}});
     }
     j["families"].push_back(jf);
   }
@@ -213,7 +212,7 @@ std::string FormatCalibrationScenesCsv(const Calibration& c) {
        "replay_success\n";
   for (const CalibrationScene& s : c.scenes) {
     o << CsvText(s.dataset) << "," << s.episode << "," << CsvText(s.family) << ","
-      << validator::StrategyName(s.strategy) << "," << internal::Csv(s.gcu) << "," << s.items << ","
+      << Name(s.strategy) << "," << internal::Csv(s.gcu) << "," << s.items << ","
       << internal::Csv(s.production_cost[0]) << "," << internal::Csv(s.production_cost[1]) << ","
       << s.production_violation[0] << "," << s.production_violation[1] << "," << s.oracle_cov5
       << "," << (s.replay_success ? (*s.replay_success ? "1" : "0") : "") << "\n";

@@ -5,10 +5,6 @@
 
 namespace stowsim::eval {
 
-const char* CostAgainstName(CostAgainst g) {
-  return g == CostAgainst::kReconstructed ? "reconstructed" : "true";
-}
-
 validator::MetricsTable TabulateSplit(const Evaluation& evaluation, int method, int split,
                                       CostAgainst against) {
   const std::vector<validator::SceneMetrics>& all =

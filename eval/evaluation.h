@@ -20,6 +20,7 @@
 
 #include "core/blade.h"
 #include "core/camera.h"
+#include "core/enum_names.h"
 #include "core/geometry.h"
 #include "validator/metrics.h"
 #include "validator/static_cost.h"
@@ -29,8 +30,11 @@ namespace stowsim::eval {
 /// Which meshes the cost was evaluated against.
 enum class CostAgainst { kReconstructed = 0, kTrue = 1 };
 constexpr int kNumCostAgainst = 2;
-/// "reconstructed" or "true".
-const char* CostAgainstName(CostAgainst g);
+/// Their names (the reports' keys, `stowsim cost --against`, stowsim.cost's
+/// `against`): Name(g), Parse<CostAgainst> (core/enum_names.h).
+inline constexpr EnumName<CostAgainst> kCostAgainstNames[] = {
+    {CostAgainst::kReconstructed, "reconstructed"}, {CostAgainst::kTrue, "true"}};
+constexpr const auto& EnumNames(CostAgainst) { return kCostAgainstNames; }
 
 /// Where a row's placements come from.
 enum class RowKind {
@@ -38,6 +42,11 @@ enum class RowKind {
   kOracle,      ///< built in: the episode's true affordance set
   kFile,        ///< the method's own prediction files
 };
+/// The names the built-in rows are shown under: Name(kind) (core/enum_names.h);
+/// kFile has none (its rows take their method's name).
+inline constexpr EnumName<RowKind> kRowKindNames[] = {{RowKind::kProduction, "Production"},
+                                                      {RowKind::kOracle, "Oracle"}};
+constexpr const auto& EnumNames(RowKind) { return kRowKindNames; }
 
 /// The most top-K blades a gallery scene shows (best first).
 constexpr int kGalleryBlades = 5;

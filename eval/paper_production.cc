@@ -210,7 +210,7 @@ void ReadRules(const ConfigNode& root, PaperRules* r) {
 }  // namespace
 
 const char* StrategyGroupName(int group) {
-  return group == kAllStrategies ? "All" : validator::StrategyName(static_cast<Strategy>(group));
+  return group == kAllStrategies ? "All" : Name(static_cast<Strategy>(group));
 }
 
 int PaperRow::total_cycles() const {

@@ -49,7 +49,7 @@ std::string SplitSection(const Evaluation& e, int split) {
   if (s.scenes.empty()) return o.str() + "</section>\n";
   for (int g = 0; g < kNumCostAgainst; ++g) {
     const auto against = static_cast<CostAgainst>(g);
-    o << "<h3>Cost and coverage against " << CostAgainstName(against) << " meshes"
+    o << "<h3>Cost and coverage against " << Name(against) << " meshes"
       << (against == CostAgainst::kReconstructed ? " (the paper's protocol)" : "") << "</h3>\n"
       << HtmlTable(MainTable(e, split, against));
   }
@@ -58,7 +58,7 @@ std::string SplitSection(const Evaluation& e, int split) {
     << HtmlTable(GapTable(e, split));
   for (int g = 0; g < kNumCostAgainst; ++g) {
     const auto against = static_cast<CostAgainst>(g);
-    o << "<h3>Multi-modality against " << CostAgainstName(against) << " meshes</h3>\n"
+    o << "<h3>Multi-modality against " << Name(against) << " meshes</h3>\n"
       << HtmlTable(MultimodalTable(e, split, against));
   }
   o << "<h3>Cov_K curves</h3>\n<div class=\"charts\">";
@@ -155,7 +155,7 @@ nlohmann::json DistillationJson(const Evaluation& e) {
   const auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
-  nlohmann::json j = {{"against", CostAgainstName(CostAgainst::kReconstructed)},
+  nlohmann::json j = {{"against", Name(CostAgainst::kReconstructed)},
                       {"notes", DistillationNotes(e)},
                       {"splits", nlohmann::json::array()}};
   for (int s : DistillationSplits(e)) {
@@ -317,11 +317,11 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
     if (!split.scenes.empty()) {
       for (int g = 0; g < kNumCostAgainst; ++g) {
         const auto against = static_cast<CostAgainst>(g);
-        md << "\n### Cost and coverage against " << CostAgainstName(against) << " meshes\n\n"
+        md << "\n### Cost and coverage against " << Name(against) << " meshes\n\n"
            << MarkdownTable(MainTable(e, static_cast<int>(s), against));
-        md << "\n### Multi-modality against " << CostAgainstName(against) << " meshes\n\n"
+        md << "\n### Multi-modality against " << Name(against) << " meshes\n\n"
            << MarkdownTable(MultimodalTable(e, static_cast<int>(s), against));
-        md << "\n### Cov_K against " << CostAgainstName(against) << " meshes\n\n"
+        md << "\n### Cov_K against " << Name(against) << " meshes\n\n"
            << MarkdownTable(CovKTable(e, static_cast<int>(s), against));
       }
       md << "\n### Gap: reconstructed − true\n\n"
@@ -337,8 +337,8 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
         for (int c = 0; c <= kNumStrategies; ++c) {
           const MetricsSummary& sum = Column(t, c);
           jm[kColumnNames[c]] = SummaryJson(method, sum);
-          const std::string prefix = split.name + "," + CostAgainstName(against) + "," +
-                                     method.name + "," + kColumnNames[c] + ",";
+          const std::string prefix =
+              split.name + "," + Name(against) + "," + method.name + "," + kColumnNames[c] + ",";
           main_csv << prefix << sum.scenes << "," << sum.missing << "," << sum.scored << ","
                    << Csv(sum.c_avg) << "," << sum.violations << "," << Csv(sum.viol) << ","
                    << (method.k < kHeadlineK ? "" : Csv(sum.cov_k(kHeadlineK))) << ","
@@ -348,12 +348,12 @@ ReportFiles WriteReport(const Evaluation& e, const std::string& out_dir) {
                  << Csv(sum.modes) << "," << Csv(sum.valid_fraction) << "\n";
         }
         for (int k = 1; k <= kMaxCoverageK && k <= method.k; ++k) {
-          cov_csv << split.name << "," << CostAgainstName(against) << "," << method.name << "," << k
-                  << "," << Csv(t.overall.cov_k(k)) << "\n";
+          cov_csv << split.name << "," << Name(against) << "," << method.name << "," << k << ","
+                  << Csv(t.overall.cov_k(k)) << "\n";
         }
         jg[method.name] = jm;
       }
-      js["results"][CostAgainstName(against)] = jg;
+      js["results"][Name(against)] = jg;
     }
     j["splits"].push_back(js);
   }

@@ -102,7 +102,7 @@ DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes) {
   d.episodes = static_cast<int>(episodes.size());
   if (episodes.empty()) return d;
   for (const EpisodeSummary& e : episodes) {
-    ++d.strategies[validator::StrategyName(e.strategy)];
+    ++d.strategies[Name(e.strategy)];
     ++d.gcu_histogram[std::clamp(static_cast<int>(e.gcu * 10), 0, 9)];
     d.rejections += e.rejections;
     d.mean_production_cost += e.production_cost;
@@ -315,7 +315,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
     for (const auto& [reason, n] : ep.scene.rejections.by_reason) rejection_reasons[reason] += n;
     if (ep.replay) {
       ++replayed;
-      if (!ep.replay->success()) ++replay_failures[validator::VerdictName(ep.replay->verdict)];
+      if (!ep.replay->success()) ++replay_failures[Name(ep.replay->verdict)];
     }
     if (ep.index + 1 < shard.first + shard.count) return;  // not the shard's last episode
     writer->Commit();

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/share_dir.h"
@@ -37,9 +38,7 @@ py::array Pose7(const Eigen::Isometry3d& X) {
 validator::Strategy StrategyArg(const py::object& name, validator::Strategy fallback,
                                 const std::string& where) {
   if (name.is_none()) return fallback;
-  const std::string text = py::str(name);
-  if (const auto s = validator::StrategyFromName(text)) return *s;
-  ThrowInputError(where, "strategy", text, "must be direct, corner or wall");
+  return Parse<validator::Strategy>(py::str(name), where, "strategy", NameCase::kAny);
 }
 
 std::vector<BladePlacement> Placements(const F64Array& poses, const F64Array& extensions,

@@ -56,7 +56,7 @@ py::array Matrix(const double* data, py::ssize_t rows, py::ssize_t cols);
 py::array Pose7(const Eigen::Isometry3d& X);
 
 /// The strategy named `name` (any case), or the episode's when `name` is None.
-/// Throws InputError("<where>: strategy = …, must be direct, corner or wall").
+/// Throws InputError("<where>: strategy = …, must be one of direct, corner, wall").
 validator::Strategy StrategyArg(const py::object& name, validator::Strategy fallback,
                                 const std::string& where);
 

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <thread>
 
+#include "core/enum_names.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/parallel.h"
@@ -283,7 +284,7 @@ void BindEpisodes(py::module_& m) {
             for (int f = 0; f < kNumWallFaces; ++f) {
               py::dict d = mesh(scene.walls[static_cast<size_t>(f)]);
               d["deviation"] = scene.wall_deviation[static_cast<size_t>(f)];
-              out[WallFaceName(static_cast<WallFace>(f))] = d;
+              out[Name(static_cast<WallFace>(f))] = d;
             }
             out["lip"] = mesh(scene.lip);
             return out;
@@ -298,7 +299,7 @@ void BindEpisodes(py::module_& m) {
             py::list primitive;
             for (const validator::TrajectoryStep& step : t) {
               placements.push_back(step.placement);
-              primitive.append(validator::PrimitiveName(step.primitive));
+              primitive.append(Name(step.primitive));
             }
             py::dict d;
             d["pose"] = PoseRows(placements);

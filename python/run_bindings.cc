@@ -115,7 +115,7 @@ py::dict SummaryDict(const generator::DatasetSummary& s) {
 py::dict ReplayDict(const validator::ReplayResult& r) {
   py::dict d;
   d["success"] = r.success();
-  d["verdict"] = validator::VerdictName(r.verdict);
+  d["verdict"] = Name(r.verdict);
   d["detail"] = r.detail;
   d["failed_step"] = r.failed_step;
   d["failure_time"] = r.failure_time;

@@ -118,8 +118,8 @@ json SceneToJson(const Scene& scene) {
   for (int f = 0; f < kNumWallFaces; ++f) {
     json nodes = json::array();
     for (const auto& v : scene.walls[f].vertices) nodes.push_back(Vec(v));
-    walls[WallFaceName(static_cast<WallFace>(f))] = {{"nodes", nodes},
-                                                     {"max_deviation", scene.wall_deviation[f]}};
+    walls[Name(static_cast<WallFace>(f))] = {{"nodes", nodes},
+                                             {"max_deviation", scene.wall_deviation[f]}};
   }
   const int n = static_cast<int>(std::lround(std::sqrt(scene.walls[0].vertices.size())));
   j["walls"] = {
@@ -194,7 +194,7 @@ Scene SceneFromJson(const json& j, const std::string& file) {
   const Reader faces = walls.Sub("faces");
   for (int f = 0; f < kNumWallFaces; ++f) {
     const auto face = static_cast<WallFace>(f);
-    const Reader w = faces.Sub(WallFaceName(face));
+    const Reader w = faces.Sub(Name(face));
     const json& nodes = w.At("nodes");
     if (!nodes.is_array() || nodes.size() != static_cast<size_t>(n * n)) {
       w.Fail("nodes", std::to_string(nodes.size()) + " nodes",

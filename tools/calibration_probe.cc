@@ -177,8 +177,7 @@ int main(int argc, char** argv) {
       if (!out.oracle_cov5 && std::getenv("PROBE_DEBUG") != nullptr && v == 0) {
         std::lock_guard<std::mutex> lock(print);
         std::printf("scene %zu (seed %llu) %s: oracle fails on recon\n%s", i,
-                    static_cast<unsigned long long>(seed), validator::StrategyName(label.strategy),
-                    debug.c_str());
+                    static_cast<unsigned long long>(seed), Name(label.strategy), debug.c_str());
       }
       r.variants.push_back(out);
     }

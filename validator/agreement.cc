@@ -61,8 +61,7 @@ std::string FormatAgreement(const AgreementReport& r) {
   bool any = false;
   for (int v = 1; v < kNumReplayVerdicts; ++v) {
     if (r.verdicts[v] == 0) continue;
-    std::snprintf(buf, sizeof buf, " %s %d;", VerdictName(static_cast<ReplayVerdict>(v)),
-                  r.verdicts[v]);
+    std::snprintf(buf, sizeof buf, " %s %d;", Name(static_cast<ReplayVerdict>(v)), r.verdicts[v]);
     out << buf;
     any = true;
   }
@@ -82,17 +81,15 @@ std::string FormatAgreement(const AgreementReport& r) {
     const Confusion& c = r.by_strategy[k];
     if (c.episodes == 0) continue;
     std::snprintf(buf, sizeof buf, "  %-8s  %8d  %6.1f%%  %8d  %10d  %10d  %12d  %8.1f%%\n",
-                  StrategyName(static_cast<Strategy>(k)), c.episodes, 100 * c.success_rate,
-                  c.counts[1][1], c.counts[1][0], c.counts[0][1], c.counts[0][0],
-                  100 * c.agreement);
+                  Name(static_cast<Strategy>(k)), c.episodes, 100 * c.success_rate, c.counts[1][1],
+                  c.counts[1][0], c.counts[0][1], c.counts[0][0], 100 * c.agreement);
     out << buf;
   }
   if (!r.disagreements.empty()) out << "disagreeing episodes:\n";
   for (const AgreementRow& row : r.disagreements) {
     std::snprintf(buf, sizeof buf, "  %8llu  %-6s  C_total %6.2f  %s%s%s\n",
-                  static_cast<unsigned long long>(row.episode), StrategyName(row.strategy),
-                  row.static_cost, VerdictName(row.verdict), row.detail.empty() ? "" : ": ",
-                  row.detail.c_str());
+                  static_cast<unsigned long long>(row.episode), Name(row.strategy), row.static_cost,
+                  Name(row.verdict), row.detail.empty() ? "" : ": ", row.detail.c_str());
     out << buf;
   }
   return out.str();
@@ -103,7 +100,7 @@ std::string AgreementCsv(const AgreementReport& r) {
   out << "strategy,static,replay,count\n";
   AppendCsv("all", r.counts, &out);
   for (int k = 0; k < kNumStrategies; ++k) {
-    AppendCsv(StrategyName(static_cast<Strategy>(k)), r.by_strategy[k].counts, &out);
+    AppendCsv(Name(static_cast<Strategy>(k)), r.by_strategy[k].counts, &out);
   }
   return out.str();
 }
@@ -116,23 +113,23 @@ std::string AgreementJson(const AgreementReport& r) {
   j["agreement"] = r.agreement;
   nlohmann::json verdicts = nlohmann::json::object();
   for (int v = 0; v < kNumReplayVerdicts; ++v)
-    verdicts[VerdictName(static_cast<ReplayVerdict>(v))] = r.verdicts[v];
+    verdicts[Name(static_cast<ReplayVerdict>(v))] = r.verdicts[v];
   j["verdicts"] = verdicts;
   nlohmann::json by_strategy = nlohmann::json::object();
   for (int k = 0; k < kNumStrategies; ++k) {
     const Confusion& c = r.by_strategy[k];
-    by_strategy[StrategyName(static_cast<Strategy>(k))] = {{"episodes", c.episodes},
-                                                           {"confusion", ConfusionJson(c.counts)},
-                                                           {"success_rate", c.success_rate},
-                                                           {"agreement", c.agreement}};
+    by_strategy[Name(static_cast<Strategy>(k))] = {{"episodes", c.episodes},
+                                                   {"confusion", ConfusionJson(c.counts)},
+                                                   {"success_rate", c.success_rate},
+                                                   {"agreement", c.agreement}};
   }
   j["by_strategy"] = by_strategy;
   nlohmann::json dis = nlohmann::json::array();
   for (const AgreementRow& row : r.disagreements) {
     dis.push_back({{"episode", row.episode},
-                   {"strategy", StrategyName(row.strategy)},
+                   {"strategy", Name(row.strategy)},
                    {"static_cost", row.static_cost},
-                   {"verdict", VerdictName(row.verdict)},
+                   {"verdict", Name(row.verdict)},
                    {"detail", row.detail}});
   }
   j["disagreements"] = dis;

@@ -438,26 +438,6 @@ void Replayer::SettleAndJudge() {
 
 }  // namespace
 
-const char* VerdictName(ReplayVerdict v) {
-  switch (v) {
-    case ReplayVerdict::kSuccess:
-      return "success";
-    case ReplayVerdict::kBlocked:
-      return "blocked";
-    case ReplayVerdict::kBackWallPushThrough:
-      return "back-wall push-through";
-    case ReplayVerdict::kLateralWallCollision:
-      return "lateral wall collision";
-    case ReplayVerdict::kItemDamageForce:
-      return "item damage force";
-    case ReplayVerdict::kItemEjected:
-      return "item ejected";
-    case ReplayVerdict::kInsufficientReach:
-      return "insufficient reach";
-  }
-  return "?";
-}
-
 ReplayResult Replay(const sim::Scene& scene, const BladeSpec& blade,
                     const std::vector<TrajectoryStep>& trajectory, const ReplayConfig& config,
                     const std::string& context, const ReplayOptions& options) {
@@ -489,7 +469,7 @@ std::string FormatReplayResult(const ReplayResult& r) {
                                    100 * r.achieved_extension, 100 * r.commanded_extension,
                                    r.max_blade_force);
   }
-  return std::string(VerdictName(r.verdict)) + " at " + r.detail;
+  return std::string(Name(r.verdict)) + " at " + r.detail;
 }
 
 }  // namespace stowsim::validator

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/blade.h"
+#include "core/enum_names.h"
 #include "core/pod_geometry.h"
 #include "sim/scene.h"
 #include "validator/static_cost.h"
@@ -95,9 +96,17 @@ enum class ReplayVerdict {
   kInsufficientReach = 6,
 };
 constexpr int kNumReplayVerdicts = 7;
-/// "success", "blocked", "back-wall push-through", "lateral wall collision",
-/// "item damage force", "item ejected", "insufficient reach".
-const char* VerdictName(ReplayVerdict v);
+/// Their names (the shards' replay/verdict `name`, reports, replay CSVs): Name(v)
+/// (core/enum_names.h).
+inline constexpr EnumName<ReplayVerdict> kReplayVerdictNames[] = {
+    {ReplayVerdict::kSuccess, "success"},
+    {ReplayVerdict::kBlocked, "blocked"},
+    {ReplayVerdict::kBackWallPushThrough, "back-wall push-through"},
+    {ReplayVerdict::kLateralWallCollision, "lateral wall collision"},
+    {ReplayVerdict::kItemDamageForce, "item damage force"},
+    {ReplayVerdict::kItemEjected, "item ejected"},
+    {ReplayVerdict::kInsufficientReach, "insufficient reach"}};
+constexpr const auto& EnumNames(ReplayVerdict) { return kReplayVerdictNames; }
 
 struct ItemReplay {
   double max_blade_force = 0;  ///< N: largest blade-on-item contact force (damage proxy)

@@ -53,31 +53,10 @@ Eigen::Vector3d SolidCentroid(const TriangleMesh& mesh) {
 
 }  // namespace
 
-const char* StrategyName(Strategy s) {
-  switch (s) {
-    case Strategy::kDirect:
-      return "Direct";
-    case Strategy::kCorner:
-      return "Corner";
-    case Strategy::kWall:
-      return "Wall";
-  }
-  return "?";
-}
-
 std::string StrategyKey(Strategy s) {
-  std::string key = StrategyName(s);
+  std::string key = Name(s);
   for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return key;
-}
-
-std::optional<Strategy> StrategyFromName(const std::string& name) {
-  std::string lower = name;
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  for (int s = 0; s < kNumStrategies; ++s) {
-    if (lower == StrategyKey(static_cast<Strategy>(s))) return static_cast<Strategy>(s);
-  }
-  return std::nullopt;
 }
 
 struct CostField::Impl {
@@ -129,7 +108,7 @@ CostField& CostField::operator=(CostField&&) noexcept = default;
 int CostField::num_elements() const { return static_cast<int>(impl_->elements.size()); }
 
 std::string CostField::ElementName(int e) const {
-  if (e < kNumWalls) return WallFaceName(static_cast<WallFace>(e));
+  if (e < kNumWalls) return Name(static_cast<WallFace>(e));
   return "item " + std::to_string(e - kNumWalls);
 }
 
@@ -218,7 +197,7 @@ std::string FormatBreakdown(const CostBreakdown& breakdown, Strategy strategy) {
     std::snprintf(line, sizeof(line), format, args...);
     out += line;
   };
-  add("static cost, strategy %s (costs in cm, lengths in mm)\n", StrategyName(strategy));
+  add("static cost, strategy %s (costs in cm, lengths in mm)\n", Name(strategy));
   add("  %-10s %10s %10s %10s\n", "element", "phi", "margin", "cost");
   for (const ElementCost& e : breakdown.elements) {
     // Beyond the exact band the SDF is only a lower bound (static_cost.h).

@@ -16,11 +16,11 @@
 
 #include <array>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/blade.h"
+#include "core/enum_names.h"
 #include "core/geometry.h"
 #include "core/pod_geometry.h"
 
@@ -28,11 +28,14 @@ namespace stowsim::validator {
 
 enum class Strategy { kDirect = 0, kCorner = 1, kWall = 2 };
 constexpr int kNumStrategies = 3;
-const char* StrategyName(Strategy s);
-/// "direct", "corner", "wall": StrategyName in lower case (the Python package's spelling).
+/// Their names (the shards' and reports' spelling): Name(s) (core/enum_names.h).
+/// The command line and Python take them in any case: Parse<Strategy>(text,
+/// file, field, NameCase::kAny) ("…, must be one of direct, corner, wall").
+inline constexpr EnumName<Strategy> kStrategyNames[] = {
+    {Strategy::kDirect, "Direct"}, {Strategy::kCorner, "Corner"}, {Strategy::kWall, "Wall"}};
+constexpr const auto& EnumNames(Strategy) { return kStrategyNames; }
+/// "direct", "corner", "wall": Name(s) in lower case (the Python package's spelling).
 std::string StrategyKey(Strategy s);
-/// The strategy named `name`, any case ("wall", "Wall"); nullopt for anything else.
-std::optional<Strategy> StrategyFromName(const std::string& name);
 
 /// The geometry the metric is evaluated against: true meshes from the simulator
 /// or meshes reconstructed from one view (generator::CostGeometryFromPerception).

@@ -37,33 +37,6 @@ BladePlacement AtLateral(BladePlacement p, double y, double extension) {
 
 }  // namespace
 
-const char* PrimitiveName(Primitive p) {
-  switch (p) {
-    case Primitive::kApproach:
-      return "Approach";
-    case Primitive::kExtendBlade:
-      return "ExtendBlade";
-    case Primitive::kWallSeek:
-      return "WallSeek";
-    case Primitive::kLipSeek:
-      return "LipSeek";
-    case Primitive::kFollowWall:
-      return "FollowWall";
-    case Primitive::kItemPush:
-      return "ItemPush";
-  }
-  return "?";
-}
-
-Primitive ParsePrimitive(const std::string& name, const std::string& context) {
-  for (Primitive p : {Primitive::kApproach, Primitive::kExtendBlade, Primitive::kWallSeek,
-                      Primitive::kLipSeek, Primitive::kFollowWall, Primitive::kItemPush}) {
-    if (name == PrimitiveName(p)) return p;
-  }
-  ThrowInputError(context, "primitive", "\"" + name + "\"",
-                  "must be Approach, ExtendBlade, WallSeek, LipSeek, FollowWall or ItemPush");
-}
-
 void CheckPlacement(const BladePlacement& placement, const std::string& context) {
   const Eigen::Matrix4d& M = placement.X_BP.matrix();
   for (int r = 0; r < 3; ++r) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/blade.h"
+#include "core/enum_names.h"
 #include "core/pod_geometry.h"
 #include "validator/static_cost.h"
 
@@ -21,11 +22,12 @@ namespace stowsim::validator {
 
 /// The motion primitives of DESIGN.md §4.
 enum class Primitive { kApproach, kExtendBlade, kWallSeek, kLipSeek, kFollowWall, kItemPush };
-/// "Approach", "ExtendBlade", ... (the on-disk names, docs/dataset.md).
-const char* PrimitiveName(Primitive p);
-/// The inverse of PrimitiveName; throws InputError naming `context` and the
-/// value for anything else.
-Primitive ParsePrimitive(const std::string& name, const std::string& context);
+/// Their on-disk names (docs/dataset.md): Name(p), Parse<Primitive> (core/enum_names.h).
+inline constexpr EnumName<Primitive> kPrimitiveNames[] = {
+    {Primitive::kApproach, "Approach"},     {Primitive::kExtendBlade, "ExtendBlade"},
+    {Primitive::kWallSeek, "WallSeek"},     {Primitive::kLipSeek, "LipSeek"},
+    {Primitive::kFollowWall, "FollowWall"}, {Primitive::kItemPush, "ItemPush"}};
+constexpr const auto& EnumNames(Primitive) { return kPrimitiveNames; }
 
 /// One primitive and the blade placement it drives to.
 struct TrajectoryStep {

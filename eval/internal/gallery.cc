@@ -134,9 +134,8 @@ std::string GallerySection(const Evaluation& e, std::vector<std::string>* notes)
        "occlusion-tested).</p>\n";
   bool render_failed = false;
   for (const GalleryScene& g : e.gallery) {
-    o << "<div class=\"scene\"><h3>" << Escape(g.title) << " — "
-      << validator::StrategyName(g.strategy) << ", GCU " << Fixed(100 * g.gcu, 0) << "%, blades of "
-      << Escape(g.method) << "</h3>\n";
+    o << "<div class=\"scene\"><h3>" << Escape(g.title) << " — " << Name(g.strategy) << ", GCU "
+      << Fixed(100 * g.gcu, 0) << "%, blades of " << Escape(g.method) << "</h3>\n";
     if (!g.rgb.empty())
       o << "<img alt=\"RGB view with blades\" src=\"" << PngDataUri(DrawBladesOnRgb(g, e.blade))
         << "\">";

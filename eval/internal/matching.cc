@@ -27,10 +27,6 @@ std::string EpisodeField(uint64_t episode, const std::string& field) {
   return "episode " + std::to_string(episode) + (field.empty() ? "" : "." + field);
 }
 
-bool IsBuiltInRowName(const std::string& method) {
-  return method == RowName(RowKind::kProduction) || method == RowName(RowKind::kOracle);
-}
-
 int MatchDataset(const PredictionFile& file, const std::string& source,
                  const std::vector<TestDataset>& datasets) {
   if (datasets.size() == 1) return 0;
@@ -111,7 +107,7 @@ MatchedFiles MatchFiles(const std::vector<PredictionFile>& predictions,
       out.methods.push_back(m);
       it = out.methods.end() - 1;
     }
-    if (IsBuiltInRowName(file.method)) {
+    if (TryParse<RowKind>(file.method)) {  // a built-in row's name
       ThrowInputError(sources[f], "method", file.method,
                       "is the name of a built-in row; rename it");
     }

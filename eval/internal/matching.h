@@ -29,9 +29,6 @@ TestDataset OpenTestDataset(const std::string& dir);
 /// "episode 7" or "episode 7.field": the field part of a message.
 std::string EpisodeField(uint64_t episode, const std::string& field = "");
 
-/// The rows' names a prediction file may not take.
-bool IsBuiltInRowName(const std::string& method);
-
 /// A method's prediction files: at most one per dataset.
 struct MethodFiles {
   std::string name;

@@ -94,8 +94,8 @@ std::string CovKChart(const Evaluation& e, int split, CostAgainst against) {
       s.y.push_back(e.methods[m].k < k ? kNaN : mt.overall.cov_k(k));
     series.push_back(s);
   }
-  return LineChart(std::string("Cov_K, against ") + CostAgainstName(against) + " meshes", xs, "K",
-                   "Cov_K", series, 0, 1);
+  return LineChart(std::string("Cov_K, against ") + Name(against) + " meshes", xs, "K", "Cov_K",
+                   series, 0, 1);
 }
 
 std::vector<std::vector<int>> GcuBins(const Evaluation& e, int split) {
@@ -137,7 +137,7 @@ std::string ClutterChart(const Evaluation& e, int split, CostAgainst against, bo
   }
   y_max = cost ? std::ceil(y_max) : 1.0;
   return LineChart(std::string(cost ? "Top-1 C_total" : "Cov_5") + " vs GCU, against " +
-                       CostAgainstName(against) + " meshes",
+                       Name(against) + " meshes",
                    xs, "GCU bin (scenes)", cost ? "mean top-1 C_total (cm)" : "Cov_5", series, 0,
                    y_max);
 }

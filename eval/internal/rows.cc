@@ -13,14 +13,10 @@ namespace stowsim::eval::internal {
 using generator::Affordance;
 using generator::Episode;
 
-const char* RowName(RowKind kind) {
-  assert(kind != RowKind::kFile);
-  return kind == RowKind::kProduction ? "Production" : "Oracle";
-}
-
 EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates) {
+  assert(kind != RowKind::kFile);
   EvaluatedMethod m;
-  m.name = RowName(kind);
+  m.name = Name(kind);
   m.kind = kind;
   if (kind == RowKind::kProduction) {
     m.k = 1;

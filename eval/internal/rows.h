@@ -12,10 +12,6 @@
 
 namespace stowsim::eval::internal {
 
-/// The name a built-in row is shown under: "Production" or "Oracle".
-/// Asserts `kind` is built in.
-const char* RowName(RowKind kind);
-
 /// The table row of a built-in `kind` (name, K, candidates, source), with no
 /// scenes yet. `k` and `oracle_candidates` are the Oracle's K and candidates.
 EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates);

@@ -84,7 +84,7 @@ FieldTable<Replay> ReplayTable() {
   using R = Replay;
   return {
       WithCheck(WithAttribute(ScalarField<int32_t>("verdict", &R::verdict), "name",
-                              [](const R& r) { return validator::VerdictName(r.verdict); }),
+                              [](const R& r) { return Name(r.verdict); }),
                 [](const R& r, const std::string& file, const std::string& object) {
                   const int verdict = static_cast<int>(r.verdict);
                   if (verdict < 0 || verdict >= validator::kNumReplayVerdicts) {
@@ -145,14 +145,13 @@ const FieldTable<Episode>& EpisodeTable() {
           "walls",
           {WithAttribute(ArrayField<double>("nodes", &E::wall_nodes, {kNumWallFaces, Dim::Any(), 3},
                                             "must be 5 x n^2 x 3"),
-                         "face_order", [](const E&) { return "left,right,top,bottom,back"; })}),
+                         "face_order",
+                         [](const E&) { return NameList<WallFace>(NameCase::kExact, ","); })}),
       ScalarField<double>("gcu", &E::gcu),
       ScalarField<int32_t>("rejections", &E::rejections),
       // Production label.
       WithCheck(WithAttribute(ScalarField<int32_t>("strategy", &E::strategy), "name",
-                              [](const E& e) {
-                                return validator::StrategyName(static_cast<Strategy>(e.strategy));
-                              }),
+                              [](const E& e) { return Name(static_cast<Strategy>(e.strategy)); }),
                 [](const E& e, const std::string& file, const std::string& object) {
                   CheckStrategy(e.strategy, file, object);
                 }),

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/enum_names.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/voxel_grid.h"
@@ -156,7 +157,7 @@ StoredEpisode Store(const Episode& e) {
 
   s.strategy = static_cast<int32_t>(e.strategy);
   for (const TrajectoryStep& step : e.trajectory) {
-    s.primitive.push_back(validator::PrimitiveName(step.primitive));
+    s.primitive.push_back(Name(step.primitive));
     AppendPose(step.placement.X_BP, &s.trajectory_pose);
     s.trajectory_extension.push_back(step.placement.extension);
   }
@@ -189,8 +190,8 @@ Episode Rebuild(const std::string& file, const std::string& group, StoredEpisode
   e.mask = std::move(s.mask);
   e.strategy = static_cast<Strategy>(s.strategy);
   for (size_t t = 0; t < s.primitive.size(); ++t) {
-    const validator::Primitive primitive = validator::ParsePrimitive(
-        s.primitive[t], file + ": " + group + "/trajectory/primitive[" + std::to_string(t) + "]");
+    const auto primitive = Parse<validator::Primitive>(
+        s.primitive[t], file, group + "/trajectory/primitive[" + std::to_string(t) + "]");
     e.trajectory.push_back({primitive, StoredPlacement(s, t)});
   }
   e.critical_step = s.critical_step;

@@ -264,7 +264,7 @@ TEST(CalibrationTest, TheFilesHoldTheSameFigures) {
       EXPECT_TRUE(cells[i]["value"].is_null());
     }
     if (cell.verdict != Verdict::kNone) {
-      EXPECT_EQ(cells[i]["verdict"], VerdictName(cell.verdict));
+      EXPECT_EQ(cells[i]["verdict"], Name(cell.verdict));
     }
   }
   EXPECT_EQ(j["summary"]["verdicts"], c.counts.verdicts);

@@ -348,7 +348,7 @@ TEST_F(EvaluateTest, ReportOfARealEvaluationHoldsItsRowsAndGallery) {
       const auto against = static_cast<CostAgainst>(g);
       const validator::MetricsTable t = TabulateSplit(e, m, 0, against);
       const nlohmann::json& all =
-          j["splits"][0]["results"][CostAgainstName(against)][e.methods[m].name]["All"];
+          j["splits"][0]["results"][Name(against)][e.methods[m].name]["All"];
       EXPECT_EQ(all["scenes"].get<int>(), t.overall.scenes);
       EXPECT_DOUBLE_EQ(all["c_avg"].get<double>(), t.overall.c_avg) << e.methods[m].name;
       EXPECT_EQ(all["violations"].get<int>(), t.overall.violations) << e.methods[m].name;

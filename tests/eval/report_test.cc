@@ -232,10 +232,9 @@ TEST(ReportTest, MetricsJsonHoldsTabulateSplitOfEveryCell) {
       for (size_t m = 0; m < e.methods.size(); ++m) {
         const MetricsTable t = TabulateSplit(e, static_cast<int>(m), static_cast<int>(s), against);
         for (int c = 0; c <= kNumStrategies; ++c) {
-          const std::string what = e.splits[s].name + "/" + CostAgainstName(against) + "/" +
-                                   e.methods[m].name + "/" + kColumns[c];
-          const nlohmann::json& cell =
-              js["results"][CostAgainstName(against)][e.methods[m].name][kColumns[c]];
+          const std::string what =
+              e.splits[s].name + "/" + Name(against) + "/" + e.methods[m].name + "/" + kColumns[c];
+          const nlohmann::json& cell = js["results"][Name(against)][e.methods[m].name][kColumns[c]];
           ASSERT_TRUE(cell.is_object()) << what;
           const MetricsSummary& sum = ColumnOf(t, c);
           EXPECT_EQ(cell["scenes"].get<int>(), sum.scenes) << what;
@@ -304,8 +303,8 @@ TEST(ReportTest, CsvFilesHoldTabulateSplitOfEveryCell) {
       for (size_t m = 0; m < e.methods.size(); ++m) {
         const MetricsTable t = TabulateSplit(e, static_cast<int>(m), static_cast<int>(s), against);
         for (int c = 0; c <= kNumStrategies; ++c, ++row) {
-          const std::vector<std::string> key = {e.splits[s].name, CostAgainstName(against),
-                                                e.methods[m].name, kColumns[c]};
+          const std::vector<std::string> key = {e.splits[s].name, Name(against), e.methods[m].name,
+                                                kColumns[c]};
           const std::string what = key[0] + "/" + key[1] + "/" + key[2] + "/" + key[3];
           const std::vector<std::string>& r = main_rows[row];
           ASSERT_EQ(r.size(), 14u) << what;
@@ -340,7 +339,7 @@ TEST(ReportTest, CsvFilesHoldTabulateSplitOfEveryCell) {
           const std::vector<std::string>& r = cov_rows[cov_row];
           ASSERT_EQ(r.size(), 5u);
           EXPECT_EQ(r[0], e.splits[s].name);
-          EXPECT_EQ(r[1], CostAgainstName(against));
+          EXPECT_EQ(r[1], Name(against));
           EXPECT_EQ(r[2], e.methods[m].name);
           EXPECT_EQ(r[3], std::to_string(k));
           ExpectCsvNumber(r[4], t.overall.cov_k(k),

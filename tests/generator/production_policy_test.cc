@@ -39,7 +39,7 @@ const BladePlacement& Critical(const ProductionLabel& label) {
 
 std::vector<std::string> Primitives(const ProductionLabel& label) {
   std::vector<std::string> out;
-  for (const auto& step : label.trajectory) out.push_back(validator::PrimitiveName(step.primitive));
+  for (const auto& step : label.trajectory) out.push_back(Name(step.primitive));
   return out;
 }
 
@@ -60,7 +60,7 @@ TEST(ProductionPolicyTest, ExecutedPoseIsValidOnMostDefaultScenesAndDeterministi
     ++scenes;
     valid += label.cost < 1.0;
     cost += label.cost;
-    ++mix[validator::StrategyName(label.strategy)];
+    ++mix[Name(label.strategy)];
     // DESIGN.md §4: the primitives and the critical step of each strategy.
     const auto p = Primitives(label);
     switch (label.strategy) {

@@ -162,7 +162,7 @@ TEST(ReconstructTest, ObjectMeshesAreClosedAndOutwardWound) {
     EXPECT_GE(rec.object_ids[i], kFirstItemId);
   }
   for (int f = 0; f < kNumWallFaces; ++f) {
-    EXPECT_EQ(rec.walls[f].vertices.size(), 13u * 13u) << WallFaceName(static_cast<WallFace>(f));
+    EXPECT_EQ(rec.walls[f].vertices.size(), 13u * 13u) << Name(static_cast<WallFace>(f));
   }
   EXPECT_NEAR(rec.lip.Volume(), scene.pod.LipMesh().Volume(), 1e-12);
 }

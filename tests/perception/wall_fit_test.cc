@@ -217,7 +217,7 @@ TEST(FitWallsSceneTest, NodesWithoutNearbyPointsStayOnTheNominalPlane) {
       EXPECT_FALSE(fits[f].observed[k]);
       EXPECT_EQ(fits[f].displacement[k], 0.0);
       EXPECT_EQ(fits[f].mesh.vertices[k], nominal.vertices[k])
-          << WallFaceName(face) << " node (" << i << ", " << j << ")";
+          << Name(face) << " node (" << i << ", " << j << ")";
     }
   }
   // The bottom wall behind the lip and regions behind items are never seen.

@@ -128,7 +128,8 @@ def test_bad_input_raises_input_error_with_the_one_line_message(data, tmp_path):
         stowsim.cost(e, np.where(np.arange(7) == 2, np.nan, pose), 0.1)
     with pytest.raises(stowsim.InputError, match="quaternion must have unit norm"):
         stowsim.cost(e, pose * 2, 0.1)
-    with pytest.raises(stowsim.InputError, match="must be direct, corner or wall"):
+    with pytest.raises(stowsim.InputError,
+                       match=r"^stowsim.cost: strategy = sideways, must be one of direct, corner, wall$"):
         stowsim.cost(e, pose, 0.1, strategy="sideways")
     # A tampered shard: one byte of an episode's depth changed behind the reader's back.
     h5py = pytest.importorskip("h5py")

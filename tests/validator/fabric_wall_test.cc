@@ -28,7 +28,7 @@ sim::Scene FlatWallScene(int nodes = 13) {
 const FabricWall& Wall(const std::vector<FabricWall>& walls, WallFace face) {
   for (const FabricWall& w : walls)
     if (w.face == face) return w;
-  ADD_FAILURE() << "no " << WallFaceName(face) << " wall";
+  ADD_FAILURE() << "no " << Name(face) << " wall";
   return walls.front();
 }
 

@@ -58,9 +58,9 @@ TEST(StaticCostTest, MarginsFollowTheStrategy) {
     EXPECT_EQ(ElementMargin(e, Strategy::kCorner), 0.01);
     EXPECT_EQ(ElementMargin(e, Strategy::kWall), e == kLeft || e == kRight ? 0.05 : 0.01);
   }
-  EXPECT_STREQ(StrategyName(Strategy::kDirect), "Direct");
-  EXPECT_STREQ(StrategyName(Strategy::kCorner), "Corner");
-  EXPECT_STREQ(StrategyName(Strategy::kWall), "Wall");
+  EXPECT_STREQ(Name(Strategy::kDirect), "Direct");
+  EXPECT_STREQ(Name(Strategy::kCorner), "Corner");
+  EXPECT_STREQ(Name(Strategy::kWall), "Wall");
 }
 
 TEST(StaticCostTest, BladeThroughTheBackWallIsAViolation) {

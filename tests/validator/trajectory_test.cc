@@ -124,14 +124,14 @@ TEST(TrajectoryTest, RefusesNegativeExtensionNamingTheEpisode) {
 }
 
 TEST(TrajectoryTest, UnknownPrimitiveNameNamesContextAndValue) {
-  EXPECT_EQ(ParsePrimitive("WallSeek", "f"), Primitive::kWallSeek);
+  EXPECT_EQ(Parse<Primitive>("WallSeek", "f", "primitive"), Primitive::kWallSeek);
   try {
-    ParsePrimitive("Wiggle", "shard.h5: episode_3/trajectory/primitive[1]");
+    Parse<Primitive>("Wiggle", "shard.h5", "episode_3/trajectory/primitive[1]");
     FAIL() << "no exception";
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(),
-                 "shard.h5: episode_3/trajectory/primitive[1]: primitive = \"Wiggle\", must be "
-                 "Approach, ExtendBlade, WallSeek, LipSeek, FollowWall or ItemPush");
+                 "shard.h5: episode_3/trajectory/primitive[1] = Wiggle, must be one of "
+                 "Approach, ExtendBlade, WallSeek, LipSeek, FollowWall, ItemPush");
   }
 }
 

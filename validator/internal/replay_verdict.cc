@@ -24,7 +24,7 @@ void RecordFailure(const ReplayFailure& failure, const std::vector<TrajectorySte
   result->failed_step = failure.step;
   result->failure_time = failure.time;
   result->detail = "step " + std::to_string(failure.step) + " (" +
-                   PrimitiveName(trajectory[failure.step].primitive) + "): " + failure.detail;
+                   Name(trajectory[failure.step].primitive) + "): " + failure.detail;
 }
 
 std::optional<ReplayFailure> CheckWorkspace(const std::vector<TrajectoryStep>& trajectory,
@@ -70,7 +70,7 @@ std::optional<Finding> JudgeWallDeflection(WallFace face, double by_blade, doubl
   if (!(by_blade > limit || by_items > item_limit)) return std::nullopt;
   const bool blade_did = by_blade > limit;
   return Finding{back ? ReplayVerdict::kBackWallPushThrough : ReplayVerdict::kLateralWallCollision,
-                 std::string(WallFaceName(face)) +
+                 std::string(Name(face)) +
                      FormatNumbers(" wall deflected %.1f mm > %.1f mm",
                                    1000 * (blade_did ? by_blade : by_items),
                                    1000 * (blade_did ? limit : item_limit)) +
@@ -122,7 +122,7 @@ std::optional<Finding> JudgeReach(double achieved, double commanded, bool force_
 
 Finding StalledAtForceLimit(Primitive primitive, double force, double miss) {
   return {ReplayVerdict::kBlocked,
-          std::string(PrimitiveName(primitive)) +
+          std::string(Name(primitive)) +
               FormatNumbers(" stalled at the force limit (%.1f N on the blade), %.1f cm short of "
                             "its target",
                             force, 100 * miss)};
@@ -130,7 +130,7 @@ Finding StalledAtForceLimit(Primitive primitive, double force, double miss) {
 
 Finding StoppedShort(Primitive primitive, double miss, double force) {
   return {ReplayVerdict::kBlocked,
-          std::string(PrimitiveName(primitive)) +
+          std::string(Name(primitive)) +
               FormatNumbers(" stopped %.1f cm short of its target with %.1f N on the blade",
                             100 * miss, force)};
 }
