@@ -15,6 +15,7 @@
 #include "core/enum_names.h"
 #include "core/errors.h"
 #include "core/share_dir.h"
+#include "eval/evaluation.h"
 #include "generator/dataset.h"
 #include "generator/generate.h"
 #include "generator/perceive.h"
@@ -262,13 +263,14 @@ Command AddCostCommand(CLI::App& root) {
   cmd->add_option("--pose", opt->pose, "blade root pose in B: \"x y z qw qx qy qz\"")->required();
   cmd->add_option("--extension", opt->extension, "blade extension b (m)")->required();
   cmd->add_option("--strategy", opt->strategy,
-                  "direct, corner or wall (wall: side margins 5 cm, no reach)")
+                  "one of " + NameList<validator::Strategy>(NameCase::kAny) +
+                      " (wall: side margins 5 cm, no reach)")
       ->capture_default_str();
-  cmd->add_option(
-         "--against", opt->against,
-         "true: the simulator's meshes; reconstructed: the meshes perception built from the "
-         "single view (the paper's protocol; needs --data on a voxelized dataset)")
-      ->check(CLI::IsMember({"true", "reconstructed"}))
+  cmd->add_option("--against", opt->against,
+                  "one of " + NameList<eval::CostAgainst>() +
+                      ". true: the simulator's meshes; reconstructed: the meshes perception "
+                      "built from the single view (the paper's protocol; needs --data on a "
+                      "voxelized dataset)")
       ->capture_default_str();
   return {
       cmd, [opt] {
@@ -290,16 +292,17 @@ Command AddCostCommand(CLI::App& root) {
         }
         const auto strategy =
             Parse<validator::Strategy>(opt->strategy, "command line", "--strategy", NameCase::kAny);
+        const auto against = Parse<eval::CostAgainst>(opt->against, "command line", "--against");
         std::optional<validator::CostGeometry> geometry;
         if (!opt->scene.empty()) {
-          if (opt->against != "true") {
+          if (against != eval::CostAgainst::kTrue) {
             ThrowInputError("command line", "--against", opt->against,
                             "needs --data (a scene.json holds no reconstruction)");
           }
           geometry = validator::CostGeometryFromScene(sim::LoadSceneJson(opt->scene));
         } else if (!opt->data.empty()) {
           const Episode ep = FindEpisode(opt->data, opt->episode);
-          if (opt->against == "true") {
+          if (against == eval::CostAgainst::kTrue) {
             geometry = validator::CostGeometryFromScene(ep.scene);
           } else if (ep.perception) {
             geometry = generator::CostGeometryFromPerception(*ep.perception, ep.scene.pod);

@@ -5,8 +5,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 
 #include "core/blade.h"
+#include "eval/evaluation.h"
 #include "generator/episode.h"
 #include "validator/replay.h"
 #include "validator/static_cost.h"
@@ -31,12 +32,13 @@ struct PyEpisode {
   std::shared_ptr<const generator::Episode> episode;
   std::string dataset;  ///< where it came from (for messages)
   std::mutex mutex;
-  std::map<std::string, std::shared_ptr<validator::CostField>> fields;  ///< by `against`
+  /// By eval::CostAgainst.
+  std::array<std::shared_ptr<validator::CostField>, eval::kNumCostAgainst> fields;
 
   const generator::Episode& ep() const { return *episode; }
-  /// The cost field against "true" or "reconstructed" meshes, built once.
-  /// Throws InputError for another `against`, or "reconstructed" without perception.
-  std::shared_ptr<validator::CostField> Field(const std::string& against);
+  /// The cost field against the true or the reconstructed meshes, built once.
+  /// Throws InputError for the reconstructed meshes of an episode without perception.
+  std::shared_ptr<validator::CostField> Field(eval::CostAgainst against);
 };
 
 /// The shipped blade (assets/blade.urdf), loaded once.

@@ -25,22 +25,19 @@ namespace stowsim::python {
 
 using generator::Episode;
 
-std::shared_ptr<validator::CostField> PyEpisode::Field(const std::string& against) {
+std::shared_ptr<validator::CostField> PyEpisode::Field(eval::CostAgainst against) {
   std::lock_guard<std::mutex> lock(mutex);
-  auto& f = fields[against];
+  auto& f = fields[static_cast<int>(against)];
   if (f) return f;
-  if (against == "true") {
+  if (against == eval::CostAgainst::kTrue) {
     f = std::make_shared<validator::CostField>(validator::CostGeometryFromScene(ep().scene));
-  } else if (against == "reconstructed") {
+  } else {
     if (!ep().perception) {
       ThrowInputError(dataset, "episode " + std::to_string(ep().index) + ".perception", "(missing)",
                       "run `stowsim voxelize --data " + dataset + "` first");
     }
     f = std::make_shared<validator::CostField>(
         generator::CostGeometryFromPerception(*ep().perception, ep().scene.pod));
-  } else {
-    fields.erase(against);
-    ThrowInputError("stowsim.cost", "against", against, "must be \"true\" or \"reconstructed\"");
   }
   return f;
 }
@@ -99,7 +96,8 @@ py::dict CostAll(PyEpisode& e, const F64Array& poses, const F64Array& extensions
       Placements(poses, extensions, "stowsim.cost", &single);
   const py::ssize_t n = static_cast<py::ssize_t>(placements.size());
   const validator::Strategy strategy = StrategyArg(strategy_name, e.ep().strategy, "stowsim.cost");
-  const std::shared_ptr<validator::CostField> field = e.Field(against);
+  const std::shared_ptr<validator::CostField> field =
+      e.Field(Parse<eval::CostAgainst>(against, "stowsim.cost", "against"));
   const BladeSpec& blade = ShippedBlade();
   std::vector<validator::CostBreakdown> out(static_cast<size_t>(n));
   {

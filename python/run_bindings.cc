@@ -58,7 +58,7 @@ py::object ReplayCall(const std::shared_ptr<PyEpisode>& e, const py::object& pos
     placements =
         Placements(pose.cast<F64Array>(), extension.cast<F64Array>(), "stowsim.replay", &single);
     strategy = StrategyArg(strategy_name, ep.strategy, "stowsim.replay");
-    field = e->Field("true");
+    field = e->Field(eval::CostAgainst::kTrue);
   }
   const size_t n = production ? 1 : placements.size();
   if (!single && !frames_dir.empty()) {

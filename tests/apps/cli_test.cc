@@ -102,6 +102,18 @@ TEST(CliTest, UnknownMethodIsOneLineExit2BeforeAnyWork) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST(CliTest, CostRefusesAnUnknownStrategyOrMeshesInOneLine) {
+  // Refused before the scene is read (there is none).
+  const std::string cost =
+      "cost --scene nothing.json --pose \"-0.02 0 0.1 1 0 0 0\" --extension 0.2 ";
+  const Result strategy = RunStowsim(cost + "--strategy sideways");
+  EXPECT_EQ(strategy.exit_code, 2);
+  EXPECT_EQ(strategy.err,
+            "error: command line: --strategy = sideways, must be one of direct, corner, wall\n");
+  EXPECT_EQ(RunStowsim(cost + "--strategy Wall --against both").err,
+            "error: command line: --against = both, must be one of reconstructed, true\n");
+}
+
 TEST(CliTest, UsageErrorsExitWith2) {
   EXPECT_EQ(RunStowsim("scene --seed 1").exit_code, 2);  // --out is required
   EXPECT_EQ(RunStowsim("frobnicate").exit_code, 2);

@@ -131,6 +131,9 @@ def test_bad_input_raises_input_error_with_the_one_line_message(data, tmp_path):
     with pytest.raises(stowsim.InputError,
                        match=r"^stowsim.cost: strategy = sideways, must be one of direct, corner, wall$"):
         stowsim.cost(e, pose, 0.1, strategy="sideways")
+    with pytest.raises(stowsim.InputError,
+                       match=r"^stowsim.cost: against = both, must be one of reconstructed, true$"):
+        stowsim.cost(e, pose, 0.1, against="both")
     # A tampered shard: one byte of an episode's depth changed behind the reader's back.
     h5py = pytest.importorskip("h5py")
     bad = str(tmp_path / "bad")
