@@ -49,7 +49,7 @@ std::string SplitSection(const Evaluation& e, int split) {
   if (s.scenes.empty()) return o.str() + "</section>\n";
   for (int g = 0; g < kNumCostAgainst; ++g) {
     const auto against = static_cast<CostAgainst>(g);
-    o << "<h3>Cost and coverage against " << CostAgainstName(against) << " meshes"
+    o << "<h3>Cost and coverage against " << Name(against) << " meshes"
       << (against == CostAgainst::kReconstructed ? " (the paper's protocol)" : "") << "</h3>\n"
       << HtmlTable(MainTable(e, split, against));
   }
@@ -58,7 +58,7 @@ std::string SplitSection(const Evaluation& e, int split) {
     << HtmlTable(GapTable(e, split));
   for (int g = 0; g < kNumCostAgainst; ++g) {
     const auto against = static_cast<CostAgainst>(g);
-    o << "<h3>Multi-modality against " << CostAgainstName(against) << " meshes</h3>\n"
+    o << "<h3>Multi-modality against " << Name(against) << " meshes</h3>\n"
       << HtmlTable(MultimodalTable(e, split, against));
   }
   o << "<h3>Cov_K curves</h3>\n<div class=\"charts\">";
@@ -155,7 +155,7 @@ nlohmann::json DistillationJson(const Evaluation& e) {
   const auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
-  nlohmann::json j = {{"against", CostAgainstName(CostAgainst::kReconstructed)},
+  nlohmann::json j = {{"against", Name(CostAgainst::kReconstructed)},
                       {"notes", DistillationNotes(e)},
                       {"splits", nlohmann::json::array()}};
   for (int s : DistillationSplits(e)) {
@@ -256,11 +256,11 @@ std::string SplitMarkdown(const Evaluation& e, int s) {
   if (split.scenes.empty()) return md.str();
   for (int g = 0; g < kNumCostAgainst; ++g) {
     const auto against = static_cast<CostAgainst>(g);
-    md << "\n### Cost and coverage against " << CostAgainstName(against) << " meshes\n\n"
+    md << "\n### Cost and coverage against " << Name(against) << " meshes\n\n"
        << MarkdownTable(MainTable(e, s, against));
-    md << "\n### Multi-modality against " << CostAgainstName(against) << " meshes\n\n"
+    md << "\n### Multi-modality against " << Name(against) << " meshes\n\n"
        << MarkdownTable(MultimodalTable(e, s, against));
-    md << "\n### Cov_K against " << CostAgainstName(against) << " meshes\n\n"
+    md << "\n### Cov_K against " << Name(against) << " meshes\n\n"
        << MarkdownTable(CovKTable(e, s, against));
   }
   md << "\n### Gap: reconstructed − true\n\n" << MarkdownTable(GapTable(e, s));
@@ -303,8 +303,8 @@ nlohmann::json RowResults(const Evaluation& e, int m, int s, CostAgainst against
   for (int c = 0; c <= kNumStrategies; ++c) {
     const MetricsSummary& sum = Column(t, c);
     jm[kColumnNames[c]] = SummaryJson(method, sum);
-    const std::string prefix = split.name + "," + CostAgainstName(against) + "," + method.name +
-                               "," + kColumnNames[c] + ",";
+    const std::string prefix =
+        split.name + "," + Name(against) + "," + method.name + "," + kColumnNames[c] + ",";
     csv->main << prefix << sum.scenes << "," << sum.missing << "," << sum.scored << ","
               << Csv(sum.c_avg) << "," << sum.violations << "," << Csv(sum.viol) << ","
               << (method.k < kHeadlineK ? "" : Csv(sum.cov_k(kHeadlineK))) << ","
@@ -314,8 +314,8 @@ nlohmann::json RowResults(const Evaluation& e, int m, int s, CostAgainst against
                     << Csv(sum.modes) << "," << Csv(sum.valid_fraction) << "\n";
   }
   for (int k = 1; k <= kMaxCoverageK && k <= method.k; ++k) {
-    csv->cov_k << split.name << "," << CostAgainstName(against) << "," << method.name << "," << k
-               << "," << Csv(t.overall.cov_k(k)) << "\n";
+    csv->cov_k << split.name << "," << Name(against) << "," << method.name << "," << k << ","
+               << Csv(t.overall.cov_k(k)) << "\n";
   }
   return jm;
 }
@@ -333,7 +333,7 @@ nlohmann::json SplitJson(const Evaluation& e, int s, ResultCsvs* csv) {
     nlohmann::json jg = nlohmann::json::object();
     for (size_t m = 0; m < e.methods.size(); ++m)
       jg[e.methods[m].name] = RowResults(e, static_cast<int>(m), s, against, csv);
-    js["results"][CostAgainstName(against)] = jg;
+    js["results"][Name(against)] = jg;
   }
   return js;
 }

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <thread>
 
+#include "core/enum_names.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/parallel.h"
@@ -24,22 +25,19 @@ namespace stowsim::python {
 
 using generator::Episode;
 
-std::shared_ptr<validator::CostField> PyEpisode::Field(const std::string& against) {
+std::shared_ptr<validator::CostField> PyEpisode::Field(eval::CostAgainst against) {
   std::lock_guard<std::mutex> lock(mutex);
-  auto& f = fields[against];
+  auto& f = fields[static_cast<int>(against)];
   if (f) return f;
-  if (against == "true") {
+  if (against == eval::CostAgainst::kTrue) {
     f = std::make_shared<validator::CostField>(validator::CostGeometryFromScene(ep().scene));
-  } else if (against == "reconstructed") {
+  } else {
     if (!ep().perception) {
       ThrowInputError(dataset, "episode " + std::to_string(ep().index) + ".perception", "(missing)",
                       "run `stowsim voxelize --data " + dataset + "` first");
     }
     f = std::make_shared<validator::CostField>(
         generator::CostGeometryFromPerception(*ep().perception, ep().scene.pod));
-  } else {
-    fields.erase(against);
-    ThrowInputError("stowsim.cost", "against", against, "must be \"true\" or \"reconstructed\"");
   }
   return f;
 }
@@ -98,7 +96,8 @@ py::dict CostAll(PyEpisode& e, const F64Array& poses, const F64Array& extensions
       Placements(poses, extensions, "stowsim.cost", &single);
   const py::ssize_t n = static_cast<py::ssize_t>(placements.size());
   const validator::Strategy strategy = StrategyArg(strategy_name, e.ep().strategy, "stowsim.cost");
-  const std::shared_ptr<validator::CostField> field = e.Field(against);
+  const std::shared_ptr<validator::CostField> field =
+      e.Field(Parse<eval::CostAgainst>(against, "stowsim.cost", "against"));
   const BladeSpec& blade = ShippedBlade();
   std::vector<validator::CostBreakdown> out(static_cast<size_t>(n));
   {
@@ -283,7 +282,7 @@ void BindEpisodes(py::module_& m) {
             for (int f = 0; f < kNumWallFaces; ++f) {
               py::dict d = mesh(scene.walls[static_cast<size_t>(f)]);
               d["deviation"] = scene.wall_deviation[static_cast<size_t>(f)];
-              out[WallFaceName(static_cast<WallFace>(f))] = d;
+              out[Name(static_cast<WallFace>(f))] = d;
             }
             out["lip"] = mesh(scene.lip);
             return out;
@@ -298,7 +297,7 @@ void BindEpisodes(py::module_& m) {
             py::list primitive;
             for (const validator::TrajectoryStep& step : t) {
               placements.push_back(step.placement);
-              primitive.append(validator::PrimitiveName(step.primitive));
+              primitive.append(Name(step.primitive));
             }
             py::dict d;
             d["pose"] = PoseRows(placements);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -65,16 +66,10 @@ ItemFamily ParseFamily(const ConfigNode& f, const std::string& base_dir) {
   fam.size_x = size.Range("x");
   fam.size_y = size.Range("y");
   fam.size_z = size.Range("z");
-  const std::string orientation = f.String("orientation", "upright");
-  if (orientation == "upright") {
-    fam.orientation = Orientation::kUpright;
-  } else if (orientation == "lying") {
-    fam.orientation = Orientation::kLying;
-  } else if (orientation == "any") {
-    fam.orientation = Orientation::kAny;
-  } else {
-    f.Fail("orientation", orientation, "must be upright, lying or any");
-  }
+  const std::string orientation = f.String("orientation", Name(Orientation::kUpright));
+  const std::optional<Orientation> parsed = TryParse<Orientation>(orientation);
+  if (!parsed) f.Fail("orientation", orientation, OneOfRule<Orientation>());
+  fam.orientation = *parsed;
   fam.yaw_deg = f.Double("yaw_deg", 15.0);
   fam.quarter_turns = f.Bool("quarter_turns", fam.quarter_turns);
   fam.lean_fraction = f.Double("lean_fraction", fam.lean_fraction);
