@@ -36,8 +36,8 @@
 #include <string>
 #include <vector>
 
-#include "core/option_checks.h"
 #include "core/enum_names.h"
+#include "core/option_checks.h"
 #include "eval/evaluation.h"
 #include "eval/paper_production.h"
 

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "core/camera.h"
-#include "core/option_checks.h"
 #include "core/enum_names.h"
+#include "core/option_checks.h"
 #include "core/share_dir.h"
 #include "sim/depth_noise.h"
 #include "sim/pod.h"

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "core/blade.h"
-#include "core/option_checks.h"
 #include "core/enum_names.h"
+#include "core/option_checks.h"
 #include "core/pod_geometry.h"
 #include "sim/scene.h"
 #include "validator/static_cost.h"
