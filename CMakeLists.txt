@@ -41,6 +41,7 @@ include(StowsimTargets)
 set(STOWSIM_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(core)
+add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(perception)
 add_subdirectory(validator)

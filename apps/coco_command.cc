@@ -5,7 +5,7 @@
 #include <string>
 
 #include "apps/commands.h"
-#include "generator/coco.h"
+#include "io/coco.h"
 
 namespace stowsim::apps {
 
@@ -26,12 +26,12 @@ Command AddExportCocoCommand(CLI::App& root) {
   cmd->add_option("--out", opt->out, "output folder (created if missing)")->required();
   cmd->add_flag("--quiet", opt->quiet, "no progress bar");
   return {cmd, [opt] {
-            generator::CocoExportOptions o;
+            io::CocoExportOptions o;
             o.data_dir = opt->data;
             o.out_dir = opt->out;
             o.command = "stowsim export-coco --data " + opt->data + " --out " + opt->out;
             o.progress = !opt->quiet;
-            const generator::CocoExportSummary s = generator::ExportCoco(o);
+            const io::CocoExportSummary s = io::ExportCoco(o);
             std::printf("%s: %zu images, %zu annotations\n", s.json_path.c_str(), s.images,
                         s.annotations);
             return 0;

@@ -16,20 +16,20 @@
 #include "core/errors.h"
 #include "core/share_dir.h"
 #include "eval/evaluation.h"
-#include "generator/dataset.h"
 #include "generator/generate.h"
 #include "generator/perceive.h"
-#include "generator/rgbd_view.h"
-#include "sim/mesh_io.h"
+#include "io/dataset.h"
+#include "io/mesh/mesh_io.h"
+#include "io/rgbd_view.h"
+#include "io/scene_io.h"
 #include "sim/scene_config.h"
-#include "sim/scene_io.h"
 #include "validator/scene_geometry.h"
 #include "validator/static_cost.h"
 
 namespace stowsim::apps {
 namespace {
 
-using generator::Episode;
+using io::Episode;
 
 /// Parses "i/N" (0 <= i < N).
 void ParseShard(const std::string& text, int* index, int* count) {
@@ -45,10 +45,10 @@ void ParseShard(const std::string& text, int* index, int* count) {
 
 /// Finds episode `index` in the dataset at `dir`.
 Episode FindEpisode(const std::string& dir, uint64_t index) {
-  const generator::DatasetIndex dataset = generator::OpenDatasets({dir});
-  for (const generator::DatasetIndex::Entry& e : dataset.entries) {
+  const io::DatasetIndex dataset = io::OpenDatasets({dir});
+  for (const io::DatasetIndex::Entry& e : dataset.entries) {
     if (e.episode != index) continue;
-    for (Episode& ep : generator::ReadShard(dataset.shards[e.shard].path)) {
+    for (Episode& ep : io::ReadShard(dataset.shards[e.shard].path)) {
       if (ep.index == index) return std::move(ep);
     }
   }
@@ -151,13 +151,13 @@ Command AddExportEpisodeCommand(CLI::App& root) {
   return {cmd, [opt] {
             const Episode ep = FindEpisode(opt->data, opt->episode);
             sim::RenderOutput view{ep.rgb, ep.depth, ep.mask};
-            sim::WriteSceneDirectory(ep.scene, view, opt->out);
-            // The view alone, as `predict --rgbd` reads it (generator/rgbd_view.h).
-            generator::WriteDepthNpy(opt->out + "/depth.npy", ep.depth);
-            generator::WriteRgbdCamera(opt->out, ep.scene.intrinsics, ep.scene.X_BC, ep.scene.pod);
+            io::WriteSceneDirectory(ep.scene, view, opt->out);
+            // The view alone, as `predict --rgbd` reads it (io/rgbd_view.h).
+            io::WriteDepthNpy(opt->out + "/depth.npy", ep.depth);
+            io::WriteRgbdCamera(opt->out, ep.scene.intrinsics, ep.scene.X_BC, ep.scene.pod);
             const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
             const TriangleMesh plate = PlateMesh(blade, ep.critical().placement);
-            sim::ExportPly(opt->out + "/blade.ply", {{&plate, Eigen::Vector3f(0.1f, 0.9f, 0.2f)}});
+            io::ExportPly(opt->out + "/blade.ply", {{&plate, Eigen::Vector3f(0.1f, 0.9f, 0.2f)}});
             std::ostringstream traj, aff;
             traj << "step,primitive,x,y,z,qw,qx,qy,qz,extension,critical\n";
             for (size_t i = 0; i < ep.trajectory.size(); ++i) {
@@ -182,14 +182,14 @@ Command AddExportEpisodeCommand(CLI::App& root) {
                                 {"content_hash", ep.content_hash}};
             WriteTextAtomically(opt->out + "/episode.json", j.dump(1) + "\n");
             if (ep.perception) {
-              const generator::EpisodePerception& p = *ep.perception;
-              std::vector<sim::ColoredMesh> recon;
+              const io::EpisodePerception& p = *ep.perception;
+              std::vector<io::ColoredMesh> recon;
               for (int f = 0; f < kNumWallFaces; ++f) {
                 recon.push_back({&p.walls[f], sim::Scene::WallColor(static_cast<WallFace>(f))});
               }
               for (const TriangleMesh& m : p.objects)
                 recon.push_back({&m, Eigen::Vector3f(0.6f, 0.6f, 0.6f)});
-              sim::ExportPly(opt->out + "/reconstruction.ply", recon);
+              io::ExportPly(opt->out + "/reconstruction.ply", recon);
               const cv::Mat voxels = generator::VoxelChannelsImage(p);
               WriteAtomically(opt->out + "/voxels.png", [&](const std::string& tmp) {
                 if (!cv::imwrite(tmp, voxels)) throw std::runtime_error("cannot write " + tmp);
@@ -219,12 +219,12 @@ Command AddVoxelizeCommand(CLI::App& root) {
   cmd->add_flag("--force", opt->force, "redo shards that already have perception");
   return {cmd, [opt] {
             const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
-            const generator::DatasetIndex dataset = generator::OpenDatasets({opt->data});
+            const io::DatasetIndex dataset = io::OpenDatasets({opt->data});
             int done = 0, skipped = 0;
-            for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
+            for (const io::DatasetIndex::Shard& shard : dataset.shards) {
               const std::string& path = shard.path;
-              generator::ShardInfo info;
-              std::vector<Episode> episodes = generator::ReadShard(path, &info);
+              io::ShardInfo info;
+              std::vector<Episode> episodes = io::ReadShard(path, &info);
               bool all = true;
               for (const Episode& ep : episodes) all = all && ep.perception.has_value();
               if (all && !opt->force) {
@@ -233,9 +233,9 @@ Command AddVoxelizeCommand(CLI::App& root) {
               }
               for (Episode& ep : episodes) {
                 ep.perception = generator::Perceive(ep, blade);
-                ep.content_hash = generator::ContentHash(ep);
+                ep.content_hash = io::ContentHash(ep);
               }
-              generator::WriteShard(path, info, episodes);
+              io::WriteShard(path, info, episodes);
               ++done;
               std::fprintf(stderr, "voxelize: %s (%zu episodes)\n", path.c_str(), episodes.size());
             }
@@ -299,7 +299,7 @@ Command AddCostCommand(CLI::App& root) {
             ThrowInputError("command line", "--against", opt->against,
                             "needs --data (a scene.json holds no reconstruction)");
           }
-          geometry = validator::CostGeometryFromScene(sim::LoadSceneJson(opt->scene));
+          geometry = validator::CostGeometryFromScene(io::LoadSceneJson(opt->scene));
         } else if (!opt->data.empty()) {
           const Episode ep = FindEpisode(opt->data, opt->episode);
           if (against == eval::CostAgainst::kTrue) {

@@ -1,7 +1,7 @@
 // `stowsim distill`: the VV Distill student (model/student.h) learns Ô_blade
 // from the RGB crop, taught by a trained VulcanVoxel (docs/distill.md). The
 // teacher's Ô_blade of every training episode is computed once and cached in
-// <out>/teacher.h5 (generator/teacher_cache.h), reused while the teacher and
+// <out>/teacher.h5 (io/teacher_cache.h), reused while the teacher and
 // the episodes are the same.
 #include <cmath>
 #include <cstdio>
@@ -16,7 +16,7 @@
 #include "core/errors.h"
 #include "core/progress.h"
 #include "core/voxel_grid.h"
-#include "generator/teacher_cache.h"
+#include "io/teacher_cache.h"
 #include "model/checkpoint.h"
 #include "model/predictor.h"
 
@@ -26,7 +26,7 @@ namespace {
 /// A source's samples with the teacher's Ô_blade of each.
 class TaughtSampleSource : public model::SampleSource {
  public:
-  TaughtSampleSource(const model::SampleSource& base, const generator::TeacherCache& cache)
+  TaughtSampleSource(const model::SampleSource& base, const io::TeacherCache& cache)
       : base_(base), cache_(cache) {}
   size_t size() const override { return base_.size(); }
   uint64_t episode(size_t i) const override { return base_.episode(i); }
@@ -40,11 +40,11 @@ class TaughtSampleSource : public model::SampleSource {
 
  private:
   const model::SampleSource& base_;
-  const generator::TeacherCache& cache_;
+  const io::TeacherCache& cache_;
 };
 
 /// Whether `cache` holds `teacher`'s Ô_blade for exactly the episodes of `source`.
-bool CacheFits(const generator::TeacherCache& cache, const std::string& teacher,
+bool CacheFits(const io::TeacherCache& cache, const std::string& teacher,
                const model::SampleSource& source, std::string* why) {
   if (cache.teacher != teacher) {
     *why = "made by another teacher";
@@ -105,10 +105,10 @@ Command AddDistillCommand(CLI::App& root) {
             opt->allow_mixed_versions = flags->allow_mixed_versions;
             std::filesystem::create_directories(opt->out_dir);
             const std::string cache_path = opt->out_dir + "/teacher.h5";
-            generator::TeacherCache cache;
+            io::TeacherCache cache;
             std::string why = "absent";
             if (std::filesystem::exists(cache_path)) {
-              cache = generator::ReadTeacherCache(cache_path);
+              cache = io::ReadTeacherCache(cache_path);
               if (CacheFits(cache, teach.fingerprint(), source, &why)) why.clear();
             }
             if (!why.empty()) {
@@ -129,7 +129,7 @@ Command AddDistillCommand(CLI::App& root) {
                 bar.Update(i + 1);
               }
               bar.Finish();
-              generator::WriteTeacherCache(cache_path, cache);
+              io::WriteTeacherCache(cache_path, cache);
             } else {
               std::printf("teacher %s: cached Ô_blade of %zu episodes in %s\n", teacher->c_str(),
                           source.size(), cache_path.c_str());

@@ -22,8 +22,8 @@ model::InferenceOptions EpisodePredictor::Inference() const {
   return inference;
 }
 
-generator::PredictionFile EpisodePredictor::FileFor(const std::string& source) const {
-  generator::PredictionFile file;
+io::PredictionFile EpisodePredictor::FileFor(const std::string& source) const {
+  io::PredictionFile file;
   file.method = info().name;
   file.inputs = info().inputs;
   if (info().samples > 0) {
@@ -38,9 +38,8 @@ generator::PredictionFile EpisodePredictor::FileFor(const std::string& source) c
   return file;
 }
 
-generator::EpisodePrediction EpisodePredictor::Predict(const generator::EpisodeInputs& in,
-                                                       double* seconds,
-                                                       std::vector<float>* probability) {
+io::EpisodePrediction EpisodePredictor::Predict(const io::EpisodeInputs& in, double* seconds,
+                                                std::vector<float>* probability) {
   const model::VoxelSample sample = SampleFor(in, info());
   model::InferenceOptions inference = Inference();
   inference.seed = Rng::DeriveSeed(settings_.seed, in.index);
@@ -59,7 +58,7 @@ generator::EpisodePrediction EpisodePredictor::Predict(const generator::EpisodeI
     poses = predictor_.Predict(sample, spec_, inference);
   }
   *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  generator::EpisodePrediction e;
+  io::EpisodePrediction e;
   for (float p : blade) e.blade_occupancy.push_back(p >= 0.5f ? 1 : 0);
   e.episode = in.index;
   e.content_hash = in.content_hash;

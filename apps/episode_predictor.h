@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "core/blade.h"
-#include "generator/dataset.h"
-#include "generator/predictions.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
 #include "model/method.h"
 #include "model/predictor.h"
 
@@ -35,15 +35,15 @@ class EpisodePredictor {
   void set_settings(const PredictionSettings& settings) { settings_ = settings; }
 
   /// The prediction file's header fields for `source` (a dataset or a view folder).
-  generator::PredictionFile FileFor(const std::string& source) const;
+  io::PredictionFile FileFor(const std::string& source) const;
 
   /// One episode: placements and, for the occupancy methods (VulcanVoxel, VV
   /// Distill), Ô_blade thresholded at 0.5; the probabilities into
   /// *probability when given (empty for the pose methods). Adds the inference
   /// time (no reading, no preprocessing) to *seconds. The flow samples' noise
   /// derives from settings().seed and the episode index.
-  generator::EpisodePrediction Predict(const generator::EpisodeInputs& in, double* seconds,
-                                       std::vector<float>* probability = nullptr);
+  io::EpisodePrediction Predict(const io::EpisodeInputs& in, double* seconds,
+                                std::vector<float>* probability = nullptr);
 
  private:
   model::InferenceOptions Inference() const;

@@ -11,7 +11,7 @@
 #include "core/share_dir.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
-#include "generator/predictions.h"
+#include "io/predictions.h"
 #include "sim/scene_config.h"
 #include "validator/replay.h"
 
@@ -81,9 +81,8 @@ Command AddEvaluateCommand(CLI::App& root) {
   cmd->add_flag("--quiet", opt->quiet, "no progress bar on stderr");
   return {
       cmd, [opt] {
-        std::vector<generator::PredictionFile> files;
-        for (const std::string& path : opt->predictions)
-          files.push_back(generator::ReadPredictions(path));
+        std::vector<io::PredictionFile> files;
+        for (const std::string& path : opt->predictions) files.push_back(io::ReadPredictions(path));
         opt->evaluate.progress = !opt->quiet;
         if (!opt->no_replay) {
           opt->evaluate.replay_config = validator::LoadReplayConfig(opt->replay_config);

@@ -10,15 +10,15 @@
 
 namespace stowsim::apps {
 
-generator::InputParts PartsFor(const model::MethodInfo& method, bool training) {
-  generator::InputParts parts;
+io::InputParts PartsFor(const model::MethodInfo& method, bool training) {
+  io::InputParts parts;
   parts.images = method.rgb || method.points;
   parts.voxels = method.voxels || (training && method.teacher);
   return parts;
 }
 
-generator::EpisodeInputs InputsOf(const generator::Episode& ep) {
-  generator::EpisodeInputs in;
+io::EpisodeInputs InputsOf(const io::Episode& ep) {
+  io::EpisodeInputs in;
   in.index = ep.index;
   in.content_hash = ep.content_hash;
   in.strategy = ep.strategy;
@@ -38,7 +38,7 @@ generator::EpisodeInputs InputsOf(const generator::Episode& ep) {
   return in;
 }
 
-model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::MethodInfo& method,
+model::VoxelSample SampleFor(const io::EpisodeInputs& e, const model::MethodInfo& method,
                              bool training) {
   model::VoxelSample s;
   s.episode = e.index;
@@ -75,10 +75,10 @@ model::VoxelSample SampleFor(const generator::EpisodeInputs& e, const model::Met
 
 ShardSampleSource::ShardSampleSource(const std::vector<std::string>& dirs,
                                      const model::MethodInfo& method, bool training)
-    : method_(method), training_(training), index_(generator::OpenDatasets(dirs)) {}
+    : method_(method), training_(training), index_(io::OpenDatasets(dirs)) {}
 
 model::VoxelSample ShardSampleSource::Get(size_t i) const {
-  const generator::DatasetIndex::Entry& e = index_.entries.at(i);
+  const io::DatasetIndex::Entry& e = index_.entries.at(i);
   const bool keep = method_.rgb || method_.points;
   std::lock_guard<std::mutex> lock(mutex_);
   if (keep) {
@@ -87,8 +87,8 @@ model::VoxelSample ShardSampleSource::Get(size_t i) const {
   }
   if (cached_shard_ != e.shard) {
     cached_.clear();
-    for (const generator::EpisodeInputs& in :
-         generator::ReadShardInputs(index_.shards[e.shard].path, PartsFor(method_, training_))) {
+    for (const io::EpisodeInputs& in :
+         io::ReadShardInputs(index_.shards[e.shard].path, PartsFor(method_, training_))) {
       cached_.push_back(SampleFor(in, method_, training_));
     }
     cached_shard_ = e.shard;

@@ -1,6 +1,6 @@
 #pragma once
 // What each method of model/method.h reads from a dataset: the apps layer
-// turns stored episodes (generator/dataset.h) into model::VoxelSample, since
+// turns stored episodes (io/dataset.h) into model::VoxelSample, since
 // model/ reads no HDF5 and links no perception (DESIGN.md §2).
 
 #include <cstdint>
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "generator/dataset.h"
+#include "io/dataset.h"
 #include "model/method.h"
 #include "model/plan/sample_source.h"
 
@@ -18,12 +18,12 @@ namespace stowsim::apps {
 /// The dataset parts `method` needs: images for the RGB and point-cloud
 /// methods, perception voxels for the voxel methods, and for training a
 /// student (MethodInfo::teacher) the voxels too (its true O_blade).
-generator::InputParts PartsFor(const model::MethodInfo& method, bool training = false);
+io::InputParts PartsFor(const model::MethodInfo& method, bool training = false);
 
 /// The inputs of an episode already read whole (a Python Episode, a scene
 /// just generated): what ReadShardInputs gives for it, with the images and,
 /// when it has perception, the voxels.
-generator::EpisodeInputs InputsOf(const generator::Episode& episode);
+io::EpisodeInputs InputsOf(const io::Episode& episode);
 
 /// One episode as `method` sees it: the voxel channels (voxel methods); the
 /// 128² field-of-view crop in RGB order (perception::FieldOfViewCrop); the
@@ -32,11 +32,11 @@ generator::EpisodeInputs InputsOf(const generator::Episode& episode);
 /// index; a view with no point in the box gives the box centre repeated);
 /// the camera centre (the translation of X_BC) for the methods that read it;
 /// always the production label. `training` as for PartsFor.
-model::VoxelSample SampleFor(const generator::EpisodeInputs& episode,
-                             const model::MethodInfo& method, bool training = false);
+model::VoxelSample SampleFor(const io::EpisodeInputs& episode, const model::MethodInfo& method,
+                             bool training = false);
 
 /// The episodes of one or more dataset directories as a model::SampleSource:
-/// indexed once with generator::OpenDatasets, read one shard at a time with
+/// indexed once with io::OpenDatasets, read one shard at a time with
 /// ReadShardInputs (the last shard read is cached; the trainer visits a
 /// shard's samples together). The image methods keep every sample once made
 /// (a crop and points are ~75 kB; recomputing them each epoch would cost more
@@ -53,12 +53,12 @@ class ShardSampleSource : public model::SampleSource {
   size_t block(size_t i) const override { return index_.entries.at(i).shard; }
   model::VoxelSample Get(size_t i) const override;
   /// The shards and episodes read (with each shard's data version).
-  const generator::DatasetIndex& index() const { return index_; }
+  const io::DatasetIndex& index() const { return index_; }
 
  private:
   const model::MethodInfo& method_;
   bool training_;
-  generator::DatasetIndex index_;
+  io::DatasetIndex index_;
   mutable std::mutex mutex_;
   mutable size_t cached_shard_ = static_cast<size_t>(-1);
   mutable std::vector<model::VoxelSample> cached_;

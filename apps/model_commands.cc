@@ -1,5 +1,5 @@
 // `stowsim train` and `stowsim predict`: VulcanVoxel and the flow-matching
-// baselines (model/method.h) on a dataset of HDF5 shards (generator/dataset.h),
+// baselines (model/method.h) on a dataset of HDF5 shards (io/dataset.h),
 // predictions written in the format of docs/predictions.md.
 #include <algorithm>
 #include <chrono>
@@ -26,10 +26,10 @@
 #include "core/rng.h"
 #include "core/share_dir.h"
 #include "core/voxel_grid.h"
-#include "generator/dataset.h"
 #include "generator/perceive.h"
-#include "generator/predictions.h"
-#include "generator/rgbd_view.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
+#include "io/rgbd_view.h"
 #include "model/method.h"
 #include "model/plan/sample_source.h"
 #include "model/pose_extraction.h"
@@ -77,21 +77,20 @@ std::string DefaultRunDir(const model::MethodInfo& method) {
 }
 
 int PredictDataset(EpisodePredictor& episodes, const PredictOptions& opt) {
-  const generator::DatasetIndex dataset = generator::OpenDatasets({opt.data});
+  const io::DatasetIndex dataset = io::OpenDatasets({opt.data});
   CreateOutputDirectory(opt.out, "--out");
   const size_t total = dataset.entries.size();
   std::vector<int64_t> versions;  // the dataset's, each once
-  for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
+  for (const io::DatasetIndex::Shard& shard : dataset.shards) {
     const int64_t v = shard.info.data_version;
     if (std::find(versions.begin(), versions.end(), v) == versions.end()) versions.push_back(v);
   }
   WarnOnOtherDataVersions(episodes.predictor(), opt.data, versions);
-  generator::PredictionFile file = episodes.FileFor(opt.data);
+  io::PredictionFile file = episodes.FileFor(opt.data);
   ProgressBar bar("predict", "episodes", total, !opt.quiet);
   double inference_s = 0;
-  for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
-    for (const generator::EpisodeInputs& in :
-         generator::ReadShardInputs(shard.path, PartsFor(episodes.info()))) {
+  for (const io::DatasetIndex::Shard& shard : dataset.shards) {
+    for (const io::EpisodeInputs& in : io::ReadShardInputs(shard.path, PartsFor(episodes.info()))) {
       file.episodes.push_back(episodes.Predict(in, &inference_s));
       const double s = bar.elapsed_s(), done = static_cast<double>(file.episodes.size());
       char tail[96];
@@ -104,7 +103,7 @@ int PredictDataset(EpisodePredictor& episodes, const PredictOptions& opt) {
   file.inference_ms = 1000 * inference_s / std::max<size_t>(file.episodes.size(), 1);
   std::sort(file.episodes.begin(), file.episodes.end(),
             [](const auto& a, const auto& b) { return a.episode < b.episode; });
-  generator::WritePredictions(opt.out, file);
+  io::WritePredictions(opt.out, file);
   std::printf("%s: %zu episodes, top %d and up to %d candidates each (%s, %.1f ms/episode)\n",
               opt.out.c_str(), file.episodes.size(), opt.k, opt.candidates, episodes.info().name,
               file.inference_ms);
@@ -121,8 +120,8 @@ std::string OverlayPath(const std::string& out) {
 /// The top placements drawn on the view: each plate's outline (the convex
 /// hull of its projected corners) in its rank's colour, best first, and its
 /// rank at the tip; corners behind the camera are left out.
-cv::Mat DrawPlacements(const generator::RgbdView& view, const BladeSpec& spec,
-                       const std::vector<generator::PredictedPlacement>& top) {
+cv::Mat DrawPlacements(const io::RgbdView& view, const BladeSpec& spec,
+                       const std::vector<io::PredictedPlacement>& top) {
   cv::Mat out = view.rgb.clone();
   const cv::Scalar colours[] = {{0, 220, 0},   {0, 200, 255}, {255, 160, 0},
                                 {255, 0, 200}, {0, 80, 255},  {200, 200, 200}};
@@ -154,7 +153,7 @@ cv::Mat DrawPlacements(const generator::RgbdView& view, const BladeSpec& spec,
 }
 
 int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
-  generator::RgbdView view = generator::ReadRgbdFolder(opt.rgbd);
+  io::RgbdView view = io::ReadRgbdFolder(opt.rgbd);
   if (view.mask.empty()) {
     view.mask = perception::SegmentByGeometry(view.depth, view.intrinsics, view.X_BC, view.pod);
     std::fprintf(stderr,
@@ -165,7 +164,7 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
   perception::CheckObservation({view.depth, view.mask, view.intrinsics, view.X_BC, view.pod})
       .ThrowInputErrorIfAny(opt.rgbd);
   CreateOutputDirectory(opt.out, "--out");
-  generator::EpisodeInputs in;
+  io::EpisodeInputs in;
   in.rgb = view.rgb;
   in.depth = view.depth;
   in.mask = view.mask;
@@ -173,21 +172,21 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
   in.X_BC = view.X_BC;
   if (episodes.info().voxels) {
     // The voxels exactly as `generate` perceives an episode from its view.
-    generator::Episode ep;
+    io::Episode ep;
     ep.depth = view.depth;
     ep.mask = view.mask;
     ep.scene.intrinsics = view.intrinsics;
     ep.scene.X_BC = view.X_BC;
     ep.scene.pod = view.pod;
-    const generator::EpisodePerception p = generator::ReconstructEpisode(ep);
+    const io::EpisodePerception p = generator::ReconstructEpisode(ep);
     in.occupy = p.occupy;
     in.object = p.object;
   }
-  generator::PredictionFile file = episodes.FileFor(opt.rgbd);
+  io::PredictionFile file = episodes.FileFor(opt.rgbd);
   double inference_s = 0;
   file.episodes.push_back(episodes.Predict(in, &inference_s));
   file.inference_ms = 1000 * inference_s;
-  generator::WritePredictions(opt.out, file);
+  io::WritePredictions(opt.out, file);
   const std::string overlay = OverlayPath(opt.out);
   const cv::Mat drawn = DrawPlacements(view, episodes.spec(), file.episodes[0].top_k);
   WriteAtomically(overlay, [&](const std::string& tmp) {
@@ -267,13 +266,12 @@ void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& fla
   }
 }
 
-model::TrainingData CheckTrainingData(const generator::DatasetIndex& index,
-                                      const TrainingFlags& flags) {
-  const std::vector<generator::ShardVersion> versions = index.versions();
-  const std::string note = generator::CheckDataVersions(versions, flags.allow_mixed_versions);
+model::TrainingData CheckTrainingData(const io::DatasetIndex& index, const TrainingFlags& flags) {
+  const std::vector<io::ShardVersion> versions = index.versions();
+  const std::string note = io::CheckDataVersions(versions, flags.allow_mixed_versions);
   if (!note.empty()) std::printf("note: %s\n", note.c_str());
   model::TrainingData data;
-  for (const generator::ShardVersion& s : versions) {
+  for (const io::ShardVersion& s : versions) {
     data.data_versions.push_back(s.data_version);
   }
   std::sort(data.data_versions.begin(), data.data_versions.end());

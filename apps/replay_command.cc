@@ -18,10 +18,10 @@
 #include "core/rng.h"
 #include "core/share_dir.h"
 #include "generator/affordances.h"
-#include "generator/dataset.h"
 #include "generator/episode_builder.h"
-#include "generator/predictions.h"
 #include "generator/replay_frames.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
 #include "sim/scene_config.h"
 #include "validator/agreement.h"
 #include "validator/replay.h"
@@ -31,7 +31,7 @@ namespace stowsim::apps {
 namespace {
 
 namespace fs = std::filesystem;
-using generator::Episode;
+using io::Episode;
 
 constexpr uint64_t kOracleStream = 0x6f7261636c65ULL;  // "oracle": --oracle random
 
@@ -57,23 +57,23 @@ std::string CsvField(std::string s) {
 }
 
 /// --pred's predictions by episode index; none without --pred.
-std::map<uint64_t, generator::EpisodePrediction> ReadPredictionsByEpisode(const std::string& pred) {
-  std::map<uint64_t, generator::EpisodePrediction> predictions;
+std::map<uint64_t, io::EpisodePrediction> ReadPredictionsByEpisode(const std::string& pred) {
+  std::map<uint64_t, io::EpisodePrediction> predictions;
   if (!pred.empty()) {
-    generator::PredictionFile file = generator::ReadPredictions(pred);
-    for (generator::EpisodePrediction& p : file.episodes) predictions[p.episode] = std::move(p);
+    io::PredictionFile file = io::ReadPredictions(pred);
+    for (io::EpisodePrediction& p : file.episodes) predictions[p.episode] = std::move(p);
   }
   return predictions;
 }
 
 /// A prediction for an episode the dataset does not have is a file made for
 /// another dataset: refused before any replay, as `evaluate` does.
-void CheckPredictedEpisodesExist(
-    const ReplayOptionsCli& o, const std::map<uint64_t, generator::EpisodePrediction>& predictions,
-    const generator::DatasetIndex& dataset) {
+void CheckPredictedEpisodesExist(const ReplayOptionsCli& o,
+                                 const std::map<uint64_t, io::EpisodePrediction>& predictions,
+                                 const io::DatasetIndex& dataset) {
   if (predictions.empty()) return;
   std::set<uint64_t> indices;
-  for (const generator::DatasetIndex::Entry& e : dataset.entries) indices.insert(e.episode);
+  for (const io::DatasetIndex::Entry& e : dataset.entries) indices.insert(e.episode);
   for (const auto& [index, p] : predictions) {
     if (indices.count(index) == 0) {
       ThrowInputError(o.pred, "episode " + std::to_string(index), "(unknown)",
@@ -83,9 +83,9 @@ void CheckPredictedEpisodesExist(
   }
 }
 
-bool ShardHolds(const generator::DatasetIndex::Shard& shard, uint64_t episode) {
+bool ShardHolds(const io::DatasetIndex::Shard& shard, uint64_t episode) {
   bool here = false;
-  for (const generator::EpisodeSummary& s : shard.episodes) here = here || s.index == episode;
+  for (const io::EpisodeSummary& s : shard.episodes) here = here || s.index == episode;
   return here;
 }
 
@@ -93,7 +93,7 @@ bool ShardHolds(const generator::DatasetIndex::Shard& shard, uint64_t episode) {
 /// production trajectory, or the top-1 of its prediction (--pred). Nothing,
 /// after a line saying so, for an --oracle episode without a true line.
 std::optional<Task> TaskFor(const Episode& ep, const ReplayOptionsCli& o,
-                            const std::map<uint64_t, generator::EpisodePrediction>& predictions) {
+                            const std::map<uint64_t, io::EpisodePrediction>& predictions) {
   const std::string context = "episode " + std::to_string(ep.index);
   Task task;
   task.episode = &ep;
@@ -132,7 +132,7 @@ std::optional<Task> TaskFor(const Episode& ep, const ReplayOptionsCli& o,
 /// The tasks of one shard's episodes (only --episode's, when given; then
 /// `*found_episode` becomes true if it is here).
 std::vector<Task> TasksOf(const std::vector<Episode>& episodes, const ReplayOptionsCli& o,
-                          const std::map<uint64_t, generator::EpisodePrediction>& predictions,
+                          const std::map<uint64_t, io::EpisodePrediction>& predictions,
                           bool* found_episode) {
   std::vector<Task> tasks;
   for (const Episode& ep : episodes) {
@@ -215,9 +215,8 @@ int RunReplay(const ReplayOptionsCli& o) {
   if (!o.frames.empty() && o.episode < 0) {
     ThrowInputError("command line", "--frames", o.frames, "needs --episode ID");
   }
-  const std::map<uint64_t, generator::EpisodePrediction> predictions =
-      ReadPredictionsByEpisode(o.pred);
-  const generator::DatasetIndex dataset = generator::OpenDatasets({o.data});
+  const std::map<uint64_t, io::EpisodePrediction> predictions = ReadPredictionsByEpisode(o.pred);
+  const io::DatasetIndex dataset = io::OpenDatasets({o.data});
   CheckPredictedEpisodesExist(o, predictions, dataset);
   // After the input checks, so a refused run makes no directory; before any replay.
   if (!o.out.empty()) CreateOutputDirectory(o.out, "--out");
@@ -226,9 +225,9 @@ int RunReplay(const ReplayOptionsCli& o) {
   std::string csv = kCsvHeader;
   bool found_episode = false;
   std::printf("%8s  %-6s  %7s  %s\n", "episode", "strat", "C_total", "replay");
-  for (const generator::DatasetIndex::Shard& shard : dataset.shards) {
+  for (const io::DatasetIndex::Shard& shard : dataset.shards) {
     if (o.episode >= 0 && !ShardHolds(shard, static_cast<uint64_t>(o.episode))) continue;
-    const std::vector<Episode> episodes = generator::ReadShard(shard.path);
+    const std::vector<Episode> episodes = io::ReadShard(shard.path);
     std::vector<Task> tasks = TasksOf(episodes, o, predictions, &found_episode);
     std::vector<validator::ReplayFrame> frames;  // only with --episode: one task
     ReplayTasks(o, blade, config, &tasks, &frames);

@@ -9,10 +9,10 @@
 
 #include "apps/commands.h"
 #include "core/share_dir.h"
+#include "io/scene_io.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace stowsim::apps {
 namespace {
@@ -36,7 +36,7 @@ int RunScene(const SceneOptions& opt) {
   sim::Renderer renderer(scene.intrinsics.width, scene.intrinsics.height);
   const sim::RenderOutput view =
       sim::RenderScene(scene, &renderer, config.depth_noise, !opt.noise_free);
-  sim::WriteSceneDirectory(scene, view, opt.out);
+  io::WriteSceneDirectory(scene, view, opt.out);
   const auto t2 = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) {
     return std::chrono::duration<double, std::milli>(b - a).count();

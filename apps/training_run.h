@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "generator/dataset.h"
+#include "io/dataset.h"
 #include "model/method.h"
 #include "model/plan/sample_source.h"
 #include "model/trainer.h"
@@ -27,13 +27,12 @@ void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* 
 /// opt.out_dir, or for a bad --device.
 void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& flags);
 
-/// Refuses training data of several data versions (generator::CheckDataVersions
+/// Refuses training data of several data versions (io::CheckDataVersions
 /// over every shard of `index`, the validation episodes' too) with InputError
 /// unless flags.allow_mixed_versions, which prints a note on stdout instead.
 /// Returns what the checkpoints record of the data (model::TrainingData): its
 /// data versions, this stowsim's voxel grid, channels and perception settings.
-model::TrainingData CheckTrainingData(const generator::DatasetIndex& index,
-                                      const TrainingFlags& flags);
+model::TrainingData CheckTrainingData(const io::DatasetIndex& index, const TrainingFlags& flags);
 
 /// Trains `info` on `source` (from `datasets` directories) with `opt`,
 /// printing the split, a progress bar and per-epoch lines; writes

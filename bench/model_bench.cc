@@ -42,9 +42,9 @@
 #include "perception/reconstruct.h"
 #include "perception/voxelize.h"
 #include "sim/renderer.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace {
 

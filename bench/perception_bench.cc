@@ -33,9 +33,9 @@
 #include "perception/tsdf.h"
 #include "perception/voxelize.h"
 #include "perception/wall_fit.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace {
 

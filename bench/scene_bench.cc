@@ -19,9 +19,9 @@
 
 #include "sim/depth_noise.h"
 #include "sim/renderer.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace {
 

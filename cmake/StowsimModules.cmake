@@ -7,23 +7,29 @@
 #
 # One line per module: STOWSIM_ALLOWED_DEPS_<module> lists the stowsim modules
 # <module> may use; a module may always use itself. The direction is
-# core <- sim <- validator <- generator <- eval; perception and model sit on
-# core alone (model: "never sim, so it builds on a machine with only libtorch").
+# core <- io_mesh <- sim <- validator <- io <- generator <- eval; perception sits
+# on core alone, model on core and io_framing (model: "never sim, so it builds on
+# a machine with only libtorch"). io/ is one folder of three libraries: io_mesh
+# (io/mesh/, meshes through assimp, which sim reads items with), io_framing
+# (io/framing/, the checkpoint's checksum trailer) and io (every other format).
 # A module's folder is its name with "_" read as "/" (model_plan is model/plan/,
 # inside model/; a file belongs to the deepest module folder that holds it).
 # The table must be acyclic (the include check asserts it). Third-party
 # libraries (stowsim::opencv, stowsim::torch, Eigen, ...) are not modules and
 # are not checked. The order of the lines does not matter. A new module is one
-# line here (say set(STOWSIM_ALLOWED_DEPS_io core sim validator)), plus its name
+# line here (say set(STOWSIM_ALLOWED_DEPS_export core io)), plus its name
 # in the lines of the modules that may use it.
 set(STOWSIM_ALLOWED_DEPS_core "")
-set(STOWSIM_ALLOWED_DEPS_sim core)
+set(STOWSIM_ALLOWED_DEPS_io_mesh core)
+set(STOWSIM_ALLOWED_DEPS_io_framing core)
+set(STOWSIM_ALLOWED_DEPS_sim core io_mesh)
 set(STOWSIM_ALLOWED_DEPS_perception core)
 set(STOWSIM_ALLOWED_DEPS_validator core sim)
-set(STOWSIM_ALLOWED_DEPS_generator core sim perception validator)
-set(STOWSIM_ALLOWED_DEPS_eval core validator generator)
+set(STOWSIM_ALLOWED_DEPS_io core sim validator io_mesh)
+set(STOWSIM_ALLOWED_DEPS_generator core sim perception validator io)
+set(STOWSIM_ALLOWED_DEPS_eval core validator io generator)
 set(STOWSIM_ALLOWED_DEPS_model_plan core)
-set(STOWSIM_ALLOWED_DEPS_model core model_plan)
+set(STOWSIM_ALLOWED_DEPS_model core model_plan io_framing)
 
 # Every module of the table (from the STOWSIM_ALLOWED_DEPS_* lines above).
 get_cmake_property(_stowsim_variables VARIABLES)

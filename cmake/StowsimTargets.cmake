@@ -7,7 +7,7 @@ function(stowsim_target_options target)
     # scrolling past in the log (UBSan would otherwise print and carry on).
     # -Wno-maybe-uninitialized: with -fsanitize=address GCC 12 reports false
     # maybe-uninitialized warnings inside libstdc++ (std::regex's std::function
-    # moves, from generator/dataset.cc); GCC's manual warns that sanitizers raise
+    # moves, from io/dataset.cc); GCC's manual warns that sanitizers raise
     # this warning's false-positive rate. The Release build keeps it an error.
     target_compile_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE}
                                              -fno-sanitize-recover=all -fno-omit-frame-pointer

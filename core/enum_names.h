@@ -64,6 +64,13 @@ const char* Name(E value) {
   return "?";
 }
 
+/// Name(value) in lower case: the spelling of the command line, Python and
+/// stored keys ("direct" for Strategy::kDirect).
+template <typename E, typename = std::enable_if_t<std::is_enum_v<E>>>
+std::string LowerName(E value) {
+  return core::internal::Lower(Name(value));
+}
+
 /// The value named `text`; nullopt for a name the table lacks.
 template <typename E>
 std::optional<E> TryParse(std::string_view text, NameCase match = NameCase::kExact) {

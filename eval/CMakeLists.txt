@@ -3,4 +3,4 @@ stowsim_module(eval
           internal/distillation.cc internal/gallery.cc internal/matching.cc
           internal/report_charts.cc internal/report_format.cc internal/report_tables.cc
           internal/rows.cc internal/scoring.cc internal/splits.cc paper_production.cc report.cc
-  DEPS stowsim::core stowsim::validator stowsim::generator)
+  DEPS stowsim::core stowsim::validator stowsim::io stowsim::generator)

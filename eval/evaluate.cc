@@ -14,12 +14,12 @@
 #include "eval/internal/rows.h"
 #include "eval/internal/scoring.h"
 #include "eval/internal/splits.h"
-#include "generator/dataset.h"
+#include "io/dataset.h"
 
 namespace stowsim::eval {
 namespace {
 
-using generator::Episode;
+using io::Episode;
 
 void CheckOptions(const EvaluateOptions& options, size_t predictions, size_t sources) {
   CheckEvaluateOptions(options).ThrowInputErrorIfAny(kCommandLine);
@@ -58,27 +58,27 @@ GalleryScene MakeGalleryScene(const Episode& ep, const std::string& dir, const s
 }
 
 /// The datasets' shard versions together; the note on mixed versions, if any
-/// (generator::CheckDataVersions refuses them without allow_mixed).
+/// (io::CheckDataVersions refuses them without allow_mixed).
 std::string CheckDatasetVersions(const std::vector<internal::TestDataset>& datasets,
                                  bool allow_mixed) {
-  std::vector<generator::ShardVersion> versions;
+  std::vector<io::ShardVersion> versions;
   for (const internal::TestDataset& d : datasets) {
-    const std::vector<generator::ShardVersion> of_dataset = d.index.versions();
+    const std::vector<io::ShardVersion> of_dataset = d.index.versions();
     versions.insert(versions.end(), of_dataset.begin(), of_dataset.end());
   }
-  return generator::CheckDataVersions(versions, allow_mixed);
+  return io::CheckDataVersions(versions, allow_mixed);
 }
 
 /// The row of one method of the prediction files, with its source files and teacher.
 EvaluatedMethod FileRow(const internal::MethodFiles& f,
-                        const std::vector<generator::PredictionFile>& predictions,
+                        const std::vector<io::PredictionFile>& predictions,
                         const std::vector<std::string>& sources) {
   EvaluatedMethod m;
   m.name = f.name;
   m.kind = RowKind::kFile;
   m.k = f.k;
   m.candidates = f.candidates;
-  std::vector<const generator::PredictionFile*> files;
+  std::vector<const io::PredictionFile*> files;
   std::vector<std::string> file_sources;
   for (int i : f.file_of_dataset) {
     if (i < 0) continue;
@@ -94,7 +94,7 @@ EvaluatedMethod FileRow(const internal::MethodFiles& f,
 /// The rows: built-in first, then the files' methods in order of appearance.
 std::vector<EvaluatedMethod> MethodRows(const EvaluateOptions& options,
                                         const internal::MatchedFiles& matched,
-                                        const std::vector<generator::PredictionFile>& predictions,
+                                        const std::vector<io::PredictionFile>& predictions,
                                         const std::vector<std::string>& sources) {
   std::vector<EvaluatedMethod> methods;
   if (options.production) {
@@ -134,14 +134,14 @@ struct Scoring {
 };
 
 /// Blade occupancy: which file rows give it for which dataset.
-void FindBladeOccupancy(const std::vector<generator::PredictionFile>& predictions,
-                        size_t num_datasets, Scoring* s) {
+void FindBladeOccupancy(const std::vector<io::PredictionFile>& predictions, size_t num_datasets,
+                        Scoring* s) {
   s->occupancy_file.assign(s->num_methods, std::vector<bool>(num_datasets, false));
   std::vector<bool> gives_occupancy(s->num_methods, false);
   for (size_t f = 0; f < s->matched.methods.size(); ++f) {
     for (size_t d = 0; d < num_datasets; ++d) {
       const int file = s->matched.methods[f].file_of_dataset[d];
-      if (file >= 0 && generator::HasBladeOccupancy(predictions[file])) {
+      if (file >= 0 && io::HasBladeOccupancy(predictions[file])) {
         s->occupancy_file[s->num_builtin + f][d] = true;
         gives_occupancy[s->num_builtin + f] = true;
       }
@@ -188,8 +188,8 @@ void ScoreDataset(size_t d, const internal::TestDataset& ds, ProgressBar* bar, S
     const int file = s->matched.methods[f].file_of_dataset[d];
     if (file >= 0) rows[s->num_builtin + f].predictions = &s->matched.lookup[file];
   }
-  for (const generator::DatasetIndex::Shard& shard : ds.index.shards) {
-    const std::vector<Episode> episodes = generator::ReadShard(shard.path);
+  for (const io::DatasetIndex::Shard& shard : ds.index.shards) {
+    const std::vector<Episode> episodes = io::ReadShard(shard.path);
     CheckPerception(episodes, shard.path, ds.dir);
     std::vector<internal::EpisodeResult> results(episodes.size());
     ParallelFor(episodes.size(), options.threads, [&](size_t i, int /*worker*/) {
@@ -207,7 +207,7 @@ void ScoreDataset(size_t d, const internal::TestDataset& ds, ProgressBar* bar, S
 }  // namespace
 
 Evaluation Evaluate(const EvaluateOptions& options,
-                    const std::vector<generator::PredictionFile>& predictions,
+                    const std::vector<io::PredictionFile>& predictions,
                     const std::vector<std::string>& sources) {
   CheckOptions(options, predictions.size(), sources.size());
   std::vector<internal::TestDataset> datasets;

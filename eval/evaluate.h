@@ -38,7 +38,7 @@
 
 #include "core/option_checks.h"
 #include "eval/evaluation.h"
-#include "generator/predictions.h"
+#include "io/predictions.h"
 #include "validator/replay.h"
 
 namespace stowsim::eval {
@@ -62,7 +62,7 @@ struct EvaluateOptions {
   int threads = 1;                     ///< worker threads for the cost evaluation
   bool allow_missing = false;  ///< count episodes a file misses as failures instead of refusing
   /// Score datasets (or shards of one dataset) of different data versions
-  /// (generator::kDataVersion) together, with a note, instead of refusing them.
+  /// (io::kDataVersion) together, with a note, instead of refusing them.
   bool allow_mixed_versions = false;
   int gallery = 6;                        ///< gallery scenes (spread evenly over the main split)
   bool production = true, oracle = true;  ///< the built-in rows
@@ -92,7 +92,7 @@ OptionChecks CheckEvaluateOptions(const EvaluateOptions& options);
 /// content hashes agree with (with one dataset, files without hashes match
 /// it); files with the same method name form one row. Throws InputError
 /// ("file: field = value, rule") for: no dataset, a directory
-/// generator::OpenDatasets refuses (missing, or without a complete shard), an
+/// io::OpenDatasets refuses (missing, or without a complete shard), an
 /// episode without perception, a file whose k differs from options.k, an
 /// episode the dataset does not have, a content hash that disagrees, a file
 /// that matches no dataset or several, a file whose method is named like a
@@ -101,11 +101,11 @@ OptionChecks CheckEvaluateOptions(const EvaluateOptions& options);
 /// file of a method covers (unless allow_missing, which reports them in
 /// Evaluation::notes and scores them as failures). Datasets, or shards of one
 /// dataset, of different data versions are refused before any other check
-/// of the files (generator::CheckDataVersions) unless allow_mixed_versions,
+/// of the files (io::CheckDataVersions) unless allow_mixed_versions,
 /// which puts a note saying which versions are mixed first in
 /// Evaluation::notes.
 Evaluation Evaluate(const EvaluateOptions& options,
-                    const std::vector<generator::PredictionFile>& predictions,
+                    const std::vector<io::PredictionFile>& predictions,
                     const std::vector<std::string>& sources);
 
 }  // namespace stowsim::eval

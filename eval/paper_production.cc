@@ -22,7 +22,7 @@ std::string Text(double v) {
 }
 
 std::string KeyOf(int group) {
-  return group == kAllStrategies ? "all" : validator::StrategyKey(static_cast<Strategy>(group));
+  return group == kAllStrategies ? "all" : LowerName(static_cast<Strategy>(group));
 }
 
 /// The cycle-weighted mean of per-strategy figures over the strategies with

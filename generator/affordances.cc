@@ -140,7 +140,7 @@ bool PickRun(const std::vector<double>& total, int* best, int* lo, int* hi) {
 }
 
 void SetRun(const std::vector<double>& total, int best, int lo, int hi, const AffordanceOptions& o,
-            Affordance* out) {
+            io::Affordance* out) {
   out->extension = (best + 1) * o.extension_step;
   out->extension_min = (lo + 1) * o.extension_step;
   out->extension_max = (hi + 1) * o.extension_step;
@@ -157,9 +157,9 @@ struct LineScratch {
 /// Combines the three profiles of a line into the best valid run, if any.
 /// An element's cost is its maximum over the profiles that see it; C_total sums
 /// those in ascending element order.
-bool BestRun(const std::array<const ProfileCosts*, 3>& profiles, Strategy strategy,
+bool BestRun(const std::array<const ProfileCosts*, 3>& profiles, validator::Strategy strategy,
              double mean_item_x, int K, const AffordanceOptions& o, LineScratch* scratch,
-             Affordance* out) {
+             io::Affordance* out) {
   int stop = K;
   for (const ProfileCosts* p : profiles) stop = std::min(stop, p->stop);
   std::vector<int>& elements = scratch->elements;
@@ -187,7 +187,7 @@ bool BestRun(const std::array<const ProfileCosts*, 3>& profiles, Strategy strate
       }
       c += m;
     }
-    if (strategy != Strategy::kWall) {
+    if (strategy != validator::Strategy::kWall) {
       const double tip_x = kRootX + (k + 1) * o.extension_step;
       c += std::max(0.0, mean_item_x - tip_x) * 100.0;
     }
@@ -202,24 +202,25 @@ bool BestRun(const std::array<const ProfileCosts*, 3>& profiles, Strategy strate
 
 }  // namespace
 
-StrategyDomain DomainOf(Strategy strategy, double pod_width, double pod_height) {
+StrategyDomain DomainOf(validator::Strategy strategy, double pod_width, double pod_height) {
   StrategyDomain d;
   const double w2 = pod_width / 2;
   switch (strategy) {
-    case Strategy::kDirect:
+    case validator::Strategy::kDirect:
       d.y_min = -w2;
       d.y_max = w2;
       d.z_min = 0;
       d.z_max = pod_height;
       break;
-    case Strategy::kCorner:  // low, against a side wall, then seeks wall and lip
+    case validator::Strategy::kCorner:  // low, against a side wall, then seeks wall and lip
       d.mirrored = true;
       d.y_min = w2 - 0.06;
       d.y_max = w2;
       d.z_min = 0;
       d.z_max = 0.12;
       break;
-    case Strategy::kWall:  // clear of a side wall by its 5 cm margin, plate near parallel to it
+    case validator::Strategy::kWall:  // clear of a side wall by its 5 cm margin, plate near
+                                      // parallel to it
       d.mirrored = true;
       d.y_min = w2 - 0.12;
       d.y_max = w2 - 0.03;
@@ -260,20 +261,20 @@ OptionChecks CheckAffordanceOptions(const AffordanceOptions& o) {
   return checks;
 }
 
-std::vector<Affordance> EnumerateAffordances(const CostField& field, const BladeSpec& blade,
-                                             double pod_width, double pod_height,
-                                             const AffordanceOptions& o) {
+std::vector<io::Affordance> EnumerateAffordances(const CostField& field, const BladeSpec& blade,
+                                                 double pod_width, double pod_height,
+                                                 const AffordanceOptions& o) {
   CheckOptions(o);
   const int K = NumExtensions(blade, o);
   const int n = field.num_elements();
   std::map<ProfileKey, ProfileCosts> cache;
   LineScratch scratch;
-  std::vector<Affordance> out;
+  std::vector<io::Affordance> out;
   for (int s = 0; s < validator::kNumStrategies; ++s) {
-    const auto strategy = static_cast<Strategy>(s);
+    const auto strategy = static_cast<validator::Strategy>(s);
     std::vector<double> margins(n);
     for (int e = 0; e < n; ++e) margins[e] = ElementMargin(e, strategy);
-    const int margin_set = strategy == Strategy::kWall ? 1 : 0;
+    const int margin_set = strategy == validator::Strategy::kWall ? 1 : 0;
     const StrategyDomain d = DomainOf(strategy, pod_width, pod_height);
     const auto profile = [&](double py, double pz) -> const ProfileCosts& {
       const ProfileKey key{std::lround(py * 1e6), std::lround(pz * 1e6), margin_set};
@@ -291,7 +292,7 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
                        dz = std::cos(roll) * blade.height / 2;
           const std::array<const ProfileCosts*, 3> profiles = {
               &profile(y + dy, z + dz), &profile(y, z), &profile(y - dy, z - dz)};
-          Affordance a;
+          io::Affordance a;
           if (!BestRun(profiles, strategy, field.mean_item_x(), K, o, &scratch, &a)) continue;
           a.y = y;
           a.z = z;
@@ -305,15 +306,13 @@ std::vector<Affordance> EnumerateAffordances(const CostField& field, const Blade
   return out;
 }
 
-std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field,
-                                                       const BladeSpec& blade, double pod_width,
-                                                       double pod_height,
-                                                       const std::vector<Strategy>& strategies,
-                                                       const AffordanceOptions& o) {
+std::vector<io::Affordance> EnumerateAffordancesBruteForce(
+    const CostField& field, const BladeSpec& blade, double pod_width, double pod_height,
+    const std::vector<validator::Strategy>& strategies, const AffordanceOptions& o) {
   CheckOptions(o);
   const int K = NumExtensions(blade, o);
-  std::vector<Affordance> out;
-  for (Strategy strategy : strategies) {
+  std::vector<io::Affordance> out;
+  for (validator::Strategy strategy : strategies) {
     const StrategyDomain d = DomainOf(strategy, pod_width, pod_height);
     for (double y : LateralValues(d, o.lateral_step)) {
       for (double z : GridValues(d.z_min, d.z_max, o.height_step)) {
@@ -326,7 +325,7 @@ std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field,
           }
           int best, lo, hi;
           if (!PickRun(total, &best, &lo, &hi)) continue;
-          Affordance a;
+          io::Affordance a;
           a.strategy = strategy;
           a.y = y;
           a.z = z;
@@ -341,11 +340,11 @@ std::vector<Affordance> EnumerateAffordancesBruteForce(const CostField& field,
   return out;
 }
 
-int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& o) {
+int LabelModes(std::vector<io::Affordance>* affordances, const AffordanceOptions& o) {
   CheckOptions(o);
   std::vector<Eigen::Vector3d> tips;
   tips.reserve(affordances->size());
-  for (const Affordance& a : *affordances) {
+  for (const io::Affordance& a : *affordances) {
     tips.push_back(StraightPlacement(kRootX, a.y, a.z, a.roll, a.extension).TipInB());
   }
   const std::vector<int> labels = validator::Dbscan(tips, o.dbscan_eps, o.dbscan_min_points);
@@ -353,11 +352,12 @@ int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& o)
   return validator::CountClusters(labels);
 }
 
-BladePlacement PlacementOf(const Affordance& line) {
+BladePlacement PlacementOf(const io::Affordance& line) {
   return StraightPlacement(kRootX, line.y, line.z, line.roll, line.extension);
 }
 
-std::vector<int> LinesByCost(const std::vector<Affordance>& affordances, Strategy strategy) {
+std::vector<int> LinesByCost(const std::vector<io::Affordance>& affordances,
+                             validator::Strategy strategy) {
   std::vector<int> lines;
   for (size_t i = 0; i < affordances.size(); ++i) {
     if (affordances[i].strategy == strategy) lines.push_back(static_cast<int>(i));

@@ -19,7 +19,7 @@
 
 #include "core/blade.h"
 #include "core/option_checks.h"
-#include "generator/episode.h"
+#include "io/episode.h"
 #include "validator/static_cost.h"
 
 namespace stowsim::generator {
@@ -31,7 +31,7 @@ struct StrategyDomain {
   double z_min = 0, z_max = 0;
   double roll_min_deg = -90, roll_max_deg = 80;  ///< inclusive, 10 degree steps
 };
-StrategyDomain DomainOf(Strategy strategy, double pod_width, double pod_height);
+StrategyDomain DomainOf(validator::Strategy strategy, double pod_width, double pod_height);
 
 struct AffordanceOptions {
   double lateral_step = 0.01;
@@ -52,29 +52,28 @@ OptionChecks CheckAffordanceOptions(const AffordanceOptions& options);
 /// The valid lines of every strategy, with DBSCAN mode labels on the tip
 /// positions (all strategies together). Deterministic; ordered by strategy,
 /// then y, z, roll.
-std::vector<Affordance> EnumerateAffordances(const validator::CostField& field,
-                                             const BladeSpec& blade, double pod_width,
-                                             double pod_height,
-                                             const AffordanceOptions& options = {});
+std::vector<io::Affordance> EnumerateAffordances(const validator::CostField& field,
+                                                 const BladeSpec& blade, double pod_width,
+                                                 double pod_height,
+                                                 const AffordanceOptions& options = {});
 
 /// Reference: the same set by evaluating validator::EvaluateCost on every
 /// placement of the grid, restricted to `strategies` (slow; for tests).
-std::vector<Affordance> EnumerateAffordancesBruteForce(const validator::CostField& field,
-                                                       const BladeSpec& blade, double pod_width,
-                                                       double pod_height,
-                                                       const std::vector<Strategy>& strategies,
-                                                       const AffordanceOptions& options = {});
+std::vector<io::Affordance> EnumerateAffordancesBruteForce(
+    const validator::CostField& field, const BladeSpec& blade, double pod_width, double pod_height,
+    const std::vector<validator::Strategy>& strategies, const AffordanceOptions& options = {});
 
 /// Applies DBSCAN to the tips of `affordances` and writes their mode labels;
 /// returns the number of modes.
-int LabelModes(std::vector<Affordance>* affordances, const AffordanceOptions& options = {});
+int LabelModes(std::vector<io::Affordance>* affordances, const AffordanceOptions& options = {});
 
 /// The blade placement of an affordance line: StraightPlacement(kRootX, y, z,
 /// roll, extension).
-BladePlacement PlacementOf(const Affordance& line);
+BladePlacement PlacementOf(const io::Affordance& line);
 
 /// Indices of the lines of `strategy` in `affordances`, lowest cost first
 /// (ties: lower index first). The first is the Oracle's top-1 (eval/).
-std::vector<int> LinesByCost(const std::vector<Affordance>& affordances, Strategy strategy);
+std::vector<int> LinesByCost(const std::vector<io::Affordance>& affordances,
+                             validator::Strategy strategy);
 
 }  // namespace stowsim::generator

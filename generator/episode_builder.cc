@@ -4,10 +4,10 @@
 
 #include "core/rng.h"
 #include "core/share_dir.h"
-#include "generator/dataset.h"
 #include "generator/perceive.h"
+#include "io/dataset.h"
+#include "sim/scene.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 #include "validator/scene_geometry.h"
 
 namespace stowsim::generator {
@@ -73,13 +73,13 @@ uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index) {
   return Rng::DeriveSeed(base_seed, index);
 }
 
-Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
-                     sim::Renderer* renderer, EpisodeTimings* timings) {
+io::Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
+                         sim::Renderer* renderer, EpisodeTimings* timings) {
   EpisodeTimings unused;
   EpisodeTimings& t = timings != nullptr ? *timings : unused;
   StageClock clock(timings != nullptr);
   const sim::SceneConfig& config = *recipe.config;
-  Episode ep;
+  io::Episode ep;
   ep.index = index;
   ep.seed = seed;
   ep.scene = sim::GenerateScene(config, seed);
@@ -94,7 +94,7 @@ Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
   const validator::CostField field(validator::CostGeometryFromScene(ep.scene));
   clock.Charge(&t.cost_field);
   // The policy plans on what production sees: the reconstruction of the view.
-  EpisodePerception perception = ReconstructEpisode(ep);
+  io::EpisodePerception perception = ReconstructEpisode(ep);
   clock.Charge(&t.perception);
   const validator::CostField seen = PolicyField(perception, ep.scene.pod);
   clock.Charge(&t.cost_field);
@@ -121,7 +121,7 @@ Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
                                   "episode " + std::to_string(index));
   }
   clock.Charge(&t.replay);
-  ep.content_hash = ContentHash(ep);
+  ep.content_hash = io::ContentHash(ep);
   clock.Charge(&t.hash);
   return ep;
 }

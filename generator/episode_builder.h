@@ -9,8 +9,8 @@
 
 #include "core/blade.h"
 #include "generator/affordances.h"
-#include "generator/episode.h"
 #include "generator/production_policy.h"
+#include "io/episode.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
 #include "validator/replay.h"
@@ -57,8 +57,8 @@ struct EpisodeTimings {
 /// (when recipe.perceive), replays the production trajectory in physics (when
 /// recipe.replay), and sets the content hash. Deterministic. `timings`, when
 /// given, receives each stage's thread CPU time.
-Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
-                     sim::Renderer* renderer, EpisodeTimings* timings = nullptr);
+io::Episode BuildEpisode(const EpisodeRecipe& recipe, uint64_t index, uint64_t seed,
+                         sim::Renderer* renderer, EpisodeTimings* timings = nullptr);
 
 /// The seed of episode `index` of a dataset with base seed `base_seed`.
 uint64_t EpisodeSeed(uint64_t base_seed, uint64_t index);

@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 /// A complete shard found where this run would write one must be this run's:
 /// one of another seed, dataset size, family text or data version would mix
 /// two datasets in one directory. Throws InputError naming the shard.
-void CheckResumable(const std::string& path, const ShardInfo& found, const ShardInfo& run,
+void CheckResumable(const std::string& path, const io::ShardInfo& found, const io::ShardInfo& run,
                     const std::string& config_path) {
   const std::string advice = " (a shard of another run: use another --out or remove it)";
   if (found.data_version != run.data_version) {
@@ -59,8 +59,8 @@ std::string ReadText(const std::string& path) {
   return s.str();
 }
 
-EpisodeSummary SummaryOf(const Episode& ep) {
-  EpisodeSummary s;
+io::EpisodeSummary SummaryOf(const io::Episode& ep) {
+  io::EpisodeSummary s;
   s.index = ep.index;
   s.seed = ep.seed;
   s.strategy = ep.strategy;
@@ -69,7 +69,7 @@ EpisodeSummary SummaryOf(const Episode& ep) {
   s.items = static_cast<int>(ep.scene.items.size());
   s.affordances = static_cast<int>(ep.affordances.size());
   int modes = 0;
-  for (const Affordance& a : ep.affordances) modes = std::max(modes, a.mode + 1);
+  for (const io::Affordance& a : ep.affordances) modes = std::max(modes, a.mode + 1);
   s.modes = modes;
   s.rejections = ep.scene.rejections.Total();
   s.content_hash = ep.content_hash;
@@ -97,8 +97,9 @@ bool ResetPeakRss() {
 
 /// The record every shard of this run carries (its index and first episode
 /// are the shard's own).
-ShardInfo RunShardInfo(const sim::SceneConfig& config, const GenerateOptions& o, int shard_count) {
-  ShardInfo info;
+io::ShardInfo RunShardInfo(const sim::SceneConfig& config, const GenerateOptions& o,
+                           int shard_count) {
+  io::ShardInfo info;
   info.family = config.name;
   info.config_yaml = ReadText(o.config_path);
   info.base_seed = o.seed;
@@ -119,16 +120,16 @@ struct PendingShard {
 /// waits at a shard's end for the last episode or the commit.
 struct ShardPlan {
   int shard_count = 0;
-  std::vector<int> shards;               // all, or just --shard i
-  std::vector<EpisodeSummary> complete;  // the complete shards' episodes
-  std::map<int, int> data_versions;      // complete shards by data version
-  std::vector<PendingShard> pending;     // in order, so `begin` rises
-  size_t total = 0;                      // episodes to generate
+  std::vector<int> shards;                   // all, or just --shard i
+  std::vector<io::EpisodeSummary> complete;  // the complete shards' episodes
+  std::map<int, int> data_versions;          // complete shards by data version
+  std::vector<PendingShard> pending;         // in order, so `begin` rises
+  size_t total = 0;                          // episodes to generate
 };
 
 /// Reads the complete shards' summaries (each must be this run's, see
 /// CheckResumable) and lays the others' episodes out in one sequence.
-ShardPlan PlanShards(const GenerateOptions& o, const ShardInfo& info) {
+ShardPlan PlanShards(const GenerateOptions& o, const io::ShardInfo& info) {
   ShardPlan plan;
   plan.shard_count = info.shard_count;
   for (int s = 0; s < plan.shard_count; ++s) {
@@ -138,10 +139,11 @@ ShardPlan PlanShards(const GenerateOptions& o, const ShardInfo& info) {
     return static_cast<uint64_t>(s) * o.episodes / plan.shard_count;
   };
   for (int s : plan.shards) {
-    const std::string path = (fs::path(o.out_dir) / ShardFileName(s, plan.shard_count)).string();
+    const std::string path =
+        (fs::path(o.out_dir) / io::ShardFileName(s, plan.shard_count)).string();
     if (fs::exists(path)) {
-      ShardInfo existing_info;
-      const std::vector<EpisodeSummary> existing = ReadShardSummary(path, &existing_info);
+      io::ShardInfo existing_info;
+      const std::vector<io::EpisodeSummary> existing = io::ReadShardSummary(path, &existing_info);
       CheckResumable(path, existing_info, info, o.config_path);
       plan.complete.insert(plan.complete.end(), existing.begin(), existing.end());
       ++plan.data_versions[existing_info.data_version];
@@ -164,7 +166,7 @@ const PendingShard& ShardAt(const ShardPlan& plan, size_t k) {
 /// Removes the temporaries of shard `index` that killed runs left in `dir`
 /// (another machine never writes this shard).
 void RemoveStaleTemporaries(const std::string& dir, int index, int shard_count) {
-  const std::string suffix = "-" + ShardFileName(index, shard_count);
+  const std::string suffix = "-" + io::ShardFileName(index, shard_count);
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(".tmp-", 0) == 0 && name.size() > suffix.size() &&
@@ -205,19 +207,20 @@ struct PeakRssWindows {
 /// episode is written and committed (renamed to its final name) when its last
 /// one is, on the worker that writes. Tallies what the summary reports.
 struct ShardSink {
-  ShardSink(const GenerateOptions& options, const ShardInfo& run_info, const ShardPlan& run_plan)
+  ShardSink(const GenerateOptions& options, const io::ShardInfo& run_info,
+            const ShardPlan& run_plan)
       : o(options), info(run_info), plan(run_plan), rss(run_plan.pending.size()) {}
 
-  void Write(const Episode& ep) {
+  void Write(const io::Episode& ep) {
     const PendingShard& shard = plan.pending[current];
     if (!writer) {
       RemoveStaleTemporaries(o.out_dir, shard.index, plan.shard_count);
-      ShardInfo shard_info = info;
+      io::ShardInfo shard_info = info;
       shard_info.shard_index = shard.index;
       shard_info.first_episode = shard.first;
-      writer = std::make_unique<ShardWriter>(
-          (fs::path(o.out_dir) / ShardFileName(shard.index, plan.shard_count)).string(), shard_info,
-          shard.count);
+      writer = std::make_unique<io::ShardWriter>(
+          (fs::path(o.out_dir) / io::ShardFileName(shard.index, plan.shard_count)).string(),
+          shard_info, shard.count);
     }
     writer->Append(ep);
     generated.push_back(SummaryOf(ep));
@@ -234,12 +237,12 @@ struct ShardSink {
   }
 
   const GenerateOptions& o;
-  const ShardInfo& info;
+  const io::ShardInfo& info;
   const ShardPlan& plan;
-  size_t current = 0;                   // the pending shard being written
-  std::unique_ptr<ShardWriter> writer;  // open while `current` is being written
+  size_t current = 0;                       // the pending shard being written
+  std::unique_ptr<io::ShardWriter> writer;  // open while `current` is being written
   PeakRssWindows rss;
-  std::vector<EpisodeSummary> generated;
+  std::vector<io::EpisodeSummary> generated;
   int replayed = 0;
   std::map<std::string, int> replay_failures, rejection_reasons;
 };
@@ -259,7 +262,7 @@ GenerationTimes GenerateEpisodes(const sim::SceneConfig& config, const EpisodeRe
   // The reorder window: finished episodes may run up to two per worker ahead
   // of the next one to write (generator/internal/in_order_writer.h).
   const size_t workers = static_cast<size_t>(ParallelWorkers(plan.total, o.threads));
-  internal::InOrderWriter in_order([sink](const Episode& ep) { sink->Write(ep); }, 2 * workers);
+  internal::InOrderWriter in_order([sink](const io::Episode& ep) { sink->Write(ep); }, 2 * workers);
   // One renderer per worker thread, made on that thread (an OSMesa context is
   // not thread-safe) and kept for the whole run.
   std::vector<std::unique_ptr<sim::Renderer>> renderers(workers);
@@ -268,7 +271,7 @@ GenerationTimes GenerateEpisodes(const sim::SceneConfig& config, const EpisodeRe
       std::unique_ptr<sim::Renderer>& renderer = renderers[worker];
       const PendingShard& shard = ShardAt(plan, k);
       const uint64_t i = shard.first + (k - shard.begin);
-      Episode episode;
+      io::Episode episode;
       try {
         if (!renderer) {
           renderer =
@@ -295,12 +298,13 @@ GenerationTimes GenerateEpisodes(const sim::SceneConfig& config, const EpisodeRe
 
 /// The summary of the whole dataset (complete and generated shards), with this
 /// run's tallies and memory.
-DatasetSummary SummarizeRun(const ShardPlan& plan, const ShardInfo& info, const ShardSink& sink,
+DatasetSummary SummarizeRun(const ShardPlan& plan, const io::ShardInfo& info, const ShardSink& sink,
                             const GenerationTimes& times) {
-  std::vector<EpisodeSummary> all = plan.complete;
+  std::vector<io::EpisodeSummary> all = plan.complete;
   all.insert(all.end(), sink.generated.begin(), sink.generated.end());
-  std::sort(all.begin(), all.end(),
-            [](const EpisodeSummary& a, const EpisodeSummary& b) { return a.index < b.index; });
+  std::sort(all.begin(), all.end(), [](const io::EpisodeSummary& a, const io::EpisodeSummary& b) {
+    return a.index < b.index;
+  });
   DatasetSummary summary = Summarize(all);
   summary.stage_cpu = times.stage_cpu;
   summary.write_seconds = times.write_seconds;
@@ -325,11 +329,11 @@ DatasetSummary SummarizeRun(const ShardPlan& plan, const ShardInfo& info, const 
 
 }  // namespace
 
-DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes) {
+DatasetSummary Summarize(const std::vector<io::EpisodeSummary>& episodes) {
   DatasetSummary d;
   d.episodes = static_cast<int>(episodes.size());
   if (episodes.empty()) return d;
-  for (const EpisodeSummary& e : episodes) {
+  for (const io::EpisodeSummary& e : episodes) {
     ++d.strategies[Name(e.strategy)];
     ++d.gcu_histogram[std::clamp(static_cast<int>(e.gcu * 10), 0, 9)];
     d.rejections += e.rejections;
@@ -456,7 +460,7 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   const int shard_count = o.ShardCount();
   const EpisodeRecipe recipe = RecipeFor(config, o.perceive, o.replay, o.replay_config_path);
   fs::create_directories(o.out_dir);
-  const ShardInfo info = RunShardInfo(config, o, shard_count);
+  const io::ShardInfo info = RunShardInfo(config, o, shard_count);
   const ShardPlan plan = PlanShards(o, info);
 
   ProgressBar progress("generate", "episodes", plan.total, o.progress);
@@ -469,10 +473,10 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
 }
 
 DatasetSummary InspectDataset(const std::string& dir) {
-  const DatasetIndex index = OpenDatasets({dir});
-  std::vector<EpisodeSummary> all;
+  const io::DatasetIndex index = io::OpenDatasets({dir});
+  std::vector<io::EpisodeSummary> all;
   std::map<int, int> data_versions;
-  for (const DatasetIndex::Shard& shard : index.shards) {
+  for (const io::DatasetIndex::Shard& shard : index.shards) {
     all.insert(all.end(), shard.episodes.begin(), shard.episodes.end());
     ++data_versions[shard.info.data_version];
   }

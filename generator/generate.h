@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "core/option_checks.h"
-#include "generator/dataset.h"
 #include "generator/episode_builder.h"
+#include "io/dataset.h"
 
 namespace stowsim::generator {
 
@@ -49,7 +49,7 @@ OptionChecks CheckGenerateOptions(const GenerateOptions& options);
 struct DatasetSummary {
   int episodes = 0;
   int shards = 0;
-  std::map<int, int> data_versions;  ///< shards by ShardInfo::data_version
+  std::map<int, int> data_versions;  ///< shards by io::ShardInfo::data_version
   std::map<std::string, int> strategies;
   std::vector<int> gcu_histogram = std::vector<int>(10, 0);  ///< bins of 10 % GCU
   int rejections = 0;                                        ///< scene attempts thrown away
@@ -78,7 +78,7 @@ struct DatasetSummary {
   double write_seconds = 0;
 };
 
-DatasetSummary Summarize(const std::vector<EpisodeSummary>& episodes);
+DatasetSummary Summarize(const std::vector<io::EpisodeSummary>& episodes);
 std::string FormatSummary(const DatasetSummary& summary);
 
 /// Runs the generation. Throws InputError on a bad config or options (before

@@ -8,14 +8,14 @@
 
 namespace stowsim::generator {
 
-EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade) {
-  EpisodePerception p = ReconstructEpisode(episode);
+io::EpisodePerception Perceive(const io::Episode& episode, const BladeSpec& blade) {
+  io::EpisodePerception p = ReconstructEpisode(episode);
   SetBladeTarget(blade, episode.critical().placement, &p);
   return p;
 }
 
 void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,
-                    EpisodePerception* perception) {
+                    io::EpisodePerception* perception) {
   perception->blade = perception::VoxelizeBlade(blade, placement);
 }
 
@@ -32,7 +32,7 @@ perception::Observation ObservationOf(const sim::Scene& scene, const cv::Mat& de
   return obs;
 }
 
-perception::Observation ObservationOf(const EpisodeInputs& inputs) {
+perception::Observation ObservationOf(const io::EpisodeInputs& inputs) {
   perception::Observation obs;
   obs.depth = inputs.depth;
   obs.mask = inputs.mask;
@@ -41,10 +41,10 @@ perception::Observation ObservationOf(const EpisodeInputs& inputs) {
   return obs;
 }
 
-EpisodePerception ReconstructEpisode(const Episode& episode) {
+io::EpisodePerception ReconstructEpisode(const io::Episode& episode) {
   const perception::Reconstruction recon = perception::Reconstruct(
       ObservationOf(episode.scene, episode.depth, episode.mask), EpisodeReconstructOptions());
-  EpisodePerception p;
+  io::EpisodePerception p;
   p.walls = recon.walls;
   p.objects = recon.objects;
   p.object_ids = recon.object_ids;
@@ -55,7 +55,7 @@ EpisodePerception ReconstructEpisode(const Episode& episode) {
   return p;
 }
 
-validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,
+validator::CostGeometry CostGeometryFromPerception(const io::EpisodePerception& perception,
                                                    const PodGeometry& pod) {
   validator::CostGeometry g;
   g.walls = perception.walls;
@@ -67,12 +67,12 @@ validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perc
   return g;
 }
 
-validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod) {
+validator::CostField PolicyField(const io::EpisodePerception& perception, const PodGeometry& pod) {
   return validator::CostField(CostGeometryFromPerception(perception, pod), kPolicyItemBand,
                               kPolicyItemSpacing, kPolicyWallSpacing);
 }
 
-cv::Mat VoxelChannelsImage(const EpisodePerception& perception) {
+cv::Mat VoxelChannelsImage(const io::EpisodePerception& perception) {
   constexpr int kScale = 4, kGap = 3, kSlices = 8;
   const int tile = kVoxels * kScale;
   cv::Mat out(3 * tile + 2 * kGap, kSlices * tile + (kSlices - 1) * kGap, CV_8UC3,

@@ -10,8 +10,8 @@
 #include <opencv2/core.hpp>
 
 #include "core/blade.h"
-#include "generator/dataset.h"
-#include "generator/episode.h"
+#include "io/dataset.h"
+#include "io/episode.h"
 #include "perception/reconstruct.h"
 #include "validator/static_cost.h"
 
@@ -27,30 +27,30 @@ perception::Observation ObservationOf(const sim::Scene& scene, const cv::Mat& de
 /// mask, intrinsics and X_BC. EpisodeInputs carries no pod, so `pod` is the
 /// nominal one (core/pod_geometry.h): enough for perception::BackProject,
 /// which reads none, not for perception::Reconstruct.
-perception::Observation ObservationOf(const EpisodeInputs& inputs);
+perception::Observation ObservationOf(const io::EpisodeInputs& inputs);
 
 /// Runs perception::Reconstruct and voxelizes (core/voxel_grid.h). Never reads
 /// the episode's true meshes. Deterministic. ReconstructEpisode then
 /// SetBladeTarget for the episode's critical pose.
-EpisodePerception Perceive(const Episode& episode, const BladeSpec& blade);
+io::EpisodePerception Perceive(const io::Episode& episode, const BladeSpec& blade);
 
 /// The perception of the episode's observation without the blade channel
 /// (EpisodePerception::blade stays empty): what the production policy plans
 /// on, before it has chosen a pose. Reads only the observation (depth, mask,
 /// K, X_BC, the pod's interior box).
-EpisodePerception ReconstructEpisode(const Episode& episode);
+io::EpisodePerception ReconstructEpisode(const io::Episode& episode);
 
 /// The perception settings ReconstructEpisode uses, those of this data
-/// version (kDataVersion, generator/dataset.h): perception::ReconstructOptions'
+/// version (kDataVersion, io/dataset.h): perception::ReconstructOptions'
 /// defaults.
 perception::ReconstructOptions EpisodeReconstructOptions();
 
 /// Sets perception->blade to the O_blade channel of `placement`.
 void SetBladeTarget(const BladeSpec& blade, const BladePlacement& placement,
-                    EpisodePerception* perception);
+                    io::EpisodePerception* perception);
 
 /// The metric's geometry from the reconstruction (the paper's protocol).
-validator::CostGeometry CostGeometryFromPerception(const EpisodePerception& perception,
+validator::CostGeometry CostGeometryFromPerception(const io::EpisodePerception& perception,
                                                    const PodGeometry& pod);
 
 /// The item band of PolicyField (m): above the items' 1 cm margin, so the
@@ -69,12 +69,12 @@ constexpr double kPolicyWallSpacing = 0.024;
 /// (CostGeometryFromPerception) with the items' SDFs exact within
 /// kPolicyItemBand on a kPolicyItemSpacing grid (walls kPolicyWallSpacing), which builds several
 /// times faster than the full band and gives the same costs (to the metric's 1 mm).
-validator::CostField PolicyField(const EpisodePerception& perception, const PodGeometry& pod);
+validator::CostField PolicyField(const io::EpisodePerception& perception, const PodGeometry& pod);
 
 /// A picture of the voxel channels for people: rows O_occupy, O_object,
 /// O_blade; columns 8 horizontal slices (z index 2, 6, ..., 30) seen from
 /// above (back wall at the top, the pod's left on the left); 4x4 pixels per
 /// voxel. CV_8UC3.
-cv::Mat VoxelChannelsImage(const EpisodePerception& perception);
+cv::Mat VoxelChannelsImage(const io::EpisodePerception& perception);
 
 }  // namespace stowsim::generator

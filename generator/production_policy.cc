@@ -24,7 +24,7 @@ BladePlacement Placement(const Candidate& c) {
 }
 
 double CostAt(const validator::CostField& field, const BladeSpec& blade, const Candidate& c,
-              Strategy s) {
+              validator::Strategy s) {
   return validator::CostTotal(field, blade, Placement(c), s);
 }
 
@@ -68,7 +68,7 @@ DirectGap WidestDirectGap(const PodGeometry& pod, const validator::CostField& fi
     for (double y = -r.w2 + o.direct_wall_clearance; y <= r.w2 - o.direct_wall_clearance + 1e-9;
          y += 0.01) {
       Candidate c{y, r.z_low + 0.03 * level, 0.0, r.target_extension};
-      c.cost = CostAt(field, blade, c, Strategy::kDirect);
+      c.cost = CostAt(field, blade, c, validator::Strategy::kDirect);
       scan.push_back(c);
     }
     for (size_t i = 0; i < scan.size(); ++i) {
@@ -93,7 +93,7 @@ Candidate BestCorner(const validator::CostField& field, const BladeSpec& blade, 
   for (const double side : {1.0, -1.0}) {
     for (const double offset : {0.012, 0.02, 0.03}) {
       Candidate c{side * (r.w2 - offset), r.z_low, 0.0, r.target_extension};
-      c.cost = CostAt(field, blade, c, Strategy::kCorner);
+      c.cost = CostAt(field, blade, c, validator::Strategy::kCorner);
       if (c.cost < corner.cost - 1e-12) corner = c;
     }
   }
@@ -110,7 +110,7 @@ std::pair<Candidate, double> WallLine(double y, double z, const validator::CostF
   std::vector<Candidate> entries;  // the clear extensions, shallowest first
   for (double e = o.wall_min_extension; e <= r.target_extension + 1e-9; e += 0.01) {
     Candidate c{y, z, 0.0, e};
-    c.cost = CostAt(field, blade, c, Strategy::kWall);
+    c.cost = CostAt(field, blade, c, validator::Strategy::kWall);
     if (c.cost >= o.wall_threshold_cm) {
       if (entries.empty()) best_on_line = c;  // no clear entry: the shallowest
       break;
@@ -264,13 +264,13 @@ ProductionLabel RunProductionPolicy(const sim::Scene& scene, const validator::Co
   ProductionLabel label;
   Candidate chosen;
   if (gap.widest * 0.01 >= o.direct_gap - 1e-9) {
-    label.strategy = Strategy::kDirect;
+    label.strategy = validator::Strategy::kDirect;
     chosen = LeanTowardsItem(gap, o);
   } else if (corner.cost < o.corner_threshold_cm) {
-    label.strategy = Strategy::kCorner;
+    label.strategy = validator::Strategy::kCorner;
     chosen = IntoCorner(corner, pod, blade, reach, o);
   } else {
-    label.strategy = Strategy::kWall;
+    label.strategy = validator::Strategy::kWall;
     chosen = wall;
   }
 

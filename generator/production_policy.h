@@ -21,7 +21,7 @@
 #include "core/blade.h"
 #include "core/option_checks.h"
 #include "core/rng.h"
-#include "generator/episode.h"
+#include "io/episode.h"
 #include "sim/scene.h"
 #include "validator/static_cost.h"
 #include "validator/trajectory.h"
@@ -85,8 +85,8 @@ PolicyOptions PolicyOptionsFor(const std::map<std::string, double>& overrides,
                                const std::string& context);
 
 struct ProductionLabel {
-  Strategy strategy = Strategy::kDirect;
-  std::vector<TrajectoryStep> trajectory;
+  validator::Strategy strategy = validator::Strategy::kDirect;
+  std::vector<validator::TrajectoryStep> trajectory;
   int critical_step = 0;
   double cost = 0;  ///< C_total of the executed critical pose (cm)
 };

@@ -13,7 +13,7 @@ namespace stowsim::generator {
 
 namespace fs = std::filesystem;
 
-void RenderReplayFrames(const Episode& ep, const BladeSpec& blade,
+void RenderReplayFrames(const io::Episode& ep, const BladeSpec& blade,
                         const std::vector<validator::ReplayFrame>& frames, const std::string& dir) {
   fs::create_directories(dir);
   const CameraIntrinsics& K = ep.scene.intrinsics;

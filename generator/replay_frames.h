@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/blade.h"
-#include "generator/episode.h"
+#include "io/episode.h"
 #include "validator/replay.h"
 
 namespace stowsim::generator {
@@ -17,7 +17,7 @@ namespace stowsim::generator {
 /// episode's scene from its camera, the blade drawn red: frame_NNNNN.png and
 /// replay.avi (MJPG, 30 fps) into `dir` (created). Throws std::runtime_error
 /// when the video cannot be opened.
-void RenderReplayFrames(const Episode& episode, const BladeSpec& blade,
+void RenderReplayFrames(const io::Episode& episode, const BladeSpec& blade,
                         const std::vector<validator::ReplayFrame>& frames, const std::string& dir);
 
 }  // namespace stowsim::generator

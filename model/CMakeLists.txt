@@ -1,5 +1,6 @@
-# model/: VulcanVoxel (libtorch). Depends on core and libtorch only (DESIGN.md §2);
-# xxHash for the checkpoint checksum.
+# model/: VulcanVoxel (libtorch). Depends on core, io/framing/ (the checkpoint
+# file's checksum trailer) and libtorch only (DESIGN.md §2); xxHash for the
+# parameter digest of data-parallel runs.
 # model/plan/: what the trainer feeds a network, without libtorch (the sample
 # type and its sources, the split, the epoch plan, the masked voxel input), a
 # library of its own so that the Python package gives the trainer's samples
@@ -10,7 +11,8 @@ stowsim_module(model
   SOURCES batch.cc checkpoint.cc distributed.cc flow_matching.cc flow_nets.cc heap.cc
           internal/batch_loader.cc internal/init.cc lifting.cc loss.cc method.cc pose_codec.cc
           pose_extraction.cc predictor.cc student.cc trainer.cc vulcan_voxel.cc
-  DEPS stowsim::core stowsim::model_plan stowsim::torch PkgConfig::XXHASH Threads::Threads)
+  DEPS stowsim::core stowsim::model_plan stowsim::io_framing stowsim::torch PkgConfig::XXHASH
+       Threads::Threads)
 stowsim_unity_torch(stowsim_model 8)
 # Data-parallel training (model/distributed.h) uses libtorch's c10d Gloo
 # process group, whose headers include Gloo's (Debian libgloo-dev). Without

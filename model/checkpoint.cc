@@ -1,34 +1,20 @@
 #include "model/checkpoint.h"
 
-#include <xxhash.h>
-
 #include <algorithm>
-#include <cinttypes>
-#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "io/framing/checksum_trailer.h"
 #include "model/internal/checkpoint_archive.h"
 
 namespace stowsim::model {
 namespace {
 
 constexpr char kFormat[] = "stowsim-vulcanvoxel-checkpoint";
-constexpr char kTrailerTag[] = "xxh3-64=";
-constexpr size_t kTagSize = sizeof kTrailerTag - 1;
-constexpr size_t kTrailerSize = kTagSize + 16 + 1;  // tag, 16 hex digits, '\n'
 constexpr char kZipMagic[] = "PK\x03\x04";
-
-std::string Hex(uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, v);
-  return buf;
-}
-
-std::string Xxh3Hex(const char* data, size_t size) { return Hex(XXH3_64bits(data, size)); }
 
 /// Typed reads of the archive's IValues; a missing or mistyped one is an InputError.
 class MetaReader {
@@ -175,9 +161,7 @@ std::string CheckpointArchive(torch::nn::Module& net, const torch::optim::Adam* 
   return out.str();
 }
 
-std::string Sealed(const std::string& archive) {
-  return archive + kTrailerTag + Xxh3Hex(archive.data(), archive.size()) + "\n";
-}
+std::string Sealed(const std::string& archive) { return io::WithChecksumTrailer(archive); }
 
 }  // namespace internal
 
@@ -217,20 +201,7 @@ std::string OpenArchive(const std::string& path, torch::serialize::InputArchive*
   }
 
   // The trailer, then the checksum over everything before it.
-  const size_t size = data.size();
-  if (size < kTrailerSize || data.compare(size - kTrailerSize, kTagSize, kTrailerTag) != 0 ||
-      data.back() != '\n') {
-    ThrowInputError(path, "size", std::to_string(size) + " bytes",
-                    "the file does not end with the \"xxh3-64=<16 hex digits>\" trailer: the "
-                    "checkpoint is truncated or damaged");
-  }
-  const size_t archive_size = size - kTrailerSize;
-  const std::string stored = data.substr(archive_size + kTagSize, 16);
-  const std::string computed = Xxh3Hex(data.data(), archive_size);
-  if (stored != computed) {
-    ThrowInputError(path, "xxh3-64", stored,
-                    "does not match the contents (" + computed + "): the checkpoint is damaged");
-  }
+  const size_t archive_size = io::CheckedPayloadSize(data, path, "checkpoint");
 
   try {
     archive.load_from(data.data(), archive_size);

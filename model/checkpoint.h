@@ -48,7 +48,7 @@ struct EpochStats {
 /// can hold it against the data it is given (docs/model.md, Exported models).
 /// Empty fields: not recorded (a checkpoint from before they existed).
 struct TrainingData {
-  /// The training shards' data versions (generator/dataset.h), ascending,
+  /// The training shards' data versions (io/dataset.h), ascending,
   /// each once: more than one only with --allow-mixed-versions.
   std::vector<int64_t> data_versions;
   std::string voxel_grid;      ///< VoxelGridDescriptor() of the stowsim that trained it

@@ -3,8 +3,8 @@
 # A shared module links the static module libraries it needs: those must be
 # position-independent. The libtorch-bound model/ is not needed (the
 # trainer's sample code is model_plan, which is libtorch-free).
-set(STOWSIM_PYTHON_LIBS stowsim_core stowsim_sim stowsim_perception stowsim_validator
-    stowsim_generator stowsim_eval stowsim_model_plan)
+set(STOWSIM_PYTHON_LIBS stowsim_core stowsim_io_mesh stowsim_sim stowsim_perception
+    stowsim_validator stowsim_io stowsim_generator stowsim_eval stowsim_model_plan)
 set_target_properties(${STOWSIM_PYTHON_LIBS} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # models_bindings.cc is the libtorch-bound stowsim._models below, not part of _core.
 pybind11_add_module(stowsim_python MODULE
@@ -23,7 +23,7 @@ endforeach()
 # stowsim._models (stowsim.models, docs/python.md "Models"): trained models on the
 # CLI's own prediction code (apps/episode_predictor.cc, apps/method_inputs.cc); it
 # links model/ and so libtorch, which _core does not.
-set_target_properties(stowsim_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(stowsim_model stowsim_io_framing PROPERTIES POSITION_INDEPENDENT_CODE ON)
 pybind11_add_module(stowsim_models MODULE ${CMAKE_CURRENT_SOURCE_DIR}/models_bindings.cc
                     ${CMAKE_CURRENT_SOURCE_DIR}/common.cc
                     ${PROJECT_SOURCE_DIR}/apps/episode_predictor.cc

@@ -16,7 +16,7 @@
 
 #include "core/blade.h"
 #include "eval/evaluation.h"
-#include "generator/episode.h"
+#include "io/episode.h"
 #include "validator/replay.h"
 #include "validator/static_cost.h"
 
@@ -29,13 +29,13 @@ using F64Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 /// An episode read from a shard (or built by stowsim.scene), with the cost
 /// fields built on first use.
 struct PyEpisode {
-  std::shared_ptr<const generator::Episode> episode;
+  std::shared_ptr<const io::Episode> episode;
   std::string dataset;  ///< where it came from (for messages)
   std::mutex mutex;
   /// By eval::CostAgainst.
   std::array<std::shared_ptr<validator::CostField>, eval::kNumCostAgainst> fields;
 
-  const generator::Episode& ep() const { return *episode; }
+  const io::Episode& ep() const { return *episode; }
   /// The cost field against the true or the reconstructed meshes, built once.
   /// Throws InputError for the reconstructed meshes of an episode without perception.
   std::shared_ptr<validator::CostField> Field(eval::CostAgainst against);

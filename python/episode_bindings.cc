@@ -14,8 +14,8 @@
 #include "core/pod_geometry.h"
 #include "core/share_dir.h"
 #include "core/voxel_grid.h"
-#include "generator/dataset.h"
 #include "generator/perceive.h"
+#include "io/dataset.h"
 #include "python/common.h"
 #include "sim/scene_config.h"
 #include "validator/replay.h"
@@ -23,7 +23,7 @@
 
 namespace stowsim::python {
 
-using generator::Episode;
+using io::Episode;
 
 std::shared_ptr<validator::CostField> PyEpisode::Field(eval::CostAgainst against) {
   std::lock_guard<std::mutex> lock(mutex);
@@ -44,12 +44,11 @@ std::shared_ptr<validator::CostField> PyEpisode::Field(eval::CostAgainst against
 
 namespace {
 
-/// The episodes of a dataset directory (generator::OpenDatasets), read shard
+/// The episodes of a dataset directory (io::OpenDatasets), read shard
 /// by shard on access.
 class Dataset {
  public:
-  explicit Dataset(std::string dir)
-      : dir_(std::move(dir)), index_(generator::OpenDatasets({dir_})) {}
+  explicit Dataset(std::string dir) : dir_(std::move(dir)), index_(io::OpenDatasets({dir_})) {}
 
   size_t size() const { return index_.entries.size(); }
   const std::string& dir() const { return dir_; }
@@ -59,7 +58,7 @@ class Dataset {
     if (i < 0) i += n;
     if (i < 0 || i >= n)
       throw py::index_error("episode " + std::to_string(i) + " of " + std::to_string(n));
-    const generator::DatasetIndex::Entry& entry = index_.entries[static_cast<size_t>(i)];
+    const io::DatasetIndex::Entry& entry = index_.entries[static_cast<size_t>(i)];
     const size_t shard = entry.shard, at = entry.position;
     std::shared_ptr<std::vector<Episode>> episodes;
     {
@@ -68,8 +67,7 @@ class Dataset {
     }
     if (!episodes) {
       py::gil_scoped_release release;
-      episodes =
-          std::make_shared<std::vector<Episode>>(generator::ReadShard(index_.shards[shard].path));
+      episodes = std::make_shared<std::vector<Episode>>(io::ReadShard(index_.shards[shard].path));
       std::lock_guard<std::mutex> lock(mutex_);
       cached_shard_ = shard;
       cached_ = episodes;
@@ -83,7 +81,7 @@ class Dataset {
 
  private:
   std::string dir_;
-  generator::DatasetIndex index_;
+  io::DatasetIndex index_;
   std::mutex mutex_;
   size_t cached_shard_ = static_cast<size_t>(-1);
   std::shared_ptr<std::vector<Episode>> cached_;
@@ -137,7 +135,7 @@ py::dict CostAll(PyEpisode& e, const F64Array& poses, const F64Array& extensions
   d["element_names"] = names;
   d["element_cost"] = pick(element_cost);
   d["element_phi"] = pick(phi);
-  d["strategy"] = validator::StrategyKey(strategy);
+  d["strategy"] = LowerName(strategy);
   d["against"] = against;
   return d;
 }
@@ -152,9 +150,9 @@ struct AffordanceRow {
 py::array AffordanceTable(const Episode& ep) {
   py::array_t<AffordanceRow> a(static_cast<py::ssize_t>(ep.affordances.size()));
   AffordanceRow* row = a.mutable_data();
-  for (const generator::Affordance& f : ep.affordances) {
+  for (const io::Affordance& f : ep.affordances) {
     std::memset(row, 0, sizeof *row);
-    const std::string name = validator::StrategyKey(f.strategy);
+    const std::string name = LowerName(f.strategy);
     std::strncpy(row->strategy, name.c_str(), sizeof row->strategy - 1);
     row->y = f.y;
     row->z = f.z;
@@ -205,8 +203,8 @@ void BindEpisodes(py::module_& m) {
             return d;
           },
           "the pod's nominal interior (m): width (y), height (z), depth (x), walls and lip")
-      .def_property_readonly(
-          "strategy", [](const PyEpisode& e) { return validator::StrategyKey(e.ep().strategy); })
+      .def_property_readonly("strategy",
+                             [](const PyEpisode& e) { return LowerName(e.ep().strategy); })
       .def_property_readonly("production_cost",
                              [](const PyEpisode& e) { return e.ep().production_cost; })
       .def_property_readonly(

@@ -26,7 +26,7 @@ namespace {
 using namespace pybind11::literals;
 
 /// Placements as {"pose": N x 7, "extension": N, "score": N}.
-py::dict PlacementsDict(const std::vector<generator::PredictedPlacement>& placements) {
+py::dict PlacementsDict(const std::vector<io::PredictedPlacement>& placements) {
   std::vector<BladePlacement> p;
   py::array_t<double> score(static_cast<py::ssize_t>(placements.size()));
   for (size_t i = 0; i < placements.size(); ++i) {
@@ -60,7 +60,7 @@ class Model {
                           std::to_string(samples) + ", " + std::to_string(steps),
                       "k must be >= 1 and the others >= 0");
     }
-    const generator::Episode& ep = episode->ep();
+    const io::Episode& ep = episode->ep();
     const std::string where = episode->dataset + " episode " + std::to_string(ep.index);
     if ((info().voxels || info().teacher) && !ep.perception) {
       ThrowInputError(where, "perception", "(missing)",
@@ -71,9 +71,9 @@ class Model {
       ThrowInputError(where, "rgb", "(missing)",
                       std::string(info().name) + " reads the images, which this episode lacks");
     }
-    const generator::EpisodeInputs in = apps::InputsOf(ep);
+    const io::EpisodeInputs in = apps::InputsOf(ep);
     std::vector<float> probability;
-    generator::EpisodePrediction p;
+    io::EpisodePrediction p;
     double seconds = 0;
     {
       py::gil_scoped_release release;

@@ -8,15 +8,15 @@
 
 #include "core/errors.h"
 #include "core/voxel_grid.h"
-#include "generator/predictions.h"
+#include "io/predictions.h"
 #include "python/common.h"
 
 namespace stowsim::python {
 namespace {
 
-using generator::EpisodePrediction;
-using generator::PredictedPlacement;
-using generator::PredictionFile;
+using io::EpisodePrediction;
+using io::PredictedPlacement;
+using io::PredictionFile;
 
 const char* const kWhere = "stowsim.write_predictions";
 
@@ -140,7 +140,7 @@ void BindPredictions(py::module_& m) {
                          });
         py::gil_scoped_release release;
         try {
-          generator::WritePredictions(path, f);
+          io::WritePredictions(path, f);
         } catch (const std::invalid_argument& e) {
           // WritePredictions reports the file's invalidity as "WritePredictions: <one line>".
           std::string message = e.what();
@@ -162,7 +162,7 @@ void BindPredictions(py::module_& m) {
         PredictionFile f;
         {
           py::gil_scoped_release release;
-          f = generator::ReadPredictions(path);
+          f = io::ReadPredictions(path);
         }
         py::dict d;
         d["method"] = f.method;

@@ -10,8 +10,8 @@
 #include "eval/report.h"
 #include "generator/episode_builder.h"
 #include "generator/generate.h"
-#include "generator/predictions.h"
 #include "generator/replay_frames.h"
+#include "io/predictions.h"
 #include "python/common.h"
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
@@ -37,7 +37,7 @@ py::object ReplayCall(const std::shared_ptr<PyEpisode>& e, const py::object& pos
   const validator::ReplayConfig config = validator::LoadReplayConfig(ReplayConfigPath(config_arg));
   const std::string frames_dir =
       frames_dir_arg.is_none() ? "" : static_cast<std::string>(py::str(frames_dir_arg));
-  const generator::Episode& ep = e->ep();
+  const io::Episode& ep = e->ep();
   const std::string context = "episode " + std::to_string(ep.index);
   // What to replay: the stored production trajectory (pose None), or each
   // placement expanded into the strategy's trajectory against the true meshes.
@@ -173,7 +173,7 @@ void BindRuns(py::module_& m) {
           py::gil_scoped_release release;
           sim::SetRenderThreads(1);
           sim::Renderer renderer(config.intrinsics.width, config.intrinsics.height);
-          out->episode = std::make_shared<const generator::Episode>(
+          out->episode = std::make_shared<const io::Episode>(
               generator::BuildEpisode(recipe, index, seed, &renderer));
         }
         out->dataset = config_path + " seed " + std::to_string(seed);
@@ -238,9 +238,9 @@ void BindRuns(py::module_& m) {
         eval::ReportFiles files;
         {
           py::gil_scoped_release release;
-          std::vector<generator::PredictionFile> predictions;
+          std::vector<io::PredictionFile> predictions;
           for (const std::string& path : pred_files) {
-            predictions.push_back(generator::ReadPredictions(path));
+            predictions.push_back(io::ReadPredictions(path));
           }
           const eval::Evaluation evaluation = eval::Evaluate(o, predictions, pred_files);
           files = eval::WriteReport(evaluation, out_dir);

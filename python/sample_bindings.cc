@@ -9,7 +9,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/voxel_grid.h"
-#include "generator/dataset.h"
+#include "io/dataset.h"
 #include "model/plan/epoch_plan.h"
 #include "python/common.h"
 
@@ -21,7 +21,7 @@ namespace {
 class Samples : public model::SampleSource {
  public:
   Samples(const std::vector<std::string>& dirs, bool images, bool voxels)
-      : index_(generator::OpenDatasets(dirs)) {
+      : index_(io::OpenDatasets(dirs)) {
     parts_.images = images;
     parts_.voxels = voxels;
   }
@@ -44,19 +44,19 @@ class Samples : public model::SampleSource {
   /// Entry i's stored inputs, read alone (ReadEpisodeInputs):
   /// measured faster per sample than reading its whole shard, and a DataLoader
   /// worker then reads only its own samples.
-  std::shared_ptr<const generator::EpisodeInputs> Inputs(size_t i) const {
+  std::shared_ptr<const io::EpisodeInputs> Inputs(size_t i) const {
     if (i >= index_.entries.size()) {
       throw py::index_error("sample " + std::to_string(i) + " of " +
                             std::to_string(index_.entries.size()));
     }
-    const generator::DatasetIndex::Entry& e = index_.entries[i];
-    return std::make_shared<const generator::EpisodeInputs>(
-        generator::ReadEpisodeInputs(index_.shards[e.shard].path, parts_, e.episode));
+    const io::DatasetIndex::Entry& e = index_.entries[i];
+    return std::make_shared<const io::EpisodeInputs>(
+        io::ReadEpisodeInputs(index_.shards[e.shard].path, parts_, e.episode));
   }
 
  private:
-  generator::DatasetIndex index_;
-  generator::InputParts parts_;
+  io::DatasetIndex index_;
+  io::InputParts parts_;
 };
 
 /// Sample i's (input, target, mask) as the trainer makes them, in T.
@@ -147,7 +147,7 @@ void BindSamples(py::module_& m) {
       .def(
           "rgbd",
           [](const Samples& s, size_t i) {
-            std::shared_ptr<const generator::EpisodeInputs> in;
+            std::shared_ptr<const io::EpisodeInputs> in;
             {
               py::gil_scoped_release release;
               in = s.Inputs(i);
@@ -186,7 +186,7 @@ void BindSamples(py::module_& m) {
             d["X_BC"] = Matrix(X.data(), 4, 4);
             d["pose"] = Pose7(in->critical.X_BP);
             d["extension"] = in->critical.extension;
-            d["strategy"] = validator::StrategyKey(in->strategy);
+            d["strategy"] = LowerName(in->strategy);
             return d;
           },
           py::arg("index"),

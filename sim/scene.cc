@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "core/rng.h"
+#include "sim/internal/item_library.h"
 
 namespace stowsim::sim {
 namespace {
@@ -12,6 +13,8 @@ namespace {
 constexpr uint64_t kItemTextureStream = 0x7465780000000000ULL;  // "tex" << 40
 constexpr uint64_t kWallTextureStream = 0x7761000000000000ULL;  // "wa" << 48
 constexpr uint64_t kLipTextureStream = 0x6c69000000000000ULL;   // "li" << 48
+// The depth-noise stream of RenderScene.
+constexpr uint64_t kNoiseStream = 0x6e6f697365ULL;  // "noise"
 
 uint32_t TextureSeed(uint64_t scene_seed, uint64_t stream) {
   return static_cast<uint32_t>(Rng::DeriveSeed(scene_seed, stream) >> 32);
@@ -95,6 +98,22 @@ std::vector<RenderMesh> SceneRenderMeshes(const Scene& scene, std::vector<Triang
   }
   for (size_t k = 0; k < out.size(); ++k) out[k].mesh = &(*storage)[k];
   return out;
+}
+
+RenderOutput RenderScene(const Scene& scene, Renderer* renderer, const DepthNoiseConfig& noise,
+                         bool noisy) {
+  std::vector<TriangleMesh> storage;
+  const std::vector<RenderMesh> meshes = SceneRenderMeshes(scene, &storage);
+  RenderOutput out = renderer->Render(meshes, scene.intrinsics, scene.X_BC, scene.light);
+  if (noisy && noise.enabled) {
+    out.depth = ApplyDepthNoise(out.depth, scene.intrinsics, noise,
+                                Rng::DeriveSeed(scene.seed, kNoiseStream));
+  }
+  return out;
+}
+
+TriangleMesh ItemMeshFromFile(const std::string& mesh_path, const Eigen::Vector3d& scale) {
+  return internal::GetUnitMesh(mesh_path).mesh.Scaled(scale);
 }
 
 }  // namespace stowsim::sim

@@ -11,6 +11,7 @@
 
 #include "core/camera.h"
 #include "core/geometry.h"
+#include "sim/depth_noise.h"
 #include "sim/pod.h"
 #include "sim/renderer.h"
 
@@ -69,5 +70,16 @@ struct Scene {
 /// so a scene renders the same on every run. The returned RenderMesh pointers
 /// point into `storage`.
 std::vector<RenderMesh> SceneRenderMeshes(const Scene& scene, std::vector<TriangleMesh>* storage);
+
+/// Renders the scene's one camera view. `noisy` applies the config's depth-noise
+/// model (seeded from the scene seed); otherwise depth is noise-free.
+RenderOutput RenderScene(const Scene& scene, Renderer* renderer, const DepthNoiseConfig& noise,
+                         bool noisy);
+
+/// The mesh of an item made from the file `mesh_path` at size `scale` (m, along
+/// its own axes), in its frame I: the file's mesh fitted to the unit box, then
+/// scaled; what SceneItem::mesh_I holds. The file is read once per process.
+/// Throws InputError for an unreadable or degenerate mesh.
+TriangleMesh ItemMeshFromFile(const std::string& mesh_path, const Eigen::Vector3d& scale);
 
 }  // namespace stowsim::sim

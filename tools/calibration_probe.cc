@@ -31,9 +31,9 @@
 #include "generator/perceive.h"
 #include "generator/production_policy.h"
 #include "sim/renderer.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 #include "validator/scene_geometry.h"
 
 namespace {
@@ -127,17 +127,17 @@ int main(int argc, char** argv) {
           std::make_unique<sim::Renderer>(config.intrinsics.width, config.intrinsics.height);
     }
     const uint64_t seed = generator::EpisodeSeed(first, i);
-    generator::Episode ep;
+    io::Episode ep;
     ep.seed = seed;
     ep.scene = sim::GenerateScene(config, seed);
     const sim::RenderOutput view =
         sim::RenderScene(ep.scene, renderers[worker].get(), config.depth_noise, true);
     ep.depth = view.depth;
     ep.mask = view.mask;
-    const generator::EpisodePerception perception = generator::ReconstructEpisode(ep);
+    const io::EpisodePerception perception = generator::ReconstructEpisode(ep);
     const validator::CostField truth(validator::CostGeometryFromScene(ep.scene));
     const validator::CostField recon = generator::PolicyField(perception, ep.scene.pod);
-    const std::vector<generator::Affordance> lines =
+    const std::vector<io::Affordance> lines =
         generator::EnumerateAffordances(truth, blade, ep.scene.pod.width, ep.scene.pod.height, {});
     SceneResult& r = results[i];
     r.gcu = ep.scene.gcu;
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
       out.oracle_empty = best.empty();
       std::string debug;
       for (size_t k = 0; k < std::min<size_t>(5, best.size()); ++k) {
-        const generator::Affordance& a = lines[best[k]];
+        const io::Affordance& a = lines[best[k]];
         const BladePlacement q = generator::PlacementOf(a);
         const validator::CostBreakdown b = validator::EvaluateCost(recon, blade, q, label.strategy);
         if (b.valid) out.oracle_cov5 = true;

@@ -3,7 +3,7 @@
 
     python3 tools/check_assets.py [FILE.obj ...]   # default: assets/items/*.obj
 
-For each OBJ, after joining identical vertices (as sim/mesh_io.cc's assimp
+For each OBJ, after joining identical vertices (as io/mesh/mesh_io.cc's assimp
 import does), checks that the mesh is
   - small:       at most 600 triangles, no degenerate triangles, no unused vertices
   - watertight:  every undirected edge used by exactly two triangles, and

@@ -13,7 +13,6 @@
 #include "validator/static_cost.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -52,12 +51,6 @@ Eigen::Vector3d SolidCentroid(const TriangleMesh& mesh) {
 }
 
 }  // namespace
-
-std::string StrategyKey(Strategy s) {
-  std::string key = Name(s);
-  for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return key;
-}
 
 struct CostField::Impl {
   std::vector<internal::ElementField> elements;

@@ -34,8 +34,7 @@ constexpr int kNumStrategies = 3;
 inline constexpr EnumName<Strategy> kStrategyNames[] = {
     {Strategy::kDirect, "Direct"}, {Strategy::kCorner, "Corner"}, {Strategy::kWall, "Wall"}};
 constexpr const auto& EnumNames(Strategy) { return kStrategyNames; }
-/// "direct", "corner", "wall": Name(s) in lower case (the Python package's spelling).
-std::string StrategyKey(Strategy s);
+/// LowerName(s) gives "direct", "corner", "wall" (the Python package's spelling).
 
 /// The geometry the metric is evaluated against: true meshes from the simulator
 /// or meshes reconstructed from one view (generator::CostGeometryFromPerception).

@@ -8,7 +8,7 @@
 
 namespace stowsim::eval::internal {
 
-std::string TeacherOf(const std::vector<const generator::PredictionFile*>& files,
+std::string TeacherOf(const std::vector<const io::PredictionFile*>& files,
                       const std::vector<std::string>& sources) {
   assert(files.size() == sources.size());
   std::string teacher;

@@ -8,14 +8,14 @@
 #include <vector>
 
 #include "eval/evaluation.h"
-#include "generator/predictions.h"
+#include "io/predictions.h"
 
 namespace stowsim::eval::internal {
 
 /// A method's teacher from its files' `teacher` attributes: the one non-empty
 /// name they give ("" when none gives one). `sources[i]` names files[i].
 /// Throws InputError when two files of the method name different teachers.
-std::string TeacherOf(const std::vector<const generator::PredictionFile*>& files,
+std::string TeacherOf(const std::vector<const io::PredictionFile*>& files,
                       const std::vector<std::string>& sources);
 
 /// Per row: the index of the row its `teacher` names, -1 when it names none

@@ -9,15 +9,15 @@
 
 namespace stowsim::eval::internal {
 
-using generator::EpisodePrediction;
-using generator::PredictionFile;
+using io::EpisodePrediction;
+using io::PredictionFile;
 
 TestDataset OpenTestDataset(const std::string& dir) {
   TestDataset d;
   d.dir = dir;
-  d.index = generator::OpenDatasets({dir});
-  for (const generator::DatasetIndex::Shard& shard : d.index.shards) {
-    for (const generator::EpisodeSummary& s : shard.episodes) d.episodes[s.index] = s;
+  d.index = io::OpenDatasets({dir});
+  for (const io::DatasetIndex::Shard& shard : d.index.shards) {
+    for (const io::EpisodeSummary& s : shard.episodes) d.episodes[s.index] = s;
     d.family = shard.info.family;
   }
   return d;

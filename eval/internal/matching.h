@@ -9,21 +9,21 @@
 #include <string>
 #include <vector>
 
-#include "generator/dataset.h"
-#include "generator/predictions.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
 
 namespace stowsim::eval::internal {
 
 /// A --data dataset as the evaluation matches files to it: the dataset index
 /// of its one directory and its episodes by dataset index.
 struct TestDataset {
-  std::string dir;                                         ///< as given
-  std::string family;                                      ///< the scene family of its last shard
-  generator::DatasetIndex index;                           ///< generator::OpenDatasets({dir})
-  std::map<uint64_t, generator::EpisodeSummary> episodes;  ///< by dataset index
+  std::string dir;                                  ///< as given
+  std::string family;                               ///< the scene family of its last shard
+  io::DatasetIndex index;                           ///< io::OpenDatasets({dir})
+  std::map<uint64_t, io::EpisodeSummary> episodes;  ///< by dataset index
 };
 
-/// Indexes the dataset `dir` (generator::OpenDatasets). Throws InputError as it does.
+/// Indexes the dataset `dir` (io::OpenDatasets). Throws InputError as it does.
 TestDataset OpenTestDataset(const std::string& dir);
 
 /// "episode 7" or "episode 7.field": the field part of a message.
@@ -40,7 +40,7 @@ struct MethodFiles {
 struct MatchedFiles {
   std::vector<MethodFiles> methods;  ///< in order of first appearance
   /// Per file, its predictions by episode index (pointers into the files).
-  std::vector<std::map<uint64_t, const generator::EpisodePrediction*>> lookup;
+  std::vector<std::map<uint64_t, const io::EpisodePrediction*>> lookup;
 };
 
 /// Matches every file to its dataset (MatchDataset), checks it (CheckFile) and
@@ -48,20 +48,20 @@ struct MatchedFiles {
 /// no dataset or several, does not fit its dataset, takes a built-in row's
 /// name, or is a second file of its method for one dataset. `predictions` must
 /// outlive the result.
-MatchedFiles MatchFiles(const std::vector<generator::PredictionFile>& predictions,
+MatchedFiles MatchFiles(const std::vector<io::PredictionFile>& predictions,
                         const std::vector<std::string>& sources,
                         const std::vector<TestDataset>& datasets, int k);
 
 /// The dataset a prediction file belongs to, by its content hashes (with one
 /// dataset: that one).
-int MatchDataset(const generator::PredictionFile& file, const std::string& source,
+int MatchDataset(const io::PredictionFile& file, const std::string& source,
                  const std::vector<TestDataset>& datasets);
 
 /// Refuses a file that does not fit its dataset (everything but missing
 /// episodes): a k other than `k`, an unknown episode, a content hash that
 /// disagrees, more than k top placements.
-void CheckFile(const generator::PredictionFile& file, const std::string& source,
-               const TestDataset& d, int k);
+void CheckFile(const io::PredictionFile& file, const std::string& source, const TestDataset& d,
+               int k);
 
 /// The episodes of each dataset a method's files do not cover: refused with
 /// InputError, or (allow_missing) one note per method and dataset, in the

@@ -10,8 +10,8 @@
 
 namespace stowsim::eval::internal {
 
-using generator::Affordance;
-using generator::Episode;
+using io::Affordance;
+using io::Episode;
 
 EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates) {
   assert(kind != RowKind::kFile);
@@ -34,11 +34,10 @@ EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates) {
   return m;
 }
 
-void DescribeFileRow(const std::vector<const generator::PredictionFile*>& files,
-                     EvaluatedMethod* row) {
+void DescribeFileRow(const std::vector<const io::PredictionFile*>& files, EvaluatedMethod* row) {
   std::vector<std::string> texts;
   double weighted_ms = 0, episodes = 0;
-  for (const generator::PredictionFile* f : files) {
+  for (const io::PredictionFile* f : files) {
     if (!f->inputs.empty() && std::find(texts.begin(), texts.end(), f->inputs) == texts.end()) {
       texts.push_back(f->inputs);
     }
@@ -87,14 +86,14 @@ MethodPlacements OraclePlacements(const Episode& ep, int k, int max_candidates) 
   return m;
 }
 
-MethodPlacements FilePlacements(const generator::EpisodePrediction* p) {
+MethodPlacements FilePlacements(const io::EpisodePrediction* p) {
   MethodPlacements m;
   if (p == nullptr) {
     m.missing = true;
     return m;
   }
-  for (const generator::PredictedPlacement& q : p->top_k) m.top_k.push_back(q.placement);
-  for (const generator::PredictedPlacement& q : p->candidates) m.candidates.push_back(q.placement);
+  for (const io::PredictedPlacement& q : p->top_k) m.top_k.push_back(q.placement);
+  for (const io::PredictedPlacement& q : p->candidates) m.candidates.push_back(q.placement);
   return m;
 }
 

@@ -7,8 +7,8 @@
 
 #include "core/blade.h"
 #include "eval/evaluation.h"
-#include "generator/episode.h"
-#include "generator/predictions.h"
+#include "io/episode.h"
+#include "io/predictions.h"
 
 namespace stowsim::eval::internal {
 
@@ -20,8 +20,7 @@ EvaluatedMethod BuiltInRow(RowKind kind, int k, int oracle_candidates);
 /// (at most one per dataset): the distinct non-empty `inputs` texts in file
 /// order joined with "; ", and the mean of the known inference times weighted
 /// by each file's episode count (NaN when no file with episodes states one).
-void DescribeFileRow(const std::vector<const generator::PredictionFile*>& files,
-                     EvaluatedMethod* row);
+void DescribeFileRow(const std::vector<const io::PredictionFile*>& files, EvaluatedMethod* row);
 
 /// The placements one row offers for one episode, in the bin frame B.
 struct MethodPlacements {
@@ -30,15 +29,15 @@ struct MethodPlacements {
 };
 
 /// Production: the executed critical pose as the top-1 and only candidate.
-MethodPlacements ProductionPlacements(const generator::Episode& ep);
+MethodPlacements ProductionPlacements(const io::Episode& ep);
 
 /// Oracle: the `k` lowest-cost lines of the episode's strategy in its true
 /// affordance set (ties by set order); candidates up to `max_candidates`
 /// lines round-robin over the modes (ascending label, noise last; each mode in
 /// ascending cost).
-MethodPlacements OraclePlacements(const generator::Episode& ep, int k, int max_candidates);
+MethodPlacements OraclePlacements(const io::Episode& ep, int k, int max_candidates);
 
 /// A file's prediction for the episode; nullptr: missing.
-MethodPlacements FilePlacements(const generator::EpisodePrediction* p);
+MethodPlacements FilePlacements(const io::EpisodePrediction* p);
 
 }  // namespace stowsim::eval::internal

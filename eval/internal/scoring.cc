@@ -16,7 +16,7 @@ validator::RankedCost Score(const validator::CostField& field, const BladeSpec& 
   return {b.total, b.violation};
 }
 
-MethodPlacements PlacementsOf(const ScoredRow& row, const generator::Episode& ep,
+MethodPlacements PlacementsOf(const ScoredRow& row, const io::Episode& ep,
                               const EvaluateOptions& options) {
   switch (row.kind) {
     case RowKind::kProduction:
@@ -26,7 +26,7 @@ MethodPlacements PlacementsOf(const ScoredRow& row, const generator::Episode& ep
     case RowKind::kFile:
       break;
   }
-  const generator::EpisodePrediction* pred = nullptr;
+  const io::EpisodePrediction* pred = nullptr;
   if (row.predictions != nullptr) {
     const auto it = row.predictions->find(ep.index);
     if (it != row.predictions->end()) pred = it->second;
@@ -36,7 +36,7 @@ MethodPlacements PlacementsOf(const ScoredRow& row, const generator::Episode& ep
 
 }  // namespace
 
-RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const generator::Episode& ep,
+RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const io::Episode& ep,
                     const EpisodeKey& key, const validator::CostField& true_field,
                     const BladeSpec& blade, const EvaluateOptions& options) {
   RowReplay r;
@@ -65,7 +65,7 @@ RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const gener
   return r;
 }
 
-EpisodeResult ScoreEpisode(const generator::Episode& ep, const EpisodeKey& key,
+EpisodeResult ScoreEpisode(const io::Episode& ep, const EpisodeKey& key,
                            const std::vector<ScoredRow>& rows, int gallery_row,
                            const BladeSpec& blade, const EvaluateOptions& options) {
   const std::array<validator::CostField, kNumCostAgainst> fields = {

@@ -11,7 +11,7 @@
 #include "eval/evaluate.h"
 #include "eval/evaluation.h"
 #include "eval/internal/rows.h"
-#include "generator/episode.h"
+#include "io/episode.h"
 
 namespace stowsim::eval::internal {
 
@@ -21,7 +21,7 @@ struct ScoredRow {
   std::string name;  ///< the key of EvaluateOptions::replay
   /// kFile: the row's predictions for the dataset being scored, by episode;
   /// nullptr: the row has no file for it (every episode missing).
-  const std::map<uint64_t, const generator::EpisodePrediction*>* predictions = nullptr;
+  const std::map<uint64_t, const io::EpisodePrediction*>* predictions = nullptr;
 };
 
 /// Everything computed for one episode.
@@ -41,14 +41,14 @@ struct RowReplay {
 };
 /// `true_field`: the episode's cost field on the true meshes (the trajectory
 /// builder's, validator/trajectory.h).
-RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const generator::Episode& ep,
+RowReplay ReplayRow(const ScoredRow& row, const MethodPlacements& p, const io::Episode& ep,
                     const EpisodeKey& key, const validator::CostField& true_field,
                     const BladeSpec& blade, const EvaluateOptions& options);
 
 /// Scores every row on `ep` (episode of dataset `key.first`). `gallery_row`:
 /// the row whose top blades go to EpisodeResult::gallery_blades; -1: none.
 /// Throws what the replay throws for a placement it cannot expand.
-EpisodeResult ScoreEpisode(const generator::Episode& ep, const EpisodeKey& key,
+EpisodeResult ScoreEpisode(const io::Episode& ep, const EpisodeKey& key,
                            const std::vector<ScoredRow>& rows, int gallery_row,
                            const BladeSpec& blade, const EvaluateOptions& options);
 

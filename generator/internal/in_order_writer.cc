@@ -7,12 +7,12 @@
 
 namespace stowsim::generator::internal {
 
-InOrderWriter::InOrderWriter(std::function<void(const Episode&)> write, size_t window)
+InOrderWriter::InOrderWriter(std::function<void(const io::Episode&)> write, size_t window)
     : write_(std::move(write)), window_(window) {
   if (window_ < 1) throw std::invalid_argument("InOrderWriter: window must be >= 1");
 }
 
-void InOrderWriter::Finished(size_t k, Episode episode) {
+void InOrderWriter::Finished(size_t k, io::Episode episode) {
   std::unique_lock<std::mutex> lock(mutex_);
   if (k >= next_ + window_) {
     ++waiting_;
@@ -26,7 +26,7 @@ void InOrderWriter::Finished(size_t k, Episode episode) {
   writing_ = true;
   try {
     while (!ready_.empty() && ready_.begin()->first == next_) {
-      const Episode e = std::move(ready_.begin()->second);
+      const io::Episode e = std::move(ready_.begin()->second);
       ready_.erase(ready_.begin());
       lock.unlock();
       const auto start = std::chrono::steady_clock::now();

@@ -16,7 +16,7 @@
 #include <map>
 #include <mutex>
 
-#include "generator/episode.h"
+#include "io/episode.h"
 
 namespace stowsim::generator::internal {
 
@@ -24,14 +24,14 @@ class InOrderWriter {
  public:
   /// `write` is called once per episode, in index order 0, 1, ..., on the
   /// worker that writes. `window` >= 1.
-  InOrderWriter(std::function<void(const Episode&)> write, size_t window);
+  InOrderWriter(std::function<void(const io::Episode&)> write, size_t window);
 
   /// Episode k is finished: buffers it (so at most `window` are ever buffered),
   /// waiting first while k >= next + window;
   /// then writes it and every following ready one unless another worker is
   /// writing. After Abandon() it returns at once, dropping the episode. A write
   /// that throws abandons the writer and rethrows.
-  void Finished(size_t k, Episode episode);
+  void Finished(size_t k, io::Episode episode);
 
   /// Wakes every waiting worker and makes Finished drop episodes from now on:
   /// call it when a worker fails, so no one waits for an episode that will
@@ -46,11 +46,11 @@ class InOrderWriter {
   size_t waiting() const;
 
  private:
-  std::function<void(const Episode&)> write_;
+  std::function<void(const io::Episode&)> write_;
   size_t window_;
   mutable std::mutex mutex_;
   std::condition_variable advanced_;
-  std::map<size_t, Episode> ready_;
+  std::map<size_t, io::Episode> ready_;
   size_t next_ = 0;
   bool writing_ = false;
   bool abandoned_ = false;

@@ -2,7 +2,7 @@
 /// @file What the trainer reads: the three occupancy channels of one episode.
 ///
 /// model/ never reads HDF5 (DESIGN.md §2); the apps layer implements
-/// SampleSource over generator/dataset.h and the tests over synthetic scenes.
+/// SampleSource over io/dataset.h and the tests over synthetic scenes.
 
 #include <cstddef>
 #include <cstdint>

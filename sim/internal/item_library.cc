@@ -5,7 +5,7 @@
 #include <mutex>
 
 #include "core/errors.h"
-#include "sim/mesh_io.h"
+#include "io/mesh/mesh_io.h"
 
 namespace stowsim::sim::internal {
 
@@ -16,7 +16,7 @@ const UnitMesh& GetUnitMesh(const std::string& path) {
   auto it = cache.find(path);
   if (it != cache.end()) return *it->second;
 
-  TriangleMesh mesh = LoadMesh(path);
+  TriangleMesh mesh = io::LoadMesh(path);
   const Eigen::AlignedBox3d box = mesh.Bounds();
   const Eigen::Vector3d extent = box.sizes();
   if (extent.minCoeff() < 1e-9 * std::max(1.0, extent.maxCoeff())) {

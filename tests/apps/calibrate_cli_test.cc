@@ -19,7 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "generator/dataset.h"
+#include "io/dataset.h"
 #include "tests/testing/cached_dataset.h"
 #include "tests/testing/run_stowsim.h"
 

@@ -19,7 +19,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "generator/dataset.h"
+#include "io/dataset.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/run_stowsim.h"
 
@@ -198,7 +198,7 @@ TEST(CliTest, TrainAndDistillRefuseMixedDataVersionsUnlessAllowed) {
             0);
   // The same data as a shard written before data_version existed (version 1).
   testing::CopyDatasetAsVersion(base + "/new", base + "/old", std::nullopt);
-  const std::string version = std::to_string(generator::kDataVersion);
+  const std::string version = std::to_string(io::kDataVersion);
   const std::string want = "error: " + base + "/old: data_version = 1, differs from " + base +
                            "/new's data_version = " + version +
                            " (pass --allow-mixed-versions to mix them)\n";

@@ -20,8 +20,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "generator/dataset.h"
-#include "generator/predictions.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
 #include "tests/testing/cached_dataset.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/production_predictions.h"
@@ -57,14 +57,14 @@ class EvaluateCliTest : public ::testing::Test {
   static std::string Data() { return *data_; }
 
   /// A file with each episode's production pose as its only prediction.
-  static generator::PredictionFile ProductionFile() {
-    return testing::ProductionPredictions(generator::ReadShard(generator::ListShards(Data()).at(0)),
+  static io::PredictionFile ProductionFile() {
+    return testing::ProductionPredictions(io::ReadShard(io::ListShards(Data()).at(0)),
                                           "File production", 1);
   }
 
-  static std::string Write(const generator::PredictionFile& f, const std::string& name) {
+  static std::string Write(const io::PredictionFile& f, const std::string& name) {
     const std::string path = *base_ + "/" + name;
-    generator::WritePredictions(path, f);
+    io::WritePredictions(path, f);
     return path;
   }
 
@@ -131,14 +131,14 @@ TEST_F(EvaluateCliTest, WithoutQuietShowsOneProgressBarPerDataset) {
 }
 
 TEST_F(EvaluateCliTest, WrongKIsRefusedWithOneLine) {
-  generator::PredictionFile f = ProductionFile();
+  io::PredictionFile f = ProductionFile();
   f.k = 3;
   const std::string pred = Write(f, "k3.h5");
   ExpectRefused(pred, "k = 3, must be 5, the K this evaluation asks for (--k)");
 }
 
 TEST_F(EvaluateCliTest, UnknownEpisodeIsRefusedWithOneLine) {
-  generator::PredictionFile f = ProductionFile();
+  io::PredictionFile f = ProductionFile();
   f.episodes.push_back(f.episodes.back());
   f.episodes.back().episode = 99;
   f.episodes.back().content_hash.clear();
@@ -155,7 +155,7 @@ TEST_F(EvaluateCliTest, MixedDataVersionsAreRefusedWithOneLineUnlessAllowed) {
                               " --no-replay --quiet --threads 2 --gallery 0";
   const Result refused = RunStowsim(command);
   EXPECT_EQ(refused.exit_code, 2);
-  const std::string version = std::to_string(generator::kDataVersion);
+  const std::string version = std::to_string(io::kDataVersion);
   EXPECT_EQ(refused.err, "error: " + old + ": data_version = 1, differs from " + Data() +
                              "'s data_version = " + version +
                              " (pass --allow-mixed-versions to mix them)\n");

@@ -23,9 +23,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/voxel_grid.h"
-#include "generator/dataset.h"
-#include "generator/predictions.h"
-#include "generator/rgbd_view.h"
+#include "io/dataset.h"
+#include "io/predictions.h"
+#include "io/rgbd_view.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/run_stowsim.h"
 
@@ -88,16 +88,16 @@ TEST_F(PredictCliTest, WritesOnePredictionPerEpisode) {
   EXPECT_THAT(r.err, StartsWith("predict ["));
   EXPECT_THAT(r.err, HasSubstr("] 2/2 episodes"));
 
-  const generator::PredictionFile file = generator::ReadPredictions(out());
+  const io::PredictionFile file = io::ReadPredictions(out());
   EXPECT_EQ(file.method, "VulcanVoxel");
   EXPECT_EQ(file.k, 3);
   EXPECT_EQ(file.inputs, "6 × 32³ voxels → O_blade (masked autoencoder) → pose");
   EXPECT_GT(file.inference_ms, 0) << "a measured time per episode (NaN fails too)";
   std::set<uint64_t> dataset_episodes, predicted;
-  for (const std::string& shard : generator::ListShards(data())) {
-    for (const auto& e : generator::ReadShardSummary(shard)) dataset_episodes.insert(e.index);
+  for (const std::string& shard : io::ListShards(data())) {
+    for (const auto& e : io::ReadShardSummary(shard)) dataset_episodes.insert(e.index);
   }
-  for (const generator::EpisodePrediction& e : file.episodes) {
+  for (const io::EpisodePrediction& e : file.episodes) {
     predicted.insert(e.episode);
     EXPECT_FALSE(e.content_hash.empty()) << "episode " << e.episode;
     EXPECT_LE(e.top_k.size(), 3u) << "episode " << e.episode;
@@ -136,7 +136,7 @@ TEST_F(PredictCliTest, OutInAMissingDirectoryCreatesIt) {
   const StowsimResult r = RunStowsim("predict --model " + base_ + "/run --data " + data() +
                                      " --out " + out + " --quiet --threads 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(generator::ReadPredictions(out).episodes.size(), 2u);
+  EXPECT_EQ(io::ReadPredictions(out).episodes.size(), 2u);
 }
 
 TEST_F(PredictCliTest, OutUnderAFileIsOneLineExit2BeforeAnyPrediction) {
@@ -175,7 +175,7 @@ TEST_F(PredictCliTest, EveryBaselineTrainsPredictsAndEvaluates) {
                                        file + " --samples 6 --steps 3 --threads 1 --quiet");
     ASSERT_EQ(p.exit_code, 0) << p.out;
     EXPECT_THAT(p.out, HasSubstr(std::string("(") + name + ", "));
-    const generator::PredictionFile f = generator::ReadPredictions(file);
+    const io::PredictionFile f = io::ReadPredictions(file);
     EXPECT_EQ(f.method, name);
     EXPECT_THAT(f.inputs, HasSubstr("6 samples × 3 Euler steps"));
     ASSERT_EQ(f.episodes.size(), 2u);
@@ -208,7 +208,7 @@ TEST_F(PredictCliTest, DistillTeachesAStudentThatPredictsFromRgb) {
   const StowsimResult p = RunStowsim("predict --model " + student + " --data " + data() +
                                      " --out " + out() + " --threads 1 --quiet");
   ASSERT_EQ(p.exit_code, 0) << p.out << p.err;
-  const generator::PredictionFile f = generator::ReadPredictions(out());
+  const io::PredictionFile f = io::ReadPredictions(out());
   EXPECT_EQ(f.method, "VV Distill");
   EXPECT_EQ(f.teacher, "VulcanVoxel");
   ASSERT_EQ(f.episodes.size(), 2u);
@@ -263,11 +263,11 @@ TEST_F(PredictCliTest, DistillRefusesAnotherTeacherAndDataWithoutPerception) {
 
 /// The placements and Ô_blade of two prediction files, episode by episode.
 void ExpectSamePredictions(const std::string& a, const std::string& b) {
-  const generator::PredictionFile fa = generator::ReadPredictions(a);
-  const generator::PredictionFile fb = generator::ReadPredictions(b);
+  const io::PredictionFile fa = io::ReadPredictions(a);
+  const io::PredictionFile fb = io::ReadPredictions(b);
   ASSERT_EQ(fa.episodes.size(), fb.episodes.size());
   for (size_t e = 0; e < fa.episodes.size(); ++e) {
-    const generator::EpisodePrediction &pa = fa.episodes[e], &pb = fb.episodes[e];
+    const io::EpisodePrediction &pa = fa.episodes[e], &pb = fb.episodes[e];
     EXPECT_EQ(pa.blade_occupancy, pb.blade_occupancy) << "episode " << e;
     ASSERT_EQ(pa.top_k.size(), pb.top_k.size());
     for (size_t k = 0; k < pa.top_k.size(); ++k) {
@@ -283,7 +283,7 @@ TEST_F(PredictCliTest, AnExportedModelPredictsAsItsRunAndCannotBeTrainedOn) {
   const StowsimResult r = RunStowsim("export-model " + run + " --out " + model);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, StartsWith(model + "/checkpoint.vvckpt: VulcanVoxel, 1 epochs"));
-  EXPECT_THAT(r.out, HasSubstr("data version " + std::to_string(generator::kDataVersion)));
+  EXPECT_THAT(r.out, HasSubstr("data version " + std::to_string(io::kDataVersion)));
   // Adam's two moments per weight are gone: about a third of the run's file.
   EXPECT_LT(fs::file_size(model + "/checkpoint.vvckpt") * 2,
             fs::file_size(run + "/checkpoint.vvckpt"));
@@ -331,7 +331,7 @@ TEST_F(PredictCliTest, DataOfAnotherVersionThanTheModelsIsPredictedWithAWarning)
                                      " --out " + out() + " --threads 1 --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "warning: " + data() + " holds data version " +
-                       std::to_string(generator::kDataVersion) +
+                       std::to_string(io::kDataVersion) +
                        "; the model was trained on data version 1 (docs/dataset.md, Data "
                        "version)\n");
   EXPECT_TRUE(fs::exists(out()));
@@ -351,11 +351,11 @@ TEST_F(PredictCliTest, AViewFolderPredictsAsItsEpisodeInTheShard) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr(base_ + "/view.h5: 1 view, top 5"));
   EXPECT_THAT(r.out, HasSubstr("overlay " + base_ + "/view.png"));
-  const generator::PredictionFile from_view = generator::ReadPredictions(base_ + "/view.h5");
-  const generator::PredictionFile from_shard = generator::ReadPredictions(shard_file);
+  const io::PredictionFile from_view = io::ReadPredictions(base_ + "/view.h5");
+  const io::PredictionFile from_shard = io::ReadPredictions(shard_file);
   ASSERT_EQ(from_view.episodes.size(), 1u);
-  const generator::EpisodePrediction& a = from_view.episodes[0];
-  const generator::EpisodePrediction* b = nullptr;
+  const io::EpisodePrediction& a = from_view.episodes[0];
+  const io::EpisodePrediction* b = nullptr;
   for (const auto& e : from_shard.episodes) {
     if (e.episode == 1) b = &e;
   }
@@ -380,7 +380,7 @@ TEST_F(PredictCliTest, AViewFolderPredictsAsItsEpisodeInTheShard) {
   EXPECT_THAT(bare.err, HasSubstr("note: " + view +
                                   " has no mask.png: objects segmented from "
                                   "the depth alone"));
-  EXPECT_EQ(generator::ReadPredictions(base_ + "/bare.h5").episodes.size(), 1u);
+  EXPECT_EQ(io::ReadPredictions(base_ + "/bare.h5").episodes.size(), 1u);
 }
 
 TEST_F(PredictCliTest, ABadViewIsOneLineAndExitCode2) {
@@ -425,9 +425,8 @@ TEST_F(PredictCliTest, ABadViewIsOneLineAndExitCode2) {
   // A depth with no finite value anywhere.
   const std::string nan = base_ + "/nan";
   fs::copy(view, nan, fs::copy_options::recursive);
-  const cv::Mat depth = generator::ReadDepthNpy(view + "/depth.npy");
-  generator::WriteDepthNpy(nan + "/depth.npy",
-                           cv::Mat(depth.size(), CV_32FC1, cv::Scalar(std::nan(""))));
+  const cv::Mat depth = io::ReadDepthNpy(view + "/depth.npy");
+  io::WriteDepthNpy(nan + "/depth.npy", cv::Mat(depth.size(), CV_32FC1, cv::Scalar(std::nan(""))));
   refused("--rgbd " + nan,
           nan + "/depth.npy: depth = (no return), must hold at least one finite depth > 0");
 }

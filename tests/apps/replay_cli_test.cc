@@ -22,7 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "generator/dataset.h"
+#include "io/dataset.h"
 #include "tests/testing/raw_predictions.h"
 #include "tests/testing/run_stowsim.h"
 
@@ -76,8 +76,8 @@ std::vector<uint64_t> Generate(const std::string& dir, int episodes) {
                  " --seed 4 --out " + dir + "/data --quiet --no-perception --no-replay");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   std::vector<uint64_t> indices;
-  for (const std::string& shard : generator::ListShards(dir + "/data")) {
-    for (const auto& s : generator::ReadShardSummary(shard)) indices.push_back(s.index);
+  for (const std::string& shard : io::ListShards(dir + "/data")) {
+    for (const auto& s : io::ReadShardSummary(shard)) indices.push_back(s.index);
   }
   return indices;
 }
@@ -254,7 +254,7 @@ TEST(ReplayCliTest, FramesShowTheBladeInTheEpisodesView) {
   const Result r = RunStowsim("replay --data " + dir + "/data --episode " +
                               std::to_string(indices[0]) + " --frames " + dir + "/frames");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const generator::Episode ep = generator::ReadShard(generator::ListShards(dir + "/data")[0])[0];
+  const io::Episode ep = io::ReadShard(io::ListShards(dir + "/data")[0])[0];
   // frame_00000.png, frame_00001.png, ... with no gap, each the camera's size.
   int frames = 0, most_red = 0;
   for (;; ++frames) {

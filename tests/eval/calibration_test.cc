@@ -38,9 +38,9 @@
 #include "eval/internal/bootstrap.h"
 #include "eval/paper_production.h"
 #include "generator/affordances.h"
-#include "generator/dataset.h"
 #include "generator/generate.h"
 #include "generator/perceive.h"
+#include "io/dataset.h"
 #include "sim/scene_config.h"
 #include "tests/testing/cached_dataset.h"
 #include "validator/metrics.h"
@@ -51,7 +51,7 @@ namespace stowsim::eval {
 namespace {
 
 namespace fs = std::filesystem;
-using generator::Episode;
+using io::Episode;
 using ::testing::HasSubstr;
 using validator::Strategy;
 
@@ -93,8 +93,8 @@ struct Recomputed {
 std::vector<Recomputed> Recompute(const std::string& dir) {
   const BladeSpec blade = LoadBladeSpec(BladeUrdfPath());
   std::vector<Recomputed> out;
-  for (const std::string& shard : generator::ListShards(dir)) {
-    for (const Episode& ep : generator::ReadShard(shard)) {
+  for (const std::string& shard : io::ListShards(dir)) {
+    for (const Episode& ep : io::ReadShard(shard)) {
       const validator::CostField recon(
           generator::CostGeometryFromPerception(ep.perception.value(), ep.scene.pod));
       const validator::CostField truth(validator::CostGeometryFromScene(ep.scene));

@@ -46,8 +46,8 @@
 #include "core/errors.h"
 #include "core/voxel_grid.h"
 #include "eval/report.h"
-#include "generator/dataset.h"
 #include "generator/generate.h"
+#include "io/dataset.h"
 #include "tests/testing/cached_dataset.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/production_predictions.h"
@@ -58,15 +58,15 @@ namespace stowsim::eval {
 namespace {
 
 namespace fs = std::filesystem;
-using generator::Affordance;
-using generator::Episode;
-using generator::EpisodePrediction;
 using generator::GenerateOptions;
-using generator::kDatasetSchemaVersion;
-using generator::ListShards;
-using generator::PredictionFile;
-using generator::ReadShard;
 using generator::RunGenerate;
+using io::Affordance;
+using io::Episode;
+using io::EpisodePrediction;
+using io::kDatasetSchemaVersion;
+using io::ListShards;
+using io::PredictionFile;
+using io::ReadShard;
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -248,16 +248,15 @@ TEST_F(EvaluateTest, DatasetsOfDifferentDataVersionsAreRefusedOrNoted) {
   // Refused before the file is matched (its hashes are in both datasets, copies of each other).
   const std::string message = ErrorOf(o, ProductionFile());
   EXPECT_EQ(message, old + ": data_version = 1, differs from " + *dir_ +
-                         "'s data_version = " + std::to_string(generator::kDataVersion) +
+                         "'s data_version = " + std::to_string(io::kDataVersion) +
                          " (pass --allow-mixed-versions to mix them)");
 
   o.allow_mixed_versions = true;
   const Evaluation e = Evaluate(o, {}, {});
   ASSERT_EQ(e.notes.size(), 1u);
-  EXPECT_EQ(e.notes[0], "data versions 1 and " + std::to_string(generator::kDataVersion) +
+  EXPECT_EQ(e.notes[0], "data versions 1 and " + std::to_string(io::kDataVersion) +
                             " mixed (--allow-mixed-versions): " + *dir_ + " data_version " +
-                            std::to_string(generator::kDataVersion) + "; " + old +
-                            " data_version 1");
+                            std::to_string(io::kDataVersion) + "; " + old + " data_version 1");
   EXPECT_EQ(e.scenes.size(), 2 * episodes_->size());
 }
 
@@ -274,9 +273,8 @@ TEST_F(EvaluateTest, ShardsOfOneDatasetThatDisagreeAreRefusedByShard) {
   EvaluateOptions o = Options();
   o.data_dirs = {both};
   EXPECT_EQ(ErrorOf(o, ProductionFile()),
-            second + ": data_version = 1, differs from " + first +
-                "'s data_version = " + std::to_string(generator::kDataVersion) +
-                " (pass --allow-mixed-versions to mix them)");
+            second + ": data_version = 1, differs from " + first + "'s data_version = " +
+                std::to_string(io::kDataVersion) + " (pass --allow-mixed-versions to mix them)");
 }
 
 TEST_F(EvaluateTest, UnknownEpisodeIsRefused) {

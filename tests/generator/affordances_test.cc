@@ -29,7 +29,7 @@ struct Fixture {
 };
 
 using Key = std::tuple<int, long, long, long>;
-Key KeyOf(const Affordance& a) {
+Key KeyOf(const io::Affordance& a) {
   return {static_cast<int>(a.strategy), std::lround(a.y * 1e4), std::lround(a.z * 1e4),
           std::lround(a.roll * 1e4)};
 }
@@ -47,11 +47,12 @@ TEST(AffordancesTest, PrunedEnumerationEqualsBruteForce) {
         EnumerateAffordances(f.field, f.blade, f.scene.pod.width, f.scene.pod.height, coarse);
     const auto brute = EnumerateAffordancesBruteForce(
         f.field, f.blade, f.scene.pod.width, f.scene.pod.height,
-        {Strategy::kDirect, Strategy::kCorner, Strategy::kWall}, coarse);
+        {validator::Strategy::kDirect, validator::Strategy::kCorner, validator::Strategy::kWall},
+        coarse);
     ASSERT_EQ(pruned.size(), brute.size());
-    std::map<Key, Affordance> by_key;
-    for (const Affordance& a : brute) by_key[KeyOf(a)] = a;
-    for (const Affordance& a : pruned) {
+    std::map<Key, io::Affordance> by_key;
+    for (const io::Affordance& a : brute) by_key[KeyOf(a)] = a;
+    for (const io::Affordance& a : pruned) {
       const auto it = by_key.find(KeyOf(a));
       ASSERT_NE(it, by_key.end()) << "pruned has a line brute force lacks";
       EXPECT_DOUBLE_EQ(a.extension, it->second.extension);
@@ -68,7 +69,7 @@ TEST(AffordancesTest, EveryStoredPlacementIsValid) {
   const auto set = EnumerateAffordances(f.field, f.blade, f.scene.pod.width, f.scene.pod.height);
   ASSERT_FALSE(set.empty());
   for (size_t i = 0; i < set.size(); i += 7) {  // every 7th: enough, and quick
-    const Affordance& a = set[i];
+    const io::Affordance& a = set[i];
     for (const double b : {a.extension, a.extension_min, a.extension_max}) {
       const auto cost = validator::EvaluateCost(
           f.field, f.blade, StraightPlacement(kRootX, a.y, a.z, a.roll, b), a.strategy);

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
-#include "generator/dataset.h"
+#include "io/dataset.h"
 #include "tests/testing/data_version.h"
 
 namespace stowsim::generator {
@@ -167,10 +167,10 @@ TEST(GenerateTest, AShardOfAnotherRunIsNotResumedOver) {
   testing::SetDataVersion(shard, std::nullopt);  // as written before data versions
   EXPECT_EQ(refused(Small(out.string(), 1)),
             shard + ": data_version = 1, differs from this stowsim's " +
-                std::to_string(kDataVersion) + advice);
+                std::to_string(io::kDataVersion) + advice);
   EXPECT_EQ(ShardsAndTemporaries(out), std::vector<std::string>{"shard-00000-of-00002.h5"})
       << "a refused resume must write nothing";
-  testing::SetDataVersion(shard, kDataVersion);
+  testing::SetDataVersion(shard, io::kDataVersion);
   EXPECT_EQ(RunGenerate(Small(out.string(), 1)).generated, 2) << "the same run resumes";
 }
 

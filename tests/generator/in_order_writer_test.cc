@@ -12,8 +12,8 @@
 namespace stowsim::generator::internal {
 namespace {
 
-Episode Numbered(size_t k) {
-  Episode e;
+io::Episode Numbered(size_t k) {
+  io::Episode e;
   e.index = k;
   return e;
 }
@@ -26,7 +26,7 @@ void AwaitWaiting(const InOrderWriter& w, size_t n) {
 
 TEST(InOrderWriterTest, WritesInIndexOrderWhateverOrderEpisodesFinishIn) {
   std::vector<size_t> written;
-  InOrderWriter w([&](const Episode& e) { written.push_back(e.index); }, 8);
+  InOrderWriter w([&](const io::Episode& e) { written.push_back(e.index); }, 8);
   for (size_t k : {2, 0, 3, 1, 5, 4}) w.Finished(k, Numbered(k));
   EXPECT_EQ(written, (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
   EXPECT_EQ(w.max_buffered(), 3u);  // 2 and 3 waited for 1, then 1 itself
@@ -35,7 +35,7 @@ TEST(InOrderWriterTest, WritesInIndexOrderWhateverOrderEpisodesFinishIn) {
 TEST(InOrderWriterTest, AWorkerAWindowAheadWaitsUntilTheWriterCatchesUp) {
   constexpr size_t kWindow = 3;
   std::vector<size_t> written;
-  InOrderWriter w([&](const Episode& e) { written.push_back(e.index); }, kWindow);
+  InOrderWriter w([&](const io::Episode& e) { written.push_back(e.index); }, kWindow);
   std::atomic<bool> ahead_done{false};
   // Episode 0 is slow; another worker finishes 1 .. kWindow.
   std::thread fast([&] {
@@ -55,7 +55,7 @@ TEST(InOrderWriterTest, AWorkerAWindowAheadWaitsUntilTheWriterCatchesUp) {
 
 TEST(InOrderWriterTest, AbandonWakesAWaitingWorkerAndDropsLaterEpisodes) {
   std::vector<size_t> written;
-  InOrderWriter w([&](const Episode& e) { written.push_back(e.index); }, 1);
+  InOrderWriter w([&](const io::Episode& e) { written.push_back(e.index); }, 1);
   std::thread ahead([&] { w.Finished(1, Numbered(1)); });
   AwaitWaiting(w, 1);
   w.Abandon();  // the worker of episode 0 failed
@@ -65,7 +65,7 @@ TEST(InOrderWriterTest, AbandonWakesAWaitingWorkerAndDropsLaterEpisodes) {
 }
 
 TEST(InOrderWriterTest, AFailingWriteAbandonsAndRethrows) {
-  InOrderWriter w([](const Episode&) { throw std::runtime_error("disk full"); }, 1);
+  InOrderWriter w([](const io::Episode&) { throw std::runtime_error("disk full"); }, 1);
   std::thread ahead([&] { w.Finished(1, Numbered(1)); });
   AwaitWaiting(w, 1);
   EXPECT_THROW(w.Finished(0, Numbered(0)), std::runtime_error);
@@ -73,7 +73,7 @@ TEST(InOrderWriterTest, AFailingWriteAbandonsAndRethrows) {
 }
 
 TEST(InOrderWriterTest, RefusesAnEmptyWindow) {
-  EXPECT_THROW(InOrderWriter([](const Episode&) {}, 0), std::invalid_argument);
+  EXPECT_THROW(InOrderWriter([](const io::Episode&) {}, 0), std::invalid_argument);
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ TEST(PolicyFieldTest, CostsAreTheFullReconstructionFieldsOnGeneratedEpisodes) {
     const EpisodeRecipe recipe = RecipeFor(config, /*perceive=*/true, /*replay=*/false);
     sim::Renderer renderer(config.intrinsics.width, config.intrinsics.height);
     for (uint64_t i = 0; i < 2; ++i) {
-      const Episode ep = BuildEpisode(recipe, i, EpisodeSeed(8100, i), &renderer);
+      const io::Episode ep = BuildEpisode(recipe, i, EpisodeSeed(8100, i), &renderer);
       ASSERT_TRUE(ep.perception.has_value());
       const validator::CostField policy = PolicyField(*ep.perception, ep.scene.pod);
       const validator::CostField full(CostGeometryFromPerception(*ep.perception, ep.scene.pod));
@@ -37,7 +37,9 @@ TEST(PolicyFieldTest, CostsAreTheFullReconstructionFieldsOnGeneratedEpisodes) {
         const BladePlacement p = StraightPlacement(
             kRootX, rng.Uniform(-w2, w2), rng.Uniform(0.05, ep.scene.pod.height - 0.05),
             rng.Uniform(-0.3, 0.3), rng.Uniform(0.05, recipe.blade.max_extension));
-        for (const Strategy s : {Strategy::kDirect, Strategy::kCorner, Strategy::kWall}) {
+        for (const validator::Strategy s :
+             {validator::Strategy::kDirect, validator::Strategy::kCorner,
+              validator::Strategy::kWall}) {
           const validator::CostBreakdown a = validator::EvaluateCost(full, recipe.blade, p, s);
           const validator::CostBreakdown b = validator::EvaluateCost(policy, recipe.blade, p, s);
           EXPECT_NEAR(a.total, b.total, 0.1) << family << " episode " << i << " placement " << n;

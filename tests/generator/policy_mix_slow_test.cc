@@ -27,7 +27,7 @@ namespace {
 const std::string kRoot = STOWSIM_SOURCE_ROOT;
 
 struct Mix {
-  std::map<Strategy, int> count;
+  std::map<validator::Strategy, int> count;
   int violations = 0;
   int scenes = 0;
 };
@@ -38,7 +38,7 @@ Mix MixOf(const std::string& family, int seeds) {
   sim::Renderer renderer(config.intrinsics.width, config.intrinsics.height);
   Mix mix;
   for (int i = 0; i < seeds; ++i) {
-    const Episode ep = BuildEpisode(recipe, i, EpisodeSeed(7000, i), &renderer);
+    const io::Episode ep = BuildEpisode(recipe, i, EpisodeSeed(7000, i), &renderer);
     const validator::CostField seen(CostGeometryFromPerception(*ep.perception, ep.scene.pod));
     ++mix.count[ep.strategy];
     mix.violations +=
@@ -46,16 +46,16 @@ Mix MixOf(const std::string& family, int seeds) {
     ++mix.scenes;
   }
   std::printf("%s: Direct %d Corner %d Wall %d, violations %d of %d\n", family.c_str(),
-              mix.count[Strategy::kDirect], mix.count[Strategy::kCorner],
-              mix.count[Strategy::kWall], mix.violations, mix.scenes);
+              mix.count[validator::Strategy::kDirect], mix.count[validator::Strategy::kCorner],
+              mix.count[validator::Strategy::kWall], mix.violations, mix.scenes);
   return mix;
 }
 
 void ExpectWithinTenPoints(Mix& mix, double direct, double corner, double wall) {
   const double n = mix.scenes;
-  EXPECT_NEAR(100.0 * mix.count[Strategy::kDirect] / n, direct, 10.0) << "Direct %";
-  EXPECT_NEAR(100.0 * mix.count[Strategy::kCorner] / n, corner, 10.0) << "Corner %";
-  EXPECT_NEAR(100.0 * mix.count[Strategy::kWall] / n, wall, 10.0) << "Wall %";
+  EXPECT_NEAR(100.0 * mix.count[validator::Strategy::kDirect] / n, direct, 10.0) << "Direct %";
+  EXPECT_NEAR(100.0 * mix.count[validator::Strategy::kCorner] / n, corner, 10.0) << "Corner %";
+  EXPECT_NEAR(100.0 * mix.count[validator::Strategy::kWall] / n, wall, 10.0) << "Wall %";
 }
 
 TEST(PolicyMixSlowTest, HighClutterMixMatchesThePaperAndFewPosesViolate) {

@@ -64,15 +64,15 @@ TEST(ProductionPolicyTest, ExecutedPoseIsValidOnMostDefaultScenesAndDeterministi
     // DESIGN.md §4: the primitives and the critical step of each strategy.
     const auto p = Primitives(label);
     switch (label.strategy) {
-      case Strategy::kDirect:
+      case validator::Strategy::kDirect:
         EXPECT_EQ(p, (std::vector<std::string>{"Approach", "ExtendBlade"}));
         EXPECT_EQ(label.critical_step, 1);
         break;
-      case Strategy::kCorner:
+      case validator::Strategy::kCorner:
         EXPECT_EQ(p, (std::vector<std::string>{"Approach", "ExtendBlade", "WallSeek", "LipSeek"}));
         EXPECT_EQ(label.critical_step, 1);
         break;
-      case Strategy::kWall:
+      case validator::Strategy::kWall:
         EXPECT_EQ(p.front(), "Approach");
         EXPECT_EQ(p.back(), "ExtendBlade");
         EXPECT_EQ(p[label.critical_step], "WallSeek");
@@ -90,7 +90,7 @@ TEST(ProductionPolicyTest, ExecutedPoseIsValidOnMostDefaultScenesAndDeterministi
 TEST(ProductionPolicyTest, OffsetsMoveTheExecutedPoseAsDocumented) {
   const sim::SceneConfig config = sim::LoadSceneConfig(kRoot + "/scenes/default.yaml");
   const BladeSpec blade = LoadBladeSpec(kRoot + "/assets/blade.urdf");
-  std::map<Strategy, int> checked;
+  std::map<validator::Strategy, int> checked;
   for (int seed = 500; seed < 540; ++seed) {
     const sim::Scene scene = sim::GenerateScene(config, seed);
     const validator::CostField field(validator::CostGeometryFromScene(scene));
@@ -105,7 +105,7 @@ TEST(ProductionPolicyTest, OffsetsMoveTheExecutedPoseAsDocumented) {
     const Eigen::Vector3d p0 = Critical(before).X_BP.translation();
     const Eigen::Vector3d p1 = Critical(after).X_BP.translation();
     switch (before.strategy) {
-      case Strategy::kDirect: {
+      case validator::Strategy::kDirect: {
         // Sideways by the lean (the run is at least direct_gap = 8 cm wide),
         // or not at all when no item ends the run.
         const double shift = std::abs(p1.y() - p0.y());
@@ -114,7 +114,7 @@ TEST(ProductionPolicyTest, OffsetsMoveTheExecutedPoseAsDocumented) {
         if (shift < 1e-12) continue;  // counted only when it moved
         break;
       }
-      case Strategy::kCorner: {
+      case validator::Strategy::kCorner: {
         // Towards its wall and down towards the lip, by the approach or until
         // the plate touches the wall or the lip.
         const double wall = scene.pod.width / 2 - blade.thickness / 2;
@@ -124,7 +124,7 @@ TEST(ProductionPolicyTest, OffsetsMoveTheExecutedPoseAsDocumented) {
                     1e-9);
         break;
       }
-      case Strategy::kWall:
+      case validator::Strategy::kWall:
         // The entry stops 3 cm shorter, never below wall_min_extension (on
         // the same line: a shorter entry may win a tie on another).
         if ((p1 - p0).norm() > 1e-12) continue;
@@ -168,7 +168,7 @@ TEST(ProductionPolicyTest, WallLinesLieAtTheirOffsetFromTheSideWall) {
       o.wall_offset = offset;
       Rng rng(seed);
       const ProductionLabel label = RunProductionPolicy(scene, field, blade, rng, o);
-      if (label.strategy != Strategy::kWall) continue;
+      if (label.strategy != validator::Strategy::kWall) continue;
       const double inside = scene.pod.width / 2 - std::abs(Critical(label).X_BP.translation().y());
       const double step = (inside - offset) / 0.01;
       EXPECT_NEAR(step, std::round(step), 1e-6) << "seed " << seed << " offset " << offset;
@@ -185,7 +185,7 @@ TEST(ProductionPolicyTest, TrajectoryIsTheOneBuilderForItsCriticalPose) {
   // give the identical trajectory for the same critical pose and scene.
   const sim::SceneConfig config = sim::LoadSceneConfig(kRoot + "/scenes/default.yaml");
   const BladeSpec blade = LoadBladeSpec(kRoot + "/assets/blade.urdf");
-  std::map<Strategy, int> seen;
+  std::map<validator::Strategy, int> seen;
   for (int seed = 600; seed < 625; ++seed) {
     const sim::Scene scene = sim::GenerateScene(config, seed);
     const validator::CostField field(validator::CostGeometryFromScene(scene));
@@ -193,7 +193,7 @@ TEST(ProductionPolicyTest, TrajectoryIsTheOneBuilderForItsCriticalPose) {
     const ProductionLabel label = RunProductionPolicy(scene, field, blade, rng);
     ++seen[label.strategy];
     int critical_step = -1;
-    const std::vector<TrajectoryStep> expanded = validator::ExpandTrajectory(
+    const std::vector<validator::TrajectoryStep> expanded = validator::ExpandTrajectory(
         label.strategy, label.trajectory[label.critical_step].placement, field, scene.pod, blade,
         "seed " + std::to_string(seed), {}, &critical_step);
     EXPECT_EQ(critical_step, label.critical_step) << "seed " << seed;

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "generator/dataset.h"
 #include "generator/generate.h"
+#include "io/dataset.h"
 
 namespace stowsim::generator {
 namespace {
@@ -22,8 +22,8 @@ TEST(StressTest, FiveHundredHighClutterEpisodes) {
   const DatasetSummary summary = RunGenerate(o);
   ASSERT_EQ(summary.episodes, 500);
   int escaped = 0;
-  for (const std::string& shard : ListShards(dir)) {
-    for (const Episode& ep : ReadShard(shard)) {
+  for (const std::string& shard : io::ListShards(dir)) {
+    for (const io::Episode& ep : io::ReadShard(shard)) {
       const PodGeometry& pod = ep.scene.pod;
       for (const sim::SceneItem& item : ep.scene.items) {
         const Eigen::AlignedBox3d box = item.MeshInB().Bounds();

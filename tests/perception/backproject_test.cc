@@ -17,9 +17,9 @@
 #include <gtest/gtest.h>
 
 #include "core/errors.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace stowsim::perception {
 namespace {

@@ -42,9 +42,9 @@
 #include "core/voxel_grid.h"
 #include "perception/marching_cubes.h"
 #include "perception/voxelize.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace stowsim::perception {
 namespace {

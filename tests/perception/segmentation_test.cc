@@ -23,9 +23,9 @@
 
 #include "core/errors.h"
 #include "core/pod_geometry.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace stowsim::perception {
 namespace {

@@ -24,9 +24,9 @@
 
 #include "perception/reconstruct.h"
 #include "perception/segmentation.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace stowsim::perception {
 namespace {

@@ -29,10 +29,10 @@
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 #include <gtest/gtest.h>
 
+#include "io/scene_io.h"
 #include "sim/item_pose.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 #include "tests/testing/closest_point.h"
 
 namespace stowsim::sim {
@@ -97,7 +97,7 @@ void CheckFamily(const std::string& family) {
   for (int seed = base; seed < base + seeds; ++seed) {
     SCOPED_TRACE(family + " seed " + std::to_string(seed));
     const Scene generated = GenerateScene(config, seed);
-    const Scene scene = SceneFromJson(SceneToJson(generated), "round trip");
+    const Scene scene = io::SceneFromJson(io::SceneToJson(generated), "round trip");
     ++stats.scenes;
     for (const auto& [reason, count] : generated.rejections.by_reason) {
       if (reason != "gcu outside range") stats.physics_rejections += count;
@@ -202,10 +202,10 @@ TEST(SceneGeneratorTest, TestShiftScenesAreValid) { CheckFamily("test_shift"); }
 TEST(SceneGeneratorTest, SameSeedGivesIdenticalScene) {
   const SceneConfig config =
       LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/default.yaml");
-  EXPECT_EQ(SceneToJson(GenerateScene(config, 7)).dump(),
-            SceneToJson(GenerateScene(config, 7)).dump());
-  EXPECT_NE(SceneToJson(GenerateScene(config, 7)).dump(),
-            SceneToJson(GenerateScene(config, 8)).dump());
+  EXPECT_EQ(io::SceneToJson(GenerateScene(config, 7)).dump(),
+            io::SceneToJson(GenerateScene(config, 7)).dump());
+  EXPECT_NE(io::SceneToJson(GenerateScene(config, 7)).dump(),
+            io::SceneToJson(GenerateScene(config, 8)).dump());
 }
 
 TEST(SceneGeneratorTest, ExhaustedAttemptsAreReported) {

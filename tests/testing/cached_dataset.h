@@ -10,8 +10,8 @@
 #include <string>
 #include <system_error>
 
-#include "generator/dataset.h"
 #include "generator/generate.h"
+#include "io/dataset.h"
 
 namespace stowsim::testing {
 
@@ -38,9 +38,8 @@ inline generator::GenerateOptions FamilyOptions(const std::string& family, uint6
 inline std::string CachedDataset(const std::string& name, generator::GenerateOptions options) {
   namespace fs = std::filesystem;
   const std::string dir = std::string(STOWSIM_BINARY_DIR) + "/test-data/" + name + "_v" +
-                          std::to_string(generator::kDatasetSchemaVersion) + "_d" +
-                          std::to_string(generator::kDataVersion) +
-                          (options.replay ? "" : "-noreplay") +
+                          std::to_string(io::kDatasetSchemaVersion) + "_d" +
+                          std::to_string(io::kDataVersion) + (options.replay ? "" : "-noreplay") +
                           (options.perceive ? "" : "-noperception");
   if (fs::exists(dir)) return dir;
   const std::string tmp = dir + ".tmp-" + std::to_string(::getpid());

@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include "generator/dataset.h"
+#include "io/dataset.h"
 
 namespace stowsim::testing {
 
@@ -42,7 +42,7 @@ inline void CopyDatasetAsVersion(const std::string& from, const std::string& to,
                                  std::optional<int> value) {
   std::filesystem::remove_all(to);
   std::filesystem::copy(from, to, std::filesystem::copy_options::recursive);
-  for (const std::string& shard : generator::ListShards(to)) SetDataVersion(shard, value);
+  for (const std::string& shard : io::ListShards(to)) SetDataVersion(shard, value);
 }
 
 }  // namespace stowsim::testing

@@ -6,20 +6,20 @@
 #include <string>
 #include <vector>
 
-#include "generator/episode.h"
-#include "generator/predictions.h"
+#include "io/episode.h"
+#include "io/predictions.h"
 
 namespace stowsim::testing {
 
 /// K = 5 (one placement given), `candidates` the file's declared candidate count.
-inline generator::PredictionFile ProductionPredictions(
-    const std::vector<generator::Episode>& episodes, const std::string& method, int candidates) {
-  generator::PredictionFile f;
+inline io::PredictionFile ProductionPredictions(const std::vector<io::Episode>& episodes,
+                                                const std::string& method, int candidates) {
+  io::PredictionFile f;
   f.method = method;
   f.k = 5;
   f.candidates = candidates;
-  for (const generator::Episode& ep : episodes) {
-    generator::EpisodePrediction p;
+  for (const io::Episode& ep : episodes) {
+    io::EpisodePrediction p;
     p.episode = ep.index;
     p.content_hash = ep.content_hash;
     p.top_k = {{ep.critical().placement, 1.0}};

@@ -1,6 +1,6 @@
 #pragma once
 /// @file Test support: a prediction file (docs/predictions.md) written field by
-/// field with raw numbers, bypassing generator::WritePredictions' checks, so
+/// field with raw numbers, bypassing io::WritePredictions' checks, so
 /// tests can hand readers and commands files a user could write with h5py
 /// (NaNs, non-unit quaternions, unknown episodes).
 
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "generator/internal/hdf5_file.h"
+#include "io/internal/hdf5_file.h"
 
 namespace stowsim::testing {
 
@@ -22,12 +22,12 @@ namespace stowsim::testing {
 inline void WriteRawPredictions(
     const std::string& path, const std::vector<uint64_t>& episodes,
     const std::vector<std::array<double, 7>>& poses, double extension,
-    const std::function<void(const generator::internal::Node& root)>& more_root = nullptr) {
+    const std::function<void(const io::internal::Node& root)>& more_root = nullptr) {
   if (poses.size() != episodes.size()) {
     throw std::invalid_argument("WriteRawPredictions: one pose per episode");
   }
-  using generator::internal::Node;
-  generator::internal::Hdf5Session session;
+  using io::internal::Node;
+  io::internal::Hdf5Session session;
   const Node root = Node::CreateFile(path);
   root.SetAttribute("format", "stowsim-predictions");
   root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(1));

@@ -18,7 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "core/rng.h"
-#include "sim/mesh_io.h"
+#include "io/mesh/mesh_io.h"
 #include "tests/validator/testing/meshes.h"
 #include "tests/validator/testing/reference_sdf.h"
 
@@ -87,7 +87,7 @@ TEST(MeshDistanceTest, AssetMeshesMatchTheBruteForceReference) {
   for (const char* name : {"book", "bottle", "box", "cylinder", "dome", "hex_prism", "polybag",
                            "pouch", "rock", "wedge"}) {
     const std::string path = std::string(STOWSIM_SOURCE_ROOT) + "/assets/items/" + name + ".obj";
-    TriangleMesh mesh = sim::LoadMesh(path);
+    TriangleMesh mesh = io::LoadMesh(path);
     // Fit into an 8 cm box and turn it.
     const Eigen::AlignedBox3d box = mesh.Bounds();
     mesh = mesh.Transformed(Eigen::Translation3d(-box.center()) * Eigen::Isometry3d::Identity())

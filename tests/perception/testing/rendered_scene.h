@@ -9,9 +9,9 @@
 #include "generator/perceive.h"
 #include "perception/observation.h"
 #include "sim/renderer.h"
+#include "sim/scene.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
-#include "sim/scene_io.h"
 
 namespace stowsim::perception::testing {
 

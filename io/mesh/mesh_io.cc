@@ -1,0 +1,97 @@
+#include "io/mesh/mesh_io.h"
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
+namespace stowsim::io {
+
+TriangleMesh LoadMesh(const std::string& path) {
+  Assimp::Importer importer;
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                  aiProcess_PreTransformVertices | aiProcess_SortByPType);
+  if (scene == nullptr) {
+    ThrowInputError(path, "mesh", "unreadable",
+                    std::string("assimp: ") + importer.GetErrorString());
+  }
+  TriangleMesh mesh;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    const int offset = static_cast<int>(mesh.vertices.size());
+    for (unsigned i = 0; i < am->mNumVertices; ++i) {
+      const aiVector3D& v = am->mVertices[i];
+      if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
+        ThrowInputError(path, "vertex " + std::to_string(i), "non-finite",
+                        "coordinates must be finite");
+      }
+      mesh.vertices.emplace_back(v.x, v.y, v.z);
+    }
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines carry no surface
+      mesh.triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
+                                  offset + static_cast<int>(face.mIndices[1]),
+                                  offset + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  if (mesh.triangles.empty()) {
+    ThrowInputError(path, "triangles", "0", "a mesh must contain at least one triangle");
+  }
+  return mesh;
+}
+
+void ExportPly(const std::string& path, const std::vector<ColoredMesh>& elements) {
+  // Build a minimal aiScene: one material, one mesh per element, all under the root node.
+  auto scene = std::make_unique<aiScene>();
+  scene->mRootNode = new aiNode();
+  scene->mNumMaterials = 1;
+  scene->mMaterials = new aiMaterial*[1];
+  scene->mMaterials[0] = new aiMaterial();
+  scene->mNumMeshes = static_cast<unsigned>(elements.size());
+  scene->mMeshes = new aiMesh*[elements.size()];
+  scene->mRootNode->mNumMeshes = scene->mNumMeshes;
+  scene->mRootNode->mMeshes = new unsigned[elements.size()];
+  for (size_t e = 0; e < elements.size(); ++e) {
+    const TriangleMesh& src = *elements[e].mesh;
+    auto* am = new aiMesh();
+    scene->mMeshes[e] = am;
+    scene->mRootNode->mMeshes[e] = static_cast<unsigned>(e);
+    am->mMaterialIndex = 0;
+    am->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+    am->mNumVertices = static_cast<unsigned>(src.vertices.size());
+    am->mVertices = new aiVector3D[am->mNumVertices];
+    am->mColors[0] = new aiColor4D[am->mNumVertices];
+    const Eigen::Vector3f& c = elements[e].color;
+    for (size_t i = 0; i < src.vertices.size(); ++i) {
+      const Eigen::Vector3d& v = src.vertices[i];
+      am->mVertices[i] = aiVector3D(static_cast<ai_real>(v.x()), static_cast<ai_real>(v.y()),
+                                    static_cast<ai_real>(v.z()));
+      am->mColors[0][i] = aiColor4D(c.x(), c.y(), c.z(), 1.0f);
+    }
+    am->mNumFaces = static_cast<unsigned>(src.triangles.size());
+    am->mFaces = new aiFace[am->mNumFaces];
+    for (size_t f = 0; f < src.triangles.size(); ++f) {
+      aiFace& face = am->mFaces[f];
+      face.mNumIndices = 3;
+      face.mIndices = new unsigned[3];
+      for (int k = 0; k < 3; ++k) face.mIndices[k] = static_cast<unsigned>(src.triangles[f][k]);
+    }
+  }
+  WriteAtomically(path, [&](const std::string& tmp) {
+    Assimp::Exporter exporter;
+    if (exporter.Export(scene.get(), "ply", tmp) != AI_SUCCESS) {
+      throw std::runtime_error("cannot export " + path + ": " + exporter.GetErrorString());
+    }
+  });
+}
+
+}  // namespace stowsim::io
