@@ -19,19 +19,19 @@ set -euo pipefail
 PY=/usr/bin/python3
 
 if [[ ${1:-} == --compare ]]; then
-  old=$2 new=$3 status=0 count=0
+  old=$2 new=$3 status=0 count=0 differing=0
   while IFS= read -r -d '' f; do
     rel=${f#"$old"/}
     count=$((count + 1))
     if [[ ! -f $new/$rel ]]; then
-      echo "missing in $new: $rel"; status=1
+      echo "missing in $new: $rel"; status=1; differing=$((differing + 1))
     elif ! cmp -s "$f" "$new/$rel"; then
-      echo "differs: $rel"; status=1
+      echo "differs: $rel"; status=1; differing=$((differing + 1))
     fi
   done < <(find "$old" -type f ! -name '*ckpt' ! -name 'log.csv' ! -name 'log.png' ! -name '*.log' ! -name teacher.h5 -print0 | sort -z)
   extra=$(cd "$new" && find . -type f ! -name '*ckpt' ! -name 'log.csv' ! -name 'log.png' ! -name '*.log' ! -name teacher.h5 | wc -l)
   [[ $extra -eq $count ]] || { echo "file count: $count in $old, $extra in $new"; status=1; }
-  [[ $status -eq 0 ]] && echo "identical: $count files"
+  echo "identical: $((count - differing)) of $count files"
   exit $status
 fi
 
