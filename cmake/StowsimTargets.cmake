@@ -1,7 +1,22 @@
 # Compile options for our own targets only: warnings are errors here, never
 # for third-party code (which is included as SYSTEM).
+# ON: the libFuzzer build of tests/fuzz/ (docs/reliability.md), with clang
+# only: every stowsim target is instrumented for coverage
+# (-fsanitize=fuzzer-no-link) and the fuzz targets link libFuzzer. Warnings
+# stay warnings there (clang's differ from GCC's, which CI holds as errors).
+# Off by default; CI runs the fuzz corpora through the plain driver instead.
+option(STOWSIM_FUZZ "Build the libFuzzer programs of tests/fuzz (clang)" OFF)
+if(STOWSIM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "STOWSIM_FUZZ needs clang (CC=clang-14 CXX=clang++-14; "
+          "apt-get install clang-14); the compiler is ${CMAKE_CXX_COMPILER_ID}")
+endif()
+
 function(stowsim_target_options target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Werror)
+  if(STOWSIM_FUZZ)
+    target_compile_options(${target} PRIVATE -Wall -Wextra -fsanitize=fuzzer-no-link)
+  else()
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Werror)
+  endif()
   if(STOWSIM_SANITIZE)
     # Every sanitizer report is fatal, so a finding fails its test instead of
     # scrolling past in the log (UBSan would otherwise print and carry on).
