@@ -19,6 +19,7 @@
 #include "generator/generate.h"
 #include "generator/perceive.h"
 #include "io/dataset.h"
+#include "io/image_file.h"
 #include "io/mesh/mesh_io.h"
 #include "io/rgbd_view.h"
 #include "io/scene_io.h"
@@ -191,9 +192,7 @@ Command AddExportEpisodeCommand(CLI::App& root) {
                 recon.push_back({&m, Eigen::Vector3f(0.6f, 0.6f, 0.6f)});
               io::ExportPly(opt->out + "/reconstruction.ply", recon);
               const cv::Mat voxels = generator::VoxelChannelsImage(p);
-              WriteAtomically(opt->out + "/voxels.png", [&](const std::string& tmp) {
-                if (!cv::imwrite(tmp, voxels)) throw std::runtime_error("cannot write " + tmp);
-              });
+              io::WriteImageAtomically(opt->out + "/voxels.png", voxels);
             }
             std::printf(
                 "episode %llu (%s, production C_total %.2f, %zu affordances) written to %s\n",

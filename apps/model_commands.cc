@@ -28,6 +28,7 @@
 #include "core/voxel_grid.h"
 #include "generator/perceive.h"
 #include "io/dataset.h"
+#include "io/image_file.h"
 #include "io/predictions.h"
 #include "io/rgbd_view.h"
 #include "model/method.h"
@@ -189,9 +190,7 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
   io::WritePredictions(opt.out, file);
   const std::string overlay = OverlayPath(opt.out);
   const cv::Mat drawn = DrawPlacements(view, episodes.spec(), file.episodes[0].top_k);
-  WriteAtomically(overlay, [&](const std::string& tmp) {
-    if (!cv::imwrite(tmp, drawn)) throw std::runtime_error("cannot write " + tmp);
-  });
+  io::WriteImageAtomically(overlay, drawn);
   std::printf("%s: 1 view, top %d and up to %d candidates (%s, %.1f ms); overlay %s\n",
               opt.out.c_str(), opt.k, opt.candidates, episodes.info().name, file.inference_ms,
               overlay.c_str());

@@ -25,8 +25,10 @@ function(stowsim_target_options target)
     # moves, from io/dataset.cc); GCC's manual warns that sanitizers raise
     # this warning's false-positive rate. The Release build keeps it an error.
     target_compile_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE}
-                                             -fno-sanitize-recover=all -fno-omit-frame-pointer
-                                             -Wno-maybe-uninitialized)
+                                             -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
     target_link_options(${target} PRIVATE -fsanitize=${STOWSIM_SANITIZE})
   endif()
 endfunction()

@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -40,12 +42,23 @@ void WriteAtomically(const std::string& path,
 }
 
 void WriteTextAtomically(const std::string& path, const std::string& contents) {
+  WriteBytesAtomically(path, contents.data(), contents.size());
+}
+
+void WriteBytesAtomically(const std::string& path, const char* data, size_t size) {
   WriteAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary);
-    out << contents;
+    errno = 0;
+    out.write(data, static_cast<std::streamsize>(size));
     out.close();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+    if (!out) ThrowCannotWrite(path);
   });
+}
+
+void ThrowCannotWrite(const std::string& path) {
+  const int error = errno;
+  throw std::runtime_error("cannot write " + path +
+                           (error != 0 ? std::string(": ") + std::strerror(error) : ""));
 }
 
 }  // namespace stowsim

@@ -1,6 +1,7 @@
 #pragma once
 /// @file Atomic file output: a file appears under its final name only when complete.
 
+#include <cstddef>
 #include <functional>
 #include <string>
 
@@ -10,6 +11,18 @@ namespace stowsim {
 /// directory, then renames it to `path`. If `write` throws, the temporary file is
 /// removed and the exception propagates; `path` is never left half-written.
 void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
+
+/// Writes `size` bytes at `data` to `path` atomically (WriteAtomically), the
+/// write and the close checked: throws as ThrowCannotWrite when the disk
+/// refuses them (a full disk, a quota).
+void WriteBytesAtomically(const std::string& path, const char* data, size_t size);
+
+/// Throws std::runtime_error "cannot write <path>: <cause>", the cause being
+/// the system's message for errno as the failed call left it ("No space left
+/// on device"), or "cannot write <path>" when errno is 0. For the writers that
+/// WriteAtomically calls: they name the final path, not the temporary one,
+/// which is gone by the time the message is read.
+[[noreturn]] void ThrowCannotWrite(const std::string& path);
 
 /// The same guarantee for a file written over time: write to tmp_path(), then
 /// Commit() renames it to `path`. Destroyed without Commit() (an exception, a

@@ -183,6 +183,11 @@ void ConfigNode::RequireRangeWithin(const std::string& key, std::pair<double, do
 void ConfigNode::RequireKnownKeys(const std::set<std::string>& allowed) const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {
+    if (!kv.first.IsScalar()) {  // "[a, b]: 1" or "? {x: 1}": YAML allows it, a config does not
+      YAML::Emitter text;
+      text << YAML::Flow << kv.first;
+      Fail("(key)", text.c_str(), "a field name must be a plain word");
+    }
     const std::string key = kv.first.as<std::string>();
     if (allowed.count(key) == 0) {
       std::string known;

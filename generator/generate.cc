@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "core/errors.h"
+#include "core/output_lock.h"
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "generator/episode_builder.h"
@@ -459,7 +460,13 @@ DatasetSummary RunGenerate(const GenerateOptions& o) {
   CheckGenerateOptions(o).ThrowInputErrorIfAny(kCommandLine);
   const int shard_count = o.ShardCount();
   const EpisodeRecipe recipe = RecipeFor(config, o.perceive, o.replay, o.replay_config_path);
-  fs::create_directories(o.out_dir);
+  // One run per folder, or per shard for `--shard i/N` (N machines write one
+  // folder): a second one refuses here, before it reads or writes a shard
+  // (core/output_lock.h).
+  const OutputLock lock(o.out_dir, "generate",
+                        o.only_shard < 0
+                            ? std::string(kOutputLockName)
+                            : "." + io::ShardFileName(o.only_shard, shard_count) + ".lock");
   const io::ShardInfo info = RunShardInfo(config, o, shard_count);
   const ShardPlan plan = PlanShards(o, info);
 

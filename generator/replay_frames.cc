@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "io/image_file.h"
 #include "sim/renderer.h"
 
 namespace stowsim::generator {
@@ -32,7 +33,7 @@ void RenderReplayFrames(const io::Episode& ep, const BladeSpec& blade,
     const sim::RenderOutput view = renderer.Render(meshes, K, scene.X_BC, scene.light);
     char name[64];
     std::snprintf(name, sizeof name, "frame_%05zu.png", k);
-    cv::imwrite((fs::path(dir) / name).string(), view.rgb);
+    io::WriteImageAtomically((fs::path(dir) / name).string(), view.rgb);
     video.write(view.rgb);
   }
 }

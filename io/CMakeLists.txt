@@ -20,7 +20,7 @@ stowsim_module(io_framing
   SOURCES framing/checksum_trailer.cc
   DEPS stowsim::core PkgConfig::XXHASH)
 stowsim_module(io
-  SOURCES coco.cc dataset.cc internal/camera_matrix.cc internal/content_hash.cc
+  SOURCES coco.cc dataset.cc image_file.cc internal/camera_matrix.cc internal/content_hash.cc
           internal/field_table.cc internal/hdf5_file.cc internal/shard_schema.cc
           internal/stored_episode.cc predictions.cc rgbd_view.cc scene_io.cc teacher_cache.cc
   DEPS stowsim::core stowsim::sim stowsim::validator stowsim::io_mesh stowsim::hdf5

@@ -17,6 +17,7 @@
 #include "core/progress.h"
 #include "core/version.h"
 #include "io/dataset.h"
+#include "io/image_file.h"
 
 namespace stowsim::io {
 namespace {
@@ -194,9 +195,7 @@ CocoExportSummary ExportCoco(const CocoExportOptions& options) {
                         "a COCO export needs each episode's rgb and mask, of one size");
       }
       const std::string file_name = ImageFileName(shard, ep.index);
-      WriteAtomically((out_dir / file_name).string(), [&](const std::string& tmp) {
-        if (!cv::imwrite(tmp, ep.rgb)) throw std::runtime_error("cannot write " + tmp);
-      });
+      WriteImageAtomically((out_dir / file_name).string(), ep.rgb);
       const int image_id = static_cast<int>(images.size()) + 1;
       images.push_back({{"id", image_id},
                         {"file_name", file_name},

@@ -181,8 +181,7 @@ struct ShardWriter::Impl {
     try {
       f();
     } catch (const Hdf5Error& e) {
-      throw std::runtime_error("cannot write " + file.tmp_path() + ": " + e.object() + " " +
-                               e.what());
+      throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
     }
   }
 };

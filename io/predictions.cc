@@ -323,7 +323,7 @@ void WritePredictions(const std::string& path, const PredictionFile& predictions
                         kOccupancyStorage);
       }
     } catch (const Hdf5Error& e) {
-      throw std::runtime_error("cannot write " + tmp + ": " + e.object() + " " + e.what());
+      throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
     }
   });
 }

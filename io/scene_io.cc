@@ -11,6 +11,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/rng.h"
+#include "io/image_file.h"
 #include "io/mesh/mesh_io.h"
 #include "sim/depth_noise.h"
 #include "sim/scene_config.h"
@@ -288,9 +289,7 @@ void WriteSceneDirectory(const sim::Scene& scene, const sim::RenderOutput& view,
                          const std::string& dir) {
   std::filesystem::create_directories(dir);
   const auto png = [&](const std::string& name, const cv::Mat& image) {
-    WriteAtomically(dir + "/" + name, [&](const std::string& tmp) {
-      if (!cv::imwrite(tmp, image)) throw std::runtime_error("cannot write " + tmp);
-    });
+    WriteImageAtomically(dir + "/" + name, image);
   };
   png("rgb.png", view.rgb);
   png("depth.png", DepthToMillimetreTenths(view.depth));

@@ -39,7 +39,7 @@ void WriteTeacherCache(const std::string& path, const TeacherCache& cache) {
       root.WriteArray("occupancy", {static_cast<hsize_t>(n), static_cast<hsize_t>(kVoxelCount)},
                       cache.occupancy.data(), storage);
     } catch (const Hdf5Error& e) {
-      throw std::runtime_error("cannot write " + tmp + ": " + e.object() + " " + e.what());
+      throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
     }
   });
 }

@@ -16,6 +16,31 @@ namespace {
 constexpr char kFormat[] = "stowsim-vulcanvoxel-checkpoint";
 constexpr char kZipMagic[] = "PK\x03\x04";
 
+[[noreturn]] void RefuseUnreadable(const std::string& path, const char* field, const char* value,
+                                   std::string what) {
+  what = what.substr(0, what.find('\n'));
+  ThrowInputError(
+      path, field, value,
+      what.empty() ? "libtorch cannot read it: the archive is damaged" : "libtorch says: " + what);
+}
+
+/// Runs `read`; what libtorch throws at a damaged archive (c10::Error, and
+/// torch::jit::ErrorReport from its unpickler, which is no c10::Error) becomes
+/// the InputError "<path>: <field> = <value>, libtorch says: <first line>".
+template <typename Read>
+decltype(auto) ReadingLibtorch(const std::string& path, const char* field, const char* value,
+                               Read&& read) {
+  try {
+    return read();
+  } catch (const InputError&) {
+    throw;
+  } catch (const c10::Error& e) {
+    RefuseUnreadable(path, field, value, e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    RefuseUnreadable(path, field, value, e.what());
+  }
+}
+
 /// Typed reads of the archive's IValues; a missing or mistyped one is an InputError.
 class MetaReader {
  public:
@@ -170,12 +195,7 @@ void SaveCheckpoint(const std::string& path, torch::nn::Module& net,
                     const CheckpointMeta& meta) {
   const std::string data = internal::Sealed(
       internal::CheckpointArchive(net, optimizer, meta, architecture, kCheckpointFormatVersion));
-  WriteAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    out.close();
-    if (!out) throw std::runtime_error("cannot write checkpoint " + tmp);
-  });
+  WriteBytesAtomically(path, data.data(), data.size());
 }
 
 void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::optim::Adam* optimizer,
@@ -184,6 +204,26 @@ void SaveCheckpoint(const std::string& path, VulcanVoxel& net, const torch::opti
 }
 
 namespace {
+
+/// The architecture of a loaded archive after checking its format and format
+/// version.
+std::string CheckedArchitecture(const std::string& path, torch::serialize::InputArchive& archive) {
+  const MetaReader read(path, &archive);
+  c10::IValue format;
+  if (!archive.try_read("format", format) || !format.isString() ||
+      format.toStringRef() != kFormat) {
+    ThrowInputError(path, "format",
+                    format.isString() ? "\"" + format.toStringRef() + "\"" : "(none)",
+                    "not a stowsim checkpoint (must be \"" + std::string(kFormat) + "\")");
+  }
+  const int64_t version = read.Int("format_version");
+  if (version != kCheckpointFormatVersion) {
+    ThrowInputError(
+        path, "format_version", std::to_string(version),
+        "this stowsim reads checkpoint format " + std::to_string(kCheckpointFormatVersion));
+  }
+  return read.String("architecture");
+}
 
 /// Opens a checkpoint's archive after checking its header, trailer, checksum,
 /// format and format version; returns its architecture descriptor.
@@ -203,28 +243,10 @@ std::string OpenArchive(const std::string& path, torch::serialize::InputArchive*
   // The trailer, then the checksum over everything before it.
   const size_t archive_size = io::CheckedPayloadSize(data, path, "checkpoint");
 
-  try {
+  return ReadingLibtorch(path, "archive", "(unreadable)", [&] {
     archive.load_from(data.data(), archive_size);
-  } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    ThrowInputError(path, "archive", "(unreadable)",
-                    "libtorch says: " + what.substr(0, what.find('\n')));
-  }
-  const MetaReader read(path, &archive);
-  c10::IValue format;
-  if (!archive.try_read("format", format) || !format.isString() ||
-      format.toStringRef() != kFormat) {
-    ThrowInputError(path, "format",
-                    format.isString() ? "\"" + format.toStringRef() + "\"" : "(none)",
-                    "not a stowsim checkpoint (must be \"" + std::string(kFormat) + "\")");
-  }
-  const int64_t version = read.Int("format_version");
-  if (version != kCheckpointFormatVersion) {
-    ThrowInputError(
-        path, "format_version", std::to_string(version),
-        "this stowsim reads checkpoint format " + std::to_string(kCheckpointFormatVersion));
-  }
-  return read.String("architecture");
+    return CheckedArchitecture(path, archive);
+  });
 }
 
 /// The training state, history and TrainingData of an opened archive.
@@ -273,8 +295,9 @@ CheckpointMeta LoadCheckpoint(const std::string& path, torch::nn::Module& net,
         "another network architecture; this stowsim builds \"" + architecture_wanted + "\"");
   }
 
-  CheckpointMeta meta = ReadMeta(read);
-  try {
+  CheckpointMeta meta =
+      ReadingLibtorch(path, "archive", "(unreadable)", [&] { return ReadMeta(read); });
+  ReadingLibtorch(path, "weights", "(unloadable)", [&] {
     torch::serialize::InputArchive model;
     if (!archive.try_read("model", model)) {
       ThrowInputError(path, "model", "(missing)", "a format-2 checkpoint stores the weights");
@@ -282,11 +305,7 @@ CheckpointMeta LoadCheckpoint(const std::string& path, torch::nn::Module& net,
     net.load(model);
     torch::serialize::InputArchive optim;
     if (optimizer && archive.try_read("optimizer", optim)) optimizer->load(optim);
-  } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    ThrowInputError(path, "weights", "(unloadable)",
-                    "libtorch says: " + what.substr(0, what.find('\n')));
-  }
+  });
   return meta;
 }
 
@@ -309,7 +328,8 @@ std::string HistoryCsv(const std::vector<EpochStats>& history) {
 CheckpointMeta ReadCheckpointMeta(const std::string& path) {
   torch::serialize::InputArchive archive;
   OpenArchive(path, &archive);
-  return ReadMeta(MetaReader(path, &archive));
+  return ReadingLibtorch(path, "archive", "(unreadable)",
+                         [&] { return ReadMeta(MetaReader(path, &archive)); });
 }
 
 const MethodInfo& CheckpointMethod(const std::string& path) {

@@ -96,9 +96,11 @@ class ColumnSums {
 };
 
 double Score(const BladeSpec& spec, const BladePlacement& p, const ColumnSums& sums) {
-  const auto [a, b] = XRange(p);
+  // Named, not a structured binding: C++17 lambdas cannot capture one (clang refuses).
+  const std::pair<int, int> x = XRange(p);
   double s = 0;
-  ForSectionCells(SectionOf(spec, p), [&](int iy, int iz) { s += sums.Sum(iy, iz, a, b); });
+  ForSectionCells(SectionOf(spec, p),
+                  [&](int iy, int iz) { s += sums.Sum(iy, iz, x.first, x.second); });
   return s;
 }
 
@@ -161,9 +163,9 @@ int LabelComponents(const std::vector<float>& occupancy, double threshold,
 std::vector<int> StraightPlateFootprint(const BladeSpec& spec, const BladePlacement& placement) {
   assert((placement.X_BP.linear().col(0) - Eigen::Vector3d::UnitX()).norm() < 1e-9);
   std::vector<int> out;
-  const auto [a, b] = XRange(placement);
+  const std::pair<int, int> x = XRange(placement);
   ForSectionCells(SectionOf(spec, placement), [&](int iy, int iz) {
-    for (int ix = a; ix <= b; ++ix) out.push_back(VoxelIndex(ix, iy, iz));
+    for (int ix = x.first; ix <= x.second; ++ix) out.push_back(VoxelIndex(ix, iy, iz));
   });
   std::sort(out.begin(), out.end());
   return out;

@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <xxhash.h>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/output_lock.h"
 #include "core/rng.h"
 #include "model/batch.h"
 #include "model/heap.h"
@@ -437,6 +439,11 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
   run.optimizer =
       std::make_unique<torch::optim::Adam>(net.parameters(), torch::optim::AdamOptions(options.lr));
   run.meta = FreshMeta(options);
+  // One run per run directory: rank 0, which writes it, holds its lock
+  // (core/output_lock.h); a second run there refuses before it reads the
+  // checkpoint to resume.
+  std::optional<OutputLock> lock;
+  if (run.rank == 0) lock.emplace(options.out_dir, "train");
   std::filesystem::create_directories(options.out_dir);
   run.checkpoint = CheckpointPath(options.out_dir);
   if (options.resume && std::filesystem::exists(run.checkpoint)) Resume(&run);

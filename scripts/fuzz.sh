@@ -5,7 +5,13 @@
 #                                       clang-14, ASan + UBSan and libFuzzer
 #                                       (STOWSIM_FUZZ=ON; Debian: clang-14,
 #                                       libclang-rt-14-dev, scripts/setup.sh)
-#   scripts/fuzz.sh run TARGET [SECONDS] fuzzes one target (default 600 s)
+#   scripts/fuzz.sh run TARGET [SECONDS] [--keep-going]
+#                                       fuzzes one target (default 600 s);
+#                                       --keep-going: libFuzzer's fork mode,
+#                                       which records each finding and goes on
+#                                       (for the HDF5 readers, whose library
+#                                       crashes on damaged files: see
+#                                       docs/reliability.md)
 #   scripts/fuzz.sh all [SECONDS]        fuzzes every target in turn
 #   scripts/fuzz.sh list                 the targets
 #
@@ -30,7 +36,8 @@ build() {
 }
 
 run() {
-  local target=$1 seconds=${2:-600}
+  local target=$1 seconds=${2:-600} mode=()
+  [[ ${3:-} == --keep-going ]] && mode=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
   [[ " ${TARGETS[*]} " == *" $target "* ]] || { echo "fuzz.sh: no target $target (fuzz.sh list)" >&2; exit 2; }
   local work=$BUILD/corpus/$target findings=$BUILD/findings/$target
   mkdir -p "$work" "$findings"
@@ -40,7 +47,7 @@ run() {
   LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0} \
   UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
     "$BUILD/tests/fuzz/fuzz_$target" -max_total_time="$seconds" -print_final_stats=1 \
-      -timeout=30 -rss_limit_mb=2048 -artifact_prefix="$findings/" "${dict[@]}" \
+      -timeout=30 -rss_limit_mb=2048 -artifact_prefix="$findings/" "${dict[@]}" "${mode[@]}" \
       "$work" "tests/fuzz/corpus/$target"
 }
 
@@ -49,5 +56,5 @@ case ${1:-} in
   run) shift; run "$@" ;;
   all) for t in "${TARGETS[@]}"; do run "$t" "${2:-600}"; done ;;
   list) printf '%s\n' "${TARGETS[@]}" ;;
-  *) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+  *) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac

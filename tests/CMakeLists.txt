@@ -16,6 +16,7 @@ add_subdirectory(eval)
 add_subdirectory(model)
 add_subdirectory(apps)
 add_subdirectory(fuzz)
+add_subdirectory(faults)
 # The Python package (python/): pytest with the package's interpreter
 # (Python3_EXECUTABLE, by default Debian's: the top-level CMakeLists.txt).
 if(STOWSIM_BUILD_PYTHON)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstdlib>
+#include <cstring>
 
 namespace stowsim::io::internal {
 namespace {
@@ -25,8 +27,21 @@ std::string LastHdf5Message() {
   return message;
 }
 
+/// A failed write or read of the file itself: HDF5's description holds the
+/// errno after its timestamp and the file's name ("file write failed: time =
+/// …, errno = 28, error message = 'No space left on device', …"); this keeps
+/// the first words and the system's message ("file write failed: No space left
+/// on device"), one line. Other descriptions are returned as they are.
+std::string SystemErrorOf(const std::string& detail) {
+  const size_t at = detail.find("errno = ");
+  if (at == std::string::npos) return detail;
+  const int error = std::atoi(detail.c_str() + at + 8);
+  const std::string head = detail.substr(0, detail.find(':'));
+  return head + ": " + std::strerror(error);
+}
+
 [[noreturn]] void Fail(const std::string& object, const std::string& what) {
-  const std::string detail = LastHdf5Message();
+  const std::string detail = SystemErrorOf(LastHdf5Message());
   throw Hdf5Error(object, detail.empty() ? what : what + " (HDF5: " + detail + ")");
 }
 
@@ -146,6 +161,10 @@ std::vector<std::string> ReadStringValues(hid_t obj, bool is_attribute, hid_t fi
 }  // namespace
 
 Hdf5Session::Hdf5Session() : lock_(Hdf5Mutex()) {
+  // Before any other HDF5 call of the process; fails harmlessly when something
+  // else (h5py in the same Python process) opened the library first.
+  static const herr_t no_shutdown_at_exit = H5dont_atexit();
+  (void)no_shutdown_at_exit;
   H5Eget_auto2(H5E_DEFAULT, &old_func_, &old_data_);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }

@@ -40,6 +40,12 @@ class Hdf5Error : public std::runtime_error {
 
 /// Holds the process-wide HDF5 lock and turns off HDF5's automatic error-stack
 /// printing (H5Eset_auto2) until destroyed, when the previous handler returns.
+/// The first session of a process also tells HDF5 not to shut itself down at
+/// exit (H5dont_atexit): a file whose write failed (a full disk) stays open in
+/// HDF5 after its close fails, and HDF5 1.10's shutdown then crashes flushing
+/// it again (SIGSEGV in H5F__close_cb), after the refusal was printed. Every
+/// file stowsim opens is closed before exit, so the shutdown has nothing else
+/// to do.
 class Hdf5Session {
  public:
   Hdf5Session();

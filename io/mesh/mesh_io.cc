@@ -86,12 +86,14 @@ void ExportPly(const std::string& path, const std::vector<ColoredMesh>& elements
       for (int k = 0; k < 3; ++k) face.mIndices[k] = static_cast<unsigned>(src.triangles[f][k]);
     }
   }
-  WriteAtomically(path, [&](const std::string& tmp) {
-    Assimp::Exporter exporter;
-    if (exporter.Export(scene.get(), "ply", tmp) != AI_SUCCESS) {
-      throw std::runtime_error("cannot export " + path + ": " + exporter.GetErrorString());
-    }
-  });
+  // Exported to memory and written by us: assimp's own file writer does not
+  // report a failed write (a full disk).
+  Assimp::Exporter exporter;
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), "ply");
+  if (blob == nullptr) {
+    throw std::runtime_error("cannot export " + path + ": " + exporter.GetErrorString());
+  }
+  WriteBytesAtomically(path, static_cast<const char*>(blob->data), blob->size);
 }
 
 }  // namespace stowsim::io

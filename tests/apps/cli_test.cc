@@ -19,6 +19,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "core/output_lock.h"
 #include "io/dataset.h"
 #include "tests/testing/data_version.h"
 #include "tests/testing/run_stowsim.h"
@@ -265,7 +266,45 @@ TEST(CliTest, KilledGenerateResumesToTheSameDataset) {
   for (const auto& entry : std::filesystem::directory_iterator(killed)) {
     EXPECT_EQ(entry.path().filename().string().rfind(".tmp-", 0), std::string::npos)
         << "a finished run leaves no temporary: " << entry.path();
+    EXPECT_NE(entry.path().filename().string(), kOutputLockName)
+        << "the killed run's lock was taken over and released";
   }
+}
+
+TEST(CliTest, ASecondGenerateOnOneOutRefusesNamingTheLockAndTheFirstFinishes) {
+  const std::string base = ::testing::TempDir() + "/cli_two_generates";
+  std::filesystem::remove_all(base);
+  const std::string sparse = std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml";
+  const std::string out = base + "/data";
+  const std::string args = " --config " + sparse + " --episodes 4 --episodes-per-shard 2 --quiet";
+  const std::string binary = std::string(STOWSIM_BINARY_DIR) + "/apps/stowsim";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(binary.c_str(), binary.c_str(), "generate", "--out", out.c_str(), "--config",
+          sparse.c_str(), "--episodes", "4", "--episodes-per-shard", "2", "--quiet",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto lock = std::filesystem::path(out) / kOutputLockName;
+  for (int i = 0; i < 6000 && ReadBytes(lock.string()).empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const StowsimResult second = RunStowsim("generate --out " + out + args);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the first run failed";
+  if (second.exit_code == 0) GTEST_SKIP() << "the first run finished before the second started";
+  EXPECT_EQ(second.exit_code, 1);
+  EXPECT_EQ(second.err, "error: " + lock.string() + ": held by pid " + std::to_string(pid) +
+                            " on " + HostName() +
+                            " (`stowsim generate`): another run writes into " + out +
+                            "; wait for it to finish, or use another folder\n");
+  // The first run's shards are those of a run alone.
+  ASSERT_EQ(RunStowsim("generate --out " + base + "/alone" + args).exit_code, 0);
+  for (const char* name : {"shard-00000-of-00002.h5", "shard-00001-of-00002.h5"}) {
+    EXPECT_EQ(ReadBytes(out + "/" + name), ReadBytes(base + "/alone/" + name)) << name;
+  }
+  EXPECT_FALSE(std::filesystem::exists(lock)) << "released when the first run ended";
 }
 
 }  // namespace

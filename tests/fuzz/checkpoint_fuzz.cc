@@ -21,15 +21,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // The payload: the bytes without their trailer line when they end with one.
   const bool framed = size >= stowsim::io::kChecksumTrailerSize &&
                       bytes.compare(size - stowsim::io::kChecksumTrailerSize, 8, "xxh3-64=") == 0;
-  const std::string payload = framed ? bytes.substr(0, size - stowsim::io::kChecksumTrailerSize) : bytes;
+  const std::string payload =
+      framed ? bytes.substr(0, size - stowsim::io::kChecksumTrailerSize) : bytes;
   const std::string reframed = stowsim::io::WithChecksumTrailer(payload);
   for (const std::string* file : {&bytes, &reframed}) {
     const std::string path = stowsim::fuzz::WriteScratch(
         "checkpoint.vvckpt", reinterpret_cast<const uint8_t*>(file->data()), file->size());
-    stowsim::fuzz::RefusesOnlyWithInputError("checkpoint", [&] {
-      stowsim::model::LoadCheckpoint(path, *net, stowsim::fuzz::kTinyNet);
-    });
-    stowsim::fuzz::RefusesOnlyWithInputError("checkpoint", [&] { stowsim::model::ReadCheckpointMeta(path); });
+    stowsim::fuzz::RefusesOnlyWithInputError(
+        "checkpoint", [&] { stowsim::model::LoadCheckpoint(path, *net, stowsim::fuzz::kTinyNet); });
+    stowsim::fuzz::RefusesOnlyWithInputError("checkpoint",
+                                             [&] { stowsim::model::ReadCheckpointMeta(path); });
   }
   return 0;
 }

@@ -1,11 +1,14 @@
 #include "tests/fuzz/fuzz_target.h"
 
+#include <cxxabi.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
+#include <typeinfo>
 
 namespace stowsim::fuzz {
 
@@ -29,6 +32,13 @@ std::string WriteScratch(const std::string& name, const uint8_t* data, size_t si
   out.close();
   if (!out) FailWith("scratch", "cannot write " + path);
   return path;
+}
+
+std::string TypeName(const std::exception& e) {
+  int status = 0;
+  const std::unique_ptr<char, void (*)(void*)> name(
+      abi::__cxa_demangle(typeid(e).name(), nullptr, nullptr, &status), std::free);
+  return status == 0 && name ? name.get() : typeid(e).name();
 }
 
 void FailWith(const char* target, const std::string& what) {

@@ -35,6 +35,9 @@ inline std::string AsText(const uint8_t* data, size_t size) {
   return std::string(reinterpret_cast<const char*>(data), size);
 }
 
+/// The dynamic type of `e`, demangled ("YAML::BadConversion").
+std::string TypeName(const std::exception& e);
+
 /// Prints "fuzz <target>: <what>" to stderr and aborts.
 [[noreturn]] void FailWith(const char* target, const std::string& what);
 
@@ -47,7 +50,7 @@ void RefusesOnlyWithInputError(const char* target, Read&& read) {
     read();
   } catch (const InputError&) {
   } catch (const std::exception& e) {
-    FailWith(target, e.what());
+    FailWith(target, TypeName(e) + ": " + e.what());
   } catch (...) {
     FailWith(target, "an exception that is not a std::exception");
   }

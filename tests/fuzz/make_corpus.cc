@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
+#include <opencv2/imgproc.hpp>
 
 #include "core/blade.h"
 #include "core/voxel_grid.h"
@@ -128,7 +128,8 @@ void PredictionSeeds(const std::string& out) {
   }
   file.inference_ms = 2.5;
   io::WritePredictions(out + "/with_occupancy.h5", file);
-  for (const char* name : {"/two_episodes.h5", "/with_occupancy.h5"}) io::ReadPredictions(out + name);
+  for (const char* name : {"/two_episodes.h5", "/with_occupancy.h5"})
+    io::ReadPredictions(out + name);
 }
 
 void CheckpointSeeds(const std::string& out) {
@@ -147,7 +148,8 @@ void CheckpointSeeds(const std::string& out) {
 void MeshSeeds(const std::string& scratch, const std::string& out) {
   // Byte 0 picks the importer (mesh_fuzz.cc): 0 OBJ, 1 STL, 2 PLY, 3 OFF.
   for (const char* item : {"box", "book", "hex_prism"}) {
-    CopySeed(Root("assets/items/") + item + ".obj", out + "/" + item + ".obj", std::string(1, '\0'));
+    CopySeed(Root("assets/items/") + item + ".obj", out + "/" + item + ".obj",
+             std::string(1, '\0'));
   }
   Spit(out + "/tetrahedron.stl",
        "\x01solid t\n"

@@ -10,7 +10,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text = stowsim::fuzz::AsText(data, size);
-  stowsim::fuzz::RefusesOnlyWithInputError("paper_production",
-                                  [&] { stowsim::eval::ParsePaperProduction(text, "fuzz.yaml"); });
+  stowsim::fuzz::RefusesOnlyWithInputError(
+      "paper_production", [&] { stowsim::eval::ParsePaperProduction(text, "fuzz.yaml"); });
   return 0;
 }

@@ -9,6 +9,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = stowsim::fuzz::WriteScratch("predictions.h5", data, size);
-  stowsim::fuzz::RefusesOnlyWithInputError("predictions", [&] { stowsim::io::ReadPredictions(path); });
+  stowsim::fuzz::RefusesOnlyWithInputError("predictions",
+                                           [&] { stowsim::io::ReadPredictions(path); });
   return 0;
 }

@@ -21,6 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }();
   (void)images_written;
   stowsim::fuzz::WriteScratch("camera.yaml", data, size);
-  stowsim::fuzz::RefusesOnlyWithInputError("rgbd_camera", [&] { stowsim::io::ReadRgbdFolder(stowsim::fuzz::ScratchDir()); });
+  stowsim::fuzz::RefusesOnlyWithInputError(
+      "rgbd_camera", [&] { stowsim::io::ReadRgbdFolder(stowsim::fuzz::ScratchDir()); });
   return 0;
 }
