@@ -1,6 +1,9 @@
 #include "io/mesh/mesh_io.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
@@ -14,7 +17,34 @@
 
 namespace stowsim::io {
 
+namespace {
+
+/// An item mesh this large is no item (10^6 triangles of binary STL are 50 MB).
+constexpr uintmax_t kMaxMeshFileBytes = uintmax_t{64} << 20;
+
+/// Refuses, before assimp reads a byte, a file of another format than OBJ, STL
+/// or PLY (assimp 5.2's other importers abort the process on some damaged
+/// files: its OFF importer fails an ai_assert, docs/reliability.md) and a file
+/// over kMaxMeshFileBytes.
+void CheckMeshFile(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension != ".obj" && extension != ".stl" && extension != ".ply") {
+    ThrowInputError(path, "mesh", extension.empty() ? "(no extension)" : "\"" + extension + "\"",
+                    "must be an OBJ, STL or PLY file (.obj, .stl, .ply)");
+  }
+  std::error_code error;
+  const uintmax_t bytes = std::filesystem::file_size(path, error);
+  if (!error && bytes > kMaxMeshFileBytes) {
+    ThrowInputError(path, "mesh", std::to_string(bytes >> 20) + " MiB",
+                    "an item mesh must be at most 64 MiB");
+  }
+}
+
+}  // namespace
+
 TriangleMesh LoadMesh(const std::string& path) {
+  CheckMeshFile(path);
   Assimp::Importer importer;
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |

@@ -1,7 +1,7 @@
 #pragma once
 /// @file Mesh files in and out, through assimp.
 ///
-/// Tested in tests/io/scene_io_test.cc (item meshes read and written) and
+/// Tested in tests/io/mesh_io_test.cc, tests/io/scene_io_test.cc (scene.ply) and
 /// tests/validator/mesh_distance_test.cc.
 
 #include <string>
@@ -13,10 +13,11 @@
 
 namespace stowsim::io {
 
-/// Loads every triangle of an OBJ/STL/PLY (any format assimp reads) into one
+/// Loads every triangle of an OBJ, STL or PLY file (through assimp) into one
 /// mesh, in the file's own units and frame, with duplicate vertices joined.
-/// Throws InputError naming the file if it cannot be read, has no triangles,
-/// or has non-finite coordinates.
+/// Throws InputError naming the file if it has another extension or is over
+/// 64 MiB (both before assimp reads it), cannot be read, has no triangles, or
+/// has non-finite coordinates.
 TriangleMesh LoadMesh(const std::string& path);
 
 /// One element of an exported scene: its triangles and a display colour.

@@ -289,7 +289,7 @@ TEST(CliTest, ASecondGenerateOnOneOutRefusesNamingTheLockAndTheFirstFinishes) {
   for (int i = 0; i < 6000 && ReadBytes(lock.string()).empty(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  const StowsimResult second = RunStowsim("generate --out " + out + args);
+  const Result second = RunStowsim("generate --out " + out + args);
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the first run failed";

@@ -146,7 +146,7 @@ void CheckpointSeeds(const std::string& out) {
 }
 
 void MeshSeeds(const std::string& scratch, const std::string& out) {
-  // Byte 0 picks the importer (mesh_fuzz.cc): 0 OBJ, 1 STL, 2 PLY, 3 OFF.
+  // Byte 0 picks the importer (mesh_fuzz.cc): 0 OBJ, 1 STL, 2 PLY.
   for (const char* item : {"box", "book", "hex_prism"}) {
     CopySeed(Root("assets/items/") + item + ".obj", out + "/" + item + ".obj",
              std::string(1, '\0'));
@@ -161,8 +161,6 @@ void MeshSeeds(const std::string& scratch, const std::string& out) {
   const TriangleMesh box = io::LoadMesh(Root("assets/items/box.obj"));
   io::ExportPly(scratch + "/box.ply", {{&box, {0.5f, 0.5f, 0.5f}}});
   CopySeed(scratch + "/box.ply", out + "/box.ply", "\x02");
-  Spit(out + "/tetrahedron.off",
-       "\x03OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
 }
 
 void ViewSeeds(const std::string& out_npy, const std::string& out_camera) {
