@@ -3,8 +3,8 @@
 #
 #   scripts/fuzz.sh build               configures and builds build-fuzz/ with
 #                                       clang-14, ASan + UBSan and libFuzzer
-#                                       (STOWSIM_FUZZ=ON; Debian: clang-14,
-#                                       libclang-rt-14-dev, scripts/setup.sh)
+#                                       (STOWSIM_FUZZ=ON); installs clang-14
+#                                       and libclang-rt-14-dev when missing
 #   scripts/fuzz.sh run TARGET [SECONDS] [--keep-going]
 #                                       fuzzes one target (default 600 s);
 #                                       --keep-going: libFuzzer's fork mode,
@@ -29,6 +29,19 @@ TARGETS=(shard predictions checkpoint scene_config replay_config paper_productio
          depth_npy rgbd_camera)
 
 build() {
+  # clang-14 and its libFuzzer runtime: not needed by the rest of stowsim, so
+  # installed here (scripts/setup.sh installs the rest).
+  local missing=()
+  for p in clang-14 libclang-rt-14-dev; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
+    echo "fuzz.sh: installing ${missing[*]}"
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+  bash scripts/setup.sh
   CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSTOWSIM_FUZZ=ON -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_PYTHON=OFF \
     -DSTOWSIM_BUILD_BENCH=OFF -DSTOWSIM_UNITY_TORCH=ON > /dev/null

@@ -65,7 +65,10 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   # affordances_test 169 and production_policy_test 103 (generate_test and
   # dataset_test run the same affordance and policy code; the rest of the run
   # takes about 460 in all). They run in the release job.
-  SKIP_TESTS=${STOWSIM_SANITIZER_SKIP_TESTS-eval_evaluate_test;generator_affordances_test;generator_production_policy_test}
+  # fuzz_checkpoint (its corpus run, tests/fuzz) links model/ and libtorch,
+  # whose sanitized build alone would add minutes; it runs in the release job,
+  # and its libFuzzer build is instrumented (scripts/fuzz.sh).
+  SKIP_TESTS=${STOWSIM_SANITIZER_SKIP_TESTS-eval_evaluate_test;generator_affordances_test;generator_production_policy_test;fuzz_checkpoint}
   step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
     '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
     -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF -DSTOWSIM_BUILD_PYTHON=OFF \

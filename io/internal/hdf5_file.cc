@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -114,6 +115,34 @@ std::string ShapeText(const std::vector<hsize_t>& dims) {
   return s + "]";
 }
 
+/// Deflate, the one compression stowsim writes, packs at most 1032 bytes into one.
+constexpr double kMaxCompression = 1032;
+
+/// Refuses, before anything is allocated for it, an object whose dataspace
+/// claims more bytes (`elements` of `element_size`) than its file can hold even
+/// compressed: a damaged file's dimensions (a shard claiming 10^9 episodes'
+/// pixels) would otherwise ask for terabytes. The element count is computed
+/// without overflow.
+void CheckClaimedBytes(hid_t obj, const std::vector<hsize_t>& dims, size_t element_size,
+                       const std::string& object) {
+  double claimed = static_cast<double>(element_size);
+  for (hsize_t d : dims) claimed *= static_cast<double>(d);
+  const hid_t file = H5Iget_file_id(obj);
+  hsize_t file_size = 0;
+  const herr_t status = file < 0 ? -1 : H5Fget_filesize(file, &file_size);
+  if (file >= 0) H5Fclose(file);
+  if (status < 0) Fail(object, "unreadable file size");
+  const double most = kMaxCompression * static_cast<double>(file_size) + 65536;
+  if (claimed > most) {
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "%s claims %.3g bytes, more than a file of %llu bytes holds (deflate packs at "
+                  "most 1032:1): the file is damaged",
+                  ShapeText(dims).c_str(), claimed, static_cast<unsigned long long>(file_size));
+    throw Hdf5Error(object, text);
+  }
+}
+
 /// Reads all strings of a dataset (is_attribute = false) or attribute, variable
 /// or fixed length. `space` and `file_type` belong to `obj`.
 std::vector<std::string> ReadStringValues(hid_t obj, bool is_attribute, hid_t file_type,
@@ -121,6 +150,9 @@ std::vector<std::string> ReadStringValues(hid_t obj, bool is_attribute, hid_t fi
   if (H5Tget_class(file_type) != H5T_STRING) throw Hdf5Error(object, "not a string");
   const hssize_t n = H5Sget_simple_extent_npoints(space);
   if (n < 0) Fail(object, "unreadable dataspace");
+  // Each string takes at least one byte of the file (a variable-length one, a
+  // 16-byte heap reference).
+  CheckClaimedBytes(obj, {static_cast<hsize_t>(n)}, 1, object);
   std::vector<std::string> out;
   out.reserve(n);
   const auto read = [&](hid_t mem_type, void* buffer) {
@@ -417,6 +449,7 @@ std::vector<hsize_t> Node::ReadArray(const std::string& name, Scalar type,
   }
   Hid space = Check(H5Dget_space(dataset.get()), H5Sclose, object, "unreadable dataspace");
   std::vector<hsize_t> dims = Extent(space.get(), object);
+  CheckClaimedBytes(dataset.get(), dims, SizeOf(type), object);
   const hsize_t n = Elements(dims);
   bytes->assign(n * SizeOf(type), 0);
   if (n > 0) {
@@ -449,6 +482,7 @@ std::vector<unsigned char> Node::ReadCompound(const std::string& name, hid_t mem
   Hid space = Check(H5Dget_space(dataset.get()), H5Sclose, object, "unreadable dataspace");
   const std::vector<hsize_t> dims = Extent(space.get(), object);
   if (dims.size() != 1) throw Hdf5Error(object, ShapeText(dims) + ", must be one-dimensional");
+  CheckClaimedBytes(dataset.get(), dims, struct_size, object);
   *count = dims[0];
   std::vector<unsigned char> bytes(dims[0] * struct_size, 0);
   if (dims[0] > 0) {

@@ -750,6 +750,19 @@ TEST_F(DatasetTest, InputsRefuseACriticalStepOutsideTheTrajectory) {
             path + ": episodes/00000010/critical_step = 4, must index trajectory (4 steps)");
 }
 
+TEST_F(DatasetTest, ADatasetClaimingMoreThanItsFileHoldsIsRefusedBeforeAllocation) {
+  // A shard the shard fuzz target damaged: one image's dataspace claims
+  // 2^47 bytes (128 TB) in a 200 KB file. Refused by name, nothing allocated.
+  const std::string path = dir_ + "/" + ShardFileName(0, 1);
+  fs::copy_file(
+      std::string(STOWSIM_SOURCE_ROOT) + "/tests/fuzz/known/shard/claims-128-TB-of-pixels.h5", path,
+      fs::copy_options::overwrite_existing);
+  const std::string error = InputErrorOf([&] { ReadShard(path); });
+  EXPECT_THAT(error, HasSubstr(path + ": episodes/"));
+  EXPECT_THAT(error, HasSubstr("more than a file of " + std::to_string(fs::file_size(path)) +
+                               " bytes holds (deflate packs at most 1032:1): the file is damaged"));
+}
+
 TEST_F(DatasetTest, InputsRefuseImagesOfAnotherSizeThanK) {
   // Half-size images with the full-size K: the image methods would crop the
   // wrong part of the view, so the reader refuses them by name.
