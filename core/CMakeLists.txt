@@ -1,7 +1,7 @@
 stowsim_module(core
   SOURCES atomic_file.cc blade.cc config_reader.cc errors.cc geometry.cc parallel.cc
           counter_rng.cc option_checks.cc output_lock.cc pod_geometry.cc progress.cc rng.cc
-          share_dir.cc
+          share_dir.cc urdf_file.cc
   DEPS Eigen3::Eigen yaml-cpp PkgConfig::URDFDOM nlohmann_json::nlohmann_json Threads::Threads
        ${CMAKE_DL_LIBS})
 # The source tree: the last place StowsimRoot() looks for assets/ and scenes/.

@@ -3,15 +3,14 @@
 #include <cmath>
 
 #include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include "core/errors.h"
+#include "core/urdf_file.h"
 
 namespace stowsim {
 
 BladeSpec LoadBladeSpec(const std::string& urdf_path) {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf_path);
-  if (!model) ThrowInputError(urdf_path, "robot", "unparsable", "must be a valid URDF");
+  const urdf::ModelInterfaceSharedPtr model = ReadUrdfFile(urdf_path);
   const urdf::LinkConstSharedPtr link = model->getLink("blade");
   if (!link) ThrowInputError(urdf_path, "link blade", "(missing)", "the blade needs this link");
   if (!link->collision || !link->collision->geometry ||

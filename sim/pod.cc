@@ -4,9 +4,9 @@
 #include <memory>
 
 #include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include "core/errors.h"
+#include "core/urdf_file.h"
 
 namespace stowsim::sim {
 namespace {
@@ -38,8 +38,7 @@ LinkBox RequireBox(const urdf::ModelInterfaceSharedPtr& model, const std::string
 }  // namespace
 
 PodDescription LoadPodDescription(const std::string& urdf_path) {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf_path);
-  if (!model) ThrowInputError(urdf_path, "robot", "unparsable", "must be a valid URDF");
+  const urdf::ModelInterfaceSharedPtr model = ReadUrdfFile(urdf_path);
   const LinkBox left = RequireBox(model, urdf_path, "left");
   const LinkBox right = RequireBox(model, urdf_path, "right");
   const LinkBox top = RequireBox(model, urdf_path, "top");

@@ -74,7 +74,7 @@ TEST(PodTest, RefusesAUrdfWithoutAPodLinkNamingIt) {
             path + ": link lip = (missing), the pod needs this link");
   fs::remove(path);
   EXPECT_EQ(InputErrorOf([] { LoadPodDescription("/nonexistent/pod.urdf"); }),
-            "/nonexistent/pod.urdf: robot = unparsable, must be a valid URDF");
+            "/nonexistent/pod.urdf: file = (unreadable), must be a readable URDF file");
 }
 
 }  // namespace
