@@ -1,9 +1,8 @@
 #pragma once
 /// @file Image files out: encoded in memory (cv::imencode, the format by the
-/// path's extension), then written atomically with the write checked, so that
-/// a full disk fails the write naming the file and the cause instead of
-/// leaving a truncated image under its final name (cv::imwrite does not report
-/// a failed flush).
+/// path's extension), then written atomically with the write and the close
+/// checked, so that a full disk fails the write naming the file and the cause,
+/// as for every other file (cv::imwrite reports only true or false).
 ///
 /// Tested in tests/faults/disk_full_test.cc and, through the scene writer,
 /// tests/io/scene_io_test.cc.

@@ -116,8 +116,8 @@ void ExportPly(const std::string& path, const std::vector<ColoredMesh>& elements
       for (int k = 0; k < 3; ++k) face.mIndices[k] = static_cast<unsigned>(src.triangles[f][k]);
     }
   }
-  // Exported to memory and written by us: assimp's own file writer does not
-  // report a failed write (a full disk).
+  // Exported to memory and written by us, with the write checked: a full disk
+  // is then reported naming the file and the cause, as for every other file.
   Assimp::Exporter exporter;
   const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), "ply");
   if (blob == nullptr) {
