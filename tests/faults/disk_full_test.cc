@@ -34,7 +34,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-using ::testing::IsEmpty;
 using ::testing::Not;
 using ::testing::StartsWith;
 
@@ -101,8 +100,14 @@ class DiskFullTest : public ::testing::Test {
     return outcome;
   }
 
-  /// Every file left below the disk, as paths relative to it.
-  std::vector<std::string> FilesLeft() const {
+  /// Every file left below the disk, as paths relative to it, joined by ", "
+  /// ("" when none is left).
+  std::string FilesLeft() const {
+    std::string joined;
+    for (const std::string& file : FileList()) joined += (joined.empty() ? "" : ", ") + file;
+    return joined;
+  }
+  std::vector<std::string> FileList() const {
     std::vector<std::string> files;
     for (const auto& entry : fs::recursive_directory_iterator(disk_)) {
       if (!entry.is_directory()) files.push_back(fs::relative(entry.path(), disk_).string());
@@ -136,7 +141,7 @@ TEST_F(DiskFullTest, GenerateFailsNamingItsShardAndLeavesNothing) {
   o.out_dir = disk_ + "/data";
   const Outcome outcome = InChild([&] { generator::RunGenerate(o); });
   ExpectRefusal(outcome, o.out_dir + "/shard-00000-of-00001.h5");
-  EXPECT_THAT(FilesLeft(), IsEmpty());  // no shard, no temporary, no lock
+  EXPECT_EQ(FilesLeft(), "");  // no shard, no temporary, no lock
 }
 
 TEST_F(DiskFullTest, APredictionFileFailsNamingItselfAndLeavesNothing) {
@@ -155,7 +160,7 @@ TEST_F(DiskFullTest, APredictionFileFailsNamingItselfAndLeavesNothing) {
   }
   const std::string path = disk_ + "/pred.h5";
   ExpectRefusal(InChild([&] { io::WritePredictions(path, file); }), path);
-  EXPECT_THAT(FilesLeft(), IsEmpty());
+  EXPECT_EQ(FilesLeft(), "");
 }
 
 TEST_F(DiskFullTest, ASceneFolderFailsNamingTheImageAndLeavesNoSceneJson) {
@@ -174,7 +179,7 @@ TEST_F(DiskFullTest, ASceneFolderFailsNamingTheImageAndLeavesNoSceneJson) {
   EXPECT_THAT(outcome.message, StartsWith("cannot write " + dir + "/"));
   EXPECT_THAT(outcome.message, HasSubstr("No space left on device"));
   // scene.json is written last: without it the folder does not look complete.
-  for (const std::string& file : FilesLeft()) {
+  for (const std::string& file : FileList()) {
     EXPECT_THAT(file, Not(HasSubstr("scene.json")));
     EXPECT_THAT(file, Not(HasSubstr(".tmp")));
   }
@@ -183,7 +188,7 @@ TEST_F(DiskFullTest, ASceneFolderFailsNamingTheImageAndLeavesNoSceneJson) {
 TEST_F(DiskFullTest, ATextFileFailsNamingItselfAndLeavesNothing) {
   const std::string path = disk_ + "/report.csv";
   ExpectRefusal(InChild([&] { WriteTextAtomically(path, std::string(300 * 1024, 'x')); }), path);
-  EXPECT_THAT(FilesLeft(), IsEmpty());
+  EXPECT_EQ(FilesLeft(), "");
 }
 
 }  // namespace
