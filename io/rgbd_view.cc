@@ -1,7 +1,6 @@
 #include "io/rgbd_view.h"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -27,12 +26,7 @@ namespace fs = std::filesystem;
 constexpr char kNpyMagic[] = "\x93NUMPY";
 constexpr size_t kNpyMagicSize = 6;
 
-/// The shortest text that reads back as `v` exactly.
-std::string Number(double v) {
-  char buf[32];
-  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+using internal::ShortestNumber;
 
 /// The value of `key` in a .npy header dict ("{'descr': '<f4', ...}"): the
 /// text after "'key':" up to the next top-level comma or the closing brace.
@@ -152,18 +146,18 @@ void WriteRgbdCamera(const std::string& dir, const CameraIntrinsics& k,
   out << "# One RGB-D view (io/rgbd_view.h; docs/predictions.md, \"Your own images\").\n"
       << "# K row-major, pixel centres at integers; X_BC the camera pose in the bin frame B\n"
       << "# [x, y, z, qw, qx, qy, qz] (m); the pod's interior box and lip (m).\n"
-      << "K: [" << Number(k.fx) << ", 0, " << Number(k.cx) << ", 0, " << Number(k.fy) << ", "
-      << Number(k.cy) << ", 0, 0, 1]\n"
+      << "K: [" << ShortestNumber(k.fx) << ", 0, " << ShortestNumber(k.cx) << ", 0, "
+      << ShortestNumber(k.fy) << ", " << ShortestNumber(k.cy) << ", 0, 0, 1]\n"
       << "X_BC: [";
-  for (size_t i = 0; i < X.size(); ++i) out << (i ? ", " : "") << Number(X[i]);
+  for (size_t i = 0; i < X.size(); ++i) out << (i ? ", " : "") << ShortestNumber(X[i]);
   out << "]\n"
       << "pod:\n"
-      << "  width: " << Number(pod.width) << "\n"
-      << "  height: " << Number(pod.height) << "\n"
-      << "  depth: " << Number(pod.depth) << "\n"
-      << "  wall_thickness: " << Number(pod.wall_thickness) << "\n"
-      << "  lip_height: " << Number(pod.lip_height) << "\n"
-      << "  lip_thickness: " << Number(pod.lip_thickness) << "\n"
+      << "  width: " << ShortestNumber(pod.width) << "\n"
+      << "  height: " << ShortestNumber(pod.height) << "\n"
+      << "  depth: " << ShortestNumber(pod.depth) << "\n"
+      << "  wall_thickness: " << ShortestNumber(pod.wall_thickness) << "\n"
+      << "  lip_height: " << ShortestNumber(pod.lip_height) << "\n"
+      << "  lip_thickness: " << ShortestNumber(pod.lip_thickness) << "\n"
       << "# depth_scale (not given: depth.npy is read in metres, or without it depth.png in\n"
       << "# 0.0001 m units) would be the metres per unit of the depth file read.\n";
   WriteTextAtomically(dir + "/camera.yaml", out.str());
@@ -176,7 +170,7 @@ std::vector<double> ReadK(const ConfigNode& yaml) {
   const std::vector<double> K = yaml.Numbers("K", 9, "[fx, 0, cx, 0, fy, cy, 0, 0, 1]");
   if (K[1] != 0 || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1 || !(K[0] > 0) || !(K[4] > 0)) {
     std::string value = "[";
-    for (size_t i = 0; i < K.size(); ++i) value += (i ? ", " : "") + Number(K[i]);
+    for (size_t i = 0; i < K.size(); ++i) value += (i ? ", " : "") + ShortestNumber(K[i]);
     yaml.Fail("K", value + "]", "must be [fx, 0, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0");
   }
   return K;
@@ -187,8 +181,8 @@ Eigen::Isometry3d ReadX_BC(const ConfigNode& yaml) {
   const std::vector<double> X = yaml.Numbers("X_BC", 7, "[x, y, z, qw, qx, qy, qz]");
   if (!(Eigen::Vector4d(X[3], X[4], X[5], X[6]).norm() > 1e-9)) {
     yaml.Fail("X_BC",
-              "[... " + Number(X[3]) + ", " + Number(X[4]) + ", " + Number(X[5]) + ", " +
-                  Number(X[6]) + "]",
+              "[... " + ShortestNumber(X[3]) + ", " + ShortestNumber(X[4]) + ", " +
+                  ShortestNumber(X[5]) + ", " + ShortestNumber(X[6]) + "]",
               "the quaternion [qw, qx, qy, qz] must not be zero");
   }
   return PoseFromArray({X[0], X[1], X[2], X[3], X[4], X[5], X[6]});

@@ -6,16 +6,12 @@
 #include "core/errors.h"
 
 namespace stowsim::io::internal {
-namespace {
 
-/// The shortest text that reads back as `v` exactly.
-std::string Number(double v) {
+std::string ShortestNumber(double v) {
   char buf[32];
   const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
 }
-
-}  // namespace
 
 CameraIntrinsics IntrinsicsOfImage(const double* K, int width, int height, const std::string& file,
                                    const std::string& field) {
@@ -23,8 +19,9 @@ CameraIntrinsics IntrinsicsOfImage(const double* K, int width, int height, const
   const double dy = std::abs(K[5] - (height - 1) / 2.0);
   if (dx > 0.2 * width || dy > 0.2 * height) {
     ThrowInputError(file, field, std::to_string(width) + " x " + std::to_string(height),
-                    "must be the size K was made for: its principal point (" + Number(K[2]) + ", " +
-                        Number(K[5]) + ") must lie within 20% of the image size from its centre");
+                    "must be the size K was made for: its principal point (" +
+                        ShortestNumber(K[2]) + ", " + ShortestNumber(K[5]) +
+                        ") must lie within 20% of the image size from its centre");
   }
   CameraIntrinsics intrinsics;
   intrinsics.width = width;

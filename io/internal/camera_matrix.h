@@ -16,6 +16,10 @@ namespace stowsim::io::internal {
 /// from the image centre: throws InputError "<file>: <field> = <w> x <h>, must
 /// be the size K was made for: …" when it lies more than 20 % of the image size
 /// from the centre.
+/// The shortest text that reads back as `v` exactly: how camera.yaml writes
+/// K (io/rgbd_view.cc) and how the refusals here show it.
+std::string ShortestNumber(double v);
+
 CameraIntrinsics IntrinsicsOfImage(const double* K, int width, int height, const std::string& file,
                                    const std::string& field);
 
