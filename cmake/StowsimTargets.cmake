@@ -52,6 +52,18 @@ endfunction()
 # relative to its folder), so a new file joins a target by a line in that
 # folder's CMakeLists.txt; only the test folders glob (stowsim_glob_tests below:
 # every *_test.cc there is a test).
+# ON: precompiled headers. Every module library but model/ (unity-built on
+# libtorch) precompiles the Eigen and standard headers nearly all its sources
+# include, and every test suite reuses one precompiled header of GoogleTest,
+# gmock, Eigen and the standard library (stowsim_test_pch below): on the
+# 2-core machine those headers took about 4 of a suite's 5.5 s of compiling
+# (README, "What the test command checks"). A header listed here is seen by
+# every source of the target, so a missing include goes unnoticed there; a
+# build with -DSTOWSIM_PCH=OFF finds it.
+option(STOWSIM_PCH "Precompile the common headers of the libraries and test suites" ON)
+set(STOWSIM_PCH_HEADERS <Eigen/Dense> <Eigen/Geometry> <algorithm> <array> <cmath> <cstdint>
+    <filesystem> <functional> <map> <memory> <sstream> <stdexcept> <string> <utility> <vector>)
+
 function(stowsim_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(stowsim_${name} STATIC ${ARG_SOURCES})
@@ -59,6 +71,10 @@ function(stowsim_module name)
   target_include_directories(stowsim_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(stowsim_${name} PUBLIC ${ARG_DEPS})
   stowsim_target_options(stowsim_${name})
+  list(LENGTH ARG_SOURCES sources)
+  if(STOWSIM_PCH AND NOT name STREQUAL "model" AND sources GREATER 2)
+    target_precompile_headers(stowsim_${name} PRIVATE ${STOWSIM_PCH_HEADERS})
+  endif()
   set_property(GLOBAL APPEND PROPERTY STOWSIM_MODULES ${name})
 endfunction()
 
@@ -131,6 +147,31 @@ option(STOWSIM_TEST_PER_EXECUTABLE "One CTest test per test executable" OFF)
 # stowsim_tests builds every test that is not left out (and what it needs).
 add_custom_target(stowsim_tests)
 
+# The precompiled header every test suite reuses (STOWSIM_PCH): built once,
+# with the suites' own options and definitions, so that GCC accepts it for
+# each of them. Suites on libtorch (`deps` holding stowsim::model) do without:
+# libtorch defines _GLIBCXX_USE_CXX11_ABI on their command line, for which GCC
+# refuses the header (-Winvalid-pch, an error here).
+function(stowsim_test_pch target deps)
+  if(NOT STOWSIM_PCH OR "stowsim::model" IN_LIST deps)
+    return()
+  endif()
+  if(NOT TARGET stowsim_test_pch)
+    set(source ${PROJECT_BINARY_DIR}/stowsim_test_pch.cc)
+    if(NOT EXISTS ${source})
+      file(WRITE ${source} "// The translation unit stowsim_test_pch precompiles its headers for.\n")
+    endif()
+    add_library(stowsim_test_pch STATIC EXCLUDE_FROM_ALL ${source})
+    target_link_libraries(stowsim_test_pch PRIVATE Eigen3::Eigen GTest::gtest)
+    target_compile_definitions(stowsim_test_pch PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
+                                                        STOWSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    stowsim_target_options(stowsim_test_pch)
+    target_precompile_headers(stowsim_test_pch PRIVATE <gtest/gtest.h> <gmock/gmock.h>
+                              ${STOWSIM_PCH_HEADERS})
+  endif()
+  target_precompile_headers(${target} REUSE_FROM stowsim_test_pch)
+endfunction()
+
 # stowsim_test(path/to/x_test.cc ... DEPS ... [LABELS ...] [NAME target]): one
 # test executable from one or more GoogleTest files (named after the first
 # unless NAME is given), registered with CTest through gtest_discover_tests.
@@ -157,6 +198,7 @@ function(stowsim_test source)
   target_compile_definitions(${target} PRIVATE STOWSIM_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
                                                STOWSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   stowsim_target_options(${target})
+  stowsim_test_pch(${target} "${ARG_DEPS}")
   if(skipped)
     return()
   endif()

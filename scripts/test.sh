@@ -60,15 +60,18 @@ if [ "${STOWSIM_SANITIZER_JOB:-1}" != "0" ]; then
   # take most of the job's time while their heavy lifting runs inside
   # uninstrumented libtorch.
   SKIP=${STOWSIM_SANITIZER_SKIP-model;apps}
-  # Not built either (STOWSIM_SANITIZER_SKIP_TESTS, test executables): the three
+  # Not built either (STOWSIM_SANITIZER_SKIP_TESTS, test executables): the four
   # heaviest suites under ASan, in CPU seconds: eval_evaluate_test 394,
-  # affordances_test 169 and production_policy_test 103 (generate_test and
-  # dataset_test run the same affordance and policy code; the rest of the run
-  # takes about 460 in all). They run in the release job.
+  # eval_calibration_dataset_test 188 (2026-12-25; it generates 8 episodes
+  # with perception and replay), affordances_test 169 and
+  # production_policy_test 103 (generate_test and dataset_test run the same
+  # generation, affordance and policy code; the calibration rules run in
+  # eval_calibration_test; the rest of the run takes about 370 in all). They run
+  # in the release job.
   # fuzz_checkpoint (its corpus run, tests/fuzz) links model/ and libtorch,
   # whose sanitized build alone would add minutes; it runs in the release job,
   # and its libFuzzer build is instrumented (scripts/fuzz.sh).
-  SKIP_TESTS=${STOWSIM_SANITIZER_SKIP_TESTS-eval_evaluate_test;generator_affordances_test;generator_production_policy_test;fuzz_checkpoint}
+  SKIP_TESTS=${STOWSIM_SANITIZER_SKIP_TESTS-eval_evaluate_test;eval_calibration_dataset_test;generator_affordances_test;generator_production_policy_test;fuzz_checkpoint}
   step sanitizer-build sh -c "cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug \
     '-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1' '-DCMAKE_C_FLAGS_DEBUG=-O1 -g1' \
     -DSTOWSIM_SANITIZE=address,undefined -DSTOWSIM_BUILD_BENCH=OFF -DSTOWSIM_BUILD_PYTHON=OFF \
