@@ -417,11 +417,11 @@ Command AddPredictCommand(CLI::App& root) {
       ->required();
   cmd->add_option("--k", opt->k, "top placements per episode")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+      ->check(CLI::Range(1, io::kMaxPredictionK));
   cmd->add_option("--candidates", opt->candidates,
                   "candidate placements per episode (multi-modality metrics)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 10000));
+      ->check(CLI::Range(0, io::kMaxPredictionCandidates));
   cmd->add_option("--samples", opt->samples,
                   "flow samples per episode (0 = the method's default: 100, or 16 for "
                   "voxel-fm-voxel; ignored by vulcanvoxel)")

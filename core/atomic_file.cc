@@ -1,7 +1,9 @@
 #include "core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -10,15 +12,47 @@
 #include <stdexcept>
 #include <utility>
 
+#include "core/output_lock.h"
+
 namespace stowsim {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+/// Removes the temporaries of `final_path` that writers on this host left when
+/// they were killed: .tmp-<pid>@<host>-<name> whose process is gone. Those of a
+/// live process, or of another host (which may still be writing), stay.
+void RemoveTemporariesOfKilledWriters(const fs::path& final_path, const std::string& host) {
+  const std::string suffix = "@" + host + "-" + final_path.filename().string();
+  std::error_code error;
+  const fs::path dir = final_path.parent_path().empty() ? "." : final_path.parent_path();
+  for (fs::directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(".tmp-", 0) != 0 || name.size() <= 5 + suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    const std::string pid = name.substr(5, name.size() - 5 - suffix.size());
+    bool digits = pid.size() <= 9;
+    for (const char c : pid) digits = digits && std::isdigit(static_cast<unsigned char>(c));
+    if (!digits) continue;
+    if (kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(it->path(), ignored);
+    }
+  }
+}
+
+}  // namespace
+
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   const fs::path final_path(path_);
+  const std::string host = HostName();
+  RemoveTemporariesOfKilledWriters(final_path, host);
   // Keep the final extension so writers that pick a format by extension still work.
-  tmp_ = (final_path.parent_path() /
-          (".tmp-" + std::to_string(::getpid()) + "-" + final_path.filename().string()))
+  tmp_ = (final_path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "@" + host + "-" +
+                                      final_path.filename().string()))
              .string();
 }
 

@@ -26,7 +26,10 @@ void WriteBytesAtomically(const std::string& path, const char* data, size_t size
 
 /// The same guarantee for a file written over time: write to tmp_path(), then
 /// Commit() renames it to `path`. Destroyed without Commit() (an exception, a
-/// stopped run), it removes the temporary file.
+/// stopped run), it removes the temporary file. The temporary is
+/// `.tmp-<pid>@<host>-<name>` beside `path`; a killed process cannot remove
+/// its own, so each AtomicFile first removes those of `path` whose process on
+/// this host is gone (docs/reliability.md: a rerun leaves no litter).
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);

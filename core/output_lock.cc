@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/atomic_file.h"
+
 namespace stowsim {
 namespace {
 
@@ -99,10 +101,13 @@ OutputLock::OutputLock(const std::string& dir, const std::string& command, const
     const std::string line = host + " " + std::to_string(getpid()) + " " + command + "\n";
     if (ftruncate(fd, 0) != 0 ||
         pwrite(fd, line.data(), line.size(), 0) != static_cast<ssize_t>(line.size())) {
+      // Held, so no one else uses the file: removed, so that a full disk
+      // leaves no lock behind.
       const int error = errno;
+      unlink(path_.c_str());
       close(fd);
       errno = error;
-      Fail("write the lock file", path_);
+      ThrowCannotWrite(path_);
     }
     fd_ = fd;
     return;

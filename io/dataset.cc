@@ -244,7 +244,8 @@ void ShardWriter::Commit() {
   }
   w.Guard([&] {
     w.group.reset();
-    w.root.reset();  // closes the file
+    w.root->CloseFile();
+    w.root.reset();
   });
   w.file.Commit();
 }

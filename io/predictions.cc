@@ -99,13 +99,23 @@ void CheckOccupancy(const std::string& file, const PredictionFile& f) {
   }
 }
 
+/// k in [1, kMaxPredictionK], candidates in [0, kMaxPredictionCandidates].
+void CheckWidths(const std::string& file, int64_t k, int64_t candidates) {
+  if (k < 1 || k > kMaxPredictionK) {
+    ThrowInputError(file, "k", std::to_string(k),
+                    "must be in [1, " + std::to_string(kMaxPredictionK) + "]");
+  }
+  if (candidates < 0 || candidates > kMaxPredictionCandidates) {
+    ThrowInputError(file, "candidates", std::to_string(candidates),
+                    "must be in [0, " + std::to_string(kMaxPredictionCandidates) + "]");
+  }
+}
+
 /// Validates the rules of ReadPredictions on an in-memory file (quaternion
 /// norms are checked on the stored numbers while reading; in memory a pose is
 /// an Isometry3d).
 void Validate(const std::string& file, const PredictionFile& f) {
-  if (f.k < 1) ThrowInputError(file, "k", std::to_string(f.k), "must be >= 1");
-  if (f.candidates < 0)
-    ThrowInputError(file, "candidates", std::to_string(f.candidates), "must be >= 0");
+  CheckWidths(file, f.k, f.candidates);
   if (!std::isnan(f.inference_ms)) CheckInferenceMs(file, f.inference_ms);
   if (!f.teacher.empty() && f.teacher == f.method) {
     ThrowInputError(file, "teacher", "\"" + f.teacher + "\"",
@@ -302,7 +312,7 @@ void WritePredictions(const std::string& path, const PredictionFile& predictions
   WriteAtomically(path, [&](const std::string& tmp) {
     Hdf5Session session;
     try {
-      const Node root = Node::CreateFile(tmp);
+      Node root = Node::CreateFile(tmp);
       root.SetAttribute("format", kFormat);
       root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kPredictionSchemaVersion));
       root.SetAttribute("method", predictions.method);
@@ -322,6 +332,7 @@ void WritePredictions(const std::string& path, const PredictionFile& predictions
         root.WriteArray(kOccupancy, {static_cast<hsize_t>(n), g, g, g}, occupancy.data(),
                         kOccupancyStorage);
       }
+      root.CloseFile();
     } catch (const Hdf5Error& e) {
       throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
     }
@@ -351,11 +362,11 @@ PredictionFile ReadPredictions(const std::string& path) {
     f.method = root.StringAttribute("method");
     f.dataset = root.HasAttribute("dataset") ? root.StringAttribute("dataset") : "";
     ReadOptionalAttributes(path, root, &f);
-    f.k = static_cast<int>(root.Attribute<int32_t>("k"));
-    f.candidates = static_cast<int>(root.Attribute<int32_t>("candidates"));
-    if (f.k < 1) ThrowInputError(path, "k", std::to_string(f.k), "must be >= 1");
-    if (f.candidates < 0)
-      ThrowInputError(path, "candidates", std::to_string(f.candidates), "must be >= 0");
+    const int64_t k = root.Attribute<int64_t>("k");
+    const int64_t candidates = root.Attribute<int64_t>("candidates");
+    CheckWidths(path, k, candidates);
+    f.k = static_cast<int>(k);
+    f.candidates = static_cast<int>(candidates);
     std::vector<hsize_t> dims;
     const std::vector<uint64_t> episodes = root.ReadArray<uint64_t>("episode", &dims);
     if (dims.size() != 1) ExpectDims(path, "episode", dims, {episodes.size()}, "must be 1-D");

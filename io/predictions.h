@@ -17,6 +17,11 @@
 namespace stowsim::io {
 
 constexpr int kPredictionSchemaVersion = 1;
+/// The most top placements (k) and candidates per episode a prediction file
+/// may hold: what `stowsim predict --k` and `--candidates` allow. The reader
+/// refuses larger claims by name before it reads their arrays.
+constexpr int kMaxPredictionK = 1000;
+constexpr int kMaxPredictionCandidates = 10000;
 
 /// One predicted blade placement and the method's own score for it (higher is
 /// better; only its order matters).

@@ -28,7 +28,7 @@ void WriteTeacherCache(const std::string& path, const TeacherCache& cache) {
   WriteAtomically(path, [&](const std::string& tmp) {
     Hdf5Session session;
     try {
-      const Node root = Node::CreateFile(tmp);
+      Node root = Node::CreateFile(tmp);
       root.SetAttribute("format", kFormat);
       root.SetAttribute("version", kVersion);
       root.SetAttribute("teacher", cache.teacher);
@@ -38,6 +38,7 @@ void WriteTeacherCache(const std::string& path, const TeacherCache& cache) {
       storage.compress = true;
       root.WriteArray("occupancy", {static_cast<hsize_t>(n), static_cast<hsize_t>(kVoxelCount)},
                       cache.occupancy.data(), storage);
+      root.CloseFile();
     } catch (const Hdf5Error& e) {
       throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
     }

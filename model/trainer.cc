@@ -446,7 +446,15 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
   if (run.rank == 0) lock.emplace(options.out_dir, "train");
   std::filesystem::create_directories(options.out_dir);
   run.checkpoint = CheckpointPath(options.out_dir);
-  if (options.resume && std::filesystem::exists(run.checkpoint)) Resume(&run);
+  if (options.resume && std::filesystem::exists(run.checkpoint)) {
+    Resume(&run);
+    // The log follows the checkpoint it resumes: a run killed between its last
+    // checkpoint and that epoch's log.csv would otherwise keep a log an epoch
+    // short (tests/faults/kill_sweep_cli.cc).
+    if (run.rank == 0) {
+      WriteTextAtomically(options.out_dir + "/log.csv", HistoryCsv(run.meta.history));
+    }
+  }
   if (run.group) CheckRanksResumeTogether(run);
 
   run.start = Clock::now();

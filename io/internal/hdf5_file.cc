@@ -291,6 +291,11 @@ Node Node::CreateFile(const std::string& filename) {
               "");
 }
 
+void Node::CloseFile() {
+  Check(H5Fflush(id_.get(), H5F_SCOPE_GLOBAL), "file", "cannot be written");
+  Check(H5Fclose(id_.Release()), "file", "cannot be written");
+}
+
 Node Node::OpenFile(const std::string& filename) {
   const htri_t is_hdf5 = H5Fis_hdf5(filename.c_str());
   if (is_hdf5 < 0) throw Hdf5Error("file", "missing or unreadable");

@@ -74,6 +74,12 @@ class Hid {
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
   void Reset();
+  /// Gives up the id without closing it: the caller closes it.
+  hid_t Release() {
+    const hid_t id = id_;
+    id_ = -1;
+    return id;
+  }
 
  private:
   hid_t id_ = -1;
@@ -163,6 +169,14 @@ class Node {
   /// Opens an existing file read-only. Throws Hdf5Error("file", …) when it is
   /// not HDF5 or cannot be opened (e.g. truncated).
   static Node OpenFile(const std::string& filename);
+  /// Writes out everything of a file CreateFile made and closes it, checked:
+  /// throws Hdf5Error("file", "cannot be written …") when the disk refuses a
+  /// write. A writer calls it before committing the file: HDF5 writes its
+  /// metadata when the file is flushed or closed, and a close by the
+  /// destructor cannot report that it failed (a full disk there left a
+  /// damaged file that looked complete). Every other Node of the file must be
+  /// gone first.
+  void CloseFile();
 
   const std::string& path() const { return path_; }
   /// The path of a child: path() + "/" + name.

@@ -1,11 +1,15 @@
 #include "io/mesh/mesh_io.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -22,10 +26,58 @@ namespace {
 /// An item mesh this large is no item (10^6 triangles of binary STL are 50 MB).
 constexpr uintmax_t kMaxMeshFileBytes = uintmax_t{64} << 20;
 
+/// The first `n` bytes of `path` ("" when it cannot be read).
+std::string FileHead(const std::string& path, size_t n) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(n, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(n));
+  head.resize(static_cast<size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  return head;
+}
+
+/// Refuses a binary STL or a PLY whose header claims more facets or elements
+/// than its `bytes` can hold, before assimp reserves memory for them: a binary
+/// STL of n facets holds 84 + 50 n bytes; every PLY element takes at least one
+/// byte (binary) or two (ASCII: a value and a separator).
+void CheckClaimedCounts(const std::string& path, const std::string& extension, uintmax_t bytes) {
+  if (extension == ".stl") {
+    const std::string head = FileHead(path, 84);
+    if (head.size() < 84 || head.rfind("solid", 0) == 0) return;  // ASCII, or assimp refuses it
+    const uint32_t facets = static_cast<uint32_t>(static_cast<unsigned char>(head[80])) |
+                            static_cast<uint32_t>(static_cast<unsigned char>(head[81])) << 8 |
+                            static_cast<uint32_t>(static_cast<unsigned char>(head[82])) << 16 |
+                            static_cast<uint32_t>(static_cast<unsigned char>(head[83])) << 24;
+    if (84 + 50 * uintmax_t{facets} > bytes) {
+      ThrowInputError(path, "facet count", std::to_string(facets),
+                      "a binary STL of that many facets holds " +
+                          std::to_string(84 + 50 * uintmax_t{facets}) + " bytes, the file " +
+                          std::to_string(bytes));
+    }
+    return;
+  }
+  if (extension != ".ply") return;
+  std::istringstream header(FileHead(path, 64 << 10));
+  uintmax_t per_element = 2, claimed = 0;
+  for (std::string line; std::getline(header, line) && line.rfind("end_header", 0) != 0;) {
+    std::istringstream words(line);
+    std::string keyword, name, format;
+    words >> keyword;
+    if (keyword == "format" && words >> format) per_element = format == "ascii" ? 2 : 1;
+    uintmax_t count = 0;
+    if (keyword != "element" || !(words >> name >> count)) continue;
+    if (count > bytes || claimed + count * per_element > bytes) {
+      ThrowInputError(path, "element " + name, std::to_string(count),
+                      "more elements than the file's " + std::to_string(bytes) + " bytes can hold");
+    }
+    claimed += count * per_element;
+  }
+}
+
 /// Refuses, before assimp reads a byte, a file of another format than OBJ, STL
 /// or PLY (assimp 5.2's other importers abort the process on some damaged
-/// files: its OFF importer fails an ai_assert, docs/reliability.md) and a file
-/// over kMaxMeshFileBytes.
+/// files: its OFF importer fails an ai_assert, docs/reliability.md), a file
+/// over kMaxMeshFileBytes and one whose header claims more than it holds
+/// (CheckClaimedCounts).
 void CheckMeshFile(const std::string& path) {
   std::string extension = std::filesystem::path(path).extension().string();
   for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -39,6 +91,7 @@ void CheckMeshFile(const std::string& path) {
     ThrowInputError(path, "mesh", std::to_string(bytes >> 20) + " MiB",
                     "an item mesh must be at most 64 MiB");
   }
+  if (!error) CheckClaimedCounts(path, extension, bytes);
 }
 
 }  // namespace
