@@ -28,6 +28,7 @@
 #include "sim/renderer.h"
 #include "sim/scene_config.h"
 #include "sim/scene_generator.h"
+#include "tests/testing/cached_dataset.h"
 
 namespace stowsim {
 namespace {
@@ -130,15 +131,7 @@ class DiskFullTest : public ::testing::Test {
 };
 
 TEST_F(DiskFullTest, GenerateFailsNamingItsShardAndLeavesNothing) {
-  generator::GenerateOptions o;
-  o.config_path = Root("scenes/default.yaml");
-  o.episodes = 3;
-  o.seed = 7;
-  o.threads = 1;
-  o.perceive = false;
-  o.replay = false;
-  o.progress = false;
-  o.out_dir = disk_ + "/data";
+  const generator::GenerateOptions o = testing::BareFamilyOptions("default", 3, 7, disk_ + "/data");
   const Outcome outcome = InChild([&] { generator::RunGenerate(o); });
   ExpectRefusal(outcome, o.out_dir + "/shard-00000-of-00001.h5");
   EXPECT_EQ(FilesLeft(), "");  // no shard, no temporary, no lock

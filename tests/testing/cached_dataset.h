@@ -28,6 +28,19 @@ inline generator::GenerateOptions FamilyOptions(const std::string& family, uint6
   return o;
 }
 
+/// FamilyOptions for a quick, quiet run into `out_dir`: one thread, no
+/// perception, no physics replay, no progress bar.
+inline generator::GenerateOptions BareFamilyOptions(const std::string& family, uint64_t episodes,
+                                                    uint64_t seed, const std::string& out_dir) {
+  generator::GenerateOptions o = FamilyOptions(family, episodes, seed);
+  o.threads = 1;
+  o.perceive = false;
+  o.replay = false;
+  o.progress = false;
+  o.out_dir = out_dir;
+  return o;
+}
+
 /// Runs generator::RunGenerate with `options` (its out_dir is set here) into
 /// `<build>/test-data/<name>_v<schema>_d<data version>[-noreplay][-noperception]`
 /// unless that directory exists, and returns the directory. The data version
