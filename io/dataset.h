@@ -52,10 +52,12 @@ constexpr int kDatasetSchemaVersion = 1;
 ///   2  the calibrated scene families, policy and perception (docs/generating.md,
 ///      Calibration), first round (2026-12-24, commit a02a630);
 ///   3  the second round: the policy's Wall lines and thresholds and the
-///      high_clutter Corner threshold (docs/generating.md, Calibration).
+///      high_clutter Corner threshold (docs/generating.md, Calibration);
+///   4  the third round: high_clutter's gaps drawn once per pod, taller, and
+///      its Corner and Direct poses (default episodes are those of version 3).
 /// Stored as the shard root attribute `data_version`; readers refuse a value
 /// below 1 or above this one.
-constexpr int kDataVersion = 3;
+constexpr int kDataVersion = 4;
 
 /// "shard-00003-of-00016.h5" for shard 3 of 16.
 std::string ShardFileName(int index, int count);

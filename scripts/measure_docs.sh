@@ -91,9 +91,9 @@ run_long() {  # recipe
   echo "== long: $1 (output under $d)"
   case $1 in
     calibration)  # docs/generating.md "The final set and its verdicts (reported once)"
-      $S generate --config scenes/default.yaml --episodes 500 --seed 33000031 --out "$d/cal3-default" --threads "$THREADS"
-      $S generate --config scenes/high_clutter.yaml --episodes 300 --seed 33000032 --out "$d/cal3-high-clutter" --threads "$THREADS"
-      $S calibrate --data "$d/cal3-default" --data "$d/cal3-high-clutter" --out "$d/report" --threads "$THREADS"
+      $S generate --config scenes/default.yaml --episodes 500 --seed 33000031 --out "$d/cal4-default" --threads "$THREADS"
+      $S generate --config scenes/high_clutter.yaml --episodes 300 --seed 33000042 --out "$d/cal4-high-clutter" --threads "$THREADS"
+      $S calibrate --data "$d/cal4-default" --data "$d/cal4-high-clutter" --out "$d/report" --threads "$THREADS"
       echo "compare $d/report/calibration.md with docs/generating.md (final set) and README.md (Calibration)" ;;
     baselines)  # docs/baselines.md "The comparison (the recipe)"
       $S generate --config scenes/default.yaml --episodes 2000 --seed 1 --out "$d/data/train" --threads "$THREADS" --no-replay

@@ -14,6 +14,10 @@ namespace {
 // Independent random streams of one attempt, so adding draws to one part
 // (say, the light) does not change another (the items).
 enum Stream : uint64_t { kPod = 1, kWalls, kItems, kCamera, kLight };
+// The streams of the scene itself, whatever its attempts: derived from the seed
+// by a key no attempt index reaches (settle.max_attempts <= 1000).
+constexpr uint64_t kSceneStreams = uint64_t{1} << 40;
+enum SceneStream : uint64_t { kGaps = 1 };
 
 double Draw(Rng& rng, const Range& r) { return rng.Uniform(r.first, r.second); }
 
@@ -42,6 +46,8 @@ Scene GenerateScene(const SceneConfig& config, uint64_t seed) {
   Scene scene;
   scene.family = config.name;
   scene.seed = seed;
+  Rng gap_rng(Rng::DeriveSeed(Rng::DeriveSeed(seed, kSceneStreams), kGaps));
+  const int gaps = internal::GapCount(config, gap_rng);
   for (int attempt = 0; attempt < config.max_attempts; ++attempt) {
     const uint64_t attempt_seed = Rng::DeriveSeed(seed, static_cast<uint64_t>(attempt));
     Rng pod_rng(Rng::DeriveSeed(attempt_seed, kPod));
@@ -63,7 +69,7 @@ Scene GenerateScene(const SceneConfig& config, uint64_t seed) {
       }
     }
     Rng item_rng(Rng::DeriveSeed(attempt_seed, kItems));
-    std::vector<SceneItem> items = internal::SpawnItems(config, pod, bulges, item_rng);
+    std::vector<SceneItem> items = internal::SpawnItems(config, pod, bulges, gaps, item_rng);
 
     scene.attempts = attempt + 1;
     double volume = 0;

@@ -335,8 +335,15 @@ bool DenseSpot(const Footprint& f, const OccupancyGrid& grid, const OccupancyGri
 
 }  // namespace
 
+int GapCount(const SceneConfig& config, Rng& rng) {
+  if (config.packing != "dense" || config.gap_count.second == 0) return 0;
+  if (config.gap_probability < 1 && !rng.Bernoulli(config.gap_probability)) return 0;
+  return static_cast<int>(rng.UniformInt(config.gap_count.first, config.gap_count.second));
+}
+
 std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& pod,
-                                  const std::array<BulgeField, kNumWallFaces>& bulges, Rng& rng) {
+                                  const std::array<BulgeField, kNumWallFaces>& bulges, int gaps,
+                                  Rng& rng) {
   const int target = static_cast<int>(rng.UniformInt(config.count.first, config.count.second));
   const bool dense = config.packing == "dense";
   const Packing packing = dense ? kDensePacking : kRandomPacking;
@@ -402,8 +409,6 @@ std::vector<SceneItem> SpawnItems(const SceneConfig& config, const PodGeometry& 
   // space stowers leave between stacks (one flush with a side wall is a free
   // corner). Items may bridge a gap above that height.
   OccupancyGrid grid(pod, packing.cell), support(pod, packing.cell);
-  int gaps = static_cast<int>(rng.UniformInt(config.gap_count.first, config.gap_count.second));
-  if (config.gap_probability < 1 && !rng.Bernoulli(config.gap_probability)) gaps = 0;
   for (int g = 0; g < gaps; ++g) {
     const double width = rng.Uniform(config.gap_width.first, config.gap_width.second);
     // gap_wall_fraction of them flush with a side wall (a free corner), the

@@ -208,6 +208,78 @@ TEST(SceneGeneratorTest, SameSeedGivesIdenticalScene) {
             io::SceneToJson(GenerateScene(config, 8)).dump());
 }
 
+/// How far the items reach into the band `width` wide along the side wall at
+/// `side` (+1: y > 0), below `height` (m): the largest depth into the band of
+/// points sampled over every item triangle (0 when the band is free).
+double IntrusionIntoWallBand(const Scene& scene, double side, double width, double height) {
+  constexpr int kSteps = 8;
+  const double band = scene.pod.width / 2 - width;
+  double deepest = 0;
+  for (const SceneItem& item : scene.items) {
+    const TriangleMesh mesh = item.MeshInB();
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      for (int i = 0; i <= kSteps; ++i) {
+        for (int j = 0; i + j <= kSteps; ++j) {
+          const double u = static_cast<double>(i) / kSteps, v = static_cast<double>(j) / kSteps;
+          const Eigen::Vector3d p =
+              (1 - u - v) * mesh.vertices[t[0]] + u * mesh.vertices[t[1]] + v * mesh.vertices[t[2]];
+          if (p.z() < height) deepest = std::max(deepest, side * p.y() - band);
+        }
+      }
+    }
+  }
+  return deepest;
+}
+
+/// high_clutter with one 3 cm gap flush with a side wall, free up to 19 cm, in
+/// a share `probability` of the pods.
+SceneConfig WithOneWallGap(double probability) {
+  SceneConfig config =
+      LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/high_clutter.yaml");
+  config.gap_count = {1, 1};
+  config.gap_probability = probability;
+  config.gap_wall_fraction = 1;
+  config.gap_width = {0.03, 0.03};
+  config.gap_height = {0.19, 0.19};
+  return config;
+}
+
+/// Whether one of the two side-wall bands 3 cm wide is free of items up to
+/// 18 cm (1 cm below the gap's top, and 5 mm into the band, for what settling
+/// moves).
+bool HasAFreeWallBand(const Scene& scene) {
+  return std::min(IntrusionIntoWallBand(scene, -1, 0.03, 0.18),
+                  IntrusionIntoWallBand(scene, 1, 0.03, 0.18)) <= 0.005;
+}
+
+// A gap stays free of items up to its height through settling. Without the
+// gap (items.gaps unset) 7 of these 8 pods have items 16-44 mm into both bands.
+TEST(SceneGeneratorTest, AGapFlushWithASideWallStaysFreeUpToItsHeight) {
+  const SceneConfig config = WithOneWallGap(1.0);
+  for (int seed = 1; seed <= 8; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scene scene = GenerateScene(config, seed);
+    EXPECT_TRUE(HasAFreeWallBand(scene))
+        << "left " << IntrusionIntoWallBand(scene, -1, 0.03, 0.18) << " m, right "
+        << IntrusionIntoWallBand(scene, 1, 0.03, 0.18) << " m";
+  }
+}
+
+// Whether a pod has its gap is drawn once per scene, so the GCU range (which
+// rejects more of the packings that keep a gap) does not change the share:
+// half the pods have one when gaps.probability is 0.5. Drawn per packing
+// attempt, as before data version 4, 0.8 had given a gap to about a third of
+// the pods. Bounds: 24 pods, 2.5 standard deviations of a binomial each way.
+TEST(SceneGeneratorTest, ThePodsWithAGapAreTheShareGapsProbabilitySays) {
+  const SceneConfig config = WithOneWallGap(0.5);
+  const int seeds = 24;
+  int with_gap = 0;
+  for (int seed = 100; seed < 100 + seeds; ++seed)
+    with_gap += HasAFreeWallBand(GenerateScene(config, seed));
+  EXPECT_GE(with_gap, 6) << with_gap << " of " << seeds << " pods";
+  EXPECT_LE(with_gap, 18) << with_gap << " of " << seeds << " pods";
+}
+
 TEST(SceneGeneratorTest, ExhaustedAttemptsAreReported) {
   SceneConfig config = LoadSceneConfig(std::string(STOWSIM_SOURCE_ROOT) + "/scenes/sparse.yaml");
   config.gcu = {0.99, 1.0};  // unreachable
