@@ -23,11 +23,11 @@ items:
   count: [26, 44]                # what the packer tries to fit; it stops when the pod is full
   packing: dense                 # lowest, deepest spot first: items packed like a stowed pod
   gcu: [0.5, 1.0]                # scenes below 50 % GCU are resampled
-  # The room stowers leave between stacks: one or two gaps, kept free of items through the
-  # whole depth up to a height, in 90 % of pods; 35 % of gaps lie flush with a side wall (a
-  # free corner), the rest between items (docs/generating.md, Calibration: one gap in 85 %
-  # of pods left production on Wall in half the scenes).
-  gaps: {count: [1, 2], probability: 0.9, width: [0.022, 0.032], height: [0.13, 0.15], wall_fraction: 0.35}
+  # The room stowers leave between stacks: one gap in 61 % of pods (drawn once per pod, so
+  # the GCU range does not favour the pods without one), kept free of items through the
+  # whole depth up to a height; 25 % of gaps lie flush with a side wall (a free corner),
+  # the rest between items (docs/generating.md, Calibration, data version 4).
+  gaps: {count: [1, 1], probability: 0.61, width: [0.022, 0.032], height: [0.18, 0.21], wall_fraction: 0.25}
   # Sizes (m) of the goods a pod bin holds, item frame x = depth into the bin when
   # upright, y = width, z = height (docs/generating.md gives their sources).
   families:
@@ -68,9 +68,9 @@ policy:
   direct_threshold_cm: 1.3
   direct_gap: 0.01
   direct_wall_clearance: 0.03
-  direct_lean: 0.0
-  corner_threshold_cm: 1.6
-  corner_approach: 0.012
+  direct_lean: 0.0075
+  corner_threshold_cm: 0.8
+  corner_approach: 0.02
   wall_threshold_cm: 0.2
   wall_backoff: 0.05
   wall_min_extension: 0.02
