@@ -252,11 +252,13 @@ bool HasAFreeWallBand(const Scene& scene) {
                   IntrusionIntoWallBand(scene, 1, 0.03, 0.18)) <= 0.005;
 }
 
-// A gap stays free of items up to its height through settling. Without the
-// gap (items.gaps unset) 7 of these 8 pods have items 16-44 mm into both bands.
+// A gap stays free of items up to its height through settling. With the gap
+// only 13-15 cm high, 7 of these 8 pods have items 16-44 mm into both
+// bands below 18 cm.
 TEST(SceneGeneratorTest, AGapFlushWithASideWallStaysFreeUpToItsHeight) {
   const SceneConfig config = WithOneWallGap(1.0);
-  for (int seed = 1; seed <= 8; ++seed) {
+  const int seeds = std::min(8, EnvInt("STOWSIM_TEST_SEEDS", 50));
+  for (int seed = 1; seed <= seeds; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const Scene scene = GenerateScene(config, seed);
     EXPECT_TRUE(HasAFreeWallBand(scene))
@@ -267,10 +269,14 @@ TEST(SceneGeneratorTest, AGapFlushWithASideWallStaysFreeUpToItsHeight) {
 
 // Whether a pod has its gap is drawn once per scene, so the GCU range (which
 // rejects more of the packings that keep a gap) does not change the share:
-// half the pods have one when gaps.probability is 0.5. Drawn per packing
-// attempt, as before data version 4, 0.8 had given a gap to about a third of
-// the pods. Bounds: 24 pods, 2.5 standard deviations of a binomial each way.
+// half the pods have one when gaps.probability is 0.5 (16 of these 24 show a
+// free band: some pods without the gap have one too). Drawn per packing
+// attempt, as before data version 4, 4 of the 24 did. Bounds: 2.5 standard
+// deviations of a binomial each way.
 TEST(SceneGeneratorTest, ThePodsWithAGapAreTheShareGapsProbabilitySays) {
+  // A statistic of 24 pods: the sanitizer job's fewer seeds check the
+  // per-scene invariant above only.
+  if (EnvInt("STOWSIM_TEST_SEEDS", 50) < 50) GTEST_SKIP() << "STOWSIM_TEST_SEEDS < 50";
   const SceneConfig config = WithOneWallGap(0.5);
   const int seeds = 24;
   int with_gap = 0;
