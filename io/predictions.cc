@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/voxel_grid.h"
@@ -309,32 +308,25 @@ void WritePredictions(const std::string& path, const PredictionFile& predictions
       occupancy.insert(occupancy.end(), e.blade_occupancy.begin(), e.blade_occupancy.end());
     }
   }
-  WriteAtomically(path, [&](const std::string& tmp) {
-    Hdf5Session session;
-    try {
-      Node root = Node::CreateFile(tmp);
-      root.SetAttribute("format", kFormat);
-      root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kPredictionSchemaVersion));
-      root.SetAttribute("method", predictions.method);
-      root.SetAttribute("dataset", predictions.dataset);
-      if (!predictions.inputs.empty()) root.SetAttribute("inputs", predictions.inputs);
-      if (!std::isnan(predictions.inference_ms))
-        root.SetAttribute("inference_ms", predictions.inference_ms);
-      if (!predictions.teacher.empty()) root.SetAttribute("teacher", predictions.teacher);
-      root.SetAttribute("k", static_cast<int32_t>(predictions.k));
-      root.SetAttribute("candidates", static_cast<int32_t>(predictions.candidates));
-      root.WriteArray("episode", {static_cast<hsize_t>(n)}, episodes.data());
-      root.WriteStrings("content_hash", hashes);
-      WriteColumns(root, "top_k", top, n, predictions.k);
-      WriteColumns(root, "candidate", cand, n, predictions.candidates);
-      if (HasBladeOccupancy(predictions)) {
-        const hsize_t g = kVoxels;
-        root.WriteArray(kOccupancy, {static_cast<hsize_t>(n), g, g, g}, occupancy.data(),
-                        kOccupancyStorage);
-      }
-      root.CloseFile();
-    } catch (const Hdf5Error& e) {
-      throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
+  internal::WriteFileAtomically(path, [&](Node& root) {
+    root.SetAttribute("format", kFormat);
+    root.SetAttribute("stowsim_schema_version", static_cast<int32_t>(kPredictionSchemaVersion));
+    root.SetAttribute("method", predictions.method);
+    root.SetAttribute("dataset", predictions.dataset);
+    if (!predictions.inputs.empty()) root.SetAttribute("inputs", predictions.inputs);
+    if (!std::isnan(predictions.inference_ms))
+      root.SetAttribute("inference_ms", predictions.inference_ms);
+    if (!predictions.teacher.empty()) root.SetAttribute("teacher", predictions.teacher);
+    root.SetAttribute("k", static_cast<int32_t>(predictions.k));
+    root.SetAttribute("candidates", static_cast<int32_t>(predictions.candidates));
+    root.WriteArray("episode", {static_cast<hsize_t>(n)}, episodes.data());
+    root.WriteStrings("content_hash", hashes);
+    WriteColumns(root, "top_k", top, n, predictions.k);
+    WriteColumns(root, "candidate", cand, n, predictions.candidates);
+    if (HasBladeOccupancy(predictions)) {
+      const hsize_t g = kVoxels;
+      root.WriteArray(kOccupancy, {static_cast<hsize_t>(n), g, g, g}, occupancy.data(),
+                      kOccupancyStorage);
     }
   });
 }

@@ -2,7 +2,6 @@
 
 #include <stdexcept>
 
-#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/voxel_grid.h"
 #include "io/internal/hdf5_file.h"
@@ -25,23 +24,16 @@ void WriteTeacherCache(const std::string& path, const TeacherCache& cache) {
       cache.occupancy.size() != n * static_cast<size_t>(kVoxelCount)) {
     throw std::invalid_argument("WriteTeacherCache: sizes disagree");
   }
-  WriteAtomically(path, [&](const std::string& tmp) {
-    Hdf5Session session;
-    try {
-      Node root = Node::CreateFile(tmp);
-      root.SetAttribute("format", kFormat);
-      root.SetAttribute("version", kVersion);
-      root.SetAttribute("teacher", cache.teacher);
-      root.WriteArray("episode", {static_cast<hsize_t>(n)}, cache.episodes.data());
-      root.WriteStrings("content_hash", cache.content_hashes);
-      internal::Storage storage;
-      storage.compress = true;
-      root.WriteArray("occupancy", {static_cast<hsize_t>(n), static_cast<hsize_t>(kVoxelCount)},
-                      cache.occupancy.data(), storage);
-      root.CloseFile();
-    } catch (const Hdf5Error& e) {
-      throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
-    }
+  internal::WriteFileAtomically(path, [&](Node& root) {
+    root.SetAttribute("format", kFormat);
+    root.SetAttribute("version", kVersion);
+    root.SetAttribute("teacher", cache.teacher);
+    root.WriteArray("episode", {static_cast<hsize_t>(n)}, cache.episodes.data());
+    root.WriteStrings("content_hash", cache.content_hashes);
+    internal::Storage storage;
+    storage.compress = true;
+    root.WriteArray("occupancy", {static_cast<hsize_t>(n), static_cast<hsize_t>(kVoxelCount)},
+                    cache.occupancy.data(), storage);
   });
 }
 

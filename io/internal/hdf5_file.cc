@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "core/atomic_file.h"
+
 namespace stowsim::io::internal {
 namespace {
 
@@ -550,6 +552,19 @@ std::string Node::StringAttribute(const std::string& name) const {
       ReadStringValues(attribute.get(), true, file_type.get(), space.get(), object);
   if (v.size() != 1) throw Hdf5Error(object, "(not one string)");
   return v[0];
+}
+
+void WriteFileAtomically(const std::string& path, const std::function<void(Node& root)>& write) {
+  WriteAtomically(path, [&](const std::string& tmp) {
+    Hdf5Session session;
+    try {
+      Node root = Node::CreateFile(tmp);
+      write(root);
+      root.CloseFile();
+    } catch (const Hdf5Error& e) {
+      throw std::runtime_error("cannot write " + path + ": " + e.object() + " " + e.what());
+    }
+  });
 }
 
 }  // namespace stowsim::io::internal

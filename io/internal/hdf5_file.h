@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -274,5 +275,11 @@ class Node {
   Hid id_;
   std::string path_;
 };
+
+/// Writes a whole HDF5 file at `path` atomically (WriteAtomically): `write`
+/// fills the root of a new file at the temporary path, which is then flushed
+/// and closed checked (Node::CloseFile) before it is renamed. An Hdf5Error
+/// becomes std::runtime_error("cannot write <path>: <object> <what>").
+void WriteFileAtomically(const std::string& path, const std::function<void(Node& root)>& write);
 
 }  // namespace stowsim::io::internal
