@@ -79,7 +79,8 @@ Command AddDistillCommand(CLI::App& root) {
       "geometric lifting, taught by a trained VulcanVoxel with the loss 0.7·L(student, teacher) "
       "+ 0.3·L(student, true O_blade), L = Focal + 3·Dice (docs/distill.md). The teacher's "
       "Ô_blade of every episode is computed once into <out>/teacher.h5. Writes "
-      "<out>/checkpoint.vvckpt after every epoch, <out>/log.csv and <out>/log.png; continues "
+      "<out>/checkpoint.vvckpt after every epoch, <out>/best.vvckpt (the lowest validation loss), "
+      "<out>/log.csv and <out>/log.png; continues "
       "from the checkpoint when <out> has one. Predict with `stowsim predict --model <out>`.");
   cmd->add_option("--teacher", *teacher, "VulcanVoxel run directory or checkpoint (the teacher)")
       ->required();

@@ -200,9 +200,35 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
 }  // namespace
 
 void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* flags) {
-  cmd->add_option("--epochs", opt->epochs, "total epochs (a resumed run continues up to this)")
+  cmd->add_option("--epochs,--max-epochs", opt->epochs,
+                  "the most epochs to train (a resumed run continues up to this; --patience "
+                  "may stop it earlier)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  cmd->add_option_function<std::string>(
+         "--schedule",
+         [opt](const std::string& name) { opt->schedule.schedule = *model::ParseSchedule(name); },
+         "learning rate per epoch: constant (--lr), cosine (from --lr down to --lr x "
+         "--min-lr-fraction over --max-epochs) or plateau (x --lr-factor after --lr-patience "
+         "epochs without a lower validation loss); docs/model.md, Convergence")
+      ->check(CLI::IsMember({"constant", "cosine", "plateau"}))
+      ->default_str("constant");
+  cmd->add_option("--patience", opt->schedule.patience,
+                  "stop early once this many epochs in a row bring no lower validation loss "
+                  "(0: train --max-epochs); <out>/best.vvckpt keeps the best epoch's weights")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--lr-patience", opt->schedule.lr_patience,
+                  "plateau: epochs without a lower validation loss before each cut")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--lr-factor", opt->schedule.lr_factor, "plateau: the cut (in (0, 1))")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 0.999999));
+  cmd->add_option("--min-lr-fraction", opt->schedule.min_lr_fraction,
+                  "cosine and plateau: the lowest learning rate, as a fraction of --lr")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--batch", opt->batch, "batch size")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
@@ -251,6 +277,7 @@ void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* 
 }
 
 void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& flags) {
+  model::CheckTrainOptions(opt).ThrowInputErrorIfAny(kCommandLine);
   if (flags.fresh && std::filesystem::exists(model::CheckpointPath(opt.out_dir))) {
     ThrowInputError(model::CheckpointPath(opt.out_dir), "checkpoint", "(exists)",
                     "--no-resume given; use another --out or drop the flag to continue");
@@ -342,9 +369,16 @@ int RunTraining(const model::SampleSource& source, const model::MethodInfo& info
   run.distributed = dist;
   const auto all = model::Train(source, run, callbacks);
   if (!lead) return 0;
-  WriteTrainingPlot(opt.out_dir + "/log.png", all);
-  std::printf("%s: %zu epochs, checkpoint %s\n", opt.out_dir.c_str(), all.size(),
-              model::CheckpointPath(opt.out_dir).c_str());
+  const model::StopDecision stop = model::DecideStop(opt.schedule, opt.epochs, all);
+  WriteTrainingPlot(opt.out_dir + "/log.png", all, stop.best_epoch);
+  std::printf("%s: %zu epochs, %s; checkpoint %s", opt.out_dir.c_str(), all.size(),
+              stop.reason.c_str(), model::CheckpointPath(opt.out_dir).c_str());
+  if (stop.best_epoch > 0) {
+    std::printf(", best (epoch %d, val loss %.4f) %s", stop.best_epoch,
+                all[static_cast<size_t>(stop.best_epoch - 1)].val_loss,
+                model::BestCheckpointPath(opt.out_dir).c_str());
+  }
+  std::printf("\n");
   return 0;
 }
 
@@ -358,8 +392,10 @@ Command AddTrainCommand(CLI::App& root) {
       "Train VulcanVoxel, or one of the paper's flow-matching baselines, on a dataset (the "
       "voxel methods read the perception voxels, RGB FM the image, PC FM the depth; the "
       "baselines learn the production pose, docs/baselines.md). Writes "
-      "<out>/checkpoint.vvckpt after every epoch and <out>/log.csv, and <out>/log.png when the "
-      "run ends; continues from the checkpoint when <out> has one. The VV Distill student is "
+      "<out>/checkpoint.vvckpt after every epoch, <out>/best.vvckpt (the epoch with the lowest "
+      "validation loss) and <out>/log.csv, and <out>/log.png when the run ends; continues from "
+      "the checkpoint when <out> has one; --schedule and --patience: docs/model.md, "
+      "Convergence. The VV Distill student is "
       "trained by `stowsim distill`.");
   cmd->add_option("--method", *method,
                   "vulcanvoxel, rgb-fm, pc-fm, voxel-fm-pose or voxel-fm-voxel")
@@ -489,11 +525,8 @@ Command AddExportModelCommand(CLI::App& root) {
             const model::MethodInfo& info = model::CheckpointMethod(from);
             const model::CheckpointMeta meta = model::ExportWeightsOnly(from, to);
             WriteTextAtomically(*out + "/log.csv", model::HistoryCsv(meta.history));
-            if (!meta.history.empty()) WriteTrainingPlot(*out + "/log.png", meta.history);
-            const model::EpochStats* best = nullptr;
-            for (const model::EpochStats& e : meta.history) {
-              if (!std::isnan(e.val_loss) && (!best || e.val_loss < best->val_loss)) best = &e;
-            }
+            const int best = model::BestEpoch(meta.history);
+            if (!meta.history.empty()) WriteTrainingPlot(*out + "/log.png", meta.history, best);
             std::string versions;
             for (int64_t v : meta.data.data_versions) {
               versions += (versions.empty() ? "" : ", ") + std::to_string(v);
@@ -505,7 +538,7 @@ Command AddExportModelCommand(CLI::App& root) {
                 "%s: %s, %d epochs (%s), data version %s, %.1f MB (the run's checkpoint "
                 "%.1f MB)\n",
                 to.c_str(), info.name, meta.epochs_done,
-                best ? ("lowest validation loss at epoch " + std::to_string(best->epoch)).c_str()
+                best ? ("lowest validation loss at epoch " + std::to_string(best)).c_str()
                      : "no validation loss",
                 versions.empty() ? "(not recorded)" : versions.c_str(), mb(to), mb(from));
             return 0;

@@ -11,7 +11,8 @@
 
 namespace stowsim::apps {
 
-void WriteTrainingPlot(const std::string& path, const std::vector<model::EpochStats>& history) {
+void WriteTrainingPlot(const std::string& path, const std::vector<model::EpochStats>& history,
+                       int best_epoch) {
   if (history.empty()) return;
   const int w = 800, h = 480, left = 70, right = 70, top = 40, bottom = 50;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -26,6 +27,16 @@ void WriteTrainingPlot(const std::string& path, const std::vector<model::EpochSt
     return top + static_cast<int>((h - top - bottom) * (1 - v / max));
   };
   cv::rectangle(img, {left, top}, {w - right, h - bottom}, cv::Scalar(0, 0, 0));
+  char label[64];
+  if (best_epoch >= 1 && best_epoch <= n) {
+    const int x = px(best_epoch - 1);
+    for (int y = top; y < h - bottom; y += 8) {
+      cv::line(img, {x, y}, {x, std::min(y + 4, h - bottom)}, {120, 120, 120}, 1);
+    }
+    std::snprintf(label, sizeof label, "best: epoch %d", best_epoch);
+    cv::putText(img, label, {std::min(x + 4, w - right - 110), h - bottom - 8},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, {90, 90, 90}, 1, cv::LINE_AA);
+  }
   struct Series {
     const char* name;
     double model::EpochStats::*field;
@@ -53,7 +64,6 @@ void WriteTrainingPlot(const std::string& path, const std::vector<model::EpochSt
                 1, cv::LINE_AA);
     legend_y += 18;
   }
-  char label[64];
   std::snprintf(label, sizeof label, "loss (max %.3g)", max_loss);
   cv::putText(img, label, {5, top - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
   cv::putText(img, "Dice / IoU (0..1)", {w - right - 90, top - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5,

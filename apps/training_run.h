@@ -23,8 +23,8 @@ struct TrainingFlags {
 /// --no-resume, --quiet and --allow-mixed-versions on `cmd`.
 void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* flags);
 
-/// Throws InputError for --no-resume with an existing checkpoint in
-/// opt.out_dir, or for a bad --device.
+/// Throws InputError for options model::CheckTrainOptions refuses, --no-resume
+/// with an existing checkpoint in opt.out_dir, or a bad --device.
 void CheckTrainingStart(const model::TrainOptions& opt, const TrainingFlags& flags);
 
 /// Refuses training data of several data versions (io::CheckDataVersions

@@ -94,6 +94,24 @@ class MetaReader {
     if (!v.isBool()) Mistyped(key, v, "a boolean");
     return v.toBool();
   }
+  int64_t OptionalInt(const std::string& key, int64_t absent) const {
+    c10::IValue v;
+    if (!archive_->try_read(key, v)) return absent;
+    if (!v.isInt()) Mistyped(key, v, "an integer");
+    return v.toInt();
+  }
+  double OptionalDouble(const std::string& key, double absent) const {
+    c10::IValue v;
+    if (!archive_->try_read(key, v)) return absent;
+    if (!v.isDouble()) Mistyped(key, v, "a float");
+    return v.toDouble();
+  }
+  /// A per-epoch list; absent reads as `size` copies of `absent`.
+  std::vector<double> OptionalDoubleList(const std::string& key, size_t size, double absent) const {
+    c10::IValue v;
+    if (!archive_->try_read(key, v)) return std::vector<double>(size, absent);
+    return DoubleList(key, size);
+  }
   std::vector<double> DoubleList(const std::string& key, size_t size) const {
     const c10::IValue v = Get(key);
     if (!v.isDoubleList()) Mistyped(key, v, "a list of floats");
@@ -153,8 +171,9 @@ std::string CheckpointArchive(torch::nn::Module& net, const torch::optim::Adam* 
   archive.write("lr", c10::IValue(meta.lr));
   archive.write("val_fraction", c10::IValue(meta.val_fraction));
   std::vector<int64_t> epoch;
-  std::vector<double> train_loss, val_loss, dice, iou, rate;
+  std::vector<double> train_loss, val_loss, dice, iou, rate, lr;
   for (const EpochStats& e : meta.history) {
+    lr.push_back(e.lr);
     epoch.push_back(e.epoch);
     train_loss.push_back(e.train_loss);
     val_loss.push_back(e.val_loss);
@@ -168,6 +187,13 @@ std::string CheckpointArchive(torch::nn::Module& net, const torch::optim::Adam* 
   archive.write("history_val_blade_dice", c10::IValue(dice));
   archive.write("history_val_blade_iou", c10::IValue(iou));
   archive.write("history_samples_per_s", c10::IValue(rate));
+  archive.write("history_lr", c10::IValue(lr));
+  archive.write("schedule", c10::IValue(meta.schedule));
+  archive.write("patience", c10::IValue(static_cast<int64_t>(meta.patience)));
+  archive.write("lr_patience", c10::IValue(static_cast<int64_t>(meta.lr_patience)));
+  archive.write("lr_factor", c10::IValue(meta.lr_factor));
+  archive.write("min_lr_fraction", c10::IValue(meta.min_lr_fraction));
+  archive.write("max_epochs", c10::IValue(static_cast<int64_t>(meta.max_epochs)));
   archive.write("data_versions", c10::IValue(meta.data.data_versions));
   archive.write("voxel_grid", c10::IValue(meta.data.voxel_grid));
   archive.write("voxel_channels", c10::IValue(meta.data.voxel_channels));
@@ -263,11 +289,20 @@ CheckpointMeta ReadMeta(const MetaReader& read) {
                             val_loss = read.DoubleList("history_val_loss", n),
                             dice = read.DoubleList("history_val_blade_dice", n),
                             iou = read.DoubleList("history_val_blade_iou", n),
-                            rate = read.DoubleList("history_samples_per_s", n);
+                            rate = read.DoubleList("history_samples_per_s", n),
+                            lr = read.OptionalDoubleList("history_lr", n, meta.lr);
   for (size_t i = 0; i < n; ++i) {
     meta.history.push_back(
-        {static_cast<int>(epoch[i]), train_loss[i], val_loss[i], dice[i], iou[i], rate[i]});
+        {static_cast<int>(epoch[i]), train_loss[i], val_loss[i], dice[i], iou[i], rate[i], lr[i]});
   }
+  const CheckpointMeta defaults;
+  meta.schedule = read.OptionalString("schedule");
+  if (meta.schedule.empty()) meta.schedule = defaults.schedule;
+  meta.patience = static_cast<int>(read.OptionalInt("patience", defaults.patience));
+  meta.lr_patience = static_cast<int>(read.OptionalInt("lr_patience", defaults.lr_patience));
+  meta.lr_factor = read.OptionalDouble("lr_factor", defaults.lr_factor);
+  meta.min_lr_fraction = read.OptionalDouble("min_lr_fraction", defaults.min_lr_fraction);
+  meta.max_epochs = static_cast<int>(read.OptionalInt("max_epochs", defaults.max_epochs));
   meta.data.data_versions = read.OptionalIntList("data_versions");
   meta.data.voxel_grid = read.OptionalString("voxel_grid");
   meta.data.voxel_channels = read.OptionalString("voxel_channels");
@@ -317,10 +352,10 @@ CheckpointMeta LoadCheckpoint(const std::string& path, VulcanVoxel& net,
 std::string HistoryCsv(const std::vector<EpochStats>& history) {
   std::ostringstream out;
   out.precision(6);
-  out << "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s\n";
+  out << "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,lr,samples_per_s\n";
   for (const EpochStats& e : history) {
     out << e.epoch << "," << e.train_loss << "," << e.val_loss << "," << e.val_blade_dice << ","
-        << e.val_blade_iou << "," << e.samples_per_s << "\n";
+        << e.val_blade_iou << "," << e.lr << "," << e.samples_per_s << "\n";
   }
   return out.str();
 }

@@ -13,11 +13,14 @@
 ///   epochs_done, seed (uint64 stored as its int64 bit pattern), batch, lr,
 ///   val_fraction
 ///   history_epoch, history_train_loss, history_val_loss,
-///   history_val_blade_dice, history_val_blade_iou, history_samples_per_s
-///                   (one list entry per epoch)
+///   history_val_blade_dice, history_val_blade_iou, history_samples_per_s,
+///   history_lr      (one list entry per epoch)
+///   schedule, patience, lr_patience, lr_factor, min_lr_fraction, max_epochs
+///                   (model/schedule.h)
 ///   data_versions, voxel_grid, voxel_channels, perception, weights_only
-///                   (TrainingData and CheckpointMeta::weights_only; a
-///                   checkpoint written before them reads as not recorded)
+///                   (TrainingData and CheckpointMeta::weights_only)
+/// (history_lr, the schedule fields and the last five are optional: a
+/// checkpoint written before them reads as the defaults of CheckpointMeta)
 /// and the nested archives "model" (the weights) and, when saved with one,
 /// "optimizer" (the Adam state). Written atomically (core/atomic_file.h).
 ///
@@ -42,6 +45,7 @@ struct EpochStats {
   int epoch = 0;  ///< 1-based
   double train_loss = 0, val_loss = 0, val_blade_dice = 0, val_blade_iou = 0;
   double samples_per_s = 0;
+  double lr = 0;  ///< the epoch's learning rate (model/schedule.h)
 };
 
 /// What a model was trained on, recorded with its weights so that `predict`
@@ -59,7 +63,7 @@ struct TrainingData {
 };
 
 /// The history as the training log, `<out>/log.csv`: a header line "epoch,
-/// train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s", then one
+/// train_loss,val_loss,val_blade_dice,val_blade_iou,lr,samples_per_s", then one
 /// line per epoch (6 significant digits).
 std::string HistoryCsv(const std::vector<EpochStats>& history);
 
@@ -71,6 +75,13 @@ struct CheckpointMeta {
   double lr = 1e-4;
   double val_fraction = 0.1;
   std::vector<EpochStats> history;
+  /// The learning-rate schedule and stopping rule (model/schedule.h) and the
+  /// max epochs the cosine schedule spans; a checkpoint from before them reads
+  /// as constant, no early stopping, max_epochs 0 (not recorded).
+  std::string schedule = "constant";
+  int patience = 0, lr_patience = 3;
+  double lr_factor = 0.5, min_lr_fraction = 0.01;
+  int max_epochs = 0;
   TrainingData data;
   /// Written by ExportWeightsOnly: no optimizer state, so training cannot
   /// continue from it.

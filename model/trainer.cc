@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -167,13 +168,20 @@ struct TrainRun {
   size_t samples = 0;       // trained on so far in this run, for the ETA
 };
 
-/// The episode split, refusing one that leaves nothing to train on.
-EpisodeSplit SplitForTraining(const SampleSource& source, double val_fraction) {
-  EpisodeSplit split = SplitEpisodes(source, val_fraction);
+/// The episode split, refusing one that leaves nothing to train on, or no
+/// validation episode for --patience to watch.
+EpisodeSplit SplitForTraining(const SampleSource& source, const TrainOptions& options) {
+  EpisodeSplit split = SplitEpisodes(source, options.val_fraction);
   if (split.train.empty()) {
     ThrowInputError("command line", "--data", std::to_string(source.size()) + " episodes",
                     "no training episodes after the validation split (need more data or a "
                     "smaller --val-fraction)");
+  }
+  if (options.schedule.patience > 0 && split.validation.empty()) {
+    ThrowInputError("command line", "--patience", std::to_string(options.schedule.patience),
+                    "stops on the validation loss, and --val-fraction " +
+                        std::to_string(options.val_fraction) + " leaves no validation episode of " +
+                        std::to_string(source.size()) + " (need more data or a larger fraction)");
   }
   return split;
 }
@@ -185,8 +193,43 @@ CheckpointMeta FreshMeta(const TrainOptions& options) {
   meta.batch = options.batch;
   meta.lr = options.lr;
   meta.val_fraction = options.val_fraction;
+  meta.schedule = ScheduleName(options.schedule.schedule);
+  meta.patience = options.schedule.patience;
+  meta.lr_patience = options.schedule.lr_patience;
+  meta.lr_factor = options.schedule.lr_factor;
+  meta.min_lr_fraction = options.schedule.min_lr_fraction;
+  meta.max_epochs = options.epochs;
   meta.data = options.data;
   return meta;
+}
+
+/// Refuses to resume with a schedule that would give the epochs already
+/// trained other learning rates than they had (TrainOptions::schedule).
+void CheckResumedSchedule(const std::string& checkpoint, const TrainOptions& options,
+                          const CheckpointMeta& old) {
+  auto differs = [&](const std::string& field, const std::string& was, const std::string& now,
+                     const std::string& flag) {
+    if (was != now) {
+      ThrowInputError(checkpoint, field, was,
+                      "the run in " + options.out_dir + " was started with it, not " + flag + " " +
+                          now + "; its learning rates depend on it (use a new --out)");
+    }
+  };
+  const ScheduleOptions& s = options.schedule;
+  differs("schedule", old.schedule, ScheduleName(s.schedule), "--schedule");
+  if (old.schedule == "plateau") {
+    differs("lr_patience", std::to_string(old.lr_patience), std::to_string(s.lr_patience),
+            "--lr-patience");
+    differs("lr_factor", std::to_string(old.lr_factor), std::to_string(s.lr_factor), "--lr-factor");
+  }
+  if (old.schedule != "constant") {
+    differs("min_lr_fraction", std::to_string(old.min_lr_fraction),
+            std::to_string(s.min_lr_fraction), "--min-lr-fraction");
+  }
+  if (old.schedule == "cosine" && old.max_epochs != 0) {
+    differs("max_epochs", std::to_string(old.max_epochs), std::to_string(options.epochs),
+            "--max-epochs");
+  }
 }
 
 /// Loads `run->checkpoint` into the model and optimizer and takes its epochs and
@@ -222,6 +265,7 @@ void Resume(TrainRun* run) {
   differs("batch", std::to_string(old.batch), std::to_string(options.batch));
   differs("lr", std::to_string(old.lr), std::to_string(options.lr));
   differs("val_fraction", std::to_string(old.val_fraction), std::to_string(options.val_fraction));
+  CheckResumedSchedule(checkpoint, options, old);
   CheckResumedData(checkpoint, options, old.data.data_versions, &run->meta.data.data_versions);
   run->meta.epochs_done = old.epochs_done;
   run->meta.history = old.history;
@@ -351,6 +395,26 @@ void ValidateEpoch(TrainRun& run, EpochStats* stats) {
   }
 }
 
+/// Data-parallel runs: every rank takes rank 0's validation loss (its exact
+/// bits), so that all of them follow the same schedule and stop together.
+void ShareValidationLoss(TrainRun& run, int epoch, EpochStats* stats) {
+  int64_t bits = 0;
+  std::memcpy(&bits, &stats->val_loss, sizeof bits);
+  const std::vector<int64_t> all =
+      run.group->AllGather(bits, "the validation loss of epoch " + std::to_string(epoch));
+  std::memcpy(&stats->val_loss, &all[0], sizeof bits);
+}
+
+/// Sets every parameter group's learning rate to that of `epoch`; returns it.
+double ScheduleEpoch(TrainRun& run, int epoch) {
+  const double lr = EpochLearningRate(run.options.schedule, run.options.lr, epoch,
+                                      run.options.epochs, run.meta.history);
+  for (torch::optim::OptimizerParamGroup& group : run.optimizer->param_groups()) {
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  }
+  return lr;
+}
+
 /// After rank 0 has written the checkpoint: throws unless every rank holds the
 /// same weights, then tells callbacks.ranks_agree.
 void CheckRanksAgree(TrainRun& run, int epoch) {
@@ -394,6 +458,15 @@ OptionChecks CheckTrainOptions(const TrainOptions& o) {
   checks.Require(o.threads >= 0, "--threads", o.threads, "must be >= 0");
   checks.Require(o.val_fraction >= 0 && o.val_fraction < 1, "--val-fraction",
                  std::to_string(o.val_fraction), "must be in [0, 1)");
+  const ScheduleOptions& s = o.schedule;
+  checks.Require(s.patience >= 0, "--patience", s.patience, "must be >= 0 (0: no early stopping)");
+  checks.Require(s.patience == 0 || o.val_fraction > 0, "--patience", s.patience,
+                 "stops on the validation loss, so it needs --val-fraction > 0");
+  checks.Require(s.lr_patience >= 1, "--lr-patience", s.lr_patience, "must be >= 1");
+  checks.Require(s.lr_factor > 0 && s.lr_factor < 1, "--lr-factor", std::to_string(s.lr_factor),
+                 "must be in (0, 1)");
+  checks.Require(s.min_lr_fraction >= 0 && s.min_lr_fraction <= 1, "--min-lr-fraction",
+                 std::to_string(s.min_lr_fraction), "must be in [0, 1]");
   return checks;
 }
 
@@ -406,6 +479,8 @@ void CheckGlobalBatch(int batch, int world_size) {
 }
 
 std::string CheckpointPath(const std::string& out_dir) { return out_dir + "/checkpoint.vvckpt"; }
+
+std::string BestCheckpointPath(const std::string& out_dir) { return out_dir + "/best.vvckpt"; }
 
 torch::Device ParseDevice(const std::string& device) {
   if (device == "cpu") return torch::Device(torch::kCPU);
@@ -430,7 +505,7 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
   if (run.world > 1) run.group = std::make_unique<ProcessGroup>(dist);
   KeepTensorMemoryInHeap();
   if (options.threads > 0) torch::set_num_threads(options.threads);
-  run.split = SplitForTraining(source, options.val_fraction);
+  run.split = SplitForTraining(source, options);
 
   run.info = &Info(options.method);
   run.method = MakeMethodModel(options.method, options.seed);
@@ -458,12 +533,24 @@ std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& op
   if (run.group) CheckRanksResumeTogether(run);
 
   run.start = Clock::now();
-  for (int epoch = run.meta.epochs_done + 1; epoch <= options.epochs; ++epoch) {
+  for (int epoch = run.meta.epochs_done + 1;
+       !DecideStop(options.schedule, options.epochs, run.meta.history).stop; ++epoch) {
+    const double lr = ScheduleEpoch(run, epoch);
     EpochStats stats = TrainEpoch(run, epoch);
+    stats.lr = lr;
     ValidateEpoch(run, &stats);
+    if (run.group) ShareValidationLoss(run, epoch, &stats);
     run.meta.history.push_back(stats);
     run.meta.epochs_done = epoch;
     if (run.rank == 0) {
+      // The best weights before the checkpoint: a run killed between the two
+      // redoes this epoch and writes the same best.vvckpt again.
+      if (BestEpoch(run.meta.history) == epoch) {
+        CheckpointMeta best = run.meta;
+        best.weights_only = true;
+        SaveCheckpoint(BestCheckpointPath(options.out_dir), net, run.method->Descriptor(), nullptr,
+                       best);
+      }
       SaveCheckpoint(run.checkpoint, net, run.method->Descriptor(), run.optimizer.get(), run.meta);
       WriteTextAtomically(options.out_dir + "/log.csv", HistoryCsv(run.meta.history));
     }

@@ -12,8 +12,13 @@
 /// seed, the data and the thread count (and resumes after any complete epoch
 /// exactly as it would have continued).
 ///
-/// Files in out_dir: checkpoint.vvckpt (after every epoch, atomic; model/checkpoint.h)
-/// and log.csv (epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s).
+/// The learning rate follows options.schedule and the run stops early by its
+/// patience (model/schedule.h); `epochs` is the most it trains.
+///
+/// Files in out_dir: checkpoint.vvckpt (after every epoch, atomic; model/checkpoint.h),
+/// best.vvckpt (the weights of the epoch with the lowest validation loss so far,
+/// weights only, written before that epoch's checkpoint.vvckpt) and log.csv
+/// (epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,lr,samples_per_s).
 
 #include <cstdint>
 #include <functional>
@@ -26,13 +31,14 @@
 #include "model/method.h"
 #include "model/plan/epoch_plan.h"
 #include "model/plan/sample_source.h"
+#include "model/schedule.h"
 #include "model/vulcan_voxel.h"
 
 namespace stowsim::model {
 
 struct TrainOptions {
   std::string out_dir;  ///< created if missing
-  int epochs = 10;      ///< total epochs (a resumed run continues up to this)
+  int epochs = 10;      ///< the most epochs (a resumed run continues up to this)
   int batch = 32;
   double lr = 1e-4;
   int threads = 0;             ///< torch::set_num_threads; 0 = leave libtorch's default
@@ -42,6 +48,11 @@ struct TrainOptions {
   bool resume = true;                    ///< continue from out_dir/checkpoint.vvckpt when it exists
   ConvPath path = ConvPath::kReference;  // faster at batch 32 (vulcan_voxel.h)
   MethodId method = MethodId::kVulcanVoxel;
+  /// The learning-rate schedule and early stopping. A resumed run must keep
+  /// the schedule, lr_patience, lr_factor, min_lr_fraction and, for cosine,
+  /// epochs (they decide its learning rates); patience, and otherwise epochs,
+  /// may change.
+  ScheduleOptions schedule;
   /// Recorded in every checkpoint (model/checkpoint.h). A resumed run whose
   /// checkpoint records other data versions is refused unless
   /// allow_mixed_versions, which records both.
@@ -82,7 +93,9 @@ uint64_t WeightsDigest(torch::nn::Module& net);
 
 /// The options that cannot run, named by flag ("--epochs = 0, must be >= 1"):
 /// an empty out_dir, epochs or batch < 1, lr not finite and > 0, threads < 0,
-/// val_fraction outside [0, 1); none for valid options. Train throws
+/// val_fraction outside [0, 1), patience < 0 or > 0 without a validation
+/// split, lr_patience < 1, lr_factor outside (0, 1), min_lr_fraction outside
+/// [0, 1]; none for valid options. Train throws
 /// InputError "command line: <the first>" before any work.
 OptionChecks CheckTrainOptions(const TrainOptions& options);
 
@@ -92,15 +105,20 @@ void CheckGlobalBatch(int batch, int world_size);
 
 /// out_dir + "/checkpoint.vvckpt".
 std::string CheckpointPath(const std::string& out_dir);
+/// out_dir + "/best.vvckpt".
+std::string BestCheckpointPath(const std::string& out_dir);
 
 /// "cpu" or "cuda" as a torch device; throws InputError("command line",
 /// "--device", …) for anything else or for cuda without a usable CUDA.
 torch::Device ParseDevice(const std::string& device);
 
 /// Trains and returns the whole history (including resumed epochs; in a
-/// data-parallel run the validation columns are NaN on ranks other than 0). Throws
+/// data-parallel run rank 0's validation loss is shared with every rank, for
+/// the schedule, and the blade Dice and IoU are NaN on ranks other than 0).
+/// A run whose history already meets its stopping rule trains nothing. Throws
 /// InputError for bad options (named as command-line flags), an empty split,
-/// or a checkpoint in out_dir made with another method, seed, batch, lr or val_fraction,
+/// or a checkpoint in out_dir made with another method, seed, batch, lr, val_fraction
+/// or schedule (above),
 /// on other data versions (without allow_mixed_versions), or exported weights-only.
 std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,
                               const TrainCallbacks& callbacks = {});

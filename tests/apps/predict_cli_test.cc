@@ -319,6 +319,45 @@ TEST_F(PredictCliTest, AnExportedModelPredictsAsItsRunAndCannotBeTrainedOn) {
                              "directory holding checkpoint.vvckpt\n");
 }
 
+TEST_F(PredictCliTest, ARunKeepsItsBestEpochAndSaysWhereItStopped) {
+  // --val-fraction 0.5 puts one of the two episodes in validation.
+  const std::string run = base_ + "/early";
+  const StowsimResult r =
+      RunStowsim("train --data " + data() + " --out " + run +
+                 " --max-epochs 3 --patience 1 --schedule plateau --lr-patience 1 --lr 3e-2 "
+                 "--batch 2 --threads 1 --seed 1 --val-fraction 0.5 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string log = ReadBytes(run + "/log.csv");
+  EXPECT_THAT(log, StartsWith("epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,lr,"));
+  const size_t epochs = Lines(log) - 1;
+  ASSERT_GE(epochs, 2u);
+  EXPECT_THAT(r.out, HasSubstr(run + ": " + std::to_string(epochs) + " epochs, " +
+                               (epochs < 3 ? "early stop: no lower validation loss in the 1 "
+                                             "epochs after epoch "
+                                           : "reached --max-epochs 3")));
+  EXPECT_THAT(r.out, HasSubstr("best (epoch "));
+  EXPECT_THAT(r.out, EndsWith(run + "/best.vvckpt\n"));
+  ASSERT_TRUE(fs::exists(run + "/best.vvckpt"));
+  const StowsimResult p = RunStowsim("predict --model " + run + "/best.vvckpt --data " + data() +
+                                     " --k 3 --candidates 10 --threads 1 --quiet --out " + out());
+  EXPECT_EQ(p.exit_code, 0) << p.err;
+  // Run again: its stopping rule is met, it trains nothing and says the same.
+  const StowsimResult again =
+      RunStowsim("train --data " + data() + " --out " + run +
+                 " --max-epochs 3 --patience 1 --schedule plateau --lr-patience 1 --lr 3e-2 "
+                 "--batch 2 --threads 1 --seed 1 --val-fraction 0.5 --quiet");
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(ReadBytes(run + "/log.csv"), log);
+  // --patience needs a validation episode.
+  const StowsimResult none = RunStowsim("train --data " + data() + " --out " + base_ +
+                                        "/none --patience 2 --val-fraction 0.3 --quiet");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_EQ(none.err,
+            "error: command line: --patience = 2, stops on the validation loss, and "
+            "--val-fraction 0.300000 leaves no validation episode of 2 (need more data or a "
+            "larger fraction)\n");
+}
+
 TEST_F(PredictCliTest, DataOfAnotherVersionThanTheModelsIsPredictedWithAWarning) {
   // A model trained on the same episodes marked as data version 1.
   testing::CopyDatasetAsVersion(data(), base_ + "/old", 1);

@@ -66,7 +66,13 @@ TEST(CheckpointTest, RoundTripRestoresWeightsAndMeta) {
   CheckpointMeta meta;
   meta.epochs_done = 2;
   meta.seed = 99;
-  meta.history = {{1, 0.5, 0.6, 0.1, 0.05, 12.5}, {2, 0.4, 0.5, 0.2, 0.11, 13.0}};
+  meta.history = {{1, 0.5, 0.6, 0.1, 0.05, 12.5, 1e-3}, {2, 0.4, 0.5, 0.2, 0.11, 13.0, 5e-4}};
+  meta.schedule = "plateau";
+  meta.patience = 4;
+  meta.lr_patience = 2;
+  meta.lr_factor = 0.25;
+  meta.min_lr_fraction = 0.05;
+  meta.max_epochs = 30;
   SaveCheckpoint(path, a, &adam, meta);
   VulcanVoxel b(2);
   torch::optim::Adam adam_b(b->parameters(), torch::optim::AdamOptions(1e-3));
@@ -75,6 +81,13 @@ TEST(CheckpointTest, RoundTripRestoresWeightsAndMeta) {
   EXPECT_EQ(r.seed, 99u);
   ASSERT_EQ(r.history.size(), 2u);
   EXPECT_DOUBLE_EQ(r.history[1].val_blade_iou, 0.11);
+  EXPECT_DOUBLE_EQ(r.history[1].lr, 5e-4);
+  EXPECT_EQ(r.schedule, "plateau");
+  EXPECT_EQ(r.patience, 4);
+  EXPECT_EQ(r.lr_patience, 2);
+  EXPECT_DOUBLE_EQ(r.lr_factor, 0.25);
+  EXPECT_DOUBLE_EQ(r.min_lr_fraction, 0.05);
+  EXPECT_EQ(r.max_epochs, 30);
   const auto pa = a->parameters(), pb = b->parameters();
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
 }
@@ -244,6 +257,12 @@ TEST(CheckpointTest, ACheckpointFromBeforeTrainingDataReadsAsNotRecorded) {
   EXPECT_TRUE(meta.data.data_versions.empty());
   EXPECT_EQ(meta.data.voxel_grid, "");
   EXPECT_FALSE(meta.weights_only);
+  // Nor the schedule: a constant learning rate, the run's, and no early stopping.
+  EXPECT_EQ(meta.schedule, "constant");
+  EXPECT_EQ(meta.patience, 0);
+  EXPECT_EQ(meta.max_epochs, 0);
+  ASSERT_EQ(meta.history.size(), 1u);
+  EXPECT_DOUBLE_EQ(meta.history[0].lr, 1e-4);
   EXPECT_NO_THROW(Predictor p(path));
 }
 

@@ -90,7 +90,7 @@ TEST(TrainerTest, ResumedRunEqualsUninterruptedRun) {
     EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
   const std::string log = Slurp(a + "/log.csv");
   EXPECT_EQ(log.substr(0, log.find('\n')),
-            "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,samples_per_s");
+            "epoch,train_loss,val_loss,val_blade_dice,val_blade_iou,lr,samples_per_s");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);
 }
 
@@ -153,6 +153,131 @@ TEST(TrainerTest, RefusesToResumeFromAWeightsOnlyExport) {
   }
 }
 
+/// Every parameter of the checkpoint at `path` (VulcanVoxel), for bitwise comparison.
+uint64_t DigestOf(const std::string& path) {
+  VulcanVoxel net;
+  LoadCheckpoint(path, net);
+  return WeightsDigest(*net);
+}
+
+TEST(TrainerTest, TheBestCheckpointHoldsTheWeightsOfTheEpochWithTheLowestValidationLoss) {
+  const MemorySampleSource source = TinySource();
+  const std::string dir = FreshDir("best"), again = FreshDir("best_again");
+  // Large steps, so that the validation loss need not fall every epoch: here
+  // (this CPU) epoch 2 is worse than epoch 1.
+  TrainOptions o = Options(dir, 2);
+  o.lr = 3e-2;
+  const auto history = Train(source, o);
+  const int best = BestEpoch(history);
+  ASSERT_GE(best, 1);
+  const CheckpointMeta meta = ReadCheckpointMeta(BestCheckpointPath(dir));
+  EXPECT_EQ(meta.epochs_done, best);
+  EXPECT_TRUE(meta.weights_only);
+  ASSERT_EQ(meta.history.size(), static_cast<size_t>(best));
+  for (const EpochStats& e : history) {
+    // Lower than every epoch before it, no higher than any after it.
+    if (e.epoch < best) {
+      EXPECT_GT(e.val_loss, history[best - 1].val_loss) << e.epoch;
+    } else if (e.epoch > best) {
+      EXPECT_GE(e.val_loss, history[best - 1].val_loss) << e.epoch;
+    }
+  }
+  // The same run stopped at that epoch ends with exactly those weights.
+  TrainOptions to_best = o;
+  to_best.out_dir = again;
+  to_best.epochs = best;
+  Train(source, to_best);
+  EXPECT_EQ(DigestOf(BestCheckpointPath(dir)), DigestOf(CheckpointPath(again)));
+}
+
+TEST(TrainerTest, AKilledRunResumesItsScheduleExactly) {
+  const MemorySampleSource source = TinySource();
+  for (LrSchedule schedule : {LrSchedule::kCosine, LrSchedule::kPlateau}) {
+    SCOPED_TRACE(ScheduleName(schedule));
+    const std::string a = FreshDir("schedule_a"), b = FreshDir("schedule_b");
+    TrainOptions o = Options(a, 4);
+    o.threads = 1;
+    o.lr = 3e-2;
+    o.schedule.schedule = schedule;
+    o.schedule.lr_patience = 1;
+    const auto full = Train(source, o);
+    // Killed right after epoch 2's checkpoint, then run again with the same options.
+    TrainOptions killed = o;
+    killed.out_dir = b;
+    TrainCallbacks kill;
+    kill.epoch_end = [](const EpochStats& e) {
+      if (e.epoch == 2) throw std::runtime_error("killed");
+    };
+    EXPECT_THROW(Train(source, killed, kill), std::runtime_error);
+    const auto resumed = Train(source, killed);
+    ASSERT_EQ(full.size(), 4u);
+    ASSERT_EQ(resumed.size(), 4u);
+    for (size_t i = 0; i < 4; ++i) {
+      EXPECT_EQ(full[i].lr, resumed[i].lr) << "epoch " << i + 1;
+      EXPECT_EQ(full[i].val_loss, resumed[i].val_loss) << "epoch " << i + 1;
+      EXPECT_DOUBLE_EQ(full[i].lr,
+                       EpochLearningRate(o.schedule, o.lr, static_cast<int>(i) + 1, 4, full));
+    }
+    if (schedule == LrSchedule::kCosine) {
+      EXPECT_LT(full[3].lr, full[0].lr);
+    }
+    EXPECT_EQ(DigestOf(CheckpointPath(a)), DigestOf(CheckpointPath(b)));
+  }
+}
+
+TEST(TrainerTest, TrainingStopsAtTheFirstEpochItsStoppingRuleNames) {
+  const MemorySampleSource source = TinySource();
+  const std::string dir = FreshDir("patience");
+  TrainOptions o = Options(dir, 8);
+  o.lr = 3e-2;
+  o.schedule.patience = 1;
+  const auto history = Train(source, o);
+  ASSERT_FALSE(history.empty());
+  EXPECT_TRUE(DecideStop(o.schedule, o.epochs, history).stop);
+  for (size_t n = 0; n < history.size(); ++n) {
+    const std::vector<EpochStats> before(history.begin(), history.begin() + static_cast<long>(n));
+    EXPECT_FALSE(DecideStop(o.schedule, o.epochs, before).stop) << "after epoch " << n;
+  }
+  // Run again, it trains nothing more.
+  int batches = 0;
+  TrainCallbacks count;
+  count.progress = [&](const TrainProgress&) { ++batches; };
+  EXPECT_EQ(Train(source, o, count).size(), history.size());
+  EXPECT_EQ(batches, 0);
+}
+
+TEST(TrainerTest, RefusesToResumeWithAnotherSchedule) {
+  const MemorySampleSource source = TinySource();
+  const std::string dir = FreshDir("other_schedule");
+  TrainOptions o = Options(dir, 3);
+  o.schedule.schedule = LrSchedule::kCosine;
+  TrainCallbacks stop_after_one;
+  stop_after_one.epoch_end = [](const EpochStats&) { throw std::runtime_error("killed"); };
+  EXPECT_THROW(Train(source, o, stop_after_one), std::runtime_error);
+  TrainOptions longer = o;
+  longer.epochs = 6;
+  try {
+    Train(source, longer);
+    FAIL() << "resumed a cosine schedule over another length";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              CheckpointPath(dir) + ": max_epochs = 3, the run in " + dir +
+                  " was started with it, not --max-epochs 6; its learning rates depend on it "
+                  "(use a new --out)");
+  }
+  TrainOptions constant = o;
+  constant.schedule.schedule = LrSchedule::kConstant;
+  try {
+    Train(source, constant);
+    FAIL() << "resumed a cosine run with a constant rate";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              CheckpointPath(dir) + ": schedule = cosine, the run in " + dir +
+                  " was started with it, not --schedule constant; its learning rates depend on "
+                  "it (use a new --out)");
+  }
+}
+
 TEST(TrainerTest, BadOptionsAreInputErrors) {
   const MemorySampleSource source = TinySource();
   TrainOptions o = Options(FreshDir("bad"), 1);
@@ -162,6 +287,17 @@ TEST(TrainerTest, BadOptionsAreInputErrors) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "command line: --batch = 0, must be >= 1");
+  }
+  o.batch = 2;
+  o.schedule.patience = 3;
+  o.val_fraction = 0;
+  try {
+    Train(source, o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "command line: --patience = 3, stops on the validation loss, so it needs "
+                 "--val-fraction > 0");
   }
   try {
     ParseDevice("tpu");
