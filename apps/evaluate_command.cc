@@ -39,7 +39,8 @@ Command AddEvaluateCommand(CLI::App& root) {
       "affordance set). A prediction file that misses episodes, names unknown ones, carries\n"
       "another dataset's content hash or a different K is refused. Writes OUT/index.html\n"
       "(self-contained), tables.md, metrics.json, main.csv, multimodal.csv and cov_k.csv;\n"
-      "prints the main table against reconstructed and true meshes. Each method's top " +
+      "prints the main table against reconstructed and true meshes (the report's tables add\n"
+      "95 % bootstrap intervals over scenes, --bootstrap). Each method's top " +
           std::to_string(eval::kReplayTopK) +
           "\nplacements are replayed in physics (top-1 and best-of-" +
           std::to_string(eval::kReplayTopK) + " success) unless --no-replay.");
@@ -63,6 +64,15 @@ Command AddEvaluateCommand(CLI::App& root) {
   cmd->add_option("--gallery", opt->evaluate.gallery,
                   "scenes shown in the report's gallery (spread over the main split)")
       ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_option("--bootstrap", opt->evaluate.bootstrap,
+                  "resamples of the 95 % bootstrap interval over scenes shown beside every "
+                  "C_avg, Viol, Cov_K, σ_tip, N_m, Cov and replay figure (0: none)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--bootstrap-seed", opt->evaluate.bootstrap_seed,
+                  "seed of the bootstrap's resamples (the intervals depend on it, not on "
+                  "--threads)")
       ->capture_default_str();
   cmd->add_flag(
       "--allow-missing", opt->evaluate.allow_missing,

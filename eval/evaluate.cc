@@ -241,6 +241,7 @@ Evaluation Evaluate(const EvaluateOptions& options,
   for (size_t d = 0; d < datasets.size(); ++d) ScoreDataset(d, datasets[d], &bar, &s);
   s.occupancy->MoveInto(&out.methods);
   out.splits = internal::MakeSplits(out.scenes, s.production_failed, options.challenging);
+  AddBootstrapIntervals(&out, options.bootstrap, options.bootstrap_seed, options.threads);
   return out;
 }
 
@@ -250,6 +251,8 @@ OptionChecks CheckEvaluateOptions(const EvaluateOptions& options) {
   checks.Require(options.k >= 1 && options.k <= 100, "--k", options.k, "must be in [1, 100]");
   checks.Require(options.threads >= 1, "--threads", options.threads, "must be >= 1");
   checks.Require(options.gallery >= 0, "--gallery", options.gallery, "must be >= 0");
+  checks.Require(options.bootstrap >= 0 && options.bootstrap <= 100000, "--bootstrap",
+                 options.bootstrap, "must be in [0, 100000] (0: no intervals)");
   return checks;
 }
 

@@ -26,6 +26,9 @@
 /// ::iou_teacher against the row its files' `teacher` names), for the
 /// report's Distillation table.
 ///
+/// Every statistic of the tables gets a 95 % bootstrap interval over scenes
+/// (EvaluateOptions::bootstrap, AddBootstrapIntervals).
+///
 /// Deterministic: the same inputs give the same Evaluation whatever `threads` is.
 
 #include <cstdint>
@@ -79,11 +82,15 @@ struct EvaluateOptions {
   /// precedence.
   std::optional<validator::ReplayConfig> replay_config;
   bool progress = false;  ///< a progress bar per dataset on stderr
+  /// Bootstrap intervals of every table statistic (AddBootstrapIntervals,
+  /// eval/evaluation.h): resamples (0: none) and their seed.
+  int bootstrap = 1000;
+  uint64_t bootstrap_seed = 0;
 };
 
 /// The options that cannot run, named by flag ("--k = 0, must be in [1,
-/// 100]"): no dataset, k outside [1, 100], threads < 1, gallery < 0; none for
-/// valid options.
+/// 100]"): no dataset, k outside [1, 100], threads < 1, gallery < 0, bootstrap
+/// outside [0, 100000]; none for valid options.
 OptionChecks CheckEvaluateOptions(const EvaluateOptions& options);
 
 /// Checks `options` and every prediction file against the datasets, then

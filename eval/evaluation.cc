@@ -3,6 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/rng.h"
+#include "eval/internal/bootstrap.h"
+
 namespace stowsim::eval {
 
 validator::MetricsTable TabulateSplit(const Evaluation& evaluation, int method, int split,
@@ -12,6 +15,71 @@ validator::MetricsTable TabulateSplit(const Evaluation& evaluation, int method, 
   std::vector<validator::SceneMetrics> scenes;
   for (int i : evaluation.splits.at(split).scenes) scenes.push_back(all.at(i));
   return validator::Tabulate(scenes);
+}
+
+namespace {
+
+/// The statistics of SummaryIntervals, in one fixed order, for the bootstrap.
+void AppendSummary(const validator::MetricsSummary& s, std::vector<double>* out) {
+  out->insert(out->end(), {s.c_avg, s.viol, s.sigma_tip_cm, s.modes, s.valid_fraction,
+                           s.replay_top1, s.replay_best_of_5});
+  out->insert(out->end(), s.cov.begin(), s.cov.end());
+}
+
+SummaryIntervals TakeSummary(const std::vector<Interval>& all, size_t* at) {
+  SummaryIntervals s;
+  for (Interval* i : {&s.c_avg, &s.viol, &s.sigma_tip_cm, &s.modes, &s.valid_fraction,
+                      &s.replay_top1, &s.replay_best_of_5}) {
+    *i = all.at((*at)++);
+  }
+  for (Interval& c : s.cov) c = all.at((*at)++);
+  return s;
+}
+
+}  // namespace
+
+void AddBootstrapIntervals(Evaluation* e, int resamples, uint64_t seed, int threads) {
+  e->intervals.clear();
+  e->bootstrap = resamples;
+  e->bootstrap_seed = seed;
+  if (resamples <= 0) return;
+  e->intervals.resize(e->splits.size());
+  for (size_t s = 0; s < e->splits.size(); ++s) {
+    const std::vector<int>& scenes = e->splits[s].scenes;
+    for (int g = 0; g < kNumCostAgainst; ++g) {
+      const auto statistics = [&](const std::vector<size_t>& draw) {
+        std::vector<double> out;
+        for (const EvaluatedMethod& m : e->methods) {
+          const std::vector<validator::SceneMetrics>& all = m.scenes[g];
+          std::vector<validator::SceneMetrics> sample;
+          sample.reserve(draw.size());
+          for (size_t i : draw) sample.push_back(all.at(scenes.at(i)));
+          const validator::MetricsTable t = validator::Tabulate(sample);
+          for (int c = 0; c <= validator::kNumStrategies; ++c) {
+            const validator::MetricsSummary& sum =
+                c < validator::kNumStrategies ? t.by_strategy[c] : t.overall;
+            AppendSummary(sum, &out);  // NaN where undefined (validator::Summarize)
+          }
+        }
+        return out;
+      };
+      const uint64_t stream = Rng::DeriveSeed(Rng::DeriveSeed(seed, s), static_cast<uint64_t>(g));
+      const std::vector<Interval> all =
+          internal::BootstrapIntervals(scenes.size(), resamples, stream, threads, statistics);
+      size_t at = 0;
+      for (size_t m = 0; m < e->methods.size(); ++m) {
+        TableIntervals t;
+        for (SummaryIntervals& by : t.by_strategy) by = TakeSummary(all, &at);
+        t.overall = TakeSummary(all, &at);
+        e->intervals[s][g].push_back(t);
+      }
+    }
+  }
+}
+
+const TableIntervals* IntervalsOf(const Evaluation& e, int method, int split, CostAgainst against) {
+  if (e.intervals.empty()) return nullptr;
+  return &e.intervals.at(split)[static_cast<int>(against)].at(method);
 }
 
 double VoxelIoU(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {

@@ -123,6 +123,25 @@ struct GalleryScene {
   std::vector<GalleryBlade> blades;  ///< best first (up to kGalleryBlades are drawn)
 };
 
+/// A two-sided 95 % interval; both NaN where there is none.
+struct Interval {
+  double low = std::numeric_limits<double>::quiet_NaN();
+  double high = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The 95 % bootstrap intervals of one validator::MetricsSummary's statistics
+/// (same names); NaN where the statistic is undefined in every resample.
+struct SummaryIntervals {
+  Interval c_avg, viol, sigma_tip_cm, modes, valid_fraction, replay_top1, replay_best_of_5;
+  std::array<Interval, validator::kMaxCoverageK> cov;  ///< cov[k-1]: Cov_k
+};
+
+/// Per strategy and overall, as validator::MetricsTable.
+struct TableIntervals {
+  std::array<SummaryIntervals, validator::kNumStrategies> by_strategy;
+  SummaryIntervals overall;
+};
+
 struct Evaluation {
   std::vector<std::string> datasets;  ///< the dataset directories
   std::vector<EvaluatedScene> scenes;
@@ -131,12 +150,34 @@ struct Evaluation {
   std::vector<GalleryScene> gallery;
   std::vector<std::string> notes;  ///< shown at the top of the report (e.g. missing episodes)
   BladeSpec blade;
+  /// The bootstrap behind `intervals` (AddBootstrapIntervals): resamples (0:
+  /// no intervals) and seed.
+  int bootstrap = 0;
+  uint64_t bootstrap_seed = 0;
+  /// intervals[split][against][method], parallel to TabulateSplit's tables;
+  /// empty without a bootstrap.
+  std::vector<std::array<std::vector<TableIntervals>, kNumCostAgainst>> intervals;
 };
 
 /// The aggregate table of `method` on `split` against `against`. Throws
 /// std::out_of_range for a method, split or scene index out of range.
 validator::MetricsTable TabulateSplit(const Evaluation& evaluation, int method, int split,
                                       CostAgainst against);
+
+/// Fills evaluation->intervals with 95 % percentile bootstrap intervals over
+/// scenes: for each split and kind of mesh, `resamples` times the split's
+/// scenes are drawn with replacement (internal::BootstrapIntervals; resample r
+/// of split s against g from Rng::DeriveSeed(Rng::DeriveSeed(seed, s), g) and r)
+/// and every row is tabulated on the same draw, so that rows compare on the
+/// same resampled scenes. Per strategy a resample holds however many scenes of
+/// it were drawn. Deterministic given the seed, whatever `threads` is.
+/// resamples 0 clears the intervals.
+void AddBootstrapIntervals(Evaluation* evaluation, int resamples, uint64_t seed, int threads);
+
+/// The intervals of `method` on `split` against `against`; nullptr when the
+/// evaluation has none (AddBootstrapIntervals with 0 resamples, or never).
+const TableIntervals* IntervalsOf(const Evaluation& evaluation, int method, int split,
+                                  CostAgainst against);
 
 /// Intersection over union |a ∩ b| / |a ∪ b| of two occupancy grids (a voxel
 /// is occupied where its value is non-zero); 1 when both are empty (they

@@ -126,7 +126,29 @@ std::string DistillationMarkdown(const Evaluation& e) {
   return o.str();
 }
 
-nlohmann::json SummaryJson(const EvaluatedMethod& m, const MetricsSummary& s) {
+/// An interval as [low, high]; null where there is none.
+nlohmann::json IntervalJson(const Interval* i) {
+  if (!i || std::isnan(i->low)) return nullptr;
+  return nlohmann::json::array({i->low, i->high});
+}
+
+/// A summary's intervals under the names of SummaryJson (Cov_K only for k <= m.k).
+nlohmann::json IntervalsJson(const EvaluatedMethod& m, const SummaryIntervals& i) {
+  nlohmann::json cov = nlohmann::json::object();
+  for (int k = 1; k <= kMaxCoverageK; ++k)
+    cov[std::to_string(k)] = m.k < k ? nlohmann::json(nullptr) : IntervalJson(&i.cov[k - 1]);
+  return {{"c_avg", IntervalJson(&i.c_avg)},
+          {"viol", IntervalJson(&i.viol)},
+          {"cov_k", cov},
+          {"sigma_tip_cm", IntervalJson(&i.sigma_tip_cm)},
+          {"n_m", IntervalJson(&i.modes)},
+          {"valid_fraction", IntervalJson(&i.valid_fraction)},
+          {"replay_top1", IntervalJson(&i.replay_top1)},
+          {"replay_best_of_5", IntervalJson(&i.replay_best_of_5)}};
+}
+
+nlohmann::json SummaryJson(const EvaluatedMethod& m, const MetricsSummary& s,
+                           const SummaryIntervals* intervals) {
   const auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
@@ -146,7 +168,8 @@ nlohmann::json SummaryJson(const EvaluatedMethod& m, const MetricsSummary& s) {
           {"valid_fraction", num(s.valid_fraction)},
           {"replay_scenes", s.replay_scenes},
           {"replay_top1", num(s.replay_top1)},
-          {"replay_best_of_5", num(s.replay_best_of_5)}};
+          {"replay_best_of_5", num(s.replay_best_of_5)},
+          {"ci95", intervals ? IntervalsJson(m, *intervals) : nlohmann::json(nullptr)}};
 }
 
 /// metrics.json's "distillation": per split (main, shifted) one entry per row
@@ -169,25 +192,48 @@ nlohmann::json DistillationJson(const Evaluation& e) {
       if (method.iou_gt.empty()) continue;
       const OccupancySummary o = SummarizeOccupancy(e, static_cast<int>(m), s);
       const MetricsTable t = TabulateSplit(e, static_cast<int>(m), s, CostAgainst::kReconstructed);
-      nlohmann::json cov = nlohmann::json::object();
+      const TableIntervals* ti =
+          IntervalsOf(e, static_cast<int>(m), s, CostAgainst::kReconstructed);
+      nlohmann::json cov = nlohmann::json::object(), cov_ci = nlohmann::json::object();
       for (int c = 0; c < kNumStrategies; ++c) {
+        const bool shown = method.k >= kHeadlineK;
         cov[kColumnNames[c]] =
-            method.k < kHeadlineK ? nlohmann::json(nullptr) : num(Column(t, c).cov_k(kHeadlineK));
+            shown ? num(Column(t, c).cov_k(kHeadlineK)) : nlohmann::json(nullptr);
+        cov_ci[kColumnNames[c]] =
+            shown && ti ? IntervalJson(&ti->by_strategy[c].cov[kHeadlineK - 1]) : nullptr;
       }
-      js["rows"].push_back({{"method", method.name},
-                            {"teacher", method.teacher},
-                            {"iou_gt", num(o.iou_gt)},
-                            {"iou_gt_scenes", o.gt_scenes},
-                            {"iou_teacher", num(o.iou_teacher)},
-                            {"iou_teacher_scenes", o.teacher_scenes},
-                            {"n_m", num(t.overall.modes)},
-                            {"sigma_tip_cm", num(t.overall.sigma_tip_cm)},
-                            {"cov_5", cov},
-                            {"inference_ms", num(method.inference_ms)}});
+      js["rows"].push_back(
+          {{"method", method.name},
+           {"teacher", method.teacher},
+           {"iou_gt", num(o.iou_gt)},
+           {"iou_gt_scenes", o.gt_scenes},
+           {"iou_teacher", num(o.iou_teacher)},
+           {"iou_teacher_scenes", o.teacher_scenes},
+           {"n_m", num(t.overall.modes)},
+           {"n_m_ci95", ti ? IntervalJson(&ti->overall.modes) : nullptr},
+           {"sigma_tip_cm", num(t.overall.sigma_tip_cm)},
+           {"sigma_tip_cm_ci95", ti ? IntervalJson(&ti->overall.sigma_tip_cm) : nullptr},
+           {"cov_5", cov},
+           {"cov_5_ci95", cov_ci},
+           {"inference_ms", num(method.inference_ms)}});
     }
     j["splits"].push_back(js);
   }
   return j;
+}
+
+/// How the intervals were made (index.html, tables.md, metrics.json).
+constexpr const char* kBootstrapText =
+    "95 % percentile bootstrap intervals over scenes, in brackets: each split's scenes "
+    "resampled with replacement, every row on the same resamples, per strategy over the "
+    "resampled scenes of that strategy; they show scene-to-scene variance only, not training "
+    "seed variance.";
+
+/// The sentence on the intervals: resamples and seed, or that there are none.
+std::string BootstrapSentence(const Evaluation& e) {
+  if (e.bootstrap <= 0) return "No bootstrap intervals (--bootstrap 0).";
+  return std::string(kBootstrapText) + " " + std::to_string(e.bootstrap) + " resamples, seed " +
+         std::to_string(e.bootstrap_seed) + " (--bootstrap, --bootstrap-seed).";
 }
 
 constexpr const char* kStyle = R"(
@@ -219,7 +265,8 @@ std::string ReportHtml(const Evaluation& e, const std::vector<std::string>& note
           "of scenes with a valid pose among the top 5 (— where a method gives fewer than 5); "
           "σ_tip (cm), N_m (DBSCAN ε 3 cm, min 5) and Cov (mean valid fraction) over up to 100 "
           "candidates. † Wall omits the reach cost and uses 5 cm side margins. Definitions: "
-          "docs/metrics.md.</p>\n";
+          "docs/metrics.md. "
+       << Escape(BootstrapSentence(e)) << "</p>\n";
   if (!notes.empty()) {
     html << "<ul class=\"note\">\n";
     for (const std::string& n : notes) html << "<li>" << Escape(n) << "</li>\n";
@@ -271,7 +318,8 @@ std::string SplitMarkdown(const Evaluation& e, int s) {
 std::string ReportMarkdown(const Evaluation& e, const std::vector<std::string>& notes) {
   std::ostringstream md;
   md << "# stowsim evaluation\n\n"
-     << e.scenes.size() << " scenes. Definitions: docs/metrics.md.\n\n";
+     << e.scenes.size() << " scenes. Definitions: docs/metrics.md. " << BootstrapSentence(e)
+     << "\n\n";
   for (const std::string& n : notes) md << "- " << n << "\n";
   md << (notes.empty() ? "" : "\n") << "## Methods\n\n" << MarkdownTable(MethodsTable(e));
   if (internal::AnyOccupancy(e)) md << DistillationMarkdown(e);
@@ -284,10 +332,13 @@ std::string ReportMarkdown(const Evaluation& e, const std::vector<std::string>& 
 struct ResultCsvs {
   ResultCsvs() {
     main << "split,against,method,strategy,scenes,missing,scored,c_avg,violations,viol,cov_5,"
-            "replay_scenes,replay_top1,replay_best_of_5\n";
+            "replay_scenes,replay_top1,replay_best_of_5,c_avg_lo,c_avg_hi,viol_lo,viol_hi,"
+            "cov_5_lo,cov_5_hi,replay_top1_lo,replay_top1_hi,replay_best_of_5_lo,"
+            "replay_best_of_5_hi\n";
     multimodal << "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,"
-                  "valid_fraction\n";
-    cov_k << "split,against,method,k,cov\n";
+                  "valid_fraction,sigma_tip_cm_lo,sigma_tip_cm_hi,n_m_lo,n_m_hi,"
+                  "valid_fraction_lo,valid_fraction_hi\n";
+    cov_k << "split,against,method,k,cov,cov_lo,cov_hi\n";
   }
 
   std::ostringstream main, multimodal, cov_k;
@@ -299,23 +350,35 @@ nlohmann::json RowResults(const Evaluation& e, int m, int s, CostAgainst against
   const Split& split = e.splits[s];
   const EvaluatedMethod& method = e.methods[m];
   const MetricsTable t = TabulateSplit(e, m, s, against);
+  const TableIntervals* ti = IntervalsOf(e, m, s, against);
+  // An interval's two CSV cells, empty where there is none.
+  const auto cells = [](const Interval* i, bool shown = true) {
+    return shown && i ? "," + Csv(i->low) + "," + Csv(i->high) : std::string(",,");
+  };
   nlohmann::json jm = nlohmann::json::object();
   for (int c = 0; c <= kNumStrategies; ++c) {
     const MetricsSummary& sum = Column(t, c);
-    jm[kColumnNames[c]] = SummaryJson(method, sum);
+    const SummaryIntervals* i = internal::ColumnIntervals(ti, c);
+    jm[kColumnNames[c]] = SummaryJson(method, sum, i);
     const std::string prefix =
         split.name + "," + Name(against) + "," + method.name + "," + kColumnNames[c] + ",";
     csv->main << prefix << sum.scenes << "," << sum.missing << "," << sum.scored << ","
               << Csv(sum.c_avg) << "," << sum.violations << "," << Csv(sum.viol) << ","
               << (method.k < kHeadlineK ? "" : Csv(sum.cov_k(kHeadlineK))) << ","
               << sum.replay_scenes << "," << Csv(sum.replay_top1) << ","
-              << Csv(sum.replay_best_of_5) << "\n";
+              << Csv(sum.replay_best_of_5) << cells(i ? &i->c_avg : nullptr)
+              << cells(i ? &i->viol : nullptr)
+              << cells(i ? &i->cov[kHeadlineK - 1] : nullptr, method.k >= kHeadlineK)
+              << cells(i ? &i->replay_top1 : nullptr) << cells(i ? &i->replay_best_of_5 : nullptr)
+              << "\n";
     csv->multimodal << prefix << sum.multimodal_scenes << "," << Csv(sum.sigma_tip_cm) << ","
-                    << Csv(sum.modes) << "," << Csv(sum.valid_fraction) << "\n";
+                    << Csv(sum.modes) << "," << Csv(sum.valid_fraction)
+                    << cells(i ? &i->sigma_tip_cm : nullptr) << cells(i ? &i->modes : nullptr)
+                    << cells(i ? &i->valid_fraction : nullptr) << "\n";
   }
   for (int k = 1; k <= kMaxCoverageK && k <= method.k; ++k) {
     csv->cov_k << split.name << "," << Name(against) << "," << method.name << "," << k << ","
-               << Csv(t.overall.cov_k(k)) << "\n";
+               << Csv(t.overall.cov_k(k)) << cells(ti ? &ti->overall.cov[k - 1] : nullptr) << "\n";
   }
   return jm;
 }
@@ -346,6 +409,10 @@ nlohmann::json MetricsJson(const Evaluation& e, const std::vector<std::string>& 
   j["datasets"] = e.datasets;
   j["scenes"] = e.scenes.size();
   j["notes"] = notes;
+  j["bootstrap"] = {{"resamples", e.bootstrap},
+                    {"seed", e.bootstrap_seed},
+                    {"level", 0.95},
+                    {"what", kBootstrapText}};
   j["methods"] = nlohmann::json::array();
   for (const EvaluatedMethod& m : e.methods) {
     j["methods"].push_back(
@@ -382,7 +449,7 @@ ReportFiles ReportPaths(const std::string& out_dir) {
 }  // namespace
 
 std::string FormatMainTableText(const Evaluation& evaluation, int split, CostAgainst against) {
-  return internal::TextTable(MainTable(evaluation, split, against));
+  return internal::TextTable(MainTable(evaluation, split, against, false));
 }
 
 bool ProjectPlate(const BladeSpec& blade, const BladePlacement& placement,

@@ -7,6 +7,8 @@
 #include <functional>
 #include <vector>
 
+#include "eval/evaluation.h"
+
 namespace stowsim::eval::internal {
 
 /// The q-quantile (q in [0, 1]) of `values` by linear interpolation between
@@ -15,10 +17,8 @@ namespace stowsim::eval::internal {
 /// NaN for no value. Takes the values by copy (it sorts them).
 double Quantile(std::vector<double> values, double q);
 
-/// A two-sided interval; both NaN where there is none.
-struct Interval {
-  double low = 0, high = 0;
-};
+/// A two-sided interval; both NaN where there is none (eval/evaluation.h).
+using stowsim::eval::Interval;
 
 /// The 95 % percentile bootstrap interval of every statistic that
 /// `statistics` computes from a sample: `resamples` times, draw n indices in

@@ -1,6 +1,7 @@
 #include "eval/internal/report_tables.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace stowsim::eval::internal {
 
@@ -46,6 +47,16 @@ std::string CovCell(const EvaluatedMethod& m, const MetricsSummary& s, int k) {
   return m.k < k ? "—" : Fixed(s.cov_k(k));
 }
 
+std::string WithInterval(const std::string& cell, const Interval* interval, int digits) {
+  if (!interval || std::isnan(interval->low) || cell == "—") return cell;
+  return cell + " [" + Fixed(interval->low, digits) + ", " + Fixed(interval->high, digits) + "]";
+}
+
+const SummaryIntervals* ColumnIntervals(const TableIntervals* t, int c) {
+  if (!t) return nullptr;
+  return c < kNumStrategies ? &t->by_strategy[c] : &t->overall;
+}
+
 Table MethodsTable(const Evaluation& e) {
   Table t;
   t.columns = {"Method", "Input → output", "K", "Candidates", "Inference (ms / scene)"};
@@ -56,7 +67,7 @@ Table MethodsTable(const Evaluation& e) {
   return t;
 }
 
-Table MainTable(const Evaluation& e, int split, CostAgainst against) {
+Table MainTable(const Evaluation& e, int split, CostAgainst against, bool intervals) {
   Table t;
   t.groups = StrategyGroups(e, split, 3);
   t.columns = {"Method"};
@@ -70,16 +81,24 @@ Table MainTable(const Evaluation& e, int split, CostAgainst against) {
   }
   for (size_t m = 0; m < e.methods.size(); ++m) {
     const MetricsTable mt = TabulateSplit(e, static_cast<int>(m), split, against);
+    const TableIntervals* ti =
+        intervals ? IntervalsOf(e, static_cast<int>(m), split, against) : nullptr;
     std::vector<std::string> row = {e.methods[m].name};
     for (int c = 0; c <= kNumStrategies; ++c) {
       const MetricsSummary& s = Column(mt, c);
-      row.push_back(Fixed(s.c_avg));
-      row.push_back(s.scenes ? Fixed(s.viol) + " (" + std::to_string(s.violations) + ")" : "—");
-      row.push_back(CovCell(e.methods[m], s, kHeadlineK));
+      const SummaryIntervals* i = ColumnIntervals(ti, c);
+      row.push_back(WithInterval(Fixed(s.c_avg), i ? &i->c_avg : nullptr));
+      row.push_back(
+          WithInterval(s.scenes ? Fixed(s.viol) + " (" + std::to_string(s.violations) + ")" : "—",
+                       i ? &i->viol : nullptr));
+      row.push_back(WithInterval(CovCell(e.methods[m], s, kHeadlineK),
+                                 i ? &i->cov[kHeadlineK - 1] : nullptr));
     }
     if (replay) {
-      row.push_back(Fixed(mt.overall.replay_top1));
-      row.push_back(Fixed(mt.overall.replay_best_of_5));
+      const SummaryIntervals* i = ColumnIntervals(ti, kNumStrategies);
+      row.push_back(WithInterval(Fixed(mt.overall.replay_top1), i ? &i->replay_top1 : nullptr));
+      row.push_back(
+          WithInterval(Fixed(mt.overall.replay_best_of_5), i ? &i->replay_best_of_5 : nullptr));
     }
     t.rows.push_back(row);
   }
@@ -94,10 +113,15 @@ Table MultimodalTable(const Evaluation& e, int split, CostAgainst against) {
     t.columns.insert(t.columns.end(), {"σ_tip↑", "N_m↑", "Cov↑"});
   for (size_t m = 0; m < e.methods.size(); ++m) {
     const MetricsTable mt = TabulateSplit(e, static_cast<int>(m), split, against);
+    const TableIntervals* ti = IntervalsOf(e, static_cast<int>(m), split, against);
     std::vector<std::string> row = {e.methods[m].name};
     for (int c = 0; c <= kNumStrategies; ++c) {
       const MetricsSummary& s = Column(mt, c);
-      row.insert(row.end(), {Fixed(s.sigma_tip_cm, 1), Fixed(s.modes, 1), Fixed(s.valid_fraction)});
+      const SummaryIntervals* i = ColumnIntervals(ti, c);
+      row.insert(row.end(),
+                 {WithInterval(Fixed(s.sigma_tip_cm, 1), i ? &i->sigma_tip_cm : nullptr, 1),
+                  WithInterval(Fixed(s.modes, 1), i ? &i->modes : nullptr, 1),
+                  WithInterval(Fixed(s.valid_fraction), i ? &i->valid_fraction : nullptr)});
     }
     t.rows.push_back(row);
   }
@@ -133,8 +157,12 @@ Table CovKTable(const Evaluation& e, int split, CostAgainst against) {
   for (int k = 1; k <= kMaxCoverageK; ++k) t.columns.push_back("Cov_" + std::to_string(k));
   for (size_t m = 0; m < e.methods.size(); ++m) {
     const MetricsTable mt = TabulateSplit(e, static_cast<int>(m), split, against);
+    const TableIntervals* ti = IntervalsOf(e, static_cast<int>(m), split, against);
     std::vector<std::string> row = {e.methods[m].name};
-    for (int k = 1; k <= kMaxCoverageK; ++k) row.push_back(CovCell(e.methods[m], mt.overall, k));
+    for (int k = 1; k <= kMaxCoverageK; ++k) {
+      row.push_back(WithInterval(CovCell(e.methods[m], mt.overall, k),
+                                 ti ? &ti->overall.cov[k - 1] : nullptr));
+    }
     t.rows.push_back(row);
   }
   return t;
@@ -170,14 +198,21 @@ Table DistillationTable(const Evaluation& e, int split) {
     const OccupancySummary o = SummarizeOccupancy(e, static_cast<int>(m), split);
     const MetricsTable mt =
         TabulateSplit(e, static_cast<int>(m), split, CostAgainst::kReconstructed);
-    std::vector<std::string> row = {method.name,
-                                    method.teacher.empty() ? "—" : method.teacher,
-                                    Fixed(o.iou_gt, 3),
-                                    Fixed(o.iou_teacher, 3),
-                                    Fixed(mt.overall.modes, 1),
-                                    Fixed(mt.overall.sigma_tip_cm, 1)};
-    for (int c = 0; c < kNumStrategies; ++c)
-      row.push_back(CovCell(method, Column(mt, c), kHeadlineK));
+    const TableIntervals* ti =
+        IntervalsOf(e, static_cast<int>(m), split, CostAgainst::kReconstructed);
+    const SummaryIntervals* all = ColumnIntervals(ti, kNumStrategies);
+    std::vector<std::string> row = {
+        method.name,
+        method.teacher.empty() ? "—" : method.teacher,
+        Fixed(o.iou_gt, 3),
+        Fixed(o.iou_teacher, 3),
+        WithInterval(Fixed(mt.overall.modes, 1), all ? &all->modes : nullptr, 1),
+        WithInterval(Fixed(mt.overall.sigma_tip_cm, 1), all ? &all->sigma_tip_cm : nullptr, 1)};
+    for (int c = 0; c < kNumStrategies; ++c) {
+      const SummaryIntervals* i = ColumnIntervals(ti, c);
+      row.push_back(WithInterval(CovCell(method, Column(mt, c), kHeadlineK),
+                                 i ? &i->cov[kHeadlineK - 1] : nullptr));
+    }
     row.push_back(Fixed(method.inference_ms, 1));
     t.rows.push_back(row);
   }

@@ -31,10 +31,20 @@ bool AnyReplay(const Evaluation& e, int split);
 /// Cov_k of `s`, or "—" where the method gives fewer than k placements.
 std::string CovCell(const EvaluatedMethod& m, const validator::MetricsSummary& s, int k);
 
+/// `cell` followed by the interval " [low, high]" with `digits` decimals;
+/// `cell` alone when `interval` is null or NaN, or `cell` is "—".
+std::string WithInterval(const std::string& cell, const Interval* interval, int digits = 2);
+
+/// Column `c` of the row's intervals (as Column); nullptr for none.
+const SummaryIntervals* ColumnIntervals(const TableIntervals* t, int c);
+
 /// One line per row: Method | Input → output | K | Candidates | Inference
 /// (ms / scene), "—" where the inputs or the time are unknown.
 Table MethodsTable(const Evaluation& e);
-Table MainTable(const Evaluation& e, int split, CostAgainst against);
+/// The tables of a split; their C_avg, Viol, Cov_K, σ_tip, N_m, Cov and replay
+/// cells carry the evaluation's bootstrap intervals when it has them (and
+/// `intervals` is true: FormatMainTableText leaves them out).
+Table MainTable(const Evaluation& e, int split, CostAgainst against, bool intervals = true);
 Table MultimodalTable(const Evaluation& e, int split, CostAgainst against);
 Table GapTable(const Evaluation& e, int split);
 Table CovKTable(const Evaluation& e, int split, CostAgainst against);

@@ -280,19 +280,30 @@ TEST(ReportTest, MetricsJsonHoldsTabulateSplitOfEveryCell) {
   EXPECT_DOUBLE_EQ(all["replay_best_of_5"].get<double>(), 1.0);
 }
 
+/// An interval's two CSV cells are `i` (empty for none).
+void ExpectCsvInterval(const std::vector<std::string>& row, size_t at, const Interval& i,
+                       const std::string& what) {
+  ExpectCsvNumber(row.at(at), i.low, what + " low");
+  ExpectCsvNumber(row.at(at + 1), i.high, what + " high");
+}
+
 TEST(ReportTest, CsvFilesHoldTabulateSplitOfEveryCell) {
-  const Evaluation e = EvaluationWithShortMethod();
+  Evaluation e = EvaluationWithShortMethod();
+  AddBootstrapIntervals(&e, 200, 7, 2);
   const std::string dir = ::testing::TempDir() + "/report_csv_test";
   fs::remove_all(dir);
   const ReportFiles f = WriteReport(e, dir);
   const auto main_rows =
       CsvRows(f.main_csv,
               "split,against,method,strategy,scenes,missing,scored,c_avg,"
-              "violations,viol,cov_5,replay_scenes,replay_top1,replay_best_of_5");
-  const auto mm_rows =
-      CsvRows(f.multimodal_csv,
-              "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,valid_fraction");
-  const auto cov_rows = CsvRows(f.cov_k_csv, "split,against,method,k,cov");
+              "violations,viol,cov_5,replay_scenes,replay_top1,replay_best_of_5,c_avg_lo,"
+              "c_avg_hi,viol_lo,viol_hi,cov_5_lo,cov_5_hi,replay_top1_lo,replay_top1_hi,"
+              "replay_best_of_5_lo,replay_best_of_5_hi");
+  const auto mm_rows = CsvRows(f.multimodal_csv,
+                               "split,against,method,strategy,multimodal_scenes,sigma_tip_cm,n_m,"
+                               "valid_fraction,sigma_tip_cm_lo,sigma_tip_cm_hi,n_m_lo,n_m_hi,"
+                               "valid_fraction_lo,valid_fraction_hi");
+  const auto cov_rows = CsvRows(f.cov_k_csv, "split,against,method,k,cov,cov_lo,cov_hi");
   // One row per split, mesh set, method and column, in that order.
   ASSERT_EQ(main_rows.size(), e.splits.size() * kNumCostAgainst * e.methods.size() * 4);
   ASSERT_EQ(mm_rows.size(), main_rows.size());
@@ -307,7 +318,7 @@ TEST(ReportTest, CsvFilesHoldTabulateSplitOfEveryCell) {
                                                 kColumns[c]};
           const std::string what = key[0] + "/" + key[1] + "/" + key[2] + "/" + key[3];
           const std::vector<std::string>& r = main_rows[row];
-          ASSERT_EQ(r.size(), 14u) << what;
+          ASSERT_EQ(r.size(), 24u) << what;
           EXPECT_EQ(std::vector<std::string>(r.begin(), r.begin() + 4), key);
           const MetricsSummary& sum = ColumnOf(t, c);
           EXPECT_EQ(r[4], std::to_string(sum.scenes)) << what;
@@ -324,26 +335,41 @@ TEST(ReportTest, CsvFilesHoldTabulateSplitOfEveryCell) {
           EXPECT_EQ(r[11], std::to_string(sum.replay_scenes)) << what;
           ExpectCsvNumber(r[12], sum.replay_top1, what + " replay_top1");
           ExpectCsvNumber(r[13], sum.replay_best_of_5, what + " replay_best_of_5");
+          const TableIntervals& ti =
+              *IntervalsOf(e, static_cast<int>(m), static_cast<int>(s), against);
+          const SummaryIntervals& iv = c < kNumStrategies ? ti.by_strategy[c] : ti.overall;
+          ExpectCsvInterval(r, 14, iv.c_avg, what + " c_avg");
+          ExpectCsvInterval(r, 16, iv.viol, what + " viol");
+          ExpectCsvInterval(r, 18, e.methods[m].k < 5 ? Interval{} : iv.cov[4], what + " cov_5");
+          ExpectCsvInterval(r, 20, iv.replay_top1, what + " replay_top1");
+          ExpectCsvInterval(r, 22, iv.replay_best_of_5, what + " replay_best_of_5");
 
           const std::vector<std::string>& q = mm_rows[row];
-          ASSERT_EQ(q.size(), 8u) << what;
+          ASSERT_EQ(q.size(), 14u) << what;
           EXPECT_EQ(std::vector<std::string>(q.begin(), q.begin() + 4), key);
           EXPECT_EQ(q[4], std::to_string(sum.multimodal_scenes)) << what;
           ExpectCsvNumber(q[5], sum.sigma_tip_cm, what + " sigma_tip_cm");
           ExpectCsvNumber(q[6], sum.modes, what + " n_m");
           ExpectCsvNumber(q[7], sum.valid_fraction, what + " valid_fraction");
+          ExpectCsvInterval(q, 8, iv.sigma_tip_cm, what + " sigma_tip_cm");
+          ExpectCsvInterval(q, 10, iv.modes, what + " n_m");
+          ExpectCsvInterval(q, 12, iv.valid_fraction, what + " valid_fraction");
         }
         // cov_k.csv: K = 1 .. min(method's K, kMaxCoverageK), overall.
         for (int k = 1; k <= std::min(e.methods[m].k, kMaxCoverageK); ++k, ++cov_row) {
           ASSERT_LT(cov_row, cov_rows.size());
           const std::vector<std::string>& r = cov_rows[cov_row];
-          ASSERT_EQ(r.size(), 5u);
+          ASSERT_EQ(r.size(), 7u);
           EXPECT_EQ(r[0], e.splits[s].name);
           EXPECT_EQ(r[1], Name(against));
           EXPECT_EQ(r[2], e.methods[m].name);
           EXPECT_EQ(r[3], std::to_string(k));
           ExpectCsvNumber(r[4], t.overall.cov_k(k),
                           r[0] + "/" + r[1] + "/" + r[2] + " Cov_" + r[3]);
+          ExpectCsvInterval(
+              r, 5,
+              IntervalsOf(e, static_cast<int>(m), static_cast<int>(s), against)->overall.cov[k - 1],
+              r[0] + "/" + r[1] + "/" + r[2] + " Cov_" + r[3]);
         }
       }
     }
