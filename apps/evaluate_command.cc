@@ -2,6 +2,7 @@
 // prediction files and the built-in Production and Oracle rows; writes the
 // report (eval/report.h) and prints the main table.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,28 @@
 #include "validator/replay.h"
 
 namespace stowsim::apps {
+
+namespace {
+
+struct LabelledPath {
+  std::string label, path;  ///< label "" = the file's own method name
+};
+
+/// "--pred FILE" or "--pred LABEL=FILE": a path that exists is a path even
+/// with an "=" in it; otherwise the text before the first "=" is the label.
+/// Throws InputError for an empty label or path.
+LabelledPath SplitLabel(const std::string& pred) {
+  const size_t eq = pred.find('=');
+  if (eq == std::string::npos || std::filesystem::exists(pred)) return {"", pred};
+  LabelledPath p{pred.substr(0, eq), pred.substr(eq + 1)};
+  if (p.label.empty() || p.path.empty()) {
+    ThrowInputError("command line", "--pred", pred,
+                    "must be FILE or LABEL=FILE with a non-empty label and file");
+  }
+  return p;
+}
+
+}  // namespace
 
 Command AddEvaluateCommand(CLI::App& root) {
   struct Options {
@@ -48,9 +71,11 @@ Command AddEvaluateCommand(CLI::App& root) {
                   "test dataset directory (repeatable; must be voxelized)")
       ->required();
   cmd->add_option("--pred", opt->predictions,
-                  "prediction file (docs/predictions.md; repeatable). Files are matched to the "
-                  "--data dataset by their content hashes; files with the same method name "
-                  "form one row. None: only Production and Oracle");
+                  "prediction file (docs/predictions.md; repeatable), or LABEL=FILE to show "
+                  "that file's row as LABEL instead of its method name (two models of one "
+                  "method side by side). Files are matched to the --data dataset by their "
+                  "content hashes; files with the same row name form one row. None: only "
+                  "Production and Oracle");
   cmd->add_option("--out", opt->out, "report directory (created if missing)")
       ->capture_default_str();
   cmd->add_option("--k", opt->evaluate.k,
@@ -92,12 +117,18 @@ Command AddEvaluateCommand(CLI::App& root) {
   return {
       cmd, [opt] {
         std::vector<io::PredictionFile> files;
-        for (const std::string& path : opt->predictions) files.push_back(io::ReadPredictions(path));
+        std::vector<std::string> paths;
+        for (const std::string& pred : opt->predictions) {
+          const LabelledPath p = SplitLabel(pred);
+          paths.push_back(p.path);
+          files.push_back(io::ReadPredictions(p.path));
+          if (!p.label.empty()) files.back().method = p.label;
+        }
         opt->evaluate.progress = !opt->quiet;
         if (!opt->no_replay) {
           opt->evaluate.replay_config = validator::LoadReplayConfig(opt->replay_config);
         }
-        const eval::Evaluation evaluation = eval::Evaluate(opt->evaluate, files, opt->predictions);
+        const eval::Evaluation evaluation = eval::Evaluate(opt->evaluate, files, paths);
         const eval::ReportFiles report = eval::WriteReport(evaluation, opt->out);
         std::printf(
             "Main split (%zu scenes), C_total (cm) against reconstructed meshes:\n%s\n",

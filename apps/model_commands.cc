@@ -46,6 +46,7 @@ namespace {
 
 struct PredictOptions {
   std::string model, data, rgbd, out, device = "cpu";
+  std::string name;  ///< the file's method name; "" = the method's
   int k = 5, candidates = 100, threads = 0, samples = 0, steps = 0;
   uint64_t seed = 0;
   bool quiet = false;
@@ -88,6 +89,7 @@ int PredictDataset(EpisodePredictor& episodes, const PredictOptions& opt) {
   }
   WarnOnOtherDataVersions(episodes.predictor(), opt.data, versions);
   io::PredictionFile file = episodes.FileFor(opt.data);
+  if (!opt.name.empty()) file.method = opt.name;
   ProgressBar bar("predict", "episodes", total, !opt.quiet);
   double inference_s = 0;
   for (const io::DatasetIndex::Shard& shard : dataset.shards) {
@@ -184,6 +186,7 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
     in.object = p.object;
   }
   io::PredictionFile file = episodes.FileFor(opt.rgbd);
+  if (!opt.name.empty()) file.method = opt.name;
   double inference_s = 0;
   file.episodes.push_back(episodes.Predict(in, &inference_s));
   file.inference_ms = 1000 * inference_s;
@@ -451,6 +454,9 @@ Command AddPredictCommand(CLI::App& root) {
                   "prediction file to write (HDF5; its directory is created if missing); with "
                   "--rgbd also OUT with .png for .h5: the overlay")
       ->required();
+  cmd->add_option("--name", opt->name,
+                  "the method name the file gives its row in `stowsim evaluate` (default: the "
+                  "model's method, e.g. VulcanVoxel); name two models of one method apart");
   cmd->add_option("--k", opt->k, "top placements per episode")
       ->capture_default_str()
       ->check(CLI::Range(1, io::kMaxPredictionK));

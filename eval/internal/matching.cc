@@ -114,7 +114,9 @@ MatchedFiles MatchFiles(const std::vector<PredictionFile>& predictions,
     if (it->file_of_dataset[d] >= 0) {
       ThrowInputError(sources[f], "method", file.method,
                       "a second file of this method for " + datasets[d].dir +
-                          " (first: " + sources[it->file_of_dataset[d]] + ")");
+                          " (first: " + sources[it->file_of_dataset[d]] +
+                          "); give each model its own row with --pred LABEL=FILE or "
+                          "`stowsim predict --name LABEL`");
     }
     it->file_of_dataset[d] = static_cast<int>(f);
     it->candidates = std::max(it->candidates, file.candidates);

@@ -130,6 +130,37 @@ TEST_F(EvaluateCliTest, WithoutQuietShowsOneProgressBarPerDataset) {
   EXPECT_THAT(r.err, HasSubstr("] 2/2 episodes"));
 }
 
+TEST_F(EvaluateCliTest, TwoFilesOfOneMethodAreTwoRowsUnderTheirLabels) {
+  const std::string a = Write(ProductionFile(), "first.h5"),
+                    b = Write(ProductionFile(), "second.h5");
+  const std::string out = *base_ + "/labelled";
+  const std::string both = "evaluate --data " + Data() + " --out " + out +
+                           " --no-replay --quiet --threads 2 --gallery 0";
+  // Without labels: one method, two files for one dataset.
+  const Result refused = RunStowsim(both + " --pred " + a + " --pred " + b);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_EQ(refused.err, "error: " + b +
+                             ": method = File production, a second file of this "
+                             "method for " +
+                             Data() + " (first: " + a +
+                             "); give each model its own row with --pred LABEL=FILE or `stowsim "
+                             "predict --name LABEL`\n");
+  const Result r = RunStowsim(both + " --pred 'model A=" + a + "' --pred 'model B=" + b + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadBytes(out + "/metrics.json"));
+  ASSERT_EQ(j["methods"].size(), 4u);
+  EXPECT_EQ(j["methods"][2]["name"], "model A");
+  EXPECT_EQ(j["methods"][2]["source"], a);
+  EXPECT_EQ(j["methods"][3]["name"], "model B");
+  const nlohmann::json& results = j["splits"][0]["results"]["reconstructed"];
+  EXPECT_EQ(results["model A"]["All"]["c_avg"], results["model B"]["All"]["c_avg"]);
+  // A label needs a name and a file.
+  const Result bad = RunStowsim(both + " --pred =" + a);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err, "error: command line: --pred = =" + a +
+                         ", must be FILE or LABEL=FILE with a non-empty label and file\n");
+}
+
 TEST_F(EvaluateCliTest, WrongKIsRefusedWithOneLine) {
   io::PredictionFile f = ProductionFile();
   f.k = 3;

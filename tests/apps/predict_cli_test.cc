@@ -106,6 +106,15 @@ TEST_F(PredictCliTest, WritesOnePredictionPerEpisode) {
   EXPECT_EQ(predicted, dataset_episodes);
 }
 
+TEST_F(PredictCliTest, NameSetsTheRowTheFileGivesInReports) {
+  const StowsimResult r = RunStowsim("predict --model " + base_ + "/run --data " + data() +
+                                     " --k 3 --candidates 10 --threads 1 --quiet --name 'VV small'"
+                                     " --out " +
+                                     out());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(io::ReadPredictions(out()).method, "VV small");
+}
+
 TEST_F(PredictCliTest, DamagedCheckpointIsOneLineExit2AndNoFile) {
   std::string checkpoint = ReadBytes(base_ + "/run/checkpoint.vvckpt");
   ASSERT_FALSE(checkpoint.empty());
