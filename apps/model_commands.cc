@@ -401,7 +401,8 @@ Command AddTrainCommand(CLI::App& root) {
       "Convergence. The VV Distill student is "
       "trained by `stowsim distill`.");
   cmd->add_option("--method", *method,
-                  "vulcanvoxel, rgb-fm, pc-fm, voxel-fm-pose or voxel-fm-voxel")
+                  "vulcanvoxel, rgb-fm, pc-fm, voxel-fm-pose, voxel-fm-voxel or voxel-fm-voxel-bce "
+                  "(docs/baselines.md)")
       ->capture_default_str();
   cmd->add_option(
          "--data", *data,
@@ -466,12 +467,12 @@ Command AddPredictCommand(CLI::App& root) {
       ->check(CLI::Range(0, io::kMaxPredictionCandidates));
   cmd->add_option("--samples", opt->samples,
                   "flow samples per episode (0 = the method's default: 100, or 16 for "
-                  "voxel-fm-voxel; ignored by vulcanvoxel)")
+                  "voxel-fm-voxel and voxel-fm-voxel-bce; ignored by vulcanvoxel)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--steps", opt->steps,
                   "Euler steps per sample (0 = the method's default: 100, or 20 for "
-                  "voxel-fm-voxel; ignored by vulcanvoxel)")
+                  "voxel-fm-voxel and voxel-fm-voxel-bce; ignored by vulcanvoxel)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10000));
   cmd->add_option("--seed", opt->seed,

@@ -276,7 +276,9 @@ void BenchMethods(int repeats, int train_steps, const std::string& base) {
     m->weights().eval();
     torch::NoGradGuard no_grad;
     model::InferenceOptions o;
-    const int reps = info.id == model::MethodId::kVoxelFmVoxel ? std::max(3, repeats / 5) : repeats;
+    const bool voxel_flow =
+        info.id == model::MethodId::kVoxelFmVoxel || info.id == model::MethodId::kVoxelFmVoxelBce;
+    const int reps = voxel_flow ? std::max(3, repeats / 5) : repeats;
     const Timing p = Time(reps, [&] { m->Predict(one, BladeSpec{}, o); });
     Print("method_inference_ms_per_scene", p.median, "ms",
           cond + ", \"samples\": " + std::to_string(info.samples) +

@@ -34,6 +34,9 @@ const std::vector<MethodInfo> kMethods = {
      "6 × 32³ voxels → pose (flow matching)", true, false, false, true, false, 100, 100},
     {MethodId::kVoxelFmVoxel, "voxel-fm-voxel", "Voxel FM Voxel",
      "6 × 32³ voxels → O_blade (flow matching) → pose", true, false, false, false, false, 16, 20},
+    {MethodId::kVoxelFmVoxelBce, "voxel-fm-voxel-bce", "Voxel FM Voxel (BCE)",
+     "6 × 32³ voxels → O_blade (flow matching, BCE) → pose", true, false, false, false, false, 16,
+     20},
     {MethodId::kVvDistill, "vv-distill", "VV Distill",
      "RGB (128² crop) → O_blade (geometric lifting, distilled) → pose", false, true, false, false,
      false, 0, 0, true, true},
@@ -70,6 +73,11 @@ std::string DescriptorOf(MethodId id) {
       return "Voxel-FM-Voxel/v3 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
              "end-point-logits unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input "
              "head(k1)23-16-1 rectified-flow x1=2*O_blade-1 x1hat=tanh(l/2) loss focal+3dice "
+             "v=(x1hat-x_t)/(1-t)";
+    case MethodId::kVoxelFmVoxelBce:  // the v2 of Voxel FM Voxel: its checkpoints load as this
+      return "Voxel-FM-Voxel/v2 in6 x_t1 | cond enc3d(k3s2,relu)32-64-128-128 fc1024-256 t-emb64 | "
+             "end-point-logits unet3d(film,relu)7-16-32-64-128 up2+skip-add cat-input "
+             "head(k1)23-16-1 rectified-flow x1=2*O_blade-1 x1hat=tanh(l/2) loss bce "
              "v=(x1hat-x_t)/(1-t)";
     case MethodId::kVvDistill:
       return "VV-Distill/v2 rgb128 enc2d(k3,relu)24s2-48s2-48-96s2-96-k1:32 tokens16x16 "
@@ -219,14 +227,16 @@ class VoxelFlowNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(VoxelFlowNet);
 
+/// Voxel FM Voxel (focal + Dice) and its BCE variant: one network, one
+/// sampler, one weight seed (so a BCE run repeats a Voxel-FM-Voxel/v2 run).
 class VoxelFlowMethod : public MethodModel {
  public:
-  explicit VoxelFlowMethod(uint64_t seed) {
+  VoxelFlowMethod(MethodId id, uint64_t seed) : id_(id) {
     internal::InitParameters(
         *net_, Rng::DeriveSeed(seed, kWeightStream + static_cast<int>(MethodId::kVoxelFmVoxel)));
   }
-  const MethodInfo& info() const override { return Info(MethodId::kVoxelFmVoxel); }
-  std::string Descriptor() const override { return DescriptorOf(MethodId::kVoxelFmVoxel); }
+  const MethodInfo& info() const override { return Info(id_); }
+  std::string Descriptor() const override { return DescriptorOf(id_); }
   torch::nn::Module& weights() override { return *net_; }
 
   /// The U-Net predicts the flow's end point as per-voxel logits l: x̂1 =
@@ -243,6 +253,11 @@ class VoxelFlowMethod : public MethodModel {
     const FlowPair pair = DrawFlowPair(2 * blade - 1, rng, b.first_row, b.global_rows);
     const torch::Tensor logits =
         net_->velocity_(pair.xt, pair.t, b.input, net_->encoder_(b.input, path), path);
+    // BCE: sigmoid(l) = P(blade | x_t, t, observation) at its minimum, so x̂1 = E[x1 | x_t]
+    // and the sampler follows the rectified flow's velocity exactly.
+    if (id_ == MethodId::kVoxelFmVoxelBce) {
+      return torch::binary_cross_entropy_with_logits(logits, blade);
+    }
     // VulcanVoxel's MaskedLoss over the one channel, every sample masked.
     return MaskedLoss(logits, blade, torch::ones({logits.size(0), 1}, logits.options()));
   }
@@ -317,6 +332,7 @@ class VoxelFlowMethod : public MethodModel {
     return out;
   }
 
+  MethodId id_;
   VoxelFlowNet net_;
 };
 
@@ -408,7 +424,8 @@ std::unique_ptr<MethodModel> MakeMethodModel(MethodId id, uint64_t seed) {
     case MethodId::kVulcanVoxel:
       return std::make_unique<VulcanVoxelMethod>(seed);
     case MethodId::kVoxelFmVoxel:
-      return std::make_unique<VoxelFlowMethod>(seed);
+    case MethodId::kVoxelFmVoxelBce:
+      return std::make_unique<VoxelFlowMethod>(id, seed);
     case MethodId::kVvDistill:
       return std::make_unique<StudentMethod>(seed);
     default:

@@ -1,7 +1,7 @@
 #pragma once
-/// @file The six learned methods behind one interface (paper §4 "Methods",
+/// @file The seven learned methods behind one interface (paper §4 "Methods",
 /// docs/baselines.md, docs/distill.md): VulcanVoxel, the four flow-matching
-/// baselines and the VV Distill student. The
+/// baselines, Voxel FM Voxel's BCE variant and the VV Distill student. The
 /// trainer (model/trainer.h), checkpoints (model/checkpoint.h) and the
 /// predictor (model/predictor.h) work through it, so every method shares them.
 ///
@@ -10,7 +10,10 @@
 ///   pc-fm          point cloud -> pose by flow matching
 ///   voxel-fm-pose  6 x 32^3 voxels (blade masked) -> pose by flow matching
 ///   voxel-fm-voxel 6 x 32^3 voxels (blade masked) -> O_blade by flow matching
-///                  -> pose (VulcanVoxel's extraction, model/pose_extraction.h)
+///                  -> pose (VulcanVoxel's extraction, model/pose_extraction.h);
+///                  its end-point logits trained by VulcanVoxel's focal + Dice
+///   voxel-fm-voxel-bce  the same network and sampler, the logits trained by
+///                  binary cross-entropy (Voxel-FM-Voxel/v2, docs/baselines.md)
 ///   vv-distill     RGB crop -> O_blade (the student distilled from VulcanVoxel,
 ///                  model/student.h) -> pose (the same extraction)
 ///
@@ -33,7 +36,16 @@
 
 namespace stowsim::model {
 
-enum class MethodId { kVulcanVoxel, kRgbFm, kPcFm, kVoxelFmPose, kVoxelFmVoxel, kVvDistill };
+/// New methods go last: a method's weight seed derives from its value.
+enum class MethodId {
+  kVulcanVoxel,
+  kRgbFm,
+  kPcFm,
+  kVoxelFmPose,
+  kVoxelFmVoxel,
+  kVvDistill,
+  kVoxelFmVoxelBce
+};
 
 struct MethodInfo {
   MethodId id;
@@ -50,7 +62,7 @@ struct MethodInfo {
   bool teacher = false;
 };
 
-/// All six, in the order of the tables.
+/// All seven, in the order of the tables.
 const std::vector<MethodInfo>& Methods();
 const MethodInfo& Info(MethodId id);
 /// The method of a --method value; throws InputError("command line",

@@ -88,7 +88,8 @@ TEST(CliTest, BadConfigIsOneLineWithFileFieldValueAndExitCode2) {
 
 TEST(CliTest, UnknownMethodIsOneLineExit2BeforeAnyWork) {
   const std::string out = ::testing::TempDir() + "/cli_bad_method";
-  const std::string choices = "vulcanvoxel|rgb-fm|pc-fm|voxel-fm-pose|voxel-fm-voxel|vv-distill";
+  const std::string choices =
+      "vulcanvoxel|rgb-fm|pc-fm|voxel-fm-pose|voxel-fm-voxel|voxel-fm-voxel-bce|vv-distill";
   const Result demo = RunStowsim("demo --methods vulcanvoxel,diffusion --out " + out);
   EXPECT_EQ(demo.exit_code, 2);
   EXPECT_EQ(demo.err,

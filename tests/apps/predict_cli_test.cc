@@ -169,10 +169,12 @@ TEST_F(PredictCliTest, EveryBaselineTrainsPredictsAndEvaluates) {
                        " --threads 1 --quiet")
                 .exit_code,
             0);
-  const std::pair<const char*, const char*> methods[] = {{"rgb-fm", "RGB FM"},
-                                                         {"pc-fm", "PC FM"},
-                                                         {"voxel-fm-pose", "Voxel FM Pose"},
-                                                         {"voxel-fm-voxel", "Voxel FM Voxel"}};
+  const std::pair<const char*, const char*> methods[] = {
+      {"rgb-fm", "RGB FM"},
+      {"pc-fm", "PC FM"},
+      {"voxel-fm-pose", "Voxel FM Pose"},
+      {"voxel-fm-voxel", "Voxel FM Voxel"},
+      {"voxel-fm-voxel-bce", "Voxel FM Voxel (BCE)"}};
   for (const auto& [cli, name] : methods) {
     const std::string run = base_ + "/run_" + cli, file = base_ + "/pred_" + cli + ".h5";
     const StowsimResult t =

@@ -53,7 +53,7 @@ std::vector<MethodId> AllMethods() {
 }
 
 TEST(MethodTest, NamesAreUniqueAndParsed) {
-  EXPECT_EQ(Methods().size(), 6u);
+  EXPECT_EQ(Methods().size(), 7u);
   for (const MethodInfo& m : Methods()) {
     EXPECT_EQ(&MethodByCli(m.cli), &Info(m.id));
     EXPECT_EQ(MethodOfDescriptor(MakeMethodModel(m.id, 0)->Descriptor()), &Info(m.id));
@@ -62,9 +62,10 @@ TEST(MethodTest, NamesAreUniqueAndParsed) {
     MethodByCli("diffusion");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "command line: --method = diffusion, must be one of "
-                 "vulcanvoxel|rgb-fm|pc-fm|voxel-fm-pose|voxel-fm-voxel|vv-distill");
+    EXPECT_STREQ(
+        e.what(),
+        "command line: --method = diffusion, must be one of "
+        "vulcanvoxel|rgb-fm|pc-fm|voxel-fm-pose|voxel-fm-voxel|voxel-fm-voxel-bce|vv-distill");
   }
 }
 
@@ -91,8 +92,8 @@ TEST(MethodTest, EveryMethodGivesAFiniteLossAndPlacements) {
     EXPECT_LE(p.candidates.size(), 20u) << m->info().cli;
     for (size_t i = 1; i < p.top_k.size(); ++i) EXPECT_GE(p.top_k[i - 1].score, p.top_k[i].score);
     const std::vector<float> blade = m->BladeProbability(one, Quick());
-    const bool occupancy =
-        id == MethodId::kVulcanVoxel || id == MethodId::kVoxelFmVoxel || id == MethodId::kVvDistill;
+    const bool occupancy = id == MethodId::kVulcanVoxel || id == MethodId::kVoxelFmVoxel ||
+                           id == MethodId::kVoxelFmVoxelBce || id == MethodId::kVvDistill;
     EXPECT_EQ(blade.size(), occupancy ? static_cast<size_t>(kVoxelCount) : 0u) << m->info().cli;
   }
 }
@@ -175,6 +176,26 @@ TEST(MethodTest, CheckpointsRoundTripAndRefuseAnotherMethod) {
   }
 }
 
+TEST(MethodTest, VoxelFmVoxelAndItsBceVariantDifferInTheLossAlone) {
+  const auto focal = MakeMethodModel(MethodId::kVoxelFmVoxel, 3);
+  const auto bce = MakeMethodModel(MethodId::kVoxelFmVoxelBce, 3);
+  // One network and one weight seed: a BCE run repeats a Voxel-FM-Voxel/v2 run.
+  EXPECT_EQ(WeightsDigest(focal->weights()), WeightsDigest(bce->weights()));
+  std::string a = focal->Descriptor(), b = bce->Descriptor();
+  a.replace(a.find("/v3"), 3, "/v2");
+  a.replace(a.find("loss focal+3dice"), 16, "loss bce");
+  EXPECT_EQ(a, b);
+  // The same flow pairs (same noise stream), other losses.
+  const Batch batch = TrainBatch(Samples(2));
+  Rng r1(5), r2(5);
+  const double lf = focal->Loss(batch, &r1, ConvPath::kReference).item<double>();
+  const double lb = bce->Loss(batch, &r2, ConvPath::kReference).item<double>();
+  EXPECT_NE(lf, lb);
+  // Mean BCE of untrained logits: between 0 and that of a logit of ±10 everywhere.
+  EXPECT_GT(lb, 0);
+  EXPECT_LT(lb, 10);
+}
+
 TEST(MethodTest, FlowPredictionsRepeatForASeedAndDifferAcrossSeeds) {
   const std::vector<VoxelSample> samples = Samples(1);
   const Batch one = MakeBatch(samples, {{kBladeOnly, false}});
@@ -198,7 +219,7 @@ TEST(MethodTest, TrainerTrainsEveryBaselineAndRefusesToMixMethods) {
   std::vector<VoxelSample> samples = Samples(6);
   const MemorySampleSource source(samples);
   for (MethodId id : {MethodId::kRgbFm, MethodId::kPcFm, MethodId::kVoxelFmPose,
-                      MethodId::kVoxelFmVoxel, MethodId::kVvDistill}) {
+                      MethodId::kVoxelFmVoxel, MethodId::kVoxelFmVoxelBce, MethodId::kVvDistill}) {
     TrainOptions o;
     o.out_dir = FreshDir(std::string("train_") + Info(id).cli);
     o.epochs = 1;
