@@ -41,3 +41,10 @@ if(STOWSIM_BUILD_PYTHON)
       ENVIRONMENT "STOWSIM_WHEEL_BUILD=${CMAKE_BINARY_DIR}/wheel-build")
   endif()
 endif()
+# scripts/paper_scale.sh at 1/100 of its episodes, twice, and its hash check
+# (tests/scripts/paper_scale_test.sh): minutes, so slow.
+if(STOWSIM_BUILD_SLOW_TESTS)
+  add_test(NAME paper_scale_tiny_slow_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/paper_scale_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(paper_scale_tiny_slow_test PROPERTIES LABELS slow TIMEOUT 3600)
+endif()
