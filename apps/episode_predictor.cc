@@ -24,7 +24,7 @@ model::InferenceOptions EpisodePredictor::Inference() const {
 
 io::PredictionFile EpisodePredictor::FileFor(const std::string& source) const {
   io::PredictionFile file;
-  file.method = info().name;
+  file.method = settings_.name.empty() ? std::string(info().name) : settings_.name;
   file.inputs = info().inputs;
   if (info().samples > 0) {
     const model::InferenceOptions inference = Inference();

@@ -16,10 +16,11 @@
 namespace stowsim::apps {
 
 /// What one prediction asks for: `stowsim predict`'s --k, --candidates,
-/// --samples, --steps and --seed.
+/// --samples, --steps, --seed and --name.
 struct PredictionSettings {
   int k = 5, candidates = 100, samples = 0, steps = 0;
   uint64_t seed = 0;
+  std::string name;  ///< the file's method name (its row in a report); "" = the method's
 };
 
 class EpisodePredictor {
@@ -34,7 +35,8 @@ class EpisodePredictor {
   const PredictionSettings& settings() const { return settings_; }
   void set_settings(const PredictionSettings& settings) { settings_ = settings; }
 
-  /// The prediction file's header fields for `source` (a dataset or a view folder).
+  /// The prediction file's header fields for `source` (a dataset or a view
+  /// folder), its method settings().name unless that is empty.
   io::PredictionFile FileFor(const std::string& source) const;
 
   /// One episode: placements and, for the occupancy methods (VulcanVoxel, VV

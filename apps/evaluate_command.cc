@@ -2,7 +2,6 @@
 // prediction files and the built-in Production and Oracle rows; writes the
 // report (eval/report.h) and prints the main table.
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,28 +16,6 @@
 #include "validator/replay.h"
 
 namespace stowsim::apps {
-
-namespace {
-
-struct LabelledPath {
-  std::string label, path;  ///< label "" = the file's own method name
-};
-
-/// "--pred FILE" or "--pred LABEL=FILE": a path that exists is a path even
-/// with an "=" in it; otherwise the text before the first "=" is the label.
-/// Throws InputError for an empty label or path.
-LabelledPath SplitLabel(const std::string& pred) {
-  const size_t eq = pred.find('=');
-  if (eq == std::string::npos || std::filesystem::exists(pred)) return {"", pred};
-  LabelledPath p{pred.substr(0, eq), pred.substr(eq + 1)};
-  if (p.label.empty() || p.path.empty()) {
-    ThrowInputError("command line", "--pred", pred,
-                    "must be FILE or LABEL=FILE with a non-empty label and file");
-  }
-  return p;
-}
-
-}  // namespace
 
 Command AddEvaluateCommand(CLI::App& root) {
   struct Options {
@@ -116,14 +93,9 @@ Command AddEvaluateCommand(CLI::App& root) {
   cmd->add_flag("--quiet", opt->quiet, "no progress bar on stderr");
   return {
       cmd, [opt] {
-        std::vector<io::PredictionFile> files;
         std::vector<std::string> paths;
-        for (const std::string& pred : opt->predictions) {
-          const LabelledPath p = SplitLabel(pred);
-          paths.push_back(p.path);
-          files.push_back(io::ReadPredictions(p.path));
-          if (!p.label.empty()) files.back().method = p.label;
-        }
+        const std::vector<io::PredictionFile> files =
+            eval::ReadLabelledPredictions(opt->predictions, &paths);
         opt->evaluate.progress = !opt->quiet;
         if (!opt->no_replay) {
           opt->evaluate.replay_config = validator::LoadReplayConfig(opt->replay_config);

@@ -46,7 +46,7 @@ namespace {
 
 struct PredictOptions {
   std::string model, data, rgbd, out, device = "cpu";
-  std::string name;  ///< the file's method name; "" = the method's
+  std::string name;  ///< PredictionSettings::name
   int k = 5, candidates = 100, threads = 0, samples = 0, steps = 0;
   uint64_t seed = 0;
   bool quiet = false;
@@ -89,7 +89,6 @@ int PredictDataset(EpisodePredictor& episodes, const PredictOptions& opt) {
   }
   WarnOnOtherDataVersions(episodes.predictor(), opt.data, versions);
   io::PredictionFile file = episodes.FileFor(opt.data);
-  if (!opt.name.empty()) file.method = opt.name;
   ProgressBar bar("predict", "episodes", total, !opt.quiet);
   double inference_s = 0;
   for (const io::DatasetIndex::Shard& shard : dataset.shards) {
@@ -186,7 +185,6 @@ int PredictView(EpisodePredictor& episodes, const PredictOptions& opt) {
     in.object = p.object;
   }
   io::PredictionFile file = episodes.FileFor(opt.rgbd);
-  if (!opt.name.empty()) file.method = opt.name;
   double inference_s = 0;
   file.episodes.push_back(episodes.Predict(in, &inference_s));
   file.inference_ms = 1000 * inference_s;
@@ -232,6 +230,14 @@ void AddTrainingOptions(CLI::App* cmd, model::TrainOptions* opt, TrainingFlags* 
                   "cosine and plateau: the lowest learning rate, as a fraction of --lr")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option_function<std::string>(
+         "--precision",
+         [opt](const std::string& name) { opt->precision = *model::ParsePrecision(name); },
+         "the training steps' arithmetic: fp32, or bf16 (bfloat16 autocast of the forward "
+         "pass; weights, gradients, validation and inference stay float32); docs/model.md, "
+         "Precision")
+      ->check(CLI::IsMember({"fp32", "bf16"}))
+      ->default_str("fp32");
   cmd->add_option("--batch", opt->batch, "batch size")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
@@ -319,8 +325,9 @@ int RunTraining(const model::SampleSource& source, const model::MethodInfo& info
   const bool lead = dist.rank == 0;
   if (lead) {
     std::printf(
-        "train %s: %zu episodes from %zu dataset(s): %zu for training, %zu for validation\n",
-        info.name, source.size(), datasets, split.train.size(), split.validation.size());
+        "train %s: %zu episodes from %zu dataset(s): %zu for training, %zu for validation%s\n",
+        info.name, source.size(), datasets, split.train.size(), split.validation.size(),
+        opt.precision == model::Precision::kBFloat16 ? " (bf16 training steps)" : "");
   }
   if (dist.world_size > 1) {
     std::printf("rank %d of %d: joining %s (batch %d over %d ranks)\n", dist.rank, dist.world_size,
@@ -492,7 +499,7 @@ Command AddPredictCommand(CLI::App& root) {
             if (opt->threads > 0) torch::set_num_threads(opt->threads);
             EpisodePredictor episodes(
                 opt->model, opt->device,
-                {opt->k, opt->candidates, opt->samples, opt->steps, opt->seed});
+                {opt->k, opt->candidates, opt->samples, opt->steps, opt->seed, opt->name});
             return opt->rgbd.empty() ? PredictDataset(episodes, *opt) : PredictView(episodes, *opt);
           }};
 }

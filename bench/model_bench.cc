@@ -6,12 +6,15 @@
 // same run, same weights, plus their ratio. One JSON object per result
 // (DESIGN.md §8); timings are min and median of several repetitions.
 // Then every method of model/method.h (VulcanVoxel, the four flow-matching
-// baselines and the VV Distill student): training samples/s at batch 32 and
+// baselines and the VV Distill student): training samples/s at batch 32 (float32
+// and bf16 steps, model/precision.h, alternating, and their ratio) and
 // inference ms per scene (each method times at least 10 training steps, whatever
 // --train-steps says); and the student's pipeline from the RGB image against
 // its teacher's from the depth image, stage by stage (BenchDistill).
 //   build/bench/model_bench [--threads 2] [--repeats 20] [--train-steps 3] [--no-train]
-//                           [--no-methods] [--no-distill] [--student CKPT] [--teacher CKPT]
+//                           [--no-methods] [--no-inference] [--no-distill] [--student CKPT]
+//                           [--teacher CKPT]
+// (--no-inference: the methods' training rates only)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,6 +22,7 @@
 #include <cstring>
 #include <ctime>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +40,7 @@
 #include "model/loss.h"
 #include "model/method.h"
 #include "model/pose_extraction.h"
+#include "model/precision.h"
 #include "model/predictor.h"
 #include "model/vulcan_voxel.h"
 #include "perception/field_of_view.h"
@@ -237,6 +242,50 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
   Print("distill_teacher_vs_student_time", teacher_total / t_student.median, "x", cond);
 }
 
+/// The timings of `steps` calls of each of `fs`, called in turn (one warm-up
+/// call each first): alternating keeps a drifting machine's speed out of
+/// their ratio.
+std::vector<Timing> TimeAlternating(int steps, const std::vector<std::function<void()>>& fs) {
+  std::vector<std::vector<double>> ms(fs.size()), cpu(fs.size());
+  for (const auto& f : fs) f();
+  for (int i = 0; i < steps; ++i) {
+    for (size_t k = 0; k < fs.size(); ++k) {
+      const double cpu_start = CpuMs();
+      const auto start = Clock::now();
+      fs[k]();
+      ms[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+      cpu[k].push_back(CpuMs() - cpu_start);
+    }
+  }
+  std::vector<Timing> out;
+  for (size_t k = 0; k < fs.size(); ++k) {
+    std::sort(ms[k].begin(), ms[k].end());
+    std::sort(cpu[k].begin(), cpu[k].end());
+    out.push_back({ms[k].front(), ms[k][ms[k].size() / 2], cpu[k][cpu[k].size() / 2]});
+  }
+  return out;
+}
+
+/// One Adam step of `m` on `batch` in `precision`, as Train takes it (the
+/// noise stream and the optimizer live as long as the returned function).
+std::function<void()> TrainStep(stowsim::model::MethodModel* m, const stowsim::model::Batch& batch,
+                                stowsim::model::Precision precision) {
+  auto adam = std::make_shared<torch::optim::Adam>(m->weights().parameters(),
+                                                   torch::optim::AdamOptions(1e-4));
+  auto noise = std::make_shared<stowsim::Rng>(9);
+  return [=, &batch] {
+    adam->zero_grad();
+    torch::Tensor loss;
+    {
+      const stowsim::model::AutocastScope autocast(precision, torch::kCPU);
+      loss = m->Loss(batch, noise.get(),
+                     stowsim::model::TrainingPath(precision, ConvPath::kReference));
+    }
+    loss.backward();
+    adam->step();
+  };
+}
+
 /// Training steps every method times at least (see main).
 constexpr int kMinMethodSteps = 10;
 
@@ -244,7 +293,7 @@ constexpr int kMinMethodSteps = 10;
 /// ms per scene with the method's default sampling (median), plus the
 /// baselines' training rate relative to VulcanVoxel's. Voxel FM Voxel at the
 /// paper's 100 samples x 100 steps is estimated from one Euler step at batch 100.
-void BenchMethods(int repeats, int train_steps, const std::string& base) {
+void BenchMethods(int repeats, int train_steps, bool inference, const std::string& base) {
   using namespace stowsim;
   std::vector<model::VoxelSample> samples;
   std::vector<model::SampleAugment> augment;
@@ -259,20 +308,24 @@ void BenchMethods(int repeats, int train_steps, const std::string& base) {
   for (const model::MethodInfo& info : model::Methods()) {
     const std::string name = info.cli;
     const std::string cond = base + ", \"method\": \"" + name + "\"";
+    // float32 and bf16 (model/precision.h) steps alternate, so that both see
+    // the same machine; the bf16 model's own weights (same seed) train apart.
     auto m = model::MakeMethodModel(info.id, 1);
-    torch::optim::Adam adam(m->weights().parameters(), torch::optim::AdamOptions(1e-4));
-    Rng noise(9);
-    const Timing t = Time(train_steps, [&] {
-      adam.zero_grad();
-      const torch::Tensor loss = m->Loss(batch, &noise, ConvPath::kReference);
-      loss.backward();
-      adam.step();
-    });
-    const double rate = 32 * 1000.0 / t.median;
+    auto m16 = model::MakeMethodModel(info.id, 1);
+    const std::vector<Timing> t =
+        TimeAlternating(train_steps, {TrainStep(m.get(), batch, model::Precision::kFloat32),
+                                      TrainStep(m16.get(), batch, model::Precision::kBFloat16)});
+    const double rate = 32 * 1000.0 / t[0].median, rate16 = 32 * 1000.0 / t[1].median;
     if (info.id == model::MethodId::kVulcanVoxel) vv_rate = rate;
     Print("method_train_samples_per_s", rate, "samples/s",
           cond + ", \"batch\": 32, \"steps\": " + std::to_string(train_steps));
     Print("method_train_rate_vs_vulcanvoxel", rate / vv_rate, "x", cond + ", \"batch\": 32");
+    Print("method_train_samples_per_s_bf16", rate16, "samples/s",
+          cond + ", \"batch\": 32, \"steps\": " + std::to_string(train_steps) +
+              ", \"precision\": \"bf16\"");
+    Print("method_train_speedup_bf16_vs_fp32", rate16 / rate, "x",
+          cond + ", \"batch\": 32, \"stat\": \"median step, alternating\"");
+    if (!inference) continue;
     m->weights().eval();
     torch::NoGradGuard no_grad;
     model::InferenceOptions o;
@@ -304,7 +357,7 @@ const char* PathName(ConvPath path) { return path == ConvPath::kOneDnn ? "onednn
 
 int main(int argc, char** argv) {
   int threads = 2, repeats = 20, train_steps = 3;
-  bool skip_train = false, skip_methods = false, skip_distill = false;
+  bool skip_train = false, skip_methods = false, skip_distill = false, skip_inference = false;
   std::string student_ckpt, teacher_ckpt;
   for (int i = 1; i < argc; ++i) {
     const bool has_value = i + 1 < argc;
@@ -312,6 +365,8 @@ int main(int argc, char** argv) {
       skip_train = true;
     } else if (!std::strcmp(argv[i], "--no-methods")) {
       skip_methods = true;
+    } else if (!std::strcmp(argv[i], "--no-inference")) {
+      skip_inference = true;
     } else if (!std::strcmp(argv[i], "--no-distill")) {
       skip_distill = true;
     } else if (has_value && !std::strcmp(argv[i], "--student")) {
@@ -327,7 +382,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "model_bench: unknown argument %s (flags: --threads N, --repeats N, "
-                   "--train-steps N, --no-train, --no-methods, --no-distill, --student CKPT, "
+                   "--train-steps N, --no-train, --no-methods, --no-inference, --no-distill, "
+                   "--student CKPT, "
                    "--teacher CKPT)\n",
                    argv[i]);
       return 2;
@@ -388,7 +444,8 @@ int main(int argc, char** argv) {
   }
   // At least 10 timed steps per method: with 3, one run gave Voxel FM Voxel 0.54 x
   // VulcanVoxel's rate where 10-step runs gave 0.95-1.12 x (docs/baselines.md).
-  if (!skip_methods) BenchMethods(repeats, std::max(train_steps, kMinMethodSteps), base);
+  if (!skip_methods)
+    BenchMethods(repeats, std::max(train_steps, kMinMethodSteps), !skip_inference, base);
   if (!skip_distill) BenchDistill(repeats, base, student_ckpt, teacher_ckpt);
   return 0;
 }

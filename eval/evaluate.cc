@@ -1,6 +1,7 @@
 #include "eval/evaluate.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <optional>
 #include <stdexcept>
 
@@ -254,6 +255,29 @@ OptionChecks CheckEvaluateOptions(const EvaluateOptions& options) {
   checks.Require(options.bootstrap >= 0 && options.bootstrap <= 100000, "--bootstrap",
                  options.bootstrap, "must be in [0, 100000] (0: no intervals)");
   return checks;
+}
+
+LabelledPath SplitLabel(const std::string& pred) {
+  const size_t eq = pred.find('=');
+  if (eq == std::string::npos || std::filesystem::exists(pred)) return {"", pred};
+  LabelledPath p{pred.substr(0, eq), pred.substr(eq + 1)};
+  if (p.label.empty() || p.path.empty()) {
+    ThrowInputError("command line", "--pred", pred,
+                    "must be FILE or LABEL=FILE with a non-empty label and file");
+  }
+  return p;
+}
+
+std::vector<io::PredictionFile> ReadLabelledPredictions(const std::vector<std::string>& preds,
+                                                        std::vector<std::string>* paths) {
+  std::vector<io::PredictionFile> files;
+  for (const std::string& pred : preds) {
+    const LabelledPath p = SplitLabel(pred);
+    paths->push_back(p.path);
+    files.push_back(io::ReadPredictions(p.path));
+    if (!p.label.empty()) files.back().method = p.label;
+  }
+  return files;
 }
 
 }  // namespace stowsim::eval

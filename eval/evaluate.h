@@ -115,4 +115,21 @@ Evaluation Evaluate(const EvaluateOptions& options,
                     const std::vector<io::PredictionFile>& predictions,
                     const std::vector<std::string>& sources);
 
+/// A prediction file named as `stowsim evaluate --pred` names it.
+struct LabelledPath {
+  std::string label, path;  ///< label "" = the file's own method name
+};
+
+/// "FILE" or "LABEL=FILE": a path that exists is a path even with an "=" in
+/// it; otherwise the text before the first "=" is the label, which then names
+/// the file's row instead of its method. Throws InputError("command line",
+/// "--pred", …) for an empty label or path.
+LabelledPath SplitLabel(const std::string& pred);
+
+/// The prediction files of `preds` (each as SplitLabel reads it), each
+/// labelled, read with io::ReadPredictions; `paths` gets their paths (the
+/// `sources` of Evaluate).
+std::vector<io::PredictionFile> ReadLabelledPredictions(const std::vector<std::string>& preds,
+                                                        std::vector<std::string>* paths);
+
 }  // namespace stowsim::eval

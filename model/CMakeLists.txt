@@ -10,7 +10,7 @@ stowsim_module(model_plan SOURCES plan/epoch_plan.cc DEPS stowsim::core)
 stowsim_module(model
   SOURCES batch.cc checkpoint.cc distributed.cc flow_matching.cc flow_nets.cc heap.cc
           internal/batch_loader.cc internal/init.cc lifting.cc loss.cc method.cc pose_codec.cc
-          pose_extraction.cc predictor.cc schedule.cc student.cc trainer.cc vulcan_voxel.cc
+          pose_extraction.cc precision.cc predictor.cc schedule.cc student.cc trainer.cc vulcan_voxel.cc
   DEPS stowsim::core stowsim::model_plan stowsim::io_framing stowsim::torch PkgConfig::XXHASH
        Threads::Threads)
 stowsim_unity_torch(stowsim_model 8)

@@ -194,6 +194,7 @@ std::string CheckpointArchive(torch::nn::Module& net, const torch::optim::Adam* 
   archive.write("lr_factor", c10::IValue(meta.lr_factor));
   archive.write("min_lr_fraction", c10::IValue(meta.min_lr_fraction));
   archive.write("max_epochs", c10::IValue(static_cast<int64_t>(meta.max_epochs)));
+  archive.write("precision", c10::IValue(meta.precision));
   archive.write("data_versions", c10::IValue(meta.data.data_versions));
   archive.write("voxel_grid", c10::IValue(meta.data.voxel_grid));
   archive.write("voxel_channels", c10::IValue(meta.data.voxel_channels));
@@ -303,6 +304,8 @@ CheckpointMeta ReadMeta(const MetaReader& read) {
   meta.lr_factor = read.OptionalDouble("lr_factor", defaults.lr_factor);
   meta.min_lr_fraction = read.OptionalDouble("min_lr_fraction", defaults.min_lr_fraction);
   meta.max_epochs = static_cast<int>(read.OptionalInt("max_epochs", defaults.max_epochs));
+  meta.precision = read.OptionalString("precision");
+  if (meta.precision.empty()) meta.precision = defaults.precision;
   meta.data.data_versions = read.OptionalIntList("data_versions");
   meta.data.voxel_grid = read.OptionalString("voxel_grid");
   meta.data.voxel_channels = read.OptionalString("voxel_channels");

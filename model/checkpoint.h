@@ -17,9 +17,10 @@
 ///   history_lr      (one list entry per epoch)
 ///   schedule, patience, lr_patience, lr_factor, min_lr_fraction, max_epochs
 ///                   (model/schedule.h)
+///   precision       "fp32" or "bf16" (model/precision.h)
 ///   data_versions, voxel_grid, voxel_channels, perception, weights_only
 ///                   (TrainingData and CheckpointMeta::weights_only)
-/// (history_lr, the schedule fields and the last five are optional: a
+/// (history_lr, the schedule fields, precision and the last five are optional: a
 /// checkpoint written before them reads as the defaults of CheckpointMeta)
 /// and the nested archives "model" (the weights) and, when saved with one,
 /// "optimizer" (the Adam state). Written atomically (core/atomic_file.h).
@@ -82,6 +83,9 @@ struct CheckpointMeta {
   int patience = 0, lr_patience = 3;
   double lr_factor = 0.5, min_lr_fraction = 0.01;
   int max_epochs = 0;
+  /// The training steps' precision (model/precision.h); "fp32" for a
+  /// checkpoint from before it was recorded.
+  std::string precision = "fp32";
   TrainingData data;
   /// Written by ExportWeightsOnly: no optimizer state, so training cannot
   /// continue from it.

@@ -20,8 +20,10 @@ torch::Tensor DiceLoss(const torch::Tensor& logits, const torch::Tensor& target,
   return 1 - (2 * inter + options.dice_eps) / (p.sum(2) + y.sum(2) + options.dice_eps);
 }
 
-torch::Tensor MaskedLoss(const torch::Tensor& logits, const torch::Tensor& target,
+torch::Tensor MaskedLoss(const torch::Tensor& network_logits, const torch::Tensor& target,
                          const torch::Tensor& mask, const LossOptions& options) {
+  // float32 whatever the network computed in (model/precision.h).
+  const torch::Tensor logits = network_logits.to(torch::kFloat32);
   const int64_t voxels = logits[0][0].numel();
   const torch::Tensor m = mask.to(logits.dtype());
   const torch::Tensor masked = m.sum();

@@ -25,7 +25,8 @@ torch::Tensor DiceLoss(const torch::Tensor& logits, const torch::Tensor& target,
 /// The training loss: mean focal loss over the voxels of masked channels plus
 /// dice_weight · mean Dice loss over masked (sample, channel) pairs. logits and
 /// target [N, 3, 32, 32, 32]; mask [N, 3] with 1 = masked. Unmasked channels
-/// get exactly zero gradient. Returns a scalar (0 if nothing is masked).
+/// get exactly zero gradient. Returns a float32 scalar (0 if nothing is masked),
+/// computed in float32 from logits of any floating type (model/precision.h).
 torch::Tensor MaskedLoss(const torch::Tensor& logits, const torch::Tensor& target,
                          const torch::Tensor& mask, const LossOptions& options = {});
 

@@ -168,7 +168,8 @@ class PoseFlowMethod : public MethodModel {
 
   torch::Tensor Loss(const Batch& b, Rng* rng, ConvPath path) override {
     const FlowPair pair = DrawFlowPair(b.pose, rng, b.first_row, b.global_rows);
-    return torch::mse_loss(net_->velocity_(pair.xt, pair.t, net_->Encode(b, path)), pair.velocity);
+    const torch::Tensor v = net_->velocity_(pair.xt, pair.t, net_->Encode(b, path));
+    return torch::mse_loss(v.to(torch::kFloat32), pair.velocity);  // float32 (model/precision.h)
   }
 
   ValidationTerms Validate(const Batch& b, Rng* rng, ConvPath path) override {
@@ -256,7 +257,7 @@ class VoxelFlowMethod : public MethodModel {
     // BCE: sigmoid(l) = P(blade | x_t, t, observation) at its minimum, so x̂1 = E[x1 | x_t]
     // and the sampler follows the rectified flow's velocity exactly.
     if (id_ == MethodId::kVoxelFmVoxelBce) {
-      return torch::binary_cross_entropy_with_logits(logits, blade);
+      return torch::binary_cross_entropy_with_logits(logits.to(torch::kFloat32), blade);
     }
     // VulcanVoxel's MaskedLoss over the one channel, every sample masked.
     return MaskedLoss(logits, blade, torch::ones({logits.size(0), 1}, logits.options()));

@@ -55,7 +55,7 @@ torch::Tensor StudentNetImpl::forward(const torch::Tensor& rgb, const torch::Ten
   // The image convolutions on the same two paths as the volume's
   // (model/vulcan_voxel.h): oneDNN direct on CPU for kOneDnn.
   auto conv2 = [&](nn::Conv2d& c, const torch::Tensor& x) {
-    if (path == ConvPath::kOneDnn && !x.is_cuda()) {
+    if (internal::DirectOneDnn(x, path)) {
       const int64_t s = c->options.stride()->at(0), p = c->weight.size(2) / 2;
       return at::mkldnn_convolution(x.contiguous(), c->weight, c->bias, {p, p}, {s, s}, {1, 1}, 1);
     }

@@ -199,6 +199,7 @@ CheckpointMeta FreshMeta(const TrainOptions& options) {
   meta.lr_factor = options.schedule.lr_factor;
   meta.min_lr_fraction = options.schedule.min_lr_fraction;
   meta.max_epochs = options.epochs;
+  meta.precision = PrecisionName(options.precision);
   meta.data = options.data;
   return meta;
 }
@@ -265,6 +266,7 @@ void Resume(TrainRun* run) {
   differs("batch", std::to_string(old.batch), std::to_string(options.batch));
   differs("lr", std::to_string(old.lr), std::to_string(options.lr));
   differs("val_fraction", std::to_string(old.val_fraction), std::to_string(options.val_fraction));
+  differs("precision", old.precision, PrecisionName(options.precision));
   CheckResumedSchedule(checkpoint, options, old);
   CheckResumedData(checkpoint, options, old.data.data_versions, &run->meta.data.data_versions);
   run->meta.epochs_done = old.epochs_done;
@@ -292,20 +294,26 @@ struct EpochTally {
   size_t done = 0, batches = 0;
 };
 
+/// The method's loss on `b`, its forward pass in the run's precision.
+torch::Tensor StepLoss(TrainRun& run, const Batch& b, Rng* noise) {
+  const AutocastScope autocast(run.options.precision, run.device);
+  return run.method->Loss(b, noise, TrainingPath(run.options.precision, run.options.path));
+}
+
 /// Forward and backward on this rank's rows of one batch; with several ranks,
 /// then the gradient all-reduce. Returns the (global) batch's loss.
 double TrainStep(TrainRun& run, const Batch& b, Rng* noise, int epoch, size_t step,
                  EpochTally* tally) {
   MethodModel& method = *run.method;
   if (!run.group) {
-    const torch::Tensor loss = method.Loss(ToDevice(b, run.device), noise, run.options.path);
+    const torch::Tensor loss = StepLoss(run, ToDevice(b, run.device), noise);
     loss.backward();
     return loss.item<double>();
   }
   double weight = 0, weighted = 0;
   if (BatchRows(b) > 0) {
     const Batch on = ToDevice(b, run.device);
-    const torch::Tensor loss = method.Loss(on, noise, run.options.path);
+    const torch::Tensor loss = StepLoss(run, on, noise);
     loss.backward();
     weight = method.LossWeight(on);
     weighted = weight * loss.item<double>();

@@ -31,6 +31,7 @@
 #include "model/method.h"
 #include "model/plan/epoch_plan.h"
 #include "model/plan/sample_source.h"
+#include "model/precision.h"
 #include "model/schedule.h"
 #include "model/vulcan_voxel.h"
 
@@ -44,10 +45,15 @@ struct TrainOptions {
   int threads = 0;             ///< torch::set_num_threads; 0 = leave libtorch's default
   std::string device = "cpu";  ///< "cpu" or "cuda"
   uint64_t seed = 0;
-  double val_fraction = 0.1;             ///< of episodes, chosen by IsValidationEpisode
-  bool resume = true;                    ///< continue from out_dir/checkpoint.vvckpt when it exists
-  ConvPath path = ConvPath::kReference;  // faster at batch 32 (vulcan_voxel.h)
+  double val_fraction = 0.1;  ///< of episodes, chosen by IsValidationEpisode
+  bool resume = true;         ///< continue from out_dir/checkpoint.vvckpt when it exists
+  /// The float32 steps' and validation's path (faster at batch 32, vulcan_voxel.h);
+  /// bf16 steps take TrainingPath's.
+  ConvPath path = ConvPath::kReference;
   MethodId method = MethodId::kVulcanVoxel;
+  /// The training steps' arithmetic (model/precision.h); validation runs in
+  /// float32. A resumed run must keep it.
+  Precision precision = Precision::kFloat32;
   /// The learning-rate schedule and early stopping. A resumed run must keep
   /// the schedule, lr_patience, lr_factor, min_lr_fraction and, for cosine,
   /// epochs (they decide its learning rates); patience, and otherwise epochs,
@@ -117,8 +123,8 @@ torch::Device ParseDevice(const std::string& device);
 /// the schedule, and the blade Dice and IoU are NaN on ranks other than 0).
 /// A run whose history already meets its stopping rule trains nothing. Throws
 /// InputError for bad options (named as command-line flags), an empty split,
-/// or a checkpoint in out_dir made with another method, seed, batch, lr, val_fraction
-/// or schedule (above),
+/// or a checkpoint in out_dir made with another method, seed, batch, lr, val_fraction,
+/// precision or schedule (above),
 /// on other data versions (without allow_mixed_versions), or exported weights-only.
 std::vector<EpochStats> Train(const SampleSource& source, const TrainOptions& options,
                               const TrainCallbacks& callbacks = {});

@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include <ATen/autocast_mode.h>
+
 #include "core/rng.h"
 #include "model/internal/conv_paths.h"
 #include "model/internal/init.h"
@@ -10,11 +12,15 @@ namespace stowsim::model {
 
 namespace internal {
 
+bool DirectOneDnn(const torch::Tensor& x, ConvPath path) {
+  return path == ConvPath::kOneDnn && !x.is_cuda() && !at::autocast::is_cpu_enabled();
+}
+
 torch::Tensor Conv3(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b,
                     int stride, ConvPath path) {
   const int64_t k = w.size(2);
   const int64_t pad = k / 2;
-  if (path == ConvPath::kOneDnn && !x.is_cuda()) {
+  if (DirectOneDnn(x, path)) {
     return at::mkldnn_convolution(x.contiguous(), w, b, {pad, pad, pad}, {stride, stride, stride},
                                   {1, 1, 1}, 1);
   }
@@ -29,7 +35,8 @@ torch::Tensor Up2(const torch::Tensor& x, const torch::Tensor& w, const torch::T
   torch::Tensor y =
       at::matmul(x.reshape({n, ci, d * h * wd}).transpose(1, 2), w.reshape({ci, co * 8}));
   y = y.view({n, d, h, wd, co, 2, 2, 2}).permute({0, 4, 1, 5, 2, 6, 3, 7});
-  return y.reshape({n, co, 2 * d, 2 * h, 2 * wd}) + b.view({1, co, 1, 1, 1});
+  // The bias in y's precision: a bfloat16 product stays bfloat16 (model/precision.h).
+  return y.reshape({n, co, 2 * d, 2 * h, 2 * wd}) + b.to(y.scalar_type()).view({1, co, 1, 1, 1});
 }
 
 }  // namespace internal

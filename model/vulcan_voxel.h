@@ -23,7 +23,10 @@
 /// batch 1 (forward ~6.5 vs ~13 ms) and kReference faster for batch-32
 /// training (~56 vs ~50 samples/s; bench/model_bench, docs/model.md), so
 /// Predictor uses kOneDnn and Train kReference. On CUDA tensors both paths
-/// use at::conv3d.
+/// use at::conv3d. bf16 training steps (model/precision.h) take kOneDnn, whose
+/// convolutions are then at::conv3d (autocast casts those, not
+/// at::mkldnn_convolution) and whose matrix-product transposed convolutions
+/// run in bfloat16.
 ///
 /// Tested in tests/model/network_test.cc and overfit_test.cc.
 

@@ -77,7 +77,7 @@ class Model {
     double seconds = 0;
     {
       py::gil_scoped_release release;
-      predictor_.set_settings({k, candidates, samples, steps, seed});
+      predictor_.set_settings({k, candidates, samples, steps, seed, ""});
       p = predictor_.Predict(in, &seconds, &probability);
     }
     py::object blade_probability = py::none(), blade_occupancy = py::none();

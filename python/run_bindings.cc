@@ -226,8 +226,11 @@ void BindRuns(py::module_& m) {
       "evaluate",
       [](const std::vector<std::string>& data_dirs, const std::vector<std::string>& pred_files,
          const std::string& out_dir, bool replay, int threads, int k, bool allow_missing,
-         const py::object& replay_config, bool progress, bool allow_mixed_versions) {
+         const py::object& replay_config, bool progress, bool allow_mixed_versions, int bootstrap,
+         uint64_t bootstrap_seed) {
         eval::EvaluateOptions o;
+        o.bootstrap = bootstrap;
+        o.bootstrap_seed = bootstrap_seed;
         o.data_dirs = data_dirs;
         o.threads = Workers(threads);
         o.k = k;
@@ -238,11 +241,10 @@ void BindRuns(py::module_& m) {
         eval::ReportFiles files;
         {
           py::gil_scoped_release release;
-          std::vector<io::PredictionFile> predictions;
-          for (const std::string& path : pred_files) {
-            predictions.push_back(io::ReadPredictions(path));
-          }
-          const eval::Evaluation evaluation = eval::Evaluate(o, predictions, pred_files);
+          std::vector<std::string> paths;
+          const std::vector<io::PredictionFile> predictions =
+              eval::ReadLabelledPredictions(pred_files, &paths);
+          const eval::Evaluation evaluation = eval::Evaluate(o, predictions, paths);
           files = eval::WriteReport(evaluation, out_dir);
         }
         py::dict d;
@@ -257,9 +259,13 @@ void BindRuns(py::module_& m) {
       py::arg("data_dirs"), py::arg("pred_files"), py::arg("out_dir"), py::arg("replay") = true,
       py::arg("threads") = 0, py::arg("k") = 5, py::arg("allow_missing") = false,
       py::arg("replay_config") = py::none(), py::arg("progress") = false,
-      py::arg("allow_mixed_versions") = false,
+      py::arg("allow_mixed_versions") = false, py::arg("bootstrap") = 1000,
+      py::arg("bootstrap_seed") = 0,
       "`stowsim evaluate`: the paper's tables for prediction files on test datasets, the report "
-      "written to out_dir. Returns {'metrics': metrics.json as a dict, 'index_html', "
+      "written to out_dir. pred_files: paths, or 'LABEL=PATH' to name a file's row LABEL (two "
+      "models of one method in one report). bootstrap: resamples of the 95 % intervals over "
+      "scenes (0: none), drawn from bootstrap_seed. Returns {'metrics': metrics.json as a dict, "
+      "'index_html', "
       "'tables_md', 'metrics_json'}.");
 }
 

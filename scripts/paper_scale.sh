@@ -14,7 +14,8 @@
 #   --tiny       the same plan at 1/100 of the episodes and at most 2 epochs (a few
 #                minutes; what tests/scripts/paper_scale_test.sh runs)
 #   environment: STOWSIM (default build/apps/stowsim), SCHEDULE, PATIENCE, LR_PATIENCE,
-#                MAX_EPOCHS, LR (the training options of every run, defaults below)
+#                MAX_EPOCHS, LR, PRECISION (the training options of every run, defaults
+#                below; PRECISION is --precision, docs/model.md "Precision")
 #
 # The plan (the item 1 and 5):
 #   data      training chunks of the calibrated families (data version 4): the
@@ -73,6 +74,7 @@ PATIENCE=${PATIENCE:-8}
 LR_PATIENCE=${LR_PATIENCE:-3}
 MAX_EPOCHS=${MAX_EPOCHS:-100}
 LR=${LR:-1e-3}
+PRECISION=${PRECISION:-bf16}  # chosen on the validation split: docs/model.md, Precision
 VAL_FRACTION=0.1
 HASHES=scripts/paper_scale.hashes
 EVAL_REPLAY=()
@@ -197,7 +199,7 @@ label() {  # method size seed
   [ "$3" = 1 ] && echo "$name $2" || echo "$name $2 s$3"
 }
 
-TRAIN_FLAGS="--max-epochs $MAX_EPOCHS --schedule $SCHEDULE --patience $PATIENCE --lr-patience $LR_PATIENCE --lr $LR --val-fraction $VAL_FRACTION --threads $THREADS --quiet"
+TRAIN_FLAGS="--max-epochs $MAX_EPOCHS --schedule $SCHEDULE --patience $PATIENCE --lr-patience $LR_PATIENCE --lr $LR --precision $PRECISION --val-fraction $VAL_FRACTION --threads $THREADS --quiet"
 # The run is finished when its last line says so; train prints it again at no cost.
 finished() { [ -f "$1/finished" ]; }
 

@@ -9,8 +9,14 @@
 
 namespace stowsim::model::internal {
 
+/// Whether kOneDnn calls oneDNN directly for `x`: on CPU, unless CPU autocast
+/// is on (bf16 training steps, model/precision.h), which at::conv3d and
+/// at::conv2d are on the list of and at::mkldnn_convolution is not.
+bool DirectOneDnn(const torch::Tensor& x, ConvPath path);
+
 /// k x k x k convolution (k = w.size(2), padding k / 2) with `stride`;
-/// w is [C_out, C_in, k, k, k]. kOneDnn calls at::mkldnn_convolution on CPU.
+/// w is [C_out, C_in, k, k, k]. kOneDnn calls at::mkldnn_convolution where
+/// DirectOneDnn says so, else at::conv3d.
 torch::Tensor Conv3(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b,
                     int stride, ConvPath path);
 

@@ -3,6 +3,7 @@
 #include "model/trainer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -244,6 +245,33 @@ TEST(TrainerTest, TrainingStopsAtTheFirstEpochItsStoppingRuleNames) {
   count.progress = [&](const TrainProgress&) { ++batches; };
   EXPECT_EQ(Train(source, o, count).size(), history.size());
   EXPECT_EQ(batches, 0);
+}
+
+TEST(TrainerTest, ABf16RunRecordsItsPrecisionAndRefusesToResumeInFloat32) {
+  const MemorySampleSource source = TinySource();
+  const std::string dir = FreshDir("bf16");
+  TrainOptions o = Options(dir, 1);
+  o.precision = Precision::kBFloat16;
+  const auto history = Train(source, o);
+  ASSERT_EQ(history.size(), 1u);
+  EXPECT_TRUE(std::isfinite(history[0].train_loss));
+  EXPECT_TRUE(std::isfinite(history[0].val_loss));
+  EXPECT_EQ(ReadCheckpointMeta(CheckpointPath(dir)).precision, "bf16");
+  TrainOptions more = Options(dir, 2);
+  try {
+    Train(source, more);
+    FAIL() << "resumed a bf16 run in float32";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              CheckpointPath(dir) + ": precision = bf16, the run in " + dir +
+                  " was started with it, not fp32; use the same options or a new --out");
+  }
+  more.precision = Precision::kBFloat16;
+  EXPECT_EQ(Train(source, more).size(), 2u);
+  // A float32 run records fp32.
+  const std::string plain = FreshDir("fp32");
+  Train(source, Options(plain, 1));
+  EXPECT_EQ(ReadCheckpointMeta(CheckpointPath(plain)).precision, "fp32");
 }
 
 TEST(TrainerTest, RefusesToResumeWithAnotherSchedule) {

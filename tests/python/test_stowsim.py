@@ -326,6 +326,29 @@ def test_predictions_written_from_python_evaluate_like_stowsim_predict(data, pre
     assert "VulcanVoxel" in json.dumps(b["metrics"]) and "Oracle" in json.dumps(b["metrics"])
 
 
+def test_python_evaluate_labels_rows_and_seeds_its_intervals(data, predicted, tmp_path):
+    def run_eval(name, preds, **kw):
+        return stowsim.evaluate([data], preds, str(tmp_path / name), replay=False, threads=2, **kw)
+
+    # Two labels of one file: two rows (the CLI's --pred LABEL=FILE), with equal results.
+    a = run_eval("a", ["first=" + predicted, "second=" + predicted], bootstrap=200,
+                 bootstrap_seed=3)
+    assert [m["name"] for m in a["metrics"]["methods"]][-2:] == ["first", "second"]
+    results = a["metrics"]["splits"][0]["results"]["reconstructed"]
+    assert results["first"] == results["second"]
+    assert a["metrics"]["bootstrap"]["resamples"] == 200 and a["metrics"]["bootstrap"]["seed"] == 3
+    assert results["first"]["All"]["ci95"]["viol"] is not None
+    # The same seed gives the same intervals; no resamples, none.
+    again = run_eval("again", ["first=" + predicted, "second=" + predicted], bootstrap=200,
+                     bootstrap_seed=3)
+    assert metrics_without_sources(again["metrics"]) == metrics_without_sources(a["metrics"])
+    none = run_eval("none", [predicted], bootstrap=0)
+    row = none["metrics"]["methods"][-1]["name"]
+    assert none["metrics"]["splits"][0]["results"]["reconstructed"][row]["All"]["ci95"] is None
+    with pytest.raises(stowsim.InputError, match="--bootstrap"):
+        run_eval("bad", [predicted], bootstrap=-1)
+
+
 def test_bad_predictions_raise_input_error(data, tmp_path):
     e = stowsim.open_dataset(data)[0]
     pose, b = critical(e)
