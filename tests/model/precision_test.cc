@@ -68,10 +68,10 @@ StepResult Step(MethodId id, const Batch& b, Precision precision) {
 // The stated tolerance (docs/model.md "Precision"): on one batch of 4
 // synthetic scenes, the bf16 loss is within 1 % of float32's and the whole
 // gradient points the same way (cosine similarity >= 0.995, norm within 3 %;
-// measured: loss within 0.5 %, cosine >= 0.999, norm within 0.5 %). bfloat16 keeps 8 significant bits (relative rounding 2^-9), so
-// the loss of a deep network differs in its third digit; a step computed in
-// the wrong place (a loss in bfloat16, a layer left out of the backward pass)
-// breaks these bounds.
+// measured: loss within 0.5 %, cosine >= 0.999, norm within 0.5 %). bfloat16 keeps 8 significant
+// bits (relative rounding 2^-9), so the loss of a deep network differs in its third digit; a step
+// computed in the wrong place (a loss in bfloat16, a layer left out of the backward pass) breaks
+// these bounds.
 TEST(PrecisionTest, EveryMethodsBf16StepAgreesWithFloat32OnOneBatch) {
   torch::set_num_threads(2);
   const std::vector<VoxelSample> samples = testing::StudentScenes(4, 300);
@@ -90,8 +90,8 @@ TEST(PrecisionTest, EveryMethodsBf16StepAgreesWithFloat32OnOneBatch) {
     EXPECT_GE(cosine, 0.995) << info.cli;
     EXPECT_LT(std::abs(n16 - n32), 0.03 * n32) << info.cli;
     std::printf("%-20s loss %.6f / %.6f (%.2e relative), gradient cosine %.5f, norm %.4g / %.4g\n",
-                info.cli, fp32.loss, bf16.loss, std::abs(bf16.loss - fp32.loss) / fp32.loss,
-                cosine, n32, n16);
+                info.cli, fp32.loss, bf16.loss, std::abs(bf16.loss - fp32.loss) / fp32.loss, cosine,
+                n32, n16);
   }
 }
 
