@@ -69,7 +69,7 @@ done
 
 S=${STOWSIM:-build/apps/stowsim}
 PY=/usr/bin/python3  # Debian's, with python3-h5py (the hash check)
-SCHEDULE=${SCHEDULE:-plateau}
+SCHEDULE=${SCHEDULE:-constant}  # chosen on the validation split: docs/model.md, Convergence
 PATIENCE=${PATIENCE:-8}
 LR_PATIENCE=${LR_PATIENCE:-3}
 MAX_EPOCHS=${MAX_EPOCHS:-100}
