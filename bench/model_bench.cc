@@ -70,19 +70,32 @@ double CpuMs() {
   return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
 }
 
-Timing Time(int repeats, const std::function<void()>& f) {
-  f();  // warm-up (oneDNN primitive creation, allocator)
-  std::vector<double> ms, cpu;
-  for (int i = 0; i < repeats; ++i) {
-    const double cpu_start = CpuMs();
-    const auto start = Clock::now();
-    f();
-    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-    cpu.push_back(CpuMs() - cpu_start);
+/// The timings of `steps` calls of each of `fs`, called in turn (one warm-up
+/// call each first: oneDNN primitive creation, allocator): alternating keeps a
+/// drifting machine's speed out of their ratio.
+std::vector<Timing> TimeAlternating(int steps, const std::vector<std::function<void()>>& fs) {
+  std::vector<std::vector<double>> ms(fs.size()), cpu(fs.size());
+  for (const auto& f : fs) f();
+  for (int i = 0; i < steps; ++i) {
+    for (size_t k = 0; k < fs.size(); ++k) {
+      const double cpu_start = CpuMs();
+      const auto start = Clock::now();
+      fs[k]();
+      ms[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+      cpu[k].push_back(CpuMs() - cpu_start);
+    }
   }
-  std::sort(ms.begin(), ms.end());
-  std::sort(cpu.begin(), cpu.end());
-  return {ms.front(), ms[ms.size() / 2], cpu[cpu.size() / 2]};
+  std::vector<Timing> out;
+  for (size_t k = 0; k < fs.size(); ++k) {
+    std::sort(ms[k].begin(), ms[k].end());
+    std::sort(cpu[k].begin(), cpu[k].end());
+    out.push_back({ms[k].front(), ms[k][ms[k].size() / 2], cpu[k][cpu[k].size() / 2]});
+  }
+  return out;
+}
+
+Timing Time(int repeats, const std::function<void()>& f) {
+  return TimeAlternating(repeats, {f})[0];
 }
 
 void Print(const std::string& name, double value, const std::string& unit,
@@ -242,30 +255,6 @@ void BenchDistill(int repeats, const std::string& base, const std::string& stude
   Print("distill_teacher_vs_student_time", teacher_total / t_student.median, "x", cond);
 }
 
-/// The timings of `steps` calls of each of `fs`, called in turn (one warm-up
-/// call each first): alternating keeps a drifting machine's speed out of
-/// their ratio.
-std::vector<Timing> TimeAlternating(int steps, const std::vector<std::function<void()>>& fs) {
-  std::vector<std::vector<double>> ms(fs.size()), cpu(fs.size());
-  for (const auto& f : fs) f();
-  for (int i = 0; i < steps; ++i) {
-    for (size_t k = 0; k < fs.size(); ++k) {
-      const double cpu_start = CpuMs();
-      const auto start = Clock::now();
-      fs[k]();
-      ms[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-      cpu[k].push_back(CpuMs() - cpu_start);
-    }
-  }
-  std::vector<Timing> out;
-  for (size_t k = 0; k < fs.size(); ++k) {
-    std::sort(ms[k].begin(), ms[k].end());
-    std::sort(cpu[k].begin(), cpu[k].end());
-    out.push_back({ms[k].front(), ms[k][ms[k].size() / 2], cpu[k][cpu[k].size() / 2]});
-  }
-  return out;
-}
-
 /// One Adam step of `m` on `batch` in `precision`, as Train takes it (the
 /// noise stream and the optimizer live as long as the returned function).
 std::function<void()> TrainStep(stowsim::model::MethodModel* m, const stowsim::model::Batch& batch,
@@ -275,13 +264,9 @@ std::function<void()> TrainStep(stowsim::model::MethodModel* m, const stowsim::m
   auto noise = std::make_shared<stowsim::Rng>(9);
   return [=, &batch] {
     adam->zero_grad();
-    torch::Tensor loss;
-    {
-      const stowsim::model::AutocastScope autocast(precision, torch::kCPU);
-      loss = m->Loss(batch, noise.get(),
-                     stowsim::model::TrainingPath(precision, ConvPath::kReference));
-    }
-    loss.backward();
+    stowsim::model::TrainingLoss(*m, batch, noise.get(), precision, ConvPath::kReference,
+                                 torch::kCPU)
+        .backward();
     adam->step();
   };
 }

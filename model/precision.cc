@@ -19,6 +19,12 @@ ConvPath TrainingPath(Precision precision, ConvPath fp32_path) {
   return precision == Precision::kBFloat16 ? ConvPath::kOneDnn : fp32_path;
 }
 
+torch::Tensor TrainingLoss(MethodModel& method, const Batch& batch, Rng* noise, Precision precision,
+                           ConvPath fp32_path, const torch::Device& device) {
+  const AutocastScope autocast(precision, device);
+  return method.Loss(batch, noise, TrainingPath(precision, fp32_path));
+}
+
 AutocastScope::AutocastScope(Precision precision, const torch::Device& device)
     : active_(precision == Precision::kBFloat16), cuda_(device.is_cuda()) {
   if (!active_) return;

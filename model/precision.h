@@ -19,6 +19,7 @@
 
 #include <torch/torch.h>
 
+#include "model/method.h"
 #include "model/vulcan_voxel.h"
 
 namespace stowsim::model {
@@ -36,6 +37,12 @@ std::optional<Precision> ParsePrecision(const std::string& name);
 /// precision), and whose convolutions are at::conv3d under autocast
 /// (internal::DirectOneDnn).
 ConvPath TrainingPath(Precision precision, ConvPath fp32_path);
+
+/// The training loss of `batch` (on `device`) as a step in `precision` takes
+/// it: method.Loss on TrainingPath(precision, fp32_path), inside an
+/// AutocastScope. The trainer's steps, the bench and the tests all call this.
+torch::Tensor TrainingLoss(MethodModel& method, const Batch& batch, Rng* noise, Precision precision,
+                           ConvPath fp32_path, const torch::Device& device);
 
 /// While it lives, bf16 autocast is on for `device`'s type (for kBFloat16;
 /// kFloat32 changes nothing). It restores the previous autocast state and

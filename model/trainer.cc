@@ -296,8 +296,7 @@ struct EpochTally {
 
 /// The method's loss on `b`, its forward pass in the run's precision.
 torch::Tensor StepLoss(TrainRun& run, const Batch& b, Rng* noise) {
-  const AutocastScope autocast(run.options.precision, run.device);
-  return run.method->Loss(b, noise, TrainingPath(run.options.precision, run.options.path));
+  return TrainingLoss(*run.method, b, noise, run.options.precision, run.options.path, run.device);
 }
 
 /// Forward and backward on this rank's rows of one batch; with several ranks,

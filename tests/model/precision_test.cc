@@ -54,11 +54,8 @@ struct StepResult {
 StepResult Step(MethodId id, const Batch& b, Precision precision) {
   const auto m = MakeMethodModel(id, 1);
   Rng rng(5);
-  torch::Tensor loss;
-  {
-    const AutocastScope autocast(precision, torch::kCPU);
-    loss = m->Loss(b, &rng, TrainingPath(precision, ConvPath::kReference));
-  }
+  const torch::Tensor loss =
+      TrainingLoss(*m, b, &rng, precision, ConvPath::kReference, torch::kCPU);
   loss.backward();
   std::vector<torch::Tensor> grads;
   for (const torch::Tensor& p : m->weights().parameters()) grads.push_back(p.grad().flatten());
